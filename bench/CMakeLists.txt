@@ -1,0 +1,1 @@
+sio_add_subdirectories()

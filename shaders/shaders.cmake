@@ -1,0 +1,1 @@
+# Every shader variant: sio_shader(<registry name> <source> [DEFINES ...]).

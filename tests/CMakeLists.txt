@@ -1,0 +1,10 @@
+# Tests mirror the source tree: tests/engine/<layer>, tests/host/<layer>, tests/tools.
+add_subdirectory(engine)
+add_subdirectory(host)
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")
+  add_subdirectory(tools)
+endif()
+
+# Layering: the include rules of STYLE.md that link visibility alone cannot enforce (system headers such as
+# vulkan/vulkan.h or GeographicLib sit on the default include path).
+add_test(NAME layering COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh" "${CMAKE_SOURCE_DIR}")
