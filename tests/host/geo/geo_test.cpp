@@ -98,3 +98,34 @@ TEST(LocalFrame, RejectsInvalidCoordinates) {
     const LocalFrame f({10.0, 10.0});
     EXPECT_THROW(f.to_local({std::nan(""), 0.0}), host::geo::Error);
 }
+
+#include "host/geo/tile.h"
+
+TEST(TileGeometry, NorthUpCornersAndRoundTrip) {
+    host::geo::TileGeometry t;
+    t.centre_local = {100.0, 200.0};
+    // North-up: the top-left corner is 32 m west and 32 m north of the centre.
+    const Eigen::Vector2d tl = t.pixel_to_local(0, 0);
+    EXPECT_NEAR(tl.x(), 68.0, 1e-12);
+    EXPECT_NEAR(tl.y(), 232.0, 1e-12);
+    const Eigen::Vector2d px = t.local_to_pixel({110.0, 190.0});
+    EXPECT_NEAR(px.x(), 168.0, 1e-12);
+    EXPECT_NEAR(px.y(), 168.0, 1e-12);
+}
+
+TEST(TileGeometry, RotatedTileMapsItsAxisAlongTheHeading) {
+    host::geo::TileGeometry t;
+    t.heading_rad = M_PI / 2;  // +u points north
+    const Eigen::Vector2d right = t.pixel_to_local(256, 128) - t.centre_local;
+    EXPECT_NEAR(right.x(), 0.0, 1e-12);
+    EXPECT_NEAR(right.y(), 32.0, 1e-12);
+    const Eigen::Vector2d up = t.pixel_to_local(128, 0) - t.centre_local;  // image up = west
+    EXPECT_NEAR(up.x(), -32.0, 1e-12);
+    EXPECT_NEAR(up.y(), 0.0, 1e-12);
+    for (double h : {0.3, -2.0, 3.1}) {
+        t.heading_rad = h;
+        const Eigen::Vector2d q = t.local_to_pixel(t.pixel_to_local(17.25, 240.5));
+        EXPECT_NEAR(q.x(), 17.25, 1e-9);
+        EXPECT_NEAR(q.y(), 240.5, 1e-9);
+    }
+}
