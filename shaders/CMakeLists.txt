@@ -22,7 +22,7 @@ function(sio_shader name source)
   string(MAKE_C_IDENTIFIER "kSpv_${name}" var)
   add_custom_command(
     OUTPUT "${hdr}"
-    COMMAND "${GLSLANG_VALIDATOR}" --quiet --target-env vulkan1.1 -S comp ${defs}
+    COMMAND "${GLSLANG_VALIDATOR}" --quiet --target-env vulkan1.2 -S comp ${defs}
             -I${CMAKE_CURRENT_SOURCE_DIR} --depfile "${hdr}.d" --vn ${var} -o "${hdr}" "${src}"
     DEPENDS "${src}"
     DEPFILE "${hdr}.d"

@@ -10,7 +10,7 @@ PACKAGES=(
   # numerics, imagery, geodesy, OSM
   libeigen3-dev libopencv-dev libgdal-dev libgeographiclib-dev
   libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
-  nlohmann-json3-dev
+  nlohmann-json3-dev libcli11-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # reference baselines (benchmarks only)

@@ -1,0 +1,3 @@
+# CPU references of every SIO-Net op: plain loops, fp32 storage, double accumulation. No Vulkan here.
+sio_library(NAME sio_reference
+  SOURCES tensor.cpp activation.cpp gemm.cpp conv.cpp norm.cpp attention.cpp layout.cpp)

@@ -1,0 +1,23 @@
+#pragma once
+// Errors of the Vulkan runtime. Every VkResult is checked; failures become engine::vk::Error with the call.
+#include <vulkan/vulkan.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace engine::vk {
+
+class Error : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// "VK_ERROR_OUT_OF_DEVICE_MEMORY" etc.
+const char* result_name(VkResult r);
+
+// Throws Error("<what>: <result name>") unless r is VK_SUCCESS.
+inline void check(VkResult r, const char* what) {
+    if (r != VK_SUCCESS) throw Error(std::string(what) + ": " + result_name(r));
+}
+
+}  // namespace engine::vk

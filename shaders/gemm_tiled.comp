@@ -1,0 +1,63 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : enable
+// C[b] = act(A[b] x B[b] + bias), fp32, the GPU-style variant: 64 x 64 output tiles staged through shared memory
+// in K-steps of 16, 16 x 16 threads with 4 x 4 outputs each. Same layout contract as gemm_lvp.comp (row pitches
+// in vec4, K padded with zeros). Correct everywhere; fast only where shared memory is on-chip (real GPUs).
+#include "common/activation.glsl"
+
+layout(local_size_x_id = 0, local_size_y_id = 1) in;  // 16 x 16
+layout(constant_id = 3) const uint ACT = 0;
+layout(constant_id = 4) const uint HAS_BIAS = 1;
+
+layout(std430, binding = 0) readonly buffer A_ { float A[]; };
+layout(std430, binding = 1) readonly buffer B_ { float B[]; };
+layout(std430, binding = 2) readonly buffer Bias_ { float Bias[]; };
+layout(std430, binding = 3) writeonly buffer C_ { vec4 C4[]; };
+layout(push_constant) uniform PC {
+    uint M, N, K4;
+    uint lda4, ldb4, ldc4;
+    uint strideA4, strideB4, strideC4;
+};
+
+#define TS 64
+#define KS 16
+shared float As[KS][TS + 1];
+shared float Bs[KS][TS];
+
+void main() {
+    const uint tx = gl_LocalInvocationID.x, ty = gl_LocalInvocationID.y;
+    const uint tid = ty * 16 + tx;
+    const uint m0 = gl_WorkGroupID.y * TS, n0 = gl_WorkGroupID.x * TS, b = gl_WorkGroupID.z;
+    const uint K = K4 * 4, lda = lda4 * 4, ldb = ldb4 * 4;
+    const uint aBase = b * strideA4 * 4, bBase = b * strideB4 * 4;
+    float acc[4][4];
+    [[unroll]] for (int i = 0; i < 4; i++) [[unroll]] for (int j = 0; j < 4; j++) acc[i][j] = 0.0;
+    for (uint k0 = 0; k0 < K; k0 += KS) {
+        // 1024 elements of each tile, 4 per thread.
+        [[unroll]] for (int e = 0; e < 4; e++) {
+            const uint idx = tid + e * 256;
+            const uint am = idx / KS, ak = idx % KS;
+            const uint gm = m0 + am, gk = k0 + ak;
+            As[ak][am] = (gm < M && gk < K) ? A[aBase + gm * lda + gk] : 0.0;
+            const uint bk = idx / TS, bn = idx % TS;
+            const uint gn = n0 + bn, gk2 = k0 + bk;
+            Bs[bk][bn] = (gn < ldb && gk2 < K) ? B[bBase + gk2 * ldb + gn] : 0.0;
+        }
+        barrier();
+        [[unroll]] for (uint k = 0; k < KS; k++) {
+            float a[4], bb[4];
+            [[unroll]] for (int i = 0; i < 4; i++) a[i] = As[k][ty * 4 + i];
+            [[unroll]] for (int j = 0; j < 4; j++) bb[j] = Bs[k][tx * 4 + j];
+            [[unroll]] for (int i = 0; i < 4; i++) [[unroll]] for (int j = 0; j < 4; j++) acc[i][j] = fma(a[i], bb[j], acc[i][j]);
+        }
+        barrier();
+    }
+    const uint n = n0 + tx * 4;
+    if (n >= ldb4 * 4 || n >= ((N + 3) / 4) * 4) return;
+    const vec4 bias = HAS_BIAS != 0 ? vec4(Bias[n], Bias[n + 1], Bias[n + 2], Bias[n + 3]) : vec4(0.0);
+    [[unroll]] for (int i = 0; i < 4; i++) {
+        const uint m = m0 + ty * 4 + i;
+        if (m < M) C4[b * strideC4 + m * ldc4 + n / 4] = sio_activate(vec4(acc[i][0], acc[i][1], acc[i][2], acc[i][3]) + bias, ACT);
+    }
+}

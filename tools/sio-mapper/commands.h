@@ -1,0 +1,30 @@
+#pragma once
+// The subcommands of sio-mapper. Each registers its options on the app and returns the function that runs it.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+
+namespace sio_cli {
+
+// Exit codes (documented in `sio-mapper --help`).
+enum Exit : int {
+    kOk = 0,
+    kFailure = 1,      // an unexpected failure at run time
+    kUsage = 2,        // bad command line or config file
+    kBadInput = 3,     // an input file is missing, unreadable or wrong
+    kNoDevice = 4,     // no usable Vulkan device
+    kInterrupted = 130,
+};
+
+// Options every subcommand shares.
+struct Global {
+    std::string device;      // index or name substring; "" = automatic (or SIO_VK_DEVICE)
+    bool validation = false; // Vulkan validation layer
+};
+
+using Runner = std::function<int()>;
+
+Runner add_devices(CLI::App& app, const Global& global);
+
+}  // namespace sio_cli

@@ -1,0 +1,43 @@
+// sio-mapper: lane-level HD maps from satellite imagery and OpenStreetMap.
+#include "commands.h"
+
+#include "engine/vk/error.h"
+
+#include <cstdio>
+#include <map>
+
+int main(int argc, char** argv) {
+    using namespace sio_cli;
+    CLI::App app{"sio-mapper: lane-level HD maps from satellite imagery and OpenStreetMap (SIO-Mapper)"};
+    app.require_subcommand(1);
+    app.set_config("--config", "", "Read options from a TOML/INI file (keys are the long option names)");
+    app.footer(
+        "Exit codes: 0 ok, 1 failure, 2 bad usage, 3 bad input, 4 no usable Vulkan device, 130 interrupted.\n"
+        "Environment: SIO_VK_DEVICE (device index or name), SIO_VK_VALIDATION=1, SIO_VK_PIPELINE_CACHE (path).");
+    Global global;
+    app.add_option("--device", global.device, "Vulkan device: an index from `sio-mapper devices` or a name substring");
+    app.add_flag("--validation", global.validation, "Enable the Vulkan validation layer");
+
+    std::map<CLI::App*, Runner> runners;
+    {
+        CLI::App* sub = app.add_subcommand("devices", "List Vulkan devices, the one chosen, and its limits");
+        runners[sub] = add_devices(*sub, global);
+    }
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        return code == 0 ? kOk : kUsage;
+    }
+    try {
+        for (auto& [sub, run] : runners)
+            if (sub->parsed()) return run();
+    } catch (const engine::vk::Error& e) {
+        std::fprintf(stderr, "sio-mapper: %s\n", e.what());
+        return kNoDevice;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sio-mapper: %s\n", e.what());
+        return kFailure;
+    }
+    return kUsage;
+}
