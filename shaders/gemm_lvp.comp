@@ -3,17 +3,17 @@
 #extension GL_EXT_control_flow_attributes : enable
 #extension GL_KHR_shader_subgroup_basic : enable
 #extension GL_KHR_shader_subgroup_ballot : enable
-// C[b] = act(A[b] x B[b] + bias), fp32, the variant for CPU devices (lavapipe): no shared memory, no barriers
-// (lavapipe runs a workgroup on one thread, shared memory is plain memory); operands read as vec4 texels from
-// RGBA32F texel buffers (4x faster than scalar loads there); 16 x 16 outputs per invocation; A is fetched once
-// per subgroup lane and spread with subgroupBroadcast. See shared/notes/lavapipe.md.
-// Layout: row-major with row pitches in vec4 (lda4 >= K/4, ldb4 >= N/4, ldc4 >= N/4); A's columns K..4*lda4 and
-// B's rows K..4*K4 are zero (K is padded to a multiple of 4 by the caller). Subgroup size must be 8.
-#include "common/activation.glsl"
-
+// C[b] = epilogue(A[b] x B[b]), fp32, the variant for CPU devices (lavapipe): no shared memory, no barriers
+// (lavapipe runs a workgroup on one thread; shared memory is plain memory there); operands read as vec4 texels
+// from RGBA32F texel buffers (4x faster than scalar loads there); 16 x 16 outputs per invocation; A is fetched
+// once per lane and spread over the subgroup with subgroupBroadcast. See shared/notes/lavapipe.md.
+// Layout: row-major, pitches in vec4 (lda4, ldb4, ldc4); A's columns K..4*K4 and B's rows K..4*K4 are zero.
+// The subgroup size must be 8 (lavapipe's fixed size; ops::resolve picks this variant only then).
 layout(local_size_x_id = 0) in;
 layout(constant_id = 3) const uint ACT = 0;
 layout(constant_id = 4) const uint HAS_BIAS = 1;
+layout(constant_id = 5) const uint BIAS_PER_ROW = 0;
+layout(constant_id = 6) const uint HAS_RES = 0;
 #define TMR 2
 #define TNV 4
 #define TM (8 * TMR)
@@ -21,12 +21,26 @@ layout(constant_id = 4) const uint HAS_BIAS = 1;
 layout(binding = 0) uniform samplerBuffer At;
 layout(binding = 1) uniform samplerBuffer Bt;
 layout(binding = 2) uniform samplerBuffer Biast;
-layout(std430, binding = 3) writeonly buffer C_ { vec4 C4[]; };
+layout(binding = 3) uniform samplerBuffer Rt;
+#if defined(PS_NCHW) || defined(PS_NHWC)
+layout(std430, binding = 4) writeonly buffer C_ { float Cf[]; };
+#else
+layout(std430, binding = 4) writeonly buffer C_ { vec4 C4[]; };
+#endif
 layout(push_constant) uniform PC {
     uint M, N, K4;
     uint lda4, ldb4, ldc4;
-    uint strideA4, strideB4, strideC4;  // per batch entry, in vec4
+    uint strideA4, strideB4, strideC4;  // per batch entry (workgroup z), in vec4
+    uint c_base4;                       // output offset, in vec4
+    uint r_base4, ldr4, strideR4;       // residual layout, in vec4
+    uint ps_w, ps_p;                    // pixel-shuffle geometry (PS variants)
 };
+#define LOAD_BIAS4(i) texelFetch(Biast, int(i))
+#define LOAD_BIAS1(i) texelFetch(Biast, int((i) >> 2))[(i) & 3u]
+#define LOAD_RES4(i) texelFetch(Rt, int(i))
+#define STORE4(i, v) C4[i] = (v)
+#define STORE1(i, x) Cf[i] = (x)
+#include "common/gemm_epilogue.glsl"
 
 void main() {
     const uint sg = gl_LocalInvocationIndex / 8;
@@ -35,7 +49,7 @@ void main() {
     const uint m0 = (gl_WorkGroupID.y * sgs + sg) * TM;
     const uint n0 = gl_WorkGroupID.x * (32 * TNV);
     const uint b = gl_WorkGroupID.z;
-    if (m0 >= M) return;  // whole subgroup exits together
+    if (m0 >= M) return;  // the whole subgroup exits together
     const uint N4 = (N + 3) / 4;
     // Rows past M and columns past N are clamped to valid texels; their results are never stored.
     int arow[TMR];
@@ -58,14 +72,12 @@ void main() {
             }
         }
     }
-    vec4 bias[TNV];
-    [[unroll]] for (int j = 0; j < TNV; j++) bias[j] = HAS_BIAS != 0 ? texelFetch(Biast, bcol[j] - int(b * strideB4)) : vec4(0.0);
     [[unroll]] for (int i = 0; i < TM; i++) {
         const uint m = m0 + i;
         if (m < M) {
             [[unroll]] for (int j = 0; j < TNV; j++) {
                 const uint c4 = n0 / 4 + j * 8 + lane;
-                if (c4 < N4) C4[b * strideC4 + m * ldc4 + c4] = sio_activate(acc[i][j] + bias[j], ACT);
+                if (c4 < N4) sio_store(b, m, c4, acc[i][j], N);
             }
         }
     }

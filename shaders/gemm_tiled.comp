@@ -1,24 +1,38 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : enable
-// C[b] = act(A[b] x B[b] + bias), fp32, the GPU-style variant: 64 x 64 output tiles staged through shared memory
-// in K-steps of 16, 16 x 16 threads with 4 x 4 outputs each. Same layout contract as gemm_lvp.comp (row pitches
-// in vec4, K padded with zeros). Correct everywhere; fast only where shared memory is on-chip (real GPUs).
-#include "common/activation.glsl"
-
+// C[b] = epilogue(A[b] x B[b]), fp32, the GPU-style variant: 64 x 64 output tiles staged through shared memory
+// in K-steps of 16, 16 x 16 threads with 4 x 4 outputs each. Same layout contract and epilogue as gemm_lvp.comp.
+// Correct everywhere; fast only where shared memory is on-chip (real GPUs).
 layout(local_size_x_id = 0, local_size_y_id = 1) in;  // 16 x 16
 layout(constant_id = 3) const uint ACT = 0;
 layout(constant_id = 4) const uint HAS_BIAS = 1;
+layout(constant_id = 5) const uint BIAS_PER_ROW = 0;
+layout(constant_id = 6) const uint HAS_RES = 0;
 
 layout(std430, binding = 0) readonly buffer A_ { float A[]; };
 layout(std430, binding = 1) readonly buffer B_ { float B[]; };
 layout(std430, binding = 2) readonly buffer Bias_ { float Bias[]; };
-layout(std430, binding = 3) writeonly buffer C_ { vec4 C4[]; };
+layout(std430, binding = 3) readonly buffer R_ { vec4 R4[]; };
+#if defined(PS_NCHW) || defined(PS_NHWC)
+layout(std430, binding = 4) writeonly buffer C_ { float Cf[]; };
+#else
+layout(std430, binding = 4) writeonly buffer C_ { vec4 C4[]; };
+#endif
 layout(push_constant) uniform PC {
     uint M, N, K4;
     uint lda4, ldb4, ldc4;
     uint strideA4, strideB4, strideC4;
+    uint c_base4;
+    uint r_base4, ldr4, strideR4;
+    uint ps_w, ps_p;
 };
+#define LOAD_BIAS4(i) vec4(Bias[(i) * 4], Bias[(i) * 4 + 1], Bias[(i) * 4 + 2], Bias[(i) * 4 + 3])
+#define LOAD_BIAS1(i) Bias[i]
+#define LOAD_RES4(i) R4[i]
+#define STORE4(i, v) C4[i] = (v)
+#define STORE1(i, x) Cf[i] = (x)
+#include "common/gemm_epilogue.glsl"
 
 #define TS 64
 #define KS 16
@@ -34,7 +48,6 @@ void main() {
     float acc[4][4];
     [[unroll]] for (int i = 0; i < 4; i++) [[unroll]] for (int j = 0; j < 4; j++) acc[i][j] = 0.0;
     for (uint k0 = 0; k0 < K; k0 += KS) {
-        // 1024 elements of each tile, 4 per thread.
         [[unroll]] for (int e = 0; e < 4; e++) {
             const uint idx = tid + e * 256;
             const uint am = idx / KS, ak = idx % KS;
@@ -53,11 +66,10 @@ void main() {
         }
         barrier();
     }
-    const uint n = n0 + tx * 4;
-    if (n >= ldb4 * 4 || n >= ((N + 3) / 4) * 4) return;
-    const vec4 bias = HAS_BIAS != 0 ? vec4(Bias[n], Bias[n + 1], Bias[n + 2], Bias[n + 3]) : vec4(0.0);
+    const uint c4 = (n0 + tx * 4) / 4;
+    if (c4 >= (N + 3) / 4) return;
     [[unroll]] for (int i = 0; i < 4; i++) {
         const uint m = m0 + ty * 4 + i;
-        if (m < M) C4[b * strideC4 + m * ldc4 + n / 4] = sio_activate(vec4(acc[i][0], acc[i][1], acc[i][2], acc[i][3]) + bias, ACT);
+        if (m < M) sio_store(b, m, c4, vec4(acc[i][0], acc[i][1], acc[i][2], acc[i][3]), N);
     }
 }

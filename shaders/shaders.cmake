@@ -1,5 +1,14 @@
 # Every shader variant: sio_shader(<registry name> <source> [DEFINES ...]).
-# Runtime choices (activation, bias, local size) are specialization constants, not variants.
-sio_shader(gemm_lvp gemm_lvp.comp)
-sio_shader(gemm_tiled gemm_tiled.comp)
+# Runtime choices (activation, bias, local size) are specialization constants; layouts that change the
+# declared buffer types are #define variants of the same source.
+foreach(v lvp tiled)
+  sio_shader(gemm_${v} gemm_${v}.comp)
+  sio_shader(gemm_${v}_ps_nchw gemm_${v}.comp DEFINES PS_NCHW=1)
+  sio_shader(gemm_${v}_ps_nhwc gemm_${v}.comp DEFINES PS_NHWC=1)
+endforeach()
 sio_shader(eltwise eltwise.comp)
+sio_shader(im2col im2col.comp)
+sio_shader(input_prep input_prep.comp)
+sio_shader(road_tokens road_tokens.comp)
+sio_shader(layernorm layernorm.comp)
+sio_shader(attention attention.comp)

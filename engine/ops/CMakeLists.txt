@@ -1,4 +1,4 @@
 # engine/ops: one file per op. An op records dispatches into a Recorder; it never allocates, submits or waits.
 sio_library(NAME sio_ops
-  SOURCES variant.cpp gemm.cpp eltwise.cpp
+  SOURCES variant.cpp gemm.cpp eltwise.cpp im2col.cpp conv2d.cpp transformer_ops.cpp
   PUBLIC_LINKS sio_vk)

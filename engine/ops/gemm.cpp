@@ -3,48 +3,82 @@
 namespace engine::ops {
 namespace {
 struct Push {
-    uint32_t M, N, K4, lda4, ldb4, ldc4, stride_a4, stride_b4, stride_c4;
+    uint32_t M, N, K4, lda4, ldb4, ldc4, stride_a4, stride_b4, stride_c4, c_base4, r_base4, ldr4, stride_r4, ps_w, ps_p;
 };
+
+std::string shader_name(Variant v, GemmOut out) {
+    std::string s = v == Variant::Cpu ? "gemm_lvp" : "gemm_tiled";
+    if (out == GemmOut::PixelShuffleNchw) s += "_ps_nchw";
+    if (out == GemmOut::PixelShuffleNhwc) s += "_ps_nhwc";
+    return s;
+}
+
+void require(bool ok, const char* what, const GemmArgs& g) {
+    if (!ok)
+        throw vk::Error(std::string("Gemm: ") + what + " (M=" + std::to_string(g.M) + " N=" + std::to_string(g.N) +
+                        " K=" + std::to_string(g.K) + ")");
+}
 }  // namespace
 
-Gemm::Gemm(vk::Context& ctx, Activation act, bool bias, Variant variant)
-    : variant_(resolve(variant, ctx.info())), has_bias_(bias) {
+Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(resolve(variant, ctx.info())), options_(o) {
+    if (o.residual && o.out != GemmOut::RowMajor) throw vk::Error("Gemm: a residual needs the row-major output");
     vk::KernelDesc d;
+    d.shader = shader_name(variant_, o.out);
     d.push_bytes = sizeof(Push);
-    d.spec = {static_cast<uint32_t>(act), bias ? 1u : 0u};
+    d.spec = {static_cast<uint32_t>(o.act), o.bias ? 1u : 0u, o.bias_per_row ? 1u : 0u, o.residual ? 1u : 0u};
     if (variant_ == Variant::Cpu) {
-        d.shader = "gemm_lvp";
-        d.bindings = {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::Storage};
+        d.bindings = {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4,
+                      vk::Binding::Storage};
         d.local_size = {64, 1, 1};
     } else {
-        d.shader = "gemm_tiled";
-        d.bindings = {vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage};
+        d.bindings = {vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage,
+                      vk::Binding::Storage};
         d.local_size = {16, 16, 1};
     }
     kernel_ = &ctx.kernels().get(d);
 }
 
+Gemm::Gemm(vk::Context& ctx, Activation act, bool bias, Variant variant)
+    : Gemm(ctx, GemmOptions{act, bias, false, false, GemmOut::RowMajor}, variant) {}
+
 void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferSlice& b, const vk::BufferSlice& bias,
-                  const vk::BufferSlice& c, const GemmArgs& g, const char* label) const {
-    if (g.M == 0 || g.N == 0 || g.K == 0) return;
+                  const vk::BufferSlice& c, const GemmArgs& g, const char* label, const vk::BufferSlice& residual) const {
+    if (g.M == 0 || g.N == 0 || g.K == 0 || g.batch == 0) return;
     const uint32_t lda = g.lda ? g.lda : pad4(g.K), ldb = g.ldb ? g.ldb : pad4(g.N), ldc = g.ldc ? g.ldc : pad4(g.N);
-    if (lda % 4 || ldb % 4 || ldc % 4 || g.stride_a % 4 || g.stride_b % 4 || g.stride_c % 4 || lda < pad4(g.K) ||
-        ldb < pad4(g.N) || ldc < pad4(g.N))
-        throw vk::Error("Gemm: pitches must be multiples of 4 floats and cover the padded width (M=" +
-                        std::to_string(g.M) + " N=" + std::to_string(g.N) + " K=" + std::to_string(g.K) + ")");
+    const uint32_t ldr = g.ldr ? g.ldr : ldc;
+    const bool ps = options_.out != GemmOut::RowMajor;
+    require(lda % 4 == 0 && ldb % 4 == 0 && ldc % 4 == 0 && ldr % 4 == 0, "pitches must be multiples of 4 floats", g);
+    require(g.stride_a % 4 == 0 && g.stride_b % 4 == 0 && g.stride_c % 4 == 0 && g.stride_r % 4 == 0 &&
+                g.c_base % 4 == 0 && g.r_base % 4 == 0,
+            "strides and offsets must be multiples of 4 floats", g);
+    require(lda >= pad4(g.K) && ldb >= pad4(g.N), "a pitch is narrower than its operand", g);
+    require(ps || ldc >= pad4(g.N), "the output pitch is narrower than N", g);
+    if (options_.out == GemmOut::PixelShuffleNchw) require(g.ps_w % 4 == 0 && g.ps_w > 0 && g.M % 4 == 0, "PixelShuffle NCHW needs ps_w % 4 == 0 and M % 4 == 0", g);
+    if (options_.out == GemmOut::PixelShuffleNhwc) require(g.ps_w > 0 && g.ps_p > 0 && g.N % 4 == 0, "PixelShuffle NHWC needs ps_w, ps_p and N % 4 == 0", g);
     const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + uint64_t(g.M) * lda) * 4;
     const uint64_t need_b = (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;
-    const uint64_t need_c = (uint64_t(g.batch - 1) * g.stride_c + uint64_t(g.M) * ldc) * 4;
-    if (a.size < need_a || b.size < need_b || c.size < need_c || (has_bias_ && bias.size < pad4(g.N) * 4u))
-        throw vk::Error("Gemm: a buffer is smaller than its operand (M=" + std::to_string(g.M) + " N=" +
-                        std::to_string(g.N) + " K=" + std::to_string(g.K) + ")");
-    const Push p{g.M, g.N, pad4(g.K) / 4, lda / 4, ldb / 4, ldc / 4, g.stride_a / 4, g.stride_b / 4, g.stride_c / 4};
-    // Without a bias the binding still needs a valid buffer; it is never read.
-    const vk::BufferSlice bias_or_any = has_bias_ ? bias : b;
+    require(a.size >= need_a && b.size >= need_b, "A or B is smaller than its operand", g);
+    if (!ps) {
+        const uint64_t need_c = (g.c_base + uint64_t(g.batch - 1) * g.stride_c + uint64_t(g.M - 1) * ldc + pad4(g.N)) * 4;
+        require(c.size >= need_c, "C is smaller than its operand", g);
+    }
+    if (options_.bias) {
+        const uint32_t len = options_.bias_per_row ? g.M : g.N;
+        require(bias.size >= pad4(len) * 4u, "the bias is shorter than its operand", g);
+    }
+    if (options_.residual) {
+        const uint64_t need_r = (g.r_base + uint64_t(g.batch - 1) * g.stride_r + uint64_t(g.M - 1) * ldr + pad4(g.N)) * 4;
+        require(residual.size >= need_r, "the residual is smaller than its operand", g);
+    }
+    const Push p{g.M,           g.N,           pad4(g.K) / 4, lda / 4,       ldb / 4,  ldc / 4,  g.stride_a / 4, g.stride_b / 4,
+                 g.stride_c / 4, g.c_base / 4, g.r_base / 4,  ldr / 4,       g.stride_r / 4, g.ps_w, g.ps_p};
+    // Unused bindings still need a valid buffer; they are never read.
+    const vk::BufferSlice bias_or_any = options_.bias ? bias : b;
+    const vk::BufferSlice res_or_any = options_.residual ? residual : b;
     std::array<uint32_t, 3> groups{};
     if (variant_ == Variant::Cpu) groups = {div_up(g.N, 128), div_up(g.M, 8 * 16), g.batch};
     else groups = {div_up(g.N, 64), div_up(g.M, 64), g.batch};
-    rec.dispatch(*kernel_, {a, b, bias_or_any, c}, p, groups, label);
+    rec.dispatch(*kernel_, {a, b, bias_or_any, res_or_any, c}, p, groups, label);
 }
 
 }  // namespace engine::ops

@@ -1,3 +1,4 @@
 # CPU references of every SIO-Net op: plain loops, fp32 storage, double accumulation. No Vulkan here.
 sio_library(NAME sio_reference
-  SOURCES tensor.cpp activation.cpp gemm.cpp conv.cpp norm.cpp attention.cpp layout.cpp)
+  SOURCES tensor.cpp activation.cpp gemm.cpp conv.cpp norm.cpp attention.cpp layout.cpp parallel.cpp embed.cpp
+  PRIVATE_LINKS Threads::Threads)

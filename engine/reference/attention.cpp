@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/reference/gemm.h"
+#include "engine/reference/parallel.h"
 
 namespace engine::reference {
 namespace {
@@ -31,34 +32,33 @@ Tensor scaled_dot_product_attention(const Tensor& q, const Tensor& k, const Tens
     const int64_t n = q.dim(0), t = q.dim(1), d = q.dim(2), dh = d / heads;
     const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
     Tensor out(q.shape);
-    std::vector<double> p(static_cast<size_t>(t));
-    std::vector<double> acc(static_cast<size_t>(dh));
-    for (int64_t b = 0; b < n; ++b) {
-        const int64_t base = b * t * d;
-        for (int64_t h = 0; h < heads; ++h) {
-            const int64_t col = h * dh;
-            for (int64_t i = 0; i < t; ++i) {
-                const float* qi = q.ptr() + base + i * d + col;
-                double m = -INFINITY;
-                for (int64_t j = 0; j < t; ++j) {
-                    const float* kj = k.ptr() + base + j * d + col;
-                    double s = 0.0;
-                    for (int64_t c = 0; c < dh; ++c) s += static_cast<double>(qi[c]) * kj[c];
-                    p[j] = s * scale;
-                    m = std::max(m, p[j]);
-                }
-                double sum = 0.0;
-                for (int64_t j = 0; j < t; ++j) sum += (p[j] = std::exp(p[j] - m));
-                std::fill(acc.begin(), acc.end(), 0.0);
-                for (int64_t j = 0; j < t; ++j) {
-                    const float* vj = v.ptr() + base + j * d + col;
-                    for (int64_t c = 0; c < dh; ++c) acc[c] += p[j] * vj[c];
-                }
-                float* oi = out.ptr() + base + i * d + col;
-                for (int64_t c = 0; c < dh; ++c) oi[c] = static_cast<float>(acc[c] / sum);
+    // One (sample, head, query row) per work item.
+    parallel_for(n * heads * t, [&](int64_t w0, int64_t w1) {
+        std::vector<double> p(static_cast<size_t>(t));
+        std::vector<double> acc(static_cast<size_t>(dh));
+        for (int64_t item = w0; item < w1; ++item) {
+            const int64_t b = item / (heads * t), h = item / t % heads, i = item % t;
+            const int64_t base = b * t * d, col = h * dh;
+            const float* qi = q.ptr() + base + i * d + col;
+            double m = -INFINITY;
+            for (int64_t j = 0; j < t; ++j) {
+                const float* kj = k.ptr() + base + j * d + col;
+                double s = 0.0;
+                for (int64_t c = 0; c < dh; ++c) s += static_cast<double>(qi[c]) * kj[c];
+                p[j] = s * scale;
+                m = std::max(m, p[j]);
             }
+            double sum = 0.0;
+            for (int64_t j = 0; j < t; ++j) sum += (p[j] = std::exp(p[j] - m));
+            std::fill(acc.begin(), acc.end(), 0.0);
+            for (int64_t j = 0; j < t; ++j) {
+                const float* vj = v.ptr() + base + j * d + col;
+                for (int64_t c = 0; c < dh; ++c) acc[c] += p[j] * vj[c];
+            }
+            float* oi = out.ptr() + base + i * d + col;
+            for (int64_t c = 0; c < dh; ++c) oi[c] = static_cast<float>(acc[c] / sum);
         }
-    }
+    });
     return out;
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/reference/layout.h"
+#include "engine/reference/parallel.h"
 
 namespace engine::reference {
 namespace {
@@ -42,9 +43,10 @@ Tensor conv2d(const Tensor& x, const Tensor& w, const Tensor* bias, int64_t stri
     const int64_t oh = (h + 2 * pad - kh) / stride + 1, ow = (wd + 2 * pad - kw) / stride + 1;
     Tensor y({n, oc, oh, ow});
     // One output plane at a time in double; each weight tap sweeps the plane with a contiguous inner loop.
-    std::vector<double> acc(static_cast<size_t>(oh * ow));
-    for (int64_t b = 0; b < n; ++b) {
-        for (int64_t o = 0; o < oc; ++o) {
+    parallel_for(n * oc, [&](int64_t p0, int64_t p1) {
+        std::vector<double> acc(static_cast<size_t>(oh * ow));
+        for (int64_t plane_index = p0; plane_index < p1; ++plane_index) {
+            const int64_t b = plane_index / oc, o = plane_index % oc;
             std::fill(acc.begin(), acc.end(), bias ? bias->data[o] : 0.0);
             for (int64_t i = 0; i < c; ++i) {
                 const float* plane = x.ptr() + ((b * c + i) * h) * wd;
@@ -63,10 +65,10 @@ Tensor conv2d(const Tensor& x, const Tensor& w, const Tensor* bias, int64_t stri
                     }
                 }
             }
-            float* out = y.ptr() + (b * oc + o) * oh * ow;
+            float* out = y.ptr() + plane_index * oh * ow;
             for (int64_t k = 0; k < oh * ow; ++k) out[k] = static_cast<float>(activate(acc[k], act));
         }
-    }
+    });
     return y;
 }
 
@@ -83,9 +85,10 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& w, const Tensor* bias, in
     check_vec(bias, oc, "conv_transpose2d bias");
     Tensor y({n, oc, oh, ow});
     // Scatter form: every input pixel adds its weighted kernel into the output plane.
-    std::vector<double> acc(static_cast<size_t>(oh * ow));
-    for (int64_t b = 0; b < n; ++b) {
-        for (int64_t o = 0; o < oc; ++o) {
+    parallel_for(n * oc, [&](int64_t p0, int64_t p1) {
+        std::vector<double> acc(static_cast<size_t>(oh * ow));
+        for (int64_t plane_index = p0; plane_index < p1; ++plane_index) {
+            const int64_t b = plane_index / oc, o = plane_index % oc;
             std::fill(acc.begin(), acc.end(), bias ? bias->data[o] : 0.0);
             for (int64_t i = 0; i < ic; ++i) {
                 const float* plane = x.ptr() + ((b * ic + i) * h) * wd;
@@ -103,10 +106,10 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& w, const Tensor* bias, in
                     }
                 }
             }
-            float* out = y.ptr() + (b * oc + o) * oh * ow;
+            float* out = y.ptr() + plane_index * oh * ow;
             for (int64_t k = 0; k < oh * ow; ++k) out[k] = static_cast<float>(acc[k]);
         }
-    }
+    });
     return y;
 }
 

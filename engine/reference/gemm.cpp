@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "engine/reference/parallel.h"
+
 namespace engine::reference {
 namespace {
 
@@ -22,18 +24,20 @@ Tensor gemm(const Tensor& a, const Tensor& b, const Tensor* bias, const Activati
     check_bias(bias, n, "gemm");
     Tensor c({m, n});
     // Row of C accumulated in double, walking B row by row so that the inner loop is contiguous.
-    std::vector<double> acc(static_cast<size_t>(n));
-    for (int64_t i = 0; i < m; ++i) {
-        for (int64_t j = 0; j < n; ++j) acc[j] = bias ? bias->data[j] : 0.0;
-        const float* a_row = a.ptr() + i * k;
-        for (int64_t p = 0; p < k; ++p) {
-            const double aip = a_row[p];
-            const float* b_row = b.ptr() + p * n;
-            for (int64_t j = 0; j < n; ++j) acc[j] += aip * b_row[j];
+    parallel_for(m, [&](int64_t i0, int64_t i1) {
+        std::vector<double> acc(static_cast<size_t>(n));
+        for (int64_t i = i0; i < i1; ++i) {
+            for (int64_t j = 0; j < n; ++j) acc[j] = bias ? bias->data[j] : 0.0;
+            const float* a_row = a.ptr() + i * k;
+            for (int64_t p = 0; p < k; ++p) {
+                const double aip = a_row[p];
+                const float* b_row = b.ptr() + p * n;
+                for (int64_t j = 0; j < n; ++j) acc[j] += aip * b_row[j];
+            }
+            float* c_row = c.ptr() + i * n;
+            for (int64_t j = 0; j < n; ++j) c_row[j] = static_cast<float>(activate(acc[j], act));
         }
-        float* c_row = c.ptr() + i * n;
-        for (int64_t j = 0; j < n; ++j) c_row[j] = static_cast<float>(activate(acc[j], act));
-    }
+    });
     return c;
 }
 
@@ -51,16 +55,18 @@ Tensor linear(const Tensor& x, const Tensor& w, const Tensor* b, const Activatio
     int64_t rows = 1;
     for (int64_t d = 0; d + 1 < x.rank(); ++d) rows *= x.dim(d);
     // Both x rows and W rows are contiguous in the torch layout: each output is one dot product.
-    for (int64_t r = 0; r < rows; ++r) {
-        const float* xr = x.ptr() + r * in;
-        float* yr = y.ptr() + r * out;
-        for (int64_t o = 0; o < out; ++o) {
-            const float* wr = w.ptr() + o * in;
-            double s = b ? b->data[o] : 0.0;
-            for (int64_t i = 0; i < in; ++i) s += static_cast<double>(xr[i]) * wr[i];
-            yr[o] = static_cast<float>(activate(s, act));
+    parallel_for(rows, [&](int64_t r0, int64_t r1) {
+        for (int64_t r = r0; r < r1; ++r) {
+            const float* xr = x.ptr() + r * in;
+            float* yr = y.ptr() + r * out;
+            for (int64_t o = 0; o < out; ++o) {
+                const float* wr = w.ptr() + o * in;
+                double s = b ? b->data[o] : 0.0;
+                for (int64_t i = 0; i < in; ++i) s += static_cast<double>(xr[i]) * wr[i];
+                yr[o] = static_cast<float>(activate(s, act));
+            }
         }
-    }
+    });
     return y;
 }
 

@@ -78,7 +78,8 @@ TEST(Conv2d, MatchesDirectSumOnOddShapes) {
     struct Case { int64_t n, c, o, h, w, k, s, p; };
     const Case cases[] = {{1, 1, 1, 1, 1, 1, 1, 0},  {1, 3, 5, 7, 7, 3, 1, 1},  {2, 7, 13, 13, 11, 3, 2, 1},
                           {1, 5, 3, 13, 13, 5, 2, 2}, {1, 2, 3, 63, 65, 3, 2, 1}, {1, 1, 2, 65, 63, 3, 1, 1},
-                          {2, 3, 4, 16, 16, 4, 4, 0}, {1, 4, 6, 9, 9, 2, 1, 0}};
+                          {2, 3, 4, 16, 16, 4, 4, 0}, {1, 4, 6, 9, 9, 2, 1, 0},  {1, 2, 3, 7, 9, 3, 2, 2},
+                          {1, 1, 1, 2, 3, 1, 3, 1}};
     for (const Case& c : cases) {
         const Tensor x = random_tensor({c.n, c.c, c.h, c.w}, rng);
         const Tensor w = random_tensor({c.o, c.c, c.k, c.k}, rng);

@@ -52,3 +52,29 @@ TEST(Layout, FlattenKeepsBatchAndOrder) {
 
 }  // namespace
 }  // namespace engine::reference
+
+#include "engine/reference/embed.h"
+
+namespace engine::reference {
+namespace {
+
+TEST(Embed, RoadTokensAreScaledCoefficientTimesWeightPlusBias) {
+    const std::vector<float> coeffs{2.0f, -1.0f, 0.5f, 0.0f, 1.0f, 3.0f};  // 2 samples x 3
+    const Tensor w({3, 2}, std::vector<float>{1, 2, 3, 4, 5, 6}), b({3, 2}, std::vector<float>{0.5f, 0, 0, 0, 0, -1});
+    const Tensor t = road_token_embed(coeffs, 2, {1.0, 2.0, 0.5}, w, b);
+    ASSERT_EQ(t.shape, (Shape{2, 3, 2}));
+    // sample 0: 2 * [1 2] + [0.5 0]; -2 * [3 4]; 0.25 * [5 6] + [0 -1]
+    EXPECT_EQ(t.data, (std::vector<float>{2.5f, 4, -6, -8, 1.25f, 0.5f, 0.5f, 0, 6, 8, 7.5f, 8}));
+    EXPECT_THROW(road_token_embed(coeffs, 3, {1.0, 2.0, 0.5}, w, b), Error);
+}
+
+TEST(Embed, PositionTableIsAddedToEverySample) {
+    Tensor tokens({2, 2, 2}, 1.0f);
+    add_position_embed(tokens, Tensor({2, 2}, std::vector<float>{0, 1, 2, 3}));
+    EXPECT_EQ(tokens.data, (std::vector<float>{1, 2, 3, 4, 1, 2, 3, 4}));
+    EXPECT_THROW(add_position_embed(tokens, Tensor({3, 2})), Error);
+    EXPECT_THROW(add_inplace(tokens, Tensor({2, 2})), Error);
+}
+
+}  // namespace
+}  // namespace engine::reference

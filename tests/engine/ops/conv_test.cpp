@@ -1,0 +1,145 @@
+#include "engine/ops/conv2d.h"
+#include "engine/reference/conv.h"
+#include "vk_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace engine;
+namespace ref = engine::reference;
+using ops::FeatureLayout;
+using ops::FeatureView;
+
+namespace {
+
+ref::Tensor random_tensor(ref::Shape shape, std::mt19937& rng) {
+    std::uniform_real_distribution<float> d(-1.0f, 1.0f);
+    ref::Tensor t(std::move(shape));
+    for (float& v : t.data) v = d(rng);
+    return t;
+}
+
+// Places an NCHW tensor in a buffer through a view (other floats stay as `fill`).
+std::vector<float> place(const ref::Tensor& x, const FeatureView& v, size_t floats, float fill = 0.0f) {
+    std::vector<float> buf(floats, fill);
+    const int64_t n = x.dim(0), c = x.dim(1), hw = x.dim(2) * x.dim(3);
+    for (int64_t t = 0; t < n; ++t)
+        for (int64_t ch = 0; ch < c; ++ch)
+            for (int64_t p = 0; p < hw; ++p) {
+                const size_t i = v.layout == FeatureLayout::Nchw ? v.base + t * v.tile_stride + ch * v.cpitch + p
+                                                                 : v.base + t * v.tile_stride + p * v.cpitch + ch;
+                buf[i] = x.data[((t * c) + ch) * hw + p];
+            }
+    return buf;
+}
+
+ref::Tensor extract(const std::vector<float>& buf, const FeatureView& v, ref::Shape shape) {
+    ref::Tensor y(shape);
+    const int64_t n = shape[0], c = shape[1], hw = shape[2] * shape[3];
+    for (int64_t t = 0; t < n; ++t)
+        for (int64_t ch = 0; ch < c; ++ch)
+            for (int64_t p = 0; p < hw; ++p) {
+                const size_t i = v.layout == FeatureLayout::Nchw ? v.base + t * v.tile_stride + ch * v.cpitch + p
+                                                                 : v.base + t * v.tile_stride + p * v.cpitch + ch;
+                y.data[((t * c) + ch) * hw + p] = buf[i];
+            }
+    return y;
+}
+
+struct ConvCase {
+    const char* name;
+    uint32_t tiles, ic, oc, h, w, kernel, stride, pad;
+    FeatureLayout in_layout, out_layout;
+    bool ps;
+    ops::Activation act;
+    ref::Activation ref_act;
+    uint32_t out_extra_channels;  // the output is one part of a wider (concatenated) buffer
+};
+
+void run(const ConvCase& c, ops::Variant variant) {
+    vk::Context& ctx = sio_test::context();
+    std::mt19937 rng(c.ic * 131 + c.oc);
+    const ref::Tensor x = random_tensor({c.tiles, c.ic, c.h, c.w}, rng);
+    const ref::Tensor w = random_tensor({c.oc, c.ic, c.kernel, c.kernel}, rng);
+    const ref::Tensor b = random_tensor({c.oc}, rng);
+    ref::Tensor want = ref::conv2d(x, w, &b, c.stride, c.pad, {c.ps ? ref::Activation::none : c.ref_act});
+    if (c.ps) {
+        want = ref::pixel_shuffle(want, 2);
+        ref::activate_inplace(want, {c.ref_act});
+    }
+    const uint32_t oc_out = static_cast<uint32_t>(want.dim(1)), oh = static_cast<uint32_t>(want.dim(2)),
+                   ow = static_cast<uint32_t>(want.dim(3));
+
+    ops::ConvSpec s;
+    const uint32_t in_extra = 3;  // the input also sits inside a wider buffer
+    s.in.layout = c.in_layout, s.in.channels = c.ic, s.in.height = c.h, s.in.width = c.w;
+    if (c.in_layout == FeatureLayout::Nchw) {
+        s.in.cpitch = c.h * c.w, s.in.base = in_extra * c.h * c.w, s.in.tile_stride = (c.ic + in_extra) * c.h * c.w;
+    } else {
+        s.in.cpitch = c.ic + in_extra, s.in.base = in_extra, s.in.tile_stride = c.h * c.w * (c.ic + in_extra) + 8;
+    }
+    s.geometry = {c.kernel, c.stride, c.pad};
+    s.out_channels = c.oc, s.pixel_shuffle = c.ps, s.act = c.act;
+    const uint32_t ctot = oc_out + c.out_extra_channels;
+    s.out.layout = c.out_layout;
+    if (c.out_layout == FeatureLayout::Nchw) {
+        s.out.cpitch = ops::pad4(oh * ow), s.out.base = c.out_extra_channels * s.out.cpitch, s.out.tile_stride = ctot * s.out.cpitch;
+    } else {
+        s.out.cpitch = ops::pad4(ctot), s.out.base = c.out_extra_channels, s.out.tile_stride = oh * ow * s.out.cpitch;
+    }
+    const ops::Conv2d conv(ctx, s, variant);
+    ASSERT_EQ(conv.out_height(), oh);
+    ASSERT_EQ(conv.out_width(), ow);
+
+    const size_t in_floats = size_t(c.tiles) * s.in.tile_stride + 16, out_floats = size_t(c.tiles) * s.out.tile_stride + 16;
+    const std::vector<float> hx = place(x, s.in, in_floats, 7.0f);  // garbage outside the view must not leak in
+    const std::vector<float> hw = conv.pack_weights(w.data), hb = conv.pack_bias(b.data);
+    vk::Arena arena(ctx);
+    const auto dx = arena.allocate(hx.size() * 4), dw = arena.allocate(hw.size() * 4), db = arena.allocate(hb.size() * 4),
+               ds = arena.allocate(conv.scratch_bytes(c.tiles)), dy = arena.allocate(out_floats * 4);
+    vk::upload(ctx, dx, hx.data(), hx.size() * 4);
+    vk::upload(ctx, dw, hw.data(), hw.size() * 4);
+    vk::upload(ctx, db, hb.data(), hb.size() * 4);
+    std::vector<float> sentinel(out_floats, -99.0f);
+    vk::upload(ctx, dy, sentinel.data(), sentinel.size() * 4);
+    vk::Recorder rec(ctx);
+    rec.begin();
+    conv.record(rec, dx, dw, db, ds, dy, c.tiles);
+    rec.run();
+    std::vector<float> hy(out_floats);
+    vk::download(ctx, dy, hy.data(), hy.size() * 4);
+    const ref::Tensor got = extract(hy, s.out, want.shape);
+    double max_diff = 0.0;
+    for (int64_t i = 0; i < want.numel(); ++i) max_diff = std::max(max_diff, double(std::abs(got.data[i] - want.data[i])));
+    EXPECT_LE(max_diff, 1e-4) << c.name << " (" << ops::variant_name(variant) << ")";
+    // The other channels of the shared output buffer are untouched.
+    if (c.out_extra_channels > 0) {
+        const size_t probe = c.out_layout == FeatureLayout::Nchw ? 0 : 0;
+        EXPECT_EQ(hy[probe], -99.0f) << c.name << ": wrote outside its channel range";
+    }
+}
+
+const ConvCase kCases[] = {
+    {"nchw s1 odd", 2, 5, 7, 13, 17, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0},
+    {"nchw s2 encoder", 2, 3, 16, 32, 32, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 0},
+    {"nchw->nhwc", 3, 6, 20, 8, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::Relu, ref::Activation::relu, 4},
+    {"nhwc->nchw s2", 2, 12, 9, 16, 16, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 5},
+    {"nhwc->nhwc", 2, 8, 12, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::Gelu, ref::Activation::gelu, 0},
+    {"pixel shuffle nchw", 2, 8, 12, 16, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 2},
+    {"pixel shuffle nhwc", 3, 16, 32, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, true, ops::Activation::Relu, ref::Activation::relu, 8},
+    {"patch embed", 2, 3, 24, 32, 32, 4, 4, 0, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::None, ref::Activation::none, 0},
+    {"1x1", 1, 7, 5, 9, 12, 1, 1, 0, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0},
+};
+
+}  // namespace
+
+class ConvVariants : public ::testing::TestWithParam<ops::Variant> {};
+
+TEST_P(ConvVariants, MatchesReferenceAcrossLayoutsStridesAndPixelShuffle) {
+    for (const ConvCase& c : kCases) run(c, GetParam());
+}
+
+INSTANTIATE_TEST_SUITE_P(AllVariants, ConvVariants, ::testing::Values(ops::Variant::Cpu, ops::Variant::Gpu),
+                         [](const auto& info) { return std::string(ops::variant_name(info.param)); });
