@@ -74,6 +74,9 @@ void Recorder::begin() {
         vkCmdResetQueryPool(cmd_, queries_.get(), 0, max_timestamps_);
         vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_.get(), timestamp_count_++);
     }
+    // Orders this buffer after everything submitted before it on the queue: sessions replay buffers that share
+    // activation memory, so the next batch must not overwrite what the previous one still reads.
+    emit_barrier();
     recording_ = true;
 }
 

@@ -1,0 +1,83 @@
+#include "engine/session/session.h"
+#include "vk_env.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+using namespace engine;
+
+namespace {
+
+struct Tiles {
+    std::vector<uint8_t> rgb;
+    std::vector<float> coeffs;
+    model::TileBatch batch(int64_t n, int64_t first = 0, int64_t size = 256) const {
+        const size_t px = size_t(size) * size * 3;
+        return {n, std::span<const uint8_t>(rgb.data() + first * px, n * px), std::span<const float>(coeffs.data() + first * 3, n * 3)};
+    }
+};
+
+// Road-like tiles: a bright band with lane marks on dark asphalt, masked to zero outside the road.
+Tiles make_tiles(int64_t n, int64_t size, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> noise(0, 40);
+    std::uniform_real_distribution<float> c(-1.0f, 1.0f);
+    Tiles t;
+    t.rgb.resize(size_t(n) * size * size * 3);
+    for (int64_t k = 0; k < n; ++k) {
+        const int64_t y0 = size / 4 + k * 7 % (size / 4);
+        for (int64_t y = 0; y < size; ++y)
+            for (int64_t x = 0; x < size; ++x) {
+                uint8_t* p = &t.rgb[((k * size + y) * size + x) * 3];
+                const bool road = y >= y0 && y < y0 + size / 2;
+                const bool mark = road && (y - y0) % (size / 8) == 0 && (x / 12) % 2 == 0;
+                for (int ch = 0; ch < 3; ++ch)
+                    p[ch] = road ? static_cast<uint8_t>(mark ? 230 - noise(rng) : 70 + noise(rng)) : 0;
+            }
+        for (int i = 0; i < 3; ++i) t.coeffs.push_back(c(rng));
+    }
+    return t;
+}
+
+double max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
+    double m = 0.0;
+    for (size_t i = 0; i < a.size(); ++i) m = std::max(m, double(std::abs(a[i] - b[i])));
+    return m;
+}
+
+void compare(const model::Weights& w, uint32_t batch, uint32_t max_batch, double tol) {
+    vk::Context& ctx = sio_test::context();
+    const Tiles tiles = make_tiles(batch, w.config.image_size, 7 + batch);
+    model::ForwardOptions fo;
+    fo.fold_batch_norm = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    const reference::Tensor want = model::forward(w, tiles.batch(batch, 0, w.config.image_size), fo);
+    const auto t1 = std::chrono::steady_clock::now();
+    session::SessionOptions so;
+    so.max_batch = max_batch;
+    session::Session s(ctx, w, so);
+    std::vector<float> got(s.output_floats(batch));
+    s.run(tiles.batch(batch, 0, w.config.image_size), got);
+    const auto t2 = std::chrono::steady_clock::now();
+    ASSERT_EQ(got.size(), want.data.size());
+    const double diff = max_abs_diff(got, want.data);
+    EXPECT_LE(diff, tol) << w.config.name << " batch " << batch;
+    std::printf("[ info ] %s batch %u: max |vulkan - reference| = %.3g (reference %.1f s, session incl. setup %.1f s)\n",
+                w.config.name.c_str(), batch, diff, std::chrono::duration<double>(t1 - t0).count(),
+                std::chrono::duration<double>(t2 - t1).count());
+}
+
+}  // namespace
+
+TEST(Session, LiteMatchesTheReferenceForwardAtBatch1) {
+    const model::Weights w = model::random_weights(model::lite_config(), 11);
+    compare(w, 1, 1, 1e-4);
+}
+
+TEST(Session, LiteMatchesTheReferenceForwardAtBatch8) {
+    const model::Weights w = model::random_weights(model::lite_config(), 12);
+    compare(w, 8, 8, 1e-4);
+}
