@@ -18,7 +18,7 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
       ow_(s.geometry.out_w(s.in.width)),
       pixels_(oh_ * ow_),
       k_(s.in.channels * s.geometry.kernel * s.geometry.kernel),
-      im2col_(ctx, s.in.layout, s.out.layout == FeatureLayout::Nhwc),
+      im2col_(ctx, s.in.layout, s.out.layout == FeatureLayout::Nhwc, s.geometry.kernel, oh_, ow_),
       gemm_(ctx, gemm_options(s), variant) {
     if (s.pixel_shuffle && s.out_channels % 4) throw vk::Error("Conv2d: PixelShuffle(2) needs out_channels % 4 == 0");
     if (s.out.layout == FeatureLayout::Nchw && (s.out.cpitch % 4 || s.out.cpitch < (s.pixel_shuffle ? 4 : 1) * pixels_))
@@ -63,7 +63,7 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
     const FeatureView& o = spec_.out;
     GemmArgs g;
     if (o.layout == FeatureLayout::Nchw) {
-        im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(pixels_), "im2col");
+        im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(pixels_), (std::string(label) + ".im2col").c_str());
         g.M = spec_.out_channels, g.N = pixels_, g.K = k_;
         g.lda = pad4(k_), g.ldb = pad4(pixels_), g.ldc = o.cpitch;
         g.batch = tiles, g.stride_a = 0, g.stride_b = pad4(k_) * pad4(pixels_), g.stride_c = o.tile_stride;
@@ -71,7 +71,7 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
         if (spec_.pixel_shuffle) g.ps_w = ow_;
         gemm_.record(rec, weights, scratch, bias, y, g, label);
     } else {
-        im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(k_), "im2col");
+        im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(k_), (std::string(label) + ".im2col").c_str());
         const uint32_t out_pixels = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
         if (o.tile_stride != out_pixels * o.cpitch)
             throw vk::Error("Conv2d: an NHWC output's tiles must be contiguous (tile_stride = pixels x pitch)");

@@ -25,7 +25,9 @@ class Im2col {
 public:
     // p_major: rows are output pixels (all tiles stacked), columns the K = C * k * k taps; otherwise rows are
     // taps and columns pixels, one matrix per tile.
-    Im2col(vk::Context& ctx, FeatureLayout input, bool p_major);
+    // The kernel is specialized for one kernel size and output map size (its index arithmetic divides by
+    // constants only: CPU devices have no SIMD integer divide).
+    Im2col(vk::Context& ctx, FeatureLayout input, bool p_major, uint32_t kernel_size, uint32_t out_h, uint32_t out_w);
     // K-major: out holds tiles x pad4(K) x ld floats, ld >= pad4(OH*OW). P-major: tiles*OH*OW x ld, ld >= pad4(K).
     void record(vk::Recorder& rec, const vk::BufferSlice& x, const FeatureView& view, const ConvGeometry& conv,
                 uint32_t tiles, const vk::BufferSlice& out, uint32_t ld, const char* label = "im2col") const;
@@ -33,6 +35,7 @@ public:
 private:
     FeatureLayout input_;
     bool p_major_;
+    uint32_t kernel_size_, out_h_, out_w_;
     const vk::Kernel* kernel_;
 };
 

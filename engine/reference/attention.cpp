@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/reference/dot.h"
 #include "engine/reference/gemm.h"
 #include "engine/reference/parallel.h"
 
@@ -21,6 +22,19 @@ Tensor columns(const Tensor& x, int64_t first, int64_t count) {
     return y;
 }
 
+// [N, T, D] -> [N, heads, T, D / heads].
+Tensor by_head(const Tensor& x, int64_t heads) {
+    const int64_t n = x.dim(0), t = x.dim(1), d = x.dim(2), dh = d / heads;
+    Tensor y({n, heads, t, dh});
+    for (int64_t b = 0; b < n; ++b)
+        for (int64_t j = 0; j < t; ++j)
+            for (int64_t h = 0; h < heads; ++h) {
+                const float* src = x.ptr() + (b * t + j) * d + h * dh;
+                std::copy(src, src + dh, y.ptr() + ((b * heads + h) * t + j) * dh);
+            }
+    return y;
+}
+
 }  // namespace
 
 Tensor scaled_dot_product_attention(const Tensor& q, const Tensor& k, const Tensor& v, int64_t heads) {
@@ -32,27 +46,28 @@ Tensor scaled_dot_product_attention(const Tensor& q, const Tensor& k, const Tens
     const int64_t n = q.dim(0), t = q.dim(1), d = q.dim(2), dh = d / heads;
     const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
     Tensor out(q.shape);
+    // Keys and values regrouped per (sample, head) as contiguous [T, dh] blocks, so that the sweep over all
+    // keys of one query streams memory instead of striding across the other heads' columns.
+    const Tensor kh = by_head(k, heads), vh = by_head(v, heads);
     // One (sample, head, query row) per work item.
     parallel_for(n * heads * t, [&](int64_t w0, int64_t w1) {
         std::vector<double> p(static_cast<size_t>(t));
         std::vector<double> acc(static_cast<size_t>(dh));
         for (int64_t item = w0; item < w1; ++item) {
             const int64_t b = item / (heads * t), h = item / t % heads, i = item % t;
-            const int64_t base = b * t * d, col = h * dh;
+            const int64_t base = b * t * d, col = h * dh, head_base = (b * heads + h) * t * dh;
             const float* qi = q.ptr() + base + i * d + col;
             double m = -INFINITY;
             for (int64_t j = 0; j < t; ++j) {
-                const float* kj = k.ptr() + base + j * d + col;
-                double s = 0.0;
-                for (int64_t c = 0; c < dh; ++c) s += static_cast<double>(qi[c]) * kj[c];
-                p[j] = s * scale;
+                const float* kj = kh.ptr() + head_base + j * dh;
+                p[j] = dot_double(qi, kj, dh) * scale;
                 m = std::max(m, p[j]);
             }
             double sum = 0.0;
             for (int64_t j = 0; j < t; ++j) sum += (p[j] = std::exp(p[j] - m));
             std::fill(acc.begin(), acc.end(), 0.0);
             for (int64_t j = 0; j < t; ++j) {
-                const float* vj = v.ptr() + base + j * d + col;
+                const float* vj = vh.ptr() + head_base + j * dh;
                 for (int64_t c = 0; c < dh; ++c) acc[c] += p[j] * vj[c];
             }
             float* oi = out.ptr() + base + i * d + col;

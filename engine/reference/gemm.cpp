@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "engine/reference/dot.h"
 #include "engine/reference/parallel.h"
 
 namespace engine::reference {
@@ -61,8 +62,7 @@ Tensor linear(const Tensor& x, const Tensor& w, const Tensor* b, const Activatio
             float* yr = y.ptr() + r * out;
             for (int64_t o = 0; o < out; ++o) {
                 const float* wr = w.ptr() + o * in;
-                double s = b ? b->data[o] : 0.0;
-                for (int64_t i = 0; i < in; ++i) s += static_cast<double>(xr[i]) * wr[i];
+                const double s = (b ? b->data[o] : 0.0) + dot_double(xr, wr, in);
                 yr[o] = static_cast<float>(activate(s, act));
             }
         }

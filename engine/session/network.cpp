@@ -84,7 +84,7 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
     for (int i = 0; i < 3; ++i)
         mean[i] = float(c.input_mean[i]), sd[i] = float(c.input_std[i]), scale[i] = float(c.road_coeff_scale[i]);
     input_prep_ = std::make_unique<ops::InputPrep>(ctx, mean, sd);
-    patchify_ = std::make_unique<ops::Im2col>(ctx, FeatureLayout::Nchw, true);
+    patchify_ = std::make_unique<ops::Im2col>(ctx, FeatureLayout::Nchw, true, u32(c.patch_size), grid_, grid_);
     const bool pos = c.pos_encoding == model::PosEncoding::learned;
     gemm_bias_res_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{ops::Activation::None, true, false, true, ops::GemmOut::RowMajor}, variant_);
     gemm_bias_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{ops::Activation::None, true, false, false, ops::GemmOut::RowMajor}, variant_);

@@ -1,0 +1,133 @@
+// Per-op benchmarks at SIO-Net shapes: 3x3 convolutions (im2col + GEMM), linear layers, fused attention.
+// GFLOP/s from device timestamps after a warm-up. Run: build/bench/engine/bench_layers
+#include "engine/ops/conv2d.h"
+#include "engine/ops/gemm.h"
+#include "engine/ops/transformer_ops.h"
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+using namespace engine;
+
+namespace {
+
+vk::Context& ctx() {
+    static vk::Context c(vk::ContextOptions::from_env());
+    return c;
+}
+
+vk::BufferSlice random_slice(vk::Arena& arena, size_t floats, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> d(-1.0f, 1.0f);
+    std::vector<float> v(floats);
+    for (auto& x : v) x = d(rng);
+    const auto s = arena.allocate(floats * 4);
+    vk::upload(ctx(), s, v.data(), floats * 4);
+    return s;
+}
+
+void report(benchmark::State& state, vk::Recorder& rec, double flops) {
+    rec.end();
+    rec.submit();
+    rec.wait();
+    double total_ms = 0.0;
+    for (auto _ : state) {
+        rec.submit();
+        rec.wait();
+        const double ms = rec.device_ms();
+        total_ms += ms;
+        state.SetIterationTime(ms * 1e-3);
+    }
+    state.counters["GFLOP/s"] = flops * state.iterations() / (total_ms * 1e-3) * 1e-9;
+    state.SetLabel(ctx().info().name);
+}
+
+// args: tiles, in channels, out channels, size, stride, pixel shuffle, out layout (0 NCHW, 1 NHWC)
+void BM_Conv3x3(benchmark::State& state) {
+    const auto tiles = uint32_t(state.range(0)), ic = uint32_t(state.range(1)), oc = uint32_t(state.range(2)),
+               res = uint32_t(state.range(3)), stride = uint32_t(state.range(4));
+    const bool ps = state.range(5) != 0, nhwc = state.range(6) != 0;
+    ops::ConvSpec s;
+    s.in = {ops::FeatureLayout::Nchw, ic, res, res, 0, ic * res * res, res * res};
+    s.geometry = {3, stride, 1};
+    s.out_channels = oc;
+    s.pixel_shuffle = ps;
+    s.act = ops::Activation::Relu;
+    const uint32_t ores = (ps ? 2 : 1) * ((res + 2 - 3) / stride + 1), occ = ps ? oc / 4 : oc;
+    if (nhwc) s.out = {ops::FeatureLayout::Nhwc, occ, ores, ores, 0, ores * ores * ops::pad4(occ), ops::pad4(occ)};
+    else s.out = {ops::FeatureLayout::Nchw, occ, ores, ores, 0, occ * ops::pad4(ores * ores), ops::pad4(ores * ores)};
+    const ops::Conv2d conv(ctx(), s);
+    vk::Arena arena(ctx());
+    const auto x = random_slice(arena, size_t(tiles) * ic * res * res, 1);
+    const auto w = random_slice(arena, conv.pack_weights(std::vector<float>(size_t(oc) * ic * 9)).size(), 2);
+    const auto b = random_slice(arena, ops::pad4(oc), 3);
+    const auto scratch = arena.allocate(conv.scratch_bytes(tiles));
+    const auto y = arena.allocate(size_t(tiles) * s.out.tile_stride * 4);
+    vk::Recorder rec(ctx(), true);
+    rec.begin();
+    conv.record(rec, x, w, b, scratch, y, tiles, "conv");
+    report(state, rec, conv.flops(tiles));
+}
+
+// args: rows, in, out
+void BM_Linear(benchmark::State& state) {
+    const auto M = uint32_t(state.range(0)), K = uint32_t(state.range(1)), N = uint32_t(state.range(2));
+    vk::Arena arena(ctx());
+    const auto a = random_slice(arena, size_t(M) * ops::pad4(K), 1), bw = random_slice(arena, size_t(ops::pad4(K)) * ops::pad4(N), 2),
+               bias = random_slice(arena, ops::pad4(N), 3), c = arena.allocate(size_t(M) * ops::pad4(N) * 4);
+    const ops::Gemm g(ctx(), ops::Activation::Gelu, true);
+    vk::Recorder rec(ctx(), true);
+    rec.begin();
+    ops::GemmArgs args;
+    args.M = M, args.N = N, args.K = K;
+    g.record(rec, a, bw, bias, c, args, "linear");
+    report(state, rec, ops::Gemm::flops(args));
+}
+
+// args: tiles, tokens, width, heads
+void BM_Attention(benchmark::State& state) {
+    const auto tiles = uint32_t(state.range(0)), T = uint32_t(state.range(1)), d = uint32_t(state.range(2)),
+               heads = uint32_t(state.range(3));
+    vk::Arena arena(ctx());
+    const auto qkv = random_slice(arena, size_t(tiles) * T * 3 * d, 1);
+    const auto out = arena.allocate(size_t(tiles) * T * d * 4);
+    const ops::Attention attn(ctx(), d / heads);
+    vk::Recorder rec(ctx(), true);
+    rec.begin();
+    attn.record(rec, qkv, out, T, d, heads, tiles);
+    report(state, rec, ops::Attention::flops(T, d, tiles));
+}
+
+}  // namespace
+
+// SIO-Net lite shapes at batch 8 (tiles, ic, oc, size, stride, pixel shuffle, NHWC out).
+BENCHMARK(BM_Conv3x3)
+    ->Args({8, 3, 16, 256, 2, 0, 0})     // cnn_enc.0
+    ->Args({8, 16, 32, 64, 2, 0, 0})     // cnn_enc.2
+    ->Args({8, 32, 12, 128, 1, 1, 0})    // decoder.5 (conv to 4 x 3, shuffle to 256)
+    ->Args({8, 32, 64, 64, 1, 1, 0})     // decoder.4
+    ->Args({8, 128, 128, 16, 1, 1, 0})   // decoder.2 (NCHW out at 32)
+    ->Args({8, 256, 256, 8, 1, 1, 1})    // decoder.1 (NHWC out at 16)
+    ->Args({8, 64, 64, 64, 1, 0, 0})     // a plain 64 -> 64 at 64x64
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Linear)
+    ->Args({8 * 259, 128, 512})   // lite mlp.fc1, batch 8
+    ->Args({8 * 259, 512, 128})   // lite mlp.fc2
+    ->Args({4099, 784, 3136})     // paper mlp.fc1, batch 1
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Attention)
+    ->Args({8, 259, 128, 4})      // lite, batch 8
+    ->Args({1, 4099, 800, 8})     // paper, batch 1 (heads padded 98 -> 100)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+int main(int argc, char** argv) {
+    benchmark::Initialize(&argc, argv);
+    benchmark::AddCustomContext("vulkan_device", ctx().info().name);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

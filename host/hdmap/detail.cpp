@@ -1,0 +1,84 @@
+#include "host/hdmap/detail.h"
+
+#include <charconv>
+#include <fstream>
+#include <sstream>
+
+namespace host::hdmap {
+
+std::string read_text_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(path + ": cannot open the file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw Error(path + ": read error");
+    return ss.str();
+}
+
+namespace detail {
+
+void write_text_file(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    if (!out) throw Error(path + ": cannot open for writing");
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    out.close();
+    if (!out) throw Error(path + ": write failed");
+}
+
+void Problems::report(const std::string& what) {
+    if (!lenient_) fail(what);
+    list_.push_back(file_ + ": " + what);
+}
+
+void Problems::fail(const std::string& what) const { throw Error(file_ + ": " + what); }
+
+bool parse_double(std::string_view text, double& value) {
+    while (!text.empty() && (text.front() == ' ' || text.front() == '+')) text.remove_prefix(1);
+    while (!text.empty() && text.back() == ' ') text.remove_suffix(1);
+    if (text.empty()) return false;
+    const auto res = std::from_chars(text.data(), text.data() + text.size(), value);
+    return res.ec == std::errc() && res.ptr == text.data() + text.size();
+}
+
+Map finish(WgsMap&& wgs, const ReadOptions& opt, Problems& problems, bool allow_empty) {
+    std::vector<geo::LatLon> all;
+    for (const auto& pts : wgs.points) all.insert(all.end(), pts.begin(), pts.end());
+    if (all.empty() && !allow_empty) problems.fail("no lane boundaries found");
+    const geo::LocalFrame frame(opt.origin ? *opt.origin : bbox_centre(all));
+
+    Map map;
+    map.crs = frame.crs();
+    map.source_crs = std::move(wgs.source_crs);
+    std::vector<int> new_index(wgs.boundaries.size(), -1);
+    for (std::size_t i = 0; i < wgs.boundaries.size(); ++i) {
+        Boundary& b = wgs.boundaries[i];
+        if (wgs.points[i].size() < 2) {
+            problems.report("boundary " + b.source_id + " has fewer than 2 points (dropped)");
+            continue;
+        }
+        b.points_local.clear();
+        b.points_local.reserve(wgs.points[i].size());
+        for (const geo::LatLon& p : wgs.points[i]) b.points_local.push_back(frame.to_local(p));
+        new_index[i] = static_cast<int>(map.boundaries.size());
+        map.boundaries.push_back(std::move(b));
+    }
+    for (Lane& lane : wgs.lanes) {
+        for (std::vector<int>* side : {&lane.left, &lane.right}) {
+            std::vector<int> kept;
+            for (int id : *side) {
+                if (id >= 0 && new_index[static_cast<std::size_t>(id)] >= 0)
+                    kept.push_back(new_index[static_cast<std::size_t>(id)]);
+            }
+            *side = std::move(kept);
+        }
+    }
+    for (std::size_t i = 0; i < wgs.centerlines.size() && i < wgs.lanes.size(); ++i) {
+        for (const geo::LatLon& p : wgs.centerlines[i]) wgs.lanes[i].centerline_local.push_back(frame.to_local(p));
+    }
+    map.lanes = std::move(wgs.lanes);
+    map.problems = problems.take();
+    return map;
+}
+
+}  // namespace detail
+}  // namespace host::hdmap

@@ -1,0 +1,176 @@
+#include "host/mapper/mapper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "host/mapper/assignment.h"
+#include "host/mapper/dbscan.h"
+#include "host/mapper/union_find.h"
+
+namespace host::mapper {
+namespace {
+
+// A graph-mapper edge: one per-image cluster, its farthest point pair, and its points (road point indices).
+struct Edge {
+    Eigen::Vector2d a, b;
+    int32_t image = 0;
+    std::vector<uint32_t> points;
+};
+
+std::vector<Edge> image_edges(const std::vector<LanePoint>& pts, size_t lo, size_t hi, const MapperConfig& cfg) {
+    std::vector<double> xy;
+    xy.reserve(2 * (hi - lo));
+    for (size_t i = lo; i < hi; ++i) xy.insert(xy.end(), {pts[i].p_local.x(), pts[i].p_local.y()});
+    const DbscanResult r = dbscan(xy.data(), hi - lo, cfg.graph_eps_m, cfg.graph_min_pts, 1);
+    std::vector<Edge> edges(static_cast<size_t>(r.n_clusters));
+    for (size_t i = lo; i < hi; ++i)
+        if (const int32_t l = r.labels[i - lo]; l >= 0) edges[static_cast<size_t>(l)].points.push_back(static_cast<uint32_t>(i));
+    for (Edge& e : edges) {
+        // Farthest pair: exact for the small clusters of one image (O(m^2) on at most a few hundred points).
+        double best = -1.0;
+        for (size_t u = 0; u < e.points.size(); ++u)
+            for (size_t v = u + 1; v < e.points.size(); ++v) {
+                const double d = (pts[e.points[u]].p_local - pts[e.points[v]].p_local).squaredNorm();
+                if (d > best) {
+                    best = d;
+                    e.a = pts[e.points[u]].p_local;
+                    e.b = pts[e.points[v]].p_local;
+                }
+            }
+        if (e.points.size() == 1) e.a = e.b = pts[e.points[0]].p_local;
+        e.image = pts[lo].image;
+    }
+    return edges;
+}
+
+// Edges of different images are the same lane piece when both vertices pair up within vertex_merge_m.
+std::vector<std::vector<uint32_t>> merge_edges(const std::vector<Edge>& edges, double merge_m) {
+    UnionFind uf(edges.size());
+    const double m2 = merge_m * merge_m;
+    for (size_t i = 0; i < edges.size(); ++i)
+        for (size_t j = i + 1; j < edges.size(); ++j) {
+            const Edge& e = edges[i];
+            const Edge& f = edges[j];
+            if (e.image == f.image) continue;
+            const bool same = ((e.a - f.a).squaredNorm() <= m2 && (e.b - f.b).squaredNorm() <= m2) ||
+                              ((e.a - f.b).squaredNorm() <= m2 && (e.b - f.a).squaredNorm() <= m2);
+            if (same) uf.unite(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
+        }
+    std::map<uint32_t, std::vector<uint32_t>> groups;
+    for (size_t i = 0; i < edges.size(); ++i) {
+        std::vector<uint32_t>& g = groups[uf.find(static_cast<uint32_t>(i))];
+        g.insert(g.end(), edges[i].points.begin(), edges[i].points.end());
+    }
+    std::vector<std::vector<uint32_t>> out;
+    for (auto& [root, g] : groups) out.push_back(std::move(g));
+    return out;
+}
+
+// A lane from a set of road point indices: geometry, class vote, confidence.
+bool make_lane(const std::vector<LanePoint>& pts, const std::vector<uint32_t>& ids, int64_t road_id,
+               const MapperConfig& cfg, MappedLane& lane) {
+    if (ids.size() < static_cast<size_t>(cfg.min_lane_points)) return false;
+    std::vector<Eigen::Vector2d> p(ids.size());
+    double votes[kLaneClasses] = {0, 0, 0}, prob_sum = 0.0;
+    for (size_t k = 0; k < ids.size(); ++k) {
+        p[k] = pts[ids[k]].p_local;
+        votes[pts[ids[k]].lane_class] += 1.0;
+        prob_sum += pts[ids[k]].prob;
+    }
+    lane.points_local = fit_polyline(p, cfg.polyline);
+    if (lane.points_local.size() < 2 || polyline_length(lane.points_local) < cfg.min_lane_length_m) return false;
+    lane.lane_class = static_cast<int>(std::max_element(votes, votes + kLaneClasses) - votes);
+    lane.confidence = prob_sum / static_cast<double>(ids.size()) * votes[lane.lane_class] / static_cast<double>(ids.size());
+    lane.road_id = road_id;
+    lane.road_ids = {road_id};
+    lane.n_points = ids.size();
+    return true;
+}
+
+bool covered(const std::vector<MappedLane>& lanes, const Eigen::Vector2d& p, double cover_m) {
+    for (const MappedLane& l : lanes)
+        if (distance_to_polyline(l.points_local, p) <= cover_m) return true;
+    return false;
+}
+
+}  // namespace
+
+std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road_id, const MapperConfig& cfg) {
+    std::vector<MappedLane> lanes;
+    if (pts.empty()) return lanes;
+    // Clustering mapper: all points of the road at once.
+    std::vector<double> xy(2 * pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) {
+        xy[2 * i] = pts[i].p_local.x();
+        xy[2 * i + 1] = pts[i].p_local.y();
+    }
+    const DbscanResult clusters = dbscan(xy.data(), pts.size(), cfg.cluster_eps_m, cfg.cluster_min_pts, cfg.threads);
+    // Graph mapper: per image (points of one image are contiguous).
+    std::vector<Edge> edges;
+    for (size_t lo = 0; lo < pts.size();) {
+        size_t hi = lo;
+        while (hi < pts.size() && pts[hi].image == pts[lo].image) ++hi;
+        std::vector<Edge> e = image_edges(pts, lo, hi, cfg);
+        edges.insert(edges.end(), std::make_move_iterator(e.begin()), std::make_move_iterator(e.end()));
+        lo = hi;
+    }
+    const std::vector<std::vector<uint32_t>> groups = merge_edges(edges, cfg.vertex_merge_m);
+    // Map merger: w(cluster i, group j) = shared points.
+    std::vector<WeightedPair> w;
+    for (size_t j = 0; j < groups.size(); ++j)
+        for (const uint32_t p : groups[j])
+            if (clusters.labels[p] >= 0) w.push_back({clusters.labels[p], static_cast<int32_t>(j), 1.0});
+    const AssignmentResult match = max_weight_assignment(clusters.n_clusters, static_cast<int32_t>(groups.size()), w);
+    // Matched pairs first, heaviest first: their shared points.
+    std::vector<WeightedPair> pairs = match.pairs;
+    std::sort(pairs.begin(), pairs.end(), [](const WeightedPair& a, const WeightedPair& b) { return a.weight > b.weight; });
+    std::vector<uint8_t> group_used(groups.size(), 0);
+    for (const WeightedPair& m : pairs) {
+        group_used[static_cast<size_t>(m.col)] = 1;
+        std::vector<uint32_t> ids;
+        for (const uint32_t p : groups[static_cast<size_t>(m.col)])
+            if (clusters.labels[p] == m.row) ids.push_back(p);
+        MappedLane lane;
+        if (make_lane(pts, ids, road_id, cfg, lane)) lanes.push_back(std::move(lane));
+    }
+    // What no lane covers yet: the branches of merges and diverges, which the clustering fused into another
+    // lane and the assignment could give only one partner. Re-clustered and fitted until nothing new appears.
+    for (int round = 0; round < cfg.max_branch_rounds; ++round) {
+        std::vector<uint32_t> left;
+        for (uint32_t p = 0; p < pts.size(); ++p)
+            if (clusters.labels[p] >= 0 && !covered(lanes, pts[p].p_local, cfg.cover_m)) left.push_back(p);
+        if (left.size() < static_cast<size_t>(cfg.min_lane_points)) break;
+        std::vector<double> lxy(2 * left.size());
+        for (size_t k = 0; k < left.size(); ++k) {
+            lxy[2 * k] = pts[left[k]].p_local.x();
+            lxy[2 * k + 1] = pts[left[k]].p_local.y();
+        }
+        const DbscanResult rest = dbscan(lxy.data(), left.size(), cfg.branch_eps_m, cfg.cluster_min_pts, cfg.threads);
+        std::vector<std::vector<uint32_t>> parts(static_cast<size_t>(rest.n_clusters));
+        for (size_t k = 0; k < left.size(); ++k)
+            if (rest.labels[k] >= 0) parts[static_cast<size_t>(rest.labels[k])].push_back(left[k]);
+        const size_t before = lanes.size();
+        for (const std::vector<uint32_t>& ids : parts) {
+            MappedLane lane;
+            if (make_lane(pts, ids, road_id, cfg, lane)) lanes.push_back(std::move(lane));
+        }
+        if (lanes.size() == before) break;
+    }
+    return lanes;
+}
+
+std::vector<MappedLane> build_map(std::span<const LaneImage> images, const MapperConfig& cfg) {
+    std::map<int64_t, std::vector<int32_t>> by_road;
+    for (size_t i = 0; i < images.size(); ++i) by_road[images[i].road_id].push_back(static_cast<int32_t>(i));
+    std::vector<MappedLane> lanes;
+    for (const auto& [road, ids] : by_road) {
+        std::vector<LanePoint> pts;
+        for (const int32_t i : ids) append_lane_points(images[static_cast<size_t>(i)], i, cfg.threshold, pts);
+        std::vector<MappedLane> l = map_road(pts, road, cfg);
+        lanes.insert(lanes.end(), std::make_move_iterator(l.begin()), std::make_move_iterator(l.end()));
+    }
+    return join_lanes(std::move(lanes), cfg);
+}
+
+}  // namespace host::mapper

@@ -1,0 +1,59 @@
+#pragma once
+// The SIO-Mapper "Mapper": many overlapping lane images -> one vector lane map (local metres).
+//  1. lane points per image (lane_points.h);
+//  2. clustering mapper: DBSCAN(cluster_min_pts, cluster_eps_m) over all points of one road: lanes as clusters;
+//  3. graph mapper: DBSCAN(graph_min_pts, graph_eps_m) per image; each cluster an edge between its farthest
+//     point pair; edges of different images merged when both vertices pair up within vertex_merge_m;
+//  4. map merger: w(cluster, edge group) = points they share, maximised by max_weight_assignment;
+//  5. lane geometry: each matched pair's shared points, then the points no lane covers yet, re-clustered (the
+//     branches of merges and diverges, which clustering alone fuses into one lane), each fitted to an ordered,
+//     smoothed, simplified polyline with a class by majority vote and a confidence;
+//  6. lanes that continue one another (across road boundaries too) joined.
+// Every choice the paper leaves open is in docs/design/mapper.md.
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "host/mapper/lane_points.h"
+#include "host/mapper/polyline.h"
+
+namespace host::mapper {
+
+struct MapperConfig {
+    float threshold = 0.5f;         // a pixel is a lane point when its best class probability reaches this
+    double cluster_eps_m = 1.5;     // paper: DB(P, 6, 10), units unstated
+    int cluster_min_pts = 6;
+    double graph_eps_m = 1.25;      // paper: DB(P_i, 4, 5): read as 5 px of 0.25 m
+    int graph_min_pts = 4;
+    double vertex_merge_m = 1.0;    // paper: edges merged when their vertices are within 1 m
+    double cover_m = 0.5;           // a point this close to an existing lane is already mapped
+    int max_branch_rounds = 3;      // rounds of re-clustering the points no lane covers,
+    double branch_eps_m = 0.5;      // with this eps: branches part as soon as they are this far apart
+    int min_lane_points = 20;       // a lane needs this many points ...
+    double min_lane_length_m = 2.0; // ... and this length
+    double join_m = 1.5;            // lanes join when one's end lies this close to the other
+    double join_angle_rad = 0.5;    // and their directions there agree within this
+    PolylineOptions polyline;
+    int threads = 2;
+};
+
+struct MappedLane {
+    std::vector<Eigen::Vector2d> points_local;  // ordered polyline, metres
+    int lane_class = 0;                         // LaneClass by majority vote of its points
+    double confidence = 0.0;                    // mean class probability x majority share, in [0, 1]
+    int64_t road_id = 0;                        // the road of its first piece
+    std::vector<int64_t> road_ids;              // every road it spans (joined lanes span several)
+    size_t n_points = 0;                        // lane points that support it
+};
+
+// The whole mapper over lane images of any number of roads (grouped by LaneImage::road_id).
+std::vector<MappedLane> build_map(std::span<const LaneImage> images, const MapperConfig& config = {});
+
+// One road's lanes from its points (all from images of that road; LanePoint::image indexes the images).
+std::vector<MappedLane> map_road(const std::vector<LanePoint>& points, int64_t road_id, const MapperConfig& config);
+
+// Joins lanes whose ends continue one another; exposed for tests.
+std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperConfig& config);
+
+}  // namespace host::mapper

@@ -1,0 +1,174 @@
+#include "host/mapper/polyline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
+
+namespace host::mapper {
+namespace {
+
+struct Voxels {
+    std::vector<Eigen::Vector2d> centre;
+    std::vector<double> weight;
+};
+
+Voxels voxelize(std::span<const Eigen::Vector2d> points, double side_m) {
+    std::vector<std::pair<std::pair<int64_t, int64_t>, size_t>> key(points.size());
+    for (size_t i = 0; i < points.size(); ++i)
+        key[i] = {{static_cast<int64_t>(std::floor(points[i].x() / side_m)),
+                   static_cast<int64_t>(std::floor(points[i].y() / side_m))}, i};
+    std::sort(key.begin(), key.end());
+    Voxels v;
+    for (size_t i = 0; i < key.size();) {
+        size_t j = i;
+        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+        for (; j < key.size() && key[j].first == key[i].first; ++j) sum += points[key[j].second];
+        v.centre.push_back(sum / static_cast<double>(j - i));
+        v.weight.push_back(static_cast<double>(j - i));
+        i = j;
+    }
+    return v;
+}
+
+// Dense Dijkstra over all voxel pairs. Hops longer than link_m cost quadratically more, so the path follows
+// the lane and crosses a gap only where it must.
+void dijkstra(const std::vector<Eigen::Vector2d>& c, size_t src, double link_m, std::vector<double>& dist,
+              std::vector<int32_t>& pred) {
+    const size_t n = c.size();
+    dist.assign(n, std::numeric_limits<double>::infinity());
+    pred.assign(n, -1);
+    std::vector<uint8_t> done(n, 0);
+    dist[src] = 0.0;
+    for (size_t it = 0; it < n; ++it) {
+        size_t u = n;
+        for (size_t k = 0; k < n; ++k)
+            if (!done[k] && (u == n || dist[k] < dist[u])) u = k;
+        if (u == n) break;
+        done[u] = 1;
+        for (size_t k = 0; k < n; ++k) {
+            if (done[k]) continue;
+            const double d = (c[k] - c[u]).norm();
+            const double w = d <= link_m ? d : d * d / link_m;
+            if (dist[u] + w < dist[k]) {
+                dist[k] = dist[u] + w;
+                pred[k] = static_cast<int32_t>(u);
+            }
+        }
+    }
+}
+
+// Closest point of segment a-b to p: the parameter t in [0, 1] and the squared distance.
+double project(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p, double& t) {
+    const Eigen::Vector2d ab = b - a;
+    const double len2 = ab.squaredNorm();
+    t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    return (a + t * ab - p).squaredNorm();
+}
+
+}  // namespace
+
+double polyline_length(const std::vector<Eigen::Vector2d>& line) {
+    double s = 0.0;
+    for (size_t i = 1; i < line.size(); ++i) s += (line[i] - line[i - 1]).norm();
+    return s;
+}
+
+double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p, double* arc_m) {
+    if (line.empty()) return std::numeric_limits<double>::infinity();
+    double best = (line[0] - p).squaredNorm(), best_arc = 0.0, arc = 0.0;
+    for (size_t i = 1; i < line.size(); ++i) {
+        double t;
+        const double d2 = project(line[i - 1], line[i], p, t);
+        const double seg = (line[i] - line[i - 1]).norm();
+        if (d2 < best) {
+            best = d2;
+            best_arc = arc + t * seg;
+        }
+        arc += seg;
+    }
+    if (arc_m) *arc_m = best_arc;
+    return std::sqrt(best);
+}
+
+std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& line, double tol_m) {
+    if (line.size() <= 2) return line;
+    std::vector<uint8_t> keep(line.size(), 0);
+    keep.front() = keep.back() = 1;
+    std::vector<std::pair<size_t, size_t>> stack = {{0, line.size() - 1}};
+    while (!stack.empty()) {
+        const auto [a, b] = stack.back();
+        stack.pop_back();
+        double worst = -1.0;
+        size_t at = a;
+        for (size_t i = a + 1; i < b; ++i) {
+            double t;
+            const double d2 = project(line[a], line[b], line[i], t);
+            if (d2 > worst) {
+                worst = d2;
+                at = i;
+            }
+        }
+        if (worst > tol_m * tol_m) {
+            keep[at] = 1;
+            stack.emplace_back(a, at);
+            stack.emplace_back(at, b);
+        }
+    }
+    std::vector<Eigen::Vector2d> out;
+    for (size_t i = 0; i < line.size(); ++i)
+        if (keep[i]) out.push_back(line[i]);
+    return out;
+}
+
+std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> points, const PolylineOptions& o) {
+    // The spine search is O(voxels^2): coarser voxels keep a very long lane below ~3000 of them.
+    double side = o.voxel_m;
+    Voxels v = voxelize(points, side);
+    while (v.centre.size() > 3000) v = voxelize(points, side *= 1.5);
+    const size_t n = v.centre.size();
+    if (n < 2) return {};
+    std::vector<double> dist;
+    std::vector<int32_t> pred;
+    dijkstra(v.centre, 0, o.link_m, dist, pred);
+    const size_t s = static_cast<size_t>(std::max_element(dist.begin(), dist.end()) - dist.begin());
+    dijkstra(v.centre, s, o.link_m, dist, pred);
+    const size_t t = static_cast<size_t>(std::max_element(dist.begin(), dist.end()) - dist.begin());
+    std::vector<Eigen::Vector2d> spine;
+    for (int32_t k = static_cast<int32_t>(t); k >= 0; k = pred[static_cast<size_t>(k)]) spine.push_back(v.centre[static_cast<size_t>(k)]);
+    std::reverse(spine.begin(), spine.end());
+    if (spine.size() < 2) return {};
+
+    // Average the voxels near the spine per arc-length bin.
+    const double length = polyline_length(spine);
+    const size_t n_bins = static_cast<size_t>(std::floor(length / o.bin_m)) + 1;
+    std::vector<Eigen::Vector2d> sum(n_bins, Eigen::Vector2d::Zero());
+    std::vector<double> w(n_bins, 0.0);
+    for (size_t k = 0; k < n; ++k) {
+        double arc;
+        if (distance_to_polyline(spine, v.centre[k], &arc) > o.corridor_m) continue;
+        const size_t b = std::min(n_bins - 1, static_cast<size_t>(arc / o.bin_m));
+        sum[b] += v.weight[k] * v.centre[k];
+        w[b] += v.weight[k];
+    }
+    // End bins cut by a tile border or a split hold a sliver of the line's width: drop the thin ones.
+    std::vector<double> sorted_w;
+    for (const double x : w)
+        if (x > 0.0) sorted_w.push_back(x);
+    if (sorted_w.empty()) return {};
+    std::nth_element(sorted_w.begin(), sorted_w.begin() + static_cast<std::ptrdiff_t>(sorted_w.size() / 2), sorted_w.end());
+    const double thin = o.end_bin_min_share * sorted_w[sorted_w.size() / 2];
+    size_t first = 0, last = n_bins;
+    while (first < last && w[first] < thin) ++first;
+    while (last > first && w[last - 1] < thin) --last;
+    std::vector<Eigen::Vector2d> line;
+    for (size_t b = first; b < last; ++b)
+        if (w[b] > 0.0) line.push_back(sum[b] / w[b]);
+    if (line.size() < 2) return {};
+    std::vector<Eigen::Vector2d> smooth = line;
+    for (size_t i = 1; i + 1 < line.size(); ++i) smooth[i] = 0.25 * line[i - 1] + 0.5 * line[i] + 0.25 * line[i + 1];
+    return simplify(smooth, o.simplify_tol_m);
+}
+
+}  // namespace host::mapper

@@ -1,0 +1,31 @@
+#pragma once
+// Point set of one lane -> ordered, smoothed, simplified polyline; and small polyline geometry helpers.
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+namespace host::mapper {
+
+struct PolylineOptions {
+    double voxel_m = 0.25;         // points are first averaged per square of this side (one pixel at 0.25 m/px)
+    double link_m = 0.75;          // voxels closer than this are neighbours along the lane; longer hops cost more
+    double corridor_m = 0.35;      // voxels farther than this from the lane's spine are ignored (stubs of branches)
+    double bin_m = 0.5;            // spine samples: one averaged vertex per this much arc length
+    double simplify_tol_m = 0.03;  // Douglas-Peucker tolerance
+    double end_bin_min_share = 0.0;  // end bins with less than this share of the median bin's points are dropped
+};
+
+// Orders the points along the longest path through them (two Dijkstra sweeps over the voxel graph), averages
+// them per arc-length bin, smooths with a 3-tap moving average (ends kept) and simplifies.
+// Returns an empty polyline for fewer than 2 distinct voxels.
+std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> points, const PolylineOptions& o = {});
+
+// Douglas-Peucker simplification keeping both ends.
+std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& line, double tol_m);
+
+double polyline_length(const std::vector<Eigen::Vector2d>& line);
+
+// Distance from p to the polyline, and the arc length of the closest point.
+double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p, double* arc_m = nullptr);
+
+}  // namespace host::mapper

@@ -1,0 +1,11 @@
+# host/osm: OpenStreetMap roads. libosmium (header-only) is used only here; its dependencies link privately.
+find_package(ZLIB REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(EXPAT REQUIRED)
+find_path(OSMIUM_INCLUDE_DIR osmium/version.hpp REQUIRED)
+find_path(PROTOZERO_INCLUDE_DIR protozero/version.hpp REQUIRED)
+sio_library(NAME sio_osm
+  SOURCES reader.cpp tags.cpp graph.cpp
+  PUBLIC_LINKS sio_geo
+  PRIVATE_LINKS ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads)
+target_include_directories(sio_osm SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR} ${PROTOZERO_INCLUDE_DIR})

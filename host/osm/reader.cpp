@@ -1,0 +1,127 @@
+// Reading roads with libosmium (the only file that includes it). libosmium's exceptions are translated into
+// one-line host::osm::Error messages that name the file.
+#include "host/osm/osm.h"
+
+#include <osmium/handler.hpp>
+#include <osmium/handler/node_locations_for_ways.hpp>
+#include <osmium/index/map/flex_mem.hpp>
+#include <osmium/io/any_input.hpp>
+#include <osmium/visitor.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unordered_set>
+
+namespace host::osm {
+namespace {
+
+using LocationIndex = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
+using LocationHandler = osmium::handler::NodeLocationsForWays<LocationIndex>;
+
+std::string one_line(std::string s) {
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    std::replace(s.begin(), s.end(), '\r', ' ');
+    return s;
+}
+
+std::string describe(const Problem& p) {
+    std::ostringstream os;
+    os << "way " << p.way_id << ": " << p.key << "=" << p.value << ": " << p.what;
+    return os.str();
+}
+
+class RoadHandler : public osmium::handler::Handler {
+public:
+    RoadHandler(const ReadOptions& options, RoadSet& out)
+        : options_(options), out_(out), classes_(options.highway_classes.begin(), options.highway_classes.end()) {}
+
+    void way(const osmium::Way& way) {
+        const char* highway = way.tags()["highway"];
+        if (highway == nullptr || classes_.count(highway) == 0) return;
+        // A highway drawn as a closed area (a square) has no centreline to tile along.
+        if (const char* area = way.tags()["area"]; area != nullptr && std::string_view(area) == "yes") return;
+
+        Road road;
+        road.way_id = way.id();
+        std::vector<Tag> tags;
+        for (const osmium::Tag& t : way.tags()) tags.push_back({t.key(), t.value()});
+        std::vector<Problem> problems;
+        parse_road_tags(tags, road, problems);
+
+        // Runs of consecutive nodes that have a location and lie inside the area filter.
+        std::vector<Road> parts;
+        Road part = road;
+        auto flush = [&] {
+            if (part.node_ids.size() >= 2) parts.push_back(part);
+            part.node_ids.clear();
+            part.geometry.clear();
+        };
+        for (const osmium::NodeRef& nr : way.nodes()) {
+            if (!nr.location().valid()) {
+                problems.push_back({road.way_id, "node", std::to_string(nr.ref()), "node has no location in the file"});
+                continue;  // a missing node is skipped, not a cut: the way continues across it
+            }
+            const geo::LatLon p{nr.location().lat(), nr.location().lon()};
+            const bool outside = (options_.bbox && !options_.bbox->contains(p)) ||
+                                 (options_.polygon && !options_.polygon->contains(p));
+            if (outside) {
+                flush();
+                continue;
+            }
+            if (!part.node_ids.empty() && part.node_ids.back() == nr.ref()) continue;
+            part.node_ids.push_back(nr.ref());
+            part.geometry.push_back(p);
+        }
+        flush();
+
+        if (!problems.empty()) {
+            if (!options_.lenient) throw Error(out_.file + ": " + describe(problems.front()));
+            out_.problems.insert(out_.problems.end(), problems.begin(), problems.end());
+        }
+        for (Road& r : parts) out_.roads.push_back(std::move(r));
+    }
+
+private:
+    const ReadOptions& options_;
+    RoadSet& out_;
+    std::unordered_set<std::string> classes_;
+};
+
+}  // namespace
+
+RoadSet read_roads(const std::string& path, const ReadOptions& options) {
+    RoadSet out;
+    out.file = path;
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw Error(path + ": cannot open: no such file");
+    if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": cannot open: not a regular file");
+    if (!std::ifstream(path).good()) throw Error(path + ": cannot open: not readable");
+    try {
+        const osmium::io::File file(path);
+        if (file.format() == osmium::io::file_format::unknown) {
+            throw Error(path + ": unsupported file format (expected .osm, .osm.pbf, .osm.bz2 or .osm.gz)");
+        }
+        osmium::io::Reader reader(file, osmium::osm_entity_bits::node | osmium::osm_entity_bits::way);
+        LocationIndex index;
+        LocationHandler locations(index);
+        locations.ignore_errors();  // missing nodes become invalid locations, reported per way by RoadHandler
+        RoadHandler roads(options, out);
+        osmium::apply(reader, locations, roads);
+        reader.close();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(path + ": cannot read OSM data (truncated or corrupt file?): " + one_line(e.what()));
+    }
+    if (out.roads.empty()) {
+        std::ostringstream os;
+        os << path << ": no roads of the kept highway classes";
+        if (options.bbox || options.polygon) os << " inside the area filter";
+        throw Error(os.str());
+    }
+    return out;
+}
+
+}  // namespace host::osm

@@ -1,0 +1,125 @@
+// Bad input gives host::imagery::Error with a one-line message naming the file (no shared data needed).
+#include "host/imagery/geotiff.h"
+#include "host/imagery/plain_image.h"
+#include "host/imagery/slippy.h"
+
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <fstream>
+
+namespace {
+
+using host::imagery::Error;
+using namespace imagery_test;
+
+// Runs f, expects an Error whose message is one line and contains every needle.
+template <class F>
+void expect_error(F&& f, std::initializer_list<std::string> needles) {
+    try {
+        f();
+        ADD_FAILURE() << "no Error thrown";
+    } catch (const Error& e) {
+        const std::string msg = e.what();
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+        for (const std::string& n : needles)
+            EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
+    }
+}
+
+void write_text(const std::string& path, const std::string& text) {
+    std::ofstream(path) << text;
+}
+
+cv::Mat pattern(int w, int h) {
+    cv::Mat m(h, w, CV_8UC3);
+    for (int r = 0; r < h; ++r)
+        for (int c = 0; c < w; ++c) m.at<cv::Vec3b>(r, c) = {uchar(c * 7), uchar(r * 5), uchar((c + r) * 3)};
+    return m;
+}
+
+// A small GeoTIFF with a geotransform and, optionally, a CRS.
+std::string write_geotiff(const std::string& path, const char* crs) {
+    GDALAllRegister();
+    GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+    GDALDatasetUniquePtr ds(gtiff->Create(path.c_str(), 16, 16, 3, GDT_Byte, nullptr));
+    double gt[6] = {500000.0, 1.0, 0.0, 5000000.0, 0.0, -1.0};
+    ds->SetGeoTransform(gt);
+    if (crs != nullptr) {
+        OGRSpatialReference srs;
+        srs.SetFromUserInput(crs);
+        ds->SetSpatialRef(&srs);
+    }
+    return path;
+}
+
+TEST(ImageryErrors, GeoTiffBadInputs) {
+    TempDir tmp;
+    const std::string missing = tmp.str("nope.tif");
+    expect_error([&] { host::imagery::GeoTiffSource s(missing); }, {missing, "not found"});
+    const std::string text = tmp.str("text.tif");
+    write_text(text, "this is not a raster\n");
+    expect_error([&] { host::imagery::GeoTiffSource s(text); }, {text, "not a raster"});
+    const std::string png = tmp.str("plain.png");
+    cv::imwrite(png, pattern(16, 16));
+    expect_error([&] { host::imagery::GeoTiffSource s(png); }, {png, "no georeferencing"});
+    const std::string no_crs = write_geotiff(tmp.str("no-crs.tif"), nullptr);
+    expect_error([&] { host::imagery::GeoTiffSource s(no_crs); }, {no_crs, "no CRS"});
+    // An engineering (local) CRS has no relation to WGS84.
+    const std::string local = write_geotiff(tmp.str("local.tif"), R"(LOCAL_CS["site grid",UNIT["metre",1]])");
+    expect_error([&] { host::imagery::GeoTiffSource s(local); }, {local});
+}
+
+TEST(ImageryErrors, PlainImageBadInputs) {
+    TempDir tmp;
+    const std::string missing = tmp.str("nope.jpg");
+    expect_error(
+        [&] {
+            host::imagery::PlainImageSource::from_aerial_lanes(missing, {42.0, -71.0});
+        },
+        {missing, "not found"});
+    const std::string text = tmp.str("fake.jpg");
+    write_text(text, "not a jpeg");
+    expect_error(
+        [&] {
+            host::imagery::PlainImageSource::from_aerial_lanes(text, {42.0, -71.0});
+        },
+        {text, "not an image"});
+    const std::string png = tmp.str("a.png");
+    cv::imwrite(png, pattern(16, 16));
+    expect_error([&] { host::imagery::PlainImageSource::from_world_file(png); }, {png, "no world file", "a.pgw"});
+    write_text(tmp.str("a.pgw"), "1\n0\n0\n-1\n");
+    expect_error([&] { host::imagery::PlainImageSource::from_world_file(png); }, {tmp.str("a.pgw"), "6 numbers"});
+    write_text(tmp.str("a.pgw"), "1\n0\n0\n-1\n16.3\nforty-eight\n");
+    expect_error([&] { host::imagery::PlainImageSource::from_world_file(png); }, {tmp.str("a.pgw"), "forty-eight"});
+    write_text(tmp.str("a.pgw"), "1e-5\n0\n0\n-1e-5\n16.3\n48.2\n");
+    expect_error([&] { host::imagery::PlainImageSource::from_world_file(png, "EPSG:999999"); },
+                 {png, "unknown CRS", "EPSG:999999"});
+    expect_error([&] { host::imagery::PlainImageSource::from_world_file(png, "no such crs"); }, {png, "unknown CRS"});
+    write_text(tmp.str("a.pgw"), "0\n0\n0\n0\n16.3\n48.2\n");
+    expect_error([&] { host::imagery::PlainImageSource::from_world_file(png); }, {png, "degenerate"});
+    const std::string json = tmp.str("sat_lanes.json");
+    write_text(json, R"({"tile": "x"})");
+    expect_error([&] { host::imagery::aerial_lanes_corner(json); }, {json, "corner_lat_lon"});
+}
+
+TEST(ImageryErrors, SlippyBadInputs) {
+    TempDir tmp;
+    const std::string missing = tmp.str("no-tiles-here");
+    expect_error([&] { host::imagery::SlippyTileSource s(missing); }, {missing, "not found"});
+    std::filesystem::create_directories(tmp.str("empty/17/3"));
+    write_text(tmp.str("empty/17/3/readme.txt"), "x");
+    expect_error([&] { host::imagery::SlippyTileSource s(tmp.str("empty")); }, {tmp.str("empty"), "no z/x/y"});
+}
+
+TEST(ImageryErrors, BadOutputGrid) {
+    cv::Mat img = pattern(16, 16);
+    host::imagery::PlainImageSource src(img, {16.0, 1e-5, 0.0, 48.0, 0.0, -1e-5}, "EPSG:4326", "memory");
+    host::imagery::OutputGrid grid = host::imagery::OutputGrid::web_mercator_tile(10, 1, 1);
+    grid.width_px = 0;
+    expect_error([&] { src.read(grid); }, {"output grid"});
+}
+
+}  // namespace
