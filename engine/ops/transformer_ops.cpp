@@ -84,8 +84,9 @@ void LayerNorm::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Bu
     rec.dispatch(*kernel_, {x, gamma, beta, y}, p, {div_up(rows, kLocal), 1, 1}, "layernorm");
 }
 
-Attention::Attention(vk::Context& ctx, uint32_t head_dim)
+Attention::Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_dim)
     : head_dim_(head_dim),
+      scale_(1.0f / std::sqrt(static_cast<float>(logical_head_dim ? logical_head_dim : head_dim))),
       kernel_(&kernel(ctx, "attention", {vk::Binding::TexelF32x4, vk::Binding::Storage}, sizeof(AttnPush), {head_dim / 4})) {
     if (head_dim % 4 || head_dim == 0 || head_dim > 128)
         throw vk::Error("Attention: head width " + std::to_string(head_dim) + " must be a multiple of 4 in 4..128");
@@ -96,7 +97,7 @@ void Attention::record(vk::Recorder& rec, const vk::BufferSlice& qkv, const vk::
     if (heads * head_dim_ != width) throw vk::Error("Attention: heads x head width != width");
     need(qkv, uint64_t(tiles) * tokens * 3 * width * 4, "Attention q|k|v");
     need(out, uint64_t(tiles) * tokens * width * 4, "Attention output");
-    const AttnPush p{tokens, width / 4, 3 * width / 4, width / 4, 1.0f / std::sqrt(static_cast<float>(head_dim_))};
+    const AttnPush p{tokens, width / 4, 3 * width / 4, width / 4, scale_};
     rec.dispatch(*kernel_, {qkv, out}, p, {div_up(tokens, kLocal), heads, tiles}, label);
 }
 

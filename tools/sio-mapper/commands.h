@@ -26,5 +26,6 @@ struct Global {
 using Runner = std::function<int()>;
 
 Runner add_devices(CLI::App& app, const Global& global);
+Runner add_run(CLI::App& app, const Global& global);
 
 }  // namespace sio_cli

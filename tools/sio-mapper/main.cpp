@@ -2,6 +2,7 @@
 #include "commands.h"
 
 #include "engine/vk/error.h"
+#include "files.h"
 
 #include <cstdio>
 #include <map>
@@ -23,6 +24,10 @@ int main(int argc, char** argv) {
         CLI::App* sub = app.add_subcommand("devices", "List Vulkan devices, the one chosen, and its limits");
         runners[sub] = add_devices(*sub, global);
     }
+    {
+        CLI::App* sub = app.add_subcommand("run", "OSM + imagery -> a georeferenced lane map (GeoJSON, Lanelet2) and a report");
+        runners[sub] = add_run(*sub, global);
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -32,6 +37,9 @@ int main(int argc, char** argv) {
     try {
         for (auto& [sub, run] : runners)
             if (sub->parsed()) return run();
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "sio-mapper: %s\n", e.what());
+        return kBadInput;
     } catch (const engine::vk::Error& e) {
         std::fprintf(stderr, "sio-mapper: %s\n", e.what());
         return kNoDevice;

@@ -1,4 +1,5 @@
 #include "engine/session/session.h"
+#include "engine/reference/parallel.h"
 #include "vk_env.h"
 
 #include <gtest/gtest.h>
@@ -80,4 +81,38 @@ TEST(Session, LiteMatchesTheReferenceForwardAtBatch1) {
 TEST(Session, LiteMatchesTheReferenceForwardAtBatch8) {
     const model::Weights w = model::random_weights(model::lite_config(), 12);
     compare(w, 8, 8, 1e-4);
+}
+
+TEST(Session, HeadWidthsThatAreNotAMultipleOfFourArePadded) {
+    // The paper preset's heads are 98 wide; this small config exercises the same padded-head path (22 -> 24).
+    model::SioNetConfig c = model::lite_config();
+    c.width = 132;
+    c.heads = 6;
+    c.mlp_hidden = 200;
+    model::validate(c);
+    const model::Weights w = model::random_weights(c, 13);
+    compare(w, 2, 2, 1e-4);
+}
+
+TEST(Session, RejectsBadBatches) {
+    vk::Context& ctx = sio_test::context();
+    const model::Weights w = model::random_weights(model::lite_config(), 14);
+    session::SessionOptions so;
+    so.max_batch = 2;
+    session::Session s(ctx, w, so);
+    const Tiles tiles = make_tiles(3, 256, 1);
+    std::vector<float> out(s.output_floats(3));
+    EXPECT_THROW(s.run(tiles.batch(3), out), session::Error);
+    EXPECT_THROW(s.collect(out), session::Error);
+    std::vector<float> small(10);
+    s.submit(tiles.batch(1));
+    EXPECT_THROW(s.collect(small), session::Error);
+}
+
+// ~575 GFLOP per tile: minutes on the CPU reference, so run on demand:
+//   session_test --gtest_also_run_disabled_tests --gtest_filter='*Paper*'
+TEST(Session, DISABLED_PaperMatchesTheReferenceForwardAtBatch1) {
+    reference::set_reference_threads(2);
+    const model::Weights w = model::random_weights(model::paper_config(), 15);
+    compare(w, 1, 1, 1e-4);
 }

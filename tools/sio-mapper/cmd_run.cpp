@@ -1,0 +1,57 @@
+#include "commands.h"
+
+#include "files.h"
+#include "pipeline.h"
+#include "progress.h"
+
+#include <cstdio>
+
+namespace sio_cli {
+namespace {
+
+int run(const RunConfig& c, const std::vector<double>& bbox) {
+    RunConfig cfg = c;
+    if (!bbox.empty()) {
+        if (bbox.size() != 4 || bbox[0] >= bbox[2] || bbox[1] >= bbox[3])
+            throw InputError("--bbox needs min_lon,min_lat,max_lon,max_lat with min < max");
+        cfg.bbox = std::array<double, 4>{bbox[0], bbox[1], bbox[2], bbox[3]};
+    }
+    install_interrupt_handler();
+    const RunResult r = run_pipeline(cfg);
+    for (const auto& s : r.stages) std::fprintf(stderr, "  %-12s %8.2f s  (%zu items)\n", s.stage.c_str(), s.seconds, s.items);
+    if (r.interrupted) {
+        std::fprintf(stderr, "interrupted: finished batches are kept in %s; run the same command to resume\n", cfg.out.c_str());
+        return kInterrupted;
+    }
+    std::printf("roads %zu, tiles %zu (%zu without imagery), lanes %zu, %.1f km of lane lines\n", r.roads, r.tiles,
+                r.tiles_without_imagery, r.lanes, r.lane_length_m / 1000.0);
+    std::printf("map: %s/map.geojson, %s/map.osm\n", cfg.out.c_str(), cfg.out.c_str());
+    return kOk;
+}
+
+}  // namespace
+
+Runner add_run(CLI::App& app, const Global& global) {
+    auto cfg = std::make_shared<RunConfig>();
+    auto bbox = std::make_shared<std::vector<double>>();
+    app.add_option("--osm", cfg->osm, "OpenStreetMap roads (.osm, .osm.pbf, .osm.bz2)")->required();
+    app.add_option("--imagery", cfg->imagery, "GeoTIFF, slippy-tile folder z/x/y, or an image with a world file");
+    app.add_option("--imagery-crs", cfg->imagery_crs, "CRS of a world file (EPSG code or PROJ string)");
+    app.add_flag("--aerial-lanes", cfg->aerial_lanes, "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
+    app.add_option("--bbox", *bbox, "Only roads inside min_lon,min_lat,max_lon,max_lat")->delimiter(',')->expected(4);
+    app.add_option("--out", cfg->out, "Output folder (resumes a run found there)")->required();
+    app.add_option("--weights", cfg->weights, "SIO-Net weights (safetensors)");
+    app.add_option("--ground-truth", cfg->ground_truth, "An HD map to score against (and for --oracle)");
+    app.add_flag("--oracle", cfg->oracle, "Lane images from the ground truth instead of the network (judges the mapper)");
+    app.add_option("--batch", cfg->batch, "Tiles per batch")->check(CLI::Range(1, 256));
+    app.add_option("--stride", cfg->stride_m, "Metres between tile centres along a road")->check(CLI::Range(0.5, 64.0));
+    app.add_flag("--north-up", cfg->north_up, "North-up tiles instead of road-aligned ones");
+    app.add_option("--threshold", cfg->threshold, "Lane probability threshold")->check(CLI::Range(0.0, 1.0));
+    return [cfg, bbox, &global] {
+        cfg->device = global.device;
+        cfg->validation = global.validation;
+        return run(*cfg, *bbox);
+    };
+}
+
+}  // namespace sio_cli

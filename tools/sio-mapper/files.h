@@ -1,0 +1,21 @@
+#pragma once
+// Outputs are written to a temporary name in the same folder and renamed when complete, so a reader (or a
+// resumed run) never sees a half-written file.
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace sio_cli {
+
+class InputError : public std::runtime_error {  // bad input: exit code 3
+public:
+    using std::runtime_error::runtime_error;
+};
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
+void write_file_atomic(const std::filesystem::path& path, const void* data, size_t size);
+std::string read_file(const std::filesystem::path& path);
+// Creates the folder (and parents) and checks that it is writable; InputError naming it otherwise.
+void ensure_writable_dir(const std::filesystem::path& dir);
+
+}  // namespace sio_cli

@@ -1,0 +1,21 @@
+#pragma once
+// Opening the inputs a user has: an HD map in any supported format, and an imagery source by its kind.
+#include "host/hdmap/map.h"
+#include "host/imagery/imagery.h"
+
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace sio_cli {
+
+// By suffix: .geojson (or a .json that is not an Argoverse log map) the project's GeoJSON, Argoverse 2 log map
+// .json, Lanelet2 .osm, Apollo base_map .txt, OpenDRIVE .xodr. The map is expressed in the frame at `origin`.
+host::hdmap::Map read_any_map(const std::string& path, const std::optional<host::geo::LatLon>& origin);
+
+// A folder: slippy tiles z/x/y; .tif/.tiff: GeoTIFF; an image with a world file (.pgw/.jgw/.tfw/.wld) in
+// world_crs; aerial_lanes: an aerial-lanes tile georeferenced by its sibling *_lanes.json.
+std::unique_ptr<host::imagery::ImagerySource> open_imagery(const std::string& path, const std::string& world_crs,
+                                                           bool aerial_lanes);
+
+}  // namespace sio_cli

@@ -1,0 +1,56 @@
+#pragma once
+// `sio-mapper run`: OSM roads + imagery -> tiles along the roads -> lane images (SIO-Net on the Vulkan device,
+// or the ground truth rasterized: the paper's "mapper fed ground-truth lane images") -> the mapper -> a
+// georeferenced lane map (GeoJSON, Lanelet2) and a report.
+//
+// Every stage reads and writes explicit files in the output folder, so a killed run resumes where it stopped and
+// a region can be split into shards that run on different machines:
+//   run.json            the manifest: inputs, settings, stage status
+//   lanes/b%06d.bin     lane images of one batch of tiles (uint8 probabilities), written atomically
+//   map.geojson, map.osm, timings.json, report.md (+ pictures)
+#include "host/geo/geo.h"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sio_cli {
+
+struct RunConfig {
+    std::string osm;                 // .osm, .osm.pbf, .osm.bz2
+    std::string imagery;             // GeoTIFF, slippy-tile folder, or an image with a world file
+    std::string imagery_crs = "EPSG:4326";  // CRS of a world file
+    bool aerial_lanes = false;       // imagery is an aerial-lanes tile, georeferenced by its *_lanes.json
+    std::optional<std::array<double, 4>> bbox;  // min_lon, min_lat, max_lon, max_lat
+    std::string out;                 // output folder
+    std::string weights;             // SIO-Net safetensors ("" with oracle)
+    std::string ground_truth;        // an HD map (GeoJSON, Lanelet2 .osm, Argoverse .json, Apollo .txt, .xodr)
+    bool oracle = false;             // lane images from the ground truth instead of the network
+    uint32_t batch = 8;
+    double stride_m = 8.0;
+    bool north_up = false;
+    float threshold = 0.5f;
+    std::string device;              // Vulkan device choice
+    bool validation = false;
+    bool verbose = false;
+};
+
+struct StageTime {
+    std::string stage;
+    double seconds = 0.0;
+    size_t items = 0;
+};
+
+struct RunResult {
+    size_t roads = 0, tiles = 0, tiles_without_imagery = 0, lanes = 0;
+    double lane_length_m = 0.0;
+    std::vector<StageTime> stages;
+    bool interrupted = false;
+};
+
+// Throws InputError (files.h) for bad input, std::runtime_error for other failures.
+RunResult run_pipeline(const RunConfig& config);
+
+
+}  // namespace sio_cli
