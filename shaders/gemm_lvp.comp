@@ -34,6 +34,7 @@ layout(push_constant) uniform PC {
     uint c_base4;                       // output offset, in vec4
     uint r_base4, ldr4, strideR4;       // residual layout, in vec4
     uint ps_w, ps_p;                    // pixel-shuffle geometry (PS variants)
+    uint conv_h, conv_w4, conv_cpitch4; // CONV3 variants: input map height, width / 4, channel pitch / 4
 };
 #define LOAD_BIAS4(i) texelFetch(Biast, int(i))
 #define LOAD_BIAS1(i) texelFetch(Biast, int((i) >> 2))[(i) & 3u]
@@ -56,16 +57,47 @@ void main() {
     [[unroll]] for (int r = 0; r < TMR; r++) arow[r] = int(b * strideA4 + min(m0 + r * 8 + lane, M - 1) * lda4);
     int bcol[TNV];
     [[unroll]] for (int j = 0; j < TNV; j++) bcol[j] = int(b * strideB4 + min(n0 / 4 + j * 8 + lane, N4 - 1));
+#ifdef CONV3
+    // Implicit 3x3 convolution (stride 1, padding 1, NCHW): B is never materialised. K runs over (ic, ky, kx)
+    // with kx padded to 4 (A's fourth tap is zero), so one k4 step is one input row segment: the texels left of,
+    // at and right of the 4 output pixels give the three shifted vec4s. Column c4 of the output is pixel group
+    // (oy, ox4) of the map; B's base (b * strideB4) is the input tile, conv_cpitch4 its channel pitch.
+    int cy[TNV], cx[TNV];
+    [[unroll]] for (int j = 0; j < TNV; j++) {
+        const uint c4 = min(n0 / 4 + j * 8 + lane, N4 - 1);
+        cy[j] = int(c4 / conv_w4);
+        cx[j] = int(c4 % conv_w4);
+    }
+#endif
 
     vec4 acc[TM][TNV];
     [[unroll]] for (int i = 0; i < TM; i++) [[unroll]] for (int j = 0; j < TNV; j++) acc[i][j] = vec4(0.0);
     for (uint k4 = 0; k4 < K4; k4++) {
         vec4 aL[TMR];
         [[unroll]] for (int r = 0; r < TMR; r++) aL[r] = texelFetch(At, arow[r] + int(k4));
+#ifdef CONV3
+        const int ic = int(k4 / 3), ky = int(k4 % 3);
+        vec4 shifted[3][TNV];
+        [[unroll]] for (int j = 0; j < TNV; j++) {
+            const int iy = cy[j] + ky - 1;
+            const bool row_ok = iy >= 0 && iy < int(conv_h);
+            const int t = int(b * strideB4) + ic * int(conv_cpitch4) + max(iy, 0) * int(conv_w4) + cx[j];
+            const vec4 cur = row_ok ? texelFetch(Bt, t) : vec4(0.0);
+            const vec4 prev = (row_ok && cx[j] > 0) ? texelFetch(Bt, t - 1) : vec4(0.0);
+            const vec4 next = (row_ok && cx[j] + 1 < int(conv_w4)) ? texelFetch(Bt, t + 1) : vec4(0.0);
+            shifted[0][j] = vec4(prev.w, cur.xyz);
+            shifted[1][j] = cur;
+            shifted[2][j] = vec4(cur.yzw, next.x);
+        }
+        [[unroll]] for (int u = 0; u < 3; u++) {
+            vec4 bv[TNV];
+            [[unroll]] for (int j = 0; j < TNV; j++) bv[j] = shifted[u][j];
+#else
         [[unroll]] for (int u = 0; u < 4; u++) {
             vec4 bv[TNV];
             const int brow = int((k4 * 4 + u) * ldb4);
             [[unroll]] for (int j = 0; j < TNV; j++) bv[j] = texelFetch(Bt, brow + bcol[j]);
+#endif
             [[unroll]] for (int r = 0; r < TMR; r++) [[unroll]] for (int l = 0; l < 8; l++) {
                 const float a = subgroupBroadcast(aL[r][u], l);
                 [[unroll]] for (int j = 0; j < TNV; j++) acc[r * 8 + l][j] = fma(vec4(a), bv[j], acc[r * 8 + l][j]);

@@ -26,6 +26,7 @@ layout(push_constant) uniform PC {
     uint c_base4;
     uint r_base4, ldr4, strideR4;
     uint ps_w, ps_p;
+    uint conv_h, conv_w4, conv_cpitch4;  // gemm_lvp's CONV3 variants only
 };
 #define LOAD_BIAS4(i) vec4(Bias[(i) * 4], Bias[(i) * 4 + 1], Bias[(i) * 4 + 2], Bias[(i) * 4 + 3])
 #define LOAD_BIAS1(i) Bias[i]

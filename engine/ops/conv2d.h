@@ -21,6 +21,7 @@ struct ConvSpec {
     bool pixel_shuffle = false;   // PixelShuffle(2): out is C = out_channels / 4 at 2H x 2W
     Activation act = Activation::None;
     FeatureView out;              // layout and placement of the result (its channels/height/width are derived)
+    bool allow_implicit = true;   // let a 3x3 stride-1 NCHW conv skip im2col where the device variant can
 };
 
 class Conv2d {
@@ -40,8 +41,12 @@ public:
     void record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights, const vk::BufferSlice& bias,
                 const vk::BufferSlice& scratch, const vk::BufferSlice& y, uint32_t tiles, const char* label = "conv") const;
 
+    // Whether this conv runs as an implicit GEMM (no im2col; CPU devices, 3x3 stride 1 NCHW -> NCHW).
+    bool implicit() const { return implicit_; }
+
 private:
     ConvSpec spec_;
+    bool implicit_;
     uint32_t oh_, ow_, pixels_, k_;
     Im2col im2col_;
     Gemm gemm_;

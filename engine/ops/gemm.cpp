@@ -4,10 +4,12 @@ namespace engine::ops {
 namespace {
 struct Push {
     uint32_t M, N, K4, lda4, ldb4, ldc4, stride_a4, stride_b4, stride_c4, c_base4, r_base4, ldr4, stride_r4, ps_w, ps_p;
+    uint32_t conv_h, conv_w4, conv_cpitch4;
 };
 
-std::string shader_name(Variant v, GemmOut out) {
+std::string shader_name(Variant v, GemmOut out, bool conv3) {
     std::string s = v == Variant::Cpu ? "gemm_lvp" : "gemm_tiled";
+    if (conv3) s += "_conv3";
     if (out == GemmOut::PixelShuffleNchw) s += "_ps_nchw";
     if (out == GemmOut::PixelShuffleNhwc) s += "_ps_nhwc";
     return s;
@@ -22,8 +24,10 @@ void require(bool ok, const char* what, const GemmArgs& g) {
 
 Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(resolve(variant, ctx.info())), options_(o) {
     if (o.residual && o.out != GemmOut::RowMajor) throw vk::Error("Gemm: a residual needs the row-major output");
+    if (o.conv3 && (variant_ != Variant::Cpu || o.out == GemmOut::PixelShuffleNhwc || o.residual))
+        throw vk::Error("Gemm: the implicit 3x3 convolution exists for the CPU variant with NCHW output only");
     vk::KernelDesc d;
-    d.shader = shader_name(variant_, o.out);
+    d.shader = shader_name(variant_, o.out, o.conv3);
     d.push_bytes = sizeof(Push);
     d.spec = {static_cast<uint32_t>(o.act), o.bias ? 1u : 0u, o.bias_per_row ? 1u : 0u, o.residual ? 1u : 0u};
     if (variant_ == Variant::Cpu) {
@@ -56,8 +60,12 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     if (options_.out == GemmOut::PixelShuffleNchw) require(g.ps_w % 4 == 0 && g.ps_w > 0 && g.M % 4 == 0, "PixelShuffle NCHW needs ps_w % 4 == 0 and M % 4 == 0", g);
     if (options_.out == GemmOut::PixelShuffleNhwc) require(g.ps_w > 0 && g.ps_p > 0 && g.N % 4 == 0, "PixelShuffle NHWC needs ps_w, ps_p and N % 4 == 0", g);
     const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + uint64_t(g.M) * lda) * 4;
-    const uint64_t need_b = (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;
+    const uint64_t need_b = options_.conv3 ? (uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch) * 4
+                                           : (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;
     require(a.size >= need_a && b.size >= need_b, "A or B is smaller than its operand", g);
+    if (options_.conv3)
+        require(g.K % 12 == 0 && g.conv_w % 4 == 0 && g.conv_cpitch % 4 == 0 && g.conv_h * g.conv_w == g.N,
+                "conv3 needs K = 12 x channels, width % 4 == 0 and N = height x width", g);
     if (!ps) {
         const uint64_t need_c = (g.c_base + uint64_t(g.batch - 1) * g.stride_c + uint64_t(g.M - 1) * ldc + pad4(g.N)) * 4;
         require(c.size >= need_c, "C is smaller than its operand", g);
@@ -71,7 +79,8 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
         require(residual.size >= need_r, "the residual is smaller than its operand", g);
     }
     const Push p{g.M,           g.N,           pad4(g.K) / 4, lda / 4,       ldb / 4,  ldc / 4,  g.stride_a / 4, g.stride_b / 4,
-                 g.stride_c / 4, g.c_base / 4, g.r_base / 4,  ldr / 4,       g.stride_r / 4, g.ps_w, g.ps_p};
+                 g.stride_c / 4, g.c_base / 4, g.r_base / 4,  ldr / 4,       g.stride_r / 4, g.ps_w, g.ps_p,
+                 g.conv_h,       g.conv_w / 4,  g.conv_cpitch / 4};
     // Unused bindings still need a valid buffer; they are never read.
     const vk::BufferSlice bias_or_any = options_.bias ? bias : b;
     const vk::BufferSlice res_or_any = options_.residual ? residual : b;

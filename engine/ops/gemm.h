@@ -19,6 +19,9 @@ struct GemmOptions {
     bool bias_per_row = false;  // bias[m] instead of bias[n]
     bool residual = false;      // C += R after the activation (RowMajor only)
     GemmOut out = GemmOut::RowMajor;
+    // B is not a matrix but an NCHW map, and the GEMM is an implicit 3x3 convolution (stride 1, padding 1):
+    // K = channels x 3 x 4 (kx padded to 4, A's fourth tap zero). CPU variant only (see gemm_lvp.comp).
+    bool conv3 = false;
 };
 
 // Row-major operands; pitches and offsets in floats, multiples of 4. A is M x K (lda >= pad4(K)), B is
@@ -32,6 +35,7 @@ struct GemmArgs {
     uint32_t c_base = 0;                                 // floats added to every output index
     uint32_t ldr = 0, stride_r = 0, r_base = 0;          // residual layout (ldr 0 = ldc)
     uint32_t ps_w = 0, ps_p = 0;                         // PixelShuffle: input width, pixels per tile (NHWC)
+    uint32_t conv_h = 0, conv_w = 0, conv_cpitch = 0;    // conv3: input map height, width (% 4 == 0), channel pitch
 };
 
 class Gemm {

@@ -90,6 +90,9 @@ void run(const ConvCase& c, ops::Variant variant) {
         s.out.cpitch = ops::pad4(ctot), s.out.base = c.out_extra_channels, s.out.tile_stride = oh * ow * s.out.cpitch;
     }
     const ops::Conv2d conv(ctx, s, variant);
+    if (std::string(c.name).rfind("implicit", 0) == 0) {
+        EXPECT_EQ(conv.implicit(), variant == ops::Variant::Cpu) << c.name << ": the implicit-GEMM path was expected";
+    }
     ASSERT_EQ(conv.out_height(), oh);
     ASSERT_EQ(conv.out_width(), ow);
 
@@ -130,6 +133,8 @@ const ConvCase kCases[] = {
     {"pixel shuffle nchw", 2, 8, 12, 16, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 2},
     {"pixel shuffle nhwc", 3, 16, 32, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, true, ops::Activation::Relu, ref::Activation::relu, 8},
     {"patch embed", 2, 3, 24, 32, 32, 4, 4, 0, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::None, ref::Activation::none, 0},
+    {"implicit 3x3 (cpu)", 2, 5, 7, 12, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 3},
+    {"implicit 3x3 + shuffle", 3, 9, 20, 8, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 1},
     {"1x1", 1, 7, 5, 9, 12, 1, 1, 0, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0},
 };
 
