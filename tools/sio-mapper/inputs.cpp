@@ -1,6 +1,7 @@
 #include "inputs.h"
 
 #include "files.h"
+#include "host/hdmap/aerial_lanes.h"
 #include "host/hdmap/io.h"
 #include "host/imagery/geotiff.h"
 #include "host/imagery/plain_image.h"
@@ -19,6 +20,29 @@ std::string lower_ext(const fs::path& p) {
 }
 }  // namespace
 
+// The boundaries derived from an aerial-lanes lane graph, georeferenced exactly as the imagery is
+// (host::imagery::aerial_lanes_geotransform: the source's 111111 m per degree, linear in lon/lat), so labels and
+// pixels agree; going through the tile's own metric frame instead would move points by up to 0.3 % of their
+// distance from the centre (~0.8 m at the tile edge).
+host::hdmap::Map read_aerial_lanes_map(const std::string& path, const std::optional<host::geo::LatLon>& origin) {
+    namespace hd = host::hdmap;
+    const hd::AerialLanesTile tile = hd::read_aerial_lanes(path);
+    hd::Map map = hd::aerial_lanes_map(tile);
+    const auto gt = host::imagery::aerial_lanes_geotransform(tile.corner_sw, tile.height_px, 1.0 / tile.m_per_px);
+    const host::geo::LocalFrame frame(origin ? *origin : tile.centre_wgs84());
+    auto convert = [&](Eigen::Vector2d& p) {
+        const double col = p.x() / tile.m_per_px + 0.5 * tile.width_px, row = 0.5 * tile.height_px - p.y() / tile.m_per_px;
+        const host::geo::LatLon ll{gt[3] + col * gt[4] + row * gt[5], gt[0] + col * gt[1] + row * gt[2]};
+        p = frame.to_local(ll);
+    };
+    for (auto& b : map.boundaries)
+        for (auto& p : b.points_local) convert(p);
+    for (auto& l : map.lanes)
+        for (auto& p : l.centerline_local) convert(p);
+    map.crs = frame.crs();
+    return map;
+}
+
 host::hdmap::Map read_any_map(const std::string& path, const std::optional<host::geo::LatLon>& origin) {
     namespace hd = host::hdmap;
     if (!fs::exists(path)) throw InputError(path + ": no such file");
@@ -26,6 +50,7 @@ host::hdmap::Map read_any_map(const std::string& path, const std::optional<host:
     opt.origin = origin;
     const std::string ext = lower_ext(path), name = fs::path(path).filename().string();
     try {
+        if (name.size() > 11 && name.compare(name.size() - 11, 11, "_lanes.json") == 0) return read_aerial_lanes_map(path, origin);
         if (ext == ".geojson") return hd::read_geojson(path, opt);
         if (ext == ".json") {
             if (name.rfind("log_map_archive", 0) == 0) return hd::read_argoverse2(path, std::nullopt, opt);

@@ -4,6 +4,7 @@
 #include "inputs.h"
 #include "lane_source.h"
 #include "progress.h"
+#include "report.h"
 #include "host/hdmap/io.h"
 #include "host/mapper/mapper.h"
 #include "host/osm/osm.h"
@@ -273,7 +274,9 @@ RunResult run_pipeline(const RunConfig& c) {
     Timer t_exp;
     write_file_atomic(out / "map.geojson", host::hdmap::to_geojson(map));
     write_file_atomic(out / "map.osm", host::hdmap::to_lanelet2(map));
-    result.stages.push_back({"export", t_exp.seconds(), lanes.size()});
+    ReportInputs ri{&c, &result, &map, gt ? &*gt : nullptr, imagery.get(), source->describe()};
+    const json metrics = write_report(c.out, ri);
+    result.stages.push_back({"export + report", t_exp.seconds(), lanes.size()});
     json timings = json::array();
     for (const auto& s : result.stages) timings.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"items", s.items}});
     write_file_atomic(out / "timings.json", timings.dump(2));
@@ -281,6 +284,7 @@ RunResult run_pipeline(const RunConfig& c) {
     manifest["result"] = {{"roads", result.roads}, {"tiles", result.tiles}, {"tiles_without_imagery", result.tiles_without_imagery},
                           {"lanes", result.lanes}, {"lane_length_m", result.lane_length_m},
                           {"lane_source", source->describe()}};
+    if (!metrics.is_null()) manifest["metrics"] = metrics;
     write_file_atomic(manifest_path, manifest.dump(2));
     return result;
 }

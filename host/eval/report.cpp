@@ -1,0 +1,221 @@
+// Report assembly and its JSON / Markdown renderings.
+#include "host/eval/report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "host/eval/error.h"
+
+namespace host::eval {
+
+namespace {
+
+using nlohmann::json;
+
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string fmt(double v, const char* spec, const char* unit = "") {
+    if (!std::isfinite(v)) return "n/a";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, spec, v);
+    return std::string(buf) + unit;
+}
+std::string pct(double v) { return fmt(v, "%.2f", " %"); }
+std::string metres(double v) { return fmt(v, "%.4f", " m"); }
+std::string frac(double v) { return fmt(v, "%.4f"); }
+std::string name(size_t k) { return std::string(lane_class_name(static_cast<LaneClass>(k))); }
+
+const char* objective_name(MatchObjective o) {
+    return o == MatchObjective::kMissPenalty ? "miss_penalty" : "max_cardinality";
+}
+
+json options_json(const EvalOptions& o) {
+    return {{"edge_length_m", o.edge_length_m},
+            {"split", o.split == EdgeSplit::kAnchored ? "anchored" : "equal_pieces"},
+            {"gate_m", o.gate_m},
+            {"class_aware", o.class_aware},
+            {"orientation_free", o.orientation_free},
+            {"objective", objective_name(o.objective)},
+            {"accuracy_thresholds_m", o.accuracy_thresholds_m},
+            {"chamfer_thresholds_m", o.chamfer_thresholds_m},
+            {"chamfer_step_m", o.chamfer_step_m}};
+}
+
+json map_json(const MapMetrics& m) {
+    json acc = json::array();
+    for (const AccuracyAt& a : m.accuracy)
+        acc.push_back({{"theta_m", a.theta_m},
+                       {"matched_below", a.matched_below},
+                       {"accuracy_pct", num(a.accuracy_pct)},
+                       {"accuracy_of_matched_pct", num(a.accuracy_of_matched_pct)}});
+    json per_class = json::object(), type_acc = json::object(), counts = json::array(), classes = json::array();
+    for (size_t k = 0; k < kNumClasses; ++k) {
+        const ClassMapMetrics& c = m.per_class[k];
+        per_class[name(k)] = {{"ground_truth_edges", c.ground_truth_edges},
+                              {"matched", c.matched},
+                              {"coverage_pct", num(c.coverage_pct)},
+                              {"mean_vertex_distance_m", num(c.mean_vertex_distance_m)}};
+        type_acc[name(k)] = num(m.type_accuracy_pct[k]);
+        counts.push_back(m.confusion[k]);
+        classes.push_back(name(k));
+    }
+    return {
+        {"constructed_edges", m.constructed_edges},
+        {"ground_truth_edges", m.ground_truth_edges},
+        {"matched", m.matched},
+        {"reversed_matches", m.reversed_matches},
+        {"candidate_pairs", m.candidate_pairs},
+        {"coverage_pct", num(m.coverage_pct)},
+        {"accuracy", acc},
+        {"mean_vertex_distance_m", num(m.mean_vertex_distance_m)},
+        {"matched_constructed_pct", num(m.matched_constructed_pct)},
+        {"per_class", per_class},
+        {"confusion", {{"rows", "ground_truth"}, {"cols", "constructed"}, {"classes", classes}, {"counts", counts}}},
+        {"type_accuracy_pct", type_acc},
+        {"type_accuracy_total_pct", num(m.type_accuracy_total_pct)}};
+}
+
+json chamfer_counts_json(const ChamferCounts& c) {
+    return {{"precision", num(c.precision())},
+            {"recall", num(c.recall())},
+            {"f1", num(c.f1())},
+            {"predicted_points", c.predicted_points},
+            {"predicted_tp", c.predicted_tp},
+            {"ground_truth_points", c.ground_truth_points},
+            {"ground_truth_tp", c.ground_truth_tp}};
+}
+
+json pixel_json(const PixelMetrics& p) {
+    json per_class = json::object();
+    for (size_t k = 0; k < kNumClasses; ++k) {
+        const PixelCounts& c = p.per_class[k];
+        per_class[name(k)] = {{"accuracy_pct", num(c.accuracy_pct())},
+                              {"iou", num(c.iou())},
+                              {"lane_ratio_pct", num(c.lane_ratio_pct())},
+                              {"tp", c.tp},
+                              {"fp", c.fp},
+                              {"fn", c.fn},
+                              {"tn", c.tn}};
+    }
+    return {{"threshold", p.options.threshold},
+            {"argmax", p.options.argmax},
+            {"images", p.images},
+            {"per_class", per_class},
+            {"accuracy_total_pct", num(p.accuracy_total_pct)},
+            {"miou_total", num(p.miou_total)},
+            {"lane_ratio_total_pct", num(p.lane_ratio_total_pct)}};
+}
+
+void map_markdown(std::ostringstream& md, const EvalOptions& o, const MapMetrics& m) {
+    md << "## Map metrics\n\n";
+    md << "Edges of ~" << o.edge_length_m << " m ("
+       << (o.split == EdgeSplit::kAnchored ? "constructed lines anchored" : "equal pieces") << "), gate " << o.gate_m
+       << " m, objective " << objective_name(o.objective) << (o.class_aware ? ", class-aware" : ", class-agnostic")
+       << (o.orientation_free ? ", orientation-free" : ", directed") << " matching: " << m.matched << " of "
+       << m.ground_truth_edges << " ground-truth edges matched (" << m.constructed_edges << " constructed edges, "
+       << m.reversed_matches << " matched reversed).\n\n";
+    md << "| metric | value | of matched pairs |\n| --- | --- | --- |\n";
+    md << "| C_m | " << pct(m.coverage_pct) << " | |\n";
+    for (const AccuracyAt& a : m.accuracy)
+        md << "| A_m(" << a.theta_m << " m) | " << pct(a.accuracy_pct) << " | " << pct(a.accuracy_of_matched_pct)
+           << " |\n";
+    md << "| D_v | " << metres(m.mean_vertex_distance_m) << " | |\n";
+    md << "| matched constructed edges | " << pct(m.matched_constructed_pct) << " | |\n";
+    md << "| type accuracy | " << pct(m.type_accuracy_total_pct) << " | |\n\n";
+
+    md << "| ground-truth class | edges | matched | C_m | D_v | type accuracy |\n| --- | --- | --- | --- | --- | --- "
+          "|\n";
+    for (size_t k = 0; k < kNumClasses; ++k) {
+        const ClassMapMetrics& c = m.per_class[k];
+        md << "| " << name(k) << " | " << c.ground_truth_edges << " | " << c.matched << " | " << pct(c.coverage_pct)
+           << " | " << metres(c.mean_vertex_distance_m) << " | " << pct(m.type_accuracy_pct[k]) << " |\n";
+    }
+    md << "\nConfusion of matched edges (rows: ground truth, columns: constructed):\n\n| |";
+    for (size_t k = 0; k < kNumClasses; ++k) md << " " << name(k) << " |";
+    md << "\n| --- |";
+    for (size_t k = 0; k < kNumClasses; ++k) md << " --- |";
+    md << "\n";
+    for (size_t g = 0; g < kNumClasses; ++g) {
+        md << "| " << name(g) << " |";
+        for (size_t c = 0; c < kNumClasses; ++c) md << " " << m.confusion[g][c] << " |";
+        md << "\n";
+    }
+    md << "\n";
+}
+
+void chamfer_markdown(std::ostringstream& md, const EvalOptions& o, const std::vector<ChamferAt>& chamfer) {
+    md << "## Chamfer precision / recall / F1\n\nSamples every " << o.chamfer_step_m
+       << " m; a sample counts when the same-class polyline of the other map is closer than the threshold.\n\n";
+    md << "| class |";
+    for (const ChamferAt& at : chamfer)
+        md << " P@" << at.threshold_m << " | R@" << at.threshold_m << " | F1@" << at.threshold_m << " |";
+    md << "\n| --- |";
+    for (size_t i = 0; i < chamfer.size(); ++i) md << " --- | --- | --- |";
+    md << "\n";
+    for (size_t k = 0; k <= kNumClasses; ++k) {
+        md << "| " << (k < kNumClasses ? name(k) : std::string("total")) << " |";
+        for (const ChamferAt& at : chamfer) {
+            const ChamferCounts& c = k < kNumClasses ? at.per_class[k] : at.total;
+            md << " " << frac(c.precision()) << " | " << frac(c.recall()) << " | " << frac(c.f1()) << " |";
+        }
+        md << "\n";
+    }
+    md << "\n";
+}
+
+void pixel_markdown(std::ostringstream& md, const PixelMetrics& p) {
+    md << "## Pixel metrics\n\n"
+       << p.images << " lane images, threshold " << p.options.threshold << (p.options.argmax ? ", argmax" : "")
+       << ".\n\n";
+    md << "| lane type | pixel accuracy | IoU | lane ratio |\n| --- | --- | --- | --- |\n";
+    for (size_t k = 0; k < kNumClasses; ++k) {
+        const PixelCounts& c = p.per_class[k];
+        md << "| " << name(k) << " | " << pct(c.accuracy_pct()) << " | " << frac(c.iou()) << " | "
+           << pct(c.lane_ratio_pct()) << " |\n";
+    }
+    md << "| total | " << pct(p.accuracy_total_pct) << " | " << frac(p.miou_total) << " (mean) | "
+       << pct(p.lane_ratio_total_pct) << " |\n\n";
+}
+
+}  // namespace
+
+Report evaluate_maps(std::span<const EvalPolyline> constructed, std::span<const EvalPolyline> ground_truth,
+                     const EvalOptions& options) {
+    validate(options);
+    Report r;
+    r.options = options;
+    r.map = map_metrics(constructed, ground_truth, options);
+    r.chamfer = chamfer_scores(constructed, ground_truth, options.chamfer_thresholds_m, options.chamfer_step_m);
+    return r;
+}
+
+Report evaluate_maps(const hdmap::Map& constructed, const hdmap::Map& ground_truth, const EvalOptions& options) {
+    return evaluate_maps(lane_polylines(constructed), lane_polylines(ground_truth), options);
+}
+
+nlohmann::json to_json(const Report& r) {
+    json j = {{"options", options_json(r.options)}};
+    j["map"] = r.map ? map_json(*r.map) : json(nullptr);
+    json ch = json::array();
+    for (const ChamferAt& at : r.chamfer) {
+        json per_class = json::object();
+        for (size_t k = 0; k < kNumClasses; ++k) per_class[name(k)] = chamfer_counts_json(at.per_class[k]);
+        ch.push_back(
+            {{"threshold_m", at.threshold_m}, {"per_class", per_class}, {"total", chamfer_counts_json(at.total)}});
+    }
+    j["chamfer"] = ch;
+    j["pixel"] = r.pixel ? pixel_json(*r.pixel) : json(nullptr);
+    return j;
+}
+
+std::string to_markdown(const Report& r) {
+    std::ostringstream md;
+    md << "# Evaluation\n\n";
+    if (r.map) map_markdown(md, r.options, *r.map);
+    if (!r.chamfer.empty()) chamfer_markdown(md, r.options, r.chamfer);
+    if (r.pixel) pixel_markdown(md, *r.pixel);
+    return md.str();
+}
+
+}  // namespace host::eval

@@ -1,0 +1,33 @@
+#pragma once
+// Everything one evaluation measures, and its renderings: JSON (stable snake_case keys; NaN -> null) and a
+// Markdown page of tables. See docs/METRICS.md for every field.
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "host/eval/chamfer.h"
+#include "host/eval/map_metrics.h"
+#include "host/eval/pixel.h"
+#include "host/hdmap/map.h"
+
+namespace host::eval {
+
+struct Report {
+    EvalOptions options;
+    std::optional<MapMetrics> map;      // C_m, A_m, D_v, per class, confusion
+    std::vector<ChamferAt> chamfer;     // one per options.chamfer_thresholds_m
+    std::optional<PixelMetrics> pixel;  // set by the caller from a PixelAccumulator when lane images exist
+};
+
+// Map metrics and Chamfer scores of a constructed map against a ground truth (pixel left unset).
+Report evaluate_maps(std::span<const EvalPolyline> constructed, std::span<const EvalPolyline> ground_truth,
+                     const EvalOptions& options = {});
+// The same on the lane-class boundaries of two maps (lane_polylines). Both maps must be in the same local frame.
+Report evaluate_maps(const hdmap::Map& constructed, const hdmap::Map& ground_truth, const EvalOptions& options = {});
+
+nlohmann::json to_json(const Report& report);
+std::string to_markdown(const Report& report);
+
+}  // namespace host::eval

@@ -1,0 +1,148 @@
+#include "report.h"
+
+#include "files.h"
+#include "host/eval/map_metrics.h"
+#include "host/eval/report.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace sio_cli {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+cv::Scalar class_colour(host::hdmap::BoundaryType t) {
+    using B = host::hdmap::BoundaryType;
+    switch (t) {
+        case B::kWhiteBroken: return {255, 120, 255};  // RGB: magenta-white, distinct from solid white
+        case B::kWhiteSolid: return {255, 255, 255};
+        default: return {255, 210, 0};
+    }
+}
+
+void write_png(const fs::path& path, const cv::Mat& rgb) {
+    cv::Mat bgr;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    std::vector<uint8_t> bytes;
+    cv::imencode(".png", bgr, bytes);
+    write_file_atomic(path, bytes.data(), bytes.size());
+}
+
+// The map (and the ground truth, thin and cyan) over the imagery, at most ~2000 px on a side.
+void overview(const fs::path& path, const ReportInputs& in) {
+    Eigen::Vector2d lo(1e18, 1e18), hi(-1e18, -1e18);
+    auto grow = [&](const host::hdmap::Map& m) {
+        for (const auto& b : m.boundaries)
+            for (const auto& p : b.points_local) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    };
+    grow(*in.map);
+    if (in.ground_truth) grow(*in.ground_truth);
+    if (lo.x() > hi.x()) return;
+    lo -= Eigen::Vector2d(20, 20);
+    hi += Eigen::Vector2d(20, 20);
+    const double gsd = std::max(0.25, std::max(hi.x() - lo.x(), hi.y() - lo.y()) / 2000.0);
+    const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / gsd)), h = static_cast<int>(std::ceil((hi.y() - lo.y()) / gsd));
+    cv::Mat img(h, w, CV_8UC3, cv::Scalar(40, 40, 40));
+    if (in.imagery) {
+        const host::geo::LocalFrame frame(in.map->crs.origin);
+        auto r = in.imagery->read_partial(host::imagery::OutputGrid::local_rect(frame, {lo.x(), hi.y()}, gsd, w, h));
+        if (r.image) img = *r.image;
+    }
+    auto px = [&](const Eigen::Vector2d& p) {
+        return cv::Point(static_cast<int>((p.x() - lo.x()) / gsd * 16), static_cast<int>((hi.y() - p.y()) / gsd * 16));
+    };
+    auto draw = [&](const host::hdmap::Map& m, bool gt) {
+        for (const auto& b : m.boundaries) {
+            if (!b.lane_class()) continue;
+            std::vector<cv::Point> pts;
+            for (const auto& p : b.points_local) pts.push_back(px(p));
+            cv::polylines(img, pts, false, gt ? cv::Scalar(0, 220, 255) : class_colour(b.type), gt ? 1 : 2, cv::LINE_AA, 4);
+        }
+    };
+    if (in.ground_truth) draw(*in.ground_truth, true);
+    draw(*in.map, false);
+    write_png(path, img);
+}
+
+// A_m(theta) for theta in 0.05 .. 2 m, drawn as a curve with axes (the paper's accuracy-vs-threshold figure).
+json accuracy_curve(const fs::path& path, const host::eval::EdgeMatching& matching) {
+    json pts = json::array();
+    const int W = 640, H = 400, L = 60, B = 50, T = 20, R = 20;
+    cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::rectangle(img, {L, T}, {W - R, H - B}, {0, 0, 0}, 1);
+    std::vector<cv::Point> curve;
+    for (int i = 1; i <= 40; ++i) {
+        const double theta = 0.05 * i;
+        const double a = host::eval::map_accuracy_pct(matching, theta);
+        pts.push_back({{"theta_m", theta}, {"accuracy_pct", std::isnan(a) ? json(nullptr) : json(a)}});
+        if (!std::isnan(a))
+            curve.emplace_back(L + static_cast<int>((W - L - R) * theta / 2.0), H - B - static_cast<int>((H - T - B) * a / 100.0));
+    }
+    for (int g = 0; g <= 4; ++g) {
+        const int y = H - B - (H - T - B) * g / 4;
+        cv::line(img, {L, y}, {W - R, y}, {225, 225, 225}, 1);
+        cv::putText(img, std::to_string(25 * g), {L - 35, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+        const int x = L + (W - L - R) * g / 4;
+        std::ostringstream os;
+        os << 0.5 * g;
+        cv::putText(img, os.str(), {x - 10, H - B + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+    }
+    cv::polylines(img, curve, false, {200, 40, 40}, 2, cv::LINE_AA);
+    cv::putText(img, "threshold theta (m)", {W / 2 - 80, H - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(img, "A_m(theta) %", {5, 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+    write_png(path, img);
+    return pts;
+}
+
+}  // namespace
+
+json write_report(const std::string& out_dir, const ReportInputs& in) {
+    const fs::path out(out_dir);
+    const RunConfig& c = *in.config;
+    const RunResult& r = *in.result;
+    json metrics = nullptr;
+    std::string metrics_md;
+    if (in.ground_truth) {
+        const host::eval::EvalOptions eo;
+        const auto report = host::eval::evaluate_maps(*in.map, *in.ground_truth, eo);
+        metrics = host::eval::to_json(report);
+        const auto cons = host::eval::lane_polylines(*in.map), gt = host::eval::lane_polylines(*in.ground_truth);
+        metrics["accuracy_curve"] = accuracy_curve(out / "am_curve.png", host::eval::match_edges(cons, gt, eo));
+        write_file_atomic(out / "metrics.json", metrics.dump(2));
+        metrics_md = host::eval::to_markdown(report);
+    }
+    overview(out / "overview.png", in);
+
+    std::ostringstream md;
+    md << "# sio-mapper run\n\n![map over the imagery](overview.png)\n\n";
+    md << "Lane lines: white solid in white, white broken in pink, yellow in yellow";
+    if (in.ground_truth) md << "; the ground truth thin in cyan";
+    md << ".\n\n## Result\n\n| | |\n|---|---|\n";
+    md << "| roads | " << r.roads << " |\n| tiles | " << r.tiles << " (" << r.tiles_without_imagery << " without imagery) |\n";
+    md << "| lane lines | " << r.lanes << " (" << std::round(r.lane_length_m) << " m) |\n";
+    md << "| lane images | " << in.lane_source << " |\n\n";
+    if (in.ground_truth) {
+        md << "## Metrics against the ground truth\n\nDefinitions: docs/METRICS.md of sio-mapper.\n\n" << metrics_md;
+        md << "\n![A_m versus threshold](am_curve.png)\n\n";
+    }
+    md << "## Stages\n\n| stage | seconds | items | items/s |\n|---|---|---|---|\n";
+    for (const auto& s : r.stages)
+        md << "| " << s.stage << " | " << std::round(s.seconds * 100) / 100 << " | " << s.items << " | "
+           << (s.seconds > 0 ? std::round(s.items / s.seconds * 10) / 10 : 0) << " |\n";
+    md << "\n## Inputs\n\n| | |\n|---|---|\n";
+    md << "| OSM | " << c.osm << " |\n| imagery | " << (c.imagery.empty() ? "(none)" : c.imagery) << " |\n";
+    if (!c.weights.empty()) md << "| weights | " << c.weights << " |\n";
+    if (!c.ground_truth.empty()) md << "| ground truth | " << c.ground_truth << " |\n";
+    md << "| local frame | " << in.map->crs.proj_string() << " |\n";
+    md << "| tiles | stride " << c.stride_m << " m, " << (c.north_up ? "north-up" : "road-aligned") << ", batch " << c.batch << " |\n";
+    write_file_atomic(out / "report.md", md.str());
+    return metrics;
+}
+
+}  // namespace sio_cli
