@@ -28,6 +28,10 @@ int main(int argc, char** argv) {
         CLI::App* sub = app.add_subcommand("run", "OSM + imagery -> a georeferenced lane map (GeoJSON, Lanelet2) and a report");
         runners[sub] = add_run(*sub, global);
     }
+    {
+        CLI::App* sub = app.add_subcommand("eval", "A map against a ground truth: C_m, A_m(theta), D_v, Chamfer P/R/F1, type accuracy");
+        runners[sub] = add_eval(*sub, global);
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
