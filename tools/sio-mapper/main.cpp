@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
         runners[sub] = add_devices(*sub, global);
     }
     {
+        CLI::App* sub = app.add_subcommand("demo", "The embedded default: a procedural town rendered, mapped end to end and scored");
+        runners[sub] = add_demo(*sub, global);
+    }
+    {
         CLI::App* sub = app.add_subcommand("run", "OSM + imagery -> a georeferenced lane map (GeoJSON, Lanelet2) and a report");
         runners[sub] = add_run(*sub, global);
     }

@@ -1,0 +1,157 @@
+#include "host/world/dataset.h"
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "host/hdmap/rasterize.h"
+#include "host/tiling/tiles.h"
+#include "host/world/lane_roads.h"
+
+namespace host::world {
+
+namespace fs = std::filesystem;
+
+DatasetSource source_from_map(const std::string& name, hdmap::Map map) {
+    DatasetSource s;
+    s.name = name;
+    s.roads = roads_from_lane_graph(lane_graph_of(map));
+    if (s.roads.empty()) throw Error("dataset: map '" + name + "' gives no roads (no lanes with centre lines?)");
+    s.map = std::move(map);
+    return s;
+}
+
+namespace {
+
+// Everything one source needs to make samples, built once.
+struct Prepared {
+    const DatasetSource* src = nullptr;
+    std::unique_ptr<Scene> scene;
+    std::unique_ptr<AerialRenderer> renderer;
+    std::unique_ptr<hdmap::SegmentIndex> labels;
+    std::unique_ptr<tiling::RoadNetwork> network;
+    std::vector<int> lanes;  // per network road, from the simulated OSM's tags
+    double length_m = 0;
+};
+
+Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfig& cfg, double max_margin_m) {
+    Prepared p;
+    p.src = &src;
+    SceneConfig sc;
+    sc.seed = hash_seed(cfg.seed, {401, index});
+    p.scene = std::make_unique<Scene>(build_scene(src.map, sc, src.extra_surface));
+    p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
+    p.labels = std::make_unique<hdmap::SegmentIndex>(src.map);
+    OsmErrorConfig oc = cfg.osm;
+    oc.seed = hash_seed(cfg.seed, {402, index});
+    const SimulatedOsm osm = simulate_osm(src.roads, src.junctions, oc);
+    std::vector<tiling::LocalRoad> roads;
+    for (const OsmWay& w : osm.ways) {
+        tiling::LocalRoad r;
+        r.way_id = w.id;
+        for (std::int64_t id : w.node_ids) r.points_local.push_back(osm.node(id).p_local);
+        const int lanes = src.roads[static_cast<std::size_t>(w.source_road)].lanes();
+        r.width_m = 3.5 * lanes;  // as host/tiling's road_width_m does from a lanes tag
+        roads.push_back(std::move(r));
+        p.lanes.push_back(lanes);
+    }
+    p.network = std::make_unique<tiling::RoadNetwork>(tiling::make_road_network(std::move(roads), src.map.frame(), 1.0, max_margin_m));
+    for (const auto& r : p.network->roads) p.length_m += r.length_m;
+    return p;
+}
+
+void write_sample(const Prepared& p, const tiling::TileSpec& spec, const DatasetConfig& cfg, std::uint64_t seed,
+                  const std::string& stem, nlohmann::json& meta) {
+    cv::Mat rgb;
+    p.renderer->render(spec.geometry, random_variation(seed, cfg.variation), rgb);
+    const cv::Mat mask = tiling::render_road_mask(*p.network, spec.geometry, cfg.mask);
+    cv::Mat masked = cv::Mat::zeros(rgb.size(), rgb.type());
+    rgb.copyTo(masked, mask);
+    const cv::Mat lanes = hdmap::rasterize_lanes(*p.labels, spec.geometry);
+    std::vector<cv::Mat> ch;
+    cv::split(lanes, ch);
+    cv::Mat lanes_bgr, rgb_bgr;
+    cv::merge(std::vector<cv::Mat>{ch[2] * 255, ch[1] * 255, ch[0] * 255}, lanes_bgr);  // file R = channel 0
+    cv::cvtColor(masked, rgb_bgr, cv::COLOR_RGB2BGR);
+    if (!cv::imwrite(stem + ".rgb.png", rgb_bgr) || !cv::imwrite(stem + ".lanes.png", lanes_bgr))
+        throw Error(stem + ": cannot write the sample's PNGs");
+    const tiling::RoadFit fit = tiling::fit_road_shape(p.network->roads[spec.road], spec);
+    meta = {{"coeffs", {fit.coeffs[0], fit.coeffs[1], fit.coeffs[2]}},
+            {"lanes", p.lanes[spec.road]},
+            {"source", p.src->name},
+            {"centre_local", {spec.geometry.centre_local.x(), spec.geometry.centre_local.y()}},
+            {"heading_rad", spec.geometry.heading_rad},
+            {"gsd_m_per_px", spec.geometry.gsd_m_per_px},
+            {"fit_degree", fit.degree},
+            {"steep", fit.steep}};
+    std::ofstream(stem + ".json") << meta.dump() << "\n";
+}
+
+}  // namespace
+
+DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& cfg, const std::string& dir) {
+    if (sources.empty()) throw Error("dataset: no sources");
+    if (cfg.tiles < 1) throw Error("dataset: --tiles must be at least 1");
+    std::vector<Prepared> prep;
+    for (std::size_t i = 0; i < sources.size(); ++i) prep.push_back(prepare(sources[i], i, cfg, cfg.mask.margin_m));
+    bool any_val = false, any_train = false;
+    for (const auto& s : sources) (s.validation ? any_val : any_train) = true;
+    if (!any_train) throw Error("dataset: every source is held out for validation; none is left for training");
+    const int n_val = any_val ? std::max(1, static_cast<int>(std::lround(cfg.val_share * cfg.tiles))) : 0;
+    const int n_train = std::max(1, cfg.tiles - n_val);
+    DatasetReport rep;
+    nlohmann::json manifest;
+    manifest["format"] = "<split>/<id>.rgb.png (masked RGB), <id>.lanes.png (0/255: R white broken, G white solid, "
+                         "B yellow), <id>.json {coeffs, lanes, ...}";
+    manifest["seed"] = cfg.seed;
+    manifest["tile_px"] = cfg.tile_px;
+    manifest["gsd_m_per_px"] = cfg.gsd_m_per_px;
+    for (const std::string split : {"train", "val"}) {
+        const bool val = split == "val";
+        const int count = val ? n_val : n_train;
+        if (count == 0) continue;
+        std::vector<const Prepared*> pool;
+        double total = 0;
+        for (const Prepared& p : prep)
+            if (p.src->validation == val) pool.push_back(&p), total += p.length_m;
+        fs::create_directories(fs::path(dir) / split);
+        Rng rng(hash_seed(cfg.seed, {403, val ? 1u : 0u}));
+        for (int k = 0; k < count; ++k) {
+            // A source and a road by length, a point on it at random: tiles spread like road kilometres.
+            double pick = rng.uniform(0, total);
+            const Prepared* p = pool.back();
+            for (const Prepared* q : pool)
+                if ((pick -= q->length_m) <= 0) { p = q; break; }
+            double rpick = rng.uniform(0, p->length_m);
+            std::size_t road = p->network->roads.size() - 1;
+            for (std::size_t r = 0; r < p->network->roads.size(); ++r)
+                if ((rpick -= p->network->roads[r].length_m) <= 0) { road = r; break; }
+            const tiling::LocalRoad& lr = p->network->roads[road];
+            tiling::TileSpec spec;
+            spec.road = road;
+            spec.s_m = rng.uniform(0, lr.length_m);
+            spec.road_heading_rad = tiling::road_heading_rad(lr, spec.s_m, cfg.heading_half_window_m);
+            spec.geometry.centre_local = lr.point_at(spec.s_m);
+            spec.geometry.heading_rad = spec.road_heading_rad;
+            spec.geometry.width_px = spec.geometry.height_px = cfg.tile_px;
+            spec.geometry.gsd_m_per_px = cfg.gsd_m_per_px;
+            char id[32];
+            std::snprintf(id, sizeof id, "%06d", k);
+            nlohmann::json meta;
+            write_sample(*p, spec, cfg, rng.next(), (fs::path(dir) / split / id).string(), meta);
+            ++rep.per_source[p->src->name];
+            (val ? rep.val : rep.train) += 1;
+        }
+        for (const Prepared* p : pool)
+            manifest["splits"][split]["sources"].push_back({{"name", p->src->name}, {"road_length_m", p->length_m}});
+        manifest["splits"][split]["samples"] = count;
+    }
+    for (const auto& [name, n] : rep.per_source) manifest["samples_per_source"][name] = n;
+    std::ofstream(fs::path(dir) / "manifest.json") << manifest.dump(2) << "\n";
+    return rep;
+}
+
+}  // namespace host::world

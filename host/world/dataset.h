@@ -1,0 +1,52 @@
+#pragma once
+// Training samples for the lane network from rendered tiles: the masked RGB tile, its 3-channel lane label,
+// the road-shape coefficients and the lane count, with whole maps held out for validation.
+// Format (docs/design/world.md "Dataset"): <dir>/<split>/<id>.rgb.png, <id>.lanes.png (0/255; R white broken,
+// G white solid, B yellow), <id>.json {"coeffs": [c0, c1, c2], "lanes": n, ...}; <dir>/manifest.json.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "host/hdmap/map.h"
+#include "host/tiling/raster.h"
+#include "host/world/osm_sim.h"
+#include "host/world/render.h"
+#include "host/world/road.h"
+#include "host/world/scene.h"
+
+namespace host::world {
+
+struct DatasetSource {
+    std::string name;  // "karlsruhe", "town-3", ...
+    hdmap::Map map;
+    std::vector<Polygon> extra_surface;
+    std::vector<CentrelineRoad> roads;       // true centre lines; OSM error is simulated on top
+    std::vector<Eigen::Vector2d> junctions;  // shared road ends (towns); empty for roads from lane graphs
+    bool validation = false;                 // the whole map goes to split "val"
+};
+
+struct DatasetConfig {
+    int tiles = 100;  // in all; validation gets val_share of them when a source is held out
+    double val_share = 0.15;
+    std::uint64_t seed = 1;
+    int tile_px = 256;
+    double gsd_m_per_px = 0.25;
+    tiling::MaskConfig mask;
+    OsmErrorConfig osm;         // seed derived per source
+    VariationRanges variation;  // per tile
+    double heading_half_window_m = 8.0;
+};
+
+struct DatasetReport {
+    int train = 0, val = 0;
+    std::map<std::string, int> per_source;
+};
+
+// The source of a real HD map without OSM: roads from its lane centre lines (roads_from_lane_graph).
+DatasetSource source_from_map(const std::string& name, hdmap::Map map);
+
+DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& config,
+                            const std::string& dir);
+
+}  // namespace host::world

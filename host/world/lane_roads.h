@@ -1,0 +1,30 @@
+#pragma once
+// Road centre lines derived from a lane graph: what OSM would map for a set of directed lane centre lines.
+// The prior for the real aerial-lanes tiles (which have no OSM here) and for the real HD maps in datasets.
+// See docs/design/world.md "Roads from lanes".
+#include <vector>
+
+#include "host/hdmap/aerial_lanes.h"
+#include "host/hdmap/map.h"
+#include "host/world/road.h"
+
+namespace host::world {
+
+struct LaneRoadsConfig {
+    double sample_step_m = 2.0;    // spacing of the cross-section probes along each lane chain
+    double min_gap_m = 1.5;        // neighbours closer than this are the same lane drawn twice
+    double max_gap_m = 5.5;        // farther: no adjacent lane (a median, a kerb)
+    double max_angle_deg = 30.0;   // neighbours run (anti)parallel within this angle
+    double min_road_m = 10.0;      // shorter pieces are dropped
+    double extend_ends_m = 8.0;    // chain ends reach this far on into the intersection (OSM meets there)
+};
+
+// The cross-section of every lane chain ("way" edges; "link" edges inside intersections are skipped): its
+// neighbours hop by hop left and right. The chain with the lowest index in a cross-section emits the road
+// point: the middle between the outermost lane centres, with the lane counts in its direction and against it.
+std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph, const LaneRoadsConfig& config = {});
+
+// The lane graph of an HD map (lane centre lines; successors joined; junction lanes as links).
+hdmap::LaneGraph lane_graph_of(const hdmap::Map& map);
+
+}  // namespace host::world

@@ -1,0 +1,172 @@
+// Procedural towns, part 1: the road graph (grid blocks, classes, curves, removed streets, roundabout node).
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "host/world/town_detail.h"
+
+namespace host::world {
+
+double Town::road_length_m() const {
+    double m = 0;
+    for (const CentrelineRoad& r : roads) m += length_m(r.centre_local);
+    return m;
+}
+
+namespace detail {
+namespace {
+
+bool connected(const Layout& l, const std::vector<bool>& removed) {
+    std::vector<std::vector<int>> adj(l.nodes.size());
+    for (std::size_t e = 0; e < l.edges.size(); ++e)
+        if (!removed[e]) adj[static_cast<std::size_t>(l.edges[e].a)].push_back(l.edges[e].b),
+            adj[static_cast<std::size_t>(l.edges[e].b)].push_back(l.edges[e].a);
+    std::vector<bool> seen(l.nodes.size(), false);
+    std::vector<int> stack{0};
+    seen[0] = true;
+    while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int w : adj[static_cast<std::size_t>(v)])
+            if (!seen[static_cast<std::size_t>(w)]) seen[static_cast<std::size_t>(w)] = true, stack.push_back(w);
+    }
+    for (std::size_t v = 0; v < l.nodes.size(); ++v)
+        if (!seen[v] && !adj[v].empty()) return false;
+    return true;
+}
+
+std::vector<int> degrees(const Layout& l, const std::vector<bool>& removed) {
+    std::vector<int> deg(l.nodes.size(), 0);
+    for (std::size_t e = 0; e < l.edges.size(); ++e)
+        if (!removed[e]) ++deg[static_cast<std::size_t>(l.edges[e].a)], ++deg[static_cast<std::size_t>(l.edges[e].b)];
+    return deg;
+}
+
+}  // namespace
+
+Layout make_layout(const TownConfig& cfg, Rng& rng) {
+    const double block = 0.5 * (cfg.block_min_m + cfg.block_max_m);
+    // The smallest grid whose streets (less the removed ones) reach the target length.
+    int nx = 2, ny = 2;
+    auto estimate = [&] { return ((nx - 1) * ny + nx * (ny - 1)) * block * (1.0 - cfg.removed_edge_share); };
+    while (estimate() < cfg.target_road_length_m) (nx <= ny ? nx : ny) += 1;
+    std::vector<double> xs{0.0}, ys{0.0};
+    for (int i = 1; i < nx; ++i) xs.push_back(xs.back() + rng.uniform(cfg.block_min_m, cfg.block_max_m));
+    for (int j = 1; j < ny; ++j) ys.push_back(ys.back() + rng.uniform(cfg.block_min_m, cfg.block_max_m));
+    Layout l;
+    const double cx = 0.5 * xs.back(), cy = 0.5 * ys.back();
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i)
+            l.nodes.emplace_back(xs[static_cast<std::size_t>(i)] - cx + rng.uniform(-8, 8), ys[static_cast<std::size_t>(j)] - cy + rng.uniform(-8, 8));
+    auto id = [&](int i, int j) { return j * nx + i; };
+    const int main_row = ny / 2, main_col = nx / 2;
+    const bool big = nx * ny >= 9;
+    auto make = [&](int a, int b, bool row, int line) {
+        GraphEdge e;
+        e.a = a, e.b = b;
+        e.lane_width_m = rng.uniform(cfg.lane_width_min_m, cfg.lane_width_max_m);
+        if (big && row && line == main_row) {  // the main road: 2-4 lanes each way, primary
+            e.lanes_forward = e.lanes_backward = nx * ny >= 16 ? rng.uniform_int(3, 4) : 2;
+            e.highway = e.lanes_forward >= 3 ? "primary" : "secondary";
+            e.bend = rng.uniform(0, 0.02);
+        } else if (big && !row && line == main_col) {  // the cross road: 2 lanes each way
+            e.lanes_forward = e.lanes_backward = 2;
+            e.highway = "secondary";
+            e.bend = rng.uniform(0, 0.04);
+        } else {
+            const double r = rng.uniform();
+            if (r < 0.22) {  // one-way streets with one or two lanes
+                e.oneway = true;
+                e.lanes_forward = rng.chance(0.5) ? 1 : 2;
+                e.lanes_backward = 0;
+                e.highway = e.lanes_forward == 2 ? "tertiary" : "residential";
+            } else if (r < 0.35) {
+                e.lanes_forward = e.lanes_backward = 2;
+                e.highway = "tertiary";
+            } else {
+                e.highway = "residential";
+            }
+            e.bend = rng.chance(0.55) ? rng.uniform(0.04, 0.13) * rng.sign() : 0.0;
+            e.bend_kind = rng.chance(0.3) ? 1 : 0;
+        }
+        l.edges.push_back(e);
+    };
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i + 1 < nx; ++i) make(id(i, j), id(i + 1, j), true, j);
+    for (int i = 0; i < nx; ++i)
+        for (int j = 0; j + 1 < ny; ++j) make(id(i, j), id(i, j + 1), false, i);
+
+    // Leave streets out (never the main roads): T-junctions, corners and dead ends, keeping one network.
+    std::vector<bool> removed(l.edges.size(), false);
+    const int to_remove = static_cast<int>(std::lround(cfg.removed_edge_share * static_cast<double>(l.edges.size())));
+    int dead_ends = 0;
+    for (int tries = 0, done = 0; done < to_remove && tries < 50 * to_remove; ++tries) {
+        const auto e = static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(l.edges.size()) - 1));
+        if (removed[e] || l.edges[e].highway == "primary" || l.edges[e].highway == "secondary") continue;
+        removed[e] = true;
+        const std::vector<int> deg = degrees(l, removed);
+        const int ends = static_cast<int>(std::count(deg.begin(), deg.end(), 1));
+        const bool isolated = deg[static_cast<std::size_t>(l.edges[e].a)] == 0 || deg[static_cast<std::size_t>(l.edges[e].b)] == 0;
+        if (isolated || ends > 2 || !connected(l, removed)) { removed[e] = false; continue; }
+        dead_ends = ends;
+        ++done;
+    }
+    (void)dead_ends;
+    std::vector<GraphEdge> kept;
+    for (std::size_t e = 0; e < l.edges.size(); ++e)
+        if (!removed[e]) kept.push_back(l.edges[e]);
+    l.edges = std::move(kept);
+    std::vector<int> deg(l.nodes.size(), 0);
+    for (const GraphEdge& e : l.edges) ++deg[static_cast<std::size_t>(e.a)], ++deg[static_cast<std::size_t>(e.b)];
+    // A dead end is a two-way street with a turning circle.
+    for (GraphEdge& e : l.edges)
+        if (e.oneway && (deg[static_cast<std::size_t>(e.a)] == 1 || deg[static_cast<std::size_t>(e.b)] == 1))
+            e.oneway = false, e.lanes_forward = e.lanes_backward = 1, e.highway = "residential";
+    // One-way streets run either way along their node order.
+    for (GraphEdge& e : l.edges)
+        if (e.oneway && rng.chance(0.5)) std::swap(e.a, e.b);
+
+    // The roundabout: an inner junction of four streets, off the main road where possible.
+    if (cfg.roundabout) {
+        int best = -1;
+        for (int j = 1; j + 1 < ny; ++j)
+            for (int i = 1; i + 1 < nx; ++i) {
+                const int v = id(i, j);
+                if (deg[static_cast<std::size_t>(v)] < 3) continue;
+                if (best < 0 || (j != main_row && i != main_col)) best = v;
+            }
+        l.roundabout_node = best;
+    }
+    // A lane added and dropped again on the longest main-road street.
+    if (cfg.lane_taper) {
+        int best = -1;
+        double best_len = 130.0;
+        for (std::size_t e = 0; e < l.edges.size(); ++e) {
+            const GraphEdge& g = l.edges[e];
+            const double len = (l.nodes[static_cast<std::size_t>(g.a)] - l.nodes[static_cast<std::size_t>(g.b)]).norm();
+            if (g.oneway || g.a == l.roundabout_node || g.b == l.roundabout_node || len <= best_len) continue;
+            if (g.highway == "primary" || g.highway == "secondary" || best < 0) best = static_cast<int>(e), best_len = len;
+        }
+        if (best >= 0) l.edges[static_cast<std::size_t>(best)].taper = true;
+    }
+    return l;
+}
+
+}  // namespace detail
+
+Town generate_town(const TownConfig& cfg) {
+    if (!(cfg.target_road_length_m > 0)) throw Error("town: target_road_length_m must be positive");
+    if (cfg.target_road_length_m > 50000) throw Error("town: target_road_length_m above 50 km is not supported");
+    if (!(cfg.block_min_m >= 40 && cfg.block_max_m >= cfg.block_min_m))
+        throw Error("town: block lengths must satisfy 40 <= block_min_m <= block_max_m");
+    if (!(cfg.lane_width_min_m >= 2.5 && cfg.lane_width_max_m >= cfg.lane_width_min_m && cfg.lane_width_max_m <= 5))
+        throw Error("town: lane widths must satisfy 2.5 <= lane_width_min_m <= lane_width_max_m <= 5");
+    Rng rng(hash_seed(cfg.seed, {101}));
+    const detail::Layout layout = detail::make_layout(cfg, rng);
+    Town town = detail::build_town(layout, cfg, rng);
+    town.map.crs = geo::LocalFrame(cfg.origin).crs();
+    town.map.source_crs = "procedural town (host/world), local transverse Mercator at the configured origin";
+    return town;
+}
+
+}  // namespace host::world

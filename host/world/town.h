@@ -1,0 +1,41 @@
+#pragma once
+// Procedural towns: a seeded road network (grid blocks with curves, T- and X-junctions, a roundabout, a lane
+// added and dropped, cul-de-sacs with turning circles) and its lane-level HD map. See docs/design/world.md
+// "Towns".
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "host/geo/geo.h"
+#include "host/hdmap/map.h"
+#include "host/world/polyline.h"
+#include "host/world/road.h"
+#include "host/world/scene.h"
+
+namespace host::world {
+
+struct TownConfig {
+    std::uint64_t seed = 1;
+    double target_road_length_m = 3000.0;  // about this much road centreline (one block: ~400 m)
+    geo::LatLon origin{49.0069, 8.4037};   // the local frame's origin (the town's centre)
+    double block_min_m = 90.0, block_max_m = 150.0;
+    double lane_width_min_m = 3.0, lane_width_max_m = 3.6;
+    double removed_edge_share = 0.15;  // grid streets left out: T-junctions and dead ends
+    bool roundabout = true;            // at an inner junction (needs a 3 x 3 grid or larger)
+    bool lane_taper = true;            // a lane added and dropped on the main road (a split and a merge)
+    bool cul_de_sacs = true;           // dead ends end in a turning circle (a U-turn area)
+};
+
+struct Town {
+    hdmap::Map map;  // boundaries typed; lanes with sides, centre lines and successors (junction lanes: kNone)
+    std::vector<CentrelineRoad> roads;  // the true centre lines, one per OSM way
+    std::vector<Eigen::Vector2d> junctions;  // shared end points of the roads
+    std::vector<Polygon> extra_surface;      // junction pads and turning circles (the renderer's asphalt)
+    double road_length_m() const;
+};
+
+// Throws Error for a configuration that cannot be built (non-positive length, inverted ranges).
+Town generate_town(const TownConfig& config);
+
+}  // namespace host::world

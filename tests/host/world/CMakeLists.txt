@@ -1,0 +1,4 @@
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+sio_test(NAME world_test
+  SOURCES render_test.cpp town_test.cpp osm_sim_test.cpp
+  LINKS sio_world sio_hdmap sio_osm sio_imagery sio_geo opencv_core opencv_imgproc)

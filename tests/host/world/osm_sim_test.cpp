@@ -1,0 +1,132 @@
+// Simulated OSM: error magnitudes, parsing by host/osm, closeness to the HD map, roads from lane graphs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "host/osm/osm.h"
+#include "host/world/lane_roads.h"
+#include "host/world/osm_sim.h"
+#include "host/world/scene.h"
+#include "world_fixtures.h"
+
+namespace {
+
+using namespace host::world;
+
+TEST(OsmSim, ErrorMagnitudesStayInTheirRanges) {
+    const Town& town = world_test::small_town();
+    for (auto [lo, hi] : {std::pair{0.5, 3.0}, std::pair{1.0, 1.5}}) {
+        OsmErrorConfig cfg;
+        cfg.offset_min_m = lo, cfg.offset_max_m = hi;
+        const SimulatedOsm osm = simulate_osm(town.roads, town.junctions, cfg);
+        ASSERT_FALSE(osm.ways.empty());
+        for (const OsmWay& w : osm.ways) {
+            const Polyline& truth = town.roads[static_cast<std::size_t>(w.source_road)].centre_local;
+            for (std::size_t k = 0; k < w.node_ids.size(); ++k) {
+                const OsmNode& n = osm.node(w.node_ids[k]);
+                EXPECT_GE(n.error_m, lo - 1e-9);
+                EXPECT_LE(n.error_m, hi + 1e-9);
+                EXPECT_LE(distance_to(truth, n.p_local), hi + 1e-6);
+                if (k > 0) {  // simplified segments stay within offset + tolerance of the truth
+                    const Eigen::Vector2d mid = 0.5 * (n.p_local + osm.node(w.node_ids[k - 1]).p_local);
+                    EXPECT_LE(distance_to(truth, mid), hi + cfg.simplify_max_m + 0.05);
+                    EXPECT_LE((n.p_local - osm.node(w.node_ids[k - 1]).p_local).norm(), cfg.max_node_spacing_m + 1.0);
+                }
+            }
+        }
+    }
+    // The typical lateral error is well inside the range, not stuck at an end.
+    const SimulatedOsm osm = simulate_osm(town.roads, town.junctions, {});
+    double sum = 0;
+    for (const OsmNode& n : osm.nodes) sum += n.error_m;
+    EXPECT_GT(sum / osm.nodes.size(), 1.0);
+    EXPECT_LT(sum / osm.nodes.size(), 2.5);
+    EXPECT_THROW(simulate_osm(town.roads, town.junctions, {.offset_min_m = 2, .offset_max_m = 1}), Error);
+}
+
+TEST(OsmSim, XmlParsesWithHostOsmAndLiesNearTheLaneCentres) {
+    const Town& town = world_test::small_town();
+    const SimulatedOsm osm = simulate_osm(town.roads, town.junctions, {});
+    const std::string path = (std::filesystem::temp_directory_path() / "sio_world_osm_test.osm").string();
+    const host::geo::LocalFrame frame = town.map.frame();
+    write_osm_xml(osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "test -- simulated", path);
+    const host::osm::RoadSet set = host::osm::read_roads(path);
+    ASSERT_EQ(set.roads.size(), osm.ways.size());
+    const auto centres = lane_centrelines(town.map);
+    int near_3m = 0, nodes = 0;
+    for (std::size_t i = 0; i < set.roads.size(); ++i) {
+        const host::osm::Road& r = set.roads[i];
+        const CentrelineRoad& truth = town.roads[static_cast<std::size_t>(osm.ways[i].source_road)];
+        EXPECT_EQ(r.lanes.value_or(-1), truth.lanes());
+        EXPECT_EQ(r.oneway != host::osm::Oneway::kNo, truth.oneway || truth.roundabout);
+        for (const auto& ll : r.geometry) {
+            const Eigen::Vector2d p = frame.to_local(ll);
+            EXPECT_LE(distance_to(truth.centre_local, p), 3.0 + 1e-3) << "within 3 m of the road's true centre";
+            double best = 1e9;
+            for (const auto& c : centres) best = std::min(best, distance_to(c, p));
+            // The road centre is up to half a lane (1.8 m) from the nearest lane centre (a two-way road's centre
+            // line), plus the curvature of junction lanes near shared nodes.
+            EXPECT_LE(best, 3.0 + 1.8 + 0.5);
+            near_3m += best <= 3.0;
+            ++nodes;
+        }
+    }
+    EXPECT_GT(near_3m, 0.8 * nodes);
+    // Shared junction nodes keep the network connected.
+    const host::osm::RoadGraph g = host::osm::build_road_graph(set.roads);
+    int junctions = 0;
+    for (const auto& v : g.vertices) junctions += v.degree >= 3;
+    EXPECT_GT(junctions, 3);
+    std::filesystem::remove(path);
+}
+
+// A hand-made lane graph: a two-way road of 2 + 2 lanes (3.5 m apart), and a one-way road of 3 lanes.
+host::hdmap::LaneGraph parallel_lanes(const std::vector<std::pair<double, bool>>& lanes, double y0) {
+    host::hdmap::LaneGraph g;
+    for (auto [off, forward] : lanes) {
+        const int base = static_cast<int>(g.nodes_m.size());
+        for (int k = 0; k <= 10; ++k) g.nodes_m.emplace_back(forward ? 10.0 * k : 100.0 - 10.0 * k, y0 + off);
+        for (int k = 0; k < 10; ++k) g.edges.push_back({base + k, base + k + 1, false});
+    }
+    return g;
+}
+
+TEST(LaneRoads, TwoWayAndOneWayRoadsFromLaneGraphs) {
+    {
+        const auto g = parallel_lanes({{-5.25, true}, {-1.75, true}, {1.75, false}, {5.25, false}}, 0);
+        const auto roads = roads_from_lane_graph(g);
+        ASSERT_EQ(roads.size(), 1u);
+        EXPECT_EQ(roads[0].lanes_forward, 2);
+        EXPECT_EQ(roads[0].lanes_backward, 2);
+        EXPECT_FALSE(roads[0].oneway);
+        for (const auto& p : roads[0].centre_local) EXPECT_NEAR(p.y(), 0.0, 1e-6);
+        EXPECT_NEAR(length_m(roads[0].centre_local), 100.0 + 2 * 8.0, 1.0);
+    }
+    {
+        const auto g = parallel_lanes({{0, true}, {3.5, true}, {7.0, true}}, 50);
+        const auto roads = roads_from_lane_graph(g);
+        ASSERT_EQ(roads.size(), 1u);
+        EXPECT_EQ(roads[0].lanes(), 3);
+        EXPECT_TRUE(roads[0].oneway);
+        for (const auto& p : roads[0].centre_local) EXPECT_NEAR(p.y(), 53.5, 1e-6);
+    }
+}
+
+TEST(LaneRoads, TownLaneGraphGivesRoadsNearTheTruth) {
+    const Town& town = world_test::small_town();
+    const auto roads = roads_from_lane_graph(lane_graph_of(town.map));
+    ASSERT_GT(roads.size(), 5u);
+    double derived = 0;
+    for (const auto& r : roads) {
+        derived += length_m(r.centre_local);
+        // Sample points (away from the extended ends) lie on some true road centre line; where a lane is added
+        // on one side (the taper), the carriageway's middle moves half a lane off the painted centre.
+        const Eigen::Vector2d p = r.centre_local[r.centre_local.size() / 2];
+        double best = 1e9;
+        for (const auto& t : town.roads) best = std::min(best, distance_to(t.centre_local, p));
+        EXPECT_LT(best, 2.0) << "derived road " << &r - roads.data();
+    }
+    EXPECT_GT(derived, 0.7 * town.road_length_m());
+}
+
+}  // namespace

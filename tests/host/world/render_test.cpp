@@ -1,0 +1,149 @@
+// The aerial renderer: determinism, labels on painted lines, distractors off the labels.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "host/hdmap/rasterize.h"
+#include "host/world/render.h"
+#include "host/world/scene.h"
+#include "world_fixtures.h"
+
+namespace {
+
+using host::geo::TileGeometry;
+using namespace host::world;
+
+// Road-aligned tiles centred on the middle of lanes (a few of each street).
+std::vector<TileGeometry> tiles_on_lanes(const host::hdmap::Map& map, int count) {
+    std::vector<TileGeometry> out;
+    const auto lines = lane_centrelines(map);
+    for (std::size_t i = 0; i < lines.size() && static_cast<int>(out.size()) < count; i += 3) {
+        const Polyline& l = lines[i];
+        if (map.lanes[i].is_intersection || l.size() < 10) continue;
+        TileGeometry t;
+        t.centre_local = l[l.size() / 2];
+        const Eigen::Vector2d d = l[l.size() / 2 + 1] - l[l.size() / 2 - 1];
+        t.heading_rad = std::atan2(d.y(), d.x()) + 0.3 * static_cast<double>(out.size() % 3);
+        out.push_back(t);
+    }
+    return out;
+}
+
+TEST(Render, IsDeterministicForASeed) {
+    const Town& town = world_test::small_town();
+    SceneConfig cfg;
+    cfg.seed = 5;
+    const Scene a = build_scene(town.map, cfg, town.extra_surface), b = build_scene(town.map, cfg, town.extra_surface);
+    cfg.seed = 6;
+    const Scene c = build_scene(town.map, cfg, town.extra_surface);
+    ASSERT_EQ(a.vehicles.size(), b.vehicles.size());
+    const AerialRenderer ra(a, 5), rb(b, 5), rc(c, 6);
+    for (const TileGeometry& t : tiles_on_lanes(town.map, 4)) {
+        const TileVariation v = random_variation(11);
+        const cv::Mat ia = ra.render(t, v), ib = rb.render(t, v), ic = rc.render(t, v);
+        ASSERT_EQ(ia.type(), CV_8UC3);
+        ASSERT_EQ(ia.rows, 256);
+        EXPECT_EQ(cv::norm(ia, ib, cv::NORM_INF), 0.0) << "same seed, same tile: identical bytes";
+        EXPECT_GT(cv::norm(ia, ic, cv::NORM_L1) / ia.total(), 1.0) << "another seed paints another scene";
+    }
+}
+
+// On average the image is brighter on the label pixels of white lines than on the asphalt beside them.
+TEST(Render, LabelsLieOnPaintedLines) {
+    const Town& town = world_test::small_town();
+    SceneConfig cfg;
+    cfg.seed = 3;
+    cfg.vehicles_per_km_lane = cfg.trees_per_km_road = cfg.buildings_per_km_road = cfg.overpass_prob = 0;
+    const Scene scene = build_scene(town.map, cfg, town.extra_surface);
+    const AerialRenderer r(scene, 3);
+    const host::hdmap::SegmentIndex index(town.map);
+    double sum[3] = {0, 0, 0}, asphalt = 0;
+    long n[3] = {0, 0, 0}, na = 0;
+    for (const TileGeometry& t : tiles_on_lanes(town.map, 24)) {
+        cv::Mat rgb;
+        RenderLayers layers;
+        r.render(t, random_variation(static_cast<std::uint64_t>(std::abs(t.centre_local.x()) * 1000), {.shift_max_px = 0.0}), rgb, &layers);
+        const cv::Mat lanes = host::hdmap::rasterize_lanes(index, t);
+        cv::Mat grey, any, near;
+        cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
+        cv::transform(lanes, any, cv::Matx13f(1, 1, 1));
+        cv::dilate(any > 0, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(9, 9)));
+        for (int y = 0; y < grey.rows; ++y)
+            for (int x = 0; x < grey.cols; ++x) {
+                const cv::Vec3b l = lanes.at<cv::Vec3b>(y, x);
+                for (int k = 0; k < 3; ++k)
+                    if (l[k]) sum[k] += grey.at<uchar>(y, x), ++n[k];
+                if (!near.at<uchar>(y, x) && layers.road.at<uchar>(y, x) == 255 && !layers.distractor_paint.at<uchar>(y, x))
+                    asphalt += grey.at<uchar>(y, x), ++na;
+            }
+    }
+    ASSERT_GT(na, 1000);
+    const double mean_asphalt = asphalt / na;
+    for (int k = 0; k < 2; ++k) {  // white broken, white solid
+        ASSERT_GT(n[k], 500) << "class " << k;
+        EXPECT_GT(sum[k] / n[k], mean_asphalt + 12.0) << "class " << k << " vs asphalt " << mean_asphalt;
+    }
+    ASSERT_GT(n[2], 500);
+    EXPECT_GT(sum[2] / n[2], mean_asphalt + 8.0) << "yellow vs asphalt " << mean_asphalt;  // yellow is darker in grey
+}
+
+TEST(Render, DistractorsNeverOnLabels) {
+    const Town& town = world_test::small_town();
+    SceneConfig cfg;
+    cfg.seed = 9;
+    cfg.stop_line_prob = cfg.crosswalk_prob = cfg.arrow_prob = 1.0;
+    cfg.text_prob = 0.5;
+    const Scene scene = build_scene(town.map, cfg, town.extra_surface);
+    ASSERT_GT(scene.distractors.size(), 50u);
+    const AerialRenderer r(scene, 9);
+    const host::hdmap::SegmentIndex index(town.map);
+    long distractor_px = 0;
+    // Tiles at every lane end, where stop lines, crossings and arrows are.
+    const auto lines = lane_centrelines(town.map);
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+        if (town.map.lanes[i].is_intersection || lines[i].size() < 20) continue;
+        TileGeometry t;
+        t.centre_local = lines[i][lines[i].size() - 10];
+        t.heading_rad = 0.2 * static_cast<double>(i);
+        cv::Mat rgb;
+        RenderLayers layers;
+        r.render(t, {}, rgb, &layers);
+        const cv::Mat lanes = host::hdmap::rasterize_lanes(index, t);
+        for (int y = 0; y < rgb.rows; ++y)
+            for (int x = 0; x < rgb.cols; ++x) {
+                if (!layers.distractor_paint.at<uchar>(y, x)) continue;
+                ++distractor_px;
+                if (lanes.at<cv::Vec3b>(y, x) != cv::Vec3b(0, 0, 0)) {
+                    const Eigen::Vector2d p = t.pixel_centre_to_local(x, y);
+                    double best = 1e9;
+                    for (const auto& s : index.segments()) best = std::min(best, distance_to_segment(s.a_local, s.b_local, p));
+                    double bd = 1e9;
+                    std::size_t which = 0;
+                    for (std::size_t q = 0; q < scene.distractors.size(); ++q) { const auto& d = scene.distractors[q]; for (std::size_t k = 0; k < d.points.size(); ++k) { const double dd = distance_to_segment(d.points[k], d.points[(k + 1) % d.points.size()], p); if (dd < bd) bd = dd, which = q; } }
+                    for (const auto& q : scene.distractors[which].points) std::cerr << q.transpose() << " | ";
+                    std::cerr << " pixel " << p.transpose() << "\n";
+                    FAIL() << "distractor on a label at " << x << "," << y << " label seg dist " << best << " distractor edge dist " << bd;
+                }
+            }
+    }
+    EXPECT_GT(distractor_px, 2000);
+}
+
+TEST(Render, MisregistrationShiftsTheImageNotTheLabel) {
+    const Town& town = world_test::small_town();
+    SceneConfig cfg;
+    cfg.seed = 4;
+    const Scene scene = build_scene(town.map, cfg, town.extra_surface);
+    const AerialRenderer r(scene, 4);
+    TileGeometry t = tiles_on_lanes(town.map, 1).at(0);
+    t.heading_rad = 0.0;
+    TileVariation shifted;
+    shifted.shift_px = {3.0, -2.0};
+    const cv::Mat a = r.render(t, {}), b = r.render(t, shifted);
+    // b(x, y) shows the ground of a(x + 3, y - 2).
+    const cv::Mat da = a(cv::Rect(13, 8, 200, 200)), db = b(cv::Rect(10, 10, 200, 200));
+    EXPECT_LT(cv::norm(da, db, cv::NORM_L1) / da.total() / 3, 6.0);
+    EXPECT_GT(cv::norm(a(cv::Rect(10, 10, 200, 200)), db, cv::NORM_L1) / da.total() / 3, 3.0);
+}
+
+}  // namespace

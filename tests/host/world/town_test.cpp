@@ -1,0 +1,156 @@
+// Procedural towns: structure of the network and map, and the whole town read back through the input path.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "host/hdmap/io.h"
+#include "host/imagery/geotiff.h"
+#include "host/osm/osm.h"
+#include "host/world/mosaic.h"
+#include "host/world/town_io.h"
+#include "world_fixtures.h"
+
+namespace {
+
+using namespace host::world;
+using host::hdmap::BoundaryType;
+
+TEST(Town, HasTheRequiredRoadFeatures) {
+    TownConfig cfg;
+    cfg.seed = 3;
+    cfg.target_road_length_m = 3000;
+    const Town town = generate_town(cfg);
+    EXPECT_GE(town.road_length_m(), 3000.0 * 0.85);
+    int lanes_max = 0, roundabout = 0, oneway = 0, two_way = 0;
+    for (const CentrelineRoad& r : town.roads) {
+        lanes_max = std::max({lanes_max, r.lanes_forward, r.lanes_backward});
+        roundabout += r.roundabout;
+        (r.oneway ? oneway : two_way) += 1;
+    }
+    EXPECT_GE(lanes_max, 3);
+    EXPECT_LE(lanes_max, 4);
+    EXPECT_GE(roundabout, 3) << "the ring is mapped as one way per arc";
+    EXPECT_GT(two_way, 0);
+    // Junction degrees: T (3) and X (4) junctions among the road ends.
+    std::map<int, int> degree;
+    for (const CentrelineRoad& r : town.roads)
+        if (!r.roundabout) ++degree[r.from_junction], ++degree[r.to_junction];
+    std::set<int> degrees;
+    for (auto [j, d] : degree)
+        if (j >= 0) degrees.insert(d);
+    EXPECT_TRUE(degrees.count(3)) << "a T-junction";
+    EXPECT_TRUE(degrees.count(4)) << "an X-junction";
+    // Boundary types: double yellow centres, white broken between lanes, white solid edges, unpainted junctions.
+    std::map<BoundaryType, int> types;
+    for (const auto& b : town.map.boundaries) ++types[b.type];
+    EXPECT_GT(types[BoundaryType::kDoubleYellow], 0);
+    EXPECT_GT(types[BoundaryType::kWhiteBroken], 0);
+    EXPECT_GT(types[BoundaryType::kWhiteSolid], 0);
+    EXPECT_GT(types[BoundaryType::kNone], 0);
+    int junction_lanes = 0;
+    for (const auto& l : town.map.lanes) {
+        ASSERT_FALSE(l.left.empty());
+        ASSERT_FALSE(l.right.empty());
+        ASSERT_GE(l.centerline_local.size(), 2u);
+        if (l.is_intersection) {
+            ++junction_lanes;
+            for (int b : l.left) EXPECT_EQ(town.map.boundaries[static_cast<std::size_t>(b)].type, BoundaryType::kNone);
+            EXPECT_FALSE(l.successors.empty());
+        }
+    }
+    EXPECT_GT(junction_lanes, 20);
+    // Every lane's centre lies between its sides: about half a lane from each.
+    for (const auto& l : town.map.lanes) {
+        if (l.is_intersection) continue;
+        const auto& c = l.centerline_local[l.centerline_local.size() / 2];
+        const double dl = distance_to(town.map.boundaries[static_cast<std::size_t>(l.left[0])].points_local, c);
+        EXPECT_GT(dl, 1.2);
+        EXPECT_LT(dl, 2.6);
+    }
+    // Successors connect: the next lane starts where this one ends.
+    for (const auto& l : town.map.lanes)
+        for (int s : l.successors)
+            EXPECT_LT((town.map.lanes[static_cast<std::size_t>(s)].centerline_local.front() - l.centerline_local.back()).norm(), 0.5);
+}
+
+TEST(Town, IsDeterministicForASeed) {
+    TownConfig cfg;
+    cfg.seed = 12;
+    cfg.target_road_length_m = 800;
+    const Town a = generate_town(cfg), b = generate_town(cfg);
+    EXPECT_EQ(host::hdmap::to_geojson(a.map), host::hdmap::to_geojson(b.map));
+    cfg.seed = 13;
+    EXPECT_NE(host::hdmap::to_geojson(a.map), host::hdmap::to_geojson(generate_town(cfg).map));
+}
+
+TEST(Town, OneBlockWorks) {
+    TownConfig cfg;
+    cfg.target_road_length_m = 350;
+    const Town t = generate_town(cfg);
+    EXPECT_GE(t.roads.size(), 3u);
+    EXPECT_THROW(generate_town(TownConfig{.target_road_length_m = -1}), Error);
+}
+
+TEST(Mosaic, GeoTiffReadsBackWithTheRightGeoreferencing) {
+    const Town& town = world_test::small_town();
+    SceneConfig sc;
+    sc.seed = 2;
+    const Scene scene = build_scene(town.map, sc, town.extra_surface);
+    const AerialRenderer r(scene, 2);
+    const Eigen::Vector2d lo(-120, -90), hi(130, 110);
+    MosaicConfig mc;
+    mc.variation = {};
+    const RenderedMosaic m = render_mosaic(r, lo, hi, mc);
+    ASSERT_EQ(m.rgb.cols, 1000);
+    ASSERT_EQ(m.rgb.rows, 800);
+    const std::string path = (std::filesystem::temp_directory_path() / "sio_world_mosaic_test.tif").string();
+    write_mosaic_geotiff(m, town.map.crs, path, 95);
+    host::imagery::GeoTiffSource src(path);
+    const auto gt = src.geotransform();
+    EXPECT_NEAR(gt[0], -120.0, 1e-9);
+    EXPECT_NEAR(gt[3], 110.0, 1e-9);
+    EXPECT_NEAR(gt[1], 0.25, 1e-12);
+    EXPECT_NEAR(gt[5], -0.25, 1e-12);
+    // A rotated tile read through the real input path matches the renderer's own picture of it.
+    const host::geo::LocalFrame frame = town.map.frame();
+    host::geo::TileGeometry t;
+    t.centre_local = {10, 5};
+    t.heading_rad = 0.6;
+    const auto read = src.read_tile(frame, t);
+    ASSERT_TRUE(read) << read.reason;
+    const cv::Mat direct = r.render(t, {});
+    const double mad = cv::norm(*read.image, direct, cv::NORM_L1) / direct.total() / 3;
+    EXPECT_LT(mad, 12.0) << "mean abs difference (resampling + JPEG)";
+    // The same tile 5 m off is clearly different: the comparison would notice a georeferencing error.
+    t.centre_local.x() += 5;
+    EXPECT_GT(cv::norm(*read.image, r.render(t, {}), cv::NORM_L1) / direct.total() / 3, mad + 5.0);
+    std::filesystem::remove(path);
+}
+
+// The acceptance run: a >= 3 km town written and read back through the imagery and OSM inputs.
+TEST(Town, WrittenTownReadsBackThroughTheInputs) {
+    const std::string dir = (std::filesystem::temp_directory_path() / "sio_world_town_test").string();
+    TownWriteConfig cfg;
+    cfg.town.seed = 21;
+    cfg.town.target_road_length_m = 3000;
+    const TownFiles f = write_town(cfg, dir);
+    EXPECT_GE(f.road_length_m, 3000.0 * 0.85);
+    const host::osm::RoadSet roads = host::osm::read_roads(f.roads_osm);
+    EXPECT_EQ(static_cast<int>(roads.roads.size()), f.osm_ways);
+    host::imagery::GeoTiffSource src(f.imagery_tif);
+    const host::imagery::Bounds b = src.bounds_wgs84();
+    double osm_length_m = 0;
+    for (const auto& r : roads.roads) {
+        osm_length_m += host::osm::length_m(r.geometry);
+        for (const auto& p : r.geometry) EXPECT_TRUE(b.contains(p)) << "road " << r.way_id << " outside the imagery";
+        EXPECT_TRUE(r.lanes.has_value());
+    }
+    EXPECT_NEAR(osm_length_m, f.road_length_m, 0.05 * f.road_length_m);
+    const host::hdmap::Map gt = host::hdmap::read_geojson(f.map_geojson);
+    EXPECT_GT(gt.lanes.size(), 50u);
+    std::filesystem::remove_all(dir);
+}
+
+}  // namespace

@@ -1,0 +1,9 @@
+# Tests of tools/train; built only where LibTorch was found (tools/train defines sio_train_core then).
+if(NOT TARGET sio_train_core)
+  return()
+endif()
+sio_test(NAME train_test
+  SOURCES model_test.cpp loss_test.cpp data_test.cpp train_test.cpp
+  LINKS sio_train_core)
+target_include_directories(train_test PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_precompile_headers(train_test PRIVATE <torch/torch.h>)

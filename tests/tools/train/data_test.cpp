@@ -1,0 +1,167 @@
+// Data: the dataset format and its errors, augmentations that keep the road coefficients true, and a
+// loader whose batches do not depend on thread timing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "tools/train/augment.h"
+#include "tools/train/dataset.h"
+#include "tools/train/loader.h"
+#include "tools/train/synthetic.h"
+#include "train_test_util.h"
+
+namespace sio_train {
+namespace {
+
+// A sample whose label channel 1 marks the road-shape curve y = c0 + c1 x + c2 x^2 (tile frame, half-tile
+// units), one pixel per column, on a 1-valued road image.
+Sample curve_sample(int64_t size, const std::vector<float>& c) {
+    Sample s;
+    s.size = size;
+    s.coeffs = c;
+    s.rgb.assign(static_cast<size_t>(size * size * 3), 120);
+    s.lanes.assign(static_cast<size_t>(size * size * 3), 0);
+    const double centre = (size - 1) / 2.0, half = size / 2.0;
+    for (int64_t u = 0; u < size; ++u) {
+        const double x = (u - centre) / half, y = c[0] + c[1] * x + c[2] * x * x;
+        const int64_t v = std::lround(centre - y * half);
+        if (v >= 0 && v < size) s.lanes[static_cast<size_t>((v * size + u) * 3 + 1)] = 1;
+    }
+    return s;
+}
+
+// Largest distance in pixels (along v) of a marked label pixel from the sample's own quadratic.
+double worst_residual_px(const Sample& s) {
+    const double centre = (s.size - 1) / 2.0, half = s.size / 2.0;
+    double worst = 0;
+    for (int64_t v = 0; v < s.size; ++v)
+        for (int64_t u = 0; u < s.size; ++u) {
+            if (!s.lanes[static_cast<size_t>((v * s.size + u) * 3 + 1)]) continue;
+            const double x = (u - centre) / half, y = s.coeffs[0] + s.coeffs[1] * x + s.coeffs[2] * x * x;
+            worst = std::max(worst, std::abs((centre - y * half) - v));
+        }
+    return worst;
+}
+
+TEST(Augment, FlipsAndZoomsKeepTheRoadCoefficientsTrue) {
+    AugmentOptions o;
+    o.scale_prob = 1.0;
+    o.scale_jitter = 0.15;
+    o.brightness = o.contrast = o.saturation = 0;
+    o.blur_prob = 0;
+    const std::vector<float> c{0.12f, -0.2f, 0.35f};
+    int changed = 0;
+    for (int64_t i = 0; i < 24; ++i) {
+        Sample s = curve_sample(96, c);
+        ASSERT_LT(worst_residual_px(s), 0.51);
+        std::mt19937_64 rng = sample_rng(3, 0, i);
+        augment(s, o, rng);
+        changed += s.coeffs != c;
+        // Bilinear zoom of a 1 px line plus the threshold widens it by up to a pixel on each side.
+        EXPECT_LT(worst_residual_px(s), 1.6) << "sample " << i << " coeffs " << s.coeffs[0] << " " << s.coeffs[1] << " " << s.coeffs[2];
+    }
+    EXPECT_GT(changed, 12);
+}
+
+TEST(Augment, ColourAndBlurLeaveMaskedPixelsZeroAndLabelsAlone) {
+    Sample s = curve_sample(32, {0, 0, 0});
+    for (size_t i = 0; i < s.rgb.size() / 2; ++i) s.rgb[i] = 0;  // the top half is masked
+    const std::vector<uint8_t> lanes = s.lanes;
+    AugmentOptions o;
+    o.flips = false;
+    o.scale_prob = 0;
+    o.blur_prob = 1;
+    std::mt19937_64 rng = sample_rng(1, 2, 3);
+    augment(s, o, rng);
+    EXPECT_EQ(s.lanes, lanes);
+    for (size_t i = 0; i < s.rgb.size() / 2; ++i) ASSERT_EQ(s.rgb[i], 0) << i;
+    int nonzero = 0;
+    for (size_t i = s.rgb.size() / 2; i < s.rgb.size(); i += 3) nonzero += (s.rgb[i] | s.rgb[i + 1] | s.rgb[i + 2]) != 0;
+    EXPECT_EQ(nonzero, 32 * 16);
+}
+
+TEST(Augment, CoefficientTransformsAreInvolutionsOrInverse) {
+    float c[3] = {0.3f, -0.4f, 0.5f};
+    flip_coeffs_horizontal(c);
+    flip_coeffs_horizontal(c);
+    flip_coeffs_vertical(c);
+    flip_coeffs_vertical(c);
+    zoom_coeffs(c, 1.25);
+    zoom_coeffs(c, 0.8);
+    EXPECT_NEAR(c[0], 0.3f, 1e-6);
+    EXPECT_NEAR(c[1], -0.4f, 1e-6);
+    EXPECT_NEAR(c[2], 0.5f, 1e-6);
+}
+
+TEST(Dataset, ReadsTheSyntheticFormat) {
+    testing::TempDir dir("dataset");
+    make_synthetic(dir.str(), "train", 5, 32, 1);
+    const Dataset d(dir.str(), "train", 32, 3);
+    ASSERT_EQ(d.size(), 5);
+    const Sample s = d.load(2);
+    EXPECT_EQ(s.id, "syn00002");
+    EXPECT_EQ(s.rgb.size(), 32u * 32u * 3u);
+    EXPECT_EQ(s.coeffs.size(), 3u);
+    EXPECT_GE(s.lane_count, 2);
+    int64_t lane_px = 0;
+    for (const uint8_t v : s.lanes) {
+        ASSERT_LE(v, 1);
+        lane_px += v;
+    }
+    EXPECT_GT(lane_px, 30);
+}
+
+TEST(Dataset, NamesTheBadFile) {
+    testing::TempDir dir("dataset_bad");
+    EXPECT_THROW(Dataset(dir.str(), "train", 32, 3), Error);
+    make_synthetic(dir.str(), "train", 2, 32, 1);
+    EXPECT_THROW(Dataset(dir.str(), "train", 64, 3).load(0), Error);  // wrong size
+    std::ofstream((dir.path() / "train" / "syn00001.json").string()) << "{\"coeffs\": [1, 2]}";
+    try {
+        Dataset(dir.str(), "train", 32, 3).load(1);
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("syn00001.json"), std::string::npos) << e.what();
+    }
+    std::filesystem::remove(dir.path() / "train" / "syn00000.lanes.png");
+    EXPECT_THROW(Dataset(dir.str(), "train", 32, 3), Error);
+    EXPECT_NO_THROW(Dataset(dir.str(), "train", 32, 3, false));
+}
+
+TEST(Loader, BatchesAreTheSameForAnyThreadCountAndResumePoint) {
+    testing::TempDir dir("loader");
+    make_synthetic(dir.str(), "train", 11, 32, 2);
+    const Dataset d(dir.str(), "train", 32, 3);
+    const auto collect = [&](int64_t threads, int64_t first_batch) {
+        LoaderOptions o;
+        o.batch_size = 3;
+        o.threads = threads;
+        o.augment = true;
+        o.seed = 9;
+        o.epoch = 4;
+        o.first_batch = first_batch;
+        BatchLoader loader(d, o);
+        std::vector<Batch> out;
+        while (auto b = loader.next()) out.push_back(std::move(*b));
+        return out;
+    };
+    const std::vector<Batch> a = collect(1, 0), b = collect(3, 0), c = collect(2, 2);
+    ASSERT_EQ(a.size(), 4u);  // 11 samples in batches of 3, the last partial
+    ASSERT_EQ(b.size(), 4u);
+    ASSERT_EQ(c.size(), 2u);
+    EXPECT_EQ(a[3].rgb.size(0), 2);
+    for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].ids, b[i].ids);
+        EXPECT_TRUE(torch::equal(a[i].rgb, b[i].rgb));
+        EXPECT_TRUE(torch::equal(a[i].lanes, b[i].lanes));
+        EXPECT_TRUE(torch::equal(a[i].coeffs, b[i].coeffs));
+    }
+    EXPECT_EQ(a[2].ids, c[0].ids);
+    EXPECT_TRUE(torch::equal(a[3].rgb, c[1].rgb));
+    // Another epoch is another order.
+    EXPECT_NE(epoch_order(11, 9, 4, true), epoch_order(11, 9, 5, true));
+}
+
+}  // namespace
+}  // namespace sio_train

@@ -1,0 +1,166 @@
+// Losses and metrics against brute force: the soft cluster count against connected-component labelling
+// (binary images) and against the enumerated expectation (probabilities); metrics against plain loops.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "tools/train/loss.h"
+#include "tools/train/metrics.h"
+
+namespace sio_train {
+namespace {
+
+using Image = std::vector<std::vector<int>>;
+
+// Components of pixels with value `fg` (in an image padded by one pixel of background) under 4- or
+// 8-connectivity, by flood fill.
+int components(const Image& img, int fg, int connectivity, bool drop_border_touching) {
+    const int h = static_cast<int>(img.size()) + 2, w = static_cast<int>(img[0].size()) + 2;
+    std::vector<std::vector<int>> v(h, std::vector<int>(w, 0)), seen(h, std::vector<int>(w, 0));
+    for (int y = 0; y < h - 2; ++y)
+        for (int x = 0; x < w - 2; ++x) v[y + 1][x + 1] = img[y][x];
+    int count = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            if (v[y][x] != fg || seen[y][x]) continue;
+            bool border = false;
+            std::vector<std::pair<int, int>> stack{{y, x}};
+            seen[y][x] = 1;
+            while (!stack.empty()) {
+                auto [cy, cx] = stack.back();
+                stack.pop_back();
+                if (cy == 0 || cx == 0 || cy == h - 1 || cx == w - 1) border = true;
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        if ((dy == 0 && dx == 0) || (connectivity == 4 && dy != 0 && dx != 0)) continue;
+                        const int ny = cy + dy, nx = cx + dx;
+                        if (ny < 0 || nx < 0 || ny >= h || nx >= w || v[ny][nx] != fg || seen[ny][nx]) continue;
+                        seen[ny][nx] = 1;
+                        stack.push_back({ny, nx});
+                    }
+            }
+            if (!(drop_border_touching && border)) ++count;
+        }
+    return count;
+}
+
+// Euler number: foreground components minus holes (background components under the dual connectivity).
+int euler(const Image& img, int connectivity) {
+    return components(img, 1, connectivity, false) - components(img, 0, connectivity == 8 ? 4 : 8, true);
+}
+
+torch::Tensor to_tensor(const Image& img) {
+    const int64_t h = static_cast<int64_t>(img.size()), w = static_cast<int64_t>(img[0].size());
+    torch::Tensor t = torch::zeros({1, 1, h, w});
+    for (int64_t y = 0; y < h; ++y)
+        for (int64_t x = 0; x < w; ++x) t[0][0][y][x] = img[static_cast<size_t>(y)][static_cast<size_t>(x)];
+    return t;
+}
+
+TEST(SoftClusterCount, EqualsTheEulerNumberOfBinaryImages) {
+    std::mt19937 rng(42);
+    for (const int connectivity : {8, 4}) {
+        for (int trial = 0; trial < 60; ++trial) {
+            const int h = 1 + static_cast<int>(rng() % 13), w = 1 + static_cast<int>(rng() % 13);
+            const double density = 0.1 + 0.6 * (trial % 7) / 6.0;
+            Image img(static_cast<size_t>(h), std::vector<int>(static_cast<size_t>(w)));
+            for (auto& row : img)
+                for (int& v : row) v = std::uniform_real_distribution<double>(0, 1)(rng) < density ? 1 : 0;
+            const double soft = soft_cluster_count(to_tensor(img), connectivity).item<double>();
+            EXPECT_NEAR(soft, euler(img, connectivity), 1e-4) << "connectivity " << connectivity << " trial " << trial;
+        }
+    }
+}
+
+TEST(SoftClusterCount, CountsOneDiagonalLineAsOneClusterWith8Connectivity) {
+    Image img(9, std::vector<int>(9, 0));
+    for (int i = 0; i < 9; ++i) img[i][i] = 1;
+    EXPECT_NEAR(soft_cluster_count(to_tensor(img), 8).item<double>(), 1.0, 1e-6);
+    EXPECT_NEAR(soft_cluster_count(to_tensor(img), 4).item<double>(), 9.0, 1e-6);
+}
+
+TEST(SoftClusterCount, IsTheExpectedEulerNumberOfIndependentPixels) {
+    std::mt19937 rng(7);
+    const int h = 3, w = 3;
+    std::vector<double> p(h * w);
+    for (double& v : p) v = std::uniform_real_distribution<double>(0, 1)(rng);
+    torch::Tensor pt = torch::zeros({1, 1, h, w}, torch::kDouble);
+    for (int i = 0; i < h * w; ++i) pt[0][0][i / w][i % w] = p[static_cast<size_t>(i)];
+    for (const int connectivity : {8, 4}) {
+        double expected = 0;
+        for (int mask = 0; mask < (1 << (h * w)); ++mask) {
+            Image img(h, std::vector<int>(w));
+            double prob = 1;
+            for (int i = 0; i < h * w; ++i) {
+                const int bit = (mask >> i) & 1;
+                img[static_cast<size_t>(i / w)][static_cast<size_t>(i % w)] = bit;
+                prob *= bit ? p[static_cast<size_t>(i)] : 1 - p[static_cast<size_t>(i)];
+            }
+            expected += prob * euler(img, connectivity);
+        }
+        EXPECT_NEAR(soft_cluster_count(pt, connectivity).item<double>(), expected, 1e-9) << connectivity;
+    }
+}
+
+TEST(Loss, BceFocalAndSemanticTermsBehave) {
+    torch::manual_seed(3);
+    const torch::Tensor target = (torch::rand({2, 3, 16, 16}) < 0.05).to(torch::kFloat);
+    const torch::Tensor good = (target * 2 - 1) * 8, bad = -good;
+    for (const ReconKind k : {ReconKind::bce, ReconKind::focal}) {
+        LossOptions o;
+        o.recon = k;
+        EXPECT_LT(compute_loss(good, target, o).recon.item<double>(), compute_loss(bad, target, o).recon.item<double>());
+    }
+    LossOptions o;
+    o.semantic_weight = 0;
+    EXPECT_EQ(compute_loss(bad, target, o).semantic.item<double>(), 0.0);
+    o.semantic_weight = 0.5;
+    const LossTerms t = compute_loss(bad, target, o);
+    EXPECT_GT(t.semantic.item<double>(), 0.0);
+    EXPECT_NEAR(t.total.item<double>(), t.recon.item<double>() + 0.5 * t.semantic.item<double>(), 1e-6);
+    EXPECT_NEAR(semantic_loss(good, target).item<double>(), 0.0, 1e-2);
+    // pos_weight multiplies the positive term of the BCE.
+    LossOptions w1, w5;
+    w1.pos_weight = 1;
+    w5.pos_weight = 5;
+    const torch::Tensor ones = torch::ones({1, 1, 4, 4}), zero_logits = torch::zeros({1, 1, 4, 4});
+    EXPECT_NEAR(compute_loss(zero_logits, ones, w5).recon.item<double>(), 5 * compute_loss(zero_logits, ones, w1).recon.item<double>(), 1e-6);
+}
+
+TEST(Metrics, MatchPlainLoopCounts) {
+    torch::manual_seed(5);
+    const int64_t n = 2, c = 3, h = 12, w = 10, r = 1;
+    const torch::Tensor target = (torch::rand({n, c, h, w}) < 0.1).to(torch::kFloat);
+    const torch::Tensor logits = torch::randn({n, c, h, w}) - 1.0;
+    Metrics m(c, r);
+    m.add(logits, target);
+    for (int64_t k = 0; k < c; ++k) {
+        int64_t tp = 0, fp = 0, fn = 0, tn = 0, ttp = 0, tfp = 0, tfn = 0;
+        for (int64_t b = 0; b < n; ++b)
+            for (int64_t y = 0; y < h; ++y)
+                for (int64_t x = 0; x < w; ++x) {
+                    const bool p = logits[b][k][y][x].item<float>() > 0, l = target[b][k][y][x].item<float>() > 0.5;
+                    tp += p && l;
+                    fp += p && !l;
+                    fn += !p && l;
+                    tn += !p && !l;
+                    bool near_l = false, near_p = false;
+                    for (int64_t dy = -r; dy <= r; ++dy)
+                        for (int64_t dx = -r; dx <= r; ++dx) {
+                            const int64_t yy = y + dy, xx = x + dx;
+                            if (yy < 0 || xx < 0 || yy >= h || xx >= w) continue;
+                            near_l |= target[b][k][yy][xx].item<float>() > 0.5;
+                            near_p |= logits[b][k][yy][xx].item<float>() > 0;
+                        }
+                    ttp += p && near_l;
+                    tfp += p && !near_l;
+                    tfn += l && !near_p;
+                }
+        EXPECT_NEAR(m.iou(k), double(tp) / double(tp + fp + fn), 1e-12);
+        EXPECT_NEAR(m.pixel_accuracy(k), double(tp + tn) / double(n * h * w), 1e-12);
+        EXPECT_NEAR(m.tolerant_iou(k), double(ttp) / double(ttp + tfp + tfn), 1e-12);
+    }
+}
+
+}  // namespace
+}  // namespace sio_train

@@ -1,0 +1,115 @@
+// The training loop: it learns, it is deterministic for a seed, a stopped run resumes to the same weights
+// as an uninterrupted one, and export writes engine weights that load and match the checkpoint.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "engine/model/weights.h"
+#include "tools/train/checkpoint.h"
+#include "tools/train/synthetic.h"
+#include "tools/train/trainer.h"
+#include "tools/train/weights_io.h"
+#include "train_test_util.h"
+
+namespace sio_train {
+namespace {
+
+TrainOptions tiny_run(const std::string& data, const std::string& out) {
+    TrainOptions o;
+    o.data_dir = data;
+    o.out_dir = out;
+    o.config = testing::tiny_config();
+    o.epochs = 2;
+    o.batch_size = 4;
+    o.warmup_steps = 2;
+    o.lr = 3e-3;
+    o.loss.semantic_weight = 0.01;
+    o.log_every = 0;
+    o.checkpoint_minutes = 0;
+    o.seed = 5;
+    return o;
+}
+
+std::map<std::string, torch::Tensor> checkpoint_tensors(const std::string& path) {
+    SioNet model(checkpoint_config(path));
+    load_checkpoint_model(path, *model);
+    return named_tensors(*model);
+}
+
+class TrainLoop : public ::testing::Test {
+protected:
+    void SetUp() override {
+        make_synthetic(dir_.str() + "/data", "train", 12, 32, 1);
+        make_synthetic(dir_.str() + "/data", "val", 4, 32, 2);
+    }
+    std::string data() const { return dir_.str() + "/data"; }
+    std::string run(const std::string& name) const { return dir_.str() + "/" + name; }
+    testing::TempDir dir_{"train_loop"};
+};
+
+TEST_F(TrainLoop, ResumedRunEqualsUninterruptedRun) {
+    const TrainResult full = train(tiny_run(data(), run("full")));
+    EXPECT_EQ(full.outcome, TrainOutcome::finished);
+    EXPECT_EQ(full.step, 6);  // 2 epochs x 12 / 4
+
+    TrainOptions part = tiny_run(data(), run("part"));
+    part.max_steps = 4;  // stops inside epoch 2
+    const TrainResult first = train(part);
+    EXPECT_EQ(first.outcome, TrainOutcome::step_limit);
+    EXPECT_EQ(first.step, 4);
+    part.max_steps = 0;
+    const TrainResult second = train(part);
+    EXPECT_EQ(second.outcome, TrainOutcome::finished);
+    EXPECT_EQ(second.step, 6);
+
+    const auto a = checkpoint_tensors(run("full") + "/last.ckpt"), b = checkpoint_tensors(run("part") + "/last.ckpt");
+    ASSERT_EQ(a.size(), b.size());
+    for (const auto& [name, t] : a) EXPECT_TRUE(torch::allclose(t, b.at(name), 1e-5, 1e-6)) << name;
+
+    // One metrics line per epoch, with the paper's metrics.
+    std::ifstream log(run("full") + "/metrics.jsonl");
+    std::string line;
+    int lines = 0;
+    while (std::getline(log, line)) {
+        ++lines;
+        EXPECT_NE(line.find("\"pixel_accuracy\""), std::string::npos);
+        EXPECT_NE(line.find("\"iou\""), std::string::npos);
+    }
+    EXPECT_EQ(lines, 2);
+}
+
+TEST_F(TrainLoop, LossDecreasesAndExportLoadsInTheEngine) {
+    TrainOptions o = tiny_run(data(), run("learn"));
+    o.epochs = 6;
+    o.augment = false;
+    train(o);
+    std::ifstream log(run("learn") + "/metrics.jsonl");
+    std::vector<double> losses;
+    std::string line;
+    while (std::getline(log, line)) {
+        const size_t at = line.find("\"recon_loss\":");
+        losses.push_back(std::stod(line.substr(at + 13)));
+    }
+    ASSERT_EQ(losses.size(), 6u);
+    EXPECT_LT(losses.back(), 0.8 * losses.front());
+
+    const std::string path = run("learn") + "/model.safetensors";
+    SioNet model(checkpoint_config(run("learn") + "/last.ckpt"));
+    load_checkpoint_model(run("learn") + "/last.ckpt", *model);
+    engine::model::save_weights(path, to_engine_weights(*model));
+    const engine::model::Weights w = engine::model::load_weights(path);
+    EXPECT_EQ(w.config, o.config);
+    const auto tensors = named_tensors(*model);
+    for (const auto& [name, t] : w.tensors) EXPECT_TRUE(torch::equal(to_torch(t), tensors.at(name))) << name;
+}
+
+TEST_F(TrainLoop, RejectsACheckpointOfAnotherConfig) {
+    TrainOptions o = tiny_run(data(), run("mismatch"));
+    o.max_steps = 1;
+    train(o);
+    o.config.mlp_hidden = 32;
+    EXPECT_THROW(train(o), Error);
+}
+
+}  // namespace
+}  // namespace sio_train
