@@ -21,6 +21,10 @@ int main(int argc, char** argv) {
 
     std::map<CLI::App*, Runner> runners;
     {
+        CLI::App* sub = app.add_subcommand("bench", "Tiles/s of SIO-Net on the current device, printed and saved as JSON");
+        runners[sub] = add_bench(*sub, global);
+    }
+    {
         CLI::App* sub = app.add_subcommand("devices", "List Vulkan devices, the one chosen, and its limits");
         runners[sub] = add_devices(*sub, global);
     }
