@@ -7,7 +7,11 @@
 // One invocation per query row and head; the 8 lanes of a subgroup are 8 consecutive queries of one head, so
 // every K/V fetch is the same texel for the whole subgroup.
 layout(local_size_x_id = 0) in;
+#ifdef DH4
+layout(constant_id = 3) const uint DH4_SPEC = 0;  // unused: the head width is compiled in (see shaders.cmake)
+#else
 layout(constant_id = 3) const uint DH4 = 8;  // head width / 4
+#endif
 layout(binding = 0) uniform samplerBuffer QKVt;
 layout(std430, binding = 1) writeonly buffer O_ { vec4 O4[]; };
 layout(push_constant) uniform PC { uint T, d4, ld4, ldo4; float scale; };

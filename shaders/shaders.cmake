@@ -15,3 +15,9 @@ sio_shader(input_prep input_prep.comp)
 sio_shader(road_tokens road_tokens.comp)
 sio_shader(layernorm layernorm.comp)
 sio_shader(attention attention.comp)
+# CPU devices: the head width compiled in, so llvmpipe unrolls the loops over it and keeps q and the
+# accumulator in registers (a subgroup-broadcast variant that shares K/V fetches across the subgroup measured
+# 10x slower there and was dropped).
+foreach(dh4 RANGE 1 32)
+  sio_shader(attention_dh${dh4} attention.comp DEFINES DH4=${dh4}u)
+endforeach()

@@ -6,7 +6,7 @@ namespace engine::ops {
 namespace {
 constexpr uint32_t kLocal = 64;
 
-const vk::Kernel& kernel(vk::Context& ctx, const char* shader, std::vector<vk::Binding> bindings, uint32_t push,
+const vk::Kernel& kernel(vk::Context& ctx, const std::string& shader, std::vector<vk::Binding> bindings, uint32_t push,
                          std::vector<uint32_t> spec = {}) {
     vk::KernelDesc d;
     d.shader = shader;
@@ -84,10 +84,12 @@ void LayerNorm::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Bu
     rec.dispatch(*kernel_, {x, gamma, beta, y}, p, {div_up(rows, kLocal), 1, 1}, "layernorm");
 }
 
-Attention::Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_dim)
+Attention::Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_dim, Variant variant)
     : head_dim_(head_dim),
       scale_(1.0f / std::sqrt(static_cast<float>(logical_head_dim ? logical_head_dim : head_dim))),
-      kernel_(&kernel(ctx, "attention", {vk::Binding::TexelF32x4, vk::Binding::Storage}, sizeof(AttnPush), {head_dim / 4})) {
+      kernel_(&kernel(ctx,
+                      resolve(variant, ctx.info()) == Variant::Cpu ? "attention_dh" + std::to_string(head_dim / 4) : std::string("attention"),
+                      {vk::Binding::TexelF32x4, vk::Binding::Storage}, sizeof(AttnPush), {head_dim / 4})) {
     if (head_dim % 4 || head_dim == 0 || head_dim > 128)
         throw vk::Error("Attention: head width " + std::to_string(head_dim) + " must be a multiple of 4 in 4..128");
 }

@@ -49,7 +49,7 @@ private:
 // pad it to a vec4) passes its true width as logical_head_dim, which sets the 1/sqrt(dh) scale.
 class Attention {
 public:
-    Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_dim = 0);
+    Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_dim = 0, Variant variant = Variant::Auto);
     void record(vk::Recorder& rec, const vk::BufferSlice& qkv, const vk::BufferSlice& out, uint32_t tokens,
                 uint32_t width, uint32_t heads, uint32_t tiles, const char* label = "attention") const;
     static double flops(uint32_t tokens, uint32_t width, uint32_t tiles) { return 4.0 * tokens * tokens * width * tiles; }

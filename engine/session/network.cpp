@@ -92,7 +92,7 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
     gemm_fc_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{to_ops(c.reducer_fc_activation, "reducer.fc"), true, false, false, ops::GemmOut::RowMajor}, variant_);
     road_ = std::make_unique<ops::RoadTokens>(ctx, scale);
     ln_ = std::make_unique<ops::LayerNorm>(ctx, float(c.ln_eps));
-    attention_ = std::make_unique<ops::Attention>(ctx, dhp_, dh_);
+    attention_ = std::make_unique<ops::Attention>(ctx, dhp_, dh_, variant_);
 
     // Transformer weights.
     patch_embed_ = linear(W.at("transformer.patch_embed.weight"), W.at("transformer.patch_embed.bias"), 0, false, false);

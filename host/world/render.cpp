@@ -46,6 +46,7 @@ NoiseTexture bake_noise(int size_px, int base_cells, int octaves, double persist
     NoiseTexture t;
     acc.convertTo(t.texels, CV_8U, 255.0 / std::max(1e-9, mx - mn), -mn * 255.0 / std::max(1e-9, mx - mn));
     t.texel_m = texel_m;
+    cv::repeat(t.texels, 6, 6, t.tiled);
     return t;
 }
 
@@ -104,8 +105,19 @@ void sample(const detail::NoiseTexture& t, const geo::TileGeometry& g, cv::Mat& 
     m(0, 2) = ox + k * (c * u0 - s * v0);
     m(1, 2) = oy - k * (s * u0 + c * v0);
     const double period = t.texels.cols;
-    m(0, 2) = std::fmod(m(0, 2), period) + period;  // keep fixed-point coordinates small
-    m(1, 2) = std::fmod(m(1, 2), period) + period;
+    auto wrap = [&](double v) { return std::fmod(std::fmod(v, period) + period, period); };
+    // The tile reaches at most this far (texels) from its corner in any direction.
+    const double reach = k * std::max(g.width_px, g.height_px) * 1.415 + 2.0;
+    const double base = std::ceil(reach / period) * period;
+    if (base + reach + period <= t.tiled.cols) {  // inside the repeated copy: plain bilinear sampling
+        m(0, 2) = wrap(m(0, 2)) + base;
+        m(1, 2) = wrap(m(1, 2)) + base;
+        cv::warpAffine(t.tiled, out, m, cv::Size(g.width_px, g.height_px), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                       cv::BORDER_REPLICATE);
+        return;
+    }
+    m(0, 2) = wrap(m(0, 2)) + period;  // large tiles: wrapped borders (slower), small fixed-point coordinates
+    m(1, 2) = wrap(m(1, 2)) + period;
     cv::warpAffine(t.texels, out, m, cv::Size(g.width_px, g.height_px), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                    cv::BORDER_WRAP);
 }
@@ -211,7 +223,7 @@ void AerialRenderer::render(const geo::TileGeometry& tile, const TileVariation& 
             const float fn = f[x] * (1.f / 255), mn = m[x] * (1.f / 255), ln = l[x] * (1.f / 255);
             // Open ground: grass or bare soil by a large-scale field, with mottling.
             const float gmix = std::clamp((0.6f * ln + 0.4f * mn - grass_cut) * 6.f + 0.5f, 0.f, 1.f);
-            Eigen::Vector3f col = (gmix * st.grass + (1 - gmix) * st.soil) * (0.72f + 0.45f * mn + 0.12f * fn);
+            Eigen::Vector3f col = (gmix * st.grass + (1 - gmix) * st.soil) * (0.66f + 0.4f * mn + 0.26f * fn);
             const Eigen::Vector3f walk_col = st.sidewalk * (0.9f + 0.12f * fn + 0.06f * mn);
             col += (wk[x] * (1.f / 255)) * (walk_col - col);
             col += (kb[x] * (1.f / 255)) * (st.kerb * (0.95f + 0.1f * fn) - col);

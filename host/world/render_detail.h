@@ -11,6 +11,7 @@ namespace host::world::detail {
 // Periodic value-noise textures, sampled in local-frame metres so that neighbouring tiles (and a mosaic) agree.
 struct NoiseTexture {
     cv::Mat texels;  // CV_8U, periodic
+    cv::Mat tiled;   // texels repeated 6 x 6: tiles sample it without OpenCV's slow wrapped borders
     double texel_m = 0.1;
 };
 NoiseTexture bake_noise(int size_px, int base_cells, int octaves, double persistence, double texel_m,

@@ -166,7 +166,7 @@ void draw_above(const Scene& sc, const TileCtx& c, cv::Mat& rgb) {
         for (int x = 0; x < size.width; ++x) {
             float k = 1.f;
             if (lf[x]) k = 1.f + lf[x] * (1.f / 255) * (0.9f * (m[x] + f[x]) * (1.f / 255) - 0.85f);
-            else if (rf[x]) k = 0.94f + 0.12f * f[x] * (1.f / 255);
+            else if (rf[x]) k = 0.84f + 0.3f * f[x] * (1.f / 255) * (0.5f + m[x] * (1.f / 255));
             if (k != 1.f)
                 for (int ch = 0; ch < 3; ++ch) out[x][ch] = cv::saturate_cast<uchar>(out[x][ch] * k);
         }

@@ -168,8 +168,8 @@ Style make_style(Rng& rng) {
     const float warm = static_cast<float>(rng.uniform(-5, 6));
     st.asphalt = {a + warm, a + 0.5f * warm, a - warm + static_cast<float>(rng.uniform(0, 6))};
     st.asphalt_old = st.asphalt * static_cast<float>(rng.uniform(1.08, 1.3));
-    st.grass = {static_cast<float>(rng.uniform(60, 95)), static_cast<float>(rng.uniform(82, 112)),
-                static_cast<float>(rng.uniform(45, 70))};
+    st.grass = {static_cast<float>(rng.uniform(72, 100)), static_cast<float>(rng.uniform(84, 106)),
+                static_cast<float>(rng.uniform(58, 76))};
     st.soil = {static_cast<float>(rng.uniform(120, 160)), static_cast<float>(rng.uniform(110, 145)),
                static_cast<float>(rng.uniform(85, 115))};
     const float sw = static_cast<float>(rng.uniform(140, 190));

@@ -86,8 +86,8 @@ Eigen::Vector3f roof_colour(Rng& rng) {
         const float g = static_cast<float>(rng.uniform(110, 200));
         return {g, g, g - static_cast<float>(rng.uniform(0, 8))};
     }
-    if (r < 0.65) return {static_cast<float>(rng.uniform(130, 175)), static_cast<float>(rng.uniform(60, 90)),
-                          static_cast<float>(rng.uniform(45, 70))};  // clay tiles
+    if (r < 0.65) return {static_cast<float>(rng.uniform(125, 160)), static_cast<float>(rng.uniform(75, 100)),
+                          static_cast<float>(rng.uniform(62, 85))};  // weathered clay tiles
     if (r < 0.85) {  // dark slate / bitumen
         const float g = static_cast<float>(rng.uniform(45, 80));
         return {g, g + 2, g + 6};

@@ -60,13 +60,15 @@ TEST(LayerNorm, MatchesReference) {
     }
 }
 
-TEST(Attention, MatchesReferenceWithoutTheScoreMatrix) {
+class AttentionVariants : public ::testing::TestWithParam<ops::Variant> {};
+
+TEST_P(AttentionVariants, MatchesReferenceWithoutTheScoreMatrix) {
     vk::Context& ctx = sio_test::context();
     std::mt19937 rng(2);
     struct Case {
         uint32_t tiles, tokens, width, heads;
     };
-    for (const Case c : {Case{1, 1, 8, 2}, Case{2, 7, 32, 1}, Case{2, 259, 128, 4}, Case{1, 65, 96, 3}}) {
+    for (const Case c : {Case{1, 1, 8, 2}, Case{2, 7, 32, 1}, Case{2, 259, 128, 4}, Case{1, 65, 96, 3}, Case{3, 17, 24, 2}}) {
         const ref::Tensor q = random_tensor({c.tiles, c.tokens, c.width}, rng), k = random_tensor({c.tiles, c.tokens, c.width}, rng),
                           v = random_tensor({c.tiles, c.tokens, c.width}, rng);
         const ref::Tensor want = ref::scaled_dot_product_attention(q, k, v, c.heads);
@@ -79,7 +81,7 @@ TEST(Attention, MatchesReferenceWithoutTheScoreMatrix) {
             }
         Dev dev;
         const auto dqkv = dev.put(qkv), dout = dev.put(std::vector<float>(want.numel()));
-        const ops::Attention attn(ctx, c.width / c.heads);
+        const ops::Attention attn(ctx, c.width / c.heads, 0, GetParam());
         vk::Recorder rec(ctx);
         rec.begin();
         attn.record(rec, dqkv, dout, c.tokens, c.width, c.heads, c.tiles);
@@ -89,6 +91,9 @@ TEST(Attention, MatchesReferenceWithoutTheScoreMatrix) {
     }
     EXPECT_THROW(ops::Attention(ctx, 30), vk::Error);
 }
+
+INSTANTIATE_TEST_SUITE_P(AllVariants, AttentionVariants, ::testing::Values(ops::Variant::Cpu, ops::Variant::Gpu),
+                         [](const auto& info) { return std::string(ops::variant_name(info.param)); });
 
 TEST(RoadTokens, WritesTheLastTokensOfEachTile) {
     vk::Context& ctx = sio_test::context();

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "host/hdmap/aerial_lanes.h"
 #include "host/osm/osm.h"
 #include "host/world/lane_roads.h"
 #include "host/world/osm_sim.h"
@@ -127,6 +128,34 @@ TEST(LaneRoads, TownLaneGraphGivesRoadsNearTheTruth) {
         EXPECT_LT(best, 2.0) << "derived road " << &r - roads.data();
     }
     EXPECT_GT(derived, 0.7 * town.road_length_m());
+}
+
+}  // namespace
+
+namespace {
+
+TEST(LaneRoads, OsmPriorForARealAerialLanesTile) {
+    const std::string path = std::string(SIO_SHARED_DIR) + "/data/aerial-lanes/sat_1_lanes.json";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "needs ../shared/data/aerial-lanes/sat_1_lanes.json: absent";
+    const host::hdmap::AerialLanesTile tile = host::hdmap::read_aerial_lanes(path);
+    const auto roads = roads_from_lane_graph(tile.graph);
+    ASSERT_GT(roads.size(), 10u);
+    const SimulatedOsm osm = simulate_osm(roads, {}, {});
+    const host::geo::LocalFrame frame(tile.centre_wgs84());
+    const std::string out = (std::filesystem::temp_directory_path() / "sio_world_prior_test.osm").string();
+    write_osm_xml(osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "simulated", out);
+    const host::osm::RoadSet set = host::osm::read_roads(out);
+    EXPECT_EQ(set.roads.size(), osm.ways.size());
+    // Every simulated node lies near the lane graph: within the OSM error plus half a carriageway.
+    std::vector<Polyline> ways;
+    for (const auto& e : tile.graph.edges)
+        if (!e.is_link) ways.push_back({tile.graph.nodes_m[static_cast<std::size_t>(e.from)], tile.graph.nodes_m[static_cast<std::size_t>(e.to)]});
+    for (const OsmNode& n : osm.nodes) {
+        double best = 1e9;
+        for (const auto& w : ways) best = std::min(best, distance_to(w, n.p_local));
+        EXPECT_LT(best, 3.0 + 8.0 + 5.5) << "node " << n.id;
+    }
+    std::filesystem::remove(out);
 }
 
 }  // namespace

@@ -114,15 +114,11 @@ TEST(Render, DistractorsNeverOnLabels) {
                 if (!layers.distractor_paint.at<uchar>(y, x)) continue;
                 ++distractor_px;
                 if (lanes.at<cv::Vec3b>(y, x) != cv::Vec3b(0, 0, 0)) {
+                    // Report how far the pixel is from the nearest labelled segment: the clearance to tune.
                     const Eigen::Vector2d p = t.pixel_centre_to_local(x, y);
                     double best = 1e9;
                     for (const auto& s : index.segments()) best = std::min(best, distance_to_segment(s.a_local, s.b_local, p));
-                    double bd = 1e9;
-                    std::size_t which = 0;
-                    for (std::size_t q = 0; q < scene.distractors.size(); ++q) { const auto& d = scene.distractors[q]; for (std::size_t k = 0; k < d.points.size(); ++k) { const double dd = distance_to_segment(d.points[k], d.points[(k + 1) % d.points.size()], p); if (dd < bd) bd = dd, which = q; } }
-                    for (const auto& q : scene.distractors[which].points) std::cerr << q.transpose() << " | ";
-                    std::cerr << " pixel " << p.transpose() << "\n";
-                    FAIL() << "distractor on a label at " << x << "," << y << " label seg dist " << best << " distractor edge dist " << bd;
+                    FAIL() << "distractor on a label at pixel " << x << "," << y << ", " << best << " m from the segment";
                 }
             }
     }

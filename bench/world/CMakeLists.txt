@@ -1,0 +1,1 @@
+sio_bench(NAME bench_world SOURCES bench_world.cpp LINKS sio_world sio_hdmap)

@@ -1,0 +1,81 @@
+// sio-world dataset: training samples rendered from real HD maps and procedural towns.
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <set>
+
+#include "commands.h"
+#include "host/world/dataset.h"
+#include "host/world/sources.h"
+#include "host/world/town.h"
+
+namespace sio_world {
+namespace {
+
+struct DatasetArgs {
+    std::string out, data_dir = SIO_DEFAULT_DATA_DIR;
+    int tiles = 100, towns = 0;
+    std::uint64_t seed = 1;
+    double town_km = 1.5, val_share = 0.15;
+    std::vector<std::string> maps, val;
+};
+
+void run(const DatasetArgs& a) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<host::world::DatasetSource> sources;
+    for (const std::string& name : a.maps)
+        for (const host::world::NamedMap& m : host::world::named_maps(name, a.data_dir + "/hdmaps"))
+            sources.push_back(host::world::source_from_map(m.name, host::world::load_hd_map(m.path)));
+    for (int k = 0; k < a.towns; ++k) {
+        host::world::TownConfig tc;
+        tc.seed = host::world::hash_seed(a.seed, {501, static_cast<std::uint64_t>(k)});
+        tc.target_road_length_m = a.town_km * 1000;
+        host::world::Town town = host::world::generate_town(tc);
+        host::world::DatasetSource s;
+        s.name = "town-" + std::to_string(k);
+        s.map = std::move(town.map);
+        s.extra_surface = std::move(town.extra_surface);
+        s.roads = std::move(town.roads);
+        s.junctions = std::move(town.junctions);
+        sources.push_back(std::move(s));
+    }
+    if (sources.empty()) throw std::runtime_error("dataset: give --maps and/or --towns");
+    // Held out for validation: --val, else the last town (with two or more), else Austin, else nothing.
+    std::set<std::string> val(a.val.begin(), a.val.end());
+    if (val.empty()) {
+        if (a.towns >= 2) val.insert("town-" + std::to_string(a.towns - 1));
+        else
+            for (const auto& s : sources)
+                if (s.name == "argoverse-ATX" && sources.size() > 1) val.insert(s.name);
+    }
+    for (auto& s : sources) s.validation = val.count(s.name) > 0;
+    if (val.empty()) std::cerr << "sio-world dataset: no source held out for validation (give --val, or --towns >= 2)\n";
+    host::world::DatasetConfig cfg;
+    cfg.tiles = a.tiles;
+    cfg.seed = a.seed;
+    cfg.val_share = a.val_share;
+    const host::world::DatasetReport rep = host::world::write_dataset(sources, cfg, a.out);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << a.out << ": " << rep.train << " train, " << rep.val << " val samples in " << secs << " s;";
+    for (const auto& [name, n] : rep.per_source) std::cout << " " << name << (val.count(name) ? " (val)" : "") << " " << n;
+    std::cout << "\n";
+}
+
+}  // namespace
+
+void add_dataset(CLI::App& app) {
+    auto a = std::make_shared<DatasetArgs>();
+    CLI::App* c = app.add_subcommand("dataset", "Write training samples (masked RGB tile, lane label, road coefficients, lane count)");
+    c->add_option("--out", a->out, "output folder (<split>/<id>.rgb.png, .lanes.png, .json; manifest.json)")->required();
+    c->add_option("--tiles", a->tiles, "number of samples in all")->check(CLI::PositiveNumber);
+    c->add_option("--seed", a->seed, "seed");
+    c->add_option("--maps", a->maps, "real HD maps: karlsruhe, argoverse, argoverse-PIT|ATX|MIA, apollo, opendrive")->delimiter(',');
+    c->add_option("--towns", a->towns, "number of procedural towns");
+    c->add_option("--town-length-km", a->town_km, "road length of each town (km)");
+    c->add_option("--val", a->val, "sources held out for validation (default: the last town, else argoverse-ATX)")->delimiter(',');
+    c->add_option("--val-share", a->val_share, "share of the samples drawn from the validation sources");
+    c->add_option("--data-dir", a->data_dir, "the shared data folder (with hdmaps/)");
+    c->callback([a] { run(*a); });
+}
+
+}  // namespace sio_world

@@ -1,0 +1,84 @@
+// sio-world town: a procedural town with ground truth, simulated OSM, GeoTIFF imagery and provenance.
+// sio-world osm-prior: simulated OSM for a real aerial-lanes tile, from its lane graph.
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "host/hdmap/aerial_lanes.h"
+#include "host/world/lane_roads.h"
+#include "host/world/town_io.h"
+
+namespace sio_world {
+namespace {
+
+struct TownArgs {
+    std::uint64_t seed = 1;
+    double length_km = 3.0;
+    double lat = 49.0069, lon = 8.4037;
+    std::string out;
+};
+
+void run_town(const TownArgs& a) {
+    const auto t0 = std::chrono::steady_clock::now();
+    host::world::TownWriteConfig cfg;
+    cfg.town.seed = a.seed;
+    cfg.town.target_road_length_m = a.length_km * 1000.0;
+    cfg.town.origin = {a.lat, a.lon};
+    const host::world::TownFiles f = host::world::write_town(cfg, a.out);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << a.out << ": " << f.road_length_m / 1000.0 << " km of road, " << f.osm_ways << " OSM ways; generate "
+              << f.seconds_generate << " s, render " << f.seconds_render << " s, write " << f.seconds_write
+              << " s, total " << total << " s\n";
+}
+
+struct PriorArgs {
+    std::string lanes, out;
+    std::uint64_t seed = 1;
+    double offset_min = 0.5, offset_max = 3.0;
+};
+
+void run_prior(const PriorArgs& a) {
+    const host::hdmap::AerialLanesTile tile = host::hdmap::read_aerial_lanes(a.lanes);
+    const auto roads = host::world::roads_from_lane_graph(tile.graph);
+    host::world::OsmErrorConfig cfg;
+    cfg.seed = a.seed;
+    cfg.offset_min_m = a.offset_min;
+    cfg.offset_max_m = a.offset_max;
+    const host::world::SimulatedOsm osm = host::world::simulate_osm(roads, {}, cfg);
+    // The tile's own (approximate) georeference, so the ways line up with the JPEG as the imagery reads it.
+    const host::geo::LatLon c = tile.centre_wgs84();
+    const double cos_lat = std::cos(tile.corner_sw.lat_deg * M_PI / 180.0);
+    host::world::write_osm_xml(
+        osm, [&](const Eigen::Vector2d& p) { return host::geo::LatLon{c.lat_deg + p.y() / 111111.0, c.lon_deg + p.x() / 111111.0 / cos_lat}; },
+        "SIMULATED OpenStreetMap for " + a.lanes + ": road centre lines derived from the tile's lane graph with simulated "
+        "mapping error (sio-world osm-prior); not real OSM data",
+        a.out);
+    std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads\n";
+}
+
+}  // namespace
+
+void add_town(CLI::App& app) {
+    auto a = std::make_shared<TownArgs>();
+    CLI::App* c = app.add_subcommand("town", "Generate a procedural town: map.geojson, roads.osm, imagery.tif, world.json");
+    c->add_option("--seed", a->seed, "seed (the whole town follows from it)");
+    c->add_option("--length-km", a->length_km, "target road length (km); 0.4 is one block")->check(CLI::Range(0.05, 50.0));
+    c->add_option("--lat", a->lat, "origin latitude (deg)");
+    c->add_option("--lon", a->lon, "origin longitude (deg)");
+    c->add_option("--out", a->out, "output folder")->required();
+    c->callback([a] { run_town(*a); });
+}
+
+void add_osm_prior(CLI::App& app) {
+    auto a = std::make_shared<PriorArgs>();
+    CLI::App* c = app.add_subcommand("osm-prior", "Simulated OSM road centre lines for a real aerial-lanes tile (from its lane graph)");
+    c->add_option("--lanes", a->lanes, "sat_N_lanes.json of ../shared/data/aerial-lanes")->required();
+    c->add_option("--seed", a->seed, "seed of the simulated error");
+    c->add_option("--offset-min", a->offset_min, "smallest node displacement (m)");
+    c->add_option("--offset-max", a->offset_max, "largest node displacement (m)");
+    c->add_option("--out", a->out, "output .osm")->required();
+    c->callback([a] { run_prior(*a); });
+}
+
+}  // namespace sio_world
