@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "host/hdmap/aerial_lanes.h"
 #include "host/world/lane_roads.h"
+#include "host/world/sources.h"
 #include "host/world/town_io.h"
 
 namespace sio_world {
@@ -33,12 +34,32 @@ void run_town(const TownArgs& a) {
 }
 
 struct PriorArgs {
-    std::string lanes, out;
+    std::string lanes, map, out;
     std::uint64_t seed = 1;
     double offset_min = 0.5, offset_max = 3.0;
 };
 
+// An HD map of any format: roads from its lanes' centre lines, written through the map's own frame.
+void run_map_prior(const PriorArgs& a) {
+    const host::hdmap::Map map = host::world::load_hd_map(a.map);
+    const auto roads = host::world::roads_from_lane_graph(host::world::lane_graph_of(map));
+    host::world::OsmErrorConfig cfg;
+    cfg.seed = a.seed;
+    cfg.offset_min_m = a.offset_min;
+    cfg.offset_max_m = a.offset_max;
+    const host::world::SimulatedOsm osm = host::world::simulate_osm(roads, {}, cfg);
+    const host::geo::LocalFrame frame = map.frame();
+    host::world::write_osm_xml(
+        osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); },
+        "SIMULATED OpenStreetMap for " + a.map + ": road centre lines derived from the map's lane centre lines with "
+        "simulated mapping error (sio-world osm-prior); not real OSM data",
+        a.out);
+    std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads\n";
+}
+
 void run_prior(const PriorArgs& a) {
+    if (!a.map.empty()) return run_map_prior(a);
+    if (a.lanes.empty()) throw std::runtime_error("osm-prior needs --lanes or --map");
     const host::hdmap::AerialLanesTile tile = host::hdmap::read_aerial_lanes(a.lanes);
     const auto roads = host::world::roads_from_lane_graph(tile.graph);
     host::world::OsmErrorConfig cfg;
@@ -72,8 +93,9 @@ void add_town(CLI::App& app) {
 
 void add_osm_prior(CLI::App& app) {
     auto a = std::make_shared<PriorArgs>();
-    CLI::App* c = app.add_subcommand("osm-prior", "Simulated OSM road centre lines for a real aerial-lanes tile (from its lane graph)");
-    c->add_option("--lanes", a->lanes, "sat_N_lanes.json of ../shared/data/aerial-lanes")->required();
+    CLI::App* c = app.add_subcommand("osm-prior", "Simulated OSM road centre lines for a real aerial-lanes tile or HD map (from its lanes)");
+    c->add_option("--lanes", a->lanes, "sat_N_lanes.json of ../shared/data/aerial-lanes");
+    c->add_option("--map", a->map, "or an HD map of any supported format (roads from its lane centre lines)");
     c->add_option("--seed", a->seed, "seed of the simulated error");
     c->add_option("--offset-min", a->offset_min, "smallest node displacement (m)");
     c->add_option("--offset-max", a->offset_max, "largest node displacement (m)");
