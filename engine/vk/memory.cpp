@@ -75,8 +75,8 @@ BufferSlice Arena::allocate(VkDeviceSize bytes) {
     bytes = round_up(std::max<VkDeviceSize>(bytes, 4), alignment_);
     // Try the current chunk, then later (already reserved) chunks, then a new one.
     while (current_ < chunks_.size()) {
-        if (cursor_ + bytes <= chunks_[current_].size()) {
-            BufferSlice s{&chunks_[current_], cursor_, bytes};
+        if (cursor_ + bytes <= chunks_[current_]->size()) {
+            BufferSlice s{chunks_[current_].get(), cursor_, bytes};
             cursor_ += bytes;
             used_ += bytes;
             return s;
@@ -84,11 +84,11 @@ BufferSlice Arena::allocate(VkDeviceSize bytes) {
         ++current_;
         cursor_ = 0;
     }
-    chunks_.emplace_back(*ctx_, std::max(bytes, chunk_bytes_), MemoryUse::Device);
+    chunks_.push_back(std::make_unique<Buffer>(*ctx_, std::max(bytes, chunk_bytes_), MemoryUse::Device));
     current_ = chunks_.size() - 1;
     cursor_ = bytes;
     used_ += bytes;
-    return {&chunks_.back(), 0, bytes};
+    return {chunks_.back().get(), 0, bytes};
 }
 
 void Arena::reset() {
@@ -99,7 +99,7 @@ void Arena::reset() {
 
 VkDeviceSize Arena::reserved_bytes() const {
     VkDeviceSize s = 0;
-    for (const auto& c : chunks_) s += c.size();
+    for (const auto& c : chunks_) s += c->size();
     return s;
 }
 

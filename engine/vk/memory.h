@@ -6,6 +6,7 @@
 #include "engine/vk/context.h"
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace engine::vk {
@@ -64,7 +65,8 @@ private:
     Context* ctx_;
     VkDeviceSize chunk_bytes_;
     VkDeviceSize alignment_;
-    std::vector<Buffer> chunks_;
+    // unique_ptr: slices point at their Buffer, which must not move when the list grows.
+    std::vector<std::unique_ptr<Buffer>> chunks_;
     size_t current_ = 0;
     VkDeviceSize cursor_ = 0;
     VkDeviceSize used_ = 0;

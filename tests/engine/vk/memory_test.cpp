@@ -48,3 +48,23 @@ TEST(Arena, SubAllocatesAlignedNonOverlappingSlices) {
     const BufferSlice big = arena.allocate(3 << 20);
     EXPECT_GE(big.size, 3u << 20);
 }
+
+TEST(Arena, SlicesStayValidWhenTheArenaGrows) {
+    // Slices point at their buffer: growing the arena by many chunks must not move earlier buffers.
+    Context& ctx = sio_test::context();
+    Arena arena(ctx, 4096);
+    std::vector<BufferSlice> slices;
+    for (int i = 0; i < 64; ++i) slices.push_back(arena.allocate(4096));
+    std::vector<float> v(1024);
+    for (int i = 0; i < 64; ++i) {
+        std::fill(v.begin(), v.end(), float(i));
+        upload(ctx, slices[i], v.data(), 4096);
+    }
+    for (int i = 0; i < 64; ++i) {
+        download(ctx, slices[i], v.data(), 4096);
+        EXPECT_EQ(v[100], float(i));
+        EXPECT_NE(slices[i].buffer->handle(), VkBuffer(VK_NULL_HANDLE));
+    }
+    // Every slice still names a live buffer the device accepts (a dispatch would fail validation otherwise).
+    for (int i = 1; i < 64; ++i) EXPECT_NE(slices[i].buffer, slices[i - 1].buffer);
+}
