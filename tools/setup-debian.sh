@@ -11,6 +11,8 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libgdal-dev libgeographiclib-dev
   libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
   nlohmann-json3-dev libcli11-dev
+  # training (tools/train; optional at build time)
+  libtorch-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # reference baselines (benchmarks only)

@@ -105,6 +105,36 @@ TEST(TrainModel, RejectsWeightsOfAnotherConfig) {
     EXPECT_THROW(load_engine_weights(*model, engine::model::random_weights(variant_configs()[1], 1)), Error);
 }
 
+// The fast formulations must give the gradients of the plain ones (a strided-view bug once gave the 1x1
+// convolution wrong, run-dependent weight gradients while its forward was right).
+TEST(TrainModel, GradientsMatchThePlainFormulations) {
+    for (const SioNetConfig& c : variant_configs()) {
+        const engine::model::Weights w = engine::model::random_weights(c, 13);
+        const torch::Tensor rgb = torch::randint(0, 256, {3, c.image_size, c.image_size, 3}, torch::kUInt8);
+        const torch::Tensor coeffs = torch::randn({3, 3});
+        const torch::Tensor target = (torch::rand({3, c.out_channels(), c.image_size, c.image_size}) < 0.1).to(torch::kFloat);
+        std::map<std::string, torch::Tensor> reference;
+        for (const AttentionKind a : {AttentionKind::matmul, AttentionKind::grouped_conv}) {
+            for (const LinearKind l : {LinearKind::matmul, LinearKind::conv1x1}) {
+                SioNet model = model_from_weights(w, ModelOptions{a, l, 16});
+                model->train();
+                torch::binary_cross_entropy_with_logits(model->forward(model->normalize(rgb), coeffs), target).backward();
+                for (const auto& p : model->named_parameters()) {
+                    const torch::Tensor g = p.value().grad();
+                    ASSERT_TRUE(g.defined()) << p.key();
+                    if (reference.count(p.key()) == 0) {
+                        reference[p.key()] = g.clone();
+                        continue;
+                    }
+                    const double scale = reference[p.key()].abs().max().item<double>() + 1e-6;
+                    EXPECT_LT((g - reference[p.key()]).abs().max().item<double>() / scale, 1e-3)
+                        << c.name << " " << p.key() << " attention " << attention_name(a) << " linear " << linear_name(l);
+                }
+            }
+        }
+    }
+}
+
 TEST(TrainModel, GradientsReachEveryParameter) {
     const SioNetConfig c = testing::tiny_config();
     torch::manual_seed(2);

@@ -1,0 +1,237 @@
+#include "tools/train/commands.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "engine/model/weights.h"
+#include "tools/train/bench.h"
+#include "tools/train/checkpoint.h"
+#include "tools/train/dataset.h"
+#include "tools/train/loader.h"
+#include "tools/train/synthetic.h"
+#include "tools/train/trainer.h"
+#include "tools/train/weights_io.h"
+
+namespace sio_train {
+namespace {
+
+// --preset NAME or --config FILE (the JSON of engine::model::to_json).
+struct ConfigChoice {
+    std::string preset = "lite", file;
+    void add(CLI::App& sub) {
+        sub.add_option("--preset", preset, "Network preset: lite or paper");
+        sub.add_option("--config", file, "SIO-Net config JSON (overrides --preset)");
+    }
+    SioNetConfig get() const {
+        if (file.empty()) return engine::model::preset(preset);
+        std::ifstream in(file);
+        if (!in) throw Error(file + ": cannot read");
+        std::stringstream text;
+        text << in.rdbuf();
+        return engine::model::config_from_json(text.str(), file);
+    }
+};
+
+struct ModelChoice {
+    std::string attention = "grouped_conv", linear = "conv1x1";
+    void add(CLI::App& sub) {
+        sub.add_option("--attention", attention, "Attention formulation: grouped_conv or matmul");
+        sub.add_option("--linear", linear, "Token Linear formulation: conv1x1 or matmul");
+    }
+    ModelOptions get() const {
+        ModelOptions m;
+        m.attention = parse_attention(attention);
+        m.linear = parse_linear(linear);
+        return m;
+    }
+};
+
+void add_loss_options(CLI::App& sub, LossOptions& l, std::string& recon) {
+    sub.add_option("--recon", recon, "Reconstruction loss: bce or focal");
+    sub.add_option("--pos-weight", l.pos_weight, "bce: weight of lane pixels");
+    sub.add_option("--focal-gamma", l.focal_gamma, "focal: gamma");
+    sub.add_option("--focal-alpha", l.focal_alpha, "focal: weight of lane pixels (background 1 - alpha)");
+    sub.add_option("--semantic-weight", l.semantic_weight, "Weight of the semantic (cluster count) loss; 0 disables");
+    sub.add_option("--connectivity", l.connectivity, "Cluster connectivity of the semantic loss: 4 or 8");
+}
+
+SioNet load_model(const std::string& weights, const std::string& checkpoint, const ModelOptions& m) {
+    if (weights.empty() == checkpoint.empty()) throw Error("give exactly one of --weights and --checkpoint");
+    if (!weights.empty()) return model_from_weights(engine::model::load_weights(weights), m);
+    SioNet model(checkpoint_config(checkpoint), m);
+    load_checkpoint_model(checkpoint, *model);
+    model->eval();
+    return model;
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app, Commands& out) {
+    auto o = std::make_shared<TrainOptions>();
+    auto config = std::make_shared<ConfigChoice>();
+    auto model = std::make_shared<ModelChoice>();
+    auto recon = std::make_shared<std::string>("bce");
+    auto no_augment = std::make_shared<bool>(false), no_resume = std::make_shared<bool>(false);
+    CLI::App* sub = app.add_subcommand("train", "Train (or resume) SIO-Net on a dataset folder");
+    sub->add_option("--data", o->data_dir, "Dataset root with <split>/<id>.{rgb.png,lanes.png,json}")->required();
+    sub->add_option("--out", o->out_dir, "Run folder: last.ckpt, best.ckpt, metrics.jsonl")->required();
+    sub->add_option("--train-split", o->train_split, "Training split folder");
+    sub->add_option("--val-split", o->val_split, "Validation split folder");
+    config->add(*sub);
+    model->add(*sub);
+    add_loss_options(*sub, o->loss, *recon);
+    sub->add_option("--epochs", o->epochs, "Epochs");
+    sub->add_option("--batch", o->batch_size, "Tiles per step");
+    sub->add_option("--loader-threads", o->loader_threads, "Decoding / augmentation threads");
+    sub->add_option("--lr", o->lr, "Peak learning rate (AdamW)");
+    sub->add_option("--min-lr-ratio", o->min_lr_ratio, "Cosine decay floor, as a fraction of --lr");
+    sub->add_option("--warmup", o->warmup_steps, "Linear warm-up steps");
+    sub->add_option("--weight-decay", o->weight_decay, "AdamW weight decay (conv / linear weights)");
+    sub->add_option("--grad-clip", o->grad_clip, "Global gradient norm clip; 0 disables");
+    sub->add_option("--seed", o->seed, "Seed of initialisation, shuffling and augmentation");
+    sub->add_option("--max-minutes", o->max_minutes, "Checkpoint and stop after this much wall time; 0: no limit");
+    sub->add_option("--checkpoint-minutes", o->checkpoint_minutes, "Also checkpoint this often");
+    sub->add_option("--max-steps", o->max_steps, "Checkpoint and stop after this many steps in total; 0: no limit");
+    sub->add_option("--val-max-batches", o->val_max_batches, "Validate on at most this many batches; 0: all");
+    sub->add_option("--tolerance-px", o->tolerance_px, "Tolerance band of the tolerant IoU");
+    sub->add_option("--log-every", o->log_every, "Progress line every this many steps");
+    sub->add_option("--scale-jitter", o->augment_options.scale_jitter, "Zoom factor range 1/(1+j)..1+j");
+    sub->add_option("--blur-prob", o->augment_options.blur_prob, "Probability of a Gaussian blur");
+    sub->add_flag("--no-augment", *no_augment, "Train without augmentation");
+    sub->add_flag("--no-resume", *no_resume, "Start afresh even when <out>/last.ckpt exists");
+    out.emplace_back(sub, [=] {
+        TrainOptions t = *o;
+        t.config = config->get();
+        t.model = model->get();
+        t.loss.recon = parse_recon(*recon);
+        t.augment = !*no_augment;
+        t.resume = !*no_resume;
+        const TrainResult r = train(t);
+        return r.outcome == TrainOutcome::interrupted ? 130 : 0;
+    });
+}
+
+void add_export_command(CLI::App& app, Commands& out) {
+    auto checkpoint = std::make_shared<std::string>(), path = std::make_shared<std::string>();
+    CLI::App* sub = app.add_subcommand("export", "Write a checkpoint's model as engine safetensors weights");
+    sub->add_option("--checkpoint", *checkpoint, "Checkpoint (last.ckpt / best.ckpt)")->required();
+    sub->add_option("--out", *path, "Output .safetensors")->required();
+    out.emplace_back(sub, [=] {
+        SioNet model(checkpoint_config(*checkpoint));
+        load_checkpoint_model(*checkpoint, *model);
+        engine::model::save_weights(*path, to_engine_weights(*model));
+        std::printf("wrote %s (config \"%s\")\n", path->c_str(), model->config().name.c_str());
+        return 0;
+    });
+}
+
+void add_forward_command(CLI::App& app, Commands& out) {
+    auto weights = std::make_shared<std::string>(), checkpoint = std::make_shared<std::string>();
+    auto tiles = std::make_shared<std::string>(), path = std::make_shared<std::string>();
+    auto model_choice = std::make_shared<ModelChoice>();
+    auto batch = std::make_shared<int64_t>(8);
+    CLI::App* sub = app.add_subcommand(
+        "forward", "LibTorch forward (eval mode) on tiles: float32 probabilities [N, C, H, W] in id order");
+    sub->add_option("--weights", *weights, "Engine .safetensors weights");
+    sub->add_option("--checkpoint", *checkpoint, "Or a training checkpoint");
+    sub->add_option("--tiles", *tiles, "Folder of <id>.rgb.png + <id>.json (labels not needed)")->required();
+    sub->add_option("--out", *path, "Output: raw little-endian float32; <out>.json lists ids and shape")->required();
+    sub->add_option("--batch", *batch, "Tiles per forward");
+    model_choice->add(*sub);
+    out.emplace_back(sub, [=] {
+        SioNet model = load_model(*weights, *checkpoint, model_choice->get());
+        const SioNetConfig& c = model->config();
+        const Dataset data(*tiles, "", c.image_size, c.road_coefficients, false);
+        LoaderOptions lo;
+        lo.batch_size = *batch;
+        lo.shuffle = false;
+        lo.labels = false;
+        BatchLoader loader(data, lo);
+        std::ofstream bin(*path, std::ios::binary);
+        nlohmann::json ids = nlohmann::json::array();
+        torch::NoGradGuard no_grad;
+        while (auto b = loader.next()) {
+            const torch::Tensor probs = torch::sigmoid(model->forward(model->normalize(b->rgb), b->coeffs)).contiguous();
+            bin.write(reinterpret_cast<const char*>(probs.data_ptr<float>()),
+                      static_cast<std::streamsize>(sizeof(float) * static_cast<size_t>(probs.numel())));
+            for (const std::string& id : b->ids) ids.push_back(id);
+        }
+        if (!bin) throw Error(*path + ": cannot write");
+        const nlohmann::json meta{{"ids", ids}, {"shape", {data.size(), c.out_channels(), c.image_size, c.image_size}},
+                                  {"dtype", "float32"}, {"layout", "NCHW"}, {"values", "sigmoid probabilities"}};
+        std::ofstream(*path + ".json") << meta.dump(1) << "\n";
+        std::printf("wrote %s: %lld tiles\n", path->c_str(), static_cast<long long>(data.size()));
+        return 0;
+    });
+}
+
+void add_eval_command(CLI::App& app, Commands& out) {
+    auto weights = std::make_shared<std::string>(), checkpoint = std::make_shared<std::string>();
+    auto data = std::make_shared<std::string>(), split = std::make_shared<std::string>("val");
+    auto loss = std::make_shared<LossOptions>();
+    auto recon = std::make_shared<std::string>("bce");
+    auto batch = std::make_shared<int64_t>(16), tolerance = std::make_shared<int64_t>(2);
+    CLI::App* sub = app.add_subcommand("eval", "Validation metrics of weights or a checkpoint on a split (JSON)");
+    sub->add_option("--weights", *weights, "Engine .safetensors weights");
+    sub->add_option("--checkpoint", *checkpoint, "Or a training checkpoint");
+    sub->add_option("--data", *data, "Dataset root")->required();
+    sub->add_option("--split", *split, "Split folder");
+    sub->add_option("--batch", *batch, "Tiles per forward");
+    sub->add_option("--tolerance-px", *tolerance, "Tolerance band of the tolerant IoU");
+    add_loss_options(*sub, *loss, *recon);
+    out.emplace_back(sub, [=] {
+        SioNet model = load_model(*weights, *checkpoint, ModelOptions{});
+        LossOptions l = *loss;
+        l.recon = parse_recon(*recon);
+        std::printf("%s\n", evaluate_json(*model, *data, *split, l, *batch, *tolerance, 0).c_str());
+        return 0;
+    });
+}
+
+void add_synth_command(CLI::App& app, Commands& out) {
+    auto dir = std::make_shared<std::string>();
+    auto train_n = std::make_shared<int64_t>(64), val_n = std::make_shared<int64_t>(16), size = std::make_shared<int64_t>(256);
+    auto seed = std::make_shared<uint64_t>(1);
+    CLI::App* sub = app.add_subcommand("synth", "Write a small synthetic dataset (smoke tests)");
+    sub->add_option("--out", *dir, "Dataset root")->required();
+    sub->add_option("--train", *train_n, "Training samples");
+    sub->add_option("--val", *val_n, "Validation samples");
+    sub->add_option("--size", *size, "Tile size in pixels");
+    sub->add_option("--seed", *seed, "Seed");
+    out.emplace_back(sub, [=] {
+        make_synthetic(*dir, "train", *train_n, *size, *seed);
+        make_synthetic(*dir, "val", *val_n, *size, *seed + 1000003);
+        std::printf("wrote %s/{train,val}\n", dir->c_str());
+        return 0;
+    });
+}
+
+void add_bench_command(CLI::App& app, Commands& out) {
+    auto o = std::make_shared<BenchOptions>();
+    auto config = std::make_shared<ConfigChoice>();
+    auto model = std::make_shared<ModelChoice>();
+    CLI::App* sub = app.add_subcommand("bench", "Time training steps and forwards on random tiles");
+    config->add(*sub);
+    model->add(*sub);
+    sub->add_option("--batch", o->batch, "Tiles per step");
+    sub->add_option("--steps", o->steps, "Timed steps (after --warmup)");
+    sub->add_option("--warmup", o->warmup, "Untimed steps");
+    sub->add_option("--profile", o->profile_path, "Write a Chrome trace of one more training step here");
+    out.emplace_back(sub, [=] {
+        BenchOptions b = *o;
+        b.config = config->get();
+        b.model = model->get();
+        const BenchResult r = run_bench(b);
+        std::printf("config %s batch %lld threads %d attention %s linear %s: train %.2f ms/tile, forward %.2f ms/tile\n",
+                    b.config.name.c_str(), static_cast<long long>(b.batch), at::get_num_threads(),
+                    attention_name(b.model.attention).c_str(), linear_name(b.model.linear).c_str(),
+                    r.train_ms_per_tile, r.forward_ms_per_tile);
+        return 0;
+    });
+}
+
+}  // namespace sio_train

@@ -1,0 +1,45 @@
+#pragma once
+// Training samples on disk (format: docs/design/training.md, "Data format"):
+//   <root>/<split>/<id>.rgb.png    masked tile, RGB, image_size x image_size
+//   <root>/<split>/<id>.lanes.png  label, RGB channels = white broken, white solid, yellow; 0 or 255
+//   <root>/<split>/<id>.json       {"coeffs": [c0, c1, c2], "lanes": n, ...} (other keys are ignored)
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tools/train/error.h"
+
+namespace sio_train {
+
+// One decoded sample: HWC uint8 image and label planes, road coefficients, lane count (-1 when absent).
+struct Sample {
+    std::string id;
+    int64_t size = 0;                // image_size
+    std::vector<uint8_t> rgb;        // size x size x 3, RGB
+    std::vector<uint8_t> lanes;      // size x size x 3, 0 or 1 per class
+    std::vector<float> coeffs;       // road_coefficients
+    int64_t lane_count = -1;
+};
+
+class Dataset {
+public:
+    // Lists <root>/<split>/*.json (sorted by id); each must have its two PNGs (only the image when
+    // `labels` is false). Throws Error naming the folder when it is missing or empty, or the missing file.
+    Dataset(const std::string& root, const std::string& split, int64_t image_size, int64_t road_coefficients,
+            bool labels = true);
+
+    int64_t size() const { return static_cast<int64_t>(ids_.size()); }
+    const std::string& id(int64_t i) const { return ids_.at(static_cast<size_t>(i)); }
+    const std::string& dir() const { return dir_; }
+
+    // Decodes sample i (thread-safe). `labels` false skips the label PNG (inference). Throws Error naming
+    // the file on a decode failure, a wrong size, or a bad JSON sidecar.
+    Sample load(int64_t i, bool labels = true) const;
+
+private:
+    std::string dir_;
+    int64_t image_size_, road_coefficients_;
+    std::vector<std::string> ids_;
+};
+
+}  // namespace sio_train

@@ -1,0 +1,60 @@
+#include "tools/train/loss.h"
+
+#include "tools/train/model.h"
+
+namespace sio_train {
+
+std::string recon_name(ReconKind k) { return k == ReconKind::bce ? "bce" : "focal"; }
+ReconKind parse_recon(const std::string& name) {
+    if (name == "bce") return ReconKind::bce;
+    if (name == "focal") return ReconKind::focal;
+    throw Error("unknown reconstruction loss \"" + name + "\" (expected bce or focal)");
+}
+
+torch::Tensor soft_cluster_count(const torch::Tensor& p, int connectivity) {
+    if (connectivity != 4 && connectivity != 8) throw Error("connectivity must be 4 or 8");
+    const torch::Tensor q = torch::constant_pad_nd(p, {1, 1, 1, 1}, 0.0);
+    const int64_t h = q.size(2), w = q.size(3);
+    // Quad corners: a b over c d, one quad per (H + 1) x (W + 1) position.
+    const torch::Tensor a = q.slice(2, 0, h - 1).slice(3, 0, w - 1), b = q.slice(2, 0, h - 1).slice(3, 1, w);
+    const torch::Tensor c = q.slice(2, 1, h).slice(3, 0, w - 1), d = q.slice(2, 1, h).slice(3, 1, w);
+    const torch::Tensor na = 1 - a, nb = 1 - b, nc = 1 - c, nd = 1 - d;
+    const torch::Tensor ab = a * b, cd = c * d, nanb = na * nb, ncnd = nc * nd;
+    // Probabilities that exactly one / exactly three corners are set, and of the two diagonal patterns.
+    const torch::Tensor n1 = (a * nb + na * b) * ncnd + nanb * (c * nd + nc * d);
+    const torch::Tensor n3 = (na * b + a * nb) * cd + ab * (nc * d + c * nd);
+    const torch::Tensor diag = a * d * nb * nc + b * c * na * nd;
+    const double sign = connectivity == 8 ? -2.0 : 2.0;
+    return (n1 - n3 + sign * diag).sum({2, 3}) / 4.0;
+}
+
+torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& target, int connectivity) {
+    const torch::Tensor predicted = soft_cluster_count(torch::sigmoid(logits), connectivity);
+    torch::Tensor wanted;
+    {
+        torch::NoGradGuard no_grad;
+        wanted = soft_cluster_count(target, connectivity);
+    }
+    // Relative error in [0, 1): small gradients while the output is a blur of thousands of soft clusters,
+    // O(1 / count) once it is close to binary; so it need not be switched on late.
+    return ((predicted - wanted).abs() / (predicted.abs() + wanted.abs() + 1)).mean();
+}
+
+LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& target, const LossOptions& o) {
+    LossTerms t;
+    if (o.recon == ReconKind::bce) {
+        const torch::Tensor pos_weight = torch::full({1}, o.pos_weight);
+        t.recon = torch::binary_cross_entropy_with_logits(logits, target, {}, pos_weight);
+    } else {
+        // -alpha y (1 - p)^g log p - (1 - alpha) (1 - y) p^g log(1 - p), with log p = logsigmoid(z).
+        const torch::Tensor p = torch::sigmoid(logits);
+        const torch::Tensor pos = o.focal_alpha * target * (1 - p).pow(o.focal_gamma) * torch::log_sigmoid(logits);
+        const torch::Tensor neg = (1 - o.focal_alpha) * (1 - target) * p.pow(o.focal_gamma) * torch::log_sigmoid(-logits);
+        t.recon = -(pos + neg).mean();
+    }
+    t.semantic = o.semantic_weight > 0 ? semantic_loss(logits, target, o.connectivity) : torch::zeros({});
+    t.total = o.semantic_weight > 0 ? t.recon + o.semantic_weight * t.semantic : t.recon;
+    return t;
+}
+
+}  // namespace sio_train

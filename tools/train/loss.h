@@ -1,0 +1,43 @@
+#pragma once
+// Training losses of SIO-Net: L = L_R + semantic_weight * L_S (paper: "L = L_R + L_S").
+// docs/design/training.md explains the choices.
+#include <torch/torch.h>
+
+#include <string>
+
+namespace sio_train {
+
+enum class ReconKind {
+    bce,    // binary cross-entropy with pos_weight on the lane pixels (lanes are ~1% of pixels)
+    focal,  // focal loss: alpha-balanced, (1 - p_t)^gamma down-weights the easy background
+};
+std::string recon_name(ReconKind k);
+ReconKind parse_recon(const std::string& name);  // "bce" / "focal"; throws Error
+
+struct LossOptions {
+    ReconKind recon = ReconKind::bce;
+    double pos_weight = 5.0;     // bce: weight of the positive (lane) term
+    double focal_gamma = 2.0;    // focal
+    double focal_alpha = 0.75;   // focal: weight of the positive term (1 - alpha on the background)
+    double semantic_weight = 0.0;  // weight of L_S; 0 disables it (and skips its cost)
+    int connectivity = 8;          // 8 or 4: which pixels form one cluster in the soft count
+};
+
+struct LossTerms {
+    torch::Tensor total, recon, semantic;  // scalars; semantic is 0 when disabled
+};
+
+// logits and target [N, C, H, W]; target values 0 or 1.
+LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& target, const LossOptions& options);
+
+// Expected Euler number of each [H, W] plane when pixel i is foreground independently with probability
+// p[..., i] (Gray's bit quads over the zero-padded image): E = (n1 - n3 -/+ 2 nD) / 4 for 8 / 4
+// connectivity. On a 0/1 image it is exactly (#connected components - #holes); lane markings have no
+// holes, so it counts the clusters. Differentiable (a polynomial in p). p [N, C, H, W] -> [N, C].
+torch::Tensor soft_cluster_count(const torch::Tensor& p, int connectivity = 8);
+
+// The semantic loss: mean over tiles and classes of |n_p - n_t| / (|n_p| + |n_t| + 1), n_p = count of
+// sigmoid(logits), n_t = count of the target.
+torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& target, int connectivity = 8);
+
+}  // namespace sio_train

@@ -1,0 +1,42 @@
+#pragma once
+// Validation metrics as in the paper's Tables II-III: pixel accuracy and IoU per lane class at threshold
+// 0.5, plus a tolerant IoU (docs/design/training.md) because labels are 1 px wide.
+#include <torch/torch.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace sio_train {
+
+struct ClassCounts {
+    int64_t tp = 0, fp = 0, fn = 0, tn = 0;
+    int64_t tol_tp = 0, tol_fp = 0, tol_fn = 0;  // with the tolerance band
+};
+
+class Metrics {
+public:
+    // tolerance_px: a predicted pixel within this Chebyshev distance of a label pixel counts as a hit, and a
+    // label pixel within it of a prediction as found; 0 gives the plain IoU.
+    explicit Metrics(int64_t classes, int64_t tolerance_px = 2);
+
+    // logits and target [N, C, H, W] (target 0/1); prediction = sigmoid(logit) > 0.5 = logit > 0.
+    void add(const torch::Tensor& logits, const torch::Tensor& target);
+
+    double pixel_accuracy(int64_t c) const;  // (TP + TN) / pixels of class plane c
+    double pixel_accuracy_mean() const;      // over classes
+    double iou(int64_t c) const;             // TP / (TP + FP + FN); 1 when the class is absent and never predicted
+    double miou() const;
+    double tolerant_iou(int64_t c) const;  // TP_tol / (TP_tol + FP_tol + FN_tol)
+    double tolerant_miou() const;
+    double positive_fraction() const;  // label pixels / all pixels (the paper's "~1%")
+    int64_t tolerance_px() const { return tolerance_px_; }
+    const std::vector<ClassCounts>& counts() const { return counts_; }
+
+private:
+    std::vector<ClassCounts> counts_;
+    int64_t tolerance_px_;
+};
+
+}  // namespace sio_train
