@@ -1,4 +1,5 @@
 #include "commands.h"
+#include "device_options.h"
 
 #include "files.h"
 #include "engine/model/params.h"
@@ -22,16 +23,7 @@ struct BenchArgs {
 };
 
 int run_bench(const BenchArgs& a, const Global& g) {
-    engine::vk::ContextOptions o = engine::vk::ContextOptions::from_env();
-    if (!g.device.empty()) {
-        char* end = nullptr;
-        const long v = std::strtol(g.device.c_str(), &end, 10);
-        o.device_index.reset();
-        o.device_name.clear();
-        if (end && *end == '\0') o.device_index = static_cast<int>(v);
-        else o.device_name = g.device;
-    }
-    o.validation = o.validation || g.validation;
+    const engine::vk::ContextOptions o = context_options(g.device, g.validation);
     engine::model::Weights w;
     try {
         w = a.weights.empty() ? engine::model::random_weights(engine::model::preset(a.preset), 1) : engine::model::load_weights(a.weights);

@@ -1,4 +1,5 @@
 #include "commands.h"
+#include "device_options.h"
 
 #include "engine/ops/variant.h"
 #include "engine/vk/context.h"
@@ -9,20 +10,6 @@
 namespace sio_cli {
 namespace {
 
-engine::vk::ContextOptions context_options(const Global& g) {
-    engine::vk::ContextOptions o = engine::vk::ContextOptions::from_env();
-    if (!g.device.empty()) {
-        char* end = nullptr;
-        const long v = std::strtol(g.device.c_str(), &end, 10);
-        o.device_index.reset();
-        o.device_name.clear();
-        if (end && *end == '\0') o.device_index = static_cast<int>(v);
-        else o.device_name = g.device;
-    }
-    if (g.validation) o.validation = true;
-    return o;
-}
-
 std::string version(uint32_t v) {
     return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +
            std::to_string(VK_API_VERSION_PATCH(v));
@@ -30,7 +17,7 @@ std::string version(uint32_t v) {
 
 int run_devices(const Global& g) {
     const auto devices = engine::vk::list_devices();
-    const auto options = context_options(g);
+    const auto options = context_options(g.device, g.validation);
     const uint32_t chosen = engine::vk::choose_device(devices, options);
     std::printf("Vulkan devices:\n");
     for (const auto& d : devices)

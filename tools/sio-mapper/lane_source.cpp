@@ -1,5 +1,7 @@
 #include "lane_source.h"
 
+#include "device_options.h"
+
 #include "files.h"
 #include "engine/model/weights.h"
 #include "engine/session/session.h"
@@ -14,16 +16,7 @@ namespace {
 class NetworkSource final : public LaneSource {
 public:
     NetworkSource(const std::string& weights_path, uint32_t batch, const std::string& device, bool validation) {
-        engine::vk::ContextOptions o = engine::vk::ContextOptions::from_env();
-        if (!device.empty()) {
-            char* end = nullptr;
-            const long v = std::strtol(device.c_str(), &end, 10);
-            o.device_index.reset();
-            o.device_name.clear();
-            if (end && *end == '\0') o.device_index = static_cast<int>(v);
-            else o.device_name = device;
-        }
-        o.validation = o.validation || validation;
+        const engine::vk::ContextOptions o = context_options(device, validation);
         try {
             weights_ = engine::model::load_weights(weights_path);
         } catch (const std::exception& e) {
