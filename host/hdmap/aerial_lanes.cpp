@@ -13,39 +13,6 @@ namespace {
 
 using Polyline = std::vector<Eigen::Vector2d>;
 
-// Chains of "way" edges: maximal paths through nodes with exactly one way edge in and one out.
-std::vector<Polyline> way_chains(const LaneGraph& g) {
-    const std::size_t n = g.nodes_m.size();
-    std::vector<std::vector<int>> out(n);
-    std::vector<int> indeg(n, 0);
-    for (std::size_t e = 0; e < g.edges.size(); ++e) {
-        if (g.edges[e].is_link) continue;
-        out[static_cast<std::size_t>(g.edges[e].from)].push_back(static_cast<int>(e));
-        ++indeg[static_cast<std::size_t>(g.edges[e].to)];
-    }
-    auto interior = [&](int v) { return indeg[static_cast<std::size_t>(v)] == 1 && out[static_cast<std::size_t>(v)].size() == 1; };
-    std::vector<bool> used(g.edges.size(), false);
-    std::vector<Polyline> chains;
-    auto follow = [&](int e) {
-        Polyline pts{g.nodes_m[static_cast<std::size_t>(g.edges[static_cast<std::size_t>(e)].from)]};
-        while (e >= 0 && !used[static_cast<std::size_t>(e)]) {
-            used[static_cast<std::size_t>(e)] = true;
-            const int v = g.edges[static_cast<std::size_t>(e)].to;
-            pts.push_back(g.nodes_m[static_cast<std::size_t>(v)]);
-            e = interior(v) ? out[static_cast<std::size_t>(v)][0] : -1;
-        }
-        chains.push_back(std::move(pts));
-    };
-    for (std::size_t v = 0; v < n; ++v) {
-        if (interior(static_cast<int>(v))) continue;
-        for (int e : out[v]) follow(e);
-    }
-    for (std::size_t e = 0; e < g.edges.size(); ++e) {  // cycles have no chain start
-        if (!g.edges[e].is_link && !used[e]) follow(static_cast<int>(e));
-    }
-    return chains;
-}
-
 struct Seg {
     Eigen::Vector2d a, b, dir;
     int chain;
@@ -112,6 +79,40 @@ std::vector<Sample> sample_chain(const Polyline& pts, double step_m) {
 }
 
 }  // namespace
+
+// Chains of "way" edges: maximal paths through nodes with exactly one way edge in and one out.
+std::vector<std::vector<Eigen::Vector2d>> way_chains(const LaneGraph& g) {
+    const std::size_t n = g.nodes_m.size();
+    std::vector<std::vector<int>> out(n);
+    std::vector<int> indeg(n, 0);
+    for (std::size_t e = 0; e < g.edges.size(); ++e) {
+        if (g.edges[e].is_link) continue;
+        out[static_cast<std::size_t>(g.edges[e].from)].push_back(static_cast<int>(e));
+        ++indeg[static_cast<std::size_t>(g.edges[e].to)];
+    }
+    auto interior = [&](int v) { return indeg[static_cast<std::size_t>(v)] == 1 && out[static_cast<std::size_t>(v)].size() == 1; };
+    std::vector<bool> used(g.edges.size(), false);
+    std::vector<Polyline> chains;
+    auto follow = [&](int e) {
+        Polyline pts{g.nodes_m[static_cast<std::size_t>(g.edges[static_cast<std::size_t>(e)].from)]};
+        while (e >= 0 && !used[static_cast<std::size_t>(e)]) {
+            used[static_cast<std::size_t>(e)] = true;
+            const int v = g.edges[static_cast<std::size_t>(e)].to;
+            pts.push_back(g.nodes_m[static_cast<std::size_t>(v)]);
+            e = interior(v) ? out[static_cast<std::size_t>(v)][0] : -1;
+        }
+        chains.push_back(std::move(pts));
+    };
+    for (std::size_t v = 0; v < n; ++v) {
+        if (interior(static_cast<int>(v))) continue;
+        for (int e : out[v]) follow(e);
+    }
+    for (std::size_t e = 0; e < g.edges.size(); ++e) {  // cycles have no chain start
+        if (!g.edges[e].is_link && !used[e]) follow(static_cast<int>(e));
+    }
+    return chains;
+}
+
 
 std::vector<Boundary> derive_boundaries(const LaneGraph& graph, const BoundaryDerivation& opt) {
     const std::vector<Polyline> chains = way_chains(graph);

@@ -37,6 +37,10 @@ struct AerialLanesTile {
     Eigen::Vector2d pixel_to_m(double col, double row) const;
 };
 
+// Chains of "way" edges (links skipped): maximal paths through nodes with exactly one way edge in and one out;
+// cycles become one chain each.
+std::vector<std::vector<Eigen::Vector2d>> way_chains(const LaneGraph& g);
+
 // Reads sat_N_lanes.json; hdmap::Error naming the file on bad input.
 AerialLanesTile read_aerial_lanes(const std::string& path);
 

@@ -154,13 +154,7 @@ cv::Mat PlainImageSource::source_coords(const OutputGrid& grid) const {
     detail::check_grid(grid);
     std::lock_guard lock(impl_->mutex);
     const detail::SourceCoords sc = impl_->coords(grid);
-    cv::Mat out(grid.height_px, grid.width_px, CV_64FC2);
-    for (int r = 0; r < grid.height_px; ++r)
-        for (int c = 0; c < grid.width_px; ++c) {
-            const Eigen::Vector2d s = sc.at(c, r);
-            out.at<cv::Vec2d>(r, c) = {s.x(), s.y()};
-        }
-    return out;
+    return detail::coords_matrix(sc, grid.width_px, grid.height_px);
 }
 
 ReadResult PlainImageSource::read_impl(const OutputGrid& grid, Coverage coverage) {

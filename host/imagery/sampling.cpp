@@ -223,6 +223,16 @@ ReadResult finish(Sampled s, Coverage coverage, const std::string& what, int lev
     return {std::move(s.image), std::move(why), level, std::move(s.valid)};
 }
 
+cv::Mat coords_matrix(const SourceCoords& coords, int width_px, int height_px) {
+    cv::Mat out(height_px, width_px, CV_64FC2);
+    for (int r = 0; r < height_px; ++r)
+        for (int c = 0; c < width_px; ++c) {
+            const Eigen::Vector2d s = coords.at(c, r);
+            out.at<cv::Vec2d>(r, c) = {s.x(), s.y()};
+        }
+    return out;
+}
+
 void check_grid(const OutputGrid& grid) {
     constexpr int kMaxSide_px = 32768;
     if (grid.width_px < 1 || grid.height_px < 1 || grid.width_px > kMaxSide_px || grid.height_px > kMaxSide_px) {

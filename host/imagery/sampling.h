@@ -88,5 +88,7 @@ ReadResult finish(Sampled s, Coverage coverage, const std::string& what, int lev
 
 // Guards a grid against nonsense sizes before anything is allocated.
 void check_grid(const OutputGrid& grid);
+// The source pixel position of every output pixel, as a CV_64FC2 matrix (what source_coords() returns).
+cv::Mat coords_matrix(const SourceCoords& coords, int width_px, int height_px);
 
 }  // namespace host::imagery::detail

@@ -9,33 +9,11 @@ namespace host::world {
 
 namespace {
 
-std::vector<Polyline> way_chains(const hdmap::LaneGraph& g) {
-    const std::size_t n = g.nodes_m.size();
-    std::vector<std::vector<int>> out(n);
-    std::vector<int> indeg(n, 0);
-    for (std::size_t e = 0; e < g.edges.size(); ++e) {
-        if (g.edges[e].is_link) continue;
-        out[static_cast<std::size_t>(g.edges[e].from)].push_back(static_cast<int>(e));
-        ++indeg[static_cast<std::size_t>(g.edges[e].to)];
-    }
-    auto interior = [&](int v) { return indeg[static_cast<std::size_t>(v)] == 1 && out[static_cast<std::size_t>(v)].size() == 1; };
-    std::vector<bool> used(g.edges.size(), false);
+// The lane graph's way chains (host/hdmap), without the slivers shorter than 0.5 m.
+std::vector<Polyline> road_chains(const hdmap::LaneGraph& g) {
     std::vector<Polyline> chains;
-    auto follow = [&](int e) {
-        Polyline pts{g.nodes_m[static_cast<std::size_t>(g.edges[static_cast<std::size_t>(e)].from)]};
-        while (e >= 0 && !used[static_cast<std::size_t>(e)]) {
-            used[static_cast<std::size_t>(e)] = true;
-            const int v = g.edges[static_cast<std::size_t>(e)].to;
-            pts.push_back(g.nodes_m[static_cast<std::size_t>(v)]);
-            e = interior(v) ? out[static_cast<std::size_t>(v)][0] : -1;
-        }
-        if (length_m(pts) > 0.5) chains.push_back(std::move(pts));
-    };
-    for (std::size_t v = 0; v < n; ++v)
-        if (!interior(static_cast<int>(v)))
-            for (int e : out[v]) follow(e);
-    for (std::size_t e = 0; e < g.edges.size(); ++e)
-        if (!g.edges[e].is_link && !used[e]) follow(static_cast<int>(e));
+    for (auto& c : hdmap::way_chains(g))
+        if (length_m(c) > 0.5) chains.push_back(std::move(c));
     return chains;
 }
 
@@ -103,7 +81,7 @@ struct Sample {
 }  // namespace
 
 std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph, const LaneRoadsConfig& cfg) {
-    const std::vector<Polyline> chains = way_chains(graph);
+    const std::vector<Polyline> chains = road_chains(graph);
     const Probe probe(chains, cfg);
     std::vector<CentrelineRoad> roads;
     for (std::size_t c = 0; c < chains.size(); ++c) {
