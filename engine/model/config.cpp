@@ -21,6 +21,9 @@ SioNetConfig paper_config() {
     c.mlp_hidden = 4 * 784;
     // 64x64 grid -> 4x4 in four stride-2 convolutions, narrowing 784 -> 256 on the way.
     c.reducer_convs = {{512, 2}, {256, 2}, {256, 2}, {256, 2}};
+    c.fusion_channels = 256;                           // f_t = (256, 4, 4), as wide as the conv encoder's e5
+    c.encoder_channels = {16, 16, 32, 64, 128, 256};  // the lite preset narrows the last two to fit 20 MB
+
     return c;
 }
 

@@ -65,15 +65,15 @@ struct SioNetConfig {
 
     // Reducer: patch tokens as a grid -> convs -> flatten -> linear to (fusion_channels, s, s), where
     // s = image_size / 2^(encoder blocks) is the size of the conv encoder's output.
-    std::vector<ReducerConv> reducer_convs{{128, 2}, {128, 2}, {128, 1}, {128, 1}};
+    std::vector<ReducerConv> reducer_convs{{128, 2}, {128, 2}, {64, 1}, {32, 1}};
     int64_t reducer_kernel = 3;
     NormKind reducer_norm = NormKind::batch;
     Activation reducer_activation = Activation::relu;
-    int64_t fusion_channels = 256;
+    int64_t fusion_channels = 128;
     Activation reducer_fc_activation = Activation::none;
 
     // Convolutional encoder E_c: block i = conv(kernel, stride 2, pad kernel/2) + norm + activation.
-    std::vector<int64_t> encoder_channels{16, 16, 32, 64, 128, 256};
+    std::vector<int64_t> encoder_channels{16, 16, 32, 64, 128, 128};
     int64_t conv_kernel = 3;
     NormKind norm = NormKind::batch;
     int64_t norm_groups = 8;  // group norm only

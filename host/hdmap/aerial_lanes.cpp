@@ -202,7 +202,12 @@ AerialLanesTile read_aerial_lanes(const std::string& path) {
         if (!(tile.m_per_px > 0.0) || tile.width_px <= 0 || tile.height_px <= 0)
             throw Error(path + ": bad meters_per_pixel or image_size_px");
         const auto& g = doc.at("lane_graph");
-        for (const auto& p : g.at("nodes_px")) tile.graph.nodes_m.push_back(tile.pixel_to_m(p.at(0).get<double>(), p.at(1).get<double>()));
+        // The source annotated on a canvas with a 128 px border around the image (its create_dataset_for_training
+        // subtracts `margin = 128` from every node): image pixel = node - 128. Without it the lanes lie 16 m
+        // south-east of the road.
+        const double margin = doc.value("annotation_margin_px", kAerialLanesMarginPx);
+        for (const auto& p : g.at("nodes_px"))
+            tile.graph.nodes_m.push_back(tile.pixel_to_m(p.at(0).get<double>() - margin, p.at(1).get<double>() - margin));
         const int n = static_cast<int>(tile.graph.nodes_m.size());
         for (const auto& e : g.at("directed_edges")) {
             LaneGraph::Edge edge{e.at(0).get<int>(), e.at(1).get<int>(), e.at(2).get<std::string>() == "link"};

@@ -41,6 +41,11 @@ struct AerialLanesTile {
 // cycles become one chain each.
 std::vector<std::vector<Eigen::Vector2d>> way_chains(const LaneGraph& g);
 
+// The source's nodes_px are on its annotation canvas, 128 px wider than the image on every side
+// (LaneExtraction code/prepareDataset/create_dataset_for_training.py: `margin = 128`); a JSON key
+// "annotation_margin_px" overrides it.
+inline constexpr double kAerialLanesMarginPx = 128.0;
+
 // Reads sat_N_lanes.json; hdmap::Error naming the file on bad input.
 AerialLanesTile read_aerial_lanes(const std::string& path);
 

@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "host/hdmap/aerial_lanes.h"
 #include "host/hdmap/rasterize.h"
 #include "host/tiling/tiles.h"
 #include "host/world/lane_roads.h"
@@ -24,7 +25,49 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map) {
     return s;
 }
 
+DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path, double gsd) {
+    const hdmap::AerialLanesTile tile = hdmap::read_aerial_lanes(lanes_json_path);
+    // sat_N_lanes.json sits beside sat_N.jpg.
+    std::string image_path = lanes_json_path;
+    const std::size_t cut = image_path.rfind("_lanes.json");
+    if (cut == std::string::npos) throw Error(lanes_json_path + ": expected a file named <tile>_lanes.json");
+    image_path = image_path.substr(0, cut) + ".jpg";
+    const cv::Mat bgr = cv::imread(image_path, cv::IMREAD_COLOR);
+    if (bgr.empty()) throw Error(image_path + ": cannot read the aerial image");
+    if (bgr.cols != tile.width_px || bgr.rows != tile.height_px)
+        throw Error(image_path + ": image is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", " +
+                    lanes_json_path + " says " + std::to_string(tile.width_px) + "x" + std::to_string(tile.height_px));
+    DatasetSource s = source_from_map(name, hdmap::aerial_lanes_map(tile));
+    // Resample once to the dataset's GSD (area averaging, corner-aligned: continuous coordinates scale by f).
+    const double f = tile.m_per_px / gsd;
+    cv::Mat small;
+    cv::resize(bgr, small, cv::Size(), f, f, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::cvtColor(small, s.image, cv::COLOR_BGR2RGB);
+    // Local metres (x east, y north, from the tile centre) -> source pixel (col, row) = (W/2 + x/mpp, H/2 - y/mpp).
+    const double k = f / tile.m_per_px;
+    s.local_to_image << k, 0, 0.5 * tile.width_px * f, 0, -k, 0.5 * tile.height_px * f;
+    return s;
+}
+
 namespace {
+
+// A tile cut from real imagery: dst pixel centre (i + 0.5, j + 0.5) -> local -> source continuous -> index - 0.5.
+// Returns the RGB tile and the mask of pixels that lie inside the image.
+void cut_aerial(const DatasetSource& src, const geo::TileGeometry& g, cv::Mat& rgb, cv::Mat& inside) {
+    cv::Mat m(2, 3, CV_64F);
+    const auto to_src = [&](double u, double v) {
+        const Eigen::Vector2d l = g.pixel_to_local(u + 0.5, v + 0.5);
+        return Eigen::Vector2d(src.local_to_image.leftCols<2>() * l + src.local_to_image.col(2) - Eigen::Vector2d(0.5, 0.5));
+    };
+    const Eigen::Vector2d o = to_src(0, 0);
+    const Eigen::Vector2d du = to_src(1, 0) - o, dv = to_src(0, 1) - o;
+    m.at<double>(0, 0) = du.x(), m.at<double>(0, 1) = dv.x(), m.at<double>(0, 2) = o.x();
+    m.at<double>(1, 0) = du.y(), m.at<double>(1, 1) = dv.y(), m.at<double>(1, 2) = o.y();
+    const cv::Size size(g.width_px, g.height_px);
+    cv::warpAffine(src.image, rgb, m, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    const cv::Mat ones(src.image.size(), CV_8U, cv::Scalar(255));
+    cv::warpAffine(ones, inside, m, size, cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, cv::Scalar(0));
+}
 
 // Everything one source needs to make samples, built once.
 struct Prepared {
@@ -42,8 +85,10 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
     p.src = &src;
     SceneConfig sc;
     sc.seed = hash_seed(cfg.seed, {401, index});
-    p.scene = std::make_unique<Scene>(build_scene(src.map, sc, src.extra_surface));
-    p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
+    if (!src.is_aerial()) {
+        p.scene = std::make_unique<Scene>(build_scene(src.map, sc, src.extra_surface));
+        p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
+    }
     p.labels = std::make_unique<hdmap::SegmentIndex>(src.map);
     OsmErrorConfig oc = cfg.osm;
     oc.seed = hash_seed(cfg.seed, {402, index});
@@ -65,12 +110,16 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
 
 void write_sample(const Prepared& p, const tiling::TileSpec& spec, const DatasetConfig& cfg, std::uint64_t seed,
                   const std::string& stem, nlohmann::json& meta) {
-    cv::Mat rgb;
-    p.renderer->render(spec.geometry, random_variation(seed, cfg.variation), rgb);
-    const cv::Mat mask = tiling::render_road_mask(*p.network, spec.geometry, cfg.mask);
+    cv::Mat rgb, inside;
+    if (p.src->is_aerial()) cut_aerial(*p.src, spec.geometry, rgb, inside);
+    else p.renderer->render(spec.geometry, random_variation(seed, cfg.variation), rgb);
+    cv::Mat mask = tiling::render_road_mask(*p.network, spec.geometry, cfg.mask);
+    if (!inside.empty()) mask &= inside;
     cv::Mat masked = cv::Mat::zeros(rgb.size(), rgb.type());
     rgb.copyTo(masked, mask);
-    const cv::Mat lanes = hdmap::rasterize_lanes(*p.labels, spec.geometry);
+    cv::Mat lanes = hdmap::rasterize_lanes(*p.labels, spec.geometry);
+    // Outside the real image there is nothing to see: no label either.
+    if (!inside.empty()) lanes.setTo(cv::Scalar::all(0), inside == 0);
     std::vector<cv::Mat> ch;
     cv::split(lanes, ch);
     cv::Mat lanes_bgr, rgb_bgr;
@@ -99,9 +148,8 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
     for (std::size_t i = 0; i < sources.size(); ++i) prep.push_back(prepare(sources[i], i, cfg, cfg.mask.margin_m));
     bool any_val = false, any_train = false;
     for (const auto& s : sources) (s.validation ? any_val : any_train) = true;
-    if (!any_train) throw Error("dataset: every source is held out for validation; none is left for training");
-    const int n_val = any_val ? std::max(1, static_cast<int>(std::lround(cfg.val_share * cfg.tiles))) : 0;
-    const int n_train = std::max(1, cfg.tiles - n_val);
+    const int n_val = !any_train ? cfg.tiles : any_val ? std::max(1, static_cast<int>(std::lround(cfg.val_share * cfg.tiles))) : 0;
+    const int n_train = !any_train ? 0 : std::max(1, cfg.tiles - n_val);
     DatasetReport rep;
     nlohmann::json manifest;
     manifest["format"] = "<split>/<id>.rgb.png (masked RGB), <id>.lanes.png (0/255: R white broken, G white solid, "
@@ -114,17 +162,26 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
         const int count = val ? n_val : n_train;
         if (count == 0) continue;
         std::vector<const Prepared*> pool;
-        double total = 0;
+        std::vector<double> weight;  // sampling weight per pool entry: road length, or the aerial share
+        double aerial_m = 0, rendered_m = 0;
         for (const Prepared& p : prep)
-            if (p.src->validation == val) pool.push_back(&p), total += p.length_m;
+            if (p.src->validation == val) {
+                pool.push_back(&p), weight.push_back(p.length_m);
+                (p.src->is_aerial() ? aerial_m : rendered_m) += p.length_m;
+            }
+        if (cfg.aerial_share >= 0 && aerial_m > 0 && rendered_m > 0)
+            for (std::size_t i = 0; i < pool.size(); ++i)
+                weight[i] *= pool[i]->src->is_aerial() ? cfg.aerial_share / aerial_m : (1 - cfg.aerial_share) / rendered_m;
+        double total = 0;
+        for (const double w : weight) total += w;
         fs::create_directories(fs::path(dir) / split);
         Rng rng(hash_seed(cfg.seed, {403, val ? 1u : 0u}));
         for (int k = 0; k < count; ++k) {
             // A source and a road by length, a point on it at random: tiles spread like road kilometres.
             double pick = rng.uniform(0, total);
             const Prepared* p = pool.back();
-            for (const Prepared* q : pool)
-                if ((pick -= q->length_m) <= 0) { p = q; break; }
+            for (std::size_t i = 0; i < pool.size(); ++i)
+                if ((pick -= weight[i]) <= 0) { p = pool[i]; break; }
             double rpick = rng.uniform(0, p->length_m);
             std::size_t road = p->network->roads.size() - 1;
             for (std::size_t r = 0; r < p->network->roads.size(); ++r)

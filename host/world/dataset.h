@@ -5,6 +5,7 @@
 // G white solid, B yellow), <id>.json {"coeffs": [c0, c1, c2], "lanes": n, ...}; <dir>/manifest.json.
 #include <cstdint>
 #include <map>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,11 @@ struct DatasetSource {
     std::vector<CentrelineRoad> roads;       // true centre lines; OSM error is simulated on top
     std::vector<Eigen::Vector2d> junctions;  // shared road ends (towns); empty for roads from lane graphs
     bool validation = false;                 // the whole map goes to split "val"
+    // Real imagery instead of the renderer (aerial-lanes tiles): RGB at the dataset's GSD, and the affine map
+    // from the map's local metres to that image's continuous pixel coordinates (2x3).
+    cv::Mat image;
+    Eigen::Matrix<double, 2, 3> local_to_image = Eigen::Matrix<double, 2, 3>::Zero();
+    bool is_aerial() const { return !image.empty(); }
 };
 
 struct DatasetConfig {
@@ -36,6 +42,9 @@ struct DatasetConfig {
     OsmErrorConfig osm;         // seed derived per source
     VariationRanges variation;  // per tile
     double heading_half_window_m = 8.0;
+    // Share of the training samples cut from real imagery sources (when there are both kinds); < 0: by road
+    // length like every other source.
+    double aerial_share = -1.0;
 };
 
 struct DatasetReport {
@@ -46,6 +55,13 @@ struct DatasetReport {
 // The source of a real HD map without OSM: roads from its lane centre lines (roads_from_lane_graph).
 DatasetSource source_from_map(const std::string& name, hdmap::Map map);
 
+// A real aerial-lanes tile (../shared/data/aerial-lanes/sat_N_lanes.json + its JPEG): derived lane boundaries as
+// labels (hdmap::aerial_lanes_map), roads from its lane centre lines, the image resampled to gsd_m_per_px.
+// Throws hdmap::Error / Error naming the file.
+DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path,
+                                       double gsd_m_per_px = 0.25);
+
+// Every source may be held out (a validation-only dataset); then all samples go to "val".
 DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& config,
                             const std::string& dir);
 

@@ -1,6 +1,7 @@
 #include "commands.h"
 
 #include "files.h"
+#include "lane_source.h"
 #include "pipeline.h"
 #include "progress.h"
 #include "host/world/town_io.h"
@@ -23,12 +24,6 @@ struct DemoArgs {
     std::string weights;
     bool oracle = false;
 };
-
-// The shipped model (models/ of the source tree the binary was built from).
-std::string shipped_weights() {
-    const fs::path p = fs::path(SIO_MODEL_DIR) / "sio-lite.safetensors";
-    return fs::exists(p) ? p.string() : std::string();
-}
 
 int run_demo(const DemoArgs& a, const Global& g) {
     install_interrupt_handler();

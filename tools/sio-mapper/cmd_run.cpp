@@ -1,6 +1,7 @@
 #include "commands.h"
 
 #include "files.h"
+#include "lane_source.h"
 #include "pipeline.h"
 #include "progress.h"
 
@@ -16,6 +17,7 @@ int run(const RunConfig& c, const std::vector<double>& bbox) {
             throw InputError("--bbox needs min_lon,min_lat,max_lon,max_lat with min < max");
         cfg.bbox = std::array<double, 4>{bbox[0], bbox[1], bbox[2], bbox[3]};
     }
+    if (!cfg.oracle && cfg.weights.empty()) cfg.weights = shipped_weights();
     install_interrupt_handler();
     const RunResult r = run_pipeline(cfg);
     for (const auto& s : r.stages) std::fprintf(stderr, "  %-12s %8.2f s  (%zu items)\n", s.stage.c_str(), s.seconds, s.items);
@@ -40,7 +42,7 @@ Runner add_run(CLI::App& app, const Global& global) {
     app.add_flag("--aerial-lanes", cfg->aerial_lanes, "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
     app.add_option("--bbox", *bbox, "Only roads inside min_lon,min_lat,max_lon,max_lat")->delimiter(',')->expected(4);
     app.add_option("--out", cfg->out, "Output folder (resumes a run found there)")->required();
-    app.add_option("--weights", cfg->weights, "SIO-Net weights (safetensors)");
+    app.add_option("--weights", cfg->weights, "SIO-Net weights (safetensors); default: the shipped models/sio-lite.safetensors");
     app.add_option("--ground-truth", cfg->ground_truth, "An HD map to score against (and for --oracle)");
     app.add_flag("--oracle", cfg->oracle, "Lane images from the ground truth instead of the network (judges the mapper)");
     app.add_option("--batch", cfg->batch, "Tiles per batch")->check(CLI::Range(1, 256));

@@ -4,6 +4,9 @@
 
 #include "files.h"
 #include "engine/model/weights.h"
+
+#include <cstdlib>
+#include <filesystem>
 #include "engine/session/session.h"
 #include "engine/vk/context.h"
 
@@ -80,6 +83,12 @@ private:
 };
 
 }  // namespace
+
+std::string shipped_weights() {
+    if (const char* env = std::getenv("SIO_WEIGHTS"); env && *env) return env;
+    const std::filesystem::path p = std::filesystem::path(SIO_MODEL_DIR) / "sio-lite.safetensors";
+    return std::filesystem::exists(p) ? p.string() : std::string();
+}
 
 std::unique_ptr<LaneSource> make_network_source(const std::string& weights, uint32_t batch, const std::string& device,
                                                 bool validation) {

@@ -34,6 +34,10 @@ public:
     virtual uint32_t max_batch() const = 0;
 };
 
+// The shipped model (models/sio-lite.safetensors of the source tree this binary was built from; SIO_WEIGHTS
+// in the environment overrides it), or "" when there is none.
+std::string shipped_weights();
+
 std::unique_ptr<LaneSource> make_network_source(const std::string& weights, uint32_t batch, const std::string& device,
                                                 bool validation);
 std::unique_ptr<LaneSource> make_oracle_source(const host::hdmap::Map& ground_truth);

@@ -115,7 +115,7 @@ RunResult run_pipeline(const RunConfig& c) {
     if (c.osm.empty()) throw InputError("no OSM file given (--osm)");
     if (c.imagery.empty() && !c.oracle) throw InputError("no imagery given (--imagery)");
     if (c.oracle && c.ground_truth.empty()) throw InputError("--oracle needs --ground-truth");
-    if (!c.oracle && c.weights.empty()) throw InputError("no weights given (--weights)");
+    if (!c.oracle && c.weights.empty()) throw InputError("no weights given (--weights) and no shipped model (models/sio-lite.safetensors)");
     if (c.batch == 0) throw InputError("--batch must be at least 1");
     // Stage 1: roads and tiles.
     Timer t_prep;

@@ -16,8 +16,8 @@ struct DatasetArgs {
     std::string out, data_dir = SIO_DEFAULT_DATA_DIR;
     int tiles = 100, towns = 0;
     std::uint64_t seed = 1;
-    double town_km = 1.5, val_share = 0.15;
-    std::vector<std::string> maps, val;
+    double town_km = 1.5, val_share = 0.15, aerial_share = -1.0;
+    std::vector<std::string> maps, val, aerial;
 };
 
 void run(const DatasetArgs& a) {
@@ -26,6 +26,8 @@ void run(const DatasetArgs& a) {
     for (const std::string& name : a.maps)
         for (const host::world::NamedMap& m : host::world::named_maps(name, a.data_dir + "/hdmaps"))
             sources.push_back(host::world::source_from_map(m.name, host::world::load_hd_map(m.path)));
+    for (const std::string& name : a.aerial)
+        sources.push_back(host::world::source_from_aerial_lanes(name, a.data_dir + "/aerial-lanes/" + name + "_lanes.json"));
     for (int k = 0; k < a.towns; ++k) {
         host::world::TownConfig tc;
         tc.seed = host::world::hash_seed(a.seed, {501, static_cast<std::uint64_t>(k)});
@@ -39,7 +41,7 @@ void run(const DatasetArgs& a) {
         s.junctions = std::move(town.junctions);
         sources.push_back(std::move(s));
     }
-    if (sources.empty()) throw std::runtime_error("dataset: give --maps and/or --towns");
+    if (sources.empty()) throw std::runtime_error("dataset: give --maps, --aerial and/or --towns");
     // Held out for validation: --val, else the last town (with two or more), else Austin, else nothing.
     std::set<std::string> val(a.val.begin(), a.val.end());
     if (val.empty()) {
@@ -54,6 +56,7 @@ void run(const DatasetArgs& a) {
     cfg.tiles = a.tiles;
     cfg.seed = a.seed;
     cfg.val_share = a.val_share;
+    cfg.aerial_share = a.aerial_share;
     const host::world::DatasetReport rep = host::world::write_dataset(sources, cfg, a.out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << a.out << ": " << rep.train << " train, " << rep.val << " val samples in " << secs << " s;";
@@ -70,11 +73,13 @@ void add_dataset(CLI::App& app) {
     c->add_option("--tiles", a->tiles, "number of samples in all")->check(CLI::PositiveNumber);
     c->add_option("--seed", a->seed, "seed");
     c->add_option("--maps", a->maps, "real HD maps: karlsruhe, argoverse, argoverse-PIT|ATX|MIA, apollo, opendrive")->delimiter(',');
+    c->add_option("--aerial", a->aerial, "real aerial-lanes tiles: sat_1, sat_2, ... (data-dir/aerial-lanes)")->delimiter(',');
+    c->add_option("--aerial-share", a->aerial_share, "share of the samples cut from --aerial tiles (default: by road length)");
     c->add_option("--towns", a->towns, "number of procedural towns");
     c->add_option("--town-length-km", a->town_km, "road length of each town (km)");
     c->add_option("--val", a->val, "sources held out for validation (default: the last town, else argoverse-ATX)")->delimiter(',');
     c->add_option("--val-share", a->val_share, "share of the samples drawn from the validation sources");
-    c->add_option("--data-dir", a->data_dir, "the shared data folder (with hdmaps/)");
+    c->add_option("--data-dir", a->data_dir, "the shared data folder (with hdmaps/, aerial-lanes/)");
     c->callback([a] { run(*a); });
 }
 

@@ -1,5 +1,7 @@
 #include "tools/train/bench.h"
 
+#include "tools/train/weights_io.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -23,8 +25,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 BenchResult run_bench(const BenchOptions& o) {
     torch::manual_seed(1);
-    const SioNetConfig& c = o.config;
-    SioNet model(c, o.model);
+    SioNet model = o.weights.empty() ? SioNet(o.config, o.model) : model_from_weights(engine::model::load_weights(o.weights), o.model);
+    const SioNetConfig c = model->config();
     torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(1e-3));
     const torch::Tensor rgb = torch::randint(0, 256, {o.batch, c.image_size, c.image_size, c.in_channels}, torch::kUInt8);
     const torch::Tensor coeffs = torch::randn({o.batch, c.road_coefficients}) * 0.3;
@@ -33,7 +35,7 @@ BenchResult run_bench(const BenchOptions& o) {
             .contiguous(torch::MemoryFormat::ChannelsLast);
     std::vector<double> train_s, forward_s;
     model->train();
-    for (int64_t i = 0; i < o.warmup + o.steps; ++i) {
+    for (int64_t i = 0; !o.forward_only && i < o.warmup + o.steps; ++i) {
         const auto t0 = std::chrono::steady_clock::now();
         optimizer.zero_grad();
         const torch::Tensor logits = model->forward(model->normalize(rgb), coeffs);
@@ -42,7 +44,7 @@ BenchResult run_bench(const BenchOptions& o) {
         optimizer.step();
         if (i >= o.warmup) train_s.push_back(seconds_since(t0));
     }
-    if (!o.profile_path.empty()) {
+    if (!o.profile_path.empty() && !o.forward_only) {
         // One more step under the autograd profiler: a Chrome trace (chrome://tracing) of every op.
         torch::autograd::profiler::RecordProfile guard(o.profile_path);
         optimizer.zero_grad();

@@ -221,15 +221,19 @@ void add_bench_command(CLI::App& app, Commands& out) {
     sub->add_option("--steps", o->steps, "Timed steps (after --warmup)");
     sub->add_option("--warmup", o->warmup, "Untimed steps");
     sub->add_option("--profile", o->profile_path, "Write a Chrome trace of one more training step here");
+    sub->add_option("--weights", o->weights, "Time these engine .safetensors weights (their config)");
+    sub->add_flag("--forward-only", o->forward_only, "Time only eval forwards (inference)");
     out.emplace_back(sub, [=] {
         BenchOptions b = *o;
         b.config = config->get();
+        if (!b.weights.empty()) b.config = engine::model::load_weights(b.weights).config;
         b.model = model->get();
         const BenchResult r = run_bench(b);
-        std::printf("config %s batch %lld threads %d attention %s linear %s: train %.2f ms/tile, forward %.2f ms/tile\n",
+        std::printf("config %s batch %lld threads %d attention %s linear %s: train %.2f ms/tile, forward %.2f ms/tile "
+                    "(%.2f tiles/s)\n",
                     b.config.name.c_str(), static_cast<long long>(b.batch), at::get_num_threads(),
                     attention_name(b.model.attention).c_str(), linear_name(b.model.linear).c_str(),
-                    r.train_ms_per_tile, r.forward_ms_per_tile);
+                    r.train_ms_per_tile, r.forward_ms_per_tile, 1e3 / r.forward_ms_per_tile);
         return 0;
     });
 }

@@ -95,20 +95,22 @@ TEST(ParameterList, ShapesFollowTheConfig) {
     EXPECT_EQ(s["transformer.pos_embed"], (reference::Shape{256, 128}));
     EXPECT_EQ(s["transformer.blocks.0.attn.in_proj.weight"], (reference::Shape{384, 128}));
     EXPECT_EQ(s["transformer.blocks.0.mlp.fc1.weight"], (reference::Shape{512, 128}));
-    EXPECT_EQ(s["reducer.fc.weight"], (reference::Shape{4096, 2048}));  // 128 x 4 x 4 -> 256 x 4 x 4
-    EXPECT_EQ(s["decoder.0.up.weight"], (reference::Shape{512, 512, 3, 3}));
+    EXPECT_EQ(s["reducer.fc.weight"], (reference::Shape{2048, 512}));  // 32 x 4 x 4 -> 128 x 4 x 4
+    EXPECT_EQ(s["decoder.0.up.weight"], (reference::Shape{512, 256, 3, 3}));
     EXPECT_EQ(s["decoder.5.up.weight"], (reference::Shape{12, 32, 3, 3}));
     SioNetConfig t = c;
     t.up_kind = UpKind::conv_transpose;
     for (const ParamSpec& p : parameter_list(t)) s[p.name] = p.shape;
-    EXPECT_EQ(s["decoder.0.up.weight"], (reference::Shape{512, 128, 2, 2}));
+    EXPECT_EQ(s["decoder.0.up.weight"], (reference::Shape{256, 128, 2, 2}));
 }
 
 TEST(ParameterCount, PresetsAgreeWithTheMeasuredNotes) {
-    // ../shared/notes/libtorch-cpu.md measured 13.9 M (lite) and 67.3 M (paper) for the trainer's build.
+    // ../shared/notes/libtorch-cpu.md measured 67.3 M for the paper preset. Lite is ours: 4.59 M, so that the
+    // shipped float32 weights stay under 20 MB (issue 6); the notes' 13.9 M lite had a 2048 -> 4096 reducer.fc.
     const double lite = static_cast<double>(parameter_count(lite_config()));
     const double paper = static_cast<double>(parameter_count(paper_config()));
-    EXPECT_NEAR(lite / 1e6, 13.9, 0.7);
+    EXPECT_NEAR(lite / 1e6, 4.59, 0.01);
+    EXPECT_LT(lite * 4, 20e6);
     EXPECT_NEAR(paper / 1e6, 67.3, 3.0);
 }
 
@@ -118,7 +120,7 @@ TEST(FlopCount, TransformerOfThePaperPresetMatchesTheNotes) {
     EXPECT_NEAR(f.at("mlp") / 1e9, 201.6, 0.1);
     EXPECT_NEAR(f.at("attn_proj") / 1e9, 100.8, 0.1);
     EXPECT_NEAR(total(f) / 1e9, 574.9, 3.0);
-    EXPECT_NEAR(total(count_flops(lite_config())) / 1e9, 1.27, 0.03);
+    EXPECT_NEAR(total(count_flops(lite_config())) / 1e9, 1.218, 0.005);  // the notes' 1.27 before lite narrowed
 }
 
 }  // namespace

@@ -151,6 +151,38 @@ TEST(AerialLanes, RealTileDerivesAllThreeClasses) {
     EXPECT_NEAR(map.crs.origin.lat_deg, 42.312408 + 256.0 / 111111.0, 1e-9);
 }
 
+TEST(AerialLanes, NodesLieOnTheImageOnceTheAnnotationMarginIsRemoved) {
+    // The source annotates on a canvas 128 px wider than the image on each side; its nodes span ~[124, 4226]
+    // in canvas pixels. In image pixels every node of every real tile must lie on (or just at) the image.
+    const std::string dir = std::string(SIO_SHARED_DIR) + "/data/aerial-lanes";
+    if (!std::filesystem::exists(dir + "/sat_1_lanes.json")) GTEST_SKIP() << "needs ../shared/data/aerial-lanes: absent";
+    for (const char* name : {"sat_1", "sat_7", "sat_13", "sat_20"}) {
+        const hm::AerialLanesTile tile = hm::read_aerial_lanes(dir + "/" + name + "_lanes.json");
+        double lo = 1e9, hi = -1e9;
+        for (const Eigen::Vector2d& p : tile.graph.nodes_m) {
+            const Eigen::Vector2d px(p.x() / tile.m_per_px + 0.5 * tile.width_px, 0.5 * tile.height_px - p.y() / tile.m_per_px);
+            lo = std::min({lo, px.x(), px.y()}), hi = std::max({hi, px.x(), px.y()});
+        }
+        EXPECT_GT(lo, -60.0) << name;
+        EXPECT_LT(hi, tile.width_px + 60.0) << name;
+        EXPECT_LT(lo, 10.0) << name;  // lanes run to the image's edges
+    }
+}
+
+TEST(AerialLanes, MarginKeyOverridesTheSourceDefault) {
+    const std::string path = hdmap_test::temp_path("margin_lanes.json");
+    std::ofstream(path) << R"({"meters_per_pixel": 0.125, "image_size_px": [4096, 4096], "corner_lat_lon": [1, 2],
+        "annotation_margin_px": 0, "lane_graph": {"nodes_px": [[2048, 2048], [2056, 2048]], "directed_edges": [[0, 1, "way"]]}})";
+    const hm::AerialLanesTile zero = hm::read_aerial_lanes(path);
+    EXPECT_NEAR(zero.graph.nodes_m[0].norm(), 0.0, 1e-12);
+    std::ofstream(path) << R"({"meters_per_pixel": 0.125, "image_size_px": [4096, 4096], "corner_lat_lon": [1, 2],
+        "lane_graph": {"nodes_px": [[2176, 2176], [2184, 2176]], "directed_edges": [[0, 1, "way"]]}})";
+    const hm::AerialLanesTile dflt = hm::read_aerial_lanes(path);
+    EXPECT_NEAR(dflt.graph.nodes_m[0].norm(), 0.0, 1e-12);  // canvas (2176, 2176) = image centre
+    EXPECT_NEAR(dflt.graph.nodes_m[1].x(), 1.0, 1e-12);
+    std::filesystem::remove(path);
+}
+
 TEST(AerialLanes, BadFileThrowsNamingIt) {
     const std::string path = hdmap_test::temp_path("bad_lanes.json");
     std::ofstream(path) << R"({"meters_per_pixel": 0.125, "image_size_px": [4096, 4096], "corner_lat_lon": [1, 2],

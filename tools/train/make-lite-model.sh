@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Reproduces the shipped model models/sio-lite.safetensors on this 2-core machine (docs/MODEL.md):
+#   1. the datasets: rendered tiles of real HD maps and procedural towns plus real aerial-lanes tiles (train),
+#      renders of the Argoverse 2 Austin map (held out: validation), and 4 held-out real aerial tiles;
+#   2. training (sio-train train; resumes from $RUN/last.ckpt when run again after an interruption);
+#   3. export of the best epoch to the engine's safetensors format, and the validation figures as JSON.
+# Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
+# Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 95),
+#   EPOCHS (default 5), OUT (default models/sio-lite.safetensors).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+work=${1:-/tmp/sio-lite}
+build=${BUILD:-build}
+data_dir=${DATA_DIR:-$(cd .. && pwd)/shared/data}
+minutes=${MINUTES:-95}
+epochs=${EPOCHS:-5}
+out=${OUT:-models/sio-lite.safetensors}
+world=$build/tools/sio-world/sio-world
+train=$build/tools/train/sio-train
+for exe in "$world" "$train"; do
+    [[ -x $exe ]] || { echo "make-lite-model: $exe is missing: build first (cmake --build $build)" >&2; exit 2; }
+done
+[[ -d $data_dir/hdmaps && -d $data_dir/aerial-lanes ]] || { echo "make-lite-model: $data_dir lacks hdmaps/ or aerial-lanes/" >&2; exit 3; }
+mkdir -p "$work"
+
+# Whole maps and whole aerial tiles are held out: Austin (renders) and one aerial tile per city.
+aerial_train=sat_2,sat_3,sat_4,sat_8,sat_9,sat_10,sat_14,sat_15,sat_16,sat_20,sat_21,sat_23,sat_24,sat_26,sat_27,sat_29,sat_30,sat_32,sat_33,sat_34
+aerial_val=sat_1,sat_7,sat_13,sat_19
+if [[ ! -f $work/data/manifest.json ]]; then
+    rm -rf "$work/data"
+    "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
+        --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --val argoverse-ATX \
+        --aerial "$aerial_train" --aerial-share 0.25
+    mv "$work/data.tmp" "$work/data"
+fi
+if [[ ! -f $work/aerial-val/manifest.json ]]; then
+    rm -rf "$work/aerial-val"
+    "$world" dataset --out "$work/aerial-val.tmp" --data-dir "$data_dir" --tiles 800 --seed 2 \
+        --aerial "$aerial_val" --val "$aerial_val"
+    mv "$work/aerial-val.tmp" "$work/aerial-val"
+fi
+
+"$train" train --data "$work/data" --out "$work/run" --preset lite --epochs "$epochs" --batch 16 \
+    --recon bce --pos-weight 3 --semantic-weight 0.1 --seed 1 --max-minutes "$minutes"
+"$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp"
+mv "$out.tmp" "$out"
+"$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-austin.json"
+"$train" eval --weights "$out" --data "$work/aerial-val" --split val > "$work/eval-aerial.json"
+echo "make-lite-model: $out; validation: $work/eval-austin.json (Austin renders), $work/eval-aerial.json (real aerial)"
