@@ -14,3 +14,4 @@ run "$build/bench/engine/bench_network" --preset lite --batches 1,4,8,16 --reps 
 run "$build/bench/tiling/bench_tiling" --benchmark_min_time=1
 run "$build/bench/world/bench_world" --benchmark_min_time=1
 run bash "$root/bench/mapper/run_side_by_side.sh" "$build"
+run bash "$root/bench/peer/libtorch_vs_engine.sh" "$build"

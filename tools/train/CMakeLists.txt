@@ -12,7 +12,7 @@ find_package(CLI11 REQUIRED)
 
 sio_library(NAME sio_train_core
   SOURCES model.cpp weights_io.cpp runtime.cpp bench.cpp loss.cpp metrics.cpp dataset.cpp augment.cpp loader.cpp
-          synthetic.cpp checkpoint.cpp trainer.cpp
+          synthetic.cpp checkpoint.cpp trainer.cpp show.cpp
   PUBLIC_LINKS sio_model_spec torch Threads::Threads
   PRIVATE_LINKS nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 # torch/torch.h costs ~30 s of parsing per file; parse it once.

@@ -12,6 +12,7 @@
 #include "tools/train/checkpoint.h"
 #include "tools/train/dataset.h"
 #include "tools/train/loader.h"
+#include "tools/train/show.h"
 #include "tools/train/synthetic.h"
 #include "tools/train/trainer.h"
 #include "tools/train/weights_io.h"
@@ -57,6 +58,7 @@ void add_loss_options(CLI::App& sub, LossOptions& l, std::string& recon) {
     sub.add_option("--focal-alpha", l.focal_alpha, "focal: weight of lane pixels (background 1 - alpha)");
     sub.add_option("--semantic-weight", l.semantic_weight, "Weight of the semantic (cluster count) loss; 0 disables");
     sub.add_option("--connectivity", l.connectivity, "Cluster connectivity of the semantic loss: 4 or 8");
+    sub.add_option("--label-dilate", l.label_dilate_px, "Train on labels dilated by this many pixels (metrics use the 1 px labels)");
 }
 
 SioNet load_model(const std::string& weights, const std::string& checkpoint, const ModelOptions& m) {
@@ -188,6 +190,27 @@ void add_eval_command(CLI::App& app, Commands& out) {
         LossOptions l = *loss;
         l.recon = parse_recon(*recon);
         std::printf("%s\n", evaluate_json(*model, *data, *split, l, *batch, *tolerance, 0).c_str());
+        return 0;
+    });
+}
+
+void add_show_command(CLI::App& app, Commands& out) {
+    auto weights = std::make_shared<std::string>(), checkpoint = std::make_shared<std::string>();
+    auto o = std::make_shared<ShowOptions>();
+    CLI::App* sub = app.add_subcommand("show", "A picture of predictions next to labels: input | label | prediction");
+    sub->add_option("--weights", *weights, "Engine .safetensors weights");
+    sub->add_option("--checkpoint", *checkpoint, "Or a training checkpoint");
+    sub->add_option("--data", o->data_dir, "Dataset root")->required();
+    sub->add_option("--split", o->split, "Split folder");
+    sub->add_option("--out", o->out_png, "Output PNG")->required();
+    sub->add_option("--samples", o->samples, "Sample indices (sorted ids) to draw")->delimiter(',');
+    sub->add_option("--count", o->count, "Without --samples: the first this many");
+    sub->add_option("--threshold", o->threshold, "Probability threshold of the prediction");
+    sub->add_option("--columns", o->columns, "Rows of panels per line");
+    out.emplace_back(sub, [=] {
+        SioNet model = load_model(*weights, *checkpoint, ModelOptions{});
+        const int64_t n = show_predictions(*model, *o);
+        std::printf("wrote %s: %lld samples\n", o->out_png.c_str(), static_cast<long long>(n));
         return 0;
     });
 }

@@ -16,6 +16,7 @@ void add_train_command(CLI::App& app, Commands& out);
 void add_export_command(CLI::App& app, Commands& out);
 void add_forward_command(CLI::App& app, Commands& out);
 void add_eval_command(CLI::App& app, Commands& out);
+void add_show_command(CLI::App& app, Commands& out);
 void add_synth_command(CLI::App& app, Commands& out);
 void add_bench_command(CLI::App& app, Commands& out);
 

@@ -40,8 +40,14 @@ torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& ta
     return ((predicted - wanted).abs() / (predicted.abs() + wanted.abs() + 1)).mean();
 }
 
-LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& target, const LossOptions& o) {
+LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& label, const LossOptions& o) {
     LossTerms t;
+    torch::Tensor target = label;
+    if (o.label_dilate_px > 0) {
+        torch::NoGradGuard no_grad;
+        const int64_t r = o.label_dilate_px;
+        target = torch::max_pool2d(label, {2 * r + 1, 2 * r + 1}, {1, 1}, {r, r});
+    }
     if (o.recon == ReconKind::bce) {
         const torch::Tensor pos_weight = torch::full({1}, o.pos_weight);
         t.recon = torch::binary_cross_entropy_with_logits(logits, target, {}, pos_weight);

@@ -21,6 +21,10 @@ struct LossOptions {
     double focal_alpha = 0.75;   // focal: weight of the positive term (1 - alpha on the background)
     double semantic_weight = 0.0;  // weight of L_S; 0 disables it (and skips its cost)
     int connectivity = 8;          // 8 or 4: which pixels form one cluster in the soft count
+    // Training targets are the labels dilated by this many pixels (Chebyshev; a 1 px line becomes 2 r + 1 wide).
+    // Labels are 1 px lines and imagery sits a pixel or two off them (misregistration, paint width, derived
+    // aerial labels), so an exact 1 px target is not learnable; metrics always use the undilated labels.
+    int label_dilate_px = 0;
 };
 
 struct LossTerms {

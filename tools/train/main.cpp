@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     add_export_command(app, commands);
     add_forward_command(app, commands);
     add_eval_command(app, commands);
+    add_show_command(app, commands);
     add_synth_command(app, commands);
     add_bench_command(app, commands);
     try {

@@ -6,14 +6,14 @@
 #   3. export of the best epoch to the engine's safetensors format, and the validation figures as JSON.
 # Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
 # Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 95),
-#   EPOCHS (default 5), OUT (default models/sio-lite.safetensors).
+#   EPOCHS (default 3), OUT (default models/sio-lite.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
 build=${BUILD:-build}
 data_dir=${DATA_DIR:-$(cd .. && pwd)/shared/data}
 minutes=${MINUTES:-95}
-epochs=${EPOCHS:-5}
+epochs=${EPOCHS:-3}
 out=${OUT:-models/sio-lite.safetensors}
 world=$build/tools/sio-world/sio-world
 train=$build/tools/train/sio-train
@@ -30,7 +30,7 @@ if [[ ! -f $work/data/manifest.json ]]; then
     rm -rf "$work/data"
     "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
         --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --val argoverse-ATX \
-        --aerial "$aerial_train" --aerial-share 0.25
+        --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1
     mv "$work/data.tmp" "$work/data"
 fi
 if [[ ! -f $work/aerial-val/manifest.json ]]; then
@@ -41,7 +41,7 @@ if [[ ! -f $work/aerial-val/manifest.json ]]; then
 fi
 
 "$train" train --data "$work/data" --out "$work/run" --preset lite --epochs "$epochs" --batch 16 \
-    --recon bce --pos-weight 3 --semantic-weight 0.1 --seed 1 --max-minutes "$minutes"
+    --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --seed 1 --max-minutes "$minutes"
 "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp"
 mv "$out.tmp" "$out"
 "$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-austin.json"

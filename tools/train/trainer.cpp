@@ -123,7 +123,7 @@ std::string options_to_json(const TrainOptions& o) {
                           {"attention", attention_name(o.model.attention)}, {"linear", linear_name(o.model.linear)},
                           {"recon", recon_name(o.loss.recon)}, {"pos_weight", o.loss.pos_weight},
                           {"focal_gamma", o.loss.focal_gamma}, {"focal_alpha", o.loss.focal_alpha},
-                          {"semantic_weight", o.loss.semantic_weight}, {"connectivity", o.loss.connectivity},
+                          {"semantic_weight", o.loss.semantic_weight}, {"connectivity", o.loss.connectivity}, {"label_dilate_px", o.loss.label_dilate_px},
                           {"augment", o.augment}, {"epochs", o.epochs}, {"batch_size", o.batch_size},
                           {"lr", o.lr}, {"min_lr_ratio", o.min_lr_ratio}, {"warmup_steps", o.warmup_steps},
                           {"weight_decay", o.weight_decay}, {"grad_clip", o.grad_clip}, {"seed", o.seed}}

@@ -127,6 +127,34 @@ TEST(Loss, BceFocalAndSemanticTermsBehave) {
     EXPECT_NEAR(compute_loss(zero_logits, ones, w5).recon.item<double>(), 5 * compute_loss(zero_logits, ones, w1).recon.item<double>(), 1e-6);
 }
 
+TEST(Loss, LabelDilationTrainsOnLinesWidenedByPlainLoops) {
+    // A 1 px label dilated by r (Chebyshev) by plain loops; BCE against it must equal compute_loss with
+    // label_dilate_px = r, and differ from the undilated loss.
+    const int64_t h = 9, w = 11, r = 1;
+    torch::Tensor label = torch::zeros({1, 1, h, w});
+    label.index_put_({0, 0, 4, torch::indexing::Slice(2, 9)}, 1.0);
+    label.index_put_({0, 0, 0, 0}, 1.0);
+    torch::Tensor wide = torch::zeros({1, 1, h, w});
+    for (int64_t y = 0; y < h; ++y)
+        for (int64_t x = 0; x < w; ++x)
+            for (int64_t dy = -r; dy <= r; ++dy)
+                for (int64_t dx = -r; dx <= r; ++dx)
+                    if (y + dy >= 0 && y + dy < h && x + dx >= 0 && x + dx < w && label[0][0][y + dy][x + dx].item<float>() > 0)
+                        wide[0][0][y][x] = 1.0;
+    torch::manual_seed(3);
+    const torch::Tensor logits = torch::randn({1, 1, h, w});
+    LossOptions o;
+    o.pos_weight = 3;
+    o.label_dilate_px = static_cast<int>(r);
+    const double dilated = compute_loss(logits, label, o).recon.item<double>();
+    const double expected =
+        torch::binary_cross_entropy_with_logits(logits, wide, {}, torch::full({1}, 3.0)).item<double>();
+    EXPECT_NEAR(dilated, expected, 1e-6);
+    EXPECT_EQ(wide.sum().item<float>(), 3 * 9 + 4);  // the 7 px line -> 3 x 9, the corner pixel -> 2 x 2
+    o.label_dilate_px = 0;
+    EXPECT_GT(std::abs(compute_loss(logits, label, o).recon.item<double>() - dilated), 1e-3);
+}
+
 TEST(Metrics, MatchPlainLoopCounts) {
     torch::manual_seed(5);
     const int64_t n = 2, c = 3, h = 12, w = 10, r = 1;
