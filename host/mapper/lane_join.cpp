@@ -4,8 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <set>
+#include <tuple>
 
 #include "host/mapper/mapper.h"
+#include "host/mapper/spatial_index.h"
 
 namespace host::mapper {
 namespace {
@@ -79,34 +82,70 @@ MappedLane concatenate(const MappedLane& a, const MappedLane& b, const std::vect
 }  // namespace
 
 std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperConfig& cfg) {
-    for (;;) {
-        std::optional<Join> best;
-        for (size_t i = 0; i < lanes.size(); ++i)
-            for (size_t k = 0; k < lanes.size(); ++k) {
-                if (i == k) continue;
-                for (const bool ra : {false, true})
-                    for (const bool rb : {false, true}) {
-                        const std::vector<Eigen::Vector2d> la = ra ? reversed(lanes[i].points_local) : lanes[i].points_local;
-                        const std::vector<Eigen::Vector2d> lb = rb ? reversed(lanes[k].points_local) : lanes[k].points_local;
-                        std::optional<Join> j = try_join(la, lb, cfg);
-                        if (j && (!best || j->gap_m < best->gap_m)) {
-                            *j = {i, k, ra, rb, j->arc_b, j->gap_m};
-                            best = j;
-                        }
-                    }
+    // The all-pairs rule: repeatedly join the pair with the smallest gap, ties to the first (a, b, reverse_a,
+    // reverse_b) in list order, the two erased and the joined lane appended. Here lanes get ids in list order
+    // (the joined one the next id), so live ids sort as list positions do; every valid join sits in a queue
+    // ordered by (gap, a, b, reverse_a, reverse_b), and joins of dead lanes are dropped when they surface. A
+    // join needs each lane's end within join_m of the other, so partners come from a segment grid at the ends.
+    struct Oriented {
+        std::vector<Eigen::Vector2d> fwd, rev;
+    };
+    std::vector<Oriented> shape;
+    std::vector<uint8_t> alive;
+    SegmentGrid grid(cfg.join_m);
+    auto add = [&](const MappedLane& l) {
+        const uint32_t id = static_cast<uint32_t>(shape.size());
+        shape.push_back({l.points_local, reversed(l.points_local)});
+        alive.push_back(1);
+        grid.add(id, l.points_local);
+    };
+    for (const MappedLane& l : lanes) add(l);
+    auto order = [](const Join& x, const Join& y) {
+        return std::tie(x.gap_m, x.a, x.b, x.reverse_a, x.reverse_b) < std::tie(y.gap_m, y.a, y.b, y.reverse_a, y.reverse_b);
+    };
+    std::set<Join, decltype(order)> queue(order);
+    auto offer = [&](size_t a, size_t b) {  // every orientation of b continuing a
+        for (const bool ra : {false, true})
+            for (const bool rb : {false, true}) {
+                const std::vector<Eigen::Vector2d>& la = ra ? shape[a].rev : shape[a].fwd;
+                const std::vector<Eigen::Vector2d>& lb = rb ? shape[b].rev : shape[b].fwd;
+                if (std::optional<Join> j = try_join(la, lb, cfg)) queue.insert({a, b, ra, rb, j->arc_b, j->gap_m});
             }
-        if (!best) break;
-        const MappedLane& a = lanes[best->a];
-        const MappedLane& b = lanes[best->b];
-        const std::vector<Eigen::Vector2d> la = best->reverse_a ? reversed(a.points_local) : a.points_local;
-        const std::vector<Eigen::Vector2d> lb = best->reverse_b ? reversed(b.points_local) : b.points_local;
-        MappedLane joined = concatenate(a, b, la, lb, best->arc_b);
-        const size_t hi = std::max(best->a, best->b), lo = std::min(best->a, best->b);
-        lanes.erase(lanes.begin() + static_cast<std::ptrdiff_t>(hi));
-        lanes.erase(lanes.begin() + static_cast<std::ptrdiff_t>(lo));
+    };
+    std::vector<uint32_t> partners;
+    auto partners_of = [&](size_t x) -> const std::vector<uint32_t>& {
+        partners.clear();
+        if (shape[x].fwd.empty()) return partners;
+        for (const Eigen::Vector2d& end : {shape[x].fwd.front(), shape[x].fwd.back()})
+            for (const SegmentGrid::Entry& e : grid.near(end))
+                if (e.line != x && alive[e.line]) partners.push_back(e.line);
+        std::sort(partners.begin(), partners.end());
+        partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
+        return partners;
+    };
+    for (size_t x = 0; x < lanes.size(); ++x)
+        for (const uint32_t y : partners_of(x)) offer(x, y);  // (y, x) is offered from y's ends
+    while (!queue.empty()) {
+        const Join best = *queue.begin();
+        queue.erase(queue.begin());
+        if (!alive[best.a] || !alive[best.b]) continue;
+        const MappedLane& a = lanes[best.a];
+        const MappedLane& b = lanes[best.b];
+        MappedLane joined = concatenate(a, b, best.reverse_a ? shape[best.a].rev : shape[best.a].fwd,
+                                        best.reverse_b ? shape[best.b].rev : shape[best.b].fwd, best.arc_b);
+        alive[best.a] = alive[best.b] = 0;
         lanes.push_back(std::move(joined));
+        add(lanes.back());
+        const size_t c = lanes.size() - 1;
+        for (const uint32_t y : partners_of(c)) {
+            offer(c, y);
+            offer(y, c);
+        }
     }
-    return lanes;
+    std::vector<MappedLane> out;
+    for (size_t i = 0; i < lanes.size(); ++i)
+        if (alive[i]) out.push_back(std::move(lanes[i]));
+    return out;
 }
 
 }  // namespace host::mapper

@@ -6,7 +6,7 @@
 
 #include "host/mapper/assignment.h"
 #include "host/mapper/dbscan.h"
-#include "host/mapper/union_find.h"
+#include "host/mapper/spatial_index.h"
 
 namespace host::mapper {
 namespace {
@@ -46,24 +46,13 @@ std::vector<Edge> image_edges(const std::vector<LanePoint>& pts, size_t lo, size
 
 // Edges of different images are the same lane piece when both vertices pair up within vertex_merge_m.
 std::vector<std::vector<uint32_t>> merge_edges(const std::vector<Edge>& edges, double merge_m) {
-    UnionFind uf(edges.size());
-    const double m2 = merge_m * merge_m;
-    for (size_t i = 0; i < edges.size(); ++i)
-        for (size_t j = i + 1; j < edges.size(); ++j) {
-            const Edge& e = edges[i];
-            const Edge& f = edges[j];
-            if (e.image == f.image) continue;
-            const bool same = ((e.a - f.a).squaredNorm() <= m2 && (e.b - f.b).squaredNorm() <= m2) ||
-                              ((e.a - f.b).squaredNorm() <= m2 && (e.b - f.a).squaredNorm() <= m2);
-            if (same) uf.unite(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
-        }
-    std::map<uint32_t, std::vector<uint32_t>> groups;
-    for (size_t i = 0; i < edges.size(); ++i) {
-        std::vector<uint32_t>& g = groups[uf.find(static_cast<uint32_t>(i))];
-        g.insert(g.end(), edges[i].points.begin(), edges[i].points.end());
-    }
+    std::vector<detail::EdgeEnds> ends(edges.size());
+    for (size_t i = 0; i < edges.size(); ++i) ends[i] = {edges[i].a, edges[i].b, edges[i].image};
     std::vector<std::vector<uint32_t>> out;
-    for (auto& [root, g] : groups) out.push_back(std::move(g));
+    for (const std::vector<uint32_t>& group : detail::group_edges(ends, merge_m)) {
+        std::vector<uint32_t>& g = out.emplace_back();
+        for (const uint32_t i : group) g.insert(g.end(), edges[i].points.begin(), edges[i].points.end());
+    }
     return out;
 }
 
@@ -86,12 +75,6 @@ bool make_lane(const std::vector<LanePoint>& pts, const std::vector<uint32_t>& i
     lane.road_ids = {road_id};
     lane.n_points = ids.size();
     return true;
-}
-
-bool covered(const std::vector<MappedLane>& lanes, const Eigen::Vector2d& p, double cover_m) {
-    for (const MappedLane& l : lanes)
-        if (distance_to_polyline(l.points_local, p) <= cover_m) return true;
-    return false;
 }
 
 }  // namespace
@@ -136,10 +119,13 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road
     }
     // What no lane covers yet: the branches of merges and diverges, which the clustering fused into another
     // lane and the assignment could give only one partner. Re-clustered and fitted until nothing new appears.
+    SegmentGrid cover(cfg.cover_m);
+    size_t indexed = 0;
     for (int round = 0; round < cfg.max_branch_rounds; ++round) {
+        for (; indexed < lanes.size(); ++indexed) cover.add(static_cast<uint32_t>(indexed), lanes[indexed].points_local);
         std::vector<uint32_t> left;
         for (uint32_t p = 0; p < pts.size(); ++p)
-            if (clusters.labels[p] >= 0 && !covered(lanes, pts[p].p_local, cfg.cover_m)) left.push_back(p);
+            if (clusters.labels[p] >= 0 && !cover.any_within(pts[p].p_local)) left.push_back(p);
         if (left.size() < static_cast<size_t>(cfg.min_lane_points)) break;
         std::vector<double> lxy(2 * left.size());
         for (size_t k = 0; k < left.size(); ++k) {

@@ -59,15 +59,14 @@ void dijkstra(const std::vector<Eigen::Vector2d>& c, size_t src, double link_m, 
     }
 }
 
-// Closest point of segment a-b to p: the parameter t in [0, 1] and the squared distance.
-double project(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p, double& t) {
+}  // namespace
+
+double segment_distance2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p, double& t) {
     const Eigen::Vector2d ab = b - a;
     const double len2 = ab.squaredNorm();
     t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
     return (a + t * ab - p).squaredNorm();
 }
-
-}  // namespace
 
 double polyline_length(const std::vector<Eigen::Vector2d>& line) {
     double s = 0.0;
@@ -80,7 +79,7 @@ double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eige
     double best = (line[0] - p).squaredNorm(), best_arc = 0.0, arc = 0.0;
     for (size_t i = 1; i < line.size(); ++i) {
         double t;
-        const double d2 = project(line[i - 1], line[i], p, t);
+        const double d2 = segment_distance2(line[i - 1], line[i], p, t);
         const double seg = (line[i] - line[i - 1]).norm();
         if (d2 < best) {
             best = d2;
@@ -104,7 +103,7 @@ std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& line, 
         size_t at = a;
         for (size_t i = a + 1; i < b; ++i) {
             double t;
-            const double d2 = project(line[a], line[b], line[i], t);
+            const double d2 = segment_distance2(line[a], line[b], line[i], t);
             if (d2 > worst) {
                 worst = d2;
                 at = i;

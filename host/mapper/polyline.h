@@ -25,6 +25,10 @@ std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& line, 
 
 double polyline_length(const std::vector<Eigen::Vector2d>& line);
 
+// Closest point of segment a-b to p: its parameter t in [0, 1]; returns the squared distance. The one formula
+// behind every point-to-line distance of the mapper (the spatial indexes must agree with it bit for bit).
+double segment_distance2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p, double& t);
+
 // Distance from p to the polyline, and the arc length of the closest point.
 double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p, double* arc_m = nullptr);
 

@@ -118,8 +118,9 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
     cv::Mat masked = cv::Mat::zeros(rgb.size(), rgb.type());
     rgb.copyTo(masked, mask);
     cv::Mat lanes = hdmap::rasterize_lanes(*p.labels, spec.geometry);
-    // Outside the real image there is nothing to see: no label either.
+    // Outside the real image there is nothing to see: no label either; likewise outside the road mask.
     if (!inside.empty()) lanes.setTo(cv::Scalar::all(0), inside == 0);
+    if (!cfg.keep_labels_outside_mask) lanes.setTo(cv::Scalar::all(0), mask == 0);
     std::vector<cv::Mat> ch;
     cv::split(lanes, ch);
     cv::Mat lanes_bgr, rgb_bgr;

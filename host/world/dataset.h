@@ -45,6 +45,10 @@ struct DatasetConfig {
     // Share of the training samples cut from real imagery sources (when there are both kinds); < 0: by road
     // length like every other source.
     double aerial_share = -1.0;
+    // Label pixels outside the road mask show lanes the network cannot see (its input is black there: roads
+    // the simulated OSM lost, lanes beyond the OSM road width). Dropped by default; `true` keeps them (the
+    // shipped model's training set was written that way, docs/MODEL.md).
+    bool keep_labels_outside_mask = false;
 };
 
 struct DatasetReport {

@@ -18,6 +18,7 @@ struct DatasetArgs {
     std::uint64_t seed = 1;
     double town_km = 1.5, val_share = 0.15, aerial_share = -1.0, shift_max_px = 3.0;
     std::vector<std::string> maps, val, aerial;
+    bool keep_outside = false;
 };
 
 void run(const DatasetArgs& a) {
@@ -58,6 +59,7 @@ void run(const DatasetArgs& a) {
     cfg.val_share = a.val_share;
     cfg.aerial_share = a.aerial_share;
     cfg.variation.shift_max_px = a.shift_max_px;
+    cfg.keep_labels_outside_mask = a.keep_outside;
     const host::world::DatasetReport rep = host::world::write_dataset(sources, cfg, a.out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << a.out << ": " << rep.train << " train, " << rep.val << " val samples in " << secs << " s;";
@@ -77,6 +79,7 @@ void add_dataset(CLI::App& app) {
     c->add_option("--aerial", a->aerial, "real aerial-lanes tiles: sat_1, sat_2, ... (data-dir/aerial-lanes)")->delimiter(',');
     c->add_option("--aerial-share", a->aerial_share, "share of the samples cut from --aerial tiles (default: by road length)");
     c->add_option("--shift-max-px", a->shift_max_px, "misregistration of rendered images against their labels: up to this many pixels");
+    c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");
     c->add_option("--towns", a->towns, "number of procedural towns");
     c->add_option("--town-length-km", a->town_km, "road length of each town (km)");
     c->add_option("--val", a->val, "sources held out for validation (default: the last town, else argoverse-ATX)")->delimiter(',');

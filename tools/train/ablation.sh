@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The loss ablation of docs/design/training.md: short matched runs from the same seed on the shipped model's
-# data (tools/train/make-lite-model.sh), differing only in the loss, each scored on the held-out Austin renders.
+# data (tools/train/make-lite-model.sh), differing only in the loss, each scored on the held-out Austin renders (austin-val, threshold 0.5).
 # Usage: bash tools/train/ablation.sh [WORK_DIR] [STEPS]   (WORK_DIR as for make-lite-model.sh; default 600 steps)
+#   VARIANTS="bce-pw3 focal" picks some of the variants below.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -17,11 +18,11 @@ declare -A variants=(
     [focal]="--recon focal --semantic-weight 0"
 )
 printf '| variant | steps | val pixel acc | val mIoU | val tolerant mIoU (2 px) | tolerant IoU per class |\n| --- | --- | --- | --- | --- | --- |\n'
-for name in bce-pw3 bce-pw3-sem0.1 bce-pw3-sem0.02 focal; do
+for name in ${VARIANTS:-bce-pw3 bce-pw3-sem0.1 bce-pw3-sem0.02 focal}; do
     out=$work/ablation/$name
     # shellcheck disable=SC2086
     "$train" train "${common[@]}" ${variants[$name]} --out "$out" > "$out.log" 2>&1
-    "$train" eval --checkpoint "$out/last.ckpt" --data "$work/data" --split val > "$out.eval.json"
+    "$train" eval --checkpoint "$out/last.ckpt" --data "$work/austin-val" --split val > "$out.eval.json"
     /usr/bin/python3 - "$name" "$steps" "$out.eval.json" <<'PY'
 import json, sys
 e = json.load(open(sys.argv[3]))

@@ -177,6 +177,7 @@ void add_eval_command(CLI::App& app, Commands& out) {
     auto loss = std::make_shared<LossOptions>();
     auto recon = std::make_shared<std::string>("bce");
     auto batch = std::make_shared<int64_t>(16), tolerance = std::make_shared<int64_t>(2);
+    auto threshold = std::make_shared<double>(0.5);
     CLI::App* sub = app.add_subcommand("eval", "Validation metrics of weights or a checkpoint on a split (JSON)");
     sub->add_option("--weights", *weights, "Engine .safetensors weights");
     sub->add_option("--checkpoint", *checkpoint, "Or a training checkpoint");
@@ -184,12 +185,13 @@ void add_eval_command(CLI::App& app, Commands& out) {
     sub->add_option("--split", *split, "Split folder");
     sub->add_option("--batch", *batch, "Tiles per forward");
     sub->add_option("--tolerance-px", *tolerance, "Tolerance band of the tolerant IoU");
+    sub->add_option("--threshold", *threshold, "Probability above which a pixel is predicted")->check(CLI::Range(0.01, 0.99));
     add_loss_options(*sub, *loss, *recon);
     out.emplace_back(sub, [=] {
         SioNet model = load_model(*weights, *checkpoint, ModelOptions{});
         LossOptions l = *loss;
         l.recon = parse_recon(*recon);
-        std::printf("%s\n", evaluate_json(*model, *data, *split, l, *batch, *tolerance, 0).c_str());
+        std::printf("%s\n", evaluate_json(*model, *data, *split, l, *batch, *tolerance, 0, *threshold).c_str());
         return 0;
     });
 }

@@ -2,6 +2,8 @@
 # Reproduces the shipped model models/sio-lite.safetensors on this 2-core machine (docs/MODEL.md):
 #   1. the datasets: rendered tiles of real HD maps and procedural towns plus real aerial-lanes tiles (train),
 #      renders of the Argoverse 2 Austin map (held out: validation), and 4 held-out real aerial tiles;
+#      the labels of the training set keep lanes outside the road mask (as the shipped model was trained);
+#      the two validation sets drop them (what the masked input cannot show is not scored);
 #   2. training (sio-train train; resumes from $RUN/last.ckpt when run again after an interruption);
 #   3. export of the best epoch to the engine's safetensors format, and the validation figures as JSON.
 # Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
@@ -30,7 +32,7 @@ if [[ ! -f $work/data/manifest.json ]]; then
     rm -rf "$work/data"
     "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
         --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --val argoverse-ATX \
-        --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1
+        --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask
     mv "$work/data.tmp" "$work/data"
 fi
 if [[ ! -f $work/aerial-val/manifest.json ]]; then
@@ -40,10 +42,19 @@ if [[ ! -f $work/aerial-val/manifest.json ]]; then
     mv "$work/aerial-val.tmp" "$work/aerial-val"
 fi
 
+# The headline validation: Austin renders again, labels only where the masked input shows the road.
+if [[ ! -f $work/austin-val/manifest.json ]]; then
+    rm -rf "$work/austin-val"
+    "$world" dataset --out "$work/austin-val.tmp" --data-dir "$data_dir" --tiles 1000 --seed 3 --shift-max-px 1 \
+        --maps argoverse-ATX --val argoverse-ATX
+    mv "$work/austin-val.tmp" "$work/austin-val"
+fi
+
 "$train" train --data "$work/data" --out "$work/run" --preset lite --epochs "$epochs" --batch 16 \
     --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --seed 1 --max-minutes "$minutes"
 "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp"
 mv "$out.tmp" "$out"
-"$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-austin.json"
+"$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-selection.json"
+"$train" eval --weights "$out" --data "$work/austin-val" --split val > "$work/eval-austin.json"
 "$train" eval --weights "$out" --data "$work/aerial-val" --split val > "$work/eval-aerial.json"
-echo "make-lite-model: $out; validation: $work/eval-austin.json (Austin renders), $work/eval-aerial.json (real aerial)"
+echo "make-lite-model: $out; validation: $work/eval-austin.json (Austin renders), $work/eval-aerial.json (real aerial), $work/eval-selection.json (the epoch-selection split)"

@@ -1,5 +1,7 @@
 #include "tools/train/metrics.h"
 
+#include <cmath>
+
 #include "tools/train/model.h"
 
 namespace sio_train {
@@ -15,15 +17,18 @@ torch::Tensor dilate(const torch::Tensor& x, int64_t r) {
 
 }  // namespace
 
-Metrics::Metrics(int64_t classes, int64_t tolerance_px) : counts_(static_cast<size_t>(classes)), tolerance_px_(tolerance_px) {
+Metrics::Metrics(int64_t classes, int64_t tolerance_px, double threshold)
+    : counts_(static_cast<size_t>(classes)), tolerance_px_(tolerance_px), threshold_(threshold) {
     if (tolerance_px < 0) throw Error("metrics: tolerance_px must be >= 0");
+    if (!(threshold > 0.0 && threshold < 1.0)) throw Error("metrics: threshold must lie in (0, 1)");
 }
 
 void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target) {
     torch::NoGradGuard no_grad;
     const int64_t classes = static_cast<int64_t>(counts_.size());
     if (logits.size(1) != classes || target.sizes() != logits.sizes()) throw Error("metrics: shape mismatch");
-    const torch::Tensor pred = (logits > 0).to(torch::kFloat), label = (target > 0.5).to(torch::kFloat);
+    const double logit_threshold = std::log(threshold_ / (1.0 - threshold_));
+    const torch::Tensor pred = (logits > logit_threshold).to(torch::kFloat), label = (target > 0.5).to(torch::kFloat);
     const torch::Tensor near_label = dilate(label, tolerance_px_), near_pred = dilate(pred, tolerance_px_);
     const auto per_class = [](const torch::Tensor& x) { return x.sum({0, 2, 3}).to(torch::kLong).contiguous(); };
     const torch::Tensor tp = per_class(pred * label), p = per_class(pred), l = per_class(label);

@@ -19,9 +19,10 @@ class Metrics {
 public:
     // tolerance_px: a predicted pixel within this Chebyshev distance of a label pixel counts as a hit, and a
     // label pixel within it of a prediction as found; 0 gives the plain IoU.
-    explicit Metrics(int64_t classes, int64_t tolerance_px = 2);
+    // threshold: a pixel is predicted when its probability exceeds it (0.5: logit > 0).
+    explicit Metrics(int64_t classes, int64_t tolerance_px = 2, double threshold = 0.5);
 
-    // logits and target [N, C, H, W] (target 0/1); prediction = sigmoid(logit) > 0.5 = logit > 0.
+    // logits and target [N, C, H, W] (target 0/1); prediction = sigmoid(logit) > threshold.
     void add(const torch::Tensor& logits, const torch::Tensor& target);
 
     double pixel_accuracy(int64_t c) const;  // (TP + TN) / pixels of class plane c
@@ -32,11 +33,13 @@ public:
     double tolerant_miou() const;
     double positive_fraction() const;  // label pixels / all pixels (the paper's "~1%")
     int64_t tolerance_px() const { return tolerance_px_; }
+    double threshold() const { return threshold_; }
     const std::vector<ClassCounts>& counts() const { return counts_; }
 
 private:
     std::vector<ClassCounts> counts_;
     int64_t tolerance_px_;
+    double threshold_;
 };
 
 }  // namespace sio_train

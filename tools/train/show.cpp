@@ -14,12 +14,14 @@ namespace {
 // RGB colours of the classes (white broken, white solid, yellow), drawn in this order.
 const cv::Vec3b kClassRgb[3] = {{0, 255, 255}, {255, 255, 255}, {255, 220, 0}};
 
-// planes: 3 x H x W, nonzero = class present. Paints them over a copy of the image (RGB).
-cv::Mat overlay(const cv::Mat& rgb, const uint8_t* planes, int64_t size) {
+// classes: nonzero = class present, element (k, i) at k * class_stride + i * pixel_stride (planar CHW: strides
+// H W and 1; interleaved HWC: 1 and 3). Paints them over a copy of the image (RGB).
+cv::Mat overlay(const cv::Mat& rgb, const uint8_t* classes, int64_t size, int64_t class_stride, int64_t pixel_stride) {
     cv::Mat out = rgb.clone();
     for (int k = 0; k < 3; ++k)
         for (int64_t i = 0; i < size * size; ++i)
-            if (planes[k * size * size + i]) out.at<cv::Vec3b>(static_cast<int>(i / size), static_cast<int>(i % size)) = kClassRgb[k];
+            if (classes[k * class_stride + i * pixel_stride])
+                out.at<cv::Vec3b>(static_cast<int>(i / size), static_cast<int>(i % size)) = kClassRgb[k];
     return out;
 }
 
@@ -48,7 +50,9 @@ int64_t show_predictions(SioNetImpl& model, const ShowOptions& o) {
         const torch::Tensor probs = torch::sigmoid(model.forward(model.normalize(rgb), coeffs)).contiguous();
         const torch::Tensor pred = (probs[0] > o.threshold).to(torch::kUInt8).contiguous();
         const cv::Mat image(static_cast<int>(s), static_cast<int>(s), CV_8UC3, const_cast<uint8_t*>(smp.rgb.data()));
-        const cv::Mat panels[3] = {image.clone(), overlay(image, smp.lanes.data(), s), overlay(image, pred.data_ptr<uint8_t>(), s)};
+        // Sample labels are HWC (as decoded), the network's output is CHW.
+        const cv::Mat panels[3] = {image.clone(), overlay(image, smp.lanes.data(), s, 1, 3),
+                                   overlay(image, pred.data_ptr<uint8_t>(), s, s * s, 1)};
         const int64_t x0 = static_cast<int64_t>(n) % cols * (cell_w + 3 * gap), y0 = static_cast<int64_t>(n) / cols * (s + gap);
         for (int p = 0; p < 3; ++p)
             panels[p].copyTo(canvas(cv::Rect(static_cast<int>(x0 + p * (s + gap)), static_cast<int>(y0), static_cast<int>(s), static_cast<int>(s))));

@@ -81,11 +81,11 @@ nlohmann::json metrics_json(const Metrics& m) {
     }
     return {{"pixel_accuracy", acc}, {"pixel_accuracy_mean", m.pixel_accuracy_mean()}, {"iou", iou},
             {"miou", m.miou()}, {"tolerant_iou", tol}, {"tolerant_miou", m.tolerant_miou()},
-            {"tolerance_px", m.tolerance_px()}, {"positive_fraction", m.positive_fraction()}};
+            {"tolerance_px", m.tolerance_px()}, {"threshold", m.threshold()}, {"positive_fraction", m.positive_fraction()}};
 }
 
 nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOptions& loss, int64_t batch_size,
-                        int64_t tolerance_px, int64_t max_batches) {
+                        int64_t tolerance_px, int64_t max_batches, double threshold = 0.5) {
     const bool was_training = model.is_training();
     model.eval();
     torch::NoGradGuard no_grad;
@@ -93,7 +93,7 @@ nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOption
     lo.batch_size = batch_size;
     lo.shuffle = false;
     BatchLoader loader(data, lo);
-    Metrics metrics(model.config().out_channels(), tolerance_px);
+    Metrics metrics(model.config().out_channels(), tolerance_px, threshold);
     double recon = 0, semantic = 0;
     int64_t batches = 0, tiles = 0;
     while (auto b = loader.next()) {
@@ -131,9 +131,10 @@ std::string options_to_json(const TrainOptions& o) {
 }
 
 std::string evaluate_json(SioNetImpl& model, const std::string& data_dir, const std::string& split,
-                          const LossOptions& loss, int64_t batch_size, int64_t tolerance_px, int64_t max_batches) {
+                          const LossOptions& loss, int64_t batch_size, int64_t tolerance_px, int64_t max_batches,
+                          double threshold) {
     const Dataset data(data_dir, split, model.config().image_size, model.config().road_coefficients);
-    return evaluate(model, data, loss, batch_size, tolerance_px, max_batches).dump();
+    return evaluate(model, data, loss, batch_size, tolerance_px, max_batches, threshold).dump();
 }
 
 TrainResult train(const TrainOptions& o) {

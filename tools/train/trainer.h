@@ -54,6 +54,7 @@ TrainResult train(const TrainOptions& options);
 
 // Evaluates a model on a split (no augmentation): one metrics record as a JSON object text.
 std::string evaluate_json(SioNetImpl& model, const std::string& data_dir, const std::string& split,
-                          const LossOptions& loss, int64_t batch_size, int64_t tolerance_px, int64_t max_batches);
+                          const LossOptions& loss, int64_t batch_size, int64_t tolerance_px, int64_t max_batches,
+                          double threshold = 0.5);
 
 }  // namespace sio_train
