@@ -5,7 +5,7 @@ find_package(EXPAT REQUIRED)
 find_path(OSMIUM_INCLUDE_DIR osmium/version.hpp REQUIRED)
 find_path(PROTOZERO_INCLUDE_DIR protozero/version.hpp REQUIRED)
 sio_library(NAME sio_osm
-  SOURCES reader.cpp tags.cpp graph.cpp
+  SOURCES reader.cpp tags.cpp graph.cpp geojson.cpp
   PUBLIC_LINKS sio_geo
-  PRIVATE_LINKS ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads)
+  PRIVATE_LINKS ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads nlohmann_json::nlohmann_json)
 target_include_directories(sio_osm SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR} ${PROTOZERO_INCLUDE_DIR})

@@ -30,5 +30,6 @@ Runner add_run(CLI::App& app, const Global& global);
 Runner add_eval(CLI::App& app, const Global& global);
 Runner add_demo(CLI::App& app, const Global& global);
 Runner add_bench(CLI::App& app, const Global& global);
+Runner add_debug(CLI::App& app, const Global& global);
 
 }  // namespace sio_cli

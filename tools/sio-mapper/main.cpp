@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
         runners[sub] = add_bench(*sub, global);
     }
     {
+        CLI::App* sub = app.add_subcommand("debug", "A picture of a region's inputs: imagery, roads, tile footprints, road mask");
+        runners[sub] = add_debug(*sub, global);
+    }
+    {
         CLI::App* sub = app.add_subcommand("devices", "List Vulkan devices, the one chosen, and its limits");
         runners[sub] = add_devices(*sub, global);
     }
