@@ -14,6 +14,31 @@
 #include <filesystem>
 #include <random>
 
+namespace {
+
+// Both forwards of the same weights on the same tiles: the engine's probabilities and the largest difference.
+struct Compared {
+    std::vector<float> vk_out;
+    double max_diff = 0.0;
+};
+
+Compared compare_engine_with_libtorch(const engine::model::Weights& w, const engine::model::TileBatch& tiles) {
+    auto model = sio_train::model_from_weights(w);
+    const engine::reference::Tensor torch_out = sio_train::libtorch_forward(*model, tiles);
+    engine::session::SessionOptions so;
+    so.max_batch = static_cast<uint32_t>(tiles.count);
+    engine::session::Session session(sio_test::context(), w, so);
+    Compared c;
+    c.vk_out.resize(session.output_floats(static_cast<uint32_t>(tiles.count)));
+    session.run(tiles, c.vk_out);
+    EXPECT_EQ(c.vk_out.size(), torch_out.data.size());
+    for (size_t i = 0; i < std::min(c.vk_out.size(), torch_out.data.size()); ++i)
+        c.max_diff = std::max(c.max_diff, double(std::abs(c.vk_out[i] - torch_out.data[i])));
+    return c;
+}
+
+}  // namespace
+
 TEST(Parity, EngineOnVulkanMatchesLibTorchWithin1e3) {
     const engine::model::Weights w = engine::model::random_weights(engine::model::lite_config(), 21);
     const int64_t n = 2, s = w.config.image_size;
@@ -22,20 +47,9 @@ TEST(Parity, EngineOnVulkanMatchesLibTorchWithin1e3) {
     for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = (i / 3 / s) % 64 < 32 ? static_cast<uint8_t>(rng() % 256) : 0;
     std::vector<float> coeffs{0.1f, -0.3f, 0.05f, -0.2f, 0.4f, 0.0f};
     const engine::model::TileBatch tiles{n, rgb, coeffs};
-
-    auto model = sio_train::model_from_weights(w);
-    const engine::reference::Tensor torch_out = sio_train::libtorch_forward(*model, tiles);
-
-    engine::session::SessionOptions so;
-    so.max_batch = static_cast<uint32_t>(n);
-    engine::session::Session session(sio_test::context(), w, so);
-    std::vector<float> vk_out(session.output_floats(static_cast<uint32_t>(n)));
-    session.run(tiles, vk_out);
-    ASSERT_EQ(vk_out.size(), torch_out.data.size());
-    double max_diff = 0.0;
-    for (size_t i = 0; i < vk_out.size(); ++i) max_diff = std::max(max_diff, double(std::abs(vk_out[i] - torch_out.data[i])));
-    std::printf("[ info ] max |vulkan - libtorch| = %.3g over %zu probabilities\n", max_diff, vk_out.size());
-    EXPECT_LE(max_diff, 1e-3);
+    const Compared c = compare_engine_with_libtorch(w, tiles);
+    std::printf("[ info ] max |vulkan - libtorch| = %.3g over %zu probabilities\n", c.max_diff, c.vk_out.size());
+    EXPECT_LE(c.max_diff, 1e-3);
 }
 
 // The shipped model (models/sio-lite.safetensors) on rendered tiles of a procedural town: the weights users run.
@@ -71,20 +85,11 @@ TEST(Parity, ShippedModelOnRenderedTilesMatchesLibTorchWithin1e3) {
     }
     ASSERT_EQ(rgb.size(), size_t(n * s * s * 3));
     const engine::model::TileBatch tiles{n, rgb, coeffs};
-    auto model = sio_train::model_from_weights(w);
-    const engine::reference::Tensor torch_out = sio_train::libtorch_forward(*model, tiles);
-    engine::session::SessionOptions so;
-    so.max_batch = static_cast<uint32_t>(n);
-    engine::session::Session session(sio_test::context(), w, so);
-    std::vector<float> vk_out(session.output_floats(static_cast<uint32_t>(n)));
-    session.run(tiles, vk_out);
-    ASSERT_EQ(vk_out.size(), torch_out.data.size());
-    double max_diff = 0.0;
+    const Compared c = compare_engine_with_libtorch(w, tiles);
+    const std::vector<float>& vk_out = c.vk_out;
+    const double max_diff = c.max_diff;
     size_t lane_px = 0;
-    for (size_t i = 0; i < vk_out.size(); ++i) {
-        max_diff = std::max(max_diff, double(std::abs(vk_out[i] - torch_out.data[i])));
-        lane_px += vk_out[i] > 0.5f;
-    }
+    for (const float p : vk_out) lane_px += p > 0.5f;
     std::printf("[ info ] shipped model: max |vulkan - libtorch| = %.3g; %zu of %zu probabilities > 0.5\n", max_diff,
                 lane_px, vk_out.size());
     EXPECT_LE(max_diff, 1e-3);
