@@ -144,7 +144,7 @@ std::vector<Boundary> derive_boundaries(const LaneGraph& graph, const BoundaryDe
                     const double t = ray_hit(s.p, u, o, opt.min_gap_m, opt.max_gap_m);
                     if (t < best_t) best_t = t, best = &o;
                 });
-                int key = -1;
+                int key = opt.outer_edges ? -1 : -3;
                 BoundaryType type = BoundaryType::kWhiteSolid;
                 Eigen::Vector2d q = s.p + opt.outer_half_width_m * u;
                 if (best != nullptr) {

@@ -56,6 +56,9 @@ struct BoundaryDerivation {
     double max_angle_deg = 30.0;       // a neighbour must run (anti)parallel within this angle
     double outer_half_width_m = 1.75;  // an outer edge lies half a lane (3.5 m) beside the centre line
     double min_length_m = 1.0;         // shorter boundary runs are dropped (noise at lane ends)
+    // The outer edge of the outermost lane, labelled white solid: where the road has only a kerb (parking lanes,
+    // most downtown streets) nothing is painted there, so training sets may leave them out (docs/MODEL.md).
+    bool outer_edges = true;
 };
 
 // The derived boundaries in the graph's frame: white broken / double yellow / white solid; links give none.

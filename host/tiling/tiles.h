@@ -18,8 +18,9 @@ enum class Orientation {
 };
 
 struct TilingConfig {
-    // Distance between tile centres along a road. Provisional: 8 m gives every road point 8 tiles of 64 m; the
-    // paper used a tile at every 1 m road point. To be chosen by measuring map quality against tile count.
+    // Distance between tile centres along a road. 8 m, chosen by measurement (docs/benchmarks/tiling.md "Tile
+    // stride along roads"): on oracle lane images map quality is flat from 1 m (the paper's) to 16 m; 8 m costs 13 %
+    // of the paper's tiles and still gives every road point ~8 views for the mapper to average network errors.
     double stride_m = 8.0;
     Orientation orientation = Orientation::kRoadAligned;
     // The road heading at a centre is the direction of the chord from s - w to s + w (clamped to the road),

@@ -25,7 +25,8 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map) {
     return s;
 }
 
-DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path, double gsd) {
+DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path, double gsd,
+                                       const hdmap::BoundaryDerivation& derivation) {
     const hdmap::AerialLanesTile tile = hdmap::read_aerial_lanes(lanes_json_path);
     // sat_N_lanes.json sits beside sat_N.jpg.
     std::string image_path = lanes_json_path;
@@ -37,7 +38,7 @@ DatasetSource source_from_aerial_lanes(const std::string& name, const std::strin
     if (bgr.cols != tile.width_px || bgr.rows != tile.height_px)
         throw Error(image_path + ": image is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", " +
                     lanes_json_path + " says " + std::to_string(tile.width_px) + "x" + std::to_string(tile.height_px));
-    DatasetSource s = source_from_map(name, hdmap::aerial_lanes_map(tile));
+    DatasetSource s = source_from_map(name, hdmap::aerial_lanes_map(tile, derivation));
     // Resample once to the dataset's GSD (area averaging, corner-aligned: continuous coordinates scale by f).
     const double f = tile.m_per_px / gsd;
     cv::Mat small;

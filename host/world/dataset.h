@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "host/hdmap/aerial_lanes.h"
 #include "host/hdmap/map.h"
 #include "host/tiling/raster.h"
 #include "host/world/osm_sim.h"
@@ -63,7 +64,7 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map);
 // labels (hdmap::aerial_lanes_map), roads from its lane centre lines, the image resampled to gsd_m_per_px.
 // Throws hdmap::Error / Error naming the file.
 DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path,
-                                       double gsd_m_per_px = 0.25);
+                                       double gsd_m_per_px = 0.25, const hdmap::BoundaryDerivation& derivation = {});
 
 // Every source may be held out (a validation-only dataset); then all samples go to "val".
 DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& config,

@@ -36,7 +36,7 @@ int run(const RunConfig& c, const std::vector<double>& bbox) {
 Runner add_run(CLI::App& app, const Global& global) {
     auto cfg = std::make_shared<RunConfig>();
     auto bbox = std::make_shared<std::vector<double>>();
-    app.add_option("--osm", cfg->osm, "OpenStreetMap roads (.osm, .osm.pbf, .osm.bz2)")->required();
+    app.add_option("--osm", cfg->osm, "roads: OpenStreetMap (.osm, .osm.pbf, .osm.bz2) or GeoJSON (.geojson, e.g. SpaceNet road labels)")->required();
     app.add_option("--imagery", cfg->imagery, "GeoTIFF, slippy-tile folder z/x/y, or an image with a world file");
     app.add_option("--imagery-crs", cfg->imagery_crs, "CRS of a world file (EPSG code or PROJ string)");
     app.add_flag("--aerial-lanes", cfg->aerial_lanes, "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");

@@ -7,6 +7,7 @@
 #include "report.h"
 #include "host/hdmap/io.h"
 #include "host/mapper/mapper.h"
+#include "host/osm/geojson.h"
 #include "host/osm/osm.h"
 #include "host/tiling/raster.h"
 #include "host/tiling/tiles.h"
@@ -123,7 +124,7 @@ RunResult run_pipeline(const RunConfig& c) {
     if (c.bbox) ro.bbox = host::osm::BBox{(*c.bbox)[1], (*c.bbox)[0], (*c.bbox)[3], (*c.bbox)[2]};
     host::osm::RoadSet roads;
     try {
-        roads = host::osm::read_roads(c.osm, ro);
+        roads = host::osm::read_any_roads(c.osm, ro);
     } catch (const host::osm::Error& e) {
         throw InputError(e.what());
     }

@@ -18,7 +18,7 @@
 namespace sio_cli {
 
 struct RunConfig {
-    std::string osm;                 // .osm, .osm.pbf, .osm.bz2
+    std::string osm;                 // .osm, .osm.pbf, .osm.bz2, or GeoJSON roads (.geojson)
     std::string imagery;             // GeoTIFF, slippy-tile folder, or an image with a world file
     std::string imagery_crs = "EPSG:4326";  // CRS of a world file
     bool aerial_lanes = false;       // imagery is an aerial-lanes tile, georeferenced by its *_lanes.json

@@ -19,6 +19,7 @@ struct DatasetArgs {
     double town_km = 1.5, val_share = 0.15, aerial_share = -1.0, shift_max_px = 3.0;
     std::vector<std::string> maps, val, aerial;
     bool keep_outside = false;
+    std::string aerial_edges = "solid";
 };
 
 void run(const DatasetArgs& a) {
@@ -27,8 +28,11 @@ void run(const DatasetArgs& a) {
     for (const std::string& name : a.maps)
         for (const host::world::NamedMap& m : host::world::named_maps(name, a.data_dir + "/hdmaps"))
             sources.push_back(host::world::source_from_map(m.name, host::world::load_hd_map(m.path)));
+    host::hdmap::BoundaryDerivation derivation;
+    derivation.outer_edges = a.aerial_edges == "solid";
     for (const std::string& name : a.aerial)
-        sources.push_back(host::world::source_from_aerial_lanes(name, a.data_dir + "/aerial-lanes/" + name + "_lanes.json"));
+        sources.push_back(host::world::source_from_aerial_lanes(name, a.data_dir + "/aerial-lanes/" + name + "_lanes.json",
+                                                                0.25, derivation));
     for (int k = 0; k < a.towns; ++k) {
         host::world::TownConfig tc;
         tc.seed = host::world::hash_seed(a.seed, {501, static_cast<std::uint64_t>(k)});
@@ -77,6 +81,9 @@ void add_dataset(CLI::App& app) {
     c->add_option("--seed", a->seed, "seed");
     c->add_option("--maps", a->maps, "real HD maps: karlsruhe, argoverse, argoverse-PIT|ATX|MIA, apollo, opendrive")->delimiter(',');
     c->add_option("--aerial", a->aerial, "real aerial-lanes tiles: sat_1, sat_2, ... (data-dir/aerial-lanes)")->delimiter(',');
+    c->add_option("--aerial-outer-edges", a->aerial_edges,
+                  "outer lane edges of --aerial tiles: solid (labelled white solid) or none (not labelled: kerbs)")
+        ->check(CLI::IsMember({"solid", "none"}));
     c->add_option("--aerial-share", a->aerial_share, "share of the samples cut from --aerial tiles (default: by road length)");
     c->add_option("--shift-max-px", a->shift_max_px, "misregistration of rendered images against their labels: up to this many pixels");
     c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");

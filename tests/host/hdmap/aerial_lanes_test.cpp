@@ -60,6 +60,23 @@ TEST(AerialLanes, TwoLaneOneWayRoadGetsABrokenLineBetweenAndSolidEdges) {
     expect_at_y(bs, BT::kWhiteSolid, {-1.75, 5.25});
 }
 
+TEST(AerialLanes, OuterEdgesCanBeLeftOut) {
+    hm::LaneGraph g;
+    add_lane(g, {0, 0}, {100, 0});
+    add_lane(g, {0, 3.5}, {100, 3.5});
+    add_lane(g, {100, 7.0}, {0, 7.0});  // westbound beside them
+    hm::BoundaryDerivation opt;
+    opt.outer_edges = false;
+    const auto bs = hm::derive_boundaries(g, opt);
+    const Summary s = summarize(bs);
+    EXPECT_EQ(s.count.count(BT::kWhiteSolid), 0u);
+    EXPECT_EQ(s.count.at(BT::kWhiteBroken), 1);
+    EXPECT_EQ(s.count.at(BT::kDoubleYellow), 1);
+    expect_at_y(bs, BT::kWhiteBroken, {1.75});
+    expect_at_y(bs, BT::kDoubleYellow, {5.25});
+    EXPECT_EQ(summarize(hm::derive_boundaries(g)).count.at(BT::kWhiteSolid), 2);  // the default keeps them
+}
+
 TEST(AerialLanes, TwoWayRoadGetsYellowBetweenOppositeDirections) {
     hm::LaneGraph g;
     add_lane(g, {0, 0}, {100, 0});      // eastbound
