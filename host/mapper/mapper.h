@@ -22,7 +22,7 @@ namespace host::mapper {
 
 struct MapperConfig {
     float threshold = 0.5f;         // a pixel is a lane point when its best class probability reaches this
-    double cluster_eps_m = 1.5;     // paper: DB(P, 6, 10), units unstated
+    double cluster_eps_m = 0.5;     // paper: DB(P, 6, 10), units unstated; docs/design/mapper.md
     int cluster_min_pts = 6;
     double graph_eps_m = 1.25;      // paper: DB(P_i, 4, 5): read as 5 px of 0.25 m
     int graph_min_pts = 4;

@@ -169,4 +169,21 @@ hdmap::LaneGraph lane_graph_of(const hdmap::Map& map) {
     return g;
 }
 
+hdmap::LaneGraph lone_line_graph(const hdmap::Map& map) {
+    std::vector<bool> bounds_a_lane(map.boundaries.size(), false);
+    for (const hdmap::Lane& lane : map.lanes)
+        for (const std::vector<int>* side : {&lane.left, &lane.right})
+            for (int b : *side)
+                if (b >= 0 && static_cast<std::size_t>(b) < map.boundaries.size()) bounds_a_lane[static_cast<std::size_t>(b)] = true;
+    hdmap::LaneGraph g;
+    for (std::size_t b = 0; b < map.boundaries.size(); ++b) {
+        const hdmap::Boundary& line = map.boundaries[b];
+        if (bounds_a_lane[b] || !line.lane_class() || line.points_local.size() < 2) continue;
+        const int first = static_cast<int>(g.nodes_m.size());
+        for (const auto& p : line.points_local) g.nodes_m.push_back(p);
+        for (int k = first; k + 1 < static_cast<int>(g.nodes_m.size()); ++k) g.edges.push_back({k, k + 1, false});
+    }
+    return g;
+}
+
 }  // namespace host::world

@@ -27,4 +27,10 @@ std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph,
 // The lane graph of an HD map (lane centre lines; successors joined; junction lanes as links).
 hdmap::LaneGraph lane_graph_of(const hdmap::Map& map);
 
+// The painted boundaries that bound no lane (Lanelet2 maps draw whole junctions that way: 1.3 km of Karlsruhe's
+// 4.1 km of lines), each as one chain of "way" edges in its own drawing direction, so that roads_from_lane_graph
+// puts a road where such lines run side by side, as OSM would map one there. Used by `sio-world osm-prior`;
+// training datasets keep the lanes-only prior they were written with.
+hdmap::LaneGraph lone_line_graph(const hdmap::Map& map);
+
 }  // namespace host::world

@@ -41,6 +41,10 @@ expect "unwritable output" 3 "cannot create the output folder" -- "$bin" run --o
 expect "oracle without truth" 3 "--oracle needs --ground-truth" -- "$bin" run --osm "$osm" --oracle --out "$tmp/o8"
 gone "oracle without truth" "$tmp/o8"
 expect "bad bbox" 3 "--bbox" -- "$bin" run --osm "$osm" --bbox 1,1,0,0 --oracle --ground-truth "$gt" --out "$tmp/o9"
+expect "unknown mapper key" 3 "--mapper nonsense=1: unknown key" -- "$bin" run --osm "$osm" --oracle --ground-truth "$gt" --mapper nonsense=1 --out "$tmp/o11"
+gone "unknown mapper key" "$tmp/o11"
+expect "bad mapper value" 3 "--mapper cluster_eps_m=abc: expected key=value" -- "$bin" run --osm "$osm" --oracle --ground-truth "$gt" --mapper cluster_eps_m=abc --out "$tmp/o12"
+expect "non-integer minPts" 3 "cluster_min_pts=2.5: unknown key or not an integer" -- "$bin" run --osm "$osm" --oracle --ground-truth "$gt" --mapper cluster_min_pts=2.5 --out "$tmp/o13"
 expect "eval missing truth" 3 "/nonexistent.geojson" -- "$bin" eval "$gt" /nonexistent.geojson
 expect "eval unknown format" 3 "unknown HD map format" -- "$bin" eval "$gt" "$tmp/bad.safetensors"
 lines=$("$bin" run --osm /nonexistent.osm --imagery "$tif" --weights w --out "$tmp/o10" 2>&1 | wc -l)

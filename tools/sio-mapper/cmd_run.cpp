@@ -49,6 +49,9 @@ Runner add_run(CLI::App& app, const Global& global) {
     app.add_option("--stride", cfg->stride_m, "Metres between tile centres along a road")->check(CLI::Range(0.5, 64.0));
     app.add_flag("--north-up", cfg->north_up, "North-up tiles instead of road-aligned ones");
     app.add_option("--threshold", cfg->threshold, "Lane probability threshold")->check(CLI::Range(0.0, 1.0));
+    app.add_option("--mapper", cfg->mapper_settings,
+                   "Mapper setting key=value, repeatable (cluster_eps_m, graph_eps_m, join_m, ...: docs/design/mapper.md); "
+                   "re-running a finished --out folder re-maps its lane images");
     return [cfg, bbox, &global] {
         cfg->device = global.device;
         cfg->validation = global.validation;

@@ -16,7 +16,9 @@
 
 #include <chrono>
 #include <cstring>
+#include <cmath>
 #include <filesystem>
+#include <map>
 
 namespace sio_cli {
 namespace fs = std::filesystem;
@@ -38,7 +40,11 @@ json fingerprint(const RunConfig& c) {
         if (p.empty()) return nullptr;
         std::error_code ec;
         const auto size = fs::is_directory(p, ec) ? 0 : fs::file_size(p, ec);
-        return {{"path", fs::absolute(p).string()}, {"bytes", ec ? 0 : size}};
+        const uintmax_t bytes = ec ? 0 : size;
+        // Canonical, so that ../shared/x and /work/shared/x name the same input.
+        std::error_code ec_path;
+        const fs::path canonical = fs::weakly_canonical(fs::absolute(p), ec_path);
+        return {{"path", (ec_path ? fs::absolute(p) : canonical).string()}, {"bytes", bytes}};
     };
     json bbox = nullptr;
     if (c.bbox) bbox = {(*c.bbox)[0], (*c.bbox)[1], (*c.bbox)[2], (*c.bbox)[3]};
@@ -111,8 +117,38 @@ host::hdmap::BoundaryType boundary_type(int lane_class) {
 
 }  // namespace
 
+void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& m) {
+    const std::map<std::string, double*> reals = {
+        {"cluster_eps_m", &m.cluster_eps_m}, {"graph_eps_m", &m.graph_eps_m},   {"vertex_merge_m", &m.vertex_merge_m},
+        {"cover_m", &m.cover_m},             {"branch_eps_m", &m.branch_eps_m}, {"min_lane_length_m", &m.min_lane_length_m},
+        {"join_m", &m.join_m},               {"join_angle_rad", &m.join_angle_rad}};
+    const std::map<std::string, int*> ints = {{"cluster_min_pts", &m.cluster_min_pts},
+                                              {"graph_min_pts", &m.graph_min_pts},
+                                              {"max_branch_rounds", &m.max_branch_rounds},
+                                              {"min_lane_points", &m.min_lane_points}};
+    for (const std::string& kv : settings) {
+        const size_t eq = kv.find('=');
+        const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0)
+            throw InputError("--mapper " + kv + ": expected key=value with a number >= 0");
+        if (auto r = reals.find(key); r != reals.end()) *r->second = v;
+        else if (auto i = ints.find(key); i != ints.end() && v == std::floor(v)) *i->second = static_cast<int>(v);
+        else {
+            std::string known;
+            for (const auto& [k, _] : reals) known += " " + k;
+            for (const auto& [k, _] : ints) known += " " + k;
+            throw InputError("--mapper " + kv + ": unknown key or not an integer (keys:" + known + ")");
+        }
+    }
+}
+
 RunResult run_pipeline(const RunConfig& c) {
     RunResult result;
+    host::mapper::MapperConfig mc;
+    mc.threshold = c.threshold;
+    apply_mapper_settings(c.mapper_settings, mc);
     if (c.osm.empty()) throw InputError("no OSM file given (--osm)");
     if (c.imagery.empty() && !c.oracle) throw InputError("no imagery given (--imagery)");
     if (c.oracle && c.ground_truth.empty()) throw InputError("--oracle needs --ground-truth");
@@ -252,8 +288,6 @@ RunResult run_pipeline(const RunConfig& c) {
             images.push_back(std::move(li));
         }
     }
-    host::mapper::MapperConfig mc;
-    mc.threshold = c.threshold;
     const auto lanes = host::mapper::build_map(images, mc);
     host::hdmap::Map map;
     map.crs = frame.crs();

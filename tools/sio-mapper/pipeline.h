@@ -9,6 +9,7 @@
 //   lanes/b%06d.bin     lane images of one batch of tiles (uint8 probabilities), written atomically
 //   map.geojson, map.osm, timings.json, report.md (+ pictures)
 #include "host/geo/geo.h"
+#include "host/mapper/mapper.h"
 
 #include <array>
 #include <optional>
@@ -31,6 +32,10 @@ struct RunConfig {
     double stride_m = 8.0;
     bool north_up = false;
     float threshold = 0.5f;
+    // Mapper settings as "key=value" (host::mapper::MapperConfig field names, e.g. cluster_eps_m=1.0). Like the
+    // threshold they act on the lane images only, so they are no part of the run's fingerprint: a finished run
+    // folder re-maps its saved lane images with new settings.
+    std::vector<std::string> mapper_settings;
     std::string device;              // Vulkan device choice
     bool validation = false;
     bool verbose = false;
@@ -48,6 +53,9 @@ struct RunResult {
     std::vector<StageTime> stages;
     bool interrupted = false;
 };
+
+// Applies "key=value" settings to a mapper config; InputError naming the setting for an unknown key or a bad value.
+void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& config);
 
 // Throws InputError (files.h) for bad input, std::runtime_error for other failures.
 RunResult run_pipeline(const RunConfig& config);

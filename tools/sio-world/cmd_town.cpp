@@ -37,12 +37,17 @@ struct PriorArgs {
     std::string lanes, map, out;
     std::uint64_t seed = 1;
     double offset_min = 0.5, offset_max = 3.0;
+    bool lone_lines = true;
 };
 
 // An HD map of any format: roads from its lanes' centre lines, written through the map's own frame.
 void run_map_prior(const PriorArgs& a) {
     const host::hdmap::Map map = host::world::load_hd_map(a.map);
-    const auto roads = host::world::roads_from_lane_graph(host::world::lane_graph_of(map));
+    auto roads = host::world::roads_from_lane_graph(host::world::lane_graph_of(map));
+    const std::size_t from_lanes = roads.size();
+    if (a.lone_lines) {
+        for (auto& r : host::world::roads_from_lane_graph(host::world::lone_line_graph(map))) roads.push_back(std::move(r));
+    }
     host::world::OsmErrorConfig cfg;
     cfg.seed = a.seed;
     cfg.offset_min_m = a.offset_min;
@@ -54,7 +59,8 @@ void run_map_prior(const PriorArgs& a) {
         "SIMULATED OpenStreetMap for " + a.map + ": road centre lines derived from the map's lane centre lines with "
         "simulated mapping error (sio-world osm-prior); not real OSM data",
         a.out);
-    std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads\n";
+    std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads (" << from_lanes
+              << " from lane centre lines, " << roads.size() - from_lanes << " from painted lines that bound no lane)\n";
 }
 
 void run_prior(const PriorArgs& a) {
@@ -99,6 +105,8 @@ void add_osm_prior(CLI::App& app) {
     c->add_option("--seed", a->seed, "seed of the simulated error");
     c->add_option("--offset-min", a->offset_min, "smallest node displacement (m)");
     c->add_option("--offset-max", a->offset_max, "largest node displacement (m)");
+    c->add_flag("!--lanes-only", a->lone_lines,
+                "with --map: roads from lane centre lines only (by default painted lines that bound no lane add roads too)");
     c->add_option("--out", a->out, "output .osm")->required();
     c->callback([a] { run_prior(*a); });
 }

@@ -113,6 +113,35 @@ TEST(LaneRoads, TwoWayAndOneWayRoadsFromLaneGraphs) {
     }
 }
 
+TEST(LaneRoads, PaintedLinesThatBoundNoLaneGiveARoad) {
+    // One lane between two solid lines, plus three lines of a junction drawn without lanes (Lanelet2 style):
+    // two painted lines 3.5 m apart and a kerb beside them.
+    host::hdmap::Map map;
+    const auto line = [&](double y, host::hdmap::BoundaryType t, double x0, double x1) {
+        host::hdmap::Boundary b;
+        b.type = t;
+        for (double x = x0; x <= x1 + 1e-9; x += 5) b.points_local.emplace_back(x, y);
+        map.boundaries.push_back(b);
+        return static_cast<int>(map.boundaries.size()) - 1;
+    };
+    using BT = host::hdmap::BoundaryType;
+    host::hdmap::Lane lane;
+    lane.left = {line(1.75, BT::kWhiteSolid, 0, 100)};
+    lane.right = {line(-1.75, BT::kWhiteSolid, 0, 100)};
+    map.lanes.push_back(lane);
+    line(200, BT::kWhiteBroken, 0, 60);
+    line(203.5, BT::kWhiteBroken, 0, 60);
+    line(207, BT::kCurb, 0, 60);
+    const host::hdmap::LaneGraph g = lone_line_graph(map);
+    ASSERT_EQ(g.nodes_m.size(), 26u);  // the two painted junction lines, 13 points each; not the lane's, not the kerb
+    for (const auto& p : g.nodes_m) EXPECT_TRUE(p.y() == 200 || p.y() == 203.5) << p.transpose();
+    EXPECT_EQ(g.edges.size(), 24u);
+    const auto roads = roads_from_lane_graph(g);
+    ASSERT_EQ(roads.size(), 1u);  // one road between the two lines, as OSM would map it
+    EXPECT_EQ(roads[0].lanes(), 2);
+    for (const auto& p : roads[0].centre_local) EXPECT_NEAR(p.y(), 201.75, 1e-6);
+}
+
 TEST(LaneRoads, TownLaneGraphGivesRoadsNearTheTruth) {
     const Town& town = world_test::small_town();
     const auto roads = roads_from_lane_graph(lane_graph_of(town.map));
