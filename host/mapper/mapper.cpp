@@ -146,7 +146,7 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road
     return lanes;
 }
 
-std::vector<MappedLane> build_map(std::span<const LaneImage> images, const MapperConfig& cfg) {
+std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const MapperConfig& cfg) {
     std::map<int64_t, std::vector<int32_t>> by_road;
     for (size_t i = 0; i < images.size(); ++i) by_road[images[i].road_id].push_back(static_cast<int32_t>(i));
     std::vector<MappedLane> lanes;
@@ -156,7 +156,11 @@ std::vector<MappedLane> build_map(std::span<const LaneImage> images, const Mappe
         std::vector<MappedLane> l = map_road(pts, road, cfg);
         lanes.insert(lanes.end(), std::make_move_iterator(l.begin()), std::make_move_iterator(l.end()));
     }
-    return join_lanes(std::move(lanes), cfg);
+    return lanes;
+}
+
+std::vector<MappedLane> build_map(std::span<const LaneImage> images, const MapperConfig& cfg) {
+    return join_lanes(map_roads(images, cfg), cfg);
 }
 
 }  // namespace host::mapper

@@ -47,8 +47,13 @@ struct MappedLane {
     size_t n_points = 0;                        // lane points that support it
 };
 
-// The whole mapper over lane images of any number of roads (grouped by LaneImage::road_id).
+// The whole mapper over lane images of any number of roads (grouped by LaneImage::road_id):
+// join_lanes(map_roads(images)).
 std::vector<MappedLane> build_map(std::span<const LaneImage> images, const MapperConfig& config = {});
+
+// Every road's lanes, roads in increasing road_id, not yet joined. Roads are independent, so the lanes of a
+// set of roads mapped in parts (shards), concatenated in road_id order and joined, equal build_map's.
+std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const MapperConfig& config = {});
 
 // One road's lanes from its points (all from images of that road; LanePoint::image indexes the images).
 std::vector<MappedLane> map_road(const std::vector<LanePoint>& points, int64_t road_id, const MapperConfig& config);

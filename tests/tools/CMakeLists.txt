@@ -2,6 +2,7 @@
 add_test(NAME cli_devices COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_devices_test.sh" "$<TARGET_FILE:sio-mapper>")
 add_test(NAME cli_run_bad_input COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_run_test.sh" "$<TARGET_FILE:sio-mapper>" "${SIO_SHARED_DIR}")
 add_test(NAME cli_geojson_inputs COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_inputs_test.sh" "$<TARGET_FILE:sio-mapper>" "${SIO_SHARED_DIR}")
+add_test(NAME cli_shards COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_shard_test.sh" "$<TARGET_FILE:sio-mapper>")
 add_executable(make_random_weights make_random_weights.cpp)
 target_link_libraries(make_random_weights PRIVATE sio_warnings sio_model_spec)
 add_test(NAME cli_demo_and_resume COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh" "$<TARGET_FILE:sio-mapper>" "$<TARGET_FILE:make_random_weights>")

@@ -10,8 +10,9 @@
 namespace sio_cli {
 namespace {
 
-int run(const RunConfig& c, const std::vector<double>& bbox) {
+int run(const RunConfig& c, const std::vector<double>& bbox, const std::string& shard) {
     RunConfig cfg = c;
+    if (!shard.empty()) cfg.shard = parse_shard(shard);
     if (!bbox.empty()) {
         if (bbox.size() != 4 || bbox[0] >= bbox[2] || bbox[1] >= bbox[3])
             throw InputError("--bbox needs min_lon,min_lat,max_lon,max_lat with min < max");
@@ -31,7 +32,27 @@ int run(const RunConfig& c, const std::vector<double>& bbox) {
     return kOk;
 }
 
+int merge(const std::vector<std::string>& dirs, const std::string& out) {
+    const RunConfig cfg = merge_config(read_shard_set(dirs), dirs, out);
+    install_interrupt_handler();
+    const RunResult r = run_pipeline(cfg);
+    for (const auto& s : r.stages) std::fprintf(stderr, "  %-12s %8.2f s  (%zu items)\n", s.stage.c_str(), s.seconds, s.items);
+    std::printf("merged %zu shards: roads %zu, tiles %zu (%zu without imagery), lanes %zu, %.1f km of lane lines\n",
+                dirs.size(), r.roads, r.tiles, r.tiles_without_imagery, r.lanes, r.lane_length_m / 1000.0);
+    std::printf("map: %s/map.geojson, %s/map.osm\n", out.c_str(), out.c_str());
+    return kOk;
+}
+
 }  // namespace
+
+Runner add_merge(CLI::App& app, const Global&) {
+    auto dirs = std::make_shared<std::vector<std::string>>();
+    auto out = std::make_shared<std::string>();
+    app.add_option("shards", *dirs, "The folders of every shard of one run (run --shard K/N, K = 1..N)")->required();
+    app.add_option("--out", *out, "Output folder of the merged map, report and metrics")->required();
+    app.footer("The shards' inputs (OSM, imagery, ground truth) are read again from the paths in their run.json.");
+    return [dirs, out] { return merge(*dirs, *out); };
+}
 
 Runner add_run(CLI::App& app, const Global& global) {
     auto cfg = std::make_shared<RunConfig>();
@@ -52,10 +73,14 @@ Runner add_run(CLI::App& app, const Global& global) {
     app.add_option("--mapper", cfg->mapper_settings,
                    "Mapper setting key=value, repeatable (cluster_eps_m, graph_eps_m, join_m, ...: docs/design/mapper.md); "
                    "re-running a finished --out folder re-maps its lane images");
-    return [cfg, bbox, &global] {
+    auto shard = std::make_shared<std::string>();
+    app.add_option("--shard", *shard,
+                   "Map only shard K of N (K/N, 1 <= K <= N): the region's roads cut west to east into N parts of equal "
+                   "length; `sio-mapper merge` joins the shard folders");
+    return [cfg, bbox, shard, &global] {
         cfg->device = global.device;
         cfg->validation = global.validation;
-        return run(*cfg, *bbox);
+        return run(*cfg, *bbox, *shard);
     };
 }
 

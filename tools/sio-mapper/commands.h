@@ -27,6 +27,7 @@ using Runner = std::function<int()>;
 
 Runner add_devices(CLI::App& app, const Global& global);
 Runner add_run(CLI::App& app, const Global& global);
+Runner add_merge(CLI::App& app, const Global& global);
 Runner add_eval(CLI::App& app, const Global& global);
 Runner add_demo(CLI::App& app, const Global& global);
 Runner add_bench(CLI::App& app, const Global& global);

@@ -41,6 +41,10 @@ int main(int argc, char** argv) {
         runners[sub] = add_run(*sub, global);
     }
     {
+        CLI::App* sub = app.add_subcommand("merge", "Merge the shard folders of a region (run --shard K/N) into one map and report");
+        runners[sub] = add_merge(*sub, global);
+    }
+    {
         CLI::App* sub = app.add_subcommand("eval", "A map against a ground truth: C_m, A_m(theta), D_v, Chamfer P/R/F1, type accuracy");
         runners[sub] = add_eval(*sub, global);
     }

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <algorithm>
 
 namespace sio_cli {
 namespace fs = std::filesystem;
@@ -52,6 +53,17 @@ json fingerprint(const RunConfig& c) {
             {"aerial_lanes", c.aerial_lanes}, {"bbox", bbox},                  {"weights", file_id(c.weights)},
             {"ground_truth", file_id(c.ground_truth)}, {"oracle", c.oracle},  {"batch", c.batch},
             {"stride_m", c.stride_m},         {"north_up", c.north_up}};
+}
+
+json fingerprint_of(const RunConfig& c) {
+    json fp = fingerprint(c);
+    if (c.shard.active()) fp["shard"] = {c.shard.index, c.shard.count};
+    if (!c.merge_shards.empty()) {
+        json from = json::array();
+        for (const auto& d : c.merge_shards) from.push_back(fs::weakly_canonical(fs::absolute(d)).string());
+        fp["merged_from"] = from;
+    }
+    return fp;
 }
 
 // One batch file: magic, tile count, then per tile its index, a has-imagery flag and, if set, 3 x 256 x 256 bytes.
@@ -144,6 +156,28 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
     }
 }
 
+RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs, const std::string& out) {
+    const json& fp = set.fingerprint;
+    const auto path = [&](const char* key) { return fp.value(key, json()).is_object() ? fp[key].value("path", "") : std::string(); };
+    RunConfig c;
+    c.osm = path("osm");
+    c.imagery = path("imagery");
+    c.weights = path("weights");
+    c.ground_truth = path("ground_truth");
+    c.imagery_crs = fp.value("imagery_crs", c.imagery_crs);
+    c.aerial_lanes = fp.value("aerial_lanes", false);
+    c.oracle = fp.value("oracle", false);
+    c.batch = fp.value("batch", c.batch);
+    c.stride_m = fp.value("stride_m", c.stride_m);
+    c.north_up = fp.value("north_up", false);
+    if (fp.value("bbox", json()).is_array()) c.bbox = fp["bbox"].get<std::array<double, 4>>();
+    c.threshold = set.mapping.value("threshold", c.threshold);
+    c.mapper_settings = set.mapping.value("mapper_settings", std::vector<std::string>{});
+    c.merge_shards = dirs;
+    c.out = out;
+    return c;
+}
+
 RunResult run_pipeline(const RunConfig& c) {
     RunResult result;
     host::mapper::MapperConfig mc;
@@ -152,7 +186,11 @@ RunResult run_pipeline(const RunConfig& c) {
     if (c.osm.empty()) throw InputError("no OSM file given (--osm)");
     if (c.imagery.empty() && !c.oracle) throw InputError("no imagery given (--imagery)");
     if (c.oracle && c.ground_truth.empty()) throw InputError("--oracle needs --ground-truth");
-    if (!c.oracle && c.weights.empty()) throw InputError("no weights given (--weights) and no shipped model (models/sio-lite.safetensors)");
+    const bool merging = !c.merge_shards.empty();
+    if (!c.oracle && c.weights.empty() && !merging)
+        throw InputError("no weights given (--weights) and no shipped model (models/sio-lite.safetensors)");
+    std::optional<ShardSet> shards;
+    if (merging) shards = read_shard_set(c.merge_shards);
     if (c.batch == 0) throw InputError("--batch must be at least 1");
     // Stage 1: roads and tiles.
     Timer t_prep;
@@ -174,8 +212,17 @@ RunResult run_pipeline(const RunConfig& c) {
     host::tiling::TilingConfig tc;
     tc.stride_m = c.stride_m;
     tc.orientation = c.north_up ? host::tiling::Orientation::kNorthUp : host::tiling::Orientation::kRoadAligned;
-    const std::vector<host::tiling::TileSpec> tiles = host::tiling::place_tiles(net, tc);
+    std::vector<host::tiling::TileSpec> tiles = host::tiling::place_tiles(net, tc);
     result.roads = net.roads.size();
+    if (c.shard.active()) {
+        // The region's roads, frame and tiles; this shard keeps the tiles of its own roads.
+        const std::vector<int> shard = shard_of_roads(net, c.shard.count);
+        std::erase_if(tiles, [&](const host::tiling::TileSpec& t) { return shard[t.road] != c.shard.index; });
+        result.roads = static_cast<size_t>(std::count(shard.begin(), shard.end(), c.shard.index));
+        if (tiles.empty())
+            throw InputError("--shard " + std::to_string(c.shard.index + 1) + "/" + std::to_string(c.shard.count) +
+                             ": no roads of " + c.osm + " fall into this shard; use fewer shards");
+    }
     result.tiles = tiles.size();
     if (tiles.empty()) throw InputError(c.osm + ": no tiles: the region has no roads to map");
     result.stages.push_back({"prepare", t_prep.seconds(), tiles.size()});
@@ -192,15 +239,18 @@ RunResult run_pipeline(const RunConfig& c) {
                              std::to_string(lon1) + ")");
     }
     // Load the network (and check the weights file) before anything is written.
-    std::unique_ptr<LaneSource> source =
-        c.oracle ? make_oracle_source(*gt) : make_network_source(c.weights, c.batch, c.device, c.validation);
+    std::unique_ptr<LaneSource> source;
+    if (!merging) source = c.oracle ? make_oracle_source(*gt) : make_network_source(c.weights, c.batch, c.device, c.validation);
+    const std::string lane_source = merging ? "merged from " + std::to_string(c.merge_shards.size()) + " shards (" +
+                                                  shards->lane_source + ")"
+                                            : source->describe();
 
     const fs::path out(c.out);
     ensure_writable_dir(out);
     ensure_writable_dir(out / "lanes");
 
     // The manifest: refuse to mix batches of a run with other inputs or settings.
-    const json fp = fingerprint(c);
+    const json fp = fingerprint_of(c);
     const fs::path manifest_path = out / "run.json";
     json manifest = {{"tool", "sio-mapper run"}, {"fingerprint", fp}, {"stages", json::object()}};
     if (fs::exists(manifest_path)) {
@@ -222,7 +272,7 @@ RunResult run_pipeline(const RunConfig& c) {
     size_t done = 0;
     for (size_t b = 0; b < nb; ++b) done += fs::exists(out / "lanes" / ("b" + std::to_string(1000000 + b).substr(1) + ".bin"));
     host::tiling::MaskConfig mask_cfg;
-    {
+    if (!merging) {  // a merge maps the shards' lanes: no lane images of its own
         Progress bar("lanes", tiles.size());
         bar.advance(std::min(tiles.size(), done * c.batch));
         for (size_t b = 0; b < nb && !interrupted(); ++b) {
@@ -262,7 +312,7 @@ RunResult run_pipeline(const RunConfig& c) {
             bar.advance(index.size());
         }
     }
-    result.stages.push_back({"lane images", t_inf.seconds(), tiles.size()});
+    if (!merging) result.stages.push_back({"lane images", t_inf.seconds(), tiles.size()});
     if (interrupted()) {
         result.interrupted = true;
         return result;
@@ -273,7 +323,7 @@ RunResult run_pipeline(const RunConfig& c) {
     Timer t_map;
     std::vector<host::mapper::LaneImage> images;
     result.tiles_without_imagery = 0;
-    for (size_t b = 0; b < nb; ++b) {
+    for (size_t b = 0; b < nb && !merging; ++b) {
         for (auto& t : read_batch(out / "lanes" / ("b" + std::to_string(1000000 + b).substr(1) + ".bin"))) {
             if (!t.present) {
                 ++result.tiles_without_imagery;
@@ -288,7 +338,29 @@ RunResult run_pipeline(const RunConfig& c) {
             images.push_back(std::move(li));
         }
     }
-    const auto lanes = host::mapper::build_map(images, mc);
+    // Each road's lanes (the shard's part of a region; kept so that shards merge exactly), then joined.
+    std::vector<host::mapper::MappedLane> road_lanes;
+    if (merging) {
+        for (const fs::path& dir : shards->dirs) {
+            const fs::path p = dir / "road_lanes.json";
+            json j;
+            try {
+                j = json::parse(read_file(p));
+            } catch (const json::exception&) {
+                throw InputError(p.string() + ": unreadable lane list (truncated or corrupt?)");
+            }
+            for (auto& l : lanes_from_json(j, p.string())) road_lanes.push_back(std::move(l));
+        }
+        // A road lies wholly in one shard: ordering by road id restores the single run's order.
+        std::stable_sort(road_lanes.begin(), road_lanes.end(),
+                         [](const host::mapper::MappedLane& a, const host::mapper::MappedLane& b) { return a.road_id < b.road_id; });
+        result.tiles = shards->tiles;
+        result.tiles_without_imagery = shards->tiles_without_imagery;
+    } else {
+        road_lanes = host::mapper::map_roads(images, mc);
+    }
+    write_file_atomic(out / "road_lanes.json", lanes_to_json(road_lanes).dump());
+    const auto lanes = host::mapper::join_lanes(std::move(road_lanes), mc);
     host::hdmap::Map map;
     map.crs = frame.crs();
     map.source_crs = "sio-mapper local frame";
@@ -309,7 +381,7 @@ RunResult run_pipeline(const RunConfig& c) {
     Timer t_exp;
     write_file_atomic(out / "map.geojson", host::hdmap::to_geojson(map));
     write_file_atomic(out / "map.osm", host::hdmap::to_lanelet2(map));
-    ReportInputs ri{&c, &result, &map, gt ? &*gt : nullptr, imagery.get(), source->describe()};
+    ReportInputs ri{&c, &result, &map, gt ? &*gt : nullptr, imagery.get(), lane_source};
     const json metrics = write_report(c.out, ri);
     result.stages.push_back({"export + report", t_exp.seconds(), lanes.size()});
     json timings = json::array();
@@ -318,7 +390,8 @@ RunResult run_pipeline(const RunConfig& c) {
     manifest["stages"] = {{"lanes", "done"}, {"map", "done"}};
     manifest["result"] = {{"roads", result.roads}, {"tiles", result.tiles}, {"tiles_without_imagery", result.tiles_without_imagery},
                           {"lanes", result.lanes}, {"lane_length_m", result.lane_length_m},
-                          {"lane_source", source->describe()}};
+                          {"lane_source", lane_source}};
+    manifest["mapping"] = {{"threshold", c.threshold}, {"mapper_settings", c.mapper_settings}};
     if (!metrics.is_null()) manifest["metrics"] = metrics;
     write_file_atomic(manifest_path, manifest.dump(2));
     return result;

@@ -10,6 +10,7 @@
 //   map.geojson, map.osm, timings.json, report.md (+ pictures)
 #include "host/geo/geo.h"
 #include "host/mapper/mapper.h"
+#include "shards.h"
 
 #include <array>
 #include <optional>
@@ -36,6 +37,8 @@ struct RunConfig {
     // threshold they act on the lane images only, so they are no part of the run's fingerprint: a finished run
     // folder re-maps its saved lane images with new settings.
     std::vector<std::string> mapper_settings;
+    ShardSpec shard;                        // --shard K/N: only the tiles of this shard's roads (shards.h)
+    std::vector<std::string> merge_shards;  // `sio-mapper merge`: map from these shard folders, no inference
     std::string device;              // Vulkan device choice
     bool validation = false;
     bool verbose = false;
@@ -56,6 +59,9 @@ struct RunResult {
 
 // Applies "key=value" settings to a mapper config; InputError naming the setting for an unknown key or a bad value.
 void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& config);
+
+// The run configuration of a merge: the shards' inputs and settings (from their manifests), this output.
+RunConfig merge_config(const ShardSet& shards, const std::vector<std::string>& dirs, const std::string& out);
 
 // Throws InputError (files.h) for bad input, std::runtime_error for other failures.
 RunResult run_pipeline(const RunConfig& config);

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Shards: a procedural town mapped as one run and as 3 shards (run --shard K/3) merged (sio-mapper merge) gives
+# the same map byte for byte (lanes joined across the shard borders); merges of incomplete or mixed shard sets
+# and bad --shard values are one-line errors with exit code 3.
+set -u
+bin=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() {  # check <name> <condition...>
+  local name=$1; shift
+  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fail=1; fi
+}
+expect3() {  # expect3 <name> <substring> -- command...
+  local name=$1 want=$2; shift 3
+  local out rc
+  out=$("$@" 2>&1); rc=$?
+  if [[ $rc -ne 3 || $out != *"$want"* || $(wc -l <<<"$out") -ne 1 ]]; then
+    echo "FAIL $name: exit $rc, output:"; echo "$out"; fail=1
+  else echo "ok   $name"; fi
+}
+"$bin" demo --oracle --out "$tmp/demo" > /dev/null 2>&1 || { echo "FAIL demo --oracle"; exit 1; }
+w=$tmp/demo/world
+args=(--oracle --osm "$w/roads.osm" --imagery "$w/imagery.tif" --ground-truth "$w/map.geojson")
+"$bin" run "${args[@]}" --out "$tmp/full" > /dev/null 2>&1; check "whole run" test $? -eq 0
+for k in 1 2 3; do
+  out=$("$bin" run "${args[@]}" --shard $k/3 --out "$tmp/s$k" 2>&1); rc=$?
+  check "shard $k/3" test $rc -eq 0
+  echo "$out" | grep "^roads"
+done
+out=$("$bin" merge "$tmp/s3" "$tmp/s1" "$tmp/s2" --out "$tmp/merged" 2>&1); rc=$?
+echo "$out" | grep "^merged"
+check "merge exit 0" test $rc -eq 0
+check "merged GeoJSON equals the whole run's" cmp "$tmp/full/map.geojson" "$tmp/merged/map.geojson"
+check "merged Lanelet2 equals the whole run's" cmp "$tmp/full/map.osm" "$tmp/merged/map.osm"
+check "merged metrics" grep -q coverage_pct "$tmp/merged/metrics.json"
+# The shards' lanes before joining outnumber the map's lanes: lanes were joined across shard borders.
+n_shard=$(cat "$tmp"/s?/road_lanes.json | grep -o '"road_ids"' | wc -l)
+n_map=$(grep -o '"type": *"Feature"' "$tmp/merged/map.geojson" | wc -l)
+check "lanes joined across shards ($n_shard pieces -> $n_map lanes)" test "$n_shard" -gt "$n_map" -a "$n_map" -gt 0
+
+expect3 "missing shard" "shard(s) 2/3 missing" -- "$bin" merge "$tmp/s1" "$tmp/s3" --out "$tmp/m2"
+check "missing shard: nothing written" test ! -e "$tmp/m2"
+expect3 "shard twice" "given twice" -- "$bin" merge "$tmp/s1" "$tmp/s1" "$tmp/s2" --out "$tmp/m3"
+expect3 "not a shard" "not a shard run" -- "$bin" merge "$tmp/full" "$tmp/s2" --out "$tmp/m4"
+expect3 "not a run folder" "no run.json" -- "$bin" merge "$tmp" --out "$tmp/m5"
+"$bin" run "${args[@]}" --stride 16 --shard 2/3 --out "$tmp/other2" > /dev/null 2>&1
+expect3 "shard of another run" "a shard of another run" -- "$bin" merge "$tmp/s1" "$tmp/other2" "$tmp/s3" --out "$tmp/m6"
+for bad in 0/3 4/3 3 a/b 1/0; do
+  expect3 "--shard $bad" "--shard $bad: expected K/N" -- "$bin" run "${args[@]}" --shard $bad --out "$tmp/bad"
+done
+check "bad --shard: nothing written" test ! -e "$tmp/bad"
+if ((fail == 0)); then echo "all shard cases ok"; fi
+exit $fail
