@@ -45,5 +45,11 @@ for f in truncated points; do
   check "run $f.geojson: exit 3 naming the file" test $rc -eq 3 -a -n "$(grep -F "$tmp/$f.geojson" <<<"$out")"
   check "run $f.geojson: no output folder" test ! -e "$tmp/run-$f"
 done
+# A wrong CRS for an image with a world file: one line naming the CRS, exit 3, no output folder.
+cp "$tmp/debug.png" "$tmp/plain.png"
+printf '0.25\n0\n0\n-0.25\n500000\n4000000\n' > "$tmp/plain.pgw"
+out=$("$bin" run --osm "$roads" --imagery "$tmp/plain.png" --imagery-crs EPSG:999999 --out "$tmp/run-crs" 2>&1); rc=$?
+check "unknown --imagery-crs: exit 3, one line naming the CRS" test $rc -eq 3 -a "$(wc -l <<<"$out")" -eq 1 -a -n "$(grep -F "EPSG:999999" <<<"$out")"
+check "unknown --imagery-crs: no output folder" test ! -e "$tmp/run-crs"
 if ((fail == 0)); then echo "all GeoJSON input cases ok"; fi
 exit $fail

@@ -38,4 +38,11 @@ for f in map.geojson map.osm; do
   if cmp -s "$tmp/full/$f" "$tmp/killed/$f"; then echo "ok   resumed $f is byte-identical"; else echo "FAIL resumed $f differs"; fail=1; fi
 done
 if ls "$tmp/killed/lanes" | grep -q '\.tmp'; then echo "FAIL a temporary file was left behind"; fail=1; fi
+
+# A weights file of the wrong preset (a valid network for 128 px tiles): one line naming it, exit 3, nothing written.
+"$mkweights" lite 1 "$tmp/w128.safetensors" 128 || { echo "FAIL make_random_weights 128"; exit 1; }
+out=$("$bin" run --osm "$world/roads.osm" --imagery "$world/imagery.tif" --weights "$tmp/w128.safetensors" --out "$tmp/w128" 2>&1); rc=$?
+if [[ $rc -eq 3 && $out == *"w128.safetensors: weights of preset 'lite' take 128 px tiles"* && $(wc -l <<<"$out") -eq 1 && ! -e $tmp/w128 ]]; then
+  echo "ok   wrong-preset weights: one-line error, exit 3, nothing written"
+else echo "FAIL wrong-preset weights: exit $rc"; echo "$out"; fail=1; fi
 exit $fail
