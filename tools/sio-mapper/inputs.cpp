@@ -24,10 +24,13 @@ std::string lower_ext(const fs::path& p) {
 // (host::imagery::aerial_lanes_geotransform: the source's 111111 m per degree, linear in lon/lat), so labels and
 // pixels agree; going through the tile's own metric frame instead would move points by up to 0.3 % of their
 // distance from the centre (~0.8 m at the tile edge).
-host::hdmap::Map read_aerial_lanes_map(const std::string& path, const std::optional<host::geo::LatLon>& origin) {
+host::hdmap::Map read_aerial_lanes_map(const std::string& path, const std::optional<host::geo::LatLon>& origin,
+                                       bool outer_edges) {
     namespace hd = host::hdmap;
     const hd::AerialLanesTile tile = hd::read_aerial_lanes(path);
-    hd::Map map = hd::aerial_lanes_map(tile);
+    hd::BoundaryDerivation derivation;
+    derivation.outer_edges = outer_edges;
+    hd::Map map = hd::aerial_lanes_map(tile, derivation);
     const auto gt = host::imagery::aerial_lanes_geotransform(tile.corner_sw, tile.height_px, 1.0 / tile.m_per_px);
     const host::geo::LocalFrame frame(origin ? *origin : tile.centre_wgs84());
     auto convert = [&](Eigen::Vector2d& p) {
@@ -43,14 +46,15 @@ host::hdmap::Map read_aerial_lanes_map(const std::string& path, const std::optio
     return map;
 }
 
-host::hdmap::Map read_any_map(const std::string& path, const std::optional<host::geo::LatLon>& origin) {
+host::hdmap::Map read_any_map(const std::string& path, const std::optional<host::geo::LatLon>& origin,
+                              bool aerial_outer_edges) {
     namespace hd = host::hdmap;
     if (!fs::exists(path)) throw InputError(path + ": no such file");
     hd::ReadOptions opt;
     opt.origin = origin;
     const std::string ext = lower_ext(path), name = fs::path(path).filename().string();
     try {
-        if (name.size() > 11 && name.compare(name.size() - 11, 11, "_lanes.json") == 0) return read_aerial_lanes_map(path, origin);
+        if (name.size() > 11 && name.compare(name.size() - 11, 11, "_lanes.json") == 0) return read_aerial_lanes_map(path, origin, aerial_outer_edges);
         if (ext == ".geojson") return hd::read_geojson(path, opt);
         if (ext == ".json") {
             if (name.rfind("log_map_archive", 0) == 0) return hd::read_argoverse2(path, std::nullopt, opt);
