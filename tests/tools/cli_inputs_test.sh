@@ -2,16 +2,9 @@
 # sio-mapper debug and run on real inputs given as GeoJSON roads (the SpaceNet Vegas chip: GeoTIFF in EPSG:4326
 # plus its road-centreline GeoJSON): the debug picture is written, `run --osm x.geojson` maps the chip with the
 # shipped model, and bad GeoJSON is a one-line error naming the file, exit code 3, nothing written.
-set -u
 bin=$1
 shared=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() {  # check <name> <condition...>
-  local name=$1; shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fail=1; fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 dir=$shared/data/imagery/spacenet-vegas
 roads=$dir/AOI_2_Vegas_img0_ground_truth_randomized.geojson
 tif=$dir/RGB-PanSharpen_AOI_2_Vegas_img0.tif

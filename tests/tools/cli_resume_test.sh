@@ -1,11 +1,8 @@
 #!/usr/bin/env bash
 # A run killed with SIGKILL midway resumes and yields a byte-identical map; the demo prints the paper's metrics.
-set -u
 bin=$1
 mkweights=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+source "$(dirname "$0")/cli_lib.sh"
 
 # The demo (a small town; no trained model needed: it falls back to ground-truth lane images when none is shipped).
 out=$("$bin" demo --out "$tmp/demo" --length-km 0.4 --seed 3 2>/dev/null); rc=$?

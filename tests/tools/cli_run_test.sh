@@ -1,12 +1,9 @@
 #!/usr/bin/env bash
 # sio-mapper run / eval with bad input: each case is a one-line error naming what and where, exit code 3, and
 # nothing left behind in the output folder.
-set -u
 bin=$1
 shared=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+source "$(dirname "$0")/cli_lib.sh"
 expect() {  # expect <name> <want-rc> <want-substring> -- command...
   local name=$1 want_rc=$2 want=$3; shift 4
   local out rc

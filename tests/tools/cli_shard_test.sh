@@ -2,23 +2,8 @@
 # Shards: a procedural town mapped as one run and as 3 shards (run --shard K/3) merged (sio-mapper merge) gives
 # the same map byte for byte (lanes joined across the shard borders); merges of incomplete or mixed shard sets
 # and bad --shard values are one-line errors with exit code 3.
-set -u
 bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() {  # check <name> <condition...>
-  local name=$1; shift
-  if "$@"; then echo "ok   $name"; else echo "FAIL $name"; fail=1; fi
-}
-expect3() {  # expect3 <name> <substring> -- command...
-  local name=$1 want=$2; shift 3
-  local out rc
-  out=$("$@" 2>&1); rc=$?
-  if [[ $rc -ne 3 || $out != *"$want"* || $(wc -l <<<"$out") -ne 1 ]]; then
-    echo "FAIL $name: exit $rc, output:"; echo "$out"; fail=1
-  else echo "ok   $name"; fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 "$bin" demo --oracle --out "$tmp/demo" > /dev/null 2>&1 || { echo "FAIL demo --oracle"; exit 1; }
 w=$tmp/demo/world
 args=(--oracle --osm "$w/roads.osm" --imagery "$w/imagery.tif" --ground-truth "$w/map.geojson")
