@@ -3,20 +3,21 @@
 #   1. the datasets: rendered tiles of real HD maps and procedural towns plus real aerial-lanes tiles (train),
 #      renders of the Argoverse 2 Austin map (held out: validation), and 4 held-out real aerial tiles;
 #      the labels of the training set keep lanes outside the road mask (as the shipped model was trained);
-#      the two validation sets drop them (what the masked input cannot show is not scored); the aerial tiles'
-#      derived labels leave out the outer lane edges (mostly kerbs without paint; docs/MODEL.md);
+#      the two validation sets drop them (what the masked input cannot show is not scored);
 #   2. training (sio-train train; resumes from $RUN/last.ckpt when run again after an interruption);
 #   3. export of the best epoch to the engine's safetensors format, and the validation figures as JSON.
 # Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
-# Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 110),
-#   EPOCHS (default 5), OUT (default models/sio-lite.safetensors).
+# Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 95),
+#   EPOCHS (default 3), AERIAL_EDGES (the aerial labels' outer lane edges: solid, the default, or none; the
+#   session-3 experiment in docs/MODEL.md used AERIAL_EDGES=none EPOCHS=5 MINUTES=110), OUT (default models/sio-lite.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
 build=${BUILD:-build}
 data_dir=${DATA_DIR:-$(cd .. && pwd)/shared/data}
-minutes=${MINUTES:-110}
-epochs=${EPOCHS:-5}
+minutes=${MINUTES:-95}
+epochs=${EPOCHS:-3}
+aerial_edges=${AERIAL_EDGES:-solid}
 out=${OUT:-models/sio-lite.safetensors}
 world=$build/tools/sio-world/sio-world
 train=$build/tools/train/sio-train
@@ -34,13 +35,13 @@ if [[ ! -f $work/data/manifest.json ]]; then
     "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
         --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --val argoverse-ATX \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
-        --aerial-outer-edges none
+        --aerial-outer-edges "$aerial_edges"
     mv "$work/data.tmp" "$work/data"
 fi
 if [[ ! -f $work/aerial-val/manifest.json ]]; then
     rm -rf "$work/aerial-val"
     "$world" dataset --out "$work/aerial-val.tmp" --data-dir "$data_dir" --tiles 800 --seed 2 \
-        --aerial "$aerial_val" --val "$aerial_val" --aerial-outer-edges none
+        --aerial "$aerial_val" --val "$aerial_val" --aerial-outer-edges "$aerial_edges"
     mv "$work/aerial-val.tmp" "$work/aerial-val"
 fi
 
