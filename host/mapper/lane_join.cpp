@@ -58,7 +58,10 @@ std::vector<Eigen::Vector2d> reversed(std::vector<Eigen::Vector2d> l) {
     return l;
 }
 
-MappedLane concatenate(const MappedLane& a, const MappedLane& b, const std::vector<Eigen::Vector2d>& la,
+
+}  // namespace
+
+MappedLane concatenate_lanes(const MappedLane& a, const MappedLane& b, const std::vector<Eigen::Vector2d>& la,
                        const std::vector<Eigen::Vector2d>& lb, double arc_b) {
     MappedLane out;
     out.points_local = la;
@@ -78,8 +81,6 @@ MappedLane concatenate(const MappedLane& a, const MappedLane& b, const std::vect
     out.n_points = a.n_points + b.n_points;
     return out;
 }
-
-}  // namespace
 
 std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperConfig& cfg) {
     // The all-pairs rule: repeatedly join the pair with the smallest gap, ties to the first (a, b, reverse_a,
@@ -131,7 +132,7 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
         if (!alive[best.a] || !alive[best.b]) continue;
         const MappedLane& a = lanes[best.a];
         const MappedLane& b = lanes[best.b];
-        MappedLane joined = concatenate(a, b, best.reverse_a ? shape[best.a].rev : shape[best.a].fwd,
+        MappedLane joined = concatenate_lanes(a, b, best.reverse_a ? shape[best.a].rev : shape[best.a].fwd,
                                         best.reverse_b ? shape[best.b].rev : shape[best.b].fwd, best.arc_b);
         alive[best.a] = alive[best.b] = 0;
         lanes.push_back(std::move(joined));

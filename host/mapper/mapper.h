@@ -61,4 +61,9 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& points, int64_t r
 // Joins lanes whose ends continue one another; exposed for tests.
 std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperConfig& config);
 
+// One join of join_lanes: a's points (la, a's line in the chosen direction) then lb's beyond arc length
+// arc_b + 0.25 m; class of the better-supported lane, point-weighted confidence, both lanes' roads. Exposed for tests.
+MappedLane concatenate_lanes(const MappedLane& a, const MappedLane& b, const std::vector<Eigen::Vector2d>& la,
+                             const std::vector<Eigen::Vector2d>& lb, double arc_b);
+
 }  // namespace host::mapper

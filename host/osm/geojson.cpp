@@ -1,6 +1,7 @@
 // Road centre lines from GeoJSON. Properties go through parse_road_tags (tags.cpp), so a GeoJSON road and an
 // OSM way with the same tags become the same Road.
 #include "host/osm/geojson.h"
+#include "host/osm/read_detail.h"
 
 #include <nlohmann/json.hpp>
 
@@ -17,13 +18,9 @@
 namespace host::osm {
 namespace {
 
-using nlohmann::json;
+using detail::one_line;
 
-std::string one_line(std::string s) {
-    std::replace(s.begin(), s.end(), '\n', ' ');
-    std::replace(s.begin(), s.end(), '\r', ' ');
-    return s;
-}
+using nlohmann::json;
 
 // A property as an OSM tag value; nullopt when absent. Shapefile-to-GeoJSON conversions (SpaceNet's OSM files)
 // write missing attributes as the string "None", so that counts as absent too.
@@ -301,12 +298,7 @@ RoadSet read_geojson_roads(const std::string& path, const ReadOptions& options) 
     } catch (const json::exception& e) {  // a member of the wrong JSON type somewhere
         throw Error(path + ": malformed GeoJSON: " + one_line(e.what()));
     }
-    if (out.roads.empty()) {
-        std::ostringstream os;
-        os << path << ": no road lines (LineString / MultiLineString) of the kept highway classes";
-        if (options.bbox || options.polygon) os << " inside the area filter";
-        throw Error(os.str());
-    }
+    detail::require_roads(out, path, "road lines (LineString / MultiLineString)", options);
     return out;
 }
 

@@ -1,6 +1,7 @@
 // Reading roads with libosmium (the only file that includes it). libosmium's exceptions are translated into
 // one-line host::osm::Error messages that name the file.
 #include "host/osm/osm.h"
+#include "host/osm/read_detail.h"
 
 #include <osmium/handler.hpp>
 #include <osmium/handler/node_locations_for_ways.hpp>
@@ -17,14 +18,10 @@
 namespace host::osm {
 namespace {
 
+using detail::one_line;
+
 using LocationIndex = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
 using LocationHandler = osmium::handler::NodeLocationsForWays<LocationIndex>;
-
-std::string one_line(std::string s) {
-    std::replace(s.begin(), s.end(), '\n', ' ');
-    std::replace(s.begin(), s.end(), '\r', ' ');
-    return s;
-}
 
 std::string describe(const Problem& p) {
     std::ostringstream os;
@@ -115,12 +112,7 @@ RoadSet read_roads(const std::string& path, const ReadOptions& options) {
     } catch (const std::exception& e) {
         throw Error(path + ": cannot read OSM data (truncated or corrupt file?): " + one_line(e.what()));
     }
-    if (out.roads.empty()) {
-        std::ostringstream os;
-        os << path << ": no roads of the kept highway classes";
-        if (options.bbox || options.polygon) os << " inside the area filter";
-        throw Error(os.str());
-    }
+    detail::require_roads(out, path, "roads", options);
     return out;
 }
 

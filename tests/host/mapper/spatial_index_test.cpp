@@ -16,6 +16,7 @@
 #include "host/mapper/union_find.h"
 
 using host::mapper::MappedLane;
+using host::mapper::concatenate_lanes;
 using host::mapper::MapperConfig;
 using host::mapper::SegmentGrid;
 using Polyline = std::vector<Eigen::Vector2d>;
@@ -195,26 +196,6 @@ Polyline reversed(Polyline l) {
     return l;
 }
 
-MappedLane brute_concatenate(const MappedLane& a, const MappedLane& b, const Polyline& la, const Polyline& lb, double arc_b) {
-    MappedLane out;
-    out.points_local = la;
-    double arc = 0.0;
-    for (size_t i = 0; i < lb.size(); ++i) {
-        if (i > 0) arc += (lb[i] - lb[i - 1]).norm();
-        if (arc > arc_b + 0.25) out.points_local.push_back(lb[i]);
-    }
-    const MappedLane& major = a.n_points >= b.n_points ? a : b;
-    out.lane_class = major.lane_class;
-    const double na = static_cast<double>(a.n_points), nb = static_cast<double>(b.n_points);
-    out.confidence = (a.confidence * na + b.confidence * nb) / std::max(1.0, na + nb);
-    out.road_id = a.road_id;
-    out.road_ids = a.road_ids;
-    for (const int64_t r : b.road_ids)
-        if (std::find(out.road_ids.begin(), out.road_ids.end(), r) == out.road_ids.end()) out.road_ids.push_back(r);
-    out.n_points = a.n_points + b.n_points;
-    return out;
-}
-
 std::vector<MappedLane> brute_join_lanes(std::vector<MappedLane> lanes, const MapperConfig& cfg) {
     for (;;) {
         std::optional<BruteJoin> best;
@@ -237,7 +218,7 @@ std::vector<MappedLane> brute_join_lanes(std::vector<MappedLane> lanes, const Ma
         const MappedLane& b = lanes[best->b];
         const Polyline la = best->reverse_a ? reversed(a.points_local) : a.points_local;
         const Polyline lb = best->reverse_b ? reversed(b.points_local) : b.points_local;
-        MappedLane joined = brute_concatenate(a, b, la, lb, best->arc_b);
+        MappedLane joined = concatenate_lanes(a, b, la, lb, best->arc_b);  // the pair search is under test, not this
         const size_t hi = std::max(best->a, best->b), lo = std::min(best->a, best->b);
         lanes.erase(lanes.begin() + static_cast<std::ptrdiff_t>(hi));
         lanes.erase(lanes.begin() + static_cast<std::ptrdiff_t>(lo));

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "temp_dir.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -23,20 +25,8 @@ namespace {
 const std::string kVegasDir = std::string(SIO_SHARED_DIR) + "/data/imagery/spacenet-vegas";
 const std::string kVegasGt = kVegasDir + "/AOI_2_Vegas_img0_ground_truth_randomized.geojson";
 
-class TempDir {
-public:
-    TempDir() : path_(fs::temp_directory_path() / ("sio_geojson_test_" + std::to_string(::getpid()))) {
-        fs::create_directories(path_);
-    }
-    ~TempDir() { fs::remove_all(path_); }
-    std::string write(const std::string& name, const std::string& bytes) const {
-        const fs::path p = path_ / name;
-        std::ofstream(p, std::ios::binary) << bytes;
-        return p.string();
-    }
-
-private:
-    fs::path path_;
+struct TempDir : osm_test::TempDir {
+    TempDir() : osm_test::TempDir("sio_geojson_test_") {}
 };
 
 #define SKIP_WITHOUT(path)                                                               \

@@ -3,6 +3,8 @@
 #include <bzlib.h>
 #include <gtest/gtest.h>
 
+#include "temp_dir.h"
+
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -19,21 +21,8 @@ const std::string kLiechtenstein =
     std::string(SIO_SHARED_DIR) + "/data/osm/liechtenstein/liechtenstein-2013-08-03.osm.pbf";
 const std::string kMunichDir = std::string(SIO_SHARED_DIR) + "/data/osm/munich";
 
-// A per-process scratch folder, removed at exit.
-class TempDir {
-public:
-    TempDir() : path_(fs::temp_directory_path() / ("sio_osm_test_" + std::to_string(::getpid()))) {
-        fs::create_directories(path_);
-    }
-    ~TempDir() { fs::remove_all(path_); }
-    std::string write(const std::string& name, const std::string& bytes) const {
-        const fs::path p = path_ / name;
-        std::ofstream(p, std::ios::binary) << bytes;
-        return p.string();
-    }
-
-private:
-    fs::path path_;
+struct TempDir : osm_test::TempDir {
+    TempDir() : osm_test::TempDir("sio_osm_test_") {}
 };
 
 std::string slurp(const std::string& path) {
