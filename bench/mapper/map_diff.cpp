@@ -4,7 +4,7 @@
 // unmatched ground-truth edges red, matched ones green with their cost (cm) when above 10 cm, constructed lines
 // magenta.
 //   map_diff <run dir of sio-mapper run, default tiling> <its --osm> <ground truth: Lanelet2 .osm | Argoverse
-//            log_map_archive*.json>      (writes <run dir>/diff/worst_K.png)
+//            log_map_archive*.json>      (writes <run dir>/diff/worst_K.png per line, edge_K.png close-ups)
 // A diagnostic for docs/benchmarks/mapper.md, not a benchmark: no timing. It repeats the run's frame and tile
 // placement (tools/sio-mapper/pipeline.cpp) to place the lane images' points.
 #include <Eigen/Core>
@@ -209,6 +209,20 @@ int main(int argc, char** argv) {
                             return s;
                         }(), l.edges, l.unmatched, l.cost_sum, l.mid.x(), l.mid.y());
             if (k < 12) crop((out / ("worst_" + std::to_string(k) + ".png")).string(), l.mid, 30.0, m, cons, gt, run.points);
+        }
+        // The costliest matched edges, close-ups 16 m wide, at least 10 m apart.
+        std::vector<size_t> order;
+        for (size_t g = 0; g < cost.size(); ++g)
+            if (cost[g] > 0.25) order.push_back(g);
+        std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return cost[a] > cost[b]; });
+        std::vector<Eigen::Vector2d> shown;
+        for (const size_t g : order) {
+            const Eigen::Vector2d c = 0.5 * (m.ground_truth[g].start_local + m.ground_truth[g].end_local);
+            if (std::any_of(shown.begin(), shown.end(), [&](const Eigen::Vector2d& q) { return (q - c).norm() < 10.0; })) continue;
+            std::printf("edge close-up %zu: cost %.2f m at (%.1f, %.1f)\n", shown.size(), cost[g], c.x(), c.y());
+            crop((out / ("edge_" + std::to_string(shown.size()) + ".png")).string(), c, 8.0, m, cons, gt, run.points);
+            shown.push_back(c);
+            if (shown.size() == 12) break;
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "map_diff: %s\n", e.what());

@@ -1,6 +1,8 @@
 #include "host/mapper/mapper.h"
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <cmath>
 #include <map>
 
@@ -56,25 +58,44 @@ std::vector<std::vector<uint32_t>> merge_edges(const std::vector<Edge>& edges, d
     return out;
 }
 
-// A lane from a set of road point indices: geometry, class vote, confidence.
-bool make_lane(const std::vector<LanePoint>& pts, const std::vector<uint32_t>& ids, int64_t road_id,
-               const MapperConfig& cfg, MappedLane& lane) {
+// Lanes from a set of road point indices: geometry (cut at kinks), class vote, confidence; appended to `out`.
+// Returns whether any was made.
+bool make_lanes(const std::vector<LanePoint>& pts, const std::vector<uint32_t>& ids, int64_t road_id,
+                const MapperConfig& cfg, std::vector<MappedLane>& out) {
     if (ids.size() < static_cast<size_t>(cfg.min_lane_points)) return false;
     std::vector<Eigen::Vector2d> p(ids.size());
-    double votes[kLaneClasses] = {0, 0, 0}, prob_sum = 0.0;
+    for (size_t k = 0; k < ids.size(); ++k) p[k] = pts[ids[k]].p_local;
+    const std::vector<Eigen::Vector2d> line = fit_polyline(p, cfg.polyline);
+    if (line.size() < 2 || polyline_length(line) < cfg.min_lane_length_m) return false;
+    std::vector<std::vector<Eigen::Vector2d>> pieces = split_at_kinks(line, cfg.kink_window_m, cfg.kink_turn_rad);
+    // Each point votes for the piece nearest to it (the whole line when uncut).
+    std::vector<std::array<double, kLaneClasses>> votes(pieces.size(), {0.0, 0.0, 0.0});
+    std::vector<double> prob_sum(pieces.size(), 0.0), count(pieces.size(), 0.0);
     for (size_t k = 0; k < ids.size(); ++k) {
-        p[k] = pts[ids[k]].p_local;
-        votes[pts[ids[k]].lane_class] += 1.0;
-        prob_sum += pts[ids[k]].prob;
+        size_t best = 0;
+        if (pieces.size() > 1) {
+            double best_d = std::numeric_limits<double>::infinity();
+            for (size_t q = 0; q < pieces.size(); ++q)
+                if (const double d = distance_to_polyline(pieces[q], p[k]); d < best_d) best_d = d, best = q;
+        }
+        votes[best][static_cast<size_t>(pts[ids[k]].lane_class)] += 1.0;
+        prob_sum[best] += pts[ids[k]].prob;
+        count[best] += 1.0;
     }
-    lane.points_local = fit_polyline(p, cfg.polyline);
-    if (lane.points_local.size() < 2 || polyline_length(lane.points_local) < cfg.min_lane_length_m) return false;
-    lane.lane_class = static_cast<int>(std::max_element(votes, votes + kLaneClasses) - votes);
-    lane.confidence = prob_sum / static_cast<double>(ids.size()) * votes[lane.lane_class] / static_cast<double>(ids.size());
-    lane.road_id = road_id;
-    lane.road_ids = {road_id};
-    lane.n_points = ids.size();
-    return true;
+    bool made = false;
+    for (size_t q = 0; q < pieces.size(); ++q) {
+        if (count[q] == 0.0 || polyline_length(pieces[q]) < cfg.min_lane_length_m) continue;
+        MappedLane lane;
+        lane.points_local = std::move(pieces[q]);
+        lane.lane_class = static_cast<int>(std::max_element(votes[q].begin(), votes[q].end()) - votes[q].begin());
+        lane.confidence = prob_sum[q] / count[q] * votes[q][static_cast<size_t>(lane.lane_class)] / count[q];
+        lane.road_id = road_id;
+        lane.road_ids = {road_id};
+        lane.n_points = static_cast<size_t>(count[q]);
+        out.push_back(std::move(lane));
+        made = true;
+    }
+    return made;
 }
 
 }  // namespace
@@ -114,8 +135,7 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road
         std::vector<uint32_t> ids;
         for (const uint32_t p : groups[static_cast<size_t>(m.col)])
             if (clusters.labels[p] == m.row) ids.push_back(p);
-        MappedLane lane;
-        if (make_lane(pts, ids, road_id, cfg, lane)) lanes.push_back(std::move(lane));
+        make_lanes(pts, ids, road_id, cfg, lanes);
     }
     // What no lane covers yet: the branches of merges and diverges, which the clustering fused into another
     // lane and the assignment could give only one partner. Re-clustered and fitted until nothing new appears.
@@ -137,10 +157,7 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road
         for (size_t k = 0; k < left.size(); ++k)
             if (rest.labels[k] >= 0) parts[static_cast<size_t>(rest.labels[k])].push_back(left[k]);
         const size_t before = lanes.size();
-        for (const std::vector<uint32_t>& ids : parts) {
-            MappedLane lane;
-            if (make_lane(pts, ids, road_id, cfg, lane)) lanes.push_back(std::move(lane));
-        }
+        for (const std::vector<uint32_t>& ids : parts) make_lanes(pts, ids, road_id, cfg, lanes);
         if (lanes.size() == before) break;
     }
     return lanes;

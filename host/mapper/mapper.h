@@ -34,6 +34,8 @@ struct MapperConfig {
     double min_lane_length_m = 2.0; // ... and this length
     double join_m = 1.5;            // lanes join when one's end lies this close to the other
     double join_angle_rad = 0.5;    // and their directions there agree within this
+    double kink_window_m = 1.5;     // a fitted lane is cut where its direction this far before and after a vertex
+    double kink_turn_rad = 0.6;     // differs by more than this (crossings); 0 keeps lanes whole
     PolylineOptions polyline;
     int threads = 2;
 };

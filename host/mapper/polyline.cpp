@@ -170,4 +170,46 @@ std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> point
     return simplify(smooth, o.simplify_tol_m);
 }
 
+std::vector<std::vector<Eigen::Vector2d>> split_at_kinks(const std::vector<Eigen::Vector2d>& line, double window_m,
+                                                         double max_turn_rad) {
+    if (max_turn_rad <= 0.0 || line.size() < 3 || window_m <= 0.0) return {line};
+    std::vector<double> s(line.size(), 0.0);
+    for (size_t i = 1; i < line.size(); ++i) s[i] = s[i - 1] + (line[i] - line[i - 1]).norm();
+    // The point at arc length a (clamped to the line).
+    auto at = [&](double a) -> Eigen::Vector2d {
+        if (a <= 0.0) return line.front();
+        if (a >= s.back()) return line.back();
+        const size_t k = static_cast<size_t>(std::upper_bound(s.begin(), s.end(), a) - s.begin());
+        const double len = s[k] - s[k - 1];
+        return len > 0.0 ? line[k - 1] + (a - s[k - 1]) / len * (line[k] - line[k - 1]) : line[k];
+    };
+    std::vector<double> turn(line.size(), 0.0);
+    for (size_t i = 1; i + 1 < line.size(); ++i) {
+        // Half a window on each side at least: a turn measured over a few centimetres near an end is noise.
+        if (s[i] < 0.5 * window_m || s.back() - s[i] < 0.5 * window_m) continue;
+        const Eigen::Vector2d u = line[i] - at(s[i] - window_m), v = at(s[i] + window_m) - line[i];
+        if (u.norm() == 0.0 || v.norm() == 0.0) continue;
+        turn[i] = std::acos(std::clamp(u.normalized().dot(v.normalized()), -1.0, 1.0));
+    }
+    std::vector<size_t> cuts;
+    for (size_t i = 1; i + 1 < line.size();) {
+        if (turn[i] <= max_turn_rad) {
+            ++i;
+            continue;
+        }
+        size_t best = i;
+        for (; i + 1 < line.size() && turn[i] > max_turn_rad; ++i)
+            if (turn[i] > turn[best]) best = i;
+        cuts.push_back(best);
+    }
+    std::vector<std::vector<Eigen::Vector2d>> out;
+    size_t from = 0;
+    for (const size_t c : cuts) {
+        out.emplace_back(line.begin() + static_cast<std::ptrdiff_t>(from), line.begin() + static_cast<std::ptrdiff_t>(c) + 1);
+        from = c;
+    }
+    out.emplace_back(line.begin() + static_cast<std::ptrdiff_t>(from), line.end());
+    return out;
+}
+
 }  // namespace host::mapper

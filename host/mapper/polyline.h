@@ -20,6 +20,12 @@ struct PolylineOptions {
 // Returns an empty polyline for fewer than 2 distinct voxels.
 std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> points, const PolylineOptions& o = {});
 
+// Cuts a polyline where it turns by more than max_turn_rad between the directions window_m before and after a
+// vertex (a lane fitted through a crossing that left one line for the other); one cut per run of such vertices,
+// at the sharpest. max_turn_rad <= 0 keeps the line whole. Pieces share the cut vertex.
+std::vector<std::vector<Eigen::Vector2d>> split_at_kinks(const std::vector<Eigen::Vector2d>& line, double window_m,
+                                                         double max_turn_rad);
+
 // Douglas-Peucker simplification keeping both ends.
 std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& line, double tol_m);
 

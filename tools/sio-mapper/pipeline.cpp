@@ -133,7 +133,8 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
     const std::map<std::string, double*> reals = {
         {"cluster_eps_m", &m.cluster_eps_m}, {"graph_eps_m", &m.graph_eps_m},   {"vertex_merge_m", &m.vertex_merge_m},
         {"cover_m", &m.cover_m},             {"branch_eps_m", &m.branch_eps_m}, {"min_lane_length_m", &m.min_lane_length_m},
-        {"join_m", &m.join_m},               {"join_angle_rad", &m.join_angle_rad}};
+        {"join_m", &m.join_m},               {"join_angle_rad", &m.join_angle_rad}, {"kink_window_m", &m.kink_window_m},
+        {"kink_turn_rad", &m.kink_turn_rad}};
     const std::map<std::string, int*> ints = {{"cluster_min_pts", &m.cluster_min_pts},
                                               {"graph_min_pts", &m.graph_min_pts},
                                               {"max_branch_rounds", &m.max_branch_rounds},

@@ -186,6 +186,28 @@ TEST(Mapper, LanesJoinAcrossRoadBoundaries) {
     }
 }
 
+TEST(Mapper, CrossingLinesAreMappedStraightThrough) {
+    // Two lines cross at 50 degrees in the middle of the road (junction guidance lines): one cluster, an X. A lane
+    // fitted along the X's longest path turns from one line onto the other at the crossing (here: A's 20 m arm,
+    // then one of B's 12.4 m arms, longer than A straight through); it must not.
+    const double slope = std::tan(50.0 * M_PI / 180.0);
+    const std::vector<Truth> truth = {{sample(0.0, 28.0, 0.25, [](double) { return 0.0; }), 0},
+                                      {sample(12.0, 28.0, 0.25, [slope](double x) { return (x - 20.0) * slope; }), 0}};
+    const std::vector<LaneImage> images = rasterize(truth, 10.0, 30.0, 0.5, 0.0, 4, 0.0, 128);
+    const std::vector<MappedLane> lanes = host::mapper::build_map(images);
+    expect_lanes_match(lanes, truth, 0.03, 2.0);
+    // Each lane follows one line: its ends lie on the same truth line.
+    for (const MappedLane& l : lanes) {
+        const auto line_of = [&](const Eigen::Vector2d& p) {
+            const double d0 = host::mapper::distance_to_polyline(truth[0].line, p),
+                         d1 = host::mapper::distance_to_polyline(truth[1].line, p);
+            return d0 < d1 ? 0 : 1;
+        };
+        EXPECT_EQ(line_of(l.points_local.front()), line_of(l.points_local.back()))
+            << "a lane runs from (" << l.points_local.front().transpose() << ") to (" << l.points_local.back().transpose() << ")";
+    }
+}
+
 TEST(LanePoints, PixelCentresInTheLocalFrameWithThreshold) {
     LaneImage im;
     im.width = im.height = 4;
@@ -221,4 +243,29 @@ TEST(Polyline, FitOrdersSmoothsAndSimplifies) {
     // Monotone along the arc.
     for (size_t i = 1; i < l.size(); ++i) EXPECT_GT(std::atan2(l[i].x(), 30 - l[i].y()) * (l.back().x() > l.front().x() ? 1 : -1),
                                                      std::atan2(l[i - 1].x(), 30 - l[i - 1].y()) * (l.back().x() > l.front().x() ? 1 : -1));
+}
+
+TEST(Polyline, SplitAtKinksCutsTurnsNotCurves) {
+    // An L: 10 m east, then 10 m north; cut once, at the corner, both pieces keep the corner.
+    Polyline l = sample(0.0, 10.0, 0.5, [](double) { return 0.0; });
+    for (double y = 0.5; y <= 10.0 + 1e-9; y += 0.5) l.push_back({10.0, y});
+    const auto pieces = host::mapper::split_at_kinks(l, 1.5, 0.6);
+    ASSERT_EQ(pieces.size(), 2u);
+    EXPECT_LT((pieces[0].back() - Eigen::Vector2d(10.0, 0.0)).norm(), 1e-12);
+    EXPECT_LT((pieces[1].front() - Eigen::Vector2d(10.0, 0.0)).norm(), 1e-12);
+    EXPECT_EQ(pieces[0].size() + pieces[1].size(), l.size() + 1);
+    // Disabled: whole.
+    EXPECT_EQ(host::mapper::split_at_kinks(l, 1.5, 0.0).size(), 1u);
+    // A 20 m radius arc turns 0.15 rad over +-1.5 m: a curve, not a kink. A straight line neither.
+    Polyline arc;
+    for (double a = 0.0; a <= 1.5; a += 0.02) arc.push_back({20.0 * std::sin(a), 20.0 - 20.0 * std::cos(a)});
+    EXPECT_EQ(host::mapper::split_at_kinks(arc, 1.5, 0.6).size(), 1u);
+    EXPECT_EQ(host::mapper::split_at_kinks(sample(0.0, 30.0, 0.1, [](double) { return 0.0; }), 1.5, 0.6).size(), 1u);
+    // A 40 degree turn is cut, a 25 degree one is not.
+    for (const auto& [deg, cuts] : {std::pair{40.0, 2u}, std::pair{25.0, 1u}}) {
+        Polyline v = sample(0.0, 10.0, 0.5, [](double) { return 0.0; });
+        const double a = deg * M_PI / 180.0;
+        for (double t = 0.5; t <= 10.0 + 1e-9; t += 0.5) v.push_back({10.0 + t * std::cos(a), t * std::sin(a)});
+        EXPECT_EQ(host::mapper::split_at_kinks(v, 1.5, 0.6).size(), cuts) << deg;
+    }
 }
