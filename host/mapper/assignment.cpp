@@ -112,9 +112,23 @@ std::vector<WeightedPair> clean_entries(int32_t rows, int32_t cols, std::span<co
             throw Error("max_weight_assignment: weight of (" + std::to_string(p.row) + ", " + std::to_string(p.col) +
                         ") is not finite");
     }
-    std::sort(e.begin(), e.end(), [](const WeightedPair& a, const WeightedPair& b) {
-        return a.row != b.row ? a.row < b.row : a.col < b.col;
-    });
+    // Rows by a counting sort (stable, O(n + rows)), then columns within each row, where a row already in order
+    // (a dense matrix read row by row, the mapper's cluster x group pairs) costs one pass.
+    {
+        std::vector<size_t> start(static_cast<size_t>(rows) + 1, 0);
+        for (const WeightedPair& p : e) ++start[static_cast<size_t>(p.row) + 1];
+        for (size_t r = 0; r < static_cast<size_t>(rows); ++r) start[r + 1] += start[r];
+        std::vector<WeightedPair> by_row(e.size());
+        std::vector<size_t> next(start.begin(), start.end() - 1);
+        for (const WeightedPair& p : e) by_row[next[static_cast<size_t>(p.row)]++] = p;
+        const auto by_col = [](const WeightedPair& a, const WeightedPair& b) { return a.col < b.col; };
+        for (size_t r = 0; r < static_cast<size_t>(rows); ++r) {
+            const auto first = by_row.begin() + static_cast<std::ptrdiff_t>(start[r]);
+            const auto last = by_row.begin() + static_cast<std::ptrdiff_t>(start[r + 1]);
+            if (!std::is_sorted(first, last, by_col)) std::stable_sort(first, last, by_col);
+        }
+        e = std::move(by_row);
+    }
     size_t w = 0;
     for (size_t k = 0; k < e.size(); ++k) {
         if (w > 0 && e[w - 1].row == e[k].row && e[w - 1].col == e[k].col)
@@ -205,8 +219,9 @@ AssignmentResult max_weight_assignment(int32_t rows, int32_t cols, std::span<con
 
 AssignmentResult max_weight_assignment(const Eigen::MatrixXd& weights, const AssignmentOptions& options) {
     std::vector<WeightedPair> e;
-    for (Eigen::Index r = 0; r < weights.rows(); ++r)
-        for (Eigen::Index c = 0; c < weights.cols(); ++c)
+    // Column by column, the order of Eigen's storage; clean_entries' counting sort puts the rows in order.
+    for (Eigen::Index c = 0; c < weights.cols(); ++c)
+        for (Eigen::Index r = 0; r < weights.rows(); ++r)
             if (weights(r, c) != 0.0) e.push_back({static_cast<int32_t>(r), static_cast<int32_t>(c), weights(r, c)});
     return max_weight_assignment(static_cast<int32_t>(weights.rows()), static_cast<int32_t>(weights.cols()), e,
                                  options);

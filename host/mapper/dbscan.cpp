@@ -1,6 +1,6 @@
 // Grid-hash exact DBSCAN. Phases, each parallel over blocks of cells:
-//  1. core flags: a cell with >= min_pts points is all core (its diagonal is below eps); otherwise each point
-//     counts neighbours in the 5 x 5 cells around it, stopping at min_pts;
+//  1. core flags: a cell with >= min_pts points is all core (its diagonal is below eps); otherwise the points of
+//     the 5 x 5 cells around it are gathered once and each of its points counts them (SSE2, branch-free);
 //  2. core points moved to the front of their cell, so later phases scan only the core prefix;
 //  3. cells with a core point are joined by a lock-free union-find when some pair of their core points is
 //     within eps (same-cell core points are always joined);
@@ -9,6 +9,9 @@
 #include "host/mapper/dbscan.h"
 
 #include <algorithm>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -23,11 +26,37 @@ namespace {
 
 using detail::Grid;
 
-constexpr size_t kCellBlock = 1024;  // cells per unit of dynamic work
+constexpr size_t kCellBlock = 256;  // cells per unit of dynamic work (~650 points of lane data)
 
 inline bool within(const double* p, const double* q, double eps2) {
     const double dx = p[0] - q[0], dy = p[1] - q[1];
     return dx * dx + dy * dy <= eps2;
+}
+
+// How many of the m points (xs[j], ys[j]) are within eps of (px, py): within()'s expression, two or four points
+// per step. SSE2 double arithmetic rounds exactly as the scalar code (no fused multiply-add), so the decision is
+// bit for bit within()'s. GCC leaves the plain loop scalar here ("no vectype"), hence the intrinsics.
+inline size_t count_within(double px, double py, const double* xs, const double* ys, size_t m, double eps2) {
+    size_t j = 0, count = 0;
+#if defined(__SSE2__)
+    const __m128d vx = _mm_set1_pd(px), vy = _mm_set1_pd(py), ve = _mm_set1_pd(eps2);
+    __m128i a0 = _mm_setzero_si128(), a1 = _mm_setzero_si128();
+    for (; j + 4 <= m; j += 4) {
+        const __m128d dx0 = _mm_sub_pd(vx, _mm_loadu_pd(xs + j)), dy0 = _mm_sub_pd(vy, _mm_loadu_pd(ys + j));
+        const __m128d dx1 = _mm_sub_pd(vx, _mm_loadu_pd(xs + j + 2)), dy1 = _mm_sub_pd(vy, _mm_loadu_pd(ys + j + 2));
+        const __m128d d0 = _mm_add_pd(_mm_mul_pd(dx0, dx0), _mm_mul_pd(dy0, dy0));
+        const __m128d d1 = _mm_add_pd(_mm_mul_pd(dx1, dx1), _mm_mul_pd(dy1, dy1));
+        a0 = _mm_sub_epi64(a0, _mm_castpd_si128(_mm_cmple_pd(d0, ve)));  // a true lane is all ones: -1
+        a1 = _mm_sub_epi64(a1, _mm_castpd_si128(_mm_cmple_pd(d1, ve)));
+    }
+    const __m128i a = _mm_add_epi64(a0, a1);
+    count = static_cast<size_t>(_mm_cvtsi128_si64(a) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(a, a)));
+#endif
+    for (; j < m; ++j) {
+        const double dx = px - xs[j], dy = py - ys[j];
+        count += dx * dx + dy * dy <= eps2 ? 1 : 0;
+    }
+    return count;
 }
 
 // Concurrent union-find over cells: roots only ever link to a smaller root, so no cycle can form, and a failed
@@ -71,24 +100,44 @@ detail::Buffer<uint8_t> core_flags(const Grid& g, double eps2, int min_pts, int 
         for (size_t c = lo; c < hi; ++c)
             if (g.cell_begin[c + 1] - g.cell_begin[c] >= need)
                 std::fill(core.begin() + g.cell_begin[c], core.begin() + g.cell_begin[c + 1], uint8_t{1});
+        // The other cells: their neighbour cells' points gathered once per cell into separate x and y arrays,
+        // then every point of the cell counts them in one branch-free loop the compiler vectorizes. Lane points
+        // leave a few points per cell (2.5 on average in the benchmark), so the gather is shared by few points
+        // but still beats a per-point walk over 24 cells with a reach test each.
+        std::vector<double> nx, ny;
         detail::for_each_neighbourhood(
             g, static_cast<uint32_t>(lo), static_cast<uint32_t>(hi),
             [&](uint32_t c) { return g.cell_begin[c + 1] - g.cell_begin[c] < need; },
             [&](const detail::Neighbourhood& h) {
                 const uint32_t b = g.cell_begin[h.cell], e = g.cell_begin[h.cell + 1];
-                for (uint32_t i = b; i < e; ++i) {
-                    size_t count = e - b;
-                    const double* p = &g.xy[2 * size_t{i}];
-                    double ux, uy;
-                    detail::cell_units(g, p, h.row, h.col, ux, uy);
-                    for (int k = 0; k < h.count && count < need; ++k) {
-                        const uint32_t q = h.nb[k];
-                        if (q == h.cell || detail::cell_out_of_reach(g, ux, uy, h.drow[k], h.dcol[k])) continue;
-                        // Branch-free within a cell: whether a point is in reach is a coin flip to the predictor.
-                        for (uint32_t j = g.cell_begin[q], je = g.cell_begin[q + 1]; j < je; ++j)
-                            count += within(p, &g.xy[2 * size_t{j}], eps2) ? 1 : 0;
+                size_t m = 0;
+                for (int k = 0; k < h.count; ++k) m += h.nb[k] == h.cell ? 0 : g.cell_begin[h.nb[k] + 1] - g.cell_begin[h.nb[k]];
+                if (m + (e - b) < need) {  // not enough points around for any core point
+                    std::fill(core.begin() + b, core.begin() + e, uint8_t{0});
+                    return;
+                }
+                if (nx.size() < m + detail::kGatherPad) nx.resize(m + detail::kGatherPad), ny.resize(m + detail::kGatherPad);
+                // kGatherPad points per cell are copied unconditionally (the surplus is overwritten by the next
+                // cell or lies past m); only bigger cells take the loop.
+                m = 0;
+                for (int k = 0; k < h.count; ++k) {
+                    const uint32_t q = h.nb[k];
+                    if (q == h.cell) continue;
+                    const uint32_t j0 = g.cell_begin[q], size = g.cell_begin[q + 1] - j0;
+                    const double* src = &g.xy[2 * size_t{j0}];
+                    for (size_t u = 0; u < detail::kGatherPad; ++u) {
+                        nx[m + u] = src[2 * u];
+                        ny[m + u] = src[2 * u + 1];
                     }
-                    core[i] = count >= need ? 1 : 0;
+                    for (size_t u = detail::kGatherPad; u < size; ++u) {  // within the size reserved above
+                        nx[m + u] = src[2 * u];
+                        ny[m + u] = src[2 * u + 1];
+                    }
+                    m += size;
+                }
+                for (uint32_t i = b; i < e; ++i) {
+                    const size_t count = count_within(g.xy[2 * size_t{i}], g.xy[2 * size_t{i} + 1], nx.data(), ny.data(), m, eps2);
+                    core[i] = count + (e - b) >= need ? 1 : 0;
                 }
             });
     });
@@ -137,10 +186,14 @@ detail::Buffer<int32_t> cluster_cells(const Grid& g, const detail::Buffer<uint32
             g, static_cast<uint32_t>(lo), static_cast<uint32_t>(hi), [&](uint32_t c) { return n_core[c] > 0; },
             [&](const detail::Neighbourhood& h) {
                 const uint32_t c = h.cell;
+                uint32_t root = uf.find(c);  // refreshed after each union (another thread may link it too)
                 for (int k = 0; k < h.count; ++k) {
                     const uint32_t q = h.nb[k];
-                    if (n_core[q] == 0 || uf.find(c) == uf.find(q)) continue;
-                    if (cores_touch(g, n_core, c, q, eps2)) uf.unite(c, q);
+                    if (n_core[q] == 0 || uf.find(q) == root) continue;
+                    if (cores_touch(g, n_core, c, q, eps2)) {
+                        uf.unite(c, q);
+                        root = uf.find(c);
+                    }
                 }
             });
     });
@@ -170,16 +223,15 @@ detail::Buffer<int32_t> cluster_cells(const Grid& g, const detail::Buffer<uint32
     return cluster;
 }
 
-// Phase 5: labels and core flags in input order.
+// Phase 5: labels and core flags in input order. Labels are found in cell order (each thread writes its own
+// blocks) and then scattered: written straight to input order, two threads would share cache lines at random.
 void write_labels(const Grid& g, const detail::Buffer<uint32_t>& n_core, const detail::Buffer<int32_t>& cluster,
                   double eps2, int threads, DbscanResult& out) {
     constexpr int32_t kNone = std::numeric_limits<int32_t>::max();
+    detail::Buffer<int32_t> sorted(g.perm.size());
     detail::parallel_blocks(threads, g.n_cells(), kCellBlock, [&](size_t lo, size_t hi) {
         for (size_t c = lo; c < hi; ++c)
-            for (uint32_t i = g.cell_begin[c], m = i + n_core[c]; i < m; ++i) {
-                out.labels[g.perm[i]] = cluster[c];
-                out.is_core[g.perm[i]] = 1;
-            }
+            std::fill(sorted.begin() + g.cell_begin[c], sorted.begin() + g.cell_begin[c] + n_core[c], cluster[c]);
         detail::for_each_neighbourhood(
             g, static_cast<uint32_t>(lo), static_cast<uint32_t>(hi),
             [&](uint32_t c) { return g.cell_begin[c] + n_core[c] < g.cell_begin[c + 1]; },
@@ -202,9 +254,17 @@ void write_labels(const Grid& g, const detail::Buffer<uint32_t>& n_core, const d
                                 break;
                             }
                     }
-                    out.labels[g.perm[i]] = best == kNone ? -1 : best;
+                    sorted[i] = best == kNone ? -1 : -2 - best;  // -2 - id: a border point (not core)
                 }
             });
+    });
+    const size_t n = g.perm.size();
+    detail::parallel_blocks(n < (size_t{1} << 17) ? 1 : threads, n, size_t{1} << 16, [&](size_t lo, size_t hi) {
+        for (size_t i = lo; i < hi; ++i) {
+            const int32_t v = sorted[i];
+            out.labels[g.perm[i]] = v >= -1 ? v : -2 - v;
+            out.is_core[g.perm[i]] = v >= 0 ? 1 : 0;
+        }
     });
 }
 
@@ -221,8 +281,9 @@ void check_parameters(size_t n, double eps_m, int min_pts, int threads) {
 
 DbscanResult dbscan(const double* xy, size_t n, double eps_m, int min_pts, int threads) {
     check_parameters(n, eps_m, min_pts, threads);
-    // Below ~16k points per thread a thread start costs more than it saves.
-    threads = static_cast<int>(std::clamp<size_t>(n / 16384, 1, static_cast<size_t>(threads)));
+    // Workers are parked threads (parallel.h), so a second thread pays from ~2k points per thread on
+    // (1e4 lane points: 1.1 ms on one thread, 0.6-0.9 ms on two).
+    threads = static_cast<int>(std::clamp<size_t>(n / 2048, 1, static_cast<size_t>(threads)));
     const double eps2 = eps_m * eps_m;
     DbscanResult out;
     out.labels.assign(n, -1);

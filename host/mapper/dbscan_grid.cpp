@@ -62,7 +62,7 @@ void radix_sort(Buffer<uint64_t>& a, int lo_bit, int n_bits, int threads) {
     if (n_bits <= 0 || a.size() < 2) return;
     const size_t n = a.size();
     Buffer<uint64_t> tmp(n);
-    const int passes = (n_bits + 10) / 11;
+    const int passes = (n_bits + 11) / 12;
     const int width = (n_bits + passes - 1) / passes;
     const size_t buckets = size_t{1} << width;
     const uint64_t mask = buckets - 1;
@@ -98,38 +98,42 @@ void radix_sort(Buffer<uint64_t>& a, int lo_bit, int n_bits, int threads) {
 }
 
 // Fills the cells and rows of a cell-sorted sequence; cell_of(pos) gives (row, column) of sorted position pos.
-// Two passes (count, then fill) so that every array is allocated once at its final size.
+// Two passes (count, then fill) so that every array is allocated once at its final size. Branch-free: about
+// every other point starts a cell in lane data, which a predictor cannot guess; each slot is written always and
+// the write position advances only at a new cell or row (the arrays have one spare slot for that).
 template <class CellOf>
 void build_cells(Grid& g, size_t n, CellOf&& cell_of) {
-    size_t n_cells = 0, n_rows = 0;
-    int64_t prev_row = 0, prev_col = 0;
-    for (size_t i = 0; i < n; ++i) {
+    size_t n_cells = 1, n_rows = 1;
+    auto [prev_row, prev_col] = cell_of(0);
+    for (size_t i = 1; i < n; ++i) {
         const auto [row, col] = cell_of(i);
-        if (i == 0 || row != prev_row || col != prev_col) {
-            n_rows += i == 0 || row != prev_row;
-            ++n_cells;
-            prev_row = row;
-            prev_col = col;
-        }
+        const bool new_row = row != prev_row;
+        n_rows += new_row;
+        n_cells += new_row | (col != prev_col);
+        prev_row = row;
+        prev_col = col;
     }
     g.cell_begin.resize(n_cells + 1);
-    g.cell_col.resize(n_cells);
+    g.cell_col.resize(n_cells + 1);
     g.row_begin.resize(n_rows + 1);
-    g.row_index.resize(n_rows);
+    g.row_index.resize(n_rows + 1);
     size_t c = 0, r = 0;
+    prev_row = -1;
+    prev_col = -1;
     for (size_t i = 0; i < n; ++i) {
         const auto [row, col] = cell_of(i);
-        if (i == 0 || row != prev_row || col != prev_col) {
-            if (i == 0 || row != prev_row) {
-                g.row_begin[r] = static_cast<uint32_t>(c);
-                g.row_index[r++] = row;
-            }
-            g.cell_begin[c] = static_cast<uint32_t>(i);
-            g.cell_col[c++] = col;
-            prev_row = row;
-            prev_col = col;
-        }
+        const bool new_row = row != prev_row, new_cell = new_row | (col != prev_col);
+        g.row_begin[r] = static_cast<uint32_t>(c);
+        g.row_index[r] = row;
+        r += new_row;
+        g.cell_begin[c] = static_cast<uint32_t>(i);
+        g.cell_col[c] = col;
+        c += new_cell;
+        prev_row = row;
+        prev_col = col;
     }
+    g.cell_col.resize(n_cells);
+    g.row_index.resize(n_rows);
     g.cell_begin[n_cells] = static_cast<uint32_t>(n);
     g.row_begin[n_rows] = static_cast<uint32_t>(n_cells);
 }
@@ -145,7 +149,10 @@ Grid build_grid(const double* xy, size_t n, double eps_m, int threads) {
         g.row_begin[0] = 0;
         return g;
     }
-    const Box box = bounding_box(xy, n, threads);
+    // The bounding box and the sort synchronize their threads several times (barriers, each a futex round trip on
+    // a VM): below ~256k points one thread is faster (1e5 lane points: 1.41 ms on one, 1.55 ms on two).
+    const int sort_threads = n < (size_t{1} << 18) ? 1 : threads;
+    const Box box = bounding_box(xy, n, sort_threads);
     if (!box.finite) throw Error("dbscan: a point coordinate is not finite");
     // fl(x - x0) errs relative to the difference, so rounding in floor((x - x0) / side) moves a cell boundary by
     // a few ulps of the extent at most, whatever the coordinates' magnitude; the margin
@@ -163,8 +170,9 @@ Grid build_grid(const double* xy, size_t n, double eps_m, int threads) {
     g.inv_side = inv_side;
     g.reach_units2 = (eps_m * inv_side) * (eps_m * inv_side) * (1.0 + 1e-9);
     g.slack_units = 16.0 * ulp * inv_side + 1e-9;
-    const auto col_of = [&](double x) { return static_cast<int64_t>(std::floor((x - box.x0) * inv_side)); };
-    const auto row_of = [&](double y) { return static_cast<int64_t>(std::floor((y - box.y0) * inv_side)); };
+    // x >= x0, so fl(x - x0) * inv_side >= 0 and truncation is floor (without a libm call per coordinate).
+    const auto col_of = [&](double x) { return static_cast<int64_t>((x - box.x0) * inv_side); };
+    const auto row_of = [&](double y) { return static_cast<int64_t>((y - box.y0) * inv_side); };
     const int col_bits = std::bit_width(static_cast<uint64_t>(col_of(box.x1)));
     const int row_bits = std::bit_width(static_cast<uint64_t>(row_of(box.y1)));
     const int idx_bits = std::bit_width(static_cast<uint64_t>(n - 1));
@@ -179,7 +187,7 @@ Grid build_grid(const double* xy, size_t n, double eps_m, int threads) {
                 key[i] = (cell << idx_bits) | i;
             }
         });
-        radix_sort(key, idx_bits, col_bits + row_bits, threads);
+        radix_sort(key, idx_bits, col_bits + row_bits, sort_threads);
         const uint64_t idx_mask = (uint64_t{1} << idx_bits) - 1;
         const uint64_t col_mask = (uint64_t{1} << col_bits) - 1;
         for (size_t i = 0; i < n; ++i) g.perm[i] = static_cast<uint32_t>(key[i] & idx_mask);
@@ -197,7 +205,9 @@ Grid build_grid(const double* xy, size_t n, double eps_m, int threads) {
         for (size_t i = 0; i < n; ++i) g.perm[i] = std::get<2>(key[i]);
         build_cells(g, n, [&](size_t i) { return std::pair<int64_t, int64_t>(std::get<0>(key[i]), std::get<1>(key[i])); });
     }
-    g.xy.resize(2 * n);
+    // kGatherPad spare points after the last: DBSCAN's gathers copy a fixed number of points per cell.
+    g.xy.resize(2 * (n + kGatherPad));
+    std::fill(g.xy.begin() + 2 * n, g.xy.end(), 0.0);
     parallel_blocks(threads, n, 1 << 15, [&](size_t lo, size_t hi) {
         for (size_t i = lo; i < hi; ++i) {
             g.xy[2 * i] = xy[2 * size_t{g.perm[i]}];

@@ -12,8 +12,12 @@
 
 namespace host::mapper::detail {
 
+// Points readable past the last one in Grid::xy (zeros): a gather may copy this many points of a cell whatever
+// its size, which keeps its loop free of data-dependent branches.
+constexpr size_t kGatherPad = 4;
+
 struct Grid {
-    Buffer<double> xy;             // 2 n, interleaved, in cell order
+    Buffer<double> xy;             // 2 (n + kGatherPad), interleaved, in cell order; the pad is zeros
     Buffer<uint32_t> perm;         // cell-order position -> input index
     Buffer<uint32_t> cell_begin;   // n_cells + 1 offsets into xy / perm
     Buffer<int64_t> cell_col;      // column of each cell

@@ -4,6 +4,7 @@
 
 #include <map>
 #include <set>
+#include <thread>
 
 #include "host/mapper/error.h"
 #include "test_points.h"
@@ -79,6 +80,23 @@ TEST(Dbscan, ThreadCountDoesNotChangeTheResult) {
         const DbscanResult many = dbscan(xy.data(), xy.size() / 2, 0.5, 6, threads);
         EXPECT_EQ(one.labels, many.labels) << threads;
         EXPECT_EQ(one.is_core, many.is_core) << threads;
+    }
+}
+
+TEST(Dbscan, ConcurrentCallersGetTheSameResult) {
+    // Calls share one pool of parked worker threads; a caller that finds it busy runs on its own threads.
+    const std::vector<double> xy = mapper_test::lane_points(20000, 5);
+    const DbscanResult one = dbscan(xy.data(), xy.size() / 2, 0.5, 6, 1);
+    std::vector<DbscanResult> results(4);
+    std::vector<std::thread> callers;
+    for (size_t t = 0; t < results.size(); ++t)
+        callers.emplace_back([&, t] {
+            for (int rep = 0; rep < 5; ++rep) results[t] = dbscan(xy.data(), xy.size() / 2, 0.5, 6, 2);
+        });
+    for (std::thread& c : callers) c.join();
+    for (const DbscanResult& r : results) {
+        EXPECT_EQ(r.labels, one.labels);
+        EXPECT_EQ(r.is_core, one.is_core);
     }
 }
 
