@@ -13,6 +13,10 @@ done
 for f in report.md overview.png am_curve.png map.geojson map.osm metrics.json; do
   [[ -s $tmp/demo/run/$f ]] || { echo "FAIL demo wrote no $f"; fail=1; }
 done
+# The mapper's stage counts its input points (points/s in the report), apart from reading the lane images back.
+grep -q '"stage": "read lane images"' "$tmp/demo/run/timings.json" || { echo "FAIL timings.json lacks the read stage"; fail=1; }
+points=$(grep -B2 '"stage": "mapper"' "$tmp/demo/run/timings.json" | sed -n 's/.*"items": \([0-9]*\).*/\1/p')
+[[ ${points:-0} -gt 1000 ]] || { echo "FAIL mapper stage items (lane points) = '${points:-}'"; fail=1; }
 echo "ok   demo prints the metrics and writes the report"
 
 # Resume: a full run, and a run killed after its first batches and started again.

@@ -321,8 +321,9 @@ RunResult run_pipeline(const RunConfig& c) {
 
     // Stage 3: the mapper over every lane image, read back from the batch files (so a resumed run maps exactly
     // what a fresh one would).
-    Timer t_map;
+    Timer t_read;
     std::vector<host::mapper::LaneImage> images;
+    size_t lane_points = 0;  // pixels whose best class reaches the threshold: the mapper's input points
     result.tiles_without_imagery = 0;
     for (size_t b = 0; b < nb && !merging; ++b) {
         for (auto& t : read_batch(out / "lanes" / ("b" + std::to_string(1000000 + b).substr(1) + ".bin"))) {
@@ -334,12 +335,17 @@ RunResult run_pipeline(const RunConfig& c) {
             li.width = li.height = kTile;
             li.prob.resize(t.probs.size());
             for (size_t k = 0; k < t.probs.size(); ++k) li.prob[k] = t.probs[k] / 255.0f;
+            const size_t plane = size_t(kTile) * kTile;
+            for (size_t k = 0; k < plane && li.prob.size() == 3 * plane; ++k)
+                lane_points += std::max({li.prob[k], li.prob[plane + k], li.prob[2 * plane + k]}) >= mc.threshold;
             li.geometry = tiles[t.index].geometry;
             li.road_id = net.roads[tiles[t.index].road].way_id;
             images.push_back(std::move(li));
         }
     }
+    if (!merging) result.stages.push_back({"read lane images", t_read.seconds(), images.size()});
     // Each road's lanes (the shard's part of a region; kept so that shards merge exactly), then joined.
+    Timer t_map;
     std::vector<host::mapper::MappedLane> road_lanes;
     if (merging) {
         for (const fs::path& dir : shards->dirs) {
@@ -376,7 +382,8 @@ RunResult run_pipeline(const RunConfig& c) {
         map.boundaries.push_back(std::move(bd));
     }
     result.lanes = lanes.size();
-    result.stages.push_back({"mapper", t_map.seconds(), images.size()});
+    // Items: lane points (points/s; lanes/s is the lane count over the same seconds). A merge counts its lanes.
+    result.stages.push_back({"mapper", t_map.seconds(), merging ? lanes.size() : lane_points});
 
     // Stage 4: exports.
     Timer t_exp;
