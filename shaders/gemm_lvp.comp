@@ -14,8 +14,10 @@ layout(constant_id = 3) const uint ACT = 0;
 layout(constant_id = 4) const uint HAS_BIAS = 1;
 layout(constant_id = 5) const uint BIAS_PER_ROW = 0;
 layout(constant_id = 6) const uint HAS_RES = 0;
+// TNV: vec4 columns per lane, 32 * TNV output columns per workgroup. 4 normally; the host dispatches a column
+// tail narrower than 128 with TNV = 1 (n_base4 = where it starts) so that it is not computed 128 wide.
+layout(constant_id = 7) const int TNV = 4;
 #define TMR 2
-#define TNV 4
 #define TM (8 * TMR)
 
 layout(binding = 0) uniform samplerBuffer At;
@@ -35,6 +37,7 @@ layout(push_constant) uniform PC {
     uint r_base4, ldr4, strideR4;       // residual layout, in vec4
     uint ps_w, ps_p;                    // pixel-shuffle geometry (PS variants)
     uint conv_h, conv_w4, conv_cpitch4; // CONV3 variants: input map height, width / 4, channel pitch / 4
+    uint n_base4;                       // first output column of this dispatch, in vec4
 };
 #define LOAD_BIAS4(i) texelFetch(Biast, int(i))
 #define LOAD_BIAS1(i) texelFetch(Biast, int((i) >> 2))[(i) & 3u]
@@ -48,7 +51,7 @@ void main() {
     const uint lane = gl_SubgroupInvocationID;
     const uint sgs = gl_WorkGroupSize.x / 8;
     const uint m0 = (gl_WorkGroupID.y * sgs + sg) * TM;
-    const uint n0 = gl_WorkGroupID.x * (32 * TNV);
+    const uint n0 = n_base4 * 4 + gl_WorkGroupID.x * (32 * uint(TNV));
     const uint b = gl_WorkGroupID.z;
     if (m0 >= M) return;  // the whole subgroup exits together
     const uint N4 = (N + 3) / 4;

@@ -5,6 +5,7 @@ namespace {
 struct Push {
     uint32_t M, N, K4, lda4, ldb4, ldc4, stride_a4, stride_b4, stride_c4, c_base4, r_base4, ldr4, stride_r4, ps_w, ps_p;
     uint32_t conv_h, conv_w4, conv_cpitch4;
+    uint32_t n_base4;  // gemm_lvp: first output column of the dispatch / 4
 };
 
 std::string shader_name(Variant v, GemmOut out, bool conv3) {
@@ -40,6 +41,18 @@ Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(r
         d.local_size = {16, 16, 1};
     }
     kernel_ = &ctx.kernels().get(d);
+    desc_ = d;
+    ctx_ = &ctx;
+}
+
+const vk::Kernel& Gemm::tail_kernel() const {
+    // Built on first use: most shapes have N % 128 == 0, and a lavapipe pipeline costs milliseconds to build.
+    if (!tail_) {
+        vk::KernelDesc d = desc_;
+        d.spec.push_back(1);  // TNV = 1: 32 columns per workgroup
+        tail_ = &ctx_->kernels().get(d);
+    }
+    return *tail_;
 }
 
 Gemm::Gemm(vk::Context& ctx, Activation act, bool bias, Variant variant)
@@ -78,16 +91,28 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
         const uint64_t need_r = (g.r_base + uint64_t(g.batch - 1) * g.stride_r + uint64_t(g.M - 1) * ldr + pad4(g.N)) * 4;
         require(residual.size >= need_r, "the residual is smaller than its operand", g);
     }
-    const Push p{g.M,           g.N,           pad4(g.K) / 4, lda / 4,       ldb / 4,  ldc / 4,  g.stride_a / 4, g.stride_b / 4,
-                 g.stride_c / 4, g.c_base / 4, g.r_base / 4,  ldr / 4,       g.stride_r / 4, g.ps_w, g.ps_p,
-                 g.conv_h,       g.conv_w / 4,  g.conv_cpitch / 4};
+    Push p{g.M,           g.N,           pad4(g.K) / 4, lda / 4,       ldb / 4,  ldc / 4,  g.stride_a / 4, g.stride_b / 4,
+           g.stride_c / 4, g.c_base / 4, g.r_base / 4,  ldr / 4,       g.stride_r / 4, g.ps_w, g.ps_p,
+           g.conv_h,       g.conv_w / 4,  g.conv_cpitch / 4, 0};
     // Unused bindings still need a valid buffer; they are never read.
     const vk::BufferSlice bias_or_any = options_.bias ? bias : b;
     const vk::BufferSlice res_or_any = options_.residual ? residual : b;
-    std::array<uint32_t, 3> groups{};
-    if (variant_ == Variant::Cpu) groups = {div_up(g.N, 128), div_up(g.M, 8 * 16), g.batch};
-    else groups = {div_up(g.N, 64), div_up(g.M, 64), g.batch};
-    rec.dispatch(*kernel_, {a, b, bias_or_any, res_or_any, c}, p, groups, label);
+    if (variant_ != Variant::Cpu) {
+        rec.dispatch(*kernel_, {a, b, bias_or_any, res_or_any, c}, p, {div_up(g.N, 64), div_up(g.M, 64), g.batch}, label);
+        return;
+    }
+    // 128 columns per workgroup; a tail of at most 64 columns goes to the 32-column kernel instead of one more
+    // 128-wide workgroup (N = 784: 800 columns computed instead of 896). The two write disjoint columns.
+    const uint32_t full = g.N / 128, tail = g.N - 128 * full;
+    const bool split = tail > 0 && tail <= 64;
+    if (full > 0 || !split)
+        rec.dispatch(*kernel_, {a, b, bias_or_any, res_or_any, c}, p, {split ? full : div_up(g.N, 128), div_up(g.M, 8 * 16), g.batch},
+                     label);
+    if (split) {
+        p.n_base4 = full * 32;
+        rec.dispatch(tail_kernel(), {a, b, bias_or_any, res_or_any, c}, p, {div_up(tail, 32), div_up(g.M, 8 * 16), g.batch},
+                     label, /*independent=*/full > 0);
+    }
 }
 
 }  // namespace engine::ops

@@ -50,8 +50,13 @@ public:
     static double flops(const GemmArgs& g) { return 2.0 * g.M * g.N * g.K * g.batch; }
 
 private:
+    const vk::Kernel& tail_kernel() const;
+
     Variant variant_;
     GemmOptions options_;
+    vk::KernelDesc desc_;
+    vk::Context* ctx_ = nullptr;
+    mutable const vk::Kernel* tail_ = nullptr;
     const vk::Kernel* kernel_;  // owned by the context's kernel cache
 };
 

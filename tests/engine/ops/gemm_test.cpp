@@ -79,7 +79,9 @@ void run_case(const Case& c, ops::Variant variant, ops::Activation act, ref::Act
 }
 
 const Case kOddCases[] = {{1, 1, 1},   {7, 7, 7},     {63, 65, 64},  {64, 64, 64}, {65, 63, 65},
-                          {1, 1000, 7}, {1000, 1, 13}, {129, 257, 3}, {17, 130, 1000}};
+                          {1, 1000, 7}, {1000, 1, 13}, {129, 257, 3}, {17, 130, 1000},
+                          // column tails of the CPU variant: 64 and 33 past a multiple of 128 (two dispatches)
+                          {33, 192, 20}, {40, 161, 9}};
 
 }  // namespace
 
