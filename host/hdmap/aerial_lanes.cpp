@@ -144,12 +144,12 @@ std::vector<Boundary> derive_boundaries(const LaneGraph& graph, const BoundaryDe
                     const double t = ray_hit(s.p, u, o, opt.min_gap_m, opt.max_gap_m);
                     if (t < best_t) best_t = t, best = &o;
                 });
-                int key = opt.outer_edges ? -1 : -3;
+                int key = opt.outer_edges || opt.only_outer_edges ? -1 : -3;
                 BoundaryType type = BoundaryType::kWhiteSolid;
                 Eigen::Vector2d q = s.p + opt.outer_half_width_m * u;
                 if (best != nullptr) {
                     // A shared boundary is emitted by the lower-numbered chain of the pair only.
-                    key = best->chain > static_cast<int>(c) ? best->chain : -3;
+                    key = best->chain > static_cast<int>(c) && !opt.only_outer_edges ? best->chain : -3;
                     type = best->dir.dot(s.dir) > 0.0 ? BoundaryType::kWhiteBroken : BoundaryType::kDoubleYellow;
                     q = s.p + 0.5 * best_t * u;
                 }

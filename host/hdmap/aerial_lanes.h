@@ -59,6 +59,9 @@ struct BoundaryDerivation {
     // The outer edge of the outermost lane, labelled white solid: where the road has only a kerb (parking lanes,
     // most downtown streets) nothing is painted there, so training sets may leave them out (docs/MODEL.md).
     bool outer_edges = true;
+    // Only the outer edges (every other boundary left out): what `outer_edges = false` drops. Datasets rasterize
+    // these into an ignore mask (sio-world dataset --aerial-outer-edges ignore, docs/design/training.md).
+    bool only_outer_edges = false;
 };
 
 // The derived boundaries in the graph's frame: white broken / double yellow / white solid; links give none.

@@ -26,7 +26,7 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map) {
 }
 
 DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path, double gsd,
-                                       const hdmap::BoundaryDerivation& derivation) {
+                                       const hdmap::BoundaryDerivation& derivation, bool ignore_outer_edges) {
     const hdmap::AerialLanesTile tile = hdmap::read_aerial_lanes(lanes_json_path);
     // sat_N_lanes.json sits beside sat_N.jpg.
     std::string image_path = lanes_json_path;
@@ -38,7 +38,14 @@ DatasetSource source_from_aerial_lanes(const std::string& name, const std::strin
     if (bgr.cols != tile.width_px || bgr.rows != tile.height_px)
         throw Error(image_path + ": image is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", " +
                     lanes_json_path + " says " + std::to_string(tile.width_px) + "x" + std::to_string(tile.height_px));
-    DatasetSource s = source_from_map(name, hdmap::aerial_lanes_map(tile, derivation));
+    hdmap::BoundaryDerivation labels = derivation;
+    if (ignore_outer_edges) labels.outer_edges = false;
+    DatasetSource s = source_from_map(name, hdmap::aerial_lanes_map(tile, labels));
+    if (ignore_outer_edges) {
+        hdmap::BoundaryDerivation edges = derivation;
+        edges.only_outer_edges = true;
+        s.ignore_map = hdmap::aerial_lanes_map(tile, edges);
+    }
     // Resample once to the dataset's GSD (area averaging, corner-aligned: continuous coordinates scale by f).
     const double f = tile.m_per_px / gsd;
     cv::Mat small;
@@ -75,7 +82,7 @@ struct Prepared {
     const DatasetSource* src = nullptr;
     std::unique_ptr<Scene> scene;
     std::unique_ptr<AerialRenderer> renderer;
-    std::unique_ptr<hdmap::SegmentIndex> labels;
+    std::unique_ptr<hdmap::SegmentIndex> labels, ignore;  // ignore: null without an ignore_map
     std::unique_ptr<tiling::RoadNetwork> network;
     std::vector<int> lanes;  // per network road, from the simulated OSM's tags
     double length_m = 0;
@@ -91,6 +98,7 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
         p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
     }
     p.labels = std::make_unique<hdmap::SegmentIndex>(src.map);
+    if (src.has_ignore()) p.ignore = std::make_unique<hdmap::SegmentIndex>(src.ignore_map);
     OsmErrorConfig oc = cfg.osm;
     oc.seed = hash_seed(cfg.seed, {402, index});
     const SimulatedOsm osm = simulate_osm(src.roads, src.junctions, oc);
@@ -129,6 +137,24 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
     cv::cvtColor(masked, rgb_bgr, cv::COLOR_RGB2BGR);
     if (!cv::imwrite(stem + ".rgb.png", rgb_bgr) || !cv::imwrite(stem + ".lanes.png", lanes_bgr))
         throw Error(stem + ": cannot write the sample's PNGs");
+    if (p.ignore) {
+        // Every class's pixels of the ignore boundaries, grown by ignore_dilate_px; outside the road mask too
+        // (unknown there as well, whatever keep_labels_outside_mask says), not outside the real image (no labels
+        // there either: nothing to see).
+        const cv::Mat edges = hdmap::rasterize_lanes(*p.ignore, spec.geometry);
+        std::vector<cv::Mat> e;
+        cv::split(edges, e);
+        cv::Mat ignore;
+        cv::max(e[0], e[1], ignore);
+        cv::max(ignore, e[2], ignore);
+        ignore *= 255;
+        if (cfg.ignore_dilate_px > 0) {
+            const int k = 2 * cfg.ignore_dilate_px + 1;
+            cv::dilate(ignore, ignore, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+        }
+        if (!inside.empty()) ignore.setTo(cv::Scalar(0), inside == 0);
+        if (!cv::imwrite(stem + ".ignore.png", ignore)) throw Error(stem + ": cannot write " + stem + ".ignore.png");
+    }
     const tiling::RoadFit fit = tiling::fit_road_shape(p.network->roads[spec.road], spec);
     meta = {{"coeffs", {fit.coeffs[0], fit.coeffs[1], fit.coeffs[2]}},
             {"lanes", p.lanes[spec.road]},
@@ -155,7 +181,10 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
     DatasetReport rep;
     nlohmann::json manifest;
     manifest["format"] = "<split>/<id>.rgb.png (masked RGB), <id>.lanes.png (0/255: R white broken, G white solid, "
-                         "B yellow), <id>.json {coeffs, lanes, ...}";
+                         "B yellow), <id>.json {coeffs, lanes, ...}; <id>.ignore.png where present (8-bit gray 0/255: "
+                         "255 = not scored in any class, neither lane nor background: the aerial tiles' derived outer "
+                         "lane edges, rasterized as the labels and dilated by ignore_dilate_px)";
+    manifest["ignore_dilate_px"] = cfg.ignore_dilate_px;
     manifest["seed"] = cfg.seed;
     manifest["tile_px"] = cfg.tile_px;
     manifest["gsd_m_per_px"] = cfg.gsd_m_per_px;

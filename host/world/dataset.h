@@ -2,7 +2,8 @@
 // Training samples for the lane network from rendered tiles: the masked RGB tile, its 3-channel lane label,
 // the road-shape coefficients and the lane count, with whole maps held out for validation.
 // Format (docs/design/world.md "Dataset"): <dir>/<split>/<id>.rgb.png, <id>.lanes.png (0/255; R white broken,
-// G white solid, B yellow), <id>.json {"coeffs": [c0, c1, c2], "lanes": n, ...}; <dir>/manifest.json.
+// G white solid, B yellow), <id>.json {"coeffs": [c0, c1, c2], "lanes": n, ...}; <dir>/manifest.json; for sources
+// with an ignore map also <id>.ignore.png (8-bit gray, 0/255: pixels the loss and the metrics skip, all classes).
 #include <cstdint>
 #include <map>
 #include <opencv2/core.hpp>
@@ -31,6 +32,10 @@ struct DatasetSource {
     cv::Mat image;
     Eigen::Matrix<double, 2, 3> local_to_image = Eigen::Matrix<double, 2, 3>::Zero();
     bool is_aerial() const { return !image.empty(); }
+    // Boundaries whose pixels are unknown rather than lane or background (the derived outer edges of an aerial
+    // tile, painted or a bare kerb): rasterized like labels, dilated, written as <id>.ignore.png. Empty: none.
+    hdmap::Map ignore_map;
+    bool has_ignore() const { return !ignore_map.boundaries.empty(); }
 };
 
 struct DatasetConfig {
@@ -50,6 +55,10 @@ struct DatasetConfig {
     // the simulated OSM lost, lanes beyond the OSM road width). Dropped by default; `true` keeps them (the
     // shipped model's training set was written that way, docs/MODEL.md).
     bool keep_labels_outside_mask = false;
+    // The ignore mask (sources with an ignore_map) is the rasterized ignore boundaries dilated by this many
+    // pixels (Chebyshev): derivation error (an outer edge is put 1.75 m beside the centre line) and the
+    // trainer's label dilation.
+    int ignore_dilate_px = 2;
 };
 
 struct DatasetReport {
@@ -62,9 +71,11 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map);
 
 // A real aerial-lanes tile (../shared/data/aerial-lanes/sat_N_lanes.json + its JPEG): derived lane boundaries as
 // labels (hdmap::aerial_lanes_map), roads from its lane centre lines, the image resampled to gsd_m_per_px.
-// Throws hdmap::Error / Error naming the file.
+// ignore_outer_edges: the labels leave the outer edges out and they become the source's ignore_map instead
+// (derivation.outer_edges is then not used). Throws hdmap::Error / Error naming the file.
 DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path,
-                                       double gsd_m_per_px = 0.25, const hdmap::BoundaryDerivation& derivation = {});
+                                       double gsd_m_per_px = 0.25, const hdmap::BoundaryDerivation& derivation = {},
+                                       bool ignore_outer_edges = false);
 
 // Every source may be held out (a validation-only dataset); then all samples go to "val".
 DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& config,

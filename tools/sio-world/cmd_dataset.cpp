@@ -32,7 +32,7 @@ void run(const DatasetArgs& a) {
     derivation.outer_edges = a.aerial_edges == "solid";
     for (const std::string& name : a.aerial)
         sources.push_back(host::world::source_from_aerial_lanes(name, a.data_dir + "/aerial-lanes/" + name + "_lanes.json",
-                                                                0.25, derivation));
+                                                                0.25, derivation, a.aerial_edges == "ignore"));
     for (int k = 0; k < a.towns; ++k) {
         host::world::TownConfig tc;
         tc.seed = host::world::hash_seed(a.seed, {501, static_cast<std::uint64_t>(k)});
@@ -76,14 +76,15 @@ void run(const DatasetArgs& a) {
 void add_dataset(CLI::App& app) {
     auto a = std::make_shared<DatasetArgs>();
     CLI::App* c = app.add_subcommand("dataset", "Write training samples (masked RGB tile, lane label, road coefficients, lane count)");
-    c->add_option("--out", a->out, "output folder (<split>/<id>.rgb.png, .lanes.png, .json; manifest.json)")->required();
+    c->add_option("--out", a->out, "output folder (<split>/<id>.rgb.png, .lanes.png, .json, [.ignore.png]; manifest.json)")->required();
     c->add_option("--tiles", a->tiles, "number of samples in all")->check(CLI::PositiveNumber);
     c->add_option("--seed", a->seed, "seed");
     c->add_option("--maps", a->maps, "real HD maps: karlsruhe, argoverse, argoverse-PIT|ATX|MIA, apollo, opendrive")->delimiter(',');
     c->add_option("--aerial", a->aerial, "real aerial-lanes tiles: sat_1, sat_2, ... (data-dir/aerial-lanes)")->delimiter(',');
     c->add_option("--aerial-outer-edges", a->aerial_edges,
-                  "outer lane edges of --aerial tiles: solid (labelled white solid) or none (not labelled: kerbs)")
-        ->check(CLI::IsMember({"solid", "none"}));
+                  "outer lane edges of --aerial tiles: solid (labelled white solid), none (not labelled: kerbs) or "
+                  "ignore (not labelled, and written to <id>.ignore.png: excluded from the loss and the metrics)")
+        ->check(CLI::IsMember({"solid", "none", "ignore"}));
     c->add_option("--aerial-share", a->aerial_share, "share of the samples cut from --aerial tiles (default: by road length)");
     c->add_option("--shift-max-px", a->shift_max_px, "misregistration of rendered images against their labels: up to this many pixels");
     c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");

@@ -43,6 +43,12 @@ void zoom(Sample& s, double factor, double label_threshold) {
         cv::threshold(warped, bin, label_threshold, 1.0, cv::THRESH_BINARY);
         bin.convertTo(lanes, CV_8UC3);
     }
+    if (!s.ignore.empty()) {
+        // Any overlap with an ignored pixel stays ignored (bilinear > 0).
+        cv::Mat ignore(static_cast<int>(s.size), static_cast<int>(s.size), CV_8UC1, s.ignore.data()), warped;
+        cv::warpAffine(ignore * 255, warped, m, sz, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+        cv::threshold(warped, ignore, 0, 1, cv::THRESH_BINARY);
+    }
     zoom_coeffs(s.coeffs.data(), factor);
 }
 
@@ -115,6 +121,10 @@ void augment(Sample& s, const AugmentOptions& o, std::mt19937_64& rng) {
         if (!s.lanes.empty()) {
             cv::Mat lanes = wrap(s.lanes, s.size);
             cv::flip(lanes.clone(), lanes, code);
+        }
+        if (!s.ignore.empty()) {
+            cv::Mat ignore(static_cast<int>(s.size), static_cast<int>(s.size), CV_8UC1, s.ignore.data());
+            cv::flip(ignore.clone(), ignore, code);
         }
         if (hflip) flip_coeffs_horizontal(s.coeffs.data());
         if (vflip) flip_coeffs_vertical(s.coeffs.data());

@@ -49,6 +49,7 @@ Dataset::Dataset(const std::string& root, const std::string& split, int64_t imag
     }
     std::sort(ids_.begin(), ids_.end());
     if (ids_.empty()) throw Error(dir_ + ": no samples (<id>.json with <id>.rgb.png and <id>.lanes.png)");
+    for (const std::string& id : ids_) has_ignore_.push_back(fs::exists(fs::path(dir_) / (id + ".ignore.png")));
 }
 
 Sample Dataset::load(int64_t i, bool labels) const {
@@ -79,6 +80,16 @@ Sample Dataset::load(int64_t i, bool labels) const {
         const cv::Mat lanes = read_rgb(base + ".lanes.png", image_size_);
         s.lanes.resize(lanes.total() * 3);
         for (size_t k = 0; k < s.lanes.size(); ++k) s.lanes[k] = lanes.data[k] > 127 ? 1 : 0;
+        if (has_ignore(i)) {
+            const std::string path = base + ".ignore.png";
+            const cv::Mat ignore = cv::imread(path, cv::IMREAD_GRAYSCALE);
+            if (ignore.empty()) throw Error(path + ": cannot decode the PNG");
+            if (ignore.rows != image_size_ || ignore.cols != image_size_ || !ignore.isContinuous())
+                throw Error(path + ": is " + std::to_string(ignore.cols) + "x" + std::to_string(ignore.rows) +
+                            ", expected " + std::to_string(image_size_) + "x" + std::to_string(image_size_));
+            s.ignore.resize(ignore.total());
+            for (size_t k = 0; k < s.ignore.size(); ++k) s.ignore[k] = ignore.data[k] > 127 ? 1 : 0;
+        }
     }
     return s;
 }

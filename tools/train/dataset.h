@@ -3,6 +3,7 @@
 //   <root>/<split>/<id>.rgb.png    masked tile, RGB, image_size x image_size
 //   <root>/<split>/<id>.lanes.png  label, RGB channels = white broken, white solid, yellow; 0 or 255
 //   <root>/<split>/<id>.json       {"coeffs": [c0, c1, c2], "lanes": n, ...} (other keys are ignored)
+//   <root>/<split>/<id>.ignore.png optional, 8-bit gray 0 / 255: pixels excluded from the loss and the metrics
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@ struct Sample {
     int64_t size = 0;                // image_size
     std::vector<uint8_t> rgb;        // size x size x 3, RGB
     std::vector<uint8_t> lanes;      // size x size x 3, 0 or 1 per class
+    std::vector<uint8_t> ignore;     // size x size, 1 = not scored (all classes); empty when the sample has none
     std::vector<float> coeffs;       // road_coefficients
     int64_t lane_count = -1;
 };
@@ -31,8 +33,10 @@ public:
     int64_t size() const { return static_cast<int64_t>(ids_.size()); }
     const std::string& id(int64_t i) const { return ids_.at(static_cast<size_t>(i)); }
     const std::string& dir() const { return dir_; }
+    bool has_ignore(int64_t i) const { return has_ignore_.at(static_cast<size_t>(i)); }  // <id>.ignore.png exists
 
-    // Decodes sample i (thread-safe). `labels` false skips the label PNG (inference). Throws Error naming
+    // Decodes sample i (thread-safe). `labels` false skips the label PNG and the ignore mask (inference),
+    // which is read (looked up once, in the constructor) when present. Throws Error naming
     // the file on a decode failure, a wrong size, or a bad JSON sidecar.
     Sample load(int64_t i, bool labels = true) const;
 
@@ -40,6 +44,7 @@ private:
     std::string dir_;
     int64_t image_size_, road_coefficients_;
     std::vector<std::string> ids_;
+    std::vector<bool> has_ignore_;
 };
 
 }  // namespace sio_train

@@ -54,16 +54,22 @@ Batch BatchLoader::make(int64_t b) const {
     batch.coeffs = torch::empty({count, r}, torch::kFloat);
     batch.lane_count = torch::empty({count}, torch::kLong);
     torch::Tensor lanes = o_.labels ? torch::empty({count, size, size, 3}, torch::kUInt8) : torch::Tensor();
+    bool any_ignore = false;
+    for (const Sample& s : samples) any_ignore = any_ignore || !s.ignore.empty();
+    const size_t pixels = static_cast<size_t>(size * size);
+    torch::Tensor ignore = any_ignore ? torch::zeros({count, size, size, 1}, torch::kUInt8) : torch::Tensor();
     for (int64_t k = 0; k < count; ++k) {
         const Sample& s = samples[static_cast<size_t>(k)];
         std::memcpy(batch.rgb.data_ptr<uint8_t>() + static_cast<size_t>(k) * plane, s.rgb.data(), plane);
         std::memcpy(batch.coeffs.data_ptr<float>() + k * r, s.coeffs.data(), sizeof(float) * static_cast<size_t>(r));
         batch.lane_count[k] = s.lane_count;
         if (o_.labels) std::memcpy(lanes.data_ptr<uint8_t>() + static_cast<size_t>(k) * plane, s.lanes.data(), plane);
+        if (!s.ignore.empty()) std::memcpy(ignore.data_ptr<uint8_t>() + static_cast<size_t>(k) * pixels, s.ignore.data(), pixels);
         batch.ids.push_back(s.id);
     }
     // NHWC permuted to NCHW is the channels_last layout the model's output has.
     if (o_.labels) batch.lanes = lanes.to(torch::kFloat).permute({0, 3, 1, 2});
+    if (any_ignore) batch.ignore = ignore.to(torch::kFloat).permute({0, 3, 1, 2});
     return batch;
 }
 

@@ -28,20 +28,31 @@ torch::Tensor soft_cluster_count(const torch::Tensor& p, int connectivity) {
     return (n1 - n3 + sign * diag).sum({2, 3}) / 4.0;
 }
 
-torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& target, int connectivity) {
-    const torch::Tensor predicted = soft_cluster_count(torch::sigmoid(logits), connectivity);
+torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& target, int connectivity,
+                            const torch::Tensor& keep) {
+    const torch::Tensor p = keep.defined() ? torch::sigmoid(logits) * keep : torch::sigmoid(logits);
+    const torch::Tensor predicted = soft_cluster_count(p, connectivity);
     torch::Tensor wanted;
     {
         torch::NoGradGuard no_grad;
-        wanted = soft_cluster_count(target, connectivity);
+        wanted = soft_cluster_count(keep.defined() ? target * keep : target, connectivity);
     }
     // Relative error in [0, 1): small gradients while the output is a blur of thousands of soft clusters,
     // O(1 / count) once it is close to binary; so it need not be switched on late.
     return ((predicted - wanted).abs() / (predicted.abs() + wanted.abs() + 1)).mean();
 }
 
-LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& label, const LossOptions& o) {
+LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& label, const LossOptions& o,
+                       const torch::Tensor& ignore) {
     LossTerms t;
+    torch::Tensor keep, kept;  // keep: 1 where scored, [N, C, H, W]; kept: their number (at least 1)
+    if (ignore.defined()) {
+        if (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || ignore.size(1) != 1 ||
+            ignore.size(2) != logits.size(2) || ignore.size(3) != logits.size(3))
+            throw Error("loss: the ignore mask must be [N, 1, H, W] like the logits");
+        keep = (1 - ignore).expand_as(logits);
+        kept = keep.sum().clamp_min(1);
+    }
     torch::Tensor target = label;
     if (o.label_dilate_px > 0) {
         torch::NoGradGuard no_grad;
@@ -50,15 +61,18 @@ LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& label, 
     }
     if (o.recon == ReconKind::bce) {
         const torch::Tensor pos_weight = torch::full({1}, o.pos_weight);
-        t.recon = torch::binary_cross_entropy_with_logits(logits, target, {}, pos_weight);
+        if (keep.defined())
+            t.recon = torch::binary_cross_entropy_with_logits(logits, target, keep, pos_weight, at::Reduction::Sum) / kept;
+        else
+            t.recon = torch::binary_cross_entropy_with_logits(logits, target, {}, pos_weight);
     } else {
         // -alpha y (1 - p)^g log p - (1 - alpha) (1 - y) p^g log(1 - p), with log p = logsigmoid(z).
         const torch::Tensor p = torch::sigmoid(logits);
         const torch::Tensor pos = o.focal_alpha * target * (1 - p).pow(o.focal_gamma) * torch::log_sigmoid(logits);
         const torch::Tensor neg = (1 - o.focal_alpha) * (1 - target) * p.pow(o.focal_gamma) * torch::log_sigmoid(-logits);
-        t.recon = -(pos + neg).mean();
+        t.recon = keep.defined() ? -((pos + neg) * keep).sum() / kept : -(pos + neg).mean();
     }
-    t.semantic = o.semantic_weight > 0 ? semantic_loss(logits, target, o.connectivity) : torch::zeros({});
+    t.semantic = o.semantic_weight > 0 ? semantic_loss(logits, target, o.connectivity, keep) : torch::zeros({});
     t.total = o.semantic_weight > 0 ? t.recon + o.semantic_weight * t.semantic : t.recon;
     return t;
 }

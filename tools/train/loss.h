@@ -31,8 +31,11 @@ struct LossTerms {
     torch::Tensor total, recon, semantic;  // scalars; semantic is 0 when disabled
 };
 
-// logits and target [N, C, H, W]; target values 0 or 1.
-LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& target, const LossOptions& options);
+// logits and target [N, C, H, W]; target values 0 or 1. ignore (optional) [N, 1, H, W], 1 = a pixel no class is
+// scored on: it adds nothing to the reconstruction loss's sum and is left out of its normalization (the mean is
+// over the other pixels x classes), and the semantic loss sees it as background in both prediction and target.
+LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& target, const LossOptions& options,
+                       const torch::Tensor& ignore = {});
 
 // Expected Euler number of each [H, W] plane when pixel i is foreground independently with probability
 // p[..., i] (Gray's bit quads over the zero-padded image): E = (n1 - n3 -/+ 2 nD) / 4 for 8 / 4
@@ -42,6 +45,8 @@ torch::Tensor soft_cluster_count(const torch::Tensor& p, int connectivity = 8);
 
 // The semantic loss: mean over tiles and classes of |n_p - n_t| / (|n_p| + |n_t| + 1), n_p = count of
 // sigmoid(logits), n_t = count of the target.
-torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& target, int connectivity = 8);
+// keep (optional, broadcast to logits): 0 zeroes a pixel in both images before counting.
+torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& target, int connectivity = 8,
+                            const torch::Tensor& keep = {});
 
 }  // namespace sio_train

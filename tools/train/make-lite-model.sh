@@ -8,8 +8,10 @@
 #   3. export of the best epoch to the engine's safetensors format, and the validation figures as JSON.
 # Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
 # Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 95),
-#   EPOCHS (default 3), AERIAL_EDGES (the aerial labels' outer lane edges: solid, the default, or none; the
-#   session-3 experiment in docs/MODEL.md used AERIAL_EDGES=none EPOCHS=5 MINUTES=110), OUT (default models/sio-lite.safetensors).
+#   EPOCHS (default 3), AERIAL_EDGES (the aerial labels' outer lane edges: solid, the default; none, left out of
+#   the labels; or ignore, left out of the labels and written as <id>.ignore.png masks that the loss and the
+#   metrics skip; the session-3 experiment in docs/MODEL.md used AERIAL_EDGES=none EPOCHS=5 MINUTES=110, the
+#   session-4 one AERIAL_EDGES=ignore), OUT (default models/sio-lite.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -19,6 +21,10 @@ minutes=${MINUTES:-95}
 epochs=${EPOCHS:-3}
 aerial_edges=${AERIAL_EDGES:-solid}
 out=${OUT:-models/sio-lite.safetensors}
+case $aerial_edges in
+    solid | none | ignore) ;;
+    *) echo "make-lite-model: AERIAL_EDGES must be solid, none or ignore (got '$aerial_edges')" >&2; exit 2 ;;
+esac
 world=$build/tools/sio-world/sio-world
 train=$build/tools/train/sio-train
 for exe in "$world" "$train"; do

@@ -23,17 +23,30 @@ Metrics::Metrics(int64_t classes, int64_t tolerance_px, double threshold)
     if (!(threshold > 0.0 && threshold < 1.0)) throw Error("metrics: threshold must lie in (0, 1)");
 }
 
-void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target) {
+void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& ignore) {
     torch::NoGradGuard no_grad;
     const int64_t classes = static_cast<int64_t>(counts_.size());
     if (logits.size(1) != classes || target.sizes() != logits.sizes()) throw Error("metrics: shape mismatch");
+    if (ignore.defined() && (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || ignore.size(1) != 1 ||
+                             ignore.size(2) != logits.size(2) || ignore.size(3) != logits.size(3)))
+        throw Error("metrics: the ignore mask must be [N, 1, H, W] like the logits");
     const double logit_threshold = std::log(threshold_ / (1.0 - threshold_));
-    const torch::Tensor pred = (logits > logit_threshold).to(torch::kFloat), label = (target > 0.5).to(torch::kFloat);
+    torch::Tensor pred = (logits > logit_threshold).to(torch::kFloat), label = (target > 0.5).to(torch::kFloat);
+    int64_t plane = logits.size(0) * logits.size(2) * logits.size(3);
+    pixels_ += plane;
+    if (ignore.defined()) {
+        // Ignored pixels are neither predicted nor labelled, and not counted among the negatives either.
+        const torch::Tensor keep = (ignore < 0.5).to(torch::kFloat);
+        pred = pred * keep;
+        label = label * keep;
+        const int64_t ignored = plane - keep.sum().item<int64_t>();
+        ignored_ += ignored;
+        plane -= ignored;
+    }
     const torch::Tensor near_label = dilate(label, tolerance_px_), near_pred = dilate(pred, tolerance_px_);
     const auto per_class = [](const torch::Tensor& x) { return x.sum({0, 2, 3}).to(torch::kLong).contiguous(); };
     const torch::Tensor tp = per_class(pred * label), p = per_class(pred), l = per_class(label);
     const torch::Tensor tol_tp = per_class(pred * near_label), tol_fn = per_class(label * (1 - near_pred));
-    const int64_t plane = logits.size(0) * logits.size(2) * logits.size(3);
     for (int64_t c = 0; c < classes; ++c) {
         ClassCounts& k = counts_[static_cast<size_t>(c)];
         const int64_t tpc = tp[c].item<int64_t>(), pc = p[c].item<int64_t>(), lc = l[c].item<int64_t>();
@@ -74,6 +87,7 @@ double Metrics::tolerant_miou() const {
     for (size_t c = 0; c < counts_.size(); ++c) s += tolerant_iou(static_cast<int64_t>(c));
     return s / static_cast<double>(counts_.size());
 }
+double Metrics::ignored_fraction() const { return pixels_ == 0 ? 0.0 : static_cast<double>(ignored_) / static_cast<double>(pixels_); }
 double Metrics::positive_fraction() const {
     int64_t pos = 0, all = 0;
     for (const ClassCounts& k : counts_) {

@@ -22,8 +22,9 @@ public:
     // threshold: a pixel is predicted when its probability exceeds it (0.5: logit > 0).
     explicit Metrics(int64_t classes, int64_t tolerance_px = 2, double threshold = 0.5);
 
-    // logits and target [N, C, H, W] (target 0/1); prediction = sigmoid(logit) > threshold.
-    void add(const torch::Tensor& logits, const torch::Tensor& target);
+    // logits and target [N, C, H, W] (target 0/1); prediction = sigmoid(logit) > threshold. ignore (optional)
+    // [N, 1, H, W], 1 = not counted in any class: neither TP, FP, FN nor TN (plain and tolerant).
+    void add(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& ignore = {});
 
     double pixel_accuracy(int64_t c) const;  // (TP + TN) / pixels of class plane c
     double pixel_accuracy_mean() const;      // over classes
@@ -32,12 +33,15 @@ public:
     double tolerant_iou(int64_t c) const;  // TP_tol / (TP_tol + FP_tol + FN_tol)
     double tolerant_miou() const;
     double positive_fraction() const;  // label pixels / all pixels (the paper's "~1%")
+    double ignored_fraction() const;   // ignored pixels / all pixels of the class planes
+    int64_t ignored_pixels() const { return ignored_; }
     int64_t tolerance_px() const { return tolerance_px_; }
     double threshold() const { return threshold_; }
     const std::vector<ClassCounts>& counts() const { return counts_; }
 
 private:
     std::vector<ClassCounts> counts_;
+    int64_t ignored_ = 0, pixels_ = 0;  // per class plane
     int64_t tolerance_px_;
     double threshold_;
 };

@@ -81,7 +81,8 @@ nlohmann::json metrics_json(const Metrics& m) {
     }
     return {{"pixel_accuracy", acc}, {"pixel_accuracy_mean", m.pixel_accuracy_mean()}, {"iou", iou},
             {"miou", m.miou()}, {"tolerant_iou", tol}, {"tolerant_miou", m.tolerant_miou()},
-            {"tolerance_px", m.tolerance_px()}, {"threshold", m.threshold()}, {"positive_fraction", m.positive_fraction()}};
+            {"tolerance_px", m.tolerance_px()}, {"threshold", m.threshold()}, {"positive_fraction", m.positive_fraction()},
+            {"ignored_fraction", m.ignored_fraction()}};
 }
 
 nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOptions& loss, int64_t batch_size,
@@ -101,10 +102,10 @@ nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOption
         const torch::Tensor logits = model.forward(model.normalize(b->rgb), b->coeffs);
         LossOptions with_semantic = loss;
         with_semantic.semantic_weight = 1.0;  // always report L_S, whatever its training weight
-        const LossTerms t = compute_loss(logits, b->lanes, with_semantic);
+        const LossTerms t = compute_loss(logits, b->lanes, with_semantic, b->ignore);
         recon += t.recon.item<double>();
         semantic += t.semantic.item<double>();
-        metrics.add(logits, b->lanes);
+        metrics.add(logits, b->lanes, b->ignore);
         ++batches;
         tiles += b->rgb.size(0);
     }
@@ -200,7 +201,7 @@ TrainResult train(const TrainOptions& o) {
             for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
             optimizer.zero_grad();
             const torch::Tensor logits = model->forward(model->normalize(b->rgb), b->coeffs);
-            const LossTerms t = compute_loss(logits, b->lanes, o.loss);
+            const LossTerms t = compute_loss(logits, b->lanes, o.loss, b->ignore);
             t.total.backward();
             if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), o.grad_clip);
             optimizer.step();

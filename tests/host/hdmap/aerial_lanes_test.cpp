@@ -1,6 +1,7 @@
 // The aerial-lanes boundary derivation on hand-made graphs, and on a real tile.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -75,6 +76,42 @@ TEST(AerialLanes, OuterEdgesCanBeLeftOut) {
     expect_at_y(bs, BT::kWhiteBroken, {1.75});
     expect_at_y(bs, BT::kDoubleYellow, {5.25});
     EXPECT_EQ(summarize(hm::derive_boundaries(g)).count.at(BT::kWhiteSolid), 2);  // the default keeps them
+}
+
+TEST(AerialLanes, OnlyTheOuterEdgesAreWhatLeavingThemOutDrops) {
+    // only_outer_edges emits exactly the runs that outer_edges = false drops: with a median gap where the
+    // carriageways part (their own edges) and a lane that ends (an edge run that stops and restarts).
+    hm::LaneGraph g;
+    add_lane(g, {0, 0}, {100, 0});
+    add_lane(g, {0, 3.5}, {60, 3.5});     // ends: from x = 60 the first lane's left side is an outer edge
+    add_lane(g, {100, 7.0}, {0, 7.0});    // westbound: yellow beside the second lane; 7 m from the first one
+    add_lane(g, {100, 14.0}, {0, 14.0});  // 7 m beyond: no neighbour (a median), so both get edges there
+    hm::BoundaryDerivation only;
+    only.only_outer_edges = true;
+    hm::BoundaryDerivation none;
+    none.outer_edges = false;
+    const auto all = hm::derive_boundaries(g), edges = hm::derive_boundaries(g, only), rest = hm::derive_boundaries(g, none);
+    ASSERT_FALSE(edges.empty());
+    ASSERT_FALSE(rest.empty());
+    for (const auto& b : edges) EXPECT_EQ(b.type, BT::kWhiteSolid);
+    for (const auto& b : rest) EXPECT_NE(b.type, BT::kWhiteSolid);
+    // Together they are the full derivation, point for point.
+    std::vector<std::vector<Eigen::Vector2d>> want, got;
+    for (const auto& b : all) want.push_back(b.points_local);
+    for (const auto* part : {&edges, &rest})
+        for (const auto& b : *part) got.push_back(b.points_local);
+    const auto less = [](const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b) {
+        if (a.front().x() != b.front().x()) return a.front().x() < b.front().x();
+        if (a.front().y() != b.front().y()) return a.front().y() < b.front().y();
+        return a.size() < b.size();
+    };
+    std::sort(want.begin(), want.end(), less);
+    std::sort(got.begin(), got.end(), less);
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t i = 0; i < want.size(); ++i) {
+        ASSERT_EQ(got[i].size(), want[i].size()) << i;
+        for (size_t k = 0; k < want[i].size(); ++k) EXPECT_LT((got[i][k] - want[i][k]).norm(), 1e-12);
+    }
 }
 
 TEST(AerialLanes, TwoWayRoadGetsYellowBetweenOppositeDirections) {

@@ -138,4 +138,108 @@ TEST(Dataset, AerialLanesSamplesPutTheLabelsOnThePaint) {
     std::filesystem::remove_all(tmp);
 }
 
+// A synthetic aerial-lanes tile: a 128 m square grey JPEG at 0.125 m/px with a two-way road of one lane each
+// way along the middle (centre lines 3.5 m apart) and, north of it and not reaching it, a one-way two-lane road
+// running south (no junction: at a crossing one road's outer edges would cut the other's interior lines).
+std::string write_synthetic_aerial_tile(const std::filesystem::path& dir) {
+    std::filesystem::create_directories(dir);
+    const int size = 1024;
+    cv::Mat img(size, size, CV_8UC3, cv::Scalar(90, 90, 90));
+    if (!cv::imwrite((dir / "sat_t.jpg").string(), img)) throw std::runtime_error("cannot write the test JPEG");
+    nlohmann::json nodes = nlohmann::json::array(), edges = nlohmann::json::array();
+    const auto chain = [&](double x0, double y0, double x1, double y1) {
+        const int first = static_cast<int>(nodes.size()), n = 16;
+        for (int k = 0; k <= n; ++k) nodes.push_back({x0 + (x1 - x0) * k / n, y0 + (y1 - y0) * k / n});
+        for (int k = 0; k < n; ++k) edges.push_back({first + k, first + k + 1, "way"});
+    };
+    chain(0, 526, 1023, 526);  // eastbound (rows grow southward)
+    chain(1023, 498, 0, 498);  // westbound
+    chain(300, 0, 300, 400);  // two southbound lanes 3.5 m (28 px) apart, ending 10 m north of the other road
+    chain(328, 0, 328, 400);
+    nlohmann::json doc = {{"tile", "sat_t.jpg"},
+                          {"meters_per_pixel", 0.125},
+                          {"image_size_px", {size, size}},
+                          {"corner_lat_lon", {42.35, -71.06}},
+                          {"annotation_margin_px", 0},
+                          {"lane_graph", {{"nodes_px", nodes}, {"directed_edges", edges}}}};
+    const std::string json = (dir / "sat_t_lanes.json").string();
+    std::ofstream(json) << doc.dump();
+    return json;
+}
+
+TEST(Dataset, AerialOuterEdgesCanBeIgnoredInsteadOfLabelled) {
+    // --aerial-outer-edges ignore: the labels are those of `none`, and <id>.ignore.png covers exactly the labels
+    // that `solid` adds (its extra white solid pixels), dilated by ignore_dilate_px.
+    const auto tmp = std::filesystem::temp_directory_path() / "sio_world_dataset_ignore_test";
+    std::filesystem::remove_all(tmp);
+    const std::string json = write_synthetic_aerial_tile(tmp / "src");
+    DatasetConfig cfg;
+    cfg.tiles = 12;
+    cfg.seed = 5;
+    cfg.keep_labels_outside_mask = true;  // the ignore mask is kept outside the road mask; compare like with like
+    const auto write = [&](const std::string& name, bool outer_edges, bool ignore) {
+        host::hdmap::BoundaryDerivation d;
+        d.outer_edges = outer_edges;
+        DatasetSource src = source_from_aerial_lanes("sat_t", json, 0.25, d, ignore);
+        EXPECT_EQ(src.has_ignore(), ignore);
+        src.validation = true;
+        EXPECT_EQ(write_dataset({src}, cfg, (tmp / name).string()).val, cfg.tiles);
+        return (tmp / name / "val").string();
+    };
+    const std::string solid = write("solid", true, false), none = write("none", false, false), ign = write("ignore", true, true);
+    const nlohmann::json manifest = nlohmann::json::parse(std::ifstream(tmp / "ignore" / "manifest.json"));
+    EXPECT_NE(manifest.at("format").get<std::string>().find("<id>.ignore.png"), std::string::npos);
+    EXPECT_EQ(manifest.at("ignore_dilate_px").get<int>(), 2);
+    const int r = cfg.ignore_dilate_px;
+    const cv::Mat grow = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
+    int64_t extra_px = 0, ignore_px = 0, ignore_near_extra = 0, interior_px = 0;
+    for (int k = 0; k < cfg.tiles; ++k) {
+        char id[16];
+        std::snprintf(id, sizeof id, "%06d", k);
+        const std::string stem = std::string("/") + id;
+        EXPECT_FALSE(std::filesystem::exists(solid + stem + ".ignore.png"));
+        EXPECT_FALSE(std::filesystem::exists(none + stem + ".ignore.png"));
+        ASSERT_TRUE(std::filesystem::exists(ign + stem + ".ignore.png")) << id;
+        const cv::Mat ls = cv::imread(solid + stem + ".lanes.png"), ln = cv::imread(none + stem + ".lanes.png");
+        const cv::Mat li = cv::imread(ign + stem + ".lanes.png");
+        const cv::Mat ignore = cv::imread(ign + stem + ".ignore.png", cv::IMREAD_UNCHANGED);
+        ASSERT_EQ(ignore.type(), CV_8UC1);
+        ASSERT_EQ(ignore.size(), ls.size());
+        EXPECT_EQ(cv::countNonZero((ignore != 0) & (ignore != 255)), 0);  // 0 / 255 only
+        // The labels are exactly those of `none`: no outer edges.
+        cv::Mat diff;
+        cv::absdiff(li, ln, diff);
+        EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << id;
+        // What `solid` adds is white solid (file channel G), and every pixel of it is ignored.
+        std::vector<cv::Mat> cs, ci;
+        cv::split(ls, cs);  // B G R = yellow, white solid, white broken
+        cv::split(li, ci);
+        for (const int c : {0, 2}) {
+            cv::absdiff(cs[c], ci[c], diff);
+            EXPECT_EQ(cv::countNonZero(diff), 0) << id << " channel " << c;
+        }
+        const cv::Mat extra = (cs[1] > 127) & (ci[1] <= 127);
+        EXPECT_EQ(cv::countNonZero(extra & (ignore == 0)), 0) << id;
+        // ... and the ignored pixels lie within the dilation of those extras (a few pixels can stem from an edge
+        // just outside the image, where `solid` labels nothing).
+        cv::Mat near_extra;
+        cv::dilate(extra, near_extra, grow);
+        extra_px += cv::countNonZero(extra);
+        ignore_px += cv::countNonZero(ignore);
+        ignore_near_extra += cv::countNonZero((ignore > 0) & near_extra);
+        // Interior lines (yellow between the two-way lanes, broken between the one-way ones) are not ignored.
+        cv::Mat interior = (ci[0] > 127) | (ci[2] > 127);
+        interior_px += cv::countNonZero(interior);
+        EXPECT_EQ(cv::countNonZero(interior & (ignore > 0)), 0) << id;
+    }
+    std::printf("  %lld extra solid pixels, %lld ignored, %lld of them near the extras, %lld interior\n",
+                static_cast<long long>(extra_px), static_cast<long long>(ignore_px),
+                static_cast<long long>(ignore_near_extra), static_cast<long long>(interior_px));
+    EXPECT_GT(extra_px, 1000);
+    EXPECT_GT(interior_px, 1000);
+    EXPECT_GE(ignore_px, (2 * r + 1) * extra_px / 2);  // the dilation widens the 1 px lines
+    EXPECT_GE(static_cast<double>(ignore_near_extra), 0.98 * static_cast<double>(ignore_px));
+    std::filesystem::remove_all(tmp);
+}
+
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "tools/train/augment.h"
 #include "tools/train/dataset.h"
@@ -127,6 +129,58 @@ TEST(Dataset, NamesTheBadFile) {
     std::filesystem::remove(dir.path() / "train" / "syn00000.lanes.png");
     EXPECT_THROW(Dataset(dir.str(), "train", 32, 3), Error);
     EXPECT_NO_THROW(Dataset(dir.str(), "train", 32, 3, false));
+}
+
+TEST(Dataset, ReadsAnIgnoreMaskWherePresent) {
+    testing::TempDir dir("dataset_ignore");
+    make_synthetic(dir.str(), "train", 4, 32, 3);
+    // Sample 1 gets an ignore mask: its white solid label channel, grown by a pixel (0 / 255 on disk).
+    const Dataset before(dir.str(), "train", 32, 3);
+    EXPECT_FALSE(before.has_ignore(1));
+    Sample s1 = before.load(1);
+    cv::Mat mask(32, 32, CV_8UC1, cv::Scalar(0));
+    for (int64_t k = 0; k < 32 * 32; ++k) mask.data[k] = s1.lanes[static_cast<size_t>(3 * k + 1)] ? 255 : 0;
+    cv::dilate(mask, mask, cv::Mat());
+    ASSERT_GT(cv::countNonZero(mask), 0);
+    ASSERT_TRUE(cv::imwrite((dir.path() / "train" / (s1.id + ".ignore.png")).string(), mask));
+    const Dataset d(dir.str(), "train", 32, 3);
+    EXPECT_TRUE(d.has_ignore(1));
+    EXPECT_FALSE(d.has_ignore(0));
+    EXPECT_TRUE(d.load(0).ignore.empty());
+    EXPECT_TRUE(d.load(1, false).ignore.empty());  // inference reads no labels
+    Sample s = d.load(1);
+    ASSERT_EQ(s.ignore.size(), 32u * 32u);
+    for (int64_t k = 0; k < 32 * 32; ++k) ASSERT_EQ(s.ignore[static_cast<size_t>(k)], mask.data[k] ? 1 : 0);
+    // Augmentation moves the mask with the label: the ignored pixels still cover the white solid line.
+    AugmentOptions ao;
+    ao.scale_prob = 1.0;
+    for (uint64_t seed = 0; seed < 8; ++seed) {
+        Sample a = d.load(1);
+        std::mt19937_64 rng = sample_rng(seed, 0, 1);
+        augment(a, ao, rng);
+        int64_t label_px = 0;
+        for (int64_t k = 0; k < 32 * 32; ++k) {
+            const bool lane = a.lanes[static_cast<size_t>(3 * k + 1)] != 0;
+            label_px += lane;
+            if (lane) {
+                ASSERT_EQ(a.ignore[static_cast<size_t>(k)], 1) << "seed " << seed << " pixel " << k;
+            }
+            ASSERT_LE(a.ignore[static_cast<size_t>(k)], 1);
+        }
+        EXPECT_GT(label_px, 0);
+    }
+    // A batch carries [B, 1, H, W] with zeros for the samples without a mask; none at all: undefined.
+    LoaderOptions o;
+    o.batch_size = 2;
+    o.shuffle = false;
+    BatchLoader loader(d, o);
+    const std::optional<Batch> b0 = loader.next(), b1 = loader.next();
+    ASSERT_TRUE(b0 && b1);
+    ASSERT_TRUE(b0->ignore.defined());
+    EXPECT_EQ(b0->ignore.sizes().vec(), (std::vector<int64_t>{2, 1, 32, 32}));
+    EXPECT_EQ(b0->ignore[0].sum().item<double>(), 0.0);
+    EXPECT_EQ(b0->ignore[1].sum().item<double>(), static_cast<double>(cv::countNonZero(mask)));
+    EXPECT_FALSE(b1->ignore.defined());
 }
 
 TEST(Loader, BatchesAreTheSameForAnyThreadCountAndResumePoint) {

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "tools/train/error.h"
 #include "tools/train/loss.h"
 #include "tools/train/metrics.h"
 
@@ -153,6 +154,109 @@ TEST(Loss, LabelDilationTrainsOnLinesWidenedByPlainLoops) {
     EXPECT_EQ(wide.sum().item<float>(), 3 * 9 + 4);  // the 7 px line -> 3 x 9, the corner pixel -> 2 x 2
     o.label_dilate_px = 0;
     EXPECT_GT(std::abs(compute_loss(logits, label, o).recon.item<double>() - dilated), 1e-3);
+}
+
+TEST(Loss, IgnoredPixelsAreLeftOutOfTheSumAndTheNormalization) {
+    torch::manual_seed(7);
+    const int64_t n = 2, c = 3, h = 16, w = 16;
+    const torch::Tensor target = (torch::rand({n, c, h, w}) < 0.08).to(torch::kFloat);
+    const torch::Tensor ignore = (torch::rand({n, 1, h, w}) < 0.2).to(torch::kFloat);
+    const torch::Tensor logits = torch::randn({n, c, h, w});
+    const torch::Tensor noise = 4 * torch::randn({n, c, h, w});
+    const torch::Tensor on_ignored = logits + noise * ignore, elsewhere = logits + noise * (1 - ignore);
+    for (const ReconKind k : {ReconKind::bce, ReconKind::focal}) {
+        for (const int dilate : {0, 1}) {
+            LossOptions o;
+            o.recon = k;
+            o.pos_weight = 3;
+            o.label_dilate_px = dilate;
+            o.semantic_weight = 0.5;
+            const LossTerms base = compute_loss(logits, target, o, ignore);
+            const LossTerms same = compute_loss(on_ignored, target, o, ignore);
+            const LossTerms other = compute_loss(elsewhere, target, o, ignore);
+            EXPECT_NEAR(same.recon.item<double>(), base.recon.item<double>(), 1e-6) << recon_name(k) << dilate;
+            EXPECT_NEAR(same.semantic.item<double>(), base.semantic.item<double>(), 1e-6) << recon_name(k) << dilate;
+            EXPECT_GT(std::abs(other.recon.item<double>() - base.recon.item<double>()), 1e-3) << recon_name(k) << dilate;
+            // Without the mask the same change matters.
+            EXPECT_GT(std::abs(compute_loss(on_ignored, target, o).recon.item<double>() -
+                               compute_loss(logits, target, o).recon.item<double>()), 1e-3);
+            // An empty mask is no mask.
+            EXPECT_NEAR(compute_loss(logits, target, o, torch::zeros({n, 1, h, w})).recon.item<double>(),
+                        compute_loss(logits, target, o).recon.item<double>(), 1e-6);
+            // The gradient on ignored logits is zero.
+            const torch::Tensor z = logits.clone().requires_grad_(true);
+            compute_loss(z, target, o, ignore).total.backward();
+            EXPECT_EQ((z.grad() * ignore).abs().sum().item<double>(), 0.0);
+            EXPECT_GT((z.grad() * (1 - ignore)).abs().sum().item<double>(), 0.0);
+        }
+    }
+    // The normalization: the mean over the kept pixels x classes, i.e. the plain loss of the kept elements alone.
+    LossOptions o;
+    o.pos_weight = 3;
+    const torch::Tensor keep = (ignore < 0.5).expand_as(logits);
+    const double expected = torch::binary_cross_entropy_with_logits(logits.masked_select(keep), target.masked_select(keep),
+                                                                    {}, torch::full({1}, 3.0)).item<double>();
+    EXPECT_NEAR(compute_loss(logits, target, o, ignore).recon.item<double>(), expected, 1e-6);
+    o.recon = ReconKind::focal;
+    const torch::Tensor p = torch::sigmoid(logits.masked_select(keep)), y = target.masked_select(keep);
+    const double focal = -(o.focal_alpha * y * (1 - p).pow(2) * torch::log(p) +
+                           (1 - o.focal_alpha) * (1 - y) * p.pow(2) * torch::log(1 - p)).mean().item<double>();
+    EXPECT_NEAR(compute_loss(logits, target, o, ignore).recon.item<double>(), focal, 1e-6);
+    EXPECT_THROW(compute_loss(logits, target, o, torch::zeros({n, c, h, w})), Error);
+}
+
+TEST(Metrics, IgnoredPixelsAreNotCounted) {
+    torch::manual_seed(6);
+    const int64_t n = 2, c = 3, h = 12, w = 10, r = 1;
+    const torch::Tensor target = (torch::rand({n, c, h, w}) < 0.1).to(torch::kFloat);
+    const torch::Tensor logits = torch::randn({n, c, h, w}) - 1.0;
+    const torch::Tensor ignore = (torch::rand({n, 1, h, w}) < 0.25).to(torch::kFloat);
+    Metrics m(c, r), changed(c, r), plain(c, r);
+    m.add(logits, target, ignore);
+    changed.add(logits + 30 * ignore, target, ignore);  // everything predicted on the ignored pixels
+    plain.add(logits, target);
+    const int64_t ignored = static_cast<int64_t>(ignore.sum().item<double>());
+    EXPECT_EQ(m.ignored_pixels(), ignored);
+    EXPECT_NEAR(m.ignored_fraction(), static_cast<double>(ignored) / static_cast<double>(n * h * w), 1e-12);
+    for (int64_t k = 0; k < c; ++k) {
+        int64_t tp = 0, fp = 0, fn = 0, tn = 0, ttp = 0, tfp = 0, tfn = 0;
+        const auto ign = [&](int64_t b, int64_t y, int64_t x) { return ignore[b][0][y][x].item<float>() > 0.5; };
+        const auto pred = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && logits[b][k][y][x].item<float>() > 0; };
+        const auto lab = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && target[b][k][y][x].item<float>() > 0.5; };
+        for (int64_t b = 0; b < n; ++b)
+            for (int64_t y = 0; y < h; ++y)
+                for (int64_t x = 0; x < w; ++x) {
+                    if (ign(b, y, x)) continue;
+                    const bool p = pred(b, y, x), l = lab(b, y, x);
+                    tp += p && l;
+                    fp += p && !l;
+                    fn += !p && l;
+                    tn += !p && !l;
+                    bool near_l = false, near_p = false;
+                    for (int64_t dy = -r; dy <= r; ++dy)
+                        for (int64_t dx = -r; dx <= r; ++dx) {
+                            const int64_t yy = y + dy, xx = x + dx;
+                            if (yy < 0 || xx < 0 || yy >= h || xx >= w) continue;
+                            near_l |= lab(b, yy, xx);
+                            near_p |= pred(b, yy, xx);
+                        }
+                    ttp += p && near_l;
+                    tfp += p && !near_l;
+                    tfn += l && !near_p;
+                }
+        const ClassCounts& got = m.counts()[static_cast<size_t>(k)];
+        EXPECT_EQ(got.tp + got.fp + got.fn + got.tn, n * h * w - ignored);
+        EXPECT_EQ(got.tp, tp);
+        EXPECT_EQ(got.fp, fp);
+        EXPECT_EQ(got.fn, fn);
+        EXPECT_EQ(got.tn, tn);
+        EXPECT_EQ(got.tol_tp, ttp);
+        EXPECT_EQ(got.tol_fp, tfp);
+        EXPECT_EQ(got.tol_fn, tfn);
+        EXPECT_NEAR(changed.pixel_accuracy(k), m.pixel_accuracy(k), 1e-12);
+        EXPECT_NEAR(changed.tolerant_iou(k), m.tolerant_iou(k), 1e-12);
+        EXPECT_NE(plain.counts()[static_cast<size_t>(k)].tn, got.tn);
+    }
 }
 
 TEST(Metrics, MatchPlainLoopCounts) {
