@@ -205,6 +205,42 @@ TEST(Loss, IgnoredPixelsAreLeftOutOfTheSumAndTheNormalization) {
     EXPECT_THROW(compute_loss(logits, target, o, torch::zeros({n, c, h, w})), Error);
 }
 
+// Plain-loop confusion counts of class k, exact and tolerant (radius r), skipping pixels where ignore > 0.5
+// (ignore may be undefined): the reference both metrics tests compare with.
+struct PlainCounts {
+    int64_t tp = 0, fp = 0, fn = 0, tn = 0, ttp = 0, tfp = 0, tfn = 0;
+};
+PlainCounts plain_counts(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& ignore,
+                         int64_t k, int64_t r) {
+    const int64_t n = logits.size(0), h = logits.size(2), w = logits.size(3);
+    const auto ign = [&](int64_t b, int64_t y, int64_t x) { return ignore.defined() && ignore[b][0][y][x].item<float>() > 0.5; };
+    const auto pred = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && logits[b][k][y][x].item<float>() > 0; };
+    const auto lab = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && target[b][k][y][x].item<float>() > 0.5; };
+    PlainCounts c;
+    for (int64_t b = 0; b < n; ++b)
+        for (int64_t y = 0; y < h; ++y)
+            for (int64_t x = 0; x < w; ++x) {
+                if (ign(b, y, x)) continue;
+                const bool p = pred(b, y, x), l = lab(b, y, x);
+                c.tp += p && l;
+                c.fp += p && !l;
+                c.fn += !p && l;
+                c.tn += !p && !l;
+                bool near_l = false, near_p = false;
+                for (int64_t dy = -r; dy <= r; ++dy)
+                    for (int64_t dx = -r; dx <= r; ++dx) {
+                        const int64_t yy = y + dy, xx = x + dx;
+                        if (yy < 0 || xx < 0 || yy >= h || xx >= w) continue;
+                        near_l |= lab(b, yy, xx);
+                        near_p |= pred(b, yy, xx);
+                    }
+                c.ttp += p && near_l;
+                c.tfp += p && !near_l;
+                c.tfn += l && !near_p;
+            }
+    return c;
+}
+
 TEST(Metrics, IgnoredPixelsAreNotCounted) {
     torch::manual_seed(6);
     const int64_t n = 2, c = 3, h = 12, w = 10, r = 1;
@@ -219,31 +255,7 @@ TEST(Metrics, IgnoredPixelsAreNotCounted) {
     EXPECT_EQ(m.ignored_pixels(), ignored);
     EXPECT_NEAR(m.ignored_fraction(), static_cast<double>(ignored) / static_cast<double>(n * h * w), 1e-12);
     for (int64_t k = 0; k < c; ++k) {
-        int64_t tp = 0, fp = 0, fn = 0, tn = 0, ttp = 0, tfp = 0, tfn = 0;
-        const auto ign = [&](int64_t b, int64_t y, int64_t x) { return ignore[b][0][y][x].item<float>() > 0.5; };
-        const auto pred = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && logits[b][k][y][x].item<float>() > 0; };
-        const auto lab = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && target[b][k][y][x].item<float>() > 0.5; };
-        for (int64_t b = 0; b < n; ++b)
-            for (int64_t y = 0; y < h; ++y)
-                for (int64_t x = 0; x < w; ++x) {
-                    if (ign(b, y, x)) continue;
-                    const bool p = pred(b, y, x), l = lab(b, y, x);
-                    tp += p && l;
-                    fp += p && !l;
-                    fn += !p && l;
-                    tn += !p && !l;
-                    bool near_l = false, near_p = false;
-                    for (int64_t dy = -r; dy <= r; ++dy)
-                        for (int64_t dx = -r; dx <= r; ++dx) {
-                            const int64_t yy = y + dy, xx = x + dx;
-                            if (yy < 0 || xx < 0 || yy >= h || xx >= w) continue;
-                            near_l |= lab(b, yy, xx);
-                            near_p |= pred(b, yy, xx);
-                        }
-                    ttp += p && near_l;
-                    tfp += p && !near_l;
-                    tfn += l && !near_p;
-                }
+        const auto [tp, fp, fn, tn, ttp, tfp, tfn] = plain_counts(logits, target, ignore, k, r);
         const ClassCounts& got = m.counts()[static_cast<size_t>(k)];
         EXPECT_EQ(got.tp + got.fp + got.fn + got.tn, n * h * w - ignored);
         EXPECT_EQ(got.tp, tp);
@@ -267,27 +279,7 @@ TEST(Metrics, MatchPlainLoopCounts) {
     Metrics m(c, r);
     m.add(logits, target);
     for (int64_t k = 0; k < c; ++k) {
-        int64_t tp = 0, fp = 0, fn = 0, tn = 0, ttp = 0, tfp = 0, tfn = 0;
-        for (int64_t b = 0; b < n; ++b)
-            for (int64_t y = 0; y < h; ++y)
-                for (int64_t x = 0; x < w; ++x) {
-                    const bool p = logits[b][k][y][x].item<float>() > 0, l = target[b][k][y][x].item<float>() > 0.5;
-                    tp += p && l;
-                    fp += p && !l;
-                    fn += !p && l;
-                    tn += !p && !l;
-                    bool near_l = false, near_p = false;
-                    for (int64_t dy = -r; dy <= r; ++dy)
-                        for (int64_t dx = -r; dx <= r; ++dx) {
-                            const int64_t yy = y + dy, xx = x + dx;
-                            if (yy < 0 || xx < 0 || yy >= h || xx >= w) continue;
-                            near_l |= target[b][k][yy][xx].item<float>() > 0.5;
-                            near_p |= logits[b][k][yy][xx].item<float>() > 0;
-                        }
-                    ttp += p && near_l;
-                    tfp += p && !near_l;
-                    tfn += l && !near_p;
-                }
+        const auto [tp, fp, fn, tn, ttp, tfp, tfn] = plain_counts(logits, target, torch::Tensor(), k, r);
         EXPECT_NEAR(m.iou(k), double(tp) / double(tp + fp + fn), 1e-12);
         EXPECT_NEAR(m.pixel_accuracy(k), double(tp + tn) / double(n * h * w), 1e-12);
         EXPECT_NEAR(m.tolerant_iou(k), double(ttp) / double(ttp + tfp + tfn), 1e-12);
