@@ -163,13 +163,15 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road
     return lanes;
 }
 
-std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const MapperConfig& cfg) {
+std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const MapperConfig& cfg, size_t* points_out) {
+    if (points_out) *points_out = 0;
     std::map<int64_t, std::vector<int32_t>> by_road;
     for (size_t i = 0; i < images.size(); ++i) by_road[images[i].road_id].push_back(static_cast<int32_t>(i));
     std::vector<MappedLane> lanes;
     for (const auto& [road, ids] : by_road) {
         std::vector<LanePoint> pts;
         for (const int32_t i : ids) append_lane_points(images[static_cast<size_t>(i)], i, cfg.threshold, pts);
+        if (points_out) *points_out += pts.size();
         std::vector<MappedLane> l = map_road(pts, road, cfg);
         lanes.insert(lanes.end(), std::make_move_iterator(l.begin()), std::make_move_iterator(l.end()));
     }

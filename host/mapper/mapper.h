@@ -55,7 +55,9 @@ std::vector<MappedLane> build_map(std::span<const LaneImage> images, const Mappe
 
 // Every road's lanes, roads in increasing road_id, not yet joined. Roads are independent, so the lanes of a
 // set of roads mapped in parts (shards), concatenated in road_id order and joined, equal build_map's.
-std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const MapperConfig& config = {});
+// points_out (optional): the number of lane points the images gave (the mapper's input, for points/s).
+std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const MapperConfig& config = {},
+                                  size_t* points_out = nullptr);
 
 // One road's lanes from its points (all from images of that road; LanePoint::image indexes the images).
 std::vector<MappedLane> map_road(const std::vector<LanePoint>& points, int64_t road_id, const MapperConfig& config);

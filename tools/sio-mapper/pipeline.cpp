@@ -323,7 +323,7 @@ RunResult run_pipeline(const RunConfig& c) {
     // what a fresh one would).
     Timer t_read;
     std::vector<host::mapper::LaneImage> images;
-    size_t lane_points = 0;  // pixels whose best class reaches the threshold: the mapper's input points
+    size_t lane_points = 0;  // the mapper's input points (from map_roads)
     result.tiles_without_imagery = 0;
     for (size_t b = 0; b < nb && !merging; ++b) {
         for (auto& t : read_batch(out / "lanes" / ("b" + std::to_string(1000000 + b).substr(1) + ".bin"))) {
@@ -335,9 +335,6 @@ RunResult run_pipeline(const RunConfig& c) {
             li.width = li.height = kTile;
             li.prob.resize(t.probs.size());
             for (size_t k = 0; k < t.probs.size(); ++k) li.prob[k] = t.probs[k] / 255.0f;
-            const size_t plane = size_t(kTile) * kTile;
-            for (size_t k = 0; k < plane && li.prob.size() == 3 * plane; ++k)
-                lane_points += std::max({li.prob[k], li.prob[plane + k], li.prob[2 * plane + k]}) >= mc.threshold;
             li.geometry = tiles[t.index].geometry;
             li.road_id = net.roads[tiles[t.index].road].way_id;
             images.push_back(std::move(li));
@@ -364,7 +361,7 @@ RunResult run_pipeline(const RunConfig& c) {
         result.tiles = shards->tiles;
         result.tiles_without_imagery = shards->tiles_without_imagery;
     } else {
-        road_lanes = host::mapper::map_roads(images, mc);
+        road_lanes = host::mapper::map_roads(images, mc, &lane_points);
     }
     write_file_atomic(out / "road_lanes.json", lanes_to_json(road_lanes).dump());
     const auto lanes = host::mapper::join_lanes(std::move(road_lanes), mc);

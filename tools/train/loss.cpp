@@ -42,14 +42,18 @@ torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& ta
     return ((predicted - wanted).abs() / (predicted.abs() + wanted.abs() + 1)).mean();
 }
 
+void check_ignore_mask(const torch::Tensor& ignore, const torch::Tensor& logits, const std::string& who) {
+    if (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || ignore.size(1) != 1 ||
+        ignore.size(2) != logits.size(2) || ignore.size(3) != logits.size(3))
+        throw Error(who + ": the ignore mask must be [N, 1, H, W] like the logits");
+}
+
 LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& label, const LossOptions& o,
                        const torch::Tensor& ignore) {
     LossTerms t;
     torch::Tensor keep, kept;  // keep: 1 where scored, [N, C, H, W]; kept: their number (at least 1)
     if (ignore.defined()) {
-        if (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || ignore.size(1) != 1 ||
-            ignore.size(2) != logits.size(2) || ignore.size(3) != logits.size(3))
-            throw Error("loss: the ignore mask must be [N, 1, H, W] like the logits");
+        check_ignore_mask(ignore, logits, "loss");
         keep = (1 - ignore).expand_as(logits);
         kept = keep.sum().clamp_min(1);
     }

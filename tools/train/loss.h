@@ -31,6 +31,9 @@ struct LossTerms {
     torch::Tensor total, recon, semantic;  // scalars; semantic is 0 when disabled
 };
 
+// Throws Error("<who>: ...") unless ignore is [N, 1, H, W] with the logits' N, H and W (loss and metrics).
+void check_ignore_mask(const torch::Tensor& ignore, const torch::Tensor& logits, const std::string& who);
+
 // logits and target [N, C, H, W]; target values 0 or 1. ignore (optional) [N, 1, H, W], 1 = a pixel no class is
 // scored on: it adds nothing to the reconstruction loss's sum and is left out of its normalization (the mean is
 // over the other pixels x classes), and the semantic loss sees it as background in both prediction and target.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "tools/train/loss.h"
 #include "tools/train/model.h"
 
 namespace sio_train {
@@ -27,9 +28,7 @@ void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, cons
     torch::NoGradGuard no_grad;
     const int64_t classes = static_cast<int64_t>(counts_.size());
     if (logits.size(1) != classes || target.sizes() != logits.sizes()) throw Error("metrics: shape mismatch");
-    if (ignore.defined() && (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || ignore.size(1) != 1 ||
-                             ignore.size(2) != logits.size(2) || ignore.size(3) != logits.size(3)))
-        throw Error("metrics: the ignore mask must be [N, 1, H, W] like the logits");
+    if (ignore.defined()) check_ignore_mask(ignore, logits, "metrics");
     const double logit_threshold = std::log(threshold_ / (1.0 - threshold_));
     torch::Tensor pred = (logits > logit_threshold).to(torch::kFloat), label = (target > 0.5).to(torch::kFloat);
     int64_t plane = logits.size(0) * logits.size(2) * logits.size(3);
