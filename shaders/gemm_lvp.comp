@@ -24,7 +24,7 @@ layout(binding = 0) uniform samplerBuffer At;
 layout(binding = 1) uniform samplerBuffer Bt;
 layout(binding = 2) uniform samplerBuffer Biast;
 layout(binding = 3) uniform samplerBuffer Rt;
-#if defined(PS_NCHW) || defined(PS_NHWC)
+#if defined(PS_NCHW) || defined(PS_NHWC) || defined(PS_ROWS_NCHW)
 layout(std430, binding = 4) writeonly buffer C_ { float Cf[]; };
 #else
 layout(std430, binding = 4) writeonly buffer C_ { vec4 C4[]; };

@@ -5,6 +5,7 @@ foreach(v lvp tiled)
   sio_shader(gemm_${v} gemm_${v}.comp)
   sio_shader(gemm_${v}_ps_nchw gemm_${v}.comp DEFINES PS_NCHW=1)
   sio_shader(gemm_${v}_ps_nhwc gemm_${v}.comp DEFINES PS_NHWC=1)
+  sio_shader(gemm_${v}_ps_rows_nchw gemm_${v}.comp DEFINES PS_ROWS_NCHW=1)
 endforeach()
 # Implicit 3x3 convolutions (no im2col) for CPU devices: plain NCHW output and through PixelShuffle(2).
 sio_shader(gemm_lvp_conv3 gemm_lvp.comp DEFINES CONV3=1)
@@ -21,3 +22,7 @@ sio_shader(attention attention.comp)
 foreach(dh4 RANGE 1 32)
   sio_shader(attention_dh${dh4} attention.comp DEFINES DH4=${dh4}u)
 endforeach()
+# Direct 3x3 convolutions (stride 1 / 2, weights in a uniform buffer) for CPU devices, plain and through
+# PixelShuffle(2).
+sio_shader(conv3_lvp conv3_lvp.comp)
+sio_shader(conv3_lvp_ps conv3_lvp.comp DEFINES PS=1)

@@ -46,14 +46,15 @@ void report(benchmark::State& state, vk::Recorder& rec, double flops) {
 void BM_Conv3x3(benchmark::State& state) {
     const auto tiles = uint32_t(state.range(0)), ic = uint32_t(state.range(1)), oc = uint32_t(state.range(2)),
                res = uint32_t(state.range(3)), stride = uint32_t(state.range(4));
-    const bool ps = state.range(5) != 0, nhwc = state.range(6) != 0, explicit_im2col = state.range(7) != 0;
+    const bool ps = state.range(5) != 0, nhwc = state.range(6) != 0;
+    const auto path = static_cast<ops::ConvPath>(state.range(7));
     ops::ConvSpec s;
     s.in = {ops::FeatureLayout::Nchw, ic, res, res, 0, ic * res * res, res * res};
     s.geometry = {3, stride, 1};
     s.out_channels = oc;
     s.pixel_shuffle = ps;
     s.act = ops::Activation::Relu;
-    s.allow_implicit = !explicit_im2col;
+    s.path = path;
     const uint32_t ores = (ps ? 2 : 1) * ((res + 2 - 3) / stride + 1), occ = ps ? oc / 4 : oc;
     if (nhwc) s.out = {ops::FeatureLayout::Nhwc, occ, ores, ores, 0, ores * ores * ops::pad4(occ), ops::pad4(occ)};
     else s.out = {ops::FeatureLayout::Nchw, occ, ores, ores, 0, occ * ops::pad4(ores * ores), ops::pad4(ores * ores)};
@@ -67,7 +68,8 @@ void BM_Conv3x3(benchmark::State& state) {
     vk::Recorder rec(ctx(), true);
     rec.begin();
     conv.record(rec, x, w, b, scratch, y, tiles, "conv");
-    state.SetLabel(conv.implicit() ? "implicit GEMM" : "im2col + GEMM");
+    const ops::ConvPath got = conv.path();
+    state.SetLabel(got == ops::ConvPath::Direct ? "direct" : got == ops::ConvPath::Implicit ? "implicit GEMM" : "im2col + GEMM");
     report(state, rec, conv.flops(tiles));
 }
 
@@ -102,18 +104,27 @@ void BM_Attention(benchmark::State& state) {
 
 }  // namespace
 
-// SIO-Net lite shapes at batch 8 (tiles, ic, oc, size, stride, pixel shuffle, NHWC out, force im2col).
+// SIO-Net lite shapes at batch 8 (tiles, ic, oc, size, stride, pixel shuffle, NHWC out, path: 0 auto = direct
+// where it applies, 1 im2col + GEMM, 2 implicit GEMM).
 BENCHMARK(BM_Conv3x3)
     ->Args({8, 3, 16, 256, 2, 0, 0, 0})     // cnn_enc.0
+    ->Args({8, 3, 16, 256, 2, 0, 0, 1})     //   the same through im2col
+    ->Args({8, 16, 16, 128, 2, 0, 0, 0})    // cnn_enc.1
+    ->Args({8, 16, 16, 128, 2, 0, 0, 1})    //   the same through im2col
     ->Args({8, 16, 32, 64, 2, 0, 0, 0})     // cnn_enc.2
-    ->Args({4, 32, 12, 128, 1, 1, 0, 0})    // decoder.5 (conv to 4 x 3, shuffle to 256), 4 tiles: the im2col of 8 exceeds one binding
-    ->Args({4, 32, 12, 128, 1, 1, 0, 1})    //   the same through im2col
+    ->Args({8, 16, 32, 64, 2, 0, 0, 1})     //   the same through im2col
+    ->Args({8, 32, 12, 128, 1, 1, 0, 0})    // decoder.5 (conv to 4 x 3, shuffle to 256)
+    ->Args({8, 32, 12, 128, 1, 1, 0, 2})    //   the same as an implicit GEMM
     ->Args({8, 32, 64, 64, 1, 1, 0, 0})     // decoder.4
-    ->Args({8, 32, 64, 64, 1, 1, 0, 1})     //   the same through im2col
+    ->Args({8, 32, 64, 64, 1, 1, 0, 2})     //   the same as an implicit GEMM
+    ->Args({8, 64, 64, 32, 1, 1, 0, 0})     // decoder.3
+    ->Args({8, 64, 64, 32, 1, 1, 0, 2})     //   the same as an implicit GEMM
     ->Args({8, 128, 128, 16, 1, 1, 0, 0})   // decoder.2 (NCHW out at 32)
+    ->Args({8, 128, 128, 16, 1, 1, 0, 2})   //   the same as an implicit GEMM
     ->Args({8, 256, 256, 8, 1, 1, 1, 0})    // decoder.1 (NHWC out at 16)
     ->Args({8, 64, 64, 64, 1, 0, 0, 0})     // a plain 64 -> 64 at 64x64
-    ->Args({8, 64, 64, 64, 1, 0, 0, 1})     //   the same through im2col
+    ->Args({8, 64, 64, 64, 1, 0, 0, 2})     //   the same as an implicit GEMM
+    ->Args({8, 32, 32, 128, 1, 0, 0, 0})    // the notes' reference shape: 32 -> 32 at 128x128
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Linear)

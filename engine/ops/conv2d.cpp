@@ -1,11 +1,48 @@
 #include "engine/ops/conv2d.h"
 
+#include <algorithm>
+
 namespace engine::ops {
 namespace {
-bool use_implicit(const ConvSpec& s, Variant v) {
-    return s.allow_implicit && v == Variant::Cpu && s.in.layout == FeatureLayout::Nchw && s.out.layout == FeatureLayout::Nchw &&
-           s.geometry.kernel == 3 && s.geometry.stride == 1 && s.geometry.pad == 1 && s.in.width % 4 == 0 &&
+constexpr uint32_t kUniformWindow = 65536;  // the direct kernel's weight block (shaders/conv3_lvp.comp: vec4 Wu[4096])
+
+bool nchw_aligned(const ConvSpec& s) {
+    return s.in.layout == FeatureLayout::Nchw && s.out.layout == FeatureLayout::Nchw && s.in.width % 4 == 0 &&
            s.in.cpitch % 4 == 0 && s.in.base % 4 == 0 && s.in.tile_stride % 4 == 0;
+}
+
+bool implicit_applies(const ConvSpec& s, Variant v) {
+    return v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.stride == 1 && s.geometry.pad == 1;
+}
+
+bool direct_applies(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
+    const uint32_t ow = s.geometry.out_w(s.in.width);
+    return v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.pad == 1 &&
+           (s.geometry.stride == 1 || (s.geometry.stride == 2 && s.in.width == 2 * ow)) && ow % 4 == 0 &&
+           s.out_channels % 4 == 0 && s.out.cpitch % 4 == 0 && s.out.base % 4 == 0 && s.out.tile_stride % 4 == 0 &&
+           info.max_uniform_buffer_range >= kUniformWindow &&
+           uint64_t(s.in.channels) * 9 * 4 * 4 <= kUniformWindow;  // at least 4 output channels per window
+}
+
+ConvPath choose(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
+    const bool direct = direct_applies(s, v, info), implicit = implicit_applies(s, v);
+    switch (s.path) {
+        case ConvPath::Im2col: return ConvPath::Im2col;
+        case ConvPath::Implicit:
+            if (implicit) return ConvPath::Implicit;
+            break;
+        case ConvPath::Direct:
+        case ConvPath::Auto: break;
+    }
+    if (direct) return ConvPath::Direct;
+    return implicit ? ConvPath::Implicit : ConvPath::Im2col;
+}
+
+// The GEMM's rows are pixels (of all tiles) and its columns channels: NHWC outputs, and an NHWC input shuffled
+// up into an NCHW map (decoder.1: 64 pixels per tile but 256 channels - as rows of channels its GEMM had only
+// 64 columns per tile).
+bool pixel_rows(const ConvSpec& s) {
+    return s.out.layout == FeatureLayout::Nhwc || (s.in.layout == FeatureLayout::Nhwc && s.pixel_shuffle);
 }
 
 GemmOptions gemm_options(const ConvSpec& s, bool implicit) {
@@ -13,26 +50,50 @@ GemmOptions gemm_options(const ConvSpec& s, bool implicit) {
     o.conv3 = implicit;
     o.act = s.act;
     o.bias = true;
-    o.bias_per_row = s.out.layout == FeatureLayout::Nchw;
-    if (s.pixel_shuffle) o.out = s.out.layout == FeatureLayout::Nchw ? GemmOut::PixelShuffleNchw : GemmOut::PixelShuffleNhwc;
+    o.bias_per_row = !pixel_rows(s);
+    if (s.pixel_shuffle) {
+        if (!pixel_rows(s)) o.out = GemmOut::PixelShuffleNchw;
+        else o.out = s.out.layout == FeatureLayout::Nhwc ? GemmOut::PixelShuffleNhwc : GemmOut::PixelShuffleRowsNchw;
+    }
     return o;
 }
 }  // namespace
 
 Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
     : spec_(s),
-      implicit_(use_implicit(s, resolve(variant, ctx.info()))),
+      path_(choose(s, resolve(variant, ctx.info()), ctx.info())),
       oh_(s.geometry.out_h(s.in.height)),
       ow_(s.geometry.out_w(s.in.width)),
       pixels_(oh_ * ow_),
-      k_(implicit_ ? s.in.channels * 12 : s.in.channels * s.geometry.kernel * s.geometry.kernel),
-      im2col_(ctx, s.in.layout, s.out.layout == FeatureLayout::Nhwc, s.geometry.kernel, oh_, ow_),
-      gemm_(ctx, gemm_options(s, implicit_), variant) {
+      k_(path_ == ConvPath::Implicit ? s.in.channels * 12 : s.in.channels * s.geometry.kernel * s.geometry.kernel),
+      im2col_(ctx, s.in.layout, pixel_rows(s), s.geometry.kernel, oh_, ow_),
+      gemm_(ctx, gemm_options(s, path_ == ConvPath::Implicit), variant) {
     if (s.pixel_shuffle && s.out_channels % 4) throw vk::Error("Conv2d: PixelShuffle(2) needs out_channels % 4 == 0");
-    if (s.out.layout == FeatureLayout::Nchw && (s.out.cpitch % 4 || s.out.cpitch < (s.pixel_shuffle ? 4 : 1) * pixels_))
+    if (s.out.layout == FeatureLayout::Nchw && (s.out.cpitch % 4 || s.out.cpitch < (s.pixel_shuffle ? 4 : 1) * pixels_ ||
+                                                 s.out.tile_stride % 4 || s.out.base % 4))
         throw vk::Error("Conv2d: NCHW output channel pitch must be a multiple of 4 covering the map");
     if (s.out.layout == FeatureLayout::Nhwc && s.out.cpitch % 4)
         throw vk::Error("Conv2d: NHWC output pixel pitch must be a multiple of 4");
+    if (path_ == ConvPath::Direct) {
+        Direct& d = direct_;
+        // 8 output channels x 8 rows per invocation: 64 vec4 accumulators, 9 x 8 x 8 FMAs per 2-3 texel
+        // fetches and 24 uniform loads per input row (docs/design/engine-network.md "Direct convolutions").
+        d.ocb = s.out_channels % 8 == 0 ? 8 : 4;
+        d.ry = std::min<uint32_t>(8, oh_);
+        const uint32_t per_window = kUniformWindow / (s.in.channels * 9 * 4);
+        d.chunk = std::min(s.out_channels, per_window / d.ocb * d.ocb);
+        const uint32_t align = std::max<uint32_t>(4, static_cast<uint32_t>(ctx.info().min_buffer_alignment / 4));
+        d.chunk_floats = (s.in.channels * 9 * d.chunk + align - 1) / align * align;
+        const uint32_t tasks = (oh_ + d.ry - 1) / d.ry * (ow_ / 4);
+        d.local = tasks >= 32 ? 32 : 8;
+        vk::KernelDesc k;
+        k.shader = s.pixel_shuffle ? "conv3_lvp_ps" : "conv3_lvp";
+        k.bindings = {vk::Binding::TexelF32x4, vk::Binding::Uniform, vk::Binding::TexelF32x4, vk::Binding::Storage};
+        k.push_bytes = 13 * 4;
+        k.local_size = {d.local, 1, 1};
+        k.spec = {static_cast<uint32_t>(s.act), s.geometry.stride, d.ry, d.ocb};
+        d.kernel = &ctx.kernels().get(k);
+    }
 }
 
 uint32_t Conv2d::out_height() const { return spec_.pixel_shuffle ? 2 * oh_ : oh_; }
@@ -42,14 +103,28 @@ double Conv2d::flops(uint32_t tiles) const {
 }
 
 uint64_t Conv2d::scratch_bytes(uint32_t tiles) const {
-    if (implicit_) return 16;
-    if (spec_.out.layout == FeatureLayout::Nhwc) return uint64_t(tiles) * pixels_ * pad4(k_) * 4;
+    if (path_ != ConvPath::Im2col) return 16;
+    if (pixel_rows(spec_)) return uint64_t(tiles) * pixels_ * pad4(k_) * 4;
     return uint64_t(tiles) * pad4(k_) * pad4(pixels_) * 4;
 }
 
 std::vector<float> Conv2d::pack_weights(const std::vector<float>& w) const {
     const uint32_t oc = spec_.out_channels;
-    if (implicit_) {  // A [OC, IC x 3 x 4]: (ic, ky, kx) with kx padded to 4
+    if (path_ == ConvPath::Direct) {  // chunks of direct_.chunk channels, each [ic][ky][kx][chunk width]
+        const uint32_t ic = spec_.in.channels, chunks = (oc + direct_.chunk - 1) / direct_.chunk;
+        if (w.size() != size_t(oc) * ic * 9) throw vk::Error("Conv2d: weight count does not match [OC, IC, 3, 3]");
+        // The last window runs kUniformWindow bytes from the last chunk's start: the buffer covers it.
+        std::vector<float> a(size_t(chunks - 1) * direct_.chunk_floats + kUniformWindow / 4, 0.0f);
+        for (uint32_t k = 0; k < chunks; ++k) {
+            const uint32_t o0 = k * direct_.chunk, n = std::min(direct_.chunk, oc - o0);
+            float* dst = a.data() + size_t(k) * direct_.chunk_floats;
+            for (uint32_t o = 0; o < n; ++o)
+                for (uint32_t c = 0; c < ic; ++c)
+                    for (uint32_t t = 0; t < 9; ++t) dst[(size_t(c) * 9 + t) * n + o] = w[(size_t(o0 + o) * ic + c) * 9 + t];
+        }
+        return a;
+    }
+    if (path_ == ConvPath::Implicit) {  // A [OC, IC x 3 x 4]: (ic, ky, kx) with kx padded to 4
         const uint32_t ic = spec_.in.channels;
         if (w.size() != size_t(oc) * ic * 9) throw vk::Error("Conv2d: weight count does not match [OC, IC, 3, 3]");
         std::vector<float> a(size_t(oc) * k_, 0.0f);
@@ -61,7 +136,7 @@ std::vector<float> Conv2d::pack_weights(const std::vector<float>& w) const {
         return a;
     }
     if (w.size() != size_t(oc) * k_) throw vk::Error("Conv2d: weight count does not match [OC, IC, k, k]");
-    if (spec_.out.layout == FeatureLayout::Nchw) {  // A [OC, pad4(K)]
+    if (!pixel_rows(spec_)) {  // A [OC, pad4(K)]
         std::vector<float> a(size_t(oc) * pad4(k_), 0.0f);
         for (uint32_t o = 0; o < oc; ++o)
             for (uint32_t k = 0; k < k_; ++k) a[size_t(o) * pad4(k_) + k] = w[size_t(o) * k_ + k];
@@ -82,9 +157,10 @@ std::vector<float> Conv2d::pack_bias(const std::vector<float>& bias) const {
 void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,
                     const vk::BufferSlice& bias, const vk::BufferSlice& scratch, const vk::BufferSlice& y, uint32_t tiles,
                     const char* label) const {
+    if (path_ == ConvPath::Direct) return record_direct(rec, x, weights, bias, y, tiles, label);
     const FeatureView& o = spec_.out;
     GemmArgs g;
-    if (implicit_) {
+    if (path_ == ConvPath::Implicit) {
         g.M = spec_.out_channels, g.N = pixels_, g.K = k_;
         g.lda = k_, g.ldb = pad4(pixels_), g.ldc = o.cpitch;
         g.batch = tiles, g.stride_a = 0, g.stride_b = spec_.in.tile_stride, g.stride_c = o.tile_stride;
@@ -94,7 +170,7 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
         // The input view's base moves the B operand: bind x from that offset.
         const vk::BufferSlice xs = x.sub(uint64_t(spec_.in.base) * 4, x.size - uint64_t(spec_.in.base) * 4);
         gemm_.record(rec, weights, xs, bias, y, g, label);
-    } else if (o.layout == FeatureLayout::Nchw) {
+    } else if (!pixel_rows(spec_)) {
         im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(pixels_), (std::string(label) + ".im2col").c_str());
         g.M = spec_.out_channels, g.N = pixels_, g.K = k_;
         g.lda = pad4(k_), g.ldb = pad4(pixels_), g.ldc = o.cpitch;
@@ -105,13 +181,42 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
     } else {
         im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(k_), (std::string(label) + ".im2col").c_str());
         const uint32_t out_pixels = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
-        if (o.tile_stride != out_pixels * o.cpitch)
+        if (o.layout == FeatureLayout::Nhwc && o.tile_stride != out_pixels * o.cpitch)
             throw vk::Error("Conv2d: an NHWC output's tiles must be contiguous (tile_stride = pixels x pitch)");
         g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
         g.lda = pad4(k_), g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
         g.c_base = o.base;
+        if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride;  // PixelShuffleRowsNchw: the tile stride
         if (spec_.pixel_shuffle) g.ps_w = ow_, g.ps_p = pixels_;
         gemm_.record(rec, scratch, weights, bias, y, g, label);
+    }
+}
+
+void Conv2d::record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,
+                           const vk::BufferSlice& bias, const vk::BufferSlice& y, uint32_t tiles, const char* label) const {
+    struct Push {
+        uint32_t IC, H, W4, x_cpitch4, x_tile4, OH, OW4, tasks, y_cpitch4, y_tile4, y_base4, oc0, ocn;
+    };
+    const FeatureView& i = spec_.in;
+    const FeatureView& o = spec_.out;
+    const Direct& d = direct_;
+    const uint32_t oc = spec_.out_channels, chunks = (oc + d.chunk - 1) / d.chunk;
+    const uint32_t tasks = (oh_ + d.ry - 1) / d.ry * (ow_ / 4);
+    const uint64_t in_floats = uint64_t(tiles - 1) * i.tile_stride + uint64_t(i.channels) * i.cpitch;
+    if (x.size < (i.base + in_floats) * 4) throw vk::Error("Conv2d: the input is smaller than its view");
+    const uint32_t out_plane = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
+    const uint32_t out_channels = spec_.pixel_shuffle ? oc / 4 : oc;
+    const uint64_t out_floats = o.base + uint64_t(tiles - 1) * o.tile_stride + uint64_t(out_channels - 1) * o.cpitch + out_plane;
+    if (y.size < out_floats * 4) throw vk::Error("Conv2d: the output is smaller than its view");
+    if (weights.size < (uint64_t(chunks - 1) * d.chunk_floats * 4 + kUniformWindow)) throw vk::Error("Conv2d: packed weights too short");
+    const vk::BufferSlice xs = x.sub(uint64_t(i.base) * 4, x.size - uint64_t(i.base) * 4);
+    for (uint32_t k = 0; k < chunks; ++k) {
+        const uint32_t oc0 = k * d.chunk, n = std::min(d.chunk, oc - oc0);
+        const Push p{i.channels, i.height, i.width / 4, i.cpitch / 4, i.tile_stride / 4, oh_, ow_ / 4, tasks,
+                     o.cpitch / 4, o.tile_stride / 4, o.base / 4, oc0, n};
+        const vk::BufferSlice w = weights.sub(uint64_t(k) * d.chunk_floats * 4, kUniformWindow);
+        // Chunks write disjoint channels: only the first waits for earlier dispatches.
+        rec.dispatch(*d.kernel, {xs, w, bias, y}, p, {div_up(tasks, d.local), n / d.ocb, tiles}, label, k > 0);
     }
 }
 

@@ -1,6 +1,8 @@
 #pragma once
-// A 2-D convolution (padding, stride, fused bias and activation, optional PixelShuffle(2) on the way out) as
-// im2col + one GEMM. Two forms, picked by the output layout:
+// A 2-D convolution (padding, stride, fused bias and activation, optional PixelShuffle(2) on the way out).
+// On CPU devices a 3x3 NCHW -> NCHW convolution (stride 1 or 2) runs as a direct kernel (shaders/conv3_lvp.comp)
+// or an implicit GEMM, neither of which unfolds the input (ConvPath, picked by `path` below); everything else is
+// im2col + one GEMM, in two forms picked by the output layout:
 //   NCHW out: weights are A [OC, K], the unfolded input is B [K, pixels] per tile -> C [OC, pixels]: the form for
 //            large maps with few channels (the decoder's last blocks: OC 12..64 over 16k pixels);
 //   NHWC out: the unfolded input is A [tiles * pixels, K], weights are B [K, OC] -> C [pixels, OC]: the form for
@@ -14,6 +16,9 @@
 
 namespace engine::ops {
 
+// How a convolution runs. Auto: Direct where it applies, else Implicit where it applies, else Im2col.
+enum class ConvPath { Auto, Im2col, Implicit, Direct };
+
 struct ConvSpec {
     FeatureView in;               // channels, height, width and where they are
     ConvGeometry geometry;
@@ -21,7 +26,7 @@ struct ConvSpec {
     bool pixel_shuffle = false;   // PixelShuffle(2): out is C = out_channels / 4 at 2H x 2W
     Activation act = Activation::None;
     FeatureView out;              // layout and placement of the result (its channels/height/width are derived)
-    bool allow_implicit = true;   // let a 3x3 stride-1 NCHW conv skip im2col where the device variant can
+    ConvPath path = ConvPath::Auto;  // a path that does not apply to the spec falls back as Auto does
 };
 
 class Conv2d {
@@ -41,15 +46,26 @@ public:
     void record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights, const vk::BufferSlice& bias,
                 const vk::BufferSlice& scratch, const vk::BufferSlice& y, uint32_t tiles, const char* label = "conv") const;
 
-    // Whether this conv runs as an implicit GEMM (no im2col; CPU devices, 3x3 stride 1 NCHW -> NCHW).
-    bool implicit() const { return implicit_; }
+    // The path this conv runs (never Auto).
+    ConvPath path() const { return path_; }
+    bool implicit() const { return path_ == ConvPath::Implicit; }
 
 private:
+    // The direct kernel's plan: output channels per invocation and per dispatch (one uniform-buffer window).
+    struct Direct {
+        uint32_t ry = 0, ocb = 0, chunk = 0, local = 0;
+        uint32_t chunk_floats = 0;  // distance between chunks in the packed weights (alignment-rounded)
+        const vk::Kernel* kernel = nullptr;
+    };
+    void record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,
+                       const vk::BufferSlice& bias, const vk::BufferSlice& y, uint32_t tiles, const char* label) const;
+
     ConvSpec spec_;
-    bool implicit_;
+    ConvPath path_;
     uint32_t oh_, ow_, pixels_, k_;
     Im2col im2col_;
     Gemm gemm_;
+    Direct direct_;
 };
 
 }  // namespace engine::ops

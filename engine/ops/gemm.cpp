@@ -13,6 +13,7 @@ std::string shader_name(Variant v, GemmOut out, bool conv3) {
     if (conv3) s += "_conv3";
     if (out == GemmOut::PixelShuffleNchw) s += "_ps_nchw";
     if (out == GemmOut::PixelShuffleNhwc) s += "_ps_nhwc";
+    if (out == GemmOut::PixelShuffleRowsNchw) s += "_ps_rows_nchw";
     return s;
 }
 
@@ -25,7 +26,7 @@ void require(bool ok, const char* what, const GemmArgs& g) {
 
 Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(resolve(variant, ctx.info())), options_(o) {
     if (o.residual && o.out != GemmOut::RowMajor) throw vk::Error("Gemm: a residual needs the row-major output");
-    if (o.conv3 && (variant_ != Variant::Cpu || o.out == GemmOut::PixelShuffleNhwc || o.residual))
+    if (o.conv3 && (variant_ != Variant::Cpu || (o.out != GemmOut::RowMajor && o.out != GemmOut::PixelShuffleNchw) || o.residual))
         throw vk::Error("Gemm: the implicit 3x3 convolution exists for the CPU variant with NCHW output only");
     vk::KernelDesc d;
     d.shader = shader_name(variant_, o.out, o.conv3);
@@ -71,7 +72,9 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     require(lda >= pad4(g.K) && ldb >= pad4(g.N), "a pitch is narrower than its operand", g);
     require(ps || ldc >= pad4(g.N), "the output pitch is narrower than N", g);
     if (options_.out == GemmOut::PixelShuffleNchw) require(g.ps_w % 4 == 0 && g.ps_w > 0 && g.M % 4 == 0, "PixelShuffle NCHW needs ps_w % 4 == 0 and M % 4 == 0", g);
-    if (options_.out == GemmOut::PixelShuffleNhwc) require(g.ps_w > 0 && g.ps_p > 0 && g.N % 4 == 0, "PixelShuffle NHWC needs ps_w, ps_p and N % 4 == 0", g);
+    if (options_.out == GemmOut::PixelShuffleNhwc || options_.out == GemmOut::PixelShuffleRowsNchw)
+        require(g.ps_w > 0 && g.ps_p > 0 && g.N % 4 == 0, "PixelShuffle from pixel rows needs ps_w, ps_p and N % 4 == 0", g);
+    if (options_.out == GemmOut::PixelShuffleRowsNchw) require(g.batch == 1, "PixelShuffle rows -> NCHW takes one batch entry (stride_c is the tile stride)", g);
     const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + uint64_t(g.M) * lda) * 4;
     const uint64_t need_b = options_.conv3 ? (uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch) * 4
                                            : (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;

@@ -11,6 +11,7 @@ enum class GemmOut {
     RowMajor,          // C[c_base + b * stride_c + m * ldc + n]
     PixelShuffleNchw,  // rows = 4C conv channels, columns = pixels of an H x ps_w map; out NCHW, channel pitch ldc
     PixelShuffleNhwc,  // rows = pixels (tile * ps_p + y * ps_w + x), columns = 4C channels; out NHWC, pixel pitch ldc
+    PixelShuffleRowsNchw,  // rows and columns as PixelShuffleNhwc; out NCHW, channel pitch ldc, tile stride stride_c (batch 1)
 };
 
 struct GemmOptions {

@@ -28,7 +28,7 @@ ops::Activation to_ops(model::Activation a, const char* where) {
 // Map layouts by size (see network.h).
 FeatureLayout layout_for(uint32_t res, uint32_t bottleneck) {
     if (res == bottleneck) return FeatureLayout::Nchw;
-    return res <= 16 ? FeatureLayout::Nhwc : FeatureLayout::Nchw;
+    return res <= 8 ? FeatureLayout::Nhwc : FeatureLayout::Nchw;
 }
 
 FeatureView view(FeatureLayout layout, uint32_t channels, uint32_t res, uint32_t channel_offset = 0) {

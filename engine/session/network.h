@@ -3,8 +3,9 @@
 // tiles, and record() that puts the whole forward pass into one command buffer.
 //
 // Feature-map layouts follow the map size (see docs/design/engine-network.md): the 4x4 bottleneck is NCHW (the
-// reducer's linear layer writes it directly), maps up to 16x16 are NHWC (few pixels, many channels: the GEMM's
-// rows are pixels of all tiles), larger maps NCHW (many pixels, few channels: the GEMM's rows are channels).
+// reducer's linear layer writes it directly), maps up to 8x8 are NHWC (few pixels, many channels: the GEMM's
+// rows are pixels of all tiles), larger maps NCHW (many pixels, few channels), where CPU devices run the 3x3
+// convolutions as direct kernels (16x16 became NCHW with them: decoder.2 3x faster, the whole lite 2-6 %).
 // Concatenations are free: the encoder and the decoder write their halves of one buffer.
 #include "engine/model/weights.h"
 #include "engine/ops/conv2d.h"

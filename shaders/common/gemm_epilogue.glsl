@@ -8,6 +8,8 @@
 //                 input (ps_w % 4 == 0); writes out[c][2y+i][2x+j] with channel pitch ldc4 * 4 floats
 //   PS_NHWC       rows are pixels (of all tiles: row = tile * ps_p + y * ps_w + x), columns the 4C channels;
 //                 writes NHWC out[tile][(2y+i) * 2 ps_w + 2x + j][c] with pixel pitch ldc4 * 4 floats
+//   PS_ROWS_NCHW  rows are pixels as for PS_NHWC, columns the 4C channels; writes NCHW out[tile][c][2y+i][2x+j]
+//                 with channel pitch ldc4 * 4 and tile stride strideC4 * 4 floats (one batch entry: b = 0)
 #include "common/activation.glsl"
 
 void sio_store(uint b, uint m, uint c4, vec4 acc, uint N) {
@@ -28,6 +30,13 @@ void sio_store(uint b, uint m, uint c4, vec4 acc, uint N) {
     STORE1(c_base4 * 4 + (pix0 + 1) * pitch + c4, v.y);
     STORE1(c_base4 * 4 + (pix0 + 2 * ps_w) * pitch + c4, v.z);
     STORE1(c_base4 * 4 + (pix0 + 2 * ps_w + 1) * pitch + c4, v.w);
+#elif defined(PS_ROWS_NCHW)
+    const uint tile = m / ps_p, p = m % ps_p, y = p / ps_w, x = p % ps_w;
+    const uint base = c_base4 * 4 + tile * strideC4 * 4 + c4 * ldc4 * 4 + (2 * y) * (2 * ps_w) + 2 * x;
+    STORE1(base, v.x);
+    STORE1(base + 1, v.y);
+    STORE1(base + 2 * ps_w, v.z);
+    STORE1(base + 2 * ps_w + 1, v.w);
 #else
     if (HAS_RES != 0) v += LOAD_RES4(r_base4 + b * strideR4 + m * ldr4 + c4);
     STORE4(c_base4 + b * strideC4 + m * ldc4 + c4, v);

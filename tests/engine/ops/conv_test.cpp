@@ -56,6 +56,8 @@ struct ConvCase {
     ops::Activation act;
     ref::Activation ref_act;
     uint32_t out_extra_channels;  // the output is one part of a wider (concatenated) buffer
+    ops::ConvPath path = ops::ConvPath::Auto;  // asked for; on CPU devices `expect` must be what runs
+    ops::ConvPath expect = ops::ConvPath::Im2col;
 };
 
 void run(const ConvCase& c, ops::Variant variant) {
@@ -81,7 +83,7 @@ void run(const ConvCase& c, ops::Variant variant) {
         s.in.cpitch = c.ic + in_extra, s.in.base = in_extra, s.in.tile_stride = c.h * c.w * (c.ic + in_extra) + 8;
     }
     s.geometry = {c.kernel, c.stride, c.pad};
-    s.out_channels = c.oc, s.pixel_shuffle = c.ps, s.act = c.act;
+    s.out_channels = c.oc, s.pixel_shuffle = c.ps, s.act = c.act, s.path = c.path;
     const uint32_t ctot = oc_out + c.out_extra_channels;
     s.out.layout = c.out_layout;
     if (c.out_layout == FeatureLayout::Nchw) {
@@ -90,9 +92,8 @@ void run(const ConvCase& c, ops::Variant variant) {
         s.out.cpitch = ops::pad4(ctot), s.out.base = c.out_extra_channels, s.out.tile_stride = oh * ow * s.out.cpitch;
     }
     const ops::Conv2d conv(ctx, s, variant);
-    if (std::string(c.name).rfind("implicit", 0) == 0) {
-        EXPECT_EQ(conv.implicit(), variant == ops::Variant::Cpu) << c.name << ": the implicit-GEMM path was expected";
-    }
+    EXPECT_EQ(static_cast<int>(conv.path()), static_cast<int>(variant == ops::Variant::Cpu ? c.expect : ops::ConvPath::Im2col))
+        << c.name << ": not the path expected (0 auto, 1 im2col, 2 implicit, 3 direct)";
     ASSERT_EQ(conv.out_height(), oh);
     ASSERT_EQ(conv.out_width(), ow);
 
@@ -124,18 +125,31 @@ void run(const ConvCase& c, ops::Variant variant) {
     }
 }
 
+using P = ops::ConvPath;
 const ConvCase kCases[] = {
     {"nchw s1 odd", 2, 5, 7, 13, 17, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0},
-    {"nchw s2 encoder", 2, 3, 16, 32, 32, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 0},
+    {"nchw s2 encoder", 2, 3, 16, 32, 32, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 0, P::Im2col, P::Im2col},
     {"nchw->nhwc", 3, 6, 20, 8, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::Relu, ref::Activation::relu, 4},
     {"nhwc->nchw s2", 2, 12, 9, 16, 16, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 5},
     {"nhwc->nhwc", 2, 8, 12, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::Gelu, ref::Activation::gelu, 0},
-    {"pixel shuffle nchw", 2, 8, 12, 16, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 2},
+    {"pixel shuffle nchw", 2, 8, 12, 16, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 2, P::Im2col, P::Im2col},
+    {"pixel shuffle nhwc->nchw", 2, 12, 16, 6, 6, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, true, ops::Activation::Relu, ref::Activation::relu, 3},
     {"pixel shuffle nhwc", 3, 16, 32, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, true, ops::Activation::Relu, ref::Activation::relu, 8},
     {"patch embed", 2, 3, 24, 32, 32, 4, 4, 0, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::None, ref::Activation::none, 0},
-    {"implicit 3x3 (cpu)", 2, 5, 7, 12, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 3},
-    {"implicit 3x3 + shuffle", 3, 9, 20, 8, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 1},
+    {"implicit 3x3", 2, 5, 7, 12, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 3, P::Auto, P::Implicit},
+    {"implicit 3x3 + shuffle", 3, 9, 20, 8, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 1, P::Implicit, P::Implicit},
     {"1x1", 1, 7, 5, 9, 12, 1, 1, 0, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0},
+    // The direct kernel: stride 1 and 2, subgroups whose end lanes sit inside a row (their neighbours are fetched), rows not a multiple of its 8-row blocks, maps narrower than a
+    // subgroup's 32 pixels (tasks wrap rows inside a subgroup), 4- and 8-channel blocks, several
+    // uniform-buffer chunks (200 x 9 x 4 floats fill a window at 8 channels: oc 24 needs 3 dispatches).
+    {"direct s1", 2, 5, 24, 13, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 3, P::Auto, P::Direct},
+    {"direct s1 wide", 2, 4, 8, 9, 44, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
+    {"direct s1 narrow", 3, 6, 8, 5, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Gelu, ref::Activation::gelu, 0, P::Direct, P::Direct},
+    {"direct s2", 2, 3, 16, 32, 40, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 2, P::Auto, P::Direct},
+    {"direct s2 odd rows", 2, 7, 12, 23, 8, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
+    {"direct + shuffle", 3, 9, 20, 10, 12, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 1, P::Auto, P::Direct},
+    {"direct chunks", 2, 200, 24, 9, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 1, P::Auto, P::Direct},
+    {"direct chunks + shuffle", 2, 150, 36, 6, 20, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
 };
 
 }  // namespace
