@@ -4,61 +4,96 @@
 // blocks of 4, the running max and sum are rescaled once per block, and the T x T score matrix never exists
 // (memory O(T * d); the paper preset's 4099 tokens would need 64 MiB per head otherwise).
 // qkv: [tiles * T, ld] rows holding q | k | v (each d wide, head h at columns h*DH); out: [tiles * T, ldo].
-// One invocation per query row and head; the 8 lanes of a subgroup are 8 consecutive queries of one head, so
-// every K/V fetch is the same texel for the whole subgroup.
+// One invocation per QPL query rows and a head: in each group of 8 invocations (a subgroup on lavapipe) lane l
+// takes queries base + 8 r + l, r < QPL, so every K/V fetch is the same texel for the whole subgroup and is used
+// by QPL queries (fetches, not FMAs, bound this kernel on llvmpipe: QPL 4 ran 1.7x QPL 1 there, 6 and 8 no
+// better; bench_layers, lite and paper shapes, same minute). CPU devices use 4, GPUs 1.
 layout(local_size_x_id = 0) in;
 #ifdef DH4
 layout(constant_id = 3) const uint DH4_SPEC = 0;  // unused: the head width is compiled in (see shaders.cmake)
 #else
 layout(constant_id = 3) const uint DH4 = 8;  // head width / 4
 #endif
+layout(constant_id = 4) const int QPL = 1;  // query rows per invocation
 layout(binding = 0) uniform samplerBuffer QKVt;
 layout(std430, binding = 1) writeonly buffer O_ { vec4 O4[]; };
 layout(push_constant) uniform PC { uint T, d4, ld4, ldo4; float scale; };
 
 void main() {
-    const uint i = gl_GlobalInvocationID.x, h = gl_GlobalInvocationID.y, tile = gl_GlobalInvocationID.z;
-    if (i >= T) return;
+    const uint gx = gl_GlobalInvocationID.x, h = gl_GlobalInvocationID.y, tile = gl_GlobalInvocationID.z;
+    const uint i0 = (gx / 8) * 8 * uint(QPL) + gx % 8;
+    if (i0 >= T) return;  // the first query of an invocation decides; later ones past T are computed, not stored
     const int row0 = int(tile * T);
     const int qoff = int(h * DH4), koff = int(d4 + h * DH4), voff = int(2 * d4 + h * DH4);
-    vec4 q[DH4], acc[DH4];
-    [[unroll]] for (uint c = 0; c < DH4; c++) {
-        q[c] = texelFetch(QKVt, (row0 + int(i)) * int(ld4) + qoff + int(c)) * scale;
-        acc[c] = vec4(0.0);
+    vec4 q[QPL][DH4], acc[QPL][DH4];
+    float m[QPL], l[QPL];
+    [[unroll]] for (int r = 0; r < QPL; r++) {
+        const int qi = int(min(i0 + uint(r) * 8, T - 1));
+        [[unroll]] for (uint c = 0; c < DH4; c++) {
+            q[r][c] = texelFetch(QKVt, (row0 + qi) * int(ld4) + qoff + int(c)) * scale;
+            acc[r][c] = vec4(0.0);
+        }
+        m[r] = -3.402823e38;
+        l[r] = 0.0;
     }
-    float m = -3.402823e38, l = 0.0;
     uint j = 0;
     for (; j + 4 <= T; j += 4) {
-        vec4 s = vec4(0.0);
+        vec4 s[QPL];
+        [[unroll]] for (int r = 0; r < QPL; r++) s[r] = vec4(0.0);
         [[unroll]] for (uint e = 0; e < 4; e++) {
             const int kb = (row0 + int(j + e)) * int(ld4) + koff;
-            vec4 t = vec4(0.0);
-            [[unroll]] for (uint c = 0; c < DH4; c++) t = fma(q[c], texelFetch(QKVt, kb + int(c)), t);
-            s[e] = t.x + t.y + t.z + t.w;
+            vec4 t[QPL];
+            [[unroll]] for (int r = 0; r < QPL; r++) t[r] = vec4(0.0);
+            [[unroll]] for (uint c = 0; c < DH4; c++) {
+                const vec4 k = texelFetch(QKVt, kb + int(c));
+                [[unroll]] for (int r = 0; r < QPL; r++) t[r] = fma(q[r][c], k, t[r]);
+            }
+            [[unroll]] for (int r = 0; r < QPL; r++) s[r][e] = t[r].x + t[r].y + t[r].z + t[r].w;
         }
-        const float mn = max(m, max(max(s.x, s.y), max(s.z, s.w)));
-        const float corr = exp(m - mn);
-        const vec4 p = exp(s - mn);
-        l = l * corr + (p.x + p.y + p.z + p.w);
-        [[unroll]] for (uint c = 0; c < DH4; c++) acc[c] *= corr;
+        vec4 p[QPL];
+        [[unroll]] for (int r = 0; r < QPL; r++) {
+            const float mn = max(m[r], max(max(s[r].x, s[r].y), max(s[r].z, s[r].w)));
+            const float corr = exp(m[r] - mn);
+            p[r] = exp(s[r] - mn);
+            l[r] = l[r] * corr + (p[r].x + p[r].y + p[r].z + p[r].w);
+            [[unroll]] for (uint c = 0; c < DH4; c++) acc[r][c] *= corr;
+            m[r] = mn;
+        }
         [[unroll]] for (uint e = 0; e < 4; e++) {
             const int vb = (row0 + int(j + e)) * int(ld4) + voff;
-            [[unroll]] for (uint c = 0; c < DH4; c++) acc[c] = fma(vec4(p[e]), texelFetch(QKVt, vb + int(c)), acc[c]);
+            [[unroll]] for (uint c = 0; c < DH4; c++) {
+                const vec4 v = texelFetch(QKVt, vb + int(c));
+                [[unroll]] for (int r = 0; r < QPL; r++) acc[r][c] = fma(vec4(p[r][e]), v, acc[r][c]);
+            }
         }
-        m = mn;
     }
     for (; j < T; j++) {
-        const int kb = (row0 + int(j)) * int(ld4) + koff;
-        vec4 t = vec4(0.0);
-        [[unroll]] for (uint c = 0; c < DH4; c++) t = fma(q[c], texelFetch(QKVt, kb + int(c)), t);
-        const float s = t.x + t.y + t.z + t.w;
-        const float mn = max(m, s);
-        const float corr = exp(m - mn), p = exp(s - mn);
-        l = l * corr + p;
-        const int vb = (row0 + int(j)) * int(ld4) + voff;
-        [[unroll]] for (uint c = 0; c < DH4; c++) acc[c] = fma(vec4(p), texelFetch(QKVt, vb + int(c)), acc[c] * corr);
-        m = mn;
+        const int kb = (row0 + int(j)) * int(ld4) + koff, vb = (row0 + int(j)) * int(ld4) + voff;
+        vec4 t[QPL];
+        [[unroll]] for (int r = 0; r < QPL; r++) t[r] = vec4(0.0);
+        [[unroll]] for (uint c = 0; c < DH4; c++) {
+            const vec4 k = texelFetch(QKVt, kb + int(c));
+            [[unroll]] for (int r = 0; r < QPL; r++) t[r] = fma(q[r][c], k, t[r]);
+        }
+        float p[QPL], corr[QPL];
+        [[unroll]] for (int r = 0; r < QPL; r++) {
+            const float sc = t[r].x + t[r].y + t[r].z + t[r].w;
+            const float mn = max(m[r], sc);
+            corr[r] = exp(m[r] - mn);
+            p[r] = exp(sc - mn);
+            l[r] = l[r] * corr[r] + p[r];
+            m[r] = mn;
+        }
+        [[unroll]] for (uint c = 0; c < DH4; c++) {
+            const vec4 v = texelFetch(QKVt, vb + int(c));
+            [[unroll]] for (int r = 0; r < QPL; r++) acc[r][c] = fma(vec4(p[r]), v, acc[r][c] * corr[r]);
+        }
     }
-    const float inv = 1.0 / l;
-    [[unroll]] for (uint c = 0; c < DH4; c++) O4[(row0 + int(i)) * int(ldo4) + qoff + int(c)] = acc[c] * inv;
+    [[unroll]] for (int r = 0; r < QPL; r++) {
+        const uint qi = i0 + uint(r) * 8;
+        if (qi < T) {
+            const float inv = 1.0 / l[r];
+            [[unroll]] for (uint c = 0; c < DH4; c++) O4[(row0 + int(qi)) * int(ldo4) + qoff + int(c)] = acc[r][c] * inv;
+        }
+    }
 }

@@ -57,6 +57,7 @@ public:
 private:
     uint32_t head_dim_;
     float scale_;
+    uint32_t qpl_;  // query rows per invocation (shaders/attention.comp)
     const vk::Kernel* kernel_;
 };
 
