@@ -57,7 +57,19 @@ void main() {
     const uint N4 = (N + 3) / 4;
     // Rows past M and columns past N are clamped to valid texels; their results are never stored.
     int arow[TMR];
+#ifdef PATCH_A
+    // A is the NCHW image and row m its m-th conv_h x conv_h patch (a grid of G patches per row); K4 steps walk
+    // (channel, ky, kx4) by counters - no divides in the loop (llvmpipe has no SIMD integer divide).
+    const uint P4 = conv_h / 4, G = conv_w4 / P4;
+    [[unroll]] for (int r = 0; r < TMR; r++) {
+        const uint m = min(m0 + r * 8 + lane, M - 1);
+        arow[r] = int(b * strideA4 + (m / G) * conv_h * conv_w4 + (m % G) * P4);
+    }
+    uint pkx4 = 0, pky = 0;
+    int aoff = 0;
+#else
     [[unroll]] for (int r = 0; r < TMR; r++) arow[r] = int(b * strideA4 + min(m0 + r * 8 + lane, M - 1) * lda4);
+#endif
     int bcol[TNV];
     [[unroll]] for (int j = 0; j < TNV; j++) bcol[j] = int(b * strideB4 + min(n0 / 4 + j * 8 + lane, N4 - 1));
 #ifdef CONV3
@@ -77,7 +89,20 @@ void main() {
     [[unroll]] for (int i = 0; i < TM; i++) [[unroll]] for (int j = 0; j < TNV; j++) acc[i][j] = vec4(0.0);
     for (uint k4 = 0; k4 < K4; k4++) {
         vec4 aL[TMR];
+#ifdef PATCH_A
+        [[unroll]] for (int r = 0; r < TMR; r++) aL[r] = texelFetch(At, arow[r] + aoff);
+        aoff++;
+        if (++pkx4 == P4) {
+            pkx4 = 0;
+            aoff += int(conv_w4 - P4);
+            if (++pky == conv_h) {
+                pky = 0;
+                aoff += int(conv_cpitch4 - conv_h * conv_w4);
+            }
+        }
+#else
         [[unroll]] for (int r = 0; r < TMR; r++) aL[r] = texelFetch(At, arow[r] + int(k4));
+#endif
 #ifdef CONV3
         const int ic = int(k4 / 3), ky = int(k4 % 3);
         vec4 shifted[3][TNV];

@@ -10,6 +10,8 @@ endforeach()
 # Implicit 3x3 convolutions (no im2col) for CPU devices: plain NCHW output and through PixelShuffle(2).
 sio_shader(gemm_lvp_conv3 gemm_lvp.comp DEFINES CONV3=1)
 sio_shader(gemm_lvp_conv3_ps_nchw gemm_lvp.comp DEFINES CONV3=1 PS_NCHW=1)
+# The patch embedding reading the image directly (no unfold), for CPU devices.
+sio_shader(gemm_lvp_patch gemm_lvp.comp DEFINES PATCH_A=1)
 sio_shader(eltwise eltwise.comp)
 sio_shader(im2col im2col.comp)
 sio_shader(input_prep input_prep.comp)

@@ -8,9 +8,10 @@ struct Push {
     uint32_t n_base4;  // gemm_lvp: first output column of the dispatch / 4
 };
 
-std::string shader_name(Variant v, GemmOut out, bool conv3) {
+std::string shader_name(Variant v, GemmOut out, bool conv3, bool patch_a) {
     std::string s = v == Variant::Cpu ? "gemm_lvp" : "gemm_tiled";
     if (conv3) s += "_conv3";
+    if (patch_a) s += "_patch";
     if (out == GemmOut::PixelShuffleNchw) s += "_ps_nchw";
     if (out == GemmOut::PixelShuffleNhwc) s += "_ps_nhwc";
     if (out == GemmOut::PixelShuffleRowsNchw) s += "_ps_rows_nchw";
@@ -28,8 +29,10 @@ Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(r
     if (o.residual && o.out != GemmOut::RowMajor) throw vk::Error("Gemm: a residual needs the row-major output");
     if (o.conv3 && (variant_ != Variant::Cpu || (o.out != GemmOut::RowMajor && o.out != GemmOut::PixelShuffleNchw) || o.residual))
         throw vk::Error("Gemm: the implicit 3x3 convolution exists for the CPU variant with NCHW output only");
+    if (o.patch_a && (variant_ != Variant::Cpu || o.out != GemmOut::RowMajor || o.conv3))
+        throw vk::Error("Gemm: the implicit patch operand exists for the CPU variant with row-major output only");
     vk::KernelDesc d;
-    d.shader = shader_name(variant_, o.out, o.conv3);
+    d.shader = shader_name(variant_, o.out, o.conv3, o.patch_a);
     d.push_bytes = sizeof(Push);
     d.spec = {static_cast<uint32_t>(o.act), o.bias ? 1u : 0u, o.bias_per_row ? 1u : 0u, o.residual ? 1u : 0u};
     if (variant_ == Variant::Cpu) {
@@ -75,7 +78,13 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     if (options_.out == GemmOut::PixelShuffleNhwc || options_.out == GemmOut::PixelShuffleRowsNchw)
         require(g.ps_w > 0 && g.ps_p > 0 && g.N % 4 == 0, "PixelShuffle from pixel rows needs ps_w, ps_p and N % 4 == 0", g);
     if (options_.out == GemmOut::PixelShuffleRowsNchw) require(g.batch == 1, "PixelShuffle rows -> NCHW takes one batch entry (stride_c is the tile stride)", g);
-    const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + uint64_t(g.M) * lda) * 4;
+    if (options_.patch_a)
+        require(g.conv_h % 4 == 0 && g.conv_h > 0 && g.conv_w % g.conv_h == 0 && g.conv_cpitch % 4 == 0 &&
+                    g.K % (g.conv_h * g.conv_h) == 0 && uint64_t(g.M) * g.conv_h * g.conv_h <= g.conv_cpitch,
+                "patch A needs P % 4 == 0, width % P == 0, K = channels x P x P and M patches within a channel", g);
+    const uint64_t a_rows = options_.patch_a ? 0 : g.M;
+    const uint64_t a_image = options_.patch_a ? uint64_t(g.K / (g.conv_h * g.conv_h)) * g.conv_cpitch : 0;
+    const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + a_rows * lda + a_image) * 4;
     const uint64_t need_b = options_.conv3 ? (uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch) * 4
                                            : (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;
     require(a.size >= need_a && b.size >= need_b, "A or B is smaller than its operand", g);

@@ -23,6 +23,10 @@ struct GemmOptions {
     // B is not a matrix but an NCHW map, and the GEMM is an implicit 3x3 convolution (stride 1, padding 1):
     // K = channels x 3 x 4 (kx padded to 4, A's fourth tap zero). CPU variant only (see gemm_lvp.comp).
     bool conv3 = false;
+    // A is not a matrix but an NCHW image, and row m of A is its m-th P x P patch (row-major over the patch
+    // grid), K = (channel, ky, kx): the patch embedding without an unfold. conv_h = P (% 4 == 0), conv_w = the
+    // image width, conv_cpitch = its channel pitch, stride_a = its tile stride. CPU variant only.
+    bool patch_a = false;
 };
 
 // Row-major operands; pitches and offsets in floats, multiples of 4. A is M x K (lda >= pad4(K)), B is

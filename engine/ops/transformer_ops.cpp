@@ -50,7 +50,7 @@ void InputPrep::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk
     need(bytes, uint64_t(tiles) * pixels * 3, "InputPrep input");
     need(x, uint64_t(tiles) * pixels * 3 * 4, "InputPrep output");
     const InputPush p{pixels, tiles, {mean_[0], mean_[1], mean_[2]}, {inv_std_[0], inv_std_[1], inv_std_[2]}};
-    rec.dispatch(*kernel_, {bytes, x}, p, {div_up(pixels, kLocal), tiles, 1}, "input_prep");
+    rec.dispatch(*kernel_, {bytes, x}, p, {div_up(div_up(pixels, 4), kLocal), tiles, 1}, "input_prep");
 }
 
 RoadTokens::RoadTokens(vk::Context& ctx, std::array<float, 3> scale)

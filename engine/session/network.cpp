@@ -84,8 +84,14 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
     for (int i = 0; i < 3; ++i)
         mean[i] = float(c.input_mean[i]), sd[i] = float(c.input_std[i]), scale[i] = float(c.road_coeff_scale[i]);
     input_prep_ = std::make_unique<ops::InputPrep>(ctx, mean, sd);
-    patchify_ = std::make_unique<ops::Im2col>(ctx, FeatureLayout::Nchw, true, u32(c.patch_size), grid_, grid_);
     const bool pos = c.pos_encoding == model::PosEncoding::learned;
+    if (ops::resolve(variant_, ctx.info()) == ops::Variant::Cpu && c.patch_size % 4 == 0) {
+        ops::GemmOptions o{ops::Activation::None, true, false, pos, ops::GemmOut::RowMajor};
+        o.patch_a = true;
+        gemm_patch_ = std::make_unique<ops::Gemm>(ctx, o, variant_);
+    } else {
+        patchify_ = std::make_unique<ops::Im2col>(ctx, FeatureLayout::Nchw, true, u32(c.patch_size), grid_, grid_);
+    }
     gemm_bias_res_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{ops::Activation::None, true, false, true, ops::GemmOut::RowMajor}, variant_);
     gemm_bias_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{ops::Activation::None, true, false, false, ops::GemmOut::RowMajor}, variant_);
     gemm_bias_gelu_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{to_ops(c.mlp_activation, "mlp"), true, false, false, ops::GemmOut::RowMajor}, variant_);
@@ -177,7 +183,7 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
 
     // Token activations.
     x_ = activations_.allocate(uint64_t(max_batch) * x_view.tile_stride * 4);
-    patches_ = activations_.allocate(uint64_t(max_batch) * patch_tokens_ * pad4(patch_k_) * 4);
+    if (patchify_) patches_ = activations_.allocate(uint64_t(max_batch) * patch_tokens_ * pad4(patch_k_) * 4);
     h_ = activations_.allocate(uint64_t(rows) * d_ * 4);
     a_ = activations_.allocate(uint64_t(rows) * d_ * 4);
     qkv_ = activations_.allocate(uint64_t(rows) * 3 * dq_ * 4);

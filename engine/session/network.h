@@ -79,6 +79,7 @@ private:
     // Ops (pipelines live in the context's kernel cache).
     std::unique_ptr<ops::InputPrep> input_prep_;
     std::unique_ptr<ops::Im2col> patchify_;
+    std::unique_ptr<ops::Gemm> gemm_patch_;  // CPU devices: the patch embedding reads the image (no patchify)
     std::unique_ptr<ops::Gemm> gemm_bias_res_, gemm_bias_, gemm_bias_gelu_, gemm_fc_;
     std::unique_ptr<ops::RoadTokens> road_;
     std::unique_ptr<ops::LayerNorm> ln_;

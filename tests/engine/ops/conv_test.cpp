@@ -162,3 +162,54 @@ TEST_P(ConvVariants, MatchesReferenceAcrossLayoutsStridesAndPixelShuffle) {
 
 INSTANTIATE_TEST_SUITE_P(AllVariants, ConvVariants, ::testing::Values(ops::Variant::Cpu, ops::Variant::Gpu),
                          [](const auto& info) { return std::string(ops::variant_name(info.param)); });
+
+// The patch embedding as a GEMM whose A operand is the image itself (CPU devices): equal to a P x P stride-P
+// convolution, with a per-token residual (the position embedding) shared by the tiles.
+TEST(PatchGemm, EqualsAStridedConvolutionPlusPositions) {
+    vk::Context& ctx = sio_test::context();
+    if (ops::resolve(ops::Variant::Auto, ctx.info()) != ops::Variant::Cpu) GTEST_SKIP() << "CPU-device kernel";
+    for (const uint32_t P : {4u, 8u}) {
+        const uint32_t tiles = 3, C = 3, H = 3 * P, W = 5 * P, N = 20, K = C * P * P, gh = H / P, gw = W / P, M = gh * gw;
+        std::mt19937 rng(P);
+        const ref::Tensor x = random_tensor({tiles, C, H, W}, rng), w = random_tensor({N, C, P, P}, rng),
+                          b = random_tensor({N}, rng), pos = random_tensor({M, N}, rng);
+        const ref::Tensor conv = ref::conv2d(x, w, &b, P, 0, {ref::Activation::none});
+        FeatureView xv;
+        xv.channels = C, xv.height = H, xv.width = W, xv.cpitch = H * W + 8, xv.tile_stride = C * xv.cpitch + 4;
+        const std::vector<float> hx = place(x, xv, size_t(tiles) * xv.tile_stride, 5.0f);
+        std::vector<float> hw(size_t(K) * N), hpos(size_t(M) * N);
+        for (uint32_t n = 0; n < N; ++n)
+            for (uint32_t k = 0; k < K; ++k) hw[size_t(k) * N + n] = w.data[size_t(n) * K + k];
+        std::copy(pos.data.begin(), pos.data.end(), hpos.begin());
+        ops::GemmOptions o{ops::Activation::None, true, false, true, ops::GemmOut::RowMajor};
+        o.patch_a = true;
+        const ops::Gemm gemm(ctx, o);
+        const uint32_t ldc = N, stride_c = (M + 2) * ldc;  // token blocks longer than the patches (road tokens)
+        vk::Arena arena(ctx);
+        const auto dx = arena.allocate(hx.size() * 4), dw = arena.allocate(hw.size() * 4), db = arena.allocate(N * 4),
+                   dp = arena.allocate(hpos.size() * 4), dy = arena.allocate(size_t(tiles) * stride_c * 4);
+        vk::upload(ctx, dx, hx.data(), hx.size() * 4);
+        vk::upload(ctx, dw, hw.data(), hw.size() * 4);
+        vk::upload(ctx, db, b.data.data(), N * 4);
+        vk::upload(ctx, dp, hpos.data(), hpos.size() * 4);
+        ops::GemmArgs g;
+        g.M = M, g.N = N, g.K = K, g.lda = ops::pad4(K), g.ldb = N, g.ldc = ldc;
+        g.batch = tiles, g.stride_a = xv.tile_stride, g.stride_b = 0, g.stride_c = stride_c;
+        g.conv_h = P, g.conv_w = W, g.conv_cpitch = xv.cpitch;
+        g.ldr = N, g.stride_r = 0;
+        vk::Recorder rec(ctx);
+        rec.begin();
+        gemm.record(rec, dx, dw, db, dy, g, "patch", dp);
+        rec.run();
+        std::vector<float> hy(size_t(tiles) * stride_c);
+        vk::download(ctx, dy, hy.data(), hy.size() * 4);
+        double max_diff = 0.0;
+        for (uint32_t t = 0; t < tiles; ++t)
+            for (uint32_t m = 0; m < M; ++m)
+                for (uint32_t n = 0; n < N; ++n) {
+                    const double want = conv.data[((size_t(t) * N + n) * gh + m / gw) * gw + m % gw] + pos.data[size_t(m) * N + n];
+                    max_diff = std::max(max_diff, std::abs(double(hy[size_t(t) * stride_c + m * ldc + n]) - want));
+                }
+        EXPECT_LE(max_diff, 1e-4) << "P = " << P;
+    }
+}

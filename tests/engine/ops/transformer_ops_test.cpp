@@ -124,22 +124,26 @@ TEST(RoadTokens, WritesTheLastTokensOfEachTile) {
 
 TEST(InputPrep, NormalizesBytesIntoPlanes) {
     vk::Context& ctx = sio_test::context();
-    const uint32_t pixels = 37, tiles = 2;
-    std::vector<uint8_t> bytes(pixels * tiles * 3);
-    for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<uint8_t>((i * 37) % 256);
-    vk::Arena arena(ctx);
-    const auto din = arena.allocate(bytes.size() + 4), dx = arena.allocate(pixels * tiles * 3 * 4);
-    vk::upload(ctx, din, bytes.data(), bytes.size());
-    const ops::InputPrep prep(ctx, {0.5f, 0.25f, 0.0f}, {0.5f, 2.0f, 1.0f});
-    vk::Recorder rec(ctx);
-    rec.begin();
-    prep.record(rec, din, dx, pixels, tiles);
-    rec.run();
-    std::vector<float> x(pixels * tiles * 3);
-    vk::download(ctx, dx, x.data(), x.size() * 4);
-    const float mean[3] = {0.5f, 0.25f, 0.0f}, sd[3] = {0.5f, 2.0f, 1.0f};
-    for (uint32_t t = 0; t < tiles; ++t)
-        for (uint32_t c = 0; c < 3; ++c)
-            for (uint32_t p = 0; p < pixels; ++p)
-                EXPECT_NEAR(x[(t * 3 + c) * pixels + p], (bytes[(t * pixels + p) * 3 + c] / 255.0f - mean[c]) / sd[c], 1e-6);
+    // 37 pixels: the byte-by-byte form; 64: whole words (4 pixels per invocation), as every real tile.
+    for (const uint32_t pixels : {37u, 64u}) {
+        const uint32_t tiles = 2;
+        std::vector<uint8_t> bytes(pixels * tiles * 3);
+        for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<uint8_t>((i * 37) % 256);
+        vk::Arena arena(ctx);
+        const auto din = arena.allocate(bytes.size() + 4), dx = arena.allocate(pixels * tiles * 3 * 4);
+        vk::upload(ctx, din, bytes.data(), bytes.size());
+        const ops::InputPrep prep(ctx, {0.5f, 0.25f, 0.0f}, {0.5f, 2.0f, 1.0f});
+        vk::Recorder rec(ctx);
+        rec.begin();
+        prep.record(rec, din, dx, pixels, tiles);
+        rec.run();
+        std::vector<float> x(pixels * tiles * 3);
+        vk::download(ctx, dx, x.data(), x.size() * 4);
+        const float mean[3] = {0.5f, 0.25f, 0.0f}, sd[3] = {0.5f, 2.0f, 1.0f};
+        for (uint32_t t = 0; t < tiles; ++t)
+            for (uint32_t c = 0; c < 3; ++c)
+                for (uint32_t p = 0; p < pixels; ++p)
+                    EXPECT_NEAR(x[(t * 3 + c) * pixels + p], (bytes[(t * pixels + p) * 3 + c] / 255.0f - mean[c]) / sd[c], 1e-6)
+                        << pixels << " pixels, tile " << t << " channel " << c << " pixel " << p;
+    }
 }
