@@ -26,7 +26,8 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map) {
 }
 
 DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path, double gsd,
-                                       const hdmap::BoundaryDerivation& derivation, bool ignore_outer_edges) {
+                                       const hdmap::BoundaryDerivation& derivation, bool ignore_outer_edges,
+                                       std::uint8_t unscored_classes) {
     const hdmap::AerialLanesTile tile = hdmap::read_aerial_lanes(lanes_json_path);
     // sat_N_lanes.json sits beside sat_N.jpg.
     std::string image_path = lanes_json_path;
@@ -46,6 +47,7 @@ DatasetSource source_from_aerial_lanes(const std::string& name, const std::strin
         edges.only_outer_edges = true;
         s.ignore_map = hdmap::aerial_lanes_map(tile, edges);
     }
+    s.unscored_classes = unscored_classes;
     // Resample once to the dataset's GSD (area averaging, corner-aligned: continuous coordinates scale by f).
     const double f = tile.m_per_px / gsd;
     cv::Mat small;
@@ -98,7 +100,7 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
         p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
     }
     p.labels = std::make_unique<hdmap::SegmentIndex>(src.map);
-    if (src.has_ignore()) p.ignore = std::make_unique<hdmap::SegmentIndex>(src.ignore_map);
+    if (!src.ignore_map.boundaries.empty()) p.ignore = std::make_unique<hdmap::SegmentIndex>(src.ignore_map);
     OsmErrorConfig oc = cfg.osm;
     oc.seed = hash_seed(cfg.seed, {402, index});
     const SimulatedOsm osm = simulate_osm(src.roads, src.junctions, oc);
@@ -137,23 +139,32 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
     cv::cvtColor(masked, rgb_bgr, cv::COLOR_RGB2BGR);
     if (!cv::imwrite(stem + ".rgb.png", rgb_bgr) || !cv::imwrite(stem + ".lanes.png", lanes_bgr))
         throw Error(stem + ": cannot write the sample's PNGs");
-    if (p.ignore) {
+    if (p.ignore || p.src->unscored_classes) {
         // Every class's pixels of the ignore boundaries, grown by ignore_dilate_px; outside the road mask too
         // (unknown there as well, whatever keep_labels_outside_mask says), not outside the real image (no labels
         // there either: nothing to see).
-        const cv::Mat edges = hdmap::rasterize_lanes(*p.ignore, spec.geometry);
-        std::vector<cv::Mat> e;
-        cv::split(edges, e);
-        cv::Mat ignore;
-        cv::max(e[0], e[1], ignore);
-        cv::max(ignore, e[2], ignore);
-        ignore *= 255;
-        if (cfg.ignore_dilate_px > 0) {
-            const int k = 2 * cfg.ignore_dilate_px + 1;
-            cv::dilate(ignore, ignore, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+        cv::Mat ignore = cv::Mat::zeros(lanes.size(), CV_8UC1);
+        if (p.ignore) {
+            const cv::Mat edges = hdmap::rasterize_lanes(*p.ignore, spec.geometry);
+            std::vector<cv::Mat> e;
+            cv::split(edges, e);
+            cv::max(e[0], e[1], ignore);
+            cv::max(ignore, e[2], ignore);
+            ignore *= 255;
+            if (cfg.ignore_dilate_px > 0) {
+                const int k = 2 * cfg.ignore_dilate_px + 1;
+                cv::dilate(ignore, ignore, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+            }
         }
-        if (!inside.empty()) ignore.setTo(cv::Scalar(0), inside == 0);
-        if (!cv::imwrite(stem + ".ignore.png", ignore)) throw Error(stem + ": cannot write " + stem + ".ignore.png");
+        cv::Mat out = ignore;
+        if (p.src->unscored_classes) {
+            // One channel per class (file R = class 0, as the labels): an unscored class is ignored everywhere.
+            std::vector<cv::Mat> c(3);
+            for (int k = 0; k < 3; ++k) c[k] = (p.src->unscored_classes >> k) & 1 ? cv::Mat(ignore.size(), CV_8UC1, cv::Scalar(255)) : ignore.clone();
+            cv::merge(std::vector<cv::Mat>{c[2], c[1], c[0]}, out);
+        }
+        if (!inside.empty()) out.setTo(cv::Scalar::all(0), inside == 0);
+        if (!cv::imwrite(stem + ".ignore.png", out)) throw Error(stem + ": cannot write " + stem + ".ignore.png");
     }
     const tiling::RoadFit fit = tiling::fit_road_shape(p.network->roads[spec.road], spec);
     meta = {{"coeffs", {fit.coeffs[0], fit.coeffs[1], fit.coeffs[2]}},
@@ -183,8 +194,16 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
     manifest["format"] = "<split>/<id>.rgb.png (masked RGB), <id>.lanes.png (0/255: R white broken, G white solid, "
                          "B yellow), <id>.json {coeffs, lanes, ...}; <id>.ignore.png where present (8-bit gray 0/255: "
                          "255 = not scored in any class, neither lane nor background: the aerial tiles' derived outer "
-                         "lane edges, rasterized as the labels and dilated by ignore_dilate_px)";
+                         "lane edges, rasterized as the labels and dilated by ignore_dilate_px; RGB like the labels, "
+                         "255 = that class not scored, for sources in unscored_classes)";
     manifest["ignore_dilate_px"] = cfg.ignore_dilate_px;
+    for (const auto& src : sources)
+        if (src.unscored_classes) {
+            nlohmann::json names = nlohmann::json::array();
+            for (int k = 0; k < 3; ++k)
+                if ((src.unscored_classes >> k) & 1) names.push_back(k == 0 ? "broken" : k == 1 ? "solid" : "yellow");
+            manifest["unscored_classes"][src.name] = names;
+        }
     manifest["seed"] = cfg.seed;
     manifest["tile_px"] = cfg.tile_px;
     manifest["gsd_m_per_px"] = cfg.gsd_m_per_px;

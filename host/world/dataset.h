@@ -3,7 +3,8 @@
 // the road-shape coefficients and the lane count, with whole maps held out for validation.
 // Format (docs/design/world.md "Dataset"): <dir>/<split>/<id>.rgb.png, <id>.lanes.png (0/255; R white broken,
 // G white solid, B yellow), <id>.json {"coeffs": [c0, c1, c2], "lanes": n, ...}; <dir>/manifest.json; for sources
-// with an ignore map also <id>.ignore.png (8-bit gray, 0/255: pixels the loss and the metrics skip, all classes).
+// with an ignore map also <id>.ignore.png (8-bit gray, 0/255: pixels the loss and the metrics skip, all classes;
+// RGB like the labels, one channel per class, where the source has unscored classes).
 #include <cstdint>
 #include <map>
 #include <opencv2/core.hpp>
@@ -35,7 +36,11 @@ struct DatasetSource {
     // Boundaries whose pixels are unknown rather than lane or background (the derived outer edges of an aerial
     // tile, painted or a bare kerb): rasterized like labels, dilated, written as <id>.ignore.png. Empty: none.
     hdmap::Map ignore_map;
-    bool has_ignore() const { return !ignore_map.boundaries.empty(); }
+    // Classes (bit c: 0 white broken, 1 white solid, 2 yellow) this source's labels cannot tell: not scored
+    // anywhere on its tiles. The aerial derivation labels white solid only as outer edges, so where those are
+    // ignored it never says "solid" - and "not solid" would be wrong too (docs/design/training.md).
+    std::uint8_t unscored_classes = 0;
+    bool has_ignore() const { return !ignore_map.boundaries.empty() || unscored_classes != 0; }
 };
 
 struct DatasetConfig {
@@ -72,10 +77,11 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map);
 // A real aerial-lanes tile (../shared/data/aerial-lanes/sat_N_lanes.json + its JPEG): derived lane boundaries as
 // labels (hdmap::aerial_lanes_map), roads from its lane centre lines, the image resampled to gsd_m_per_px.
 // ignore_outer_edges: the labels leave the outer edges out and they become the source's ignore_map instead
-// (derivation.outer_edges is then not used). Throws hdmap::Error / Error naming the file.
+// (derivation.outer_edges is then not used); unscored_classes: see DatasetSource. Throws hdmap::Error / Error
+// naming the file.
 DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path,
                                        double gsd_m_per_px = 0.25, const hdmap::BoundaryDerivation& derivation = {},
-                                       bool ignore_outer_edges = false);
+                                       bool ignore_outer_edges = false, std::uint8_t unscored_classes = 0);
 
 // Every source may be held out (a validation-only dataset); then all samples go to "val".
 DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& config,

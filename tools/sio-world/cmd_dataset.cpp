@@ -20,6 +20,7 @@ struct DatasetArgs {
     std::vector<std::string> maps, val, aerial;
     bool keep_outside = false;
     std::string aerial_edges = "solid";
+    std::vector<std::string> aerial_unscored;  // class names: broken, solid, yellow
 };
 
 void run(const DatasetArgs& a) {
@@ -30,9 +31,11 @@ void run(const DatasetArgs& a) {
             sources.push_back(host::world::source_from_map(m.name, host::world::load_hd_map(m.path)));
     host::hdmap::BoundaryDerivation derivation;
     derivation.outer_edges = a.aerial_edges == "solid";
+    std::uint8_t unscored = 0;
+    for (const std::string& c : a.aerial_unscored) unscored |= c == "broken" ? 1 : c == "solid" ? 2 : 4;
     for (const std::string& name : a.aerial)
         sources.push_back(host::world::source_from_aerial_lanes(name, a.data_dir + "/aerial-lanes/" + name + "_lanes.json",
-                                                                0.25, derivation, a.aerial_edges == "ignore"));
+                                                                0.25, derivation, a.aerial_edges == "ignore", unscored));
     for (int k = 0; k < a.towns; ++k) {
         host::world::TownConfig tc;
         tc.seed = host::world::hash_seed(a.seed, {501, static_cast<std::uint64_t>(k)});
@@ -85,6 +88,11 @@ void add_dataset(CLI::App& app) {
                   "outer lane edges of --aerial tiles: solid (labelled white solid), none (not labelled: kerbs) or "
                   "ignore (not labelled, and written to <id>.ignore.png: excluded from the loss and the metrics)")
         ->check(CLI::IsMember({"solid", "none", "ignore"}));
+    c->add_option("--aerial-unscored-classes", a->aerial_unscored,
+                  "classes the --aerial tiles' derived labels cannot tell, left out of the loss and the metrics on those "
+                  "tiles (<id>.ignore.png becomes RGB, one channel per class): broken, solid, yellow")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"broken", "solid", "yellow"}));
     c->add_option("--aerial-share", a->aerial_share, "share of the samples cut from --aerial tiles (default: by road length)");
     c->add_option("--shift-max-px", a->shift_max_px, "misregistration of rendered images against their labels: up to this many pixels");
     c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");

@@ -82,12 +82,16 @@ Sample Dataset::load(int64_t i, bool labels) const {
         for (size_t k = 0; k < s.lanes.size(); ++k) s.lanes[k] = lanes.data[k] > 127 ? 1 : 0;
         if (has_ignore(i)) {
             const std::string path = base + ".ignore.png";
-            const cv::Mat ignore = cv::imread(path, cv::IMREAD_GRAYSCALE);
+            cv::Mat ignore = cv::imread(path, cv::IMREAD_UNCHANGED);
             if (ignore.empty()) throw Error(path + ": cannot decode the PNG");
+            if (ignore.depth() != CV_8U || (ignore.channels() != 1 && ignore.channels() != 3))
+                throw Error(path + ": expected an 8-bit gray or RGB PNG");
             if (ignore.rows != image_size_ || ignore.cols != image_size_ || !ignore.isContinuous())
                 throw Error(path + ": is " + std::to_string(ignore.cols) + "x" + std::to_string(ignore.rows) +
                             ", expected " + std::to_string(image_size_) + "x" + std::to_string(image_size_));
-            s.ignore.resize(ignore.total());
+            if (ignore.channels() == 3) cv::cvtColor(ignore, ignore, cv::COLOR_BGR2RGB);  // channel c = class c
+            s.ignore_channels = ignore.channels();
+            s.ignore.resize(ignore.total() * static_cast<size_t>(ignore.channels()));
             for (size_t k = 0; k < s.ignore.size(); ++k) s.ignore[k] = ignore.data[k] > 127 ? 1 : 0;
         }
     }

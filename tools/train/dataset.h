@@ -3,7 +3,8 @@
 //   <root>/<split>/<id>.rgb.png    masked tile, RGB, image_size x image_size
 //   <root>/<split>/<id>.lanes.png  label, RGB channels = white broken, white solid, yellow; 0 or 255
 //   <root>/<split>/<id>.json       {"coeffs": [c0, c1, c2], "lanes": n, ...} (other keys are ignored)
-//   <root>/<split>/<id>.ignore.png optional, 8-bit gray 0 / 255: pixels excluded from the loss and the metrics
+//   <root>/<split>/<id>.ignore.png optional, 0 / 255: pixels excluded from the loss and the metrics; 8-bit gray
+//                                  (all classes) or RGB like the label (one channel per class)
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,7 +19,8 @@ struct Sample {
     int64_t size = 0;                // image_size
     std::vector<uint8_t> rgb;        // size x size x 3, RGB
     std::vector<uint8_t> lanes;      // size x size x 3, 0 or 1 per class
-    std::vector<uint8_t> ignore;     // size x size, 1 = not scored (all classes); empty when the sample has none
+    std::vector<uint8_t> ignore;     // size x size x ignore_channels, 1 = not scored; empty when the sample has none
+    int ignore_channels = 0;         // 1: one plane for all classes; 3: one per class (HWC)
     std::vector<float> coeffs;       // road_coefficients
     int64_t lane_count = -1;
 };

@@ -55,16 +55,26 @@ Batch BatchLoader::make(int64_t b) const {
     batch.lane_count = torch::empty({count}, torch::kLong);
     torch::Tensor lanes = o_.labels ? torch::empty({count, size, size, 3}, torch::kUInt8) : torch::Tensor();
     bool any_ignore = false;
-    for (const Sample& s : samples) any_ignore = any_ignore || !s.ignore.empty();
+    int64_t ic = 1;  // 3 when any sample has per-class planes; one-plane masks are then repeated per class
+    for (const Sample& s : samples) {
+        any_ignore = any_ignore || !s.ignore.empty();
+        if (s.ignore_channels == 3) ic = 3;
+    }
     const size_t pixels = static_cast<size_t>(size * size);
-    torch::Tensor ignore = any_ignore ? torch::zeros({count, size, size, 1}, torch::kUInt8) : torch::Tensor();
+    torch::Tensor ignore = any_ignore ? torch::zeros({count, size, size, ic}, torch::kUInt8) : torch::Tensor();
     for (int64_t k = 0; k < count; ++k) {
         const Sample& s = samples[static_cast<size_t>(k)];
         std::memcpy(batch.rgb.data_ptr<uint8_t>() + static_cast<size_t>(k) * plane, s.rgb.data(), plane);
         std::memcpy(batch.coeffs.data_ptr<float>() + k * r, s.coeffs.data(), sizeof(float) * static_cast<size_t>(r));
         batch.lane_count[k] = s.lane_count;
         if (o_.labels) std::memcpy(lanes.data_ptr<uint8_t>() + static_cast<size_t>(k) * plane, s.lanes.data(), plane);
-        if (!s.ignore.empty()) std::memcpy(ignore.data_ptr<uint8_t>() + static_cast<size_t>(k) * pixels, s.ignore.data(), pixels);
+        if (!s.ignore.empty()) {
+            uint8_t* dst = ignore.data_ptr<uint8_t>() + static_cast<size_t>(k) * pixels * static_cast<size_t>(ic);
+            if (s.ignore_channels == ic) std::memcpy(dst, s.ignore.data(), pixels * static_cast<size_t>(ic));
+            else
+                for (size_t q = 0; q < pixels; ++q)
+                    for (int64_t c = 0; c < ic; ++c) dst[q * static_cast<size_t>(ic) + static_cast<size_t>(c)] = s.ignore[q];
+        }
         batch.ids.push_back(s.id);
     }
     // NHWC permuted to NCHW is the channels_last layout the model's output has.

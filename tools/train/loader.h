@@ -36,7 +36,7 @@ struct Batch {
     int64_t index = 0;
     torch::Tensor rgb;         // uint8 [B, H, W, 3]
     torch::Tensor lanes;       // float [B, 3, H, W] (channels_last), 0/1; undefined without labels
-    torch::Tensor ignore;      // float [B, 1, H, W] (channels_last), 1 = not scored; undefined when no sample has a mask
+    torch::Tensor ignore;      // float [B, 1 or 3, H, W] (channels_last), 1 = not scored (3: per class); undefined when no sample has a mask
     torch::Tensor coeffs;      // float [B, R]
     torch::Tensor lane_count;  // int64 [B], -1 when the sidecar has none
     std::vector<std::string> ids;

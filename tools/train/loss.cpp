@@ -43,9 +43,9 @@ torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& ta
 }
 
 void check_ignore_mask(const torch::Tensor& ignore, const torch::Tensor& logits, const std::string& who) {
-    if (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || ignore.size(1) != 1 ||
+    if (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || (ignore.size(1) != 1 && ignore.size(1) != logits.size(1)) ||
         ignore.size(2) != logits.size(2) || ignore.size(3) != logits.size(3))
-        throw Error(who + ": the ignore mask must be [N, 1, H, W] like the logits");
+        throw Error(who + ": the ignore mask must be [N, 1 or C, H, W] like the logits");
 }
 
 LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& label, const LossOptions& o,

@@ -11,7 +11,9 @@
 #   EPOCHS (default 3), AERIAL_EDGES (the aerial labels' outer lane edges: solid, the default; none, left out of
 #   the labels; or ignore, left out of the labels and written as <id>.ignore.png masks that the loss and the
 #   metrics skip; the session-3 experiment in docs/MODEL.md used AERIAL_EDGES=none EPOCHS=5 MINUTES=110, the
-#   session-4 one AERIAL_EDGES=ignore), OUT (default models/sio-lite.safetensors).
+#   session-4 one AERIAL_EDGES=ignore), AERIAL_UNSCORED (comma-separated classes the aerial tiles' derived labels
+#   cannot tell, not scored on those tiles: broken, solid, yellow; default none), OUT (default
+#   models/sio-lite.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -20,6 +22,9 @@ data_dir=${DATA_DIR:-$(cd .. && pwd)/shared/data}
 minutes=${MINUTES:-95}
 epochs=${EPOCHS:-3}
 aerial_edges=${AERIAL_EDGES:-solid}
+aerial_unscored=${AERIAL_UNSCORED:-}
+unscored_args=()
+[[ -n $aerial_unscored ]] && unscored_args=(--aerial-unscored-classes "$aerial_unscored")
 out=${OUT:-models/sio-lite.safetensors}
 case $aerial_edges in
     solid | none | ignore) ;;
@@ -41,13 +46,13 @@ if [[ ! -f $work/data/manifest.json ]]; then
     "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
         --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --val argoverse-ATX \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
-        --aerial-outer-edges "$aerial_edges"
+        --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
     mv "$work/data.tmp" "$work/data"
 fi
 if [[ ! -f $work/aerial-val/manifest.json ]]; then
     rm -rf "$work/aerial-val"
     "$world" dataset --out "$work/aerial-val.tmp" --data-dir "$data_dir" --tiles 800 --seed 2 \
-        --aerial "$aerial_val" --val "$aerial_val" --aerial-outer-edges "$aerial_edges"
+        --aerial "$aerial_val" --val "$aerial_val" --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
     mv "$work/aerial-val.tmp" "$work/aerial-val"
 fi
 

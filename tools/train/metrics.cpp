@@ -31,16 +31,20 @@ void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, cons
     if (ignore.defined()) check_ignore_mask(ignore, logits, "metrics");
     const double logit_threshold = std::log(threshold_ / (1.0 - threshold_));
     torch::Tensor pred = (logits > logit_threshold).to(torch::kFloat), label = (target > 0.5).to(torch::kFloat);
-    int64_t plane = logits.size(0) * logits.size(2) * logits.size(3);
-    pixels_ += plane;
+    const int64_t plane = logits.size(0) * logits.size(2) * logits.size(3);
+    pixels_ += plane * classes;
+    std::vector<int64_t> scored(static_cast<size_t>(classes), plane);  // per class: pixels neither ignored
     if (ignore.defined()) {
-        // Ignored pixels are neither predicted nor labelled, and not counted among the negatives either.
-        const torch::Tensor keep = (ignore < 0.5).to(torch::kFloat);
+        // Ignored pixels are neither predicted nor labelled, and not counted among the negatives either; a
+        // one-plane mask applies to every class, a per-class mask to its own.
+        const torch::Tensor keep = (ignore < 0.5).to(torch::kFloat).expand_as(logits).contiguous();
         pred = pred * keep;
         label = label * keep;
-        const int64_t ignored = plane - keep.sum().item<int64_t>();
-        ignored_ += ignored;
-        plane -= ignored;
+        const torch::Tensor kept = keep.sum({0, 2, 3}).to(torch::kLong).contiguous();
+        for (int64_t c = 0; c < classes; ++c) {
+            scored[static_cast<size_t>(c)] = kept[c].item<int64_t>();
+            ignored_ += plane - scored[static_cast<size_t>(c)];
+        }
     }
     const torch::Tensor near_label = dilate(label, tolerance_px_), near_pred = dilate(pred, tolerance_px_);
     const auto per_class = [](const torch::Tensor& x) { return x.sum({0, 2, 3}).to(torch::kLong).contiguous(); };
@@ -52,7 +56,7 @@ void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, cons
         k.tp += tpc;
         k.fp += pc - tpc;
         k.fn += lc - tpc;
-        k.tn += plane - pc - lc + tpc;
+        k.tn += scored[static_cast<size_t>(c)] - pc - lc + tpc;
         k.tol_tp += tol_tp[c].item<int64_t>();
         k.tol_fp += pc - tol_tp[c].item<int64_t>();
         k.tol_fn += tol_fn[c].item<int64_t>();
@@ -71,21 +75,22 @@ double Metrics::tolerant_iou(int64_t c) const {
     const ClassCounts& k = counts_.at(static_cast<size_t>(c));
     return ratio(k.tol_tp, k.tol_tp + k.tol_fp + k.tol_fn);
 }
-double Metrics::pixel_accuracy_mean() const {
+// Means over the classes that were scored at all: a class a per-class ignore mask left out everywhere (the
+// aerial tiles' white solid) has no counts, and its 0/0 ratios (1.0) would inflate the mean.
+double Metrics::class_mean(double (Metrics::*f)(int64_t) const) const {
     double s = 0;
-    for (size_t c = 0; c < counts_.size(); ++c) s += pixel_accuracy(static_cast<int64_t>(c));
-    return s / static_cast<double>(counts_.size());
+    int64_t n = 0;
+    for (size_t c = 0; c < counts_.size(); ++c) {
+        const ClassCounts& k = counts_[c];
+        if (k.tp + k.fp + k.fn + k.tn == 0) continue;
+        s += (this->*f)(static_cast<int64_t>(c));
+        ++n;
+    }
+    return n == 0 ? 1.0 : s / static_cast<double>(n);
 }
-double Metrics::miou() const {
-    double s = 0;
-    for (size_t c = 0; c < counts_.size(); ++c) s += iou(static_cast<int64_t>(c));
-    return s / static_cast<double>(counts_.size());
-}
-double Metrics::tolerant_miou() const {
-    double s = 0;
-    for (size_t c = 0; c < counts_.size(); ++c) s += tolerant_iou(static_cast<int64_t>(c));
-    return s / static_cast<double>(counts_.size());
-}
+double Metrics::pixel_accuracy_mean() const { return class_mean(&Metrics::pixel_accuracy); }
+double Metrics::miou() const { return class_mean(&Metrics::iou); }
+double Metrics::tolerant_miou() const { return class_mean(&Metrics::tolerant_iou); }
 double Metrics::ignored_fraction() const { return pixels_ == 0 ? 0.0 : static_cast<double>(ignored_) / static_cast<double>(pixels_); }
 double Metrics::positive_fraction() const {
     int64_t pos = 0, all = 0;

@@ -33,15 +33,16 @@ public:
     double tolerant_iou(int64_t c) const;  // TP_tol / (TP_tol + FP_tol + FN_tol)
     double tolerant_miou() const;
     double positive_fraction() const;  // label pixels / all pixels (the paper's "~1%")
-    double ignored_fraction() const;   // ignored pixels / all pixels of the class planes
-    int64_t ignored_pixels() const { return ignored_; }
+    double ignored_fraction() const;   // ignored (pixel, class) elements / all of them
+    int64_t ignored_pixels() const { return ignored_; }  // (pixel, class) elements not scored: a one-plane mask counts once per class
     int64_t tolerance_px() const { return tolerance_px_; }
     double threshold() const { return threshold_; }
     const std::vector<ClassCounts>& counts() const { return counts_; }
 
 private:
     std::vector<ClassCounts> counts_;
-    int64_t ignored_ = 0, pixels_ = 0;  // per class plane
+    double class_mean(double (Metrics::*f)(int64_t) const) const;
+    int64_t ignored_ = 0, pixels_ = 0;  // (pixel, class) elements
     int64_t tolerance_px_;
     double threshold_;
 };

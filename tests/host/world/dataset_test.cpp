@@ -242,4 +242,57 @@ TEST(Dataset, AerialOuterEdgesCanBeIgnoredInsteadOfLabelled) {
     std::filesystem::remove_all(tmp);
 }
 
+TEST(Dataset, AerialUnscoredClassesGetTheirOwnIgnorePlane) {
+    // --aerial-unscored-classes solid (with the outer edges ignored): <id>.ignore.png becomes RGB like the labels;
+    // R and B are the one-plane mask of `ignore` alone, G (white solid) covers every pixel inside the image.
+    const auto tmp = std::filesystem::temp_directory_path() / "sio_world_dataset_unscored_test";
+    std::filesystem::remove_all(tmp);
+    const std::string json = write_synthetic_aerial_tile(tmp / "src");
+    DatasetConfig cfg;
+    cfg.tiles = 6;
+    cfg.seed = 5;
+    const auto write = [&](const std::string& name, std::uint8_t unscored) {
+        host::hdmap::BoundaryDerivation d;
+        DatasetSource src = source_from_aerial_lanes("sat_t", json, 0.25, d, true, unscored);
+        EXPECT_TRUE(src.has_ignore());
+        src.validation = true;
+        EXPECT_EQ(write_dataset({src}, cfg, (tmp / name).string()).val, cfg.tiles);
+        return (tmp / name).string();
+    };
+    const std::string one = write("edges", 0), three = write("edges-solid", 2);
+    const nlohmann::json manifest = nlohmann::json::parse(std::ifstream(three + "/manifest.json"));
+    EXPECT_EQ(manifest.at("unscored_classes").at("sat_t"), nlohmann::json::array({"solid"}));
+    EXPECT_FALSE(nlohmann::json::parse(std::ifstream(one + "/manifest.json")).contains("unscored_classes"));
+    int64_t solid_px = 0, edge_px = 0;
+    for (int k = 0; k < cfg.tiles; ++k) {
+        char id[16];
+        std::snprintf(id, sizeof id, "/val/%06d", k);
+        const cv::Mat m1 = cv::imread(one + id + ".ignore.png", cv::IMREAD_UNCHANGED);
+        const cv::Mat m3 = cv::imread(three + id + ".ignore.png", cv::IMREAD_UNCHANGED);
+        const cv::Mat rgb = cv::imread(three + id + ".rgb.png");
+        ASSERT_EQ(m1.type(), CV_8UC1) << id;
+        ASSERT_EQ(m3.type(), CV_8UC3) << id;
+        std::vector<cv::Mat> c;
+        cv::split(m3, c);  // B G R = yellow, white solid, white broken
+        cv::Mat diff;
+        for (const int ch : {0, 2}) {
+            cv::absdiff(c[ch], m1, diff);
+            EXPECT_EQ(cv::countNonZero(diff), 0) << id << " file channel " << ch;
+        }
+        EXPECT_EQ(cv::countNonZero((c[1] != 0) & (c[1] != 255)), 0);
+        // G is 255 wherever the tile lies inside the real image (a tile near the image's border is partly
+        // outside: nothing is scored there anyway), so it covers the edge mask and every pixel that shows imagery.
+        cv::Mat shown;
+        cv::cvtColor(rgb, shown, cv::COLOR_BGR2GRAY);
+        EXPECT_EQ(cv::countNonZero(m1 & (c[1] == 0)), 0) << id;
+        EXPECT_EQ(cv::countNonZero((shown != 0) & (c[1] == 0)), 0) << id;
+        EXPECT_GT(cv::countNonZero(shown), 0) << id;
+        solid_px += cv::countNonZero(c[1]);
+        edge_px += cv::countNonZero(m1);
+    }
+    EXPECT_GT(edge_px, 0);
+    EXPECT_GT(solid_px, 4 * edge_px);
+    std::filesystem::remove_all(tmp);
+}
+
 }  // namespace

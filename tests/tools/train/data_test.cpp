@@ -183,6 +183,58 @@ TEST(Dataset, ReadsAnIgnoreMaskWherePresent) {
     EXPECT_FALSE(b1->ignore.defined());
 }
 
+TEST(Dataset, ReadsAPerClassIgnoreMask) {
+    testing::TempDir dir("dataset_ignore_rgb");
+    make_synthetic(dir.str(), "train", 3, 32, 3);
+    const Dataset before(dir.str(), "train", 32, 3);
+    // Sample 0: a one-plane mask (a square); sample 1: RGB, R (white broken) the square, G (white solid)
+    // everywhere, B (yellow) nothing - written in OpenCV's BGR order, read back with channel c = class c.
+    cv::Mat square(32, 32, CV_8UC1, cv::Scalar(0));
+    square(cv::Rect(4, 6, 9, 5)).setTo(255);
+    const cv::Mat all(32, 32, CV_8UC1, cv::Scalar(255)), none(32, 32, CV_8UC1, cv::Scalar(0));
+    cv::Mat rgb;
+    cv::merge(std::vector<cv::Mat>{none, all, square}, rgb);  // B, G, R
+    ASSERT_TRUE(cv::imwrite((dir.path() / "train" / (before.id(0) + ".ignore.png")).string(), square));
+    ASSERT_TRUE(cv::imwrite((dir.path() / "train" / (before.id(1) + ".ignore.png")).string(), rgb));
+    const Dataset d(dir.str(), "train", 32, 3);
+    const Sample s0 = d.load(0), s1 = d.load(1);
+    EXPECT_EQ(s0.ignore_channels, 1);
+    ASSERT_EQ(s1.ignore_channels, 3);
+    ASSERT_EQ(s1.ignore.size(), 32u * 32u * 3u);
+    for (int64_t k = 0; k < 32 * 32; ++k) {
+        ASSERT_EQ(s1.ignore[static_cast<size_t>(3 * k)], square.data[k] ? 1 : 0) << "class 0, pixel " << k;
+        ASSERT_EQ(s1.ignore[static_cast<size_t>(3 * k + 1)], 1) << "class 1, pixel " << k;
+        ASSERT_EQ(s1.ignore[static_cast<size_t>(3 * k + 2)], 0) << "class 2, pixel " << k;
+    }
+    // Flips and zoom keep the planes apart (the solid plane stays everywhere inside, yellow nowhere).
+    AugmentOptions ao;
+    ao.scale_prob = 1.0;
+    for (uint64_t seed = 0; seed < 4; ++seed) {
+        Sample a = d.load(1);
+        std::mt19937_64 rng = sample_rng(seed, 0, 1);
+        augment(a, ao, rng);
+        ASSERT_EQ(a.ignore.size(), 32u * 32u * 3u);
+        int64_t yellow = 0, solid = 0;
+        for (int64_t k = 0; k < 32 * 32; ++k) yellow += a.ignore[static_cast<size_t>(3 * k + 2)], solid += a.ignore[static_cast<size_t>(3 * k + 1)];
+        EXPECT_EQ(yellow, 0) << "seed " << seed;
+        EXPECT_GT(solid, 32 * 32 / 2) << "seed " << seed;
+    }
+    // A batch mixing both: [B, 3, H, W], the one-plane mask repeated in every class, zeros without a mask.
+    LoaderOptions o;
+    o.batch_size = 3;
+    o.shuffle = false;
+    BatchLoader loader(d, o);
+    const std::optional<Batch> b = loader.next();
+    ASSERT_TRUE(b && b->ignore.defined());
+    ASSERT_EQ(b->ignore.sizes().vec(), (std::vector<int64_t>{3, 3, 32, 32}));
+    const double sq = static_cast<double>(cv::countNonZero(square));
+    for (int64_t c = 0; c < 3; ++c) EXPECT_EQ(b->ignore[0][c].sum().item<double>(), sq) << "class " << c;
+    EXPECT_EQ(b->ignore[1][0].sum().item<double>(), sq);
+    EXPECT_EQ(b->ignore[1][1].sum().item<double>(), 32.0 * 32.0);
+    EXPECT_EQ(b->ignore[1][2].sum().item<double>(), 0.0);
+    EXPECT_EQ(b->ignore[2].sum().item<double>(), 0.0);
+}
+
 TEST(Loader, BatchesAreTheSameForAnyThreadCountAndResumePoint) {
     testing::TempDir dir("loader");
     make_synthetic(dir.str(), "train", 11, 32, 2);

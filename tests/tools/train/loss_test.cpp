@@ -202,7 +202,14 @@ TEST(Loss, IgnoredPixelsAreLeftOutOfTheSumAndTheNormalization) {
     const double focal = -(o.focal_alpha * y * (1 - p).pow(2) * torch::log(p) +
                            (1 - o.focal_alpha) * (1 - y) * p.pow(2) * torch::log(1 - p)).mean().item<double>();
     EXPECT_NEAR(compute_loss(logits, target, o, ignore).recon.item<double>(), focal, 1e-6);
-    EXPECT_THROW(compute_loss(logits, target, o, torch::zeros({n, c, h, w})), Error);
+    EXPECT_THROW(compute_loss(logits, target, o, torch::zeros({n, 2, h, w})), Error);
+    // A per-class mask: each class plane keeps its own pixels, the mean is over the kept (pixel, class) elements.
+    const torch::Tensor per_class = (torch::rand({n, c, h, w}) < 0.3).to(torch::kFloat);
+    const torch::Tensor keep3 = per_class < 0.5;
+    o.recon = ReconKind::bce;
+    const double expected3 = torch::binary_cross_entropy_with_logits(logits.masked_select(keep3), target.masked_select(keep3),
+                                                                     {}, torch::full({1}, 3.0)).item<double>();
+    EXPECT_NEAR(compute_loss(logits, target, o, per_class).recon.item<double>(), expected3, 1e-6);
 }
 
 // Plain-loop confusion counts of class k, exact and tolerant (radius r), skipping pixels where ignore > 0.5
@@ -213,7 +220,9 @@ struct PlainCounts {
 PlainCounts plain_counts(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& ignore,
                          int64_t k, int64_t r) {
     const int64_t n = logits.size(0), h = logits.size(2), w = logits.size(3);
-    const auto ign = [&](int64_t b, int64_t y, int64_t x) { return ignore.defined() && ignore[b][0][y][x].item<float>() > 0.5; };
+    const auto ign = [&](int64_t b, int64_t y, int64_t x) {
+        return ignore.defined() && ignore[b][ignore.size(1) == 1 ? 0 : k][y][x].item<float>() > 0.5;
+    };
     const auto pred = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && logits[b][k][y][x].item<float>() > 0; };
     const auto lab = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && target[b][k][y][x].item<float>() > 0.5; };
     PlainCounts c;
@@ -246,28 +255,45 @@ TEST(Metrics, IgnoredPixelsAreNotCounted) {
     const int64_t n = 2, c = 3, h = 12, w = 10, r = 1;
     const torch::Tensor target = (torch::rand({n, c, h, w}) < 0.1).to(torch::kFloat);
     const torch::Tensor logits = torch::randn({n, c, h, w}) - 1.0;
-    const torch::Tensor ignore = (torch::rand({n, 1, h, w}) < 0.25).to(torch::kFloat);
-    Metrics m(c, r), changed(c, r), plain(c, r);
-    m.add(logits, target, ignore);
-    changed.add(logits + 30 * ignore, target, ignore);  // everything predicted on the ignored pixels
-    plain.add(logits, target);
-    const int64_t ignored = static_cast<int64_t>(ignore.sum().item<double>());
-    EXPECT_EQ(m.ignored_pixels(), ignored);
-    EXPECT_NEAR(m.ignored_fraction(), static_cast<double>(ignored) / static_cast<double>(n * h * w), 1e-12);
-    for (int64_t k = 0; k < c; ++k) {
-        const auto [tp, fp, fn, tn, ttp, tfp, tfn] = plain_counts(logits, target, ignore, k, r);
-        const ClassCounts& got = m.counts()[static_cast<size_t>(k)];
-        EXPECT_EQ(got.tp + got.fp + got.fn + got.tn, n * h * w - ignored);
-        EXPECT_EQ(got.tp, tp);
-        EXPECT_EQ(got.fp, fp);
-        EXPECT_EQ(got.fn, fn);
-        EXPECT_EQ(got.tn, tn);
-        EXPECT_EQ(got.tol_tp, ttp);
-        EXPECT_EQ(got.tol_fp, tfp);
-        EXPECT_EQ(got.tol_fn, tfn);
-        EXPECT_NEAR(changed.pixel_accuracy(k), m.pixel_accuracy(k), 1e-12);
-        EXPECT_NEAR(changed.tolerant_iou(k), m.tolerant_iou(k), 1e-12);
-        EXPECT_NE(plain.counts()[static_cast<size_t>(k)].tn, got.tn);
+    // One plane for every class, and one plane per class (the aerial tiles' unscored classes).
+    const torch::Tensor one_plane = (torch::rand({n, 1, h, w}) < 0.25).to(torch::kFloat);
+    const torch::Tensor per_class = (torch::rand({n, c, h, w}) < torch::tensor({0.1f, 1.0f, 0.3f}).view({1, c, 1, 1})).to(torch::kFloat);
+    for (const torch::Tensor& ignore : {one_plane, per_class}) {
+        Metrics m(c, r), changed(c, r), plain(c, r);
+        m.add(logits, target, ignore);
+        changed.add(logits + 30 * ignore, target, ignore);  // everything predicted on the ignored pixels
+        plain.add(logits, target);
+        const torch::Tensor full = ignore.expand_as(logits);
+        const int64_t ignored = static_cast<int64_t>(full.sum().item<double>());
+        EXPECT_EQ(m.ignored_pixels(), ignored);  // (pixel, class) elements
+        EXPECT_NEAR(m.ignored_fraction(), static_cast<double>(ignored) / static_cast<double>(n * c * h * w), 1e-12);
+        for (int64_t k = 0; k < c; ++k) {
+            const auto [tp, fp, fn, tn, ttp, tfp, tfn] = plain_counts(logits, target, ignore, k, r);
+            const ClassCounts& got = m.counts()[static_cast<size_t>(k)];
+            const int64_t ignored_k = static_cast<int64_t>(full.select(1, k).sum().item<double>());
+            EXPECT_EQ(got.tp + got.fp + got.fn + got.tn, n * h * w - ignored_k);
+            EXPECT_EQ(got.tp, tp);
+            EXPECT_EQ(got.fp, fp);
+            EXPECT_EQ(got.fn, fn);
+            EXPECT_EQ(got.tn, tn);
+            EXPECT_EQ(got.tol_tp, ttp);
+            EXPECT_EQ(got.tol_fp, tfp);
+            EXPECT_EQ(got.tol_fn, tfn);
+            EXPECT_NEAR(changed.pixel_accuracy(k), m.pixel_accuracy(k), 1e-12);
+            EXPECT_NEAR(changed.tolerant_iou(k), m.tolerant_iou(k), 1e-12);
+            if (ignored_k < n * h * w) {
+                EXPECT_NE(plain.counts()[static_cast<size_t>(k)].tn, got.tn);
+            }
+        }
+        if (ignore.size(1) == c) {  // the fully ignored class scores nothing at all, and is left out of the means
+            const ClassCounts& solid = m.counts()[1];
+            EXPECT_EQ(solid.tp + solid.fp + solid.fn + solid.tn, 0);
+            EXPECT_NEAR(m.miou(), 0.5 * (m.iou(0) + m.iou(2)), 1e-12);
+            EXPECT_NEAR(m.tolerant_miou(), 0.5 * (m.tolerant_iou(0) + m.tolerant_iou(2)), 1e-12);
+            EXPECT_NEAR(m.pixel_accuracy_mean(), 0.5 * (m.pixel_accuracy(0) + m.pixel_accuracy(2)), 1e-12);
+        } else {
+            EXPECT_NEAR(m.miou(), (m.iou(0) + m.iou(1) + m.iou(2)) / 3, 1e-12);
+        }
     }
 }
 
