@@ -77,7 +77,7 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
     if (path_ == ConvPath::Direct) {
         Direct& d = direct_;
         // 8 output channels x 8 rows per invocation: 64 vec4 accumulators, 9 x 8 x 8 FMAs per 2-3 texel
-        // fetches and 24 uniform loads per input row (docs/design/engine-network.md "Direct convolutions").
+        // fetches and 24 uniform loads per input row; best of 4/8/16 rows x 4/8 channels (docs/design/engine-network.md).
         d.ocb = s.out_channels % 8 == 0 ? 8 : 4;
         d.ry = std::min<uint32_t>(8, oh_);
         const uint32_t per_window = kUniformWindow / (s.in.channels * 9 * 4);
