@@ -84,8 +84,8 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
         d.chunk = std::min(s.out_channels, per_window / d.ocb * d.ocb);
         const uint32_t align = std::max<uint32_t>(4, static_cast<uint32_t>(ctx.info().min_buffer_alignment / 4));
         d.chunk_floats = (s.in.channels * 9 * d.chunk + align - 1) / align * align;
-        const uint32_t tasks = (oh_ + d.ry - 1) / d.ry * (ow_ / 4);
-        d.local = tasks >= 32 ? 32 : 8;
+        d.tasks = (oh_ + d.ry - 1) / d.ry * (ow_ / 4);
+        d.local = d.tasks >= 32 ? 32 : 8;
         vk::KernelDesc k;
         k.shader = s.pixel_shuffle ? "conv3_lvp_ps" : "conv3_lvp";
         k.bindings = {vk::Binding::TexelF32x4, vk::Binding::Uniform, vk::Binding::TexelF32x4, vk::Binding::Storage};
@@ -200,8 +200,7 @@ void Conv2d::record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk
     const FeatureView& i = spec_.in;
     const FeatureView& o = spec_.out;
     const Direct& d = direct_;
-    const uint32_t oc = spec_.out_channels, chunks = (oc + d.chunk - 1) / d.chunk;
-    const uint32_t tasks = (oh_ + d.ry - 1) / d.ry * (ow_ / 4);
+    const uint32_t oc = spec_.out_channels, chunks = (oc + d.chunk - 1) / d.chunk, tasks = d.tasks;
     const uint64_t in_floats = uint64_t(tiles - 1) * i.tile_stride + uint64_t(i.channels) * i.cpitch;
     if (x.size < (i.base + in_floats) * 4) throw vk::Error("Conv2d: the input is smaller than its view");
     const uint32_t out_plane = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;

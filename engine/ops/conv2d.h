@@ -53,7 +53,7 @@ public:
 private:
     // The direct kernel's plan: output channels per invocation and per dispatch (one uniform-buffer window).
     struct Direct {
-        uint32_t ry = 0, ocb = 0, chunk = 0, local = 0;
+        uint32_t ry = 0, ocb = 0, chunk = 0, local = 0, tasks = 0;  // tasks: (row block, x4) pairs per tile
         uint32_t chunk_floats = 0;  // distance between chunks in the packed weights (alignment-rounded)
         const vk::Kernel* kernel = nullptr;
     };

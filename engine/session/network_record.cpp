@@ -56,23 +56,22 @@ void Network::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk::
     xv.layout = ops::FeatureLayout::Nchw, xv.channels = 3, xv.height = S, xv.width = S;
     xv.cpitch = S * S, xv.tile_stride = 3 * S * S;
     const uint32_t p = static_cast<uint32_t>(c.patch_size);
-    if (gemm_patch_) {
+    {
         ops::GemmArgs g;
         g.M = patch_tokens_, g.N = d_, g.K = patch_k_;
         g.lda = pad4(patch_k_), g.ldb = d_, g.ldc = d_;
-        g.batch = tiles, g.stride_a = xv.tile_stride, g.stride_b = 0, g.stride_c = tokens_ * d_;
-        g.conv_h = p, g.conv_w = S, g.conv_cpitch = xv.cpitch;
+        g.batch = tiles, g.stride_b = 0, g.stride_c = tokens_ * d_;
         g.ldr = d_, g.stride_r = 0;
-        gemm_patch_->record(rec, x_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed", pos_);
-    } else {
-        patchify_->record(rec, x_, xv, {p, p, 0}, tiles, patches_, pad4(patch_k_), "patchify");
-        ops::GemmArgs g;
-        g.M = patch_tokens_, g.N = d_, g.K = patch_k_;
-        g.lda = pad4(patch_k_), g.ldb = d_, g.ldc = d_;
-        g.batch = tiles, g.stride_a = patch_tokens_ * pad4(patch_k_), g.stride_b = 0, g.stride_c = tokens_ * d_;
-        g.ldr = d_, g.stride_r = 0;
-        if (pos_) gemm_bias_res_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed", pos_);
-        else gemm_bias_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed");
+        if (gemm_patch_) {  // A is the image itself
+            g.stride_a = xv.tile_stride;
+            g.conv_h = p, g.conv_w = S, g.conv_cpitch = xv.cpitch;
+            gemm_patch_->record(rec, x_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed", pos_);
+        } else {
+            patchify_->record(rec, x_, xv, {p, p, 0}, tiles, patches_, pad4(patch_k_), "patchify");
+            g.stride_a = patch_tokens_ * pad4(patch_k_);
+            if (pos_) gemm_bias_res_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed", pos_);
+            else gemm_bias_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed");
+        }
     }
     road_->record(rec, coeffs, road_w_, road_b_, h_, d_, patch_tokens_, tokens_, tiles);
     for (const Block& b : blocks_) {
