@@ -8,15 +8,24 @@
 #define ACT_SIGMOID 3
 #define ACT_SILU 4
 
-// erf by Abramowitz & Stegun 7.1.26 (|error| < 1.5e-7), enough for fp32 GELU: GLSL has no erf.
-float sio_erf(float x) {
-    float s = sign(x);
-    float a = abs(x);
-    float t = 1.0 / (1.0 + 0.3275911 * a);
-    float y = 1.0 - (((((1.061405429 * t - 1.453152027) * t) + 1.421413741) * t - 0.284496736) * t + 0.254829592) * t * exp(-a * a);
-    return s * y;
+// erf as a rational function of x on [-4, 4] (outside it erf is +-1 in fp32): x P(x^2) / Q(x^2), the
+// coefficients of Eigen's generic_fast_erf_float. |error| < 5e-7 in fp32 (as Abramowitz & Stegun 7.1.26, used
+// before), but 11 FMAs and one divide instead of an exp, a divide and sign handling: GELU's epilogue cost 11 %
+// of mlp.fc1 with the exp. GLSL has no erf.
+vec4 sio_erf4(vec4 xin) {
+    const vec4 x = clamp(xin, vec4(-4.0), vec4(4.0)), x2 = x * x;
+    vec4 p = fma(x2, vec4(-2.72614225801306e-10), vec4(2.77068142495902e-08));
+    p = fma(x2, p, vec4(-2.10102402082508e-06));
+    p = fma(x2, p, vec4(-5.69250639462346e-05));
+    p = fma(x2, p, vec4(-7.34990630326855e-04));
+    p = fma(x2, p, vec4(-2.95459980854025e-03));
+    p = fma(x2, p, vec4(-1.60960333262415e-02));
+    vec4 q = fma(x2, vec4(-1.45660718464996e-05), vec4(-2.13374055278905e-04));
+    q = fma(x2, q, vec4(-1.68282697438203e-03));
+    q = fma(x2, q, vec4(-7.37332916720468e-03));
+    q = fma(x2, q, vec4(-1.42647390514189e-02));
+    return x * p / q;
 }
-vec4 sio_erf4(vec4 x) { return vec4(sio_erf(x.x), sio_erf(x.y), sio_erf(x.z), sio_erf(x.w)); }
 
 // Exact (erf) GELU, as torch.nn.GELU() by default.
 vec4 sio_gelu(vec4 x) { return 0.5 * x * (1.0 + sio_erf4(x * 0.70710678118654752)); }

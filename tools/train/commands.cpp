@@ -57,6 +57,7 @@ void add_loss_options(CLI::App& sub, LossOptions& l, std::string& recon) {
     sub.add_option("--focal-gamma", l.focal_gamma, "focal: gamma");
     sub.add_option("--focal-alpha", l.focal_alpha, "focal: weight of lane pixels (background 1 - alpha)");
     sub.add_option("--semantic-weight", l.semantic_weight, "Weight of the semantic (cluster count) loss; 0 disables");
+    sub.add_option("--dice-weight", l.dice_weight, "Weight of a soft Dice term per class; 0 disables")->check(CLI::NonNegativeNumber);
     sub.add_option("--connectivity", l.connectivity, "Cluster connectivity of the semantic loss: 4 or 8");
     sub.add_option("--label-dilate", l.label_dilate_px, "Train on labels dilated by this many pixels (metrics use the 1 px labels)");
 }

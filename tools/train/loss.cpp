@@ -42,6 +42,17 @@ torch::Tensor semantic_loss(const torch::Tensor& logits, const torch::Tensor& ta
     return ((predicted - wanted).abs() / (predicted.abs() + wanted.abs() + 1)).mean();
 }
 
+torch::Tensor dice_loss(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& keep) {
+    torch::Tensor p = torch::sigmoid(logits), t = target;
+    if (keep.defined()) {
+        p = p * keep;
+        t = t * keep;
+    }
+    const std::vector<int64_t> dims{0, 2, 3};
+    const torch::Tensor inter = (p * t).sum(dims), total = p.sum(dims) + t.sum(dims);
+    return (1 - (2 * inter + 1) / (total + 1)).mean();
+}
+
 void check_ignore_mask(const torch::Tensor& ignore, const torch::Tensor& logits, const std::string& who) {
     if (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || (ignore.size(1) != 1 && ignore.size(1) != logits.size(1)) ||
         ignore.size(2) != logits.size(2) || ignore.size(3) != logits.size(3))
@@ -77,7 +88,10 @@ LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& label, 
         t.recon = keep.defined() ? -((pos + neg) * keep).sum() / kept : -(pos + neg).mean();
     }
     t.semantic = o.semantic_weight > 0 ? semantic_loss(logits, target, o.connectivity, keep) : torch::zeros({});
-    t.total = o.semantic_weight > 0 ? t.recon + o.semantic_weight * t.semantic : t.recon;
+    t.dice = o.dice_weight > 0 ? dice_loss(logits, target, keep) : torch::zeros({});
+    t.total = t.recon;
+    if (o.semantic_weight > 0) t.total = t.total + o.semantic_weight * t.semantic;
+    if (o.dice_weight > 0) t.total = t.total + o.dice_weight * t.dice;
     return t;
 }
 

@@ -20,6 +20,10 @@ struct LossOptions {
     double focal_gamma = 2.0;    // focal
     double focal_alpha = 0.75;   // focal: weight of the positive term (1 - alpha on the background)
     double semantic_weight = 0.0;  // weight of L_S; 0 disables it (and skips its cost)
+    // Weight of a soft Dice term (1 - soft Dice per class over the whole batch, against the dilated targets,
+    // averaged over the classes): BCE scores every pixel alike, while IoU, the validation figure, is a ratio
+    // over the few lane pixels; 0 disables it.
+    double dice_weight = 0.0;
     int connectivity = 8;          // 8 or 4: which pixels form one cluster in the soft count
     // Training targets are the labels dilated by this many pixels (Chebyshev; a 1 px line becomes 2 r + 1 wide).
     // Labels are 1 px lines and imagery sits a pixel or two off them (misregistration, paint width, derived
@@ -28,7 +32,7 @@ struct LossOptions {
 };
 
 struct LossTerms {
-    torch::Tensor total, recon, semantic;  // scalars; semantic is 0 when disabled
+    torch::Tensor total, recon, semantic, dice;  // scalars; semantic and dice are 0 when disabled
 };
 
 // Throws Error("<who>: ...") unless ignore is [N, 1, H, W] with the logits' N, H and W (loss and metrics).
@@ -39,6 +43,11 @@ void check_ignore_mask(const torch::Tensor& ignore, const torch::Tensor& logits,
 // over the other pixels x classes), and the semantic loss sees it as background in both prediction and target.
 LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& target, const LossOptions& options,
                        const torch::Tensor& ignore = {});
+
+// 1 - soft Dice of sigmoid(logits) against target, per class over the batch (N, H, W summed), averaged over
+// the classes; keep (optional, broadcast to logits): 0 leaves a pixel out of every sum. A class with no target
+// and no prediction in the batch scores 0 loss (the +1 smoothing).
+torch::Tensor dice_loss(const torch::Tensor& logits, const torch::Tensor& target, const torch::Tensor& keep = {});
 
 // Expected Euler number of each [H, W] plane when pixel i is foreground independently with probability
 // p[..., i] (Gray's bit quads over the zero-padded image): E = (n1 - n3 -/+ 2 nD) / 4 for 8 / 4

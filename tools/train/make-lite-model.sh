@@ -12,8 +12,8 @@
 #   the labels; or ignore, left out of the labels and written as <id>.ignore.png masks that the loss and the
 #   metrics skip; the session-3 experiment in docs/MODEL.md used AERIAL_EDGES=none EPOCHS=5 MINUTES=110, the
 #   session-4 one AERIAL_EDGES=ignore), AERIAL_UNSCORED (comma-separated classes the aerial tiles' derived labels
-#   cannot tell, not scored on those tiles: broken, solid, yellow; default none), OUT (default
-#   models/sio-lite.safetensors).
+#   cannot tell, not scored on those tiles: broken, solid, yellow; default none), DICE (weight of the soft Dice
+#   term of the loss, docs/design/training.md; default 0), OUT (default models/sio-lite.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -23,6 +23,7 @@ minutes=${MINUTES:-95}
 epochs=${EPOCHS:-3}
 aerial_edges=${AERIAL_EDGES:-solid}
 aerial_unscored=${AERIAL_UNSCORED:-}
+dice=${DICE:-0}
 unscored_args=()
 [[ -n $aerial_unscored ]] && unscored_args=(--aerial-unscored-classes "$aerial_unscored")
 out=${OUT:-models/sio-lite.safetensors}
@@ -65,7 +66,7 @@ if [[ ! -f $work/austin-val/manifest.json ]]; then
 fi
 
 "$train" train --data "$work/data" --out "$work/run" --preset lite --epochs "$epochs" --batch 16 \
-    --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --seed 1 --max-minutes "$minutes"
+    --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --dice-weight "$dice" --seed 1 --max-minutes "$minutes"
 "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp"
 mv "$out.tmp" "$out"
 "$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-selection.json"

@@ -74,15 +74,19 @@ double learning_rate(const TrainOptions& o, int64_t step, int64_t total_steps) {
 
 nlohmann::json metrics_json(const Metrics& m) {
     nlohmann::json acc = nlohmann::json::array(), iou = nlohmann::json::array(), tol = nlohmann::json::array();
+    nlohmann::json counts = nlohmann::json::array();  // raw per-class counts: where the errors are (FP or FN)
     for (size_t c = 0; c < m.counts().size(); ++c) {
         acc.push_back(m.pixel_accuracy(static_cast<int64_t>(c)));
         iou.push_back(m.iou(static_cast<int64_t>(c)));
         tol.push_back(m.tolerant_iou(static_cast<int64_t>(c)));
+        const ClassCounts& k = m.counts()[c];
+        counts.push_back({{"tp", k.tp}, {"fp", k.fp}, {"fn", k.fn}, {"tn", k.tn},
+                          {"tol_tp", k.tol_tp}, {"tol_fp", k.tol_fp}, {"tol_fn", k.tol_fn}});
     }
     return {{"pixel_accuracy", acc}, {"pixel_accuracy_mean", m.pixel_accuracy_mean()}, {"iou", iou},
             {"miou", m.miou()}, {"tolerant_iou", tol}, {"tolerant_miou", m.tolerant_miou()},
             {"tolerance_px", m.tolerance_px()}, {"threshold", m.threshold()}, {"positive_fraction", m.positive_fraction()},
-            {"ignored_fraction", m.ignored_fraction()}};
+            {"ignored_fraction", m.ignored_fraction()}, {"counts", counts}};
 }
 
 nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOptions& loss, int64_t batch_size,
@@ -124,7 +128,7 @@ std::string options_to_json(const TrainOptions& o) {
                           {"attention", attention_name(o.model.attention)}, {"linear", linear_name(o.model.linear)},
                           {"recon", recon_name(o.loss.recon)}, {"pos_weight", o.loss.pos_weight},
                           {"focal_gamma", o.loss.focal_gamma}, {"focal_alpha", o.loss.focal_alpha},
-                          {"semantic_weight", o.loss.semantic_weight}, {"connectivity", o.loss.connectivity}, {"label_dilate_px", o.loss.label_dilate_px},
+                          {"semantic_weight", o.loss.semantic_weight}, {"dice_weight", o.loss.dice_weight}, {"connectivity", o.loss.connectivity}, {"label_dilate_px", o.loss.label_dilate_px},
                           {"augment", o.augment}, {"epochs", o.epochs}, {"batch_size", o.batch_size},
                           {"lr", o.lr}, {"min_lr_ratio", o.min_lr_ratio}, {"warmup_steps", o.warmup_steps},
                           {"weight_decay", o.weight_decay}, {"grad_clip", o.grad_clip}, {"seed", o.seed}}

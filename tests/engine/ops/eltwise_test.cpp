@@ -44,7 +44,7 @@ TEST(Eltwise, OpsAndActivationsMatchReference) {
         for (uint32_t i = 0; i < n; ++i) {
             EXPECT_NEAR(add[i], 0.5f * a[i] + 2.0f * b[i], 1e-5f);
             EXPECT_NEAR(mul[i], std::max(0.0f, a[i] * b[i]), 1e-5f);
-            // GELU's erf approximation is good to 1.5e-7 in erf; allow 2e-6 absolute.
+            // GELU's erf (a rational approximation) is good to 5e-7; allow 2e-6 absolute.
             EXPECT_NEAR(gelu[i], reference::activate(a[i], {reference::Activation::gelu}), 2e-6 * (1 + std::abs(a[i])));
             EXPECT_NEAR(sig[i], reference::activate(a[i], {reference::Activation::sigmoid}), 1e-6);
         }

@@ -2,6 +2,7 @@
 // (binary images) and against the enumerated expectation (probabilities); metrics against plain loops.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "tools/train/error.h"
@@ -126,6 +127,45 @@ TEST(Loss, BceFocalAndSemanticTermsBehave) {
     w5.pos_weight = 5;
     const torch::Tensor ones = torch::ones({1, 1, 4, 4}), zero_logits = torch::zeros({1, 1, 4, 4});
     EXPECT_NEAR(compute_loss(zero_logits, ones, w5).recon.item<double>(), 5 * compute_loss(zero_logits, ones, w1).recon.item<double>(), 1e-6);
+}
+
+TEST(Loss, DiceTermIsOneMinusThePerClassSoftDiceOfPlainLoops) {
+    // 1 - (2 sum p t + 1) / (sum p + sum t + 1) per class over the batch, averaged over the classes, with the
+    // kept pixels only; then compute_loss adds dice_weight times it to the reconstruction term.
+    torch::manual_seed(11);
+    const int64_t n = 2, c = 3, h = 5, w = 7;
+    const torch::Tensor logits = torch::randn({n, c, h, w}) * 3;
+    const torch::Tensor target = (torch::rand({n, c, h, w}) < 0.2).to(torch::kFloat);
+    const torch::Tensor ignore = (torch::rand({n, 1, h, w}) < 0.3).to(torch::kFloat);
+    for (const bool masked : {false, true}) {
+        double expected = 0;
+        for (int64_t k = 0; k < c; ++k) {
+            double inter = 0, sum_p = 0, sum_t = 0;
+            for (int64_t i = 0; i < n; ++i)
+                for (int64_t y = 0; y < h; ++y)
+                    for (int64_t x = 0; x < w; ++x) {
+                        if (masked && ignore[i][0][y][x].item<float>() > 0.5f) continue;
+                        const double p = 1.0 / (1.0 + std::exp(-logits[i][k][y][x].item<double>()));
+                        const double t = target[i][k][y][x].item<double>();
+                        inter += p * t;
+                        sum_p += p;
+                        sum_t += t;
+                    }
+            expected += (1 - (2 * inter + 1) / (sum_p + sum_t + 1)) / static_cast<double>(c);
+        }
+        const torch::Tensor keep = masked ? (1 - ignore).expand_as(logits) : torch::Tensor();
+        EXPECT_NEAR(dice_loss(logits, target, keep).item<double>(), expected, 1e-5);
+        LossOptions o;
+        o.dice_weight = 0.5;
+        const LossTerms t = masked ? compute_loss(logits, target, o, ignore) : compute_loss(logits, target, o);
+        EXPECT_NEAR(t.dice.item<double>(), expected, 1e-5);
+        EXPECT_NEAR(t.total.item<double>(), t.recon.item<double>() + 0.5 * expected, 1e-5);
+    }
+    // Perfect logits score near 0, inverted ones near 1; off by default.
+    const torch::Tensor good = (target * 2 - 1) * 20;
+    EXPECT_LT(dice_loss(good, target).item<double>(), 1e-3);
+    EXPECT_GT(dice_loss(-good, target).item<double>(), 0.9);
+    EXPECT_EQ(compute_loss(logits, target, LossOptions{}).dice.item<double>(), 0.0);
 }
 
 TEST(Loss, LabelDilationTrainsOnLinesWidenedByPlainLoops) {
