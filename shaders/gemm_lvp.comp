@@ -24,7 +24,7 @@ layout(binding = 0) uniform samplerBuffer At;
 layout(binding = 1) uniform samplerBuffer Bt;
 layout(binding = 2) uniform samplerBuffer Biast;
 layout(binding = 3) uniform samplerBuffer Rt;
-#if defined(PS_NCHW) || defined(PS_NHWC) || defined(PS_ROWS_NCHW)
+#if defined(PS_NCHW) || defined(PS_NHWC) || defined(PS_ROWS_NCHW) || defined(ROWS_NCHW)
 layout(std430, binding = 4) writeonly buffer C_ { float Cf[]; };
 #else
 layout(std430, binding = 4) writeonly buffer C_ { vec4 C4[]; };
@@ -38,6 +38,9 @@ layout(push_constant) uniform PC {
     uint ps_w, ps_p;                    // pixel-shuffle geometry (PS variants)
     uint conv_h, conv_w4, conv_cpitch4; // CONV3 variants: input map height, width / 4, channel pitch / 4
     uint n_base4;                       // first output column of this dispatch, in vec4
+    // NHWC3_A: the input map of an implicit 3x3 convolution over NHWC features (height, width, pixel pitch / 4,
+    // channels / 4, stride) and the output map (width, pixels per tile); strideA4 is the input tile stride.
+    uint a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow, a_p;
 };
 #define LOAD_BIAS4(i) texelFetch(Biast, int(i))
 #define LOAD_BIAS1(i) texelFetch(Biast, int((i) >> 2))[(i) & 3u]
@@ -67,6 +70,28 @@ void main() {
     }
     uint pkx4 = 0, pky = 0;
     int aoff = 0;
+#elif defined(NHWC3_A)
+    // A is never materialised: row m is output pixel (tile, oy, ox) of a 3x3 convolution (padding 1) over an NHWC
+    // map, and K runs over (ky, kx, channel): one k4 step is 4 channels of one input pixel, a single texel. The
+    // divisions happen once here; the loop walks (channel4, kx, ky) by counters.
+    int ty[TMR], tx[TMR];
+    [[unroll]] for (int r = 0; r < TMR; r++) {
+        const uint m = min(m0 + r * 8 + lane, M - 1), tile = m / a_p, p = m % a_p;
+        ty[r] = int((p / a_ow) * a_stride) - 1;
+        tx[r] = int((p % a_ow) * a_stride) - 1;
+        arow[r] = int(tile * strideA4);
+    }
+    uint pic4 = 0, pkx = 0, pky = 0;
+    int aaddr[TMR];
+    bool aok[TMR];
+    // The texel of tap (pky, pkx) for each row set, or "padding" (out-of-map taps read as zero).
+#define NHWC3_TAP()                                                                                                  \
+    [[unroll]] for (int r = 0; r < TMR; r++) {                                                                       \
+        const int iy = ty[r] + int(pky), ix = tx[r] + int(pkx);                                                      \
+        aok[r] = iy >= 0 && iy < int(a_h) && ix >= 0 && ix < int(a_w);                                               \
+        aaddr[r] = arow[r] + (clamp(iy, 0, int(a_h) - 1) * int(a_w) + clamp(ix, 0, int(a_w) - 1)) * int(a_pitch4); \
+    }
+    NHWC3_TAP()
 #else
     [[unroll]] for (int r = 0; r < TMR; r++) arow[r] = int(b * strideA4 + min(m0 + r * 8 + lane, M - 1) * lda4);
 #endif
@@ -99,6 +124,16 @@ void main() {
                 pky = 0;
                 aoff += int(conv_cpitch4 - conv_h * conv_w4);
             }
+        }
+#elif defined(NHWC3_A)
+        [[unroll]] for (int r = 0; r < TMR; r++) aL[r] = aok[r] ? texelFetch(At, aaddr[r] + int(pic4)) : vec4(0.0);
+        if (++pic4 == a_ic4) {
+            pic4 = 0;
+            if (++pkx == 3) {
+                pkx = 0;
+                ++pky;
+            }
+            NHWC3_TAP()
         }
 #else
         [[unroll]] for (int r = 0; r < TMR; r++) aL[r] = texelFetch(At, arow[r] + int(k4));

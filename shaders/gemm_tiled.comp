@@ -14,7 +14,7 @@ layout(std430, binding = 0) readonly buffer A_ { float A[]; };
 layout(std430, binding = 1) readonly buffer B_ { float B[]; };
 layout(std430, binding = 2) readonly buffer Bias_ { float Bias[]; };
 layout(std430, binding = 3) readonly buffer R_ { vec4 R4[]; };
-#if defined(PS_NCHW) || defined(PS_NHWC) || defined(PS_ROWS_NCHW)
+#if defined(PS_NCHW) || defined(PS_NHWC) || defined(PS_ROWS_NCHW) || defined(ROWS_NCHW)
 layout(std430, binding = 4) writeonly buffer C_ { float Cf[]; };
 #else
 layout(std430, binding = 4) writeonly buffer C_ { vec4 C4[]; };

@@ -6,12 +6,18 @@ foreach(v lvp tiled)
   sio_shader(gemm_${v}_ps_nchw gemm_${v}.comp DEFINES PS_NCHW=1)
   sio_shader(gemm_${v}_ps_nhwc gemm_${v}.comp DEFINES PS_NHWC=1)
   sio_shader(gemm_${v}_ps_rows_nchw gemm_${v}.comp DEFINES PS_ROWS_NCHW=1)
+  sio_shader(gemm_${v}_rows_nchw gemm_${v}.comp DEFINES ROWS_NCHW=1)
 endforeach()
 # Implicit 3x3 convolutions (no im2col) for CPU devices: plain NCHW output and through PixelShuffle(2).
 sio_shader(gemm_lvp_conv3 gemm_lvp.comp DEFINES CONV3=1)
 sio_shader(gemm_lvp_conv3_ps_nchw gemm_lvp.comp DEFINES CONV3=1 PS_NCHW=1)
 # The patch embedding reading the image directly (no unfold), for CPU devices.
 sio_shader(gemm_lvp_patch gemm_lvp.comp DEFINES PATCH_A=1)
+# Implicit 3x3 convolutions over NHWC features (no im2col), pixel rows: plain and through PixelShuffle(2).
+sio_shader(gemm_lvp_nhwc3 gemm_lvp.comp DEFINES NHWC3_A=1)
+sio_shader(gemm_lvp_nhwc3_ps_nhwc gemm_lvp.comp DEFINES NHWC3_A=1 PS_NHWC=1)
+sio_shader(gemm_lvp_nhwc3_ps_rows_nchw gemm_lvp.comp DEFINES NHWC3_A=1 PS_ROWS_NCHW=1)
+sio_shader(gemm_lvp_nhwc3_rows_nchw gemm_lvp.comp DEFINES NHWC3_A=1 ROWS_NCHW=1)
 sio_shader(eltwise eltwise.comp)
 sio_shader(im2col im2col.comp)
 sio_shader(input_prep input_prep.comp)

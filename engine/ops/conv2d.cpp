@@ -1,6 +1,7 @@
 #include "engine/ops/conv2d.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 namespace engine::ops {
 namespace {
@@ -11,8 +12,20 @@ bool nchw_aligned(const ConvSpec& s) {
            s.in.cpitch % 4 == 0 && s.in.base % 4 == 0 && s.in.tile_stride % 4 == 0;
 }
 
+bool pixel_rows(const ConvSpec& s);
+
+// The implicit GEMM over NHWC features: A's rows are output pixels read straight from the map (gemm_lvp.comp
+// NHWC3_A), for the pixel-row form of small maps with many channels (no im2col: it wrote 9 x the input).
+bool nhwc_implicit_applies(const ConvSpec& s, Variant v) {
+    const FeatureView& i = s.in;
+    return v == Variant::Cpu && i.layout == FeatureLayout::Nhwc && pixel_rows(s) && s.geometry.kernel == 3 &&
+           s.geometry.pad == 1 && (s.geometry.stride == 1 || s.geometry.stride == 2) && i.channels % 4 == 0 &&
+           i.cpitch % 4 == 0 && i.base % 4 == 0 && i.tile_stride % 4 == 0;
+}
+
 bool implicit_applies(const ConvSpec& s, Variant v) {
-    return v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.stride == 1 && s.geometry.pad == 1;
+    return (v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.stride == 1 && s.geometry.pad == 1) ||
+           nhwc_implicit_applies(s, v);
 }
 
 bool direct_applies(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
@@ -41,19 +54,24 @@ ConvPath choose(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
 // The GEMM's rows are pixels (of all tiles) and its columns channels: NHWC outputs, and an NHWC input shuffled
 // up into an NCHW map (decoder.1: 64 pixels per tile but 256 channels - as rows of channels its GEMM had only
 // 64 columns per tile).
+// An NHWC input down to an NCHW map (the 4 x 4 bottleneck: reducer.convs.1, cnn_enc.5) also takes pixel rows: as
+// rows of channels its GEMM had 16 columns per tile, an eighth of a workgroup's 128.
 bool pixel_rows(const ConvSpec& s) {
-    return s.out.layout == FeatureLayout::Nhwc || (s.in.layout == FeatureLayout::Nhwc && s.pixel_shuffle);
+    return s.out.layout == FeatureLayout::Nhwc || s.in.layout == FeatureLayout::Nhwc;
 }
 
 GemmOptions gemm_options(const ConvSpec& s, bool implicit) {
     GemmOptions o;
-    o.conv3 = implicit;
+    o.conv3 = implicit && s.in.layout == FeatureLayout::Nchw;
+    o.nhwc3 = implicit && s.in.layout == FeatureLayout::Nhwc;
     o.act = s.act;
     o.bias = true;
     o.bias_per_row = !pixel_rows(s);
     if (s.pixel_shuffle) {
         if (!pixel_rows(s)) o.out = GemmOut::PixelShuffleNchw;
         else o.out = s.out.layout == FeatureLayout::Nhwc ? GemmOut::PixelShuffleNhwc : GemmOut::PixelShuffleRowsNchw;
+    } else if (pixel_rows(s) && s.out.layout == FeatureLayout::Nchw) {
+        o.out = GemmOut::RowsNchw;
     }
     return o;
 }
@@ -65,7 +83,8 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
       oh_(s.geometry.out_h(s.in.height)),
       ow_(s.geometry.out_w(s.in.width)),
       pixels_(oh_ * ow_),
-      k_(path_ == ConvPath::Implicit ? s.in.channels * 12 : s.in.channels * s.geometry.kernel * s.geometry.kernel),
+      k_(path_ == ConvPath::Implicit && s.in.layout == FeatureLayout::Nchw ? s.in.channels * 12
+                                                                           : s.in.channels * s.geometry.kernel * s.geometry.kernel),
       im2col_(ctx, s.in.layout, pixel_rows(s), s.geometry.kernel, oh_, ow_),
       gemm_(ctx, gemm_options(s, path_ == ConvPath::Implicit), variant) {
     if (s.pixel_shuffle && s.out_channels % 4) throw vk::Error("Conv2d: PixelShuffle(2) needs out_channels % 4 == 0");
@@ -80,6 +99,10 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
         // fetches and 24 uniform loads per input row; best of 4/8/16 rows x 4/8 channels (docs/design/engine-network.md).
         d.ocb = s.out_channels % 8 == 0 ? 8 : 4;
         d.ry = std::min<uint32_t>(8, oh_);
+        if (const char* e = std::getenv("SIO_S2"); e && s.geometry.stride == 2) {
+            const uint32_t ocb = std::atoi(e) / 100, ry = std::atoi(e) % 100;
+            if (s.out_channels % ocb == 0) d.ocb = ocb, d.ry = std::min<uint32_t>(ry, oh_);
+        }
         const uint32_t per_window = kUniformWindow / (s.in.channels * 9 * 4);
         d.chunk = std::min(s.out_channels, per_window / d.ocb * d.ocb);
         const uint32_t align = std::max<uint32_t>(4, static_cast<uint32_t>(ctx.info().min_buffer_alignment / 4));
@@ -124,6 +147,15 @@ std::vector<float> Conv2d::pack_weights(const std::vector<float>& w) const {
         }
         return a;
     }
+    if (path_ == ConvPath::Implicit && spec_.in.layout == FeatureLayout::Nhwc) {  // B [(ky, kx, ic), pad4(OC)]
+        const uint32_t ic = spec_.in.channels;
+        if (w.size() != size_t(oc) * ic * 9) throw vk::Error("Conv2d: weight count does not match [OC, IC, 3, 3]");
+        std::vector<float> b(size_t(k_) * pad4(oc), 0.0f);
+        for (uint32_t o = 0; o < oc; ++o)
+            for (uint32_t c = 0; c < ic; ++c)
+                for (uint32_t t = 0; t < 9; ++t) b[(size_t(t) * ic + c) * pad4(oc) + o] = w[(size_t(o) * ic + c) * 9 + t];
+        return b;
+    }
     if (path_ == ConvPath::Implicit) {  // A [OC, IC x 3 x 4]: (ic, ky, kx) with kx padded to 4
         const uint32_t ic = spec_.in.channels;
         if (w.size() != size_t(oc) * ic * 9) throw vk::Error("Conv2d: weight count does not match [OC, IC, 3, 3]");
@@ -160,7 +192,19 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
     if (path_ == ConvPath::Direct) return record_direct(rec, x, weights, bias, y, tiles, label);
     const FeatureView& o = spec_.out;
     GemmArgs g;
-    if (path_ == ConvPath::Implicit) {
+    if (path_ == ConvPath::Implicit && spec_.in.layout == FeatureLayout::Nhwc) {
+        const uint32_t out_pixels = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
+        if (o.layout == FeatureLayout::Nhwc && o.tile_stride != out_pixels * o.cpitch)
+            throw vk::Error("Conv2d: an NHWC output's tiles must be contiguous (tile_stride = pixels x pitch)");
+        g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
+        g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
+        g.stride_a = spec_.in.tile_stride, g.c_base = o.base;
+        g.a_h = spec_.in.height, g.a_w = spec_.in.width, g.a_pitch = spec_.in.cpitch, g.a_stride = spec_.geometry.stride, g.a_ow = ow_;
+        if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride, g.ps_p = pixels_;  // (PixelShuffle)RowsNchw
+        if (spec_.pixel_shuffle) g.ps_w = ow_, g.ps_p = pixels_;
+        const vk::BufferSlice xs = x.sub(uint64_t(spec_.in.base) * 4, x.size - uint64_t(spec_.in.base) * 4);
+        gemm_.record(rec, xs, weights, bias, y, g, label);
+    } else if (path_ == ConvPath::Implicit) {
         g.M = spec_.out_channels, g.N = pixels_, g.K = k_;
         g.lda = k_, g.ldb = pad4(pixels_), g.ldc = o.cpitch;
         g.batch = tiles, g.stride_a = 0, g.stride_b = spec_.in.tile_stride, g.stride_c = o.tile_stride;
@@ -186,7 +230,7 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
         g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
         g.lda = pad4(k_), g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
         g.c_base = o.base;
-        if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride;  // PixelShuffleRowsNchw: the tile stride
+        if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride, g.ps_p = pixels_;  // (PixelShuffle)RowsNchw
         if (spec_.pixel_shuffle) g.ps_w = ow_, g.ps_p = pixels_;
         gemm_.record(rec, scratch, weights, bias, y, g, label);
     }

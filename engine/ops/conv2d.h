@@ -1,12 +1,14 @@
 #pragma once
 // A 2-D convolution (padding, stride, fused bias and activation, optional PixelShuffle(2) on the way out).
 // On CPU devices a 3x3 NCHW -> NCHW convolution (stride 1 or 2) runs as a direct kernel (shaders/conv3_lvp.comp)
-// or an implicit GEMM, neither of which unfolds the input (ConvPath, picked by `path` below); everything else is
-// im2col + one GEMM, in two forms picked by the output layout:
-//   NCHW out: weights are A [OC, K], the unfolded input is B [K, pixels] per tile -> C [OC, pixels]: the form for
-//            large maps with few channels (the decoder's last blocks: OC 12..64 over 16k pixels);
-//   NHWC out: the unfolded input is A [tiles * pixels, K], weights are B [K, OC] -> C [pixels, OC]: the form for
-//            small maps with many channels (4x4 .. 16x16 with 128..512 channels), where pixels per tile are few.
+// or an implicit GEMM, and a 3x3 convolution over an NHWC map (stride 1 or 2, channels % 4 == 0) as an implicit
+// GEMM whose A rows are read from the map (gemm_lvp.comp NHWC3_A); none of these unfolds the input (ConvPath,
+// picked by `path` below). Everything else is im2col + one GEMM. The GEMM takes one of two forms:
+//   weights x columns: weights are A [OC, K], the unfolded input is B [K, pixels] per tile -> C [OC, pixels], NCHW:
+//            the form for large maps with few channels (the decoder's last blocks: OC 12..64 over 16k pixels);
+//   pixel rows (NHWC out, or an NHWC input): the input's pixels are A [tiles * pixels, K], weights are B [K, OC]
+//            -> C [pixels, OC], stored NHWC or NCHW: the form for small maps with many channels (4x4 .. 16x16 with
+//            128..512 channels), where pixels per tile are few.
 // Reading and writing through FeatureViews makes concatenation free: a layer reads or writes one channel range
 // of a shared buffer.
 #include "engine/ops/gemm.h"

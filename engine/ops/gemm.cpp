@@ -6,15 +6,18 @@ struct Push {
     uint32_t M, N, K4, lda4, ldb4, ldc4, stride_a4, stride_b4, stride_c4, c_base4, r_base4, ldr4, stride_r4, ps_w, ps_p;
     uint32_t conv_h, conv_w4, conv_cpitch4;
     uint32_t n_base4;  // gemm_lvp: first output column of the dispatch / 4
+    uint32_t a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow, a_p;  // nhwc3
 };
 
-std::string shader_name(Variant v, GemmOut out, bool conv3, bool patch_a) {
+std::string shader_name(Variant v, GemmOut out, bool conv3, bool patch_a, bool nhwc3) {
     std::string s = v == Variant::Cpu ? "gemm_lvp" : "gemm_tiled";
     if (conv3) s += "_conv3";
     if (patch_a) s += "_patch";
+    if (nhwc3) s += "_nhwc3";
     if (out == GemmOut::PixelShuffleNchw) s += "_ps_nchw";
     if (out == GemmOut::PixelShuffleNhwc) s += "_ps_nhwc";
     if (out == GemmOut::PixelShuffleRowsNchw) s += "_ps_rows_nchw";
+    if (out == GemmOut::RowsNchw) s += "_rows_nchw";
     return s;
 }
 
@@ -32,7 +35,9 @@ Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(r
     if (o.patch_a && (variant_ != Variant::Cpu || o.out != GemmOut::RowMajor || o.conv3))
         throw vk::Error("Gemm: the implicit patch operand exists for the CPU variant with row-major output only");
     vk::KernelDesc d;
-    d.shader = shader_name(variant_, o.out, o.conv3, o.patch_a);
+    if (o.nhwc3 && (variant_ != Variant::Cpu || o.out == GemmOut::PixelShuffleNchw || o.conv3 || o.patch_a || o.residual))
+        throw vk::Error("Gemm: the implicit NHWC 3x3 operand exists for the CPU variant with pixel-row outputs only");
+    d.shader = shader_name(variant_, o.out, o.conv3, o.patch_a, o.nhwc3);
     d.push_bytes = sizeof(Push);
     d.spec = {static_cast<uint32_t>(o.act), o.bias ? 1u : 0u, o.bias_per_row ? 1u : 0u, o.residual ? 1u : 0u};
     if (variant_ == Variant::Cpu) {
@@ -78,12 +83,22 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     if (options_.out == GemmOut::PixelShuffleNhwc || options_.out == GemmOut::PixelShuffleRowsNchw)
         require(g.ps_w > 0 && g.ps_p > 0 && g.N % 4 == 0, "PixelShuffle from pixel rows needs ps_w, ps_p and N % 4 == 0", g);
     if (options_.out == GemmOut::PixelShuffleRowsNchw) require(g.batch == 1, "PixelShuffle rows -> NCHW takes one batch entry (stride_c is the tile stride)", g);
+    if (options_.out == GemmOut::RowsNchw)
+        require(g.batch == 1 && g.ps_p > 0 && g.M % g.ps_p == 0 && g.ldc >= g.ps_p,
+                "rows -> NCHW takes one batch entry, ps_p pixels per tile (M = tiles x ps_p) and a channel pitch >= ps_p", g);
     if (options_.patch_a)
         require(g.conv_h % 4 == 0 && g.conv_h > 0 && g.conv_w % g.conv_h == 0 && g.conv_cpitch % 4 == 0 &&
                     g.K % (g.conv_h * g.conv_h) == 0 && uint64_t(g.M) * g.conv_h * g.conv_h <= g.conv_cpitch,
                 "patch A needs P % 4 == 0, width % P == 0, K = channels x P x P and M patches within a channel", g);
-    const uint64_t a_rows = options_.patch_a ? 0 : g.M;
-    const uint64_t a_image = options_.patch_a ? uint64_t(g.K / (g.conv_h * g.conv_h)) * g.conv_cpitch : 0;
+    if (options_.nhwc3)
+        require(g.batch == 1 && g.K % 36 == 0 && g.a_pitch % 4 == 0 && g.a_pitch >= g.K / 9 && g.a_h > 0 && g.a_w > 0 &&
+                    g.a_ow > 0 && g.a_stride > 0 && g.stride_a % 4 == 0 && g.M % (g.a_ow * ((g.a_h - 1) / g.a_stride + 1)) == 0,
+                "nhwc3 needs batch 1, K = 9 x channels (% 4 == 0), a pixel pitch % 4 == 0 and M = tiles x output pixels", g);
+    const uint32_t nhwc3_p = options_.nhwc3 ? g.a_ow * ((g.a_h - 1) / g.a_stride + 1) : 0;  // output pixels per tile
+    const uint64_t a_rows = options_.patch_a || options_.nhwc3 ? 0 : g.M;
+    uint64_t a_image = options_.patch_a ? uint64_t(g.K / (g.conv_h * g.conv_h)) * g.conv_cpitch : 0;
+    // Up to the last channel of the last pixel: the map may be one channel range of a wider buffer.
+    if (options_.nhwc3) a_image = uint64_t(g.M / nhwc3_p - 1) * g.stride_a + (uint64_t(g.a_h) * g.a_w - 1) * g.a_pitch + g.K / 9;
     const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + a_rows * lda + a_image) * 4;
     const uint64_t need_b = options_.conv3 ? (uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch) * 4
                                            : (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;
@@ -105,7 +120,8 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     }
     Push p{g.M,           g.N,           pad4(g.K) / 4, lda / 4,       ldb / 4,  ldc / 4,  g.stride_a / 4, g.stride_b / 4,
            g.stride_c / 4, g.c_base / 4, g.r_base / 4,  ldr / 4,       g.stride_r / 4, g.ps_w, g.ps_p,
-           g.conv_h,       g.conv_w / 4,  g.conv_cpitch / 4, 0};
+           g.conv_h,       g.conv_w / 4,  g.conv_cpitch / 4, 0,
+           g.a_h,          g.a_w,         g.a_pitch / 4, g.K / 36,      g.a_stride, g.a_ow, nhwc3_p};
     // Unused bindings still need a valid buffer; they are never read.
     const vk::BufferSlice bias_or_any = options_.bias ? bias : b;
     const vk::BufferSlice res_or_any = options_.residual ? residual : b;

@@ -10,6 +10,9 @@
 //                 writes NHWC out[tile][(2y+i) * 2 ps_w + 2x + j][c] with pixel pitch ldc4 * 4 floats
 //   PS_ROWS_NCHW  rows are pixels as for PS_NHWC, columns the 4C channels; writes NCHW out[tile][c][2y+i][2x+j]
 //                 with channel pitch ldc4 * 4 and tile stride strideC4 * 4 floats (one batch entry: b = 0)
+//   ROWS_NCHW     rows are pixels (row = tile * ps_p + p), columns the channels; writes NCHW out[tile][c][p] with
+//                 channel pitch ldc4 * 4 and tile stride strideC4 * 4 floats (one batch entry): the pixel-row form
+//                 of a small map's conv whose consumer wants NCHW (the 4 x 4 bottleneck)
 #include "common/activation.glsl"
 
 void sio_store(uint b, uint m, uint c4, vec4 acc, uint N) {
@@ -37,6 +40,10 @@ void sio_store(uint b, uint m, uint c4, vec4 acc, uint N) {
     STORE1(base + 1, v.y);
     STORE1(base + 2 * ps_w, v.z);
     STORE1(base + 2 * ps_w + 1, v.w);
+#elif defined(ROWS_NCHW)
+    const uint tile = m / ps_p, p = m % ps_p;
+    const uint base = c_base4 * 4 + tile * strideC4 * 4 + c4 * 4 * (ldc4 * 4) + p;
+    [[unroll]] for (uint e = 0; e < 4; e++) if (c4 * 4 + e < N) STORE1(base + e * (ldc4 * 4), v[e]);
 #else
     if (HAS_RES != 0) v += LOAD_RES4(r_base4 + b * strideR4 + m * ldr4 + c4);
     STORE4(c_base4 + b * strideC4 + m * ldc4 + c4, v);

@@ -58,6 +58,7 @@ struct ConvCase {
     uint32_t out_extra_channels;  // the output is one part of a wider (concatenated) buffer
     ops::ConvPath path = ops::ConvPath::Auto;  // asked for; on CPU devices `expect` must be what runs
     ops::ConvPath expect = ops::ConvPath::Im2col;
+    uint32_t in_extra = 3;  // the input also sits inside a wider buffer: this many more channels (4: aligned NHWC)
 };
 
 void run(const ConvCase& c, ops::Variant variant) {
@@ -75,7 +76,7 @@ void run(const ConvCase& c, ops::Variant variant) {
                    ow = static_cast<uint32_t>(want.dim(3));
 
     ops::ConvSpec s;
-    const uint32_t in_extra = 3;  // the input also sits inside a wider buffer
+    const uint32_t in_extra = c.in_extra;
     s.in.layout = c.in_layout, s.in.channels = c.ic, s.in.height = c.h, s.in.width = c.w;
     if (c.in_layout == FeatureLayout::Nchw) {
         s.in.cpitch = c.h * c.w, s.in.base = in_extra * c.h * c.w, s.in.tile_stride = (c.ic + in_extra) * c.h * c.w;
@@ -150,6 +151,15 @@ const ConvCase kCases[] = {
     {"direct + shuffle", 3, 9, 20, 10, 12, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 1, P::Auto, P::Direct},
     {"direct chunks", 2, 200, 24, 9, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 1, P::Auto, P::Direct},
     {"direct chunks + shuffle", 2, 150, 36, 6, 20, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
+    // The implicit GEMM over NHWC maps (pixel rows read straight from the map): stride 1 and 2, odd maps whose
+    // rows end inside a subgroup, to NHWC and NCHW, through PixelShuffle to both, the input one part of a wider
+    // buffer. ("nhwc->nchw s2" above, with an unaligned input, is im2col's pixel rows stored NCHW.)
+    {"implicit nhwc s1", 2, 8, 12, 5, 7, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::Relu, ref::Activation::relu, 4, P::Auto, P::Implicit, 4},
+    {"implicit nhwc s2", 3, 16, 20, 9, 6, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Implicit, 4},
+    {"implicit nhwc + shuffle", 2, 12, 16, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, true, ops::Activation::Relu, ref::Activation::relu, 8, P::Auto, P::Implicit, 4},
+    {"implicit nhwc + shuffle -> nchw", 2, 8, 16, 6, 6, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 3, P::Implicit, P::Implicit, 4},
+    {"implicit nhwc s2 -> nchw", 2, 8, 12, 8, 8, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 5, P::Auto, P::Implicit, 4},
+    {"implicit nhwc forced im2col", 2, 8, 12, 5, 7, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::Relu, ref::Activation::relu, 4, P::Im2col, P::Im2col, 4},
 };
 
 }  // namespace
