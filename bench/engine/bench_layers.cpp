@@ -1,4 +1,4 @@
-// Per-op benchmarks at SIO-Net shapes: 3x3 convolutions (im2col + GEMM), linear layers, fused attention.
+// Per-op benchmarks at SIO-Net shapes: 3x3 convolutions (each path), linear layers, fused attention.
 // GFLOP/s from device timestamps after a warm-up. Run: build/bench/engine/bench_layers
 #include "engine/ops/conv2d.h"
 #include "engine/ops/gemm.h"
@@ -42,14 +42,16 @@ void report(benchmark::State& state, vk::Recorder& rec, double flops) {
     state.counters["GFLOP/s"] = flops * state.iterations() / (total_ms * 1e-3) * 1e-9;
 }
 
-// args: tiles, in channels, out channels, size, stride, pixel shuffle, out layout (0 NCHW, 1 NHWC)
+// args: tiles, in channels, out channels, size, stride, pixel shuffle, layouts (0 NCHW -> NCHW, 1 NCHW -> NHWC,
+// 2 NHWC -> NHWC, 3 NHWC -> NCHW), path
 void BM_Conv3x3(benchmark::State& state) {
     const auto tiles = uint32_t(state.range(0)), ic = uint32_t(state.range(1)), oc = uint32_t(state.range(2)),
                res = uint32_t(state.range(3)), stride = uint32_t(state.range(4));
-    const bool ps = state.range(5) != 0, nhwc = state.range(6) != 0;
+    const bool ps = state.range(5) != 0, nhwc = state.range(6) == 1 || state.range(6) == 2, in_nhwc = state.range(6) >= 2;
     const auto path = static_cast<ops::ConvPath>(state.range(7));
     ops::ConvSpec s;
-    s.in = {ops::FeatureLayout::Nchw, ic, res, res, 0, ic * res * res, res * res};
+    if (in_nhwc) s.in = {ops::FeatureLayout::Nhwc, ic, res, res, 0, res * res * ops::pad4(ic), ops::pad4(ic)};
+    else s.in = {ops::FeatureLayout::Nchw, ic, res, res, 0, ic * res * res, res * res};
     s.geometry = {3, stride, 1};
     s.out_channels = oc;
     s.pixel_shuffle = ps;
@@ -105,8 +107,8 @@ void BM_Attention(benchmark::State& state) {
 
 }  // namespace
 
-// SIO-Net lite shapes at batch 8 (tiles, ic, oc, size, stride, pixel shuffle, NHWC out, path: 0 auto = direct
-// where it applies, 1 im2col + GEMM, 2 implicit GEMM).
+// SIO-Net lite shapes at batch 8 (tiles, ic, oc, size, stride, pixel shuffle, layouts as above, path: 0 auto =
+// direct where it applies, else implicit GEMM where it applies, 1 im2col + GEMM, 2 implicit GEMM).
 BENCHMARK(BM_Conv3x3)
     ->Args({8, 3, 16, 256, 2, 0, 0, 0})     // cnn_enc.0
     ->Args({8, 3, 16, 256, 2, 0, 0, 1})     //   the same through im2col
@@ -122,7 +124,12 @@ BENCHMARK(BM_Conv3x3)
     ->Args({8, 64, 64, 32, 1, 1, 0, 2})     //   the same as an implicit GEMM
     ->Args({8, 128, 128, 16, 1, 1, 0, 0})   // decoder.2 (NCHW out at 32)
     ->Args({8, 128, 128, 16, 1, 1, 0, 2})   //   the same as an implicit GEMM
-    ->Args({8, 256, 256, 8, 1, 1, 1, 0})    // decoder.1 (NHWC out at 16)
+    ->Args({8, 256, 256, 8, 1, 1, 3, 0})    // decoder.1 (NHWC 8 x 8 in, NCHW out at 16): implicit GEMM over NHWC
+    ->Args({8, 256, 256, 8, 1, 1, 3, 1})    //   the same through im2col
+    ->Args({8, 128, 128, 16, 2, 0, 2, 0})   // reducer.convs.0 (the token grid, NHWC 16 -> 8)
+    ->Args({8, 128, 128, 16, 2, 0, 2, 1})   //   the same through im2col
+    ->Args({8, 128, 128, 8, 2, 0, 3, 0})    // cnn_enc.5 / reducer.convs.1 (NHWC 8 -> NCHW 4, pixel rows)
+    ->Args({8, 128, 128, 8, 2, 0, 3, 1})    //   the same through im2col
     ->Args({8, 64, 64, 64, 1, 0, 0, 0})     // a plain 64 -> 64 at 64x64
     ->Args({8, 64, 64, 64, 1, 0, 0, 2})     //   the same as an implicit GEMM
     ->Args({8, 32, 32, 128, 1, 0, 0, 0})    // the notes' reference shape: 32 -> 32 at 128x128

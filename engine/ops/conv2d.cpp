@@ -1,7 +1,6 @@
 #include "engine/ops/conv2d.h"
 
 #include <algorithm>
-#include <cstdlib>
 
 namespace engine::ops {
 namespace {
@@ -96,13 +95,10 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
     if (path_ == ConvPath::Direct) {
         Direct& d = direct_;
         // 8 output channels x 8 rows per invocation: 64 vec4 accumulators, 9 x 8 x 8 FMAs per 2-3 texel
-        // fetches and 24 uniform loads per input row; best of 4/8/16 rows x 4/8 channels (docs/design/engine-network.md).
+        // fetches and 24 uniform loads per input row; best of 4/8/16 rows x 4/8 channels (docs/design/engine-network.md);
+        // for stride 2, 16 channels x 4 or 8 rows measured the same as 8 x 8 (session 6).
         d.ocb = s.out_channels % 8 == 0 ? 8 : 4;
         d.ry = std::min<uint32_t>(8, oh_);
-        if (const char* e = std::getenv("SIO_S2"); e && s.geometry.stride == 2) {
-            const uint32_t ocb = std::atoi(e) / 100, ry = std::atoi(e) % 100;
-            if (s.out_channels % ocb == 0) d.ocb = ocb, d.ry = std::min<uint32_t>(ry, oh_);
-        }
         const uint32_t per_window = kUniformWindow / (s.in.channels * 9 * 4);
         d.chunk = std::min(s.out_channels, per_window / d.ocb * d.ocb);
         const uint32_t align = std::max<uint32_t>(4, static_cast<uint32_t>(ctx.info().min_buffer_alignment / 4));

@@ -20,7 +20,7 @@ declare -A variants=(
     [bce-pw3-dice0.3]="--recon bce --pos-weight 3 --semantic-weight 0 --dice-weight 0.3"
 )
 printf '| variant | steps | val pixel acc | val mIoU | val tolerant mIoU (2 px) | tolerant IoU per class |\n| --- | --- | --- | --- | --- | --- |\n'
-for name in ${VARIANTS:-bce-pw3 bce-pw3-sem0.1 bce-pw3-sem0.02 focal}; do
+for name in ${VARIANTS:-bce-pw3 bce-pw3-sem0.1 bce-pw3-sem0.02 focal bce-pw3-dice1}; do
     out=$work/ablation/$name
     # shellcheck disable=SC2086
     "$train" train "${common[@]}" ${variants[$name]} --out "$out" > "$out.log" 2>&1
