@@ -50,11 +50,10 @@ ConvPath choose(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
     return implicit ? ConvPath::Implicit : ConvPath::Im2col;
 }
 
-// The GEMM's rows are pixels (of all tiles) and its columns channels: NHWC outputs, and an NHWC input shuffled
-// up into an NCHW map (decoder.1: 64 pixels per tile but 256 channels - as rows of channels its GEMM had only
-// 64 columns per tile).
-// An NHWC input down to an NCHW map (the 4 x 4 bottleneck: reducer.convs.1, cnn_enc.5) also takes pixel rows: as
-// rows of channels its GEMM had 16 columns per tile, an eighth of a workgroup's 128.
+// The GEMM's rows are pixels (of all tiles) and its columns channels: NHWC outputs, and NHWC inputs also into an
+// NCHW map - shuffled up (decoder.1: 64 pixels per tile but 256 channels; as rows of channels its GEMM had only 64
+// columns per tile) or down to the 4 x 4 bottleneck (reducer.convs.1, cnn_enc.5: 16 columns per tile, an eighth
+// of a workgroup's 128).
 bool pixel_rows(const ConvSpec& s) {
     return s.out.layout == FeatureLayout::Nhwc || s.in.layout == FeatureLayout::Nhwc;
 }
@@ -189,15 +188,9 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
     const FeatureView& o = spec_.out;
     GemmArgs g;
     if (path_ == ConvPath::Implicit && spec_.in.layout == FeatureLayout::Nhwc) {
-        const uint32_t out_pixels = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
-        if (o.layout == FeatureLayout::Nhwc && o.tile_stride != out_pixels * o.cpitch)
-            throw vk::Error("Conv2d: an NHWC output's tiles must be contiguous (tile_stride = pixels x pitch)");
-        g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
-        g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
-        g.stride_a = spec_.in.tile_stride, g.c_base = o.base;
+        g = pixel_row_args(tiles);
+        g.stride_a = spec_.in.tile_stride;
         g.a_h = spec_.in.height, g.a_w = spec_.in.width, g.a_pitch = spec_.in.cpitch, g.a_stride = spec_.geometry.stride, g.a_ow = ow_;
-        if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride, g.ps_p = pixels_;  // (PixelShuffle)RowsNchw
-        if (spec_.pixel_shuffle) g.ps_w = ow_, g.ps_p = pixels_;
         const vk::BufferSlice xs = x.sub(uint64_t(spec_.in.base) * 4, x.size - uint64_t(spec_.in.base) * 4);
         gemm_.record(rec, xs, weights, bias, y, g, label);
     } else if (path_ == ConvPath::Implicit) {
@@ -220,16 +213,26 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
         gemm_.record(rec, weights, scratch, bias, y, g, label);
     } else {
         im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(k_), (std::string(label) + ".im2col").c_str());
-        const uint32_t out_pixels = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
-        if (o.layout == FeatureLayout::Nhwc && o.tile_stride != out_pixels * o.cpitch)
-            throw vk::Error("Conv2d: an NHWC output's tiles must be contiguous (tile_stride = pixels x pitch)");
-        g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
-        g.lda = pad4(k_), g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
-        g.c_base = o.base;
-        if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride, g.ps_p = pixels_;  // (PixelShuffle)RowsNchw
-        if (spec_.pixel_shuffle) g.ps_w = ow_, g.ps_p = pixels_;
+        g = pixel_row_args(tiles);
+        g.lda = pad4(k_);
         gemm_.record(rec, scratch, weights, bias, y, g, label);
     }
+}
+
+// The pixel-row GEMM's arguments that do not depend on where its A rows come from (the im2col scratch or the NHWC
+// map itself): rows = tiles x output pixels, the output mapping, and the contiguity an NHWC output needs.
+GemmArgs Conv2d::pixel_row_args(uint32_t tiles) const {
+    const FeatureView& o = spec_.out;
+    const uint32_t out_pixels = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
+    if (o.layout == FeatureLayout::Nhwc && o.tile_stride != out_pixels * o.cpitch)
+        throw vk::Error("Conv2d: an NHWC output's tiles must be contiguous (tile_stride = pixels x pitch)");
+    GemmArgs g;
+    g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
+    g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
+    g.c_base = o.base;
+    if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride, g.ps_p = pixels_;  // (PixelShuffle)RowsNchw: batch 1
+    if (spec_.pixel_shuffle) g.ps_w = ow_, g.ps_p = pixels_;
+    return g;
 }
 
 void Conv2d::record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,

@@ -59,6 +59,7 @@ private:
         uint32_t chunk_floats = 0;  // distance between chunks in the packed weights (alignment-rounded)
         const vk::Kernel* kernel = nullptr;
     };
+    GemmArgs pixel_row_args(uint32_t tiles) const;
     void record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,
                        const vk::BufferSlice& bias, const vk::BufferSlice& y, uint32_t tiles, const char* label) const;
 
