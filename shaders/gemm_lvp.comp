@@ -39,8 +39,8 @@ layout(push_constant) uniform PC {
     uint conv_h, conv_w4, conv_cpitch4; // CONV3 variants: input map height, width / 4, channel pitch / 4
     uint n_base4;                       // first output column of this dispatch, in vec4
     // NHWC3_A: the input map of an implicit 3x3 convolution over NHWC features (height, width, pixel pitch / 4,
-    // channels / 4, stride) and the output map (width, pixels per tile); strideA4 is the input tile stride.
-    uint a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow, a_p;
+    // channels / 4, stride) and the output map's width (ps_p: its pixels per tile); strideA4 is the input tile stride.
+    uint a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow;
 };
 #define LOAD_BIAS4(i) texelFetch(Biast, int(i))
 #define LOAD_BIAS1(i) texelFetch(Biast, int((i) >> 2))[(i) & 3u]
@@ -76,7 +76,7 @@ void main() {
     // divisions happen once here; the loop walks (channel4, kx, ky) by counters.
     int ty[TMR], tx[TMR];
     [[unroll]] for (int r = 0; r < TMR; r++) {
-        const uint m = min(m0 + r * 8 + lane, M - 1), tile = m / a_p, p = m % a_p;
+        const uint m = min(m0 + r * 8 + lane, M - 1), tile = m / ps_p, p = m % ps_p;
         ty[r] = int((p / a_ow) * a_stride) - 1;
         tx[r] = int((p % a_ow) * a_stride) - 1;
         arow[r] = int(tile * strideA4);

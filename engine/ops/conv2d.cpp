@@ -230,8 +230,9 @@ GemmArgs Conv2d::pixel_row_args(uint32_t tiles) const {
     g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
     g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
     g.c_base = o.base;
-    if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride, g.ps_p = pixels_;  // (PixelShuffle)RowsNchw: batch 1
-    if (spec_.pixel_shuffle) g.ps_w = ow_, g.ps_p = pixels_;
+    g.ps_p = pixels_;                                                    // output pixels per tile
+    if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride;  // (PixelShuffle)RowsNchw: the tile stride, batch 1
+    if (spec_.pixel_shuffle) g.ps_w = ow_;
     return g;
 }
 

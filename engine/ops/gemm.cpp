@@ -6,7 +6,7 @@ struct Push {
     uint32_t M, N, K4, lda4, ldb4, ldc4, stride_a4, stride_b4, stride_c4, c_base4, r_base4, ldr4, stride_r4, ps_w, ps_p;
     uint32_t conv_h, conv_w4, conv_cpitch4;
     uint32_t n_base4;  // gemm_lvp: first output column of the dispatch / 4
-    uint32_t a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow, a_p;  // nhwc3
+    uint32_t a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow;  // nhwc3 (pixels per tile: ps_p)
 };
 
 std::string shader_name(Variant v, GemmOut out, bool conv3, bool patch_a, bool nhwc3) {
@@ -92,13 +92,12 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
                 "patch A needs P % 4 == 0, width % P == 0, K = channels x P x P and M patches within a channel", g);
     if (options_.nhwc3)
         require(g.batch == 1 && g.K % 36 == 0 && g.a_pitch % 4 == 0 && g.a_pitch >= g.K / 9 && g.a_h > 0 && g.a_w > 0 &&
-                    g.a_ow > 0 && g.a_stride > 0 && g.stride_a % 4 == 0 && g.M % (g.a_ow * ((g.a_h - 1) / g.a_stride + 1)) == 0,
-                "nhwc3 needs batch 1, K = 9 x channels (% 4 == 0), a pixel pitch % 4 == 0 and M = tiles x output pixels", g);
-    const uint32_t nhwc3_p = options_.nhwc3 ? g.a_ow * ((g.a_h - 1) / g.a_stride + 1) : 0;  // output pixels per tile
+                    g.a_ow > 0 && g.a_stride > 0 && g.stride_a % 4 == 0 && g.ps_p > 0 && g.M % g.ps_p == 0,
+                "nhwc3 needs batch 1, K = 9 x channels (% 4 == 0), a pixel pitch % 4 == 0 and M = tiles x ps_p output pixels", g);
     const uint64_t a_rows = options_.patch_a || options_.nhwc3 ? 0 : g.M;
     uint64_t a_image = options_.patch_a ? uint64_t(g.K / (g.conv_h * g.conv_h)) * g.conv_cpitch : 0;
     // Up to the last channel of the last pixel: the map may be one channel range of a wider buffer.
-    if (options_.nhwc3) a_image = uint64_t(g.M / nhwc3_p - 1) * g.stride_a + (uint64_t(g.a_h) * g.a_w - 1) * g.a_pitch + g.K / 9;
+    if (options_.nhwc3) a_image = uint64_t(g.M / g.ps_p - 1) * g.stride_a + (uint64_t(g.a_h) * g.a_w - 1) * g.a_pitch + g.K / 9;
     const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + a_rows * lda + a_image) * 4;
     const uint64_t need_b = options_.conv3 ? (uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch) * 4
                                            : (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;
@@ -121,7 +120,7 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     Push p{g.M,           g.N,           pad4(g.K) / 4, lda / 4,       ldb / 4,  ldc / 4,  g.stride_a / 4, g.stride_b / 4,
            g.stride_c / 4, g.c_base / 4, g.r_base / 4,  ldr / 4,       g.stride_r / 4, g.ps_w, g.ps_p,
            g.conv_h,       g.conv_w / 4,  g.conv_cpitch / 4, 0,
-           g.a_h,          g.a_w,         g.a_pitch / 4, g.K / 36,      g.a_stride, g.a_ow, nhwc3_p};
+           g.a_h,          g.a_w,         g.a_pitch / 4, g.K / 36,      g.a_stride, g.a_ow};
     // Unused bindings still need a valid buffer; they are never read.
     const vk::BufferSlice bias_or_any = options_.bias ? bias : b;
     const vk::BufferSlice res_or_any = options_.residual ? residual : b;

@@ -28,7 +28,7 @@ struct GemmOptions {
     // grid), K = (channel, ky, kx): the patch embedding without an unfold. conv_h = P (% 4 == 0), conv_w = the
     // image width, conv_cpitch = its channel pitch, stride_a = its tile stride. CPU variant only.
     bool patch_a = false;
-    // A is not a matrix but an NHWC map, and row m of A is output pixel m (tile * a_p + oy * a_ow + ox) of an
+    // A is not a matrix but an NHWC map, and row m of A is output pixel m (tile * ps_p + oy * a_ow + ox) of an
     // implicit 3x3 convolution (padding 1, stride a_stride): K = 9 x channels in (ky, kx, channel) order, channels
     // % 4 == 0; stride_a = the input's tile stride, a_pitch its pixel pitch (% 4 == 0); batch 1. CPU variant only.
     bool nhwc3 = false;
@@ -44,7 +44,7 @@ struct GemmArgs {
     uint32_t stride_a = 0, stride_b = 0, stride_c = 0;  // floats between batch entries
     uint32_t c_base = 0;                                 // floats added to every output index
     uint32_t ldr = 0, stride_r = 0, r_base = 0;          // residual layout (ldr 0 = ldc)
-    uint32_t ps_w = 0, ps_p = 0;                         // PixelShuffle: input width, pixels per tile (NHWC)
+    uint32_t ps_w = 0, ps_p = 0;                         // PixelShuffle: input width; pixel rows: output pixels per tile
     uint32_t conv_h = 0, conv_w = 0, conv_cpitch = 0;    // conv3: input map height, width (% 4 == 0), channel pitch
     uint32_t a_h = 0, a_w = 0, a_pitch = 0, a_stride = 1, a_ow = 0;  // nhwc3: input map, its pixel pitch, the output width
 };
