@@ -50,18 +50,22 @@ Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(r
         d.local_size = {16, 16, 1};
     }
     kernel_ = &ctx.kernels().get(d);
+    if (variant_ == Variant::Cpu) lvp_[3][0] = kernel_;
     desc_ = d;
     ctx_ = &ctx;
 }
 
-const vk::Kernel& Gemm::tail_kernel() const {
-    // Built on first use: most shapes have N % 128 == 0, and a lavapipe pipeline costs milliseconds to build.
-    if (!tail_) {
+const vk::Kernel& Gemm::lvp_kernel(uint32_t subgroups, bool tail) const {
+    // Built on first use: most shapes need one of these, and a lavapipe pipeline costs milliseconds to build.
+    const uint32_t log2 = subgroups >= 8 ? 3 : subgroups >= 4 ? 2 : subgroups >= 2 ? 1 : 0;
+    const vk::Kernel*& k = lvp_[log2][tail ? 1 : 0];
+    if (!k) {
         vk::KernelDesc d = desc_;
-        d.spec.push_back(1);  // TNV = 1: 32 columns per workgroup
-        tail_ = &ctx_->kernels().get(d);
+        d.local_size = {8u << log2, 1, 1};
+        if (tail) d.spec.push_back(1);  // TNV = 1: 32 columns per workgroup
+        k = &ctx_->kernels().get(d);
     }
-    return *tail_;
+    return *k;
 }
 
 Gemm::Gemm(vk::Context& ctx, Activation act, bool bias, Variant variant)
@@ -132,12 +136,20 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     // 128-wide workgroup (N = 784: 800 columns computed instead of 896). The two write disjoint columns.
     const uint32_t full = g.N / 128, tail = g.N - 128 * full;
     const bool split = tail > 0 && tail <= 64;
+    const uint32_t cols = split ? full + div_up(tail, 32) : div_up(g.N, 128);
+    // lavapipe runs a workgroup on one thread: 8 subgroups (128 rows) per workgroup unless that leaves fewer than
+    // kMinGroups workgroups, then fewer subgroups down to one. The 4 x 4 bottleneck's convs at batch 8 (M = 128,
+    // N = 128) were a single workgroup: one of the two cores.
+    constexpr uint32_t kMinGroups = 8;
+    uint32_t subgroups = 8;
+    while (subgroups > 1 && uint64_t(cols) * div_up(g.M, subgroups * 16) * g.batch < kMinGroups) subgroups /= 2;
+    const uint32_t rows = subgroups * 16;
     if (full > 0 || !split)
-        rec.dispatch(*kernel_, {a, b, bias_or_any, res_or_any, c}, p, {split ? full : div_up(g.N, 128), div_up(g.M, 8 * 16), g.batch},
-                     label);
+        rec.dispatch(lvp_kernel(subgroups, false), {a, b, bias_or_any, res_or_any, c}, p,
+                     {split ? full : div_up(g.N, 128), div_up(g.M, rows), g.batch}, label);
     if (split) {
         p.n_base4 = full * 32;
-        rec.dispatch(tail_kernel(), {a, b, bias_or_any, res_or_any, c}, p, {div_up(tail, 32), div_up(g.M, 8 * 16), g.batch},
+        rec.dispatch(lvp_kernel(subgroups, true), {a, b, bias_or_any, res_or_any, c}, p, {div_up(tail, 32), div_up(g.M, rows), g.batch},
                      label, /*independent=*/full > 0);
     }
 }

@@ -61,13 +61,15 @@ public:
     static double flops(const GemmArgs& g) { return 2.0 * g.M * g.N * g.K * g.batch; }
 
 private:
-    const vk::Kernel& tail_kernel() const;
+    // The gemm_lvp kernel with `subgroups` subgroups (16 rows each) per workgroup, 128 columns (TNV = 4) or 32
+    // (the column tail, TNV = 1); built on first use and kept by the context's cache.
+    const vk::Kernel& lvp_kernel(uint32_t subgroups, bool tail) const;
 
     Variant variant_;
     GemmOptions options_;
     vk::KernelDesc desc_;
     vk::Context* ctx_ = nullptr;
-    mutable const vk::Kernel* tail_ = nullptr;
+    mutable const vk::Kernel* lvp_[4][2] = {};  // [log2 subgroups][tail]
     const vk::Kernel* kernel_;  // owned by the context's kernel cache
 };
 

@@ -46,22 +46,36 @@ void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, cons
             ignored_ += plane - scored[static_cast<size_t>(c)];
         }
     }
-    const torch::Tensor near_label = dilate(label, tolerance_px_), near_pred = dilate(pred, tolerance_px_);
     const auto per_class = [](const torch::Tensor& x) { return x.sum({0, 2, 3}).to(torch::kLong).contiguous(); };
-    const torch::Tensor tp = per_class(pred * label), p = per_class(pred), l = per_class(label);
-    const torch::Tensor tol_tp = per_class(pred * near_label), tol_fn = per_class(label * (1 - near_pred));
-    for (int64_t c = 0; c < classes; ++c) {
-        ClassCounts& k = counts_[static_cast<size_t>(c)];
-        const int64_t tpc = tp[c].item<int64_t>(), pc = p[c].item<int64_t>(), lc = l[c].item<int64_t>();
-        k.tp += tpc;
-        k.fp += pc - tpc;
-        k.fn += lc - tpc;
-        k.tn += scored[static_cast<size_t>(c)] - pc - lc + tpc;
-        k.tol_tp += tol_tp[c].item<int64_t>();
-        k.tol_fp += pc - tol_tp[c].item<int64_t>();
-        k.tol_fn += tol_fn[c].item<int64_t>();
-    }
+    const auto count = [&](const torch::Tensor& pr, const torch::Tensor& lb, const std::vector<int64_t>& sc,
+                           std::vector<ClassCounts*> out) {
+        const torch::Tensor near_label = dilate(lb, tolerance_px_), near_pred = dilate(pr, tolerance_px_);
+        const torch::Tensor tp = per_class(pr * lb), p = per_class(pr), l = per_class(lb);
+        const torch::Tensor tol_tp = per_class(pr * near_label), tol_fn = per_class(lb * (1 - near_pred));
+        for (size_t c = 0; c < out.size(); ++c) {
+            ClassCounts& k = *out[c];
+            const int64_t i = static_cast<int64_t>(c);
+            const int64_t tpc = tp[i].item<int64_t>(), pc = p[i].item<int64_t>(), lc = l[i].item<int64_t>();
+            k.tp += tpc;
+            k.fp += pc - tpc;
+            k.fn += lc - tpc;
+            k.tn += sc[c] - pc - lc + tpc;
+            k.tol_tp += tol_tp[i].item<int64_t>();
+            k.tol_fp += pc - tol_tp[i].item<int64_t>();
+            k.tol_fn += tol_fn[i].item<int64_t>();
+        }
+    };
+    std::vector<ClassCounts*> per(static_cast<size_t>(classes));
+    for (int64_t c = 0; c < classes; ++c) per[static_cast<size_t>(c)] = &counts_[static_cast<size_t>(c)];
+    count(pred, label, scored, per);
+    // The union over classes; a pixel is scored when any class is.
+    const int64_t scored_any = ignore.defined()
+                                   ? ((ignore < 0.5).expand_as(logits).any(1).sum().item<int64_t>())
+                                   : plane;
+    count(std::get<0>(pred.max(1, true)), std::get<0>(label.max(1, true)), {scored_any}, {&any_});
 }
+
+double Metrics::any_lane_tolerant_iou() const { return ratio(any_.tol_tp, any_.tol_tp + any_.tol_fp + any_.tol_fn); }
 
 double Metrics::pixel_accuracy(int64_t c) const {
     const ClassCounts& k = counts_.at(static_cast<size_t>(c));

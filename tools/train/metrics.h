@@ -38,9 +38,14 @@ public:
     int64_t tolerance_px() const { return tolerance_px_; }
     double threshold() const { return threshold_; }
     const std::vector<ClassCounts>& counts() const { return counts_; }
+    // Class-agnostic counts: a pixel is predicted / labelled when any class is (after the ignore mask). Tells a
+    // line that was not seen (FN here too) from one seen with the wrong class (FN of its class only).
+    const ClassCounts& any_lane() const { return any_; }
+    double any_lane_tolerant_iou() const;
 
 private:
     std::vector<ClassCounts> counts_;
+    ClassCounts any_;
     double class_mean(double (Metrics::*f)(int64_t) const) const;
     int64_t ignored_ = 0, pixels_ = 0;  // (pixel, class) elements
     int64_t tolerance_px_;

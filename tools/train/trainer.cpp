@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -75,6 +76,7 @@ double learning_rate(const TrainOptions& o, int64_t step, int64_t total_steps) {
 nlohmann::json metrics_json(const Metrics& m) {
     nlohmann::json acc = nlohmann::json::array(), iou = nlohmann::json::array(), tol = nlohmann::json::array();
     nlohmann::json counts = nlohmann::json::array();  // raw per-class counts: where the errors are (FP or FN)
+    const ClassCounts& a = m.any_lane();
     for (size_t c = 0; c < m.counts().size(); ++c) {
         acc.push_back(m.pixel_accuracy(static_cast<int64_t>(c)));
         iou.push_back(m.iou(static_cast<int64_t>(c)));
@@ -86,7 +88,11 @@ nlohmann::json metrics_json(const Metrics& m) {
     return {{"pixel_accuracy", acc}, {"pixel_accuracy_mean", m.pixel_accuracy_mean()}, {"iou", iou},
             {"miou", m.miou()}, {"tolerant_iou", tol}, {"tolerant_miou", m.tolerant_miou()},
             {"tolerance_px", m.tolerance_px()}, {"threshold", m.threshold()}, {"positive_fraction", m.positive_fraction()},
-            {"ignored_fraction", m.ignored_fraction()}, {"counts", counts}};
+            {"ignored_fraction", m.ignored_fraction()}, {"counts", counts},
+            {"any_lane", {{"tp", a.tp}, {"fp", a.fp}, {"fn", a.fn}, {"tn", a.tn}, {"tol_tp", a.tol_tp},
+                          {"tol_fp", a.tol_fp}, {"tol_fn", a.tol_fn}, {"tolerant_iou", m.any_lane_tolerant_iou()},
+                          {"tolerant_recall", 1.0 - static_cast<double>(a.tol_fn) / std::max<double>(1.0, a.tp + a.fn)},
+                          {"tolerant_precision", static_cast<double>(a.tol_tp) / std::max<double>(1.0, a.tp + a.fp)}}}};
 }
 
 nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOptions& loss, int64_t batch_size,

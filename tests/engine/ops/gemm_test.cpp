@@ -81,7 +81,9 @@ void run_case(const Case& c, ops::Variant variant, ops::Activation act, ref::Act
 const Case kOddCases[] = {{1, 1, 1},   {7, 7, 7},     {63, 65, 64},  {64, 64, 64}, {65, 63, 65},
                           {1, 1000, 7}, {1000, 1, 13}, {129, 257, 3}, {17, 130, 1000},
                           // column tails of the CPU variant: 64 and 33 past a multiple of 128 (two dispatches)
-                          {33, 192, 20}, {40, 161, 9}};
+                          {33, 192, 20}, {40, 161, 9},
+                          // workgroups of 2, 1 and 8 subgroups ({129, 257, 3}: 4; the CPU variant narrows them for small M x N)
+                          {100, 40, 9}, {128, 128, 37}, {300, 512, 16}};
 
 }  // namespace
 

@@ -350,6 +350,18 @@ TEST(Metrics, MatchPlainLoopCounts) {
         EXPECT_NEAR(m.pixel_accuracy(k), double(tp + tn) / double(n * h * w), 1e-12);
         EXPECT_NEAR(m.tolerant_iou(k), double(ttp) / double(ttp + tfp + tfn), 1e-12);
     }
+    // Class-agnostic: predicted where any class's logit is > 0, labelled where any class is.
+    const torch::Tensor any_logit = std::get<0>(logits.max(1, true)), any_target = std::get<0>(target.max(1, true));
+    const auto [tp, fp, fn, tn, ttp, tfp, tfn] = plain_counts(any_logit, any_target, torch::Tensor(), 0, r);
+    const ClassCounts& a = m.any_lane();
+    EXPECT_EQ(a.tp, tp);
+    EXPECT_EQ(a.fp, fp);
+    EXPECT_EQ(a.fn, fn);
+    EXPECT_EQ(a.tn, tn);
+    EXPECT_EQ(a.tol_tp, ttp);
+    EXPECT_EQ(a.tol_fp, tfp);
+    EXPECT_EQ(a.tol_fn, tfn);
+    EXPECT_GT(a.tp + a.fn, m.counts()[0].tp + m.counts()[0].fn);  // the union holds more label pixels than one class
 }
 
 }  // namespace
