@@ -89,6 +89,13 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             e.bend = rng.chance(0.55) ? rng.uniform(0.04, 0.13) * rng.sign() : 0.0;
             e.bend_kind = rng.chance(0.3) ? 1 : 0;
         }
+        if (!e.oneway && e.lanes_forward == 1 && e.lanes_backward == 1) {
+            // Its own stream, so that the rest of a seed's town is what it was before centre lines varied.
+            Rng cl(hash_seed(cfg.seed, {211, l.edges.size()}));
+            const double u = cl.uniform();
+            if (u < cfg.broken_yellow_share) e.centre_line = hdmap::BoundaryType::kYellowBroken;
+            else if (u < cfg.broken_yellow_share + cfg.solid_yellow_share) e.centre_line = hdmap::BoundaryType::kYellowSolid;
+        }
         l.edges.push_back(e);
     };
     for (int j = 0; j < ny; ++j)
@@ -157,6 +164,8 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
 Town generate_town(const TownConfig& cfg) {
     if (!(cfg.target_road_length_m > 0)) throw Error("town: target_road_length_m must be positive");
     if (cfg.target_road_length_m > 50000) throw Error("town: target_road_length_m above 50 km is not supported");
+    if (!(cfg.broken_yellow_share >= 0 && cfg.solid_yellow_share >= 0 && cfg.broken_yellow_share + cfg.solid_yellow_share <= 1))
+        throw Error("town: centre-line shares must be >= 0 and sum to at most 1");
     if (!(cfg.block_min_m >= 40 && cfg.block_max_m >= cfg.block_min_m))
         throw Error("town: block lengths must satisfy 40 <= block_min_m <= block_max_m");
     if (!(cfg.lane_width_min_m >= 2.5 && cfg.lane_width_max_m >= cfg.lane_width_min_m && cfg.lane_width_max_m <= 5))

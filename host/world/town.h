@@ -25,6 +25,10 @@ struct TownConfig {
     bool roundabout = true;            // at an inner junction (needs a 3 x 3 grid or larger)
     bool lane_taper = true;            // a lane added and dropped on the main road (a split and a merge)
     bool cul_de_sacs = true;           // dead ends end in a turning circle (a U-turn area)
+    // Centre lines of two-way streets with one lane each way (US patterns): these shares are a single broken
+    // yellow (passing allowed) and a single solid yellow; the rest double solid yellow. Wider streets keep the
+    // double yellow. (Broken yellow centre lines are the Argoverse Austin map's yellow; the first towns had none.)
+    double broken_yellow_share = 0.35, solid_yellow_share = 0.15;
 };
 
 struct Town {

@@ -15,6 +15,7 @@ struct GraphEdge {
     double lane_width_m = 3.3;
     double bend = 0.0;   // lateral amplitude of the curve as a share of the length
     int bend_kind = 0;   // 0: one arc (sin pi t), 1: an S (sin 2 pi t)
+    hdmap::BoundaryType centre_line = hdmap::BoundaryType::kDoubleYellow;  // two-way streets
 };
 
 struct Layout {

@@ -103,7 +103,7 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
                                  {lines[static_cast<std::size_t>(k) + 1]}, road, false));
         at_a.half_width_m = at_b.half_width_m = 0.5 * n * w;
     } else {
-        const int centre = B.boundary(offset_range(c, s, constant(0), 0, L), BoundaryType::kDoubleYellow, road);
+        const int centre = B.boundary(offset_range(c, s, constant(0), 0, L), e.centre_line, road);
         // The taper: an extra outer lane on the forward side, opening over 25 m from 30 % and closing at 70 %.
         const bool taper = e.taper && L > 110;
         const double t0 = 0.3 * L, t1 = t0 + 25, t3 = 0.7 * L, t2 = t3 - 25;

@@ -68,6 +68,13 @@ void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, cons
     std::vector<ClassCounts*> per(static_cast<size_t>(classes));
     for (int64_t c = 0; c < classes; ++c) per[static_cast<size_t>(c)] = &counts_[static_cast<size_t>(c)];
     count(pred, label, scored, per);
+    const torch::Tensor near_pred = dilate(pred, tolerance_px_);
+    for (int64_t c = 0; c < classes; ++c) {
+        ClassCounts& k = counts_[static_cast<size_t>(c)];
+        k.found_by.resize(static_cast<size_t>(classes), 0);
+        const torch::Tensor found = (label.select(1, c).unsqueeze(1) * near_pred).sum({0, 2, 3}).to(torch::kLong).contiguous();
+        for (int64_t p = 0; p < classes; ++p) k.found_by[static_cast<size_t>(p)] += found[p].item<int64_t>();
+    }
     // The union over classes; a pixel is scored when any class is.
     const int64_t scored_any = ignore.defined()
                                    ? ((ignore < 0.5).expand_as(logits).any(1).sum().item<int64_t>())

@@ -13,6 +13,9 @@ namespace sio_train {
 struct ClassCounts {
     int64_t tp = 0, fp = 0, fn = 0, tn = 0;
     int64_t tol_tp = 0, tol_fp = 0, tol_fn = 0;  // with the tolerance band
+    // found_by[p]: label pixels of this class with a prediction of class p within the band (per-class counts
+    // only): the tolerant confusion, e.g. yellow lines drawn as white broken ones.
+    std::vector<int64_t> found_by;
 };
 
 class Metrics {

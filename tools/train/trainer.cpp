@@ -83,7 +83,7 @@ nlohmann::json metrics_json(const Metrics& m) {
         tol.push_back(m.tolerant_iou(static_cast<int64_t>(c)));
         const ClassCounts& k = m.counts()[c];
         counts.push_back({{"tp", k.tp}, {"fp", k.fp}, {"fn", k.fn}, {"tn", k.tn},
-                          {"tol_tp", k.tol_tp}, {"tol_fp", k.tol_fp}, {"tol_fn", k.tol_fn}});
+                          {"tol_tp", k.tol_tp}, {"tol_fp", k.tol_fp}, {"tol_fn", k.tol_fn}, {"found_by", k.found_by}});
     }
     return {{"pixel_accuracy", acc}, {"pixel_accuracy_mean", m.pixel_accuracy_mean()}, {"iou", iou},
             {"miou", m.miou()}, {"tolerant_iou", tol}, {"tolerant_miou", m.tolerant_miou()},

@@ -46,6 +46,8 @@ TEST(Town, HasTheRequiredRoadFeatures) {
     std::map<BoundaryType, int> types;
     for (const auto& b : town.map.boundaries) ++types[b.type];
     EXPECT_GT(types[BoundaryType::kDoubleYellow], 0);
+    EXPECT_GT(types[BoundaryType::kYellowBroken], 0) << "broken yellow centre lines (passing allowed)";
+    EXPECT_GT(types[BoundaryType::kYellowSolid], 0);
     EXPECT_GT(types[BoundaryType::kWhiteBroken], 0);
     EXPECT_GT(types[BoundaryType::kWhiteSolid], 0);
     EXPECT_GT(types[BoundaryType::kNone], 0);

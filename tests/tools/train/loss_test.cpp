@@ -362,6 +362,22 @@ TEST(Metrics, MatchPlainLoopCounts) {
     EXPECT_EQ(a.tol_fp, tfp);
     EXPECT_EQ(a.tol_fn, tfn);
     EXPECT_GT(a.tp + a.fn, m.counts()[0].tp + m.counts()[0].fn);  // the union holds more label pixels than one class
+    // found_by: label pixels of class k with a class-p prediction within r, by plain loops.
+    for (int64_t k = 0; k < c; ++k)
+        for (int64_t p = 0; p < c; ++p) {
+            int64_t found = 0;
+            for (int64_t b = 0; b < n; ++b)
+                for (int64_t y = 0; y < h; ++y)
+                    for (int64_t x = 0; x < w; ++x) {
+                        if (target[b][k][y][x].item<float>() <= 0.5) continue;
+                        bool near = false;
+                        for (int64_t yy = std::max<int64_t>(0, y - r); yy <= std::min(h - 1, y + r); ++yy)
+                            for (int64_t xx = std::max<int64_t>(0, x - r); xx <= std::min(w - 1, x + r); ++xx)
+                                near |= logits[b][p][yy][xx].item<float>() > 0;
+                        found += near;
+                    }
+            EXPECT_EQ(m.counts()[static_cast<size_t>(k)].found_by.at(static_cast<size_t>(p)), found) << k << " by " << p;
+        }
 }
 
 }  // namespace
