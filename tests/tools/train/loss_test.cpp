@@ -290,6 +290,16 @@ PlainCounts plain_counts(const torch::Tensor& logits, const torch::Tensor& targe
     return c;
 }
 
+void expect_counts(const ClassCounts& got, const PlainCounts& want) {
+    EXPECT_EQ(got.tp, want.tp);
+    EXPECT_EQ(got.fp, want.fp);
+    EXPECT_EQ(got.fn, want.fn);
+    EXPECT_EQ(got.tn, want.tn);
+    EXPECT_EQ(got.tol_tp, want.ttp);
+    EXPECT_EQ(got.tol_fp, want.tfp);
+    EXPECT_EQ(got.tol_fn, want.tfn);
+}
+
 TEST(Metrics, IgnoredPixelsAreNotCounted) {
     torch::manual_seed(6);
     const int64_t n = 2, c = 3, h = 12, w = 10, r = 1;
@@ -308,17 +318,10 @@ TEST(Metrics, IgnoredPixelsAreNotCounted) {
         EXPECT_EQ(m.ignored_pixels(), ignored);  // (pixel, class) elements
         EXPECT_NEAR(m.ignored_fraction(), static_cast<double>(ignored) / static_cast<double>(n * c * h * w), 1e-12);
         for (int64_t k = 0; k < c; ++k) {
-            const auto [tp, fp, fn, tn, ttp, tfp, tfn] = plain_counts(logits, target, ignore, k, r);
             const ClassCounts& got = m.counts()[static_cast<size_t>(k)];
             const int64_t ignored_k = static_cast<int64_t>(full.select(1, k).sum().item<double>());
             EXPECT_EQ(got.tp + got.fp + got.fn + got.tn, n * h * w - ignored_k);
-            EXPECT_EQ(got.tp, tp);
-            EXPECT_EQ(got.fp, fp);
-            EXPECT_EQ(got.fn, fn);
-            EXPECT_EQ(got.tn, tn);
-            EXPECT_EQ(got.tol_tp, ttp);
-            EXPECT_EQ(got.tol_fp, tfp);
-            EXPECT_EQ(got.tol_fn, tfn);
+            expect_counts(got, plain_counts(logits, target, ignore, k, r));
             EXPECT_NEAR(changed.pixel_accuracy(k), m.pixel_accuracy(k), 1e-12);
             EXPECT_NEAR(changed.tolerant_iou(k), m.tolerant_iou(k), 1e-12);
             if (ignored_k < n * h * w) {
@@ -352,15 +355,8 @@ TEST(Metrics, MatchPlainLoopCounts) {
     }
     // Class-agnostic: predicted where any class's logit is > 0, labelled where any class is.
     const torch::Tensor any_logit = std::get<0>(logits.max(1, true)), any_target = std::get<0>(target.max(1, true));
-    const auto [tp, fp, fn, tn, ttp, tfp, tfn] = plain_counts(any_logit, any_target, torch::Tensor(), 0, r);
     const ClassCounts& a = m.any_lane();
-    EXPECT_EQ(a.tp, tp);
-    EXPECT_EQ(a.fp, fp);
-    EXPECT_EQ(a.fn, fn);
-    EXPECT_EQ(a.tn, tn);
-    EXPECT_EQ(a.tol_tp, ttp);
-    EXPECT_EQ(a.tol_fp, tfp);
-    EXPECT_EQ(a.tol_fn, tfn);
+    expect_counts(a, plain_counts(any_logit, any_target, torch::Tensor(), 0, r));
     EXPECT_GT(a.tp + a.fn, m.counts()[0].tp + m.counts()[0].fn);  // the union holds more label pixels than one class
     // found_by: label pixels of class k with a class-p prediction within r, by plain loops.
     for (int64_t k = 0; k < c; ++k)
