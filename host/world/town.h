@@ -27,8 +27,9 @@ struct TownConfig {
     bool cul_de_sacs = true;           // dead ends end in a turning circle (a U-turn area)
     // Centre lines of two-way streets with one lane each way (US patterns): these shares are a single broken
     // yellow (passing allowed) and a single solid yellow; the rest double solid yellow. Wider streets keep the
-    // double yellow. (Broken yellow centre lines are the Argoverse Austin map's yellow; the first towns had none.)
-    double broken_yellow_share = 0.35, solid_yellow_share = 0.15;
+    // double yellow. Default 0 / 0: the towns the shipped model was trained on (the session-7 experiment with
+    // 0.35 / 0.15, docs/MODEL.md, did not beat it).
+    double broken_yellow_share = 0.0, solid_yellow_share = 0.0;
 };
 
 struct Town {

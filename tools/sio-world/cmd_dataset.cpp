@@ -17,6 +17,7 @@ struct DatasetArgs {
     int tiles = 100, towns = 0;
     std::uint64_t seed = 1;
     double town_km = 1.5, val_share = 0.15, aerial_share = -1.0, shift_max_px = 3.0;
+    std::vector<double> town_yellow{0.0, 0.0};  // broken, solid yellow centre-line shares (TownConfig)
     std::vector<std::string> maps, val, aerial;
     bool keep_outside = false;
     std::string aerial_edges = "solid";
@@ -40,6 +41,7 @@ void run(const DatasetArgs& a) {
         host::world::TownConfig tc;
         tc.seed = host::world::hash_seed(a.seed, {501, static_cast<std::uint64_t>(k)});
         tc.target_road_length_m = a.town_km * 1000;
+        tc.broken_yellow_share = a.town_yellow[0], tc.solid_yellow_share = a.town_yellow[1];
         host::world::Town town = host::world::generate_town(tc);
         host::world::DatasetSource s;
         s.name = "town-" + std::to_string(k);
@@ -98,6 +100,11 @@ void add_dataset(CLI::App& app) {
     c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");
     c->add_option("--towns", a->towns, "number of procedural towns");
     c->add_option("--town-length-km", a->town_km, "road length of each town (km)");
+    c->add_option("--town-yellow-shares", a->town_yellow,
+                  "BROKEN,SOLID: shares of the towns' 1+1 streets with a single broken / solid yellow centre line "
+                  "(the rest double yellow; default 0,0)")
+        ->delimiter(',')
+        ->expected(2);
     c->add_option("--val", a->val, "sources held out for validation (default: the last town, else argoverse-ATX)")->delimiter(',');
     c->add_option("--val-share", a->val_share, "share of the samples drawn from the validation sources");
     c->add_option("--data-dir", a->data_dir, "the shared data folder (with hdmaps/, aerial-lanes/)");

@@ -13,7 +13,9 @@
 #   metrics skip; the session-3 experiment in docs/MODEL.md used AERIAL_EDGES=none EPOCHS=5 MINUTES=110, the
 #   session-4 one AERIAL_EDGES=ignore), AERIAL_UNSCORED (comma-separated classes the aerial tiles' derived labels
 #   cannot tell, not scored on those tiles: broken, solid, yellow; default none), DICE (weight of the soft Dice
-#   term of the loss, docs/design/training.md; default 0), OUT (default models/sio-lite.safetensors).
+#   term of the loss, docs/design/training.md; default 0), TOWN_YELLOW (BROKEN,SOLID: shares of the towns' 1+1
+#   streets with a single broken / solid yellow centre line, default 0,0; the session-7 experiment used 0.35,0.15),
+#   OUT (default models/sio-lite.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -24,6 +26,7 @@ epochs=${EPOCHS:-3}
 aerial_edges=${AERIAL_EDGES:-solid}
 aerial_unscored=${AERIAL_UNSCORED:-}
 dice=${DICE:-0}
+town_yellow=${TOWN_YELLOW:-0,0}
 unscored_args=()
 [[ -n $aerial_unscored ]] && unscored_args=(--aerial-unscored-classes "$aerial_unscored")
 out=${OUT:-models/sio-lite.safetensors}
@@ -45,7 +48,7 @@ aerial_val=sat_1,sat_7,sat_13,sat_19
 if [[ ! -f $work/data/manifest.json ]]; then
     rm -rf "$work/data"
     "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
-        --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --val argoverse-ATX \
+        --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --town-yellow-shares "$town_yellow" --val argoverse-ATX \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
         --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
     mv "$work/data.tmp" "$work/data"

@@ -17,6 +17,32 @@ namespace {
 using namespace host::world;
 using host::hdmap::BoundaryType;
 
+TEST(Town, CentreLineSharesGiveSingleYellowLinesOnTwoLaneStreets) {
+    TownConfig cfg;
+    cfg.seed = 3;
+    cfg.target_road_length_m = 3000;
+    const Town plain = generate_town(cfg);
+    cfg.broken_yellow_share = 0.35, cfg.solid_yellow_share = 0.15;
+    const Town varied = generate_town(cfg);
+    std::map<BoundaryType, int> types;
+    for (const auto& b : varied.map.boundaries) ++types[b.type];
+    EXPECT_GT(types[BoundaryType::kYellowBroken], 0) << "broken yellow centre lines (passing allowed)";
+    EXPECT_GT(types[BoundaryType::kYellowSolid], 0);
+    EXPECT_GT(types[BoundaryType::kDoubleYellow], 0) << "the rest, and the wider streets";
+    // Only the centre lines' types differ: the same network, lanes and boundary geometry.
+    ASSERT_EQ(plain.map.boundaries.size(), varied.map.boundaries.size());
+    ASSERT_EQ(plain.map.lanes.size(), varied.map.lanes.size());
+    for (std::size_t i = 0; i < plain.map.boundaries.size(); ++i) {
+        const auto &a = plain.map.boundaries[i], &b = varied.map.boundaries[i];
+        EXPECT_EQ(a.points_local, b.points_local);
+        if (a.type != b.type) {
+            EXPECT_EQ(a.type, BoundaryType::kDoubleYellow);
+        }
+    }
+    cfg.broken_yellow_share = 0.9;  // 0.9 + 0.15 > 1
+    EXPECT_THROW(generate_town(cfg), Error);
+}
+
 TEST(Town, HasTheRequiredRoadFeatures) {
     TownConfig cfg;
     cfg.seed = 3;
@@ -46,8 +72,7 @@ TEST(Town, HasTheRequiredRoadFeatures) {
     std::map<BoundaryType, int> types;
     for (const auto& b : town.map.boundaries) ++types[b.type];
     EXPECT_GT(types[BoundaryType::kDoubleYellow], 0);
-    EXPECT_GT(types[BoundaryType::kYellowBroken], 0) << "broken yellow centre lines (passing allowed)";
-    EXPECT_GT(types[BoundaryType::kYellowSolid], 0);
+    EXPECT_EQ(types[BoundaryType::kYellowBroken] + types[BoundaryType::kYellowSolid], 0) << "default: double yellow only";
     EXPECT_GT(types[BoundaryType::kWhiteBroken], 0);
     EXPECT_GT(types[BoundaryType::kWhiteSolid], 0);
     EXPECT_GT(types[BoundaryType::kNone], 0);
