@@ -57,11 +57,11 @@ Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(r
 
 const vk::Kernel& Gemm::lvp_kernel(uint32_t subgroups, bool tail) const {
     // Built on first use: most shapes need one of these, and a lavapipe pipeline costs milliseconds to build.
-    const uint32_t log2 = subgroups >= 8 ? 3 : subgroups >= 4 ? 2 : subgroups >= 2 ? 1 : 0;
-    const vk::Kernel*& k = lvp_[log2][tail ? 1 : 0];
+    const uint32_t level = subgroups >= 8 ? 3 : subgroups >= 4 ? 2 : subgroups >= 2 ? 1 : 0;  // log2(subgroups)
+    const vk::Kernel*& k = lvp_[level][tail ? 1 : 0];
     if (!k) {
         vk::KernelDesc d = desc_;
-        d.local_size = {8u << log2, 1, 1};
+        d.local_size = {8u << level, 1, 1};
         if (tail) d.spec.push_back(1);  // TNV = 1: 32 columns per workgroup
         k = &ctx_->kernels().get(d);
     }

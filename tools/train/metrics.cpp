@@ -47,11 +47,11 @@ void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, cons
         }
     }
     const auto per_class = [](const torch::Tensor& x) { return x.sum({0, 2, 3}).to(torch::kLong).contiguous(); };
-    const auto count = [&](const torch::Tensor& pr, const torch::Tensor& lb, const std::vector<int64_t>& sc,
-                           std::vector<ClassCounts*> out) {
-        const torch::Tensor near_label = dilate(lb, tolerance_px_), near_pred = dilate(pr, tolerance_px_);
+    // Adds the counts of planes pr / lb (and their dilations) to out[c], plane c.
+    const auto count = [&](const torch::Tensor& pr, const torch::Tensor& lb, const torch::Tensor& near_pr,
+                           const torch::Tensor& near_lb, const std::vector<int64_t>& sc, const std::vector<ClassCounts*>& out) {
         const torch::Tensor tp = per_class(pr * lb), p = per_class(pr), l = per_class(lb);
-        const torch::Tensor tol_tp = per_class(pr * near_label), tol_fn = per_class(lb * (1 - near_pred));
+        const torch::Tensor tol_tp = per_class(pr * near_lb), tol_fn = per_class(lb * (1 - near_pr));
         for (size_t c = 0; c < out.size(); ++c) {
             ClassCounts& k = *out[c];
             const int64_t i = static_cast<int64_t>(c);
@@ -65,24 +65,22 @@ void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, cons
             k.tol_fn += tol_fn[i].item<int64_t>();
         }
     };
+    const torch::Tensor near_label = dilate(label, tolerance_px_), near_pred = dilate(pred, tolerance_px_);
     std::vector<ClassCounts*> per(static_cast<size_t>(classes));
-    for (int64_t c = 0; c < classes; ++c) per[static_cast<size_t>(c)] = &counts_[static_cast<size_t>(c)];
-    count(pred, label, scored, per);
-    const torch::Tensor near_pred = dilate(pred, tolerance_px_);
     for (int64_t c = 0; c < classes; ++c) {
         ClassCounts& k = counts_[static_cast<size_t>(c)];
+        per[static_cast<size_t>(c)] = &k;
         k.found_by.resize(static_cast<size_t>(classes), 0);
-        const torch::Tensor found = (label.select(1, c).unsqueeze(1) * near_pred).sum({0, 2, 3}).to(torch::kLong).contiguous();
+        const torch::Tensor found = per_class(label.select(1, c).unsqueeze(1) * near_pred);
         for (int64_t p = 0; p < classes; ++p) k.found_by[static_cast<size_t>(p)] += found[p].item<int64_t>();
     }
-    // The union over classes; a pixel is scored when any class is.
-    const int64_t scored_any = ignore.defined()
-                                   ? ((ignore < 0.5).expand_as(logits).any(1).sum().item<int64_t>())
-                                   : plane;
-    count(std::get<0>(pred.max(1, true)), std::get<0>(label.max(1, true)), {scored_any}, {&any_});
+    count(pred, label, near_pred, near_label, scored, per);
+    // The union over classes (a dilation of the union is the union of the dilations); a pixel is scored when any
+    // class is.
+    const auto any = [](const torch::Tensor& x) { return std::get<0>(x.max(1, true)); };
+    const int64_t scored_any = ignore.defined() ? (ignore < 0.5).expand_as(logits).any(1).sum().item<int64_t>() : plane;
+    count(any(pred), any(label), any(near_pred), any(near_label), {scored_any}, {&any_});
 }
-
-double Metrics::any_lane_tolerant_iou() const { return ratio(any_.tol_tp, any_.tol_tp + any_.tol_fp + any_.tol_fn); }
 
 double Metrics::pixel_accuracy(int64_t c) const {
     const ClassCounts& k = counts_.at(static_cast<size_t>(c));
@@ -92,10 +90,9 @@ double Metrics::iou(int64_t c) const {
     const ClassCounts& k = counts_.at(static_cast<size_t>(c));
     return ratio(k.tp, k.tp + k.fp + k.fn);
 }
-double Metrics::tolerant_iou(int64_t c) const {
-    const ClassCounts& k = counts_.at(static_cast<size_t>(c));
-    return ratio(k.tol_tp, k.tol_tp + k.tol_fp + k.tol_fn);
-}
+double tolerant_iou(const ClassCounts& k) { return ratio(k.tol_tp, k.tol_tp + k.tol_fp + k.tol_fn); }
+double Metrics::tolerant_iou(int64_t c) const { return sio_train::tolerant_iou(counts_.at(static_cast<size_t>(c))); }
+double Metrics::any_lane_tolerant_iou() const { return sio_train::tolerant_iou(any_); }
 // Means over the classes that were scored at all: a class a per-class ignore mask left out everywhere (the
 // aerial tiles' white solid) has no counts, and its 0/0 ratios (1.0) would inflate the mean.
 double Metrics::class_mean(double (Metrics::*f)(int64_t) const) const {

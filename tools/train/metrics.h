@@ -18,6 +18,9 @@ struct ClassCounts {
     std::vector<int64_t> found_by;
 };
 
+// TP_tol / (TP_tol + FP_tol + FN_tol) of one set of counts (1 when there is nothing to count).
+double tolerant_iou(const ClassCounts& k);
+
 class Metrics {
 public:
     // tolerance_px: a predicted pixel within this Chebyshev distance of a label pixel counts as a hit, and a
