@@ -73,26 +73,32 @@ double learning_rate(const TrainOptions& o, int64_t step, int64_t total_steps) {
     return o.lr * (o.min_lr_ratio + (1.0 - o.min_lr_ratio) * cosine);
 }
 
+// Raw confusion counts (where the errors are: FP or FN), with the tolerant confusion where there is one.
+nlohmann::json counts_json(const ClassCounts& k) {
+    nlohmann::json j = {{"tp", k.tp}, {"fp", k.fp}, {"fn", k.fn}, {"tn", k.tn},
+                        {"tol_tp", k.tol_tp}, {"tol_fp", k.tol_fp}, {"tol_fn", k.tol_fn}};
+    if (!k.found_by.empty()) j["found_by"] = k.found_by;
+    return j;
+}
+
 nlohmann::json metrics_json(const Metrics& m) {
     nlohmann::json acc = nlohmann::json::array(), iou = nlohmann::json::array(), tol = nlohmann::json::array();
-    nlohmann::json counts = nlohmann::json::array();  // raw per-class counts: where the errors are (FP or FN)
+    nlohmann::json counts = nlohmann::json::array();
     const ClassCounts& a = m.any_lane();
+    nlohmann::json any_lane = counts_json(a);
+    any_lane["tolerant_iou"] = m.any_lane_tolerant_iou();
+    any_lane["tolerant_recall"] = 1.0 - static_cast<double>(a.tol_fn) / std::max<double>(1.0, a.tp + a.fn);
+    any_lane["tolerant_precision"] = static_cast<double>(a.tol_tp) / std::max<double>(1.0, a.tp + a.fp);
     for (size_t c = 0; c < m.counts().size(); ++c) {
         acc.push_back(m.pixel_accuracy(static_cast<int64_t>(c)));
         iou.push_back(m.iou(static_cast<int64_t>(c)));
         tol.push_back(m.tolerant_iou(static_cast<int64_t>(c)));
-        const ClassCounts& k = m.counts()[c];
-        counts.push_back({{"tp", k.tp}, {"fp", k.fp}, {"fn", k.fn}, {"tn", k.tn},
-                          {"tol_tp", k.tol_tp}, {"tol_fp", k.tol_fp}, {"tol_fn", k.tol_fn}, {"found_by", k.found_by}});
+        counts.push_back(counts_json(m.counts()[c]));
     }
     return {{"pixel_accuracy", acc}, {"pixel_accuracy_mean", m.pixel_accuracy_mean()}, {"iou", iou},
             {"miou", m.miou()}, {"tolerant_iou", tol}, {"tolerant_miou", m.tolerant_miou()},
             {"tolerance_px", m.tolerance_px()}, {"threshold", m.threshold()}, {"positive_fraction", m.positive_fraction()},
-            {"ignored_fraction", m.ignored_fraction()}, {"counts", counts},
-            {"any_lane", {{"tp", a.tp}, {"fp", a.fp}, {"fn", a.fn}, {"tn", a.tn}, {"tol_tp", a.tol_tp},
-                          {"tol_fp", a.tol_fp}, {"tol_fn", a.tol_fn}, {"tolerant_iou", m.any_lane_tolerant_iou()},
-                          {"tolerant_recall", 1.0 - static_cast<double>(a.tol_fn) / std::max<double>(1.0, a.tp + a.fn)},
-                          {"tolerant_precision", static_cast<double>(a.tol_tp) / std::max<double>(1.0, a.tp + a.fp)}}}};
+            {"ignored_fraction", m.ignored_fraction()}, {"counts", counts}, {"any_lane", any_lane}};
 }
 
 nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOptions& loss, int64_t batch_size,
