@@ -170,6 +170,9 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
     meta = {{"coeffs", {fit.coeffs[0], fit.coeffs[1], fit.coeffs[2]}},
             {"lanes", p.lanes[spec.road]},
             {"source", p.src->name},
+            // How the label was made: "exact" (rendered from the map that painted the image) or "derived" (from an
+            // aerial tile's lane centre lines by a convention, docs/design/hdmap.md): a trainer can keep a head per kind.
+            {"label_source", p.src->is_aerial() ? "derived" : "exact"},
             {"centre_local", {spec.geometry.centre_local.x(), spec.geometry.centre_local.y()}},
             {"heading_rad", spec.geometry.heading_rad},
             {"gsd_m_per_px", spec.geometry.gsd_m_per_px},
@@ -192,7 +195,7 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
     DatasetReport rep;
     nlohmann::json manifest;
     manifest["format"] = "<split>/<id>.rgb.png (masked RGB), <id>.lanes.png (0/255: R white broken, G white solid, "
-                         "B yellow), <id>.json {coeffs, lanes, ...}; <id>.ignore.png where present (8-bit gray 0/255: "
+                         "B yellow), <id>.json {coeffs, lanes, label_source (exact | derived), ...}; <id>.ignore.png where present (8-bit gray 0/255: "
                          "255 = not scored in any class, neither lane nor background: the aerial tiles' derived outer "
                          "lane edges, rasterized as the labels and dilated by ignore_dilate_px; RGB like the labels, "
                          "255 = that class not scored, for sources in unscored_classes)";

@@ -96,6 +96,10 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             if (u < cfg.broken_yellow_share) e.centre_line = hdmap::BoundaryType::kYellowBroken;
             else if (u < cfg.broken_yellow_share + cfg.solid_yellow_share) e.centre_line = hdmap::BoundaryType::kYellowSolid;
         }
+        {
+            Rng el(hash_seed(cfg.seed, {212, l.edges.size()}));  // its own stream, as the centre lines'
+            if (!el.chance(cfg.edge_line_share)) e.edge_line = hdmap::BoundaryType::kCurb;
+        }
         l.edges.push_back(e);
     };
     for (int j = 0; j < ny; ++j)
@@ -166,6 +170,7 @@ Town generate_town(const TownConfig& cfg) {
     if (cfg.target_road_length_m > 50000) throw Error("town: target_road_length_m above 50 km is not supported");
     if (!(cfg.broken_yellow_share >= 0 && cfg.solid_yellow_share >= 0 && cfg.broken_yellow_share + cfg.solid_yellow_share <= 1))
         throw Error("town: centre-line shares must be >= 0 and sum to at most 1");
+    if (!(cfg.edge_line_share >= 0 && cfg.edge_line_share <= 1)) throw Error("town: edge_line_share must be in [0, 1]");
     if (!(cfg.block_min_m >= 40 && cfg.block_max_m >= cfg.block_min_m))
         throw Error("town: block lengths must satisfy 40 <= block_min_m <= block_max_m");
     if (!(cfg.lane_width_min_m >= 2.5 && cfg.lane_width_max_m >= cfg.lane_width_min_m && cfg.lane_width_max_m <= 5))

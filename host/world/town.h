@@ -30,6 +30,10 @@ struct TownConfig {
     // double yellow. Default 0 / 0: the towns the shipped model was trained on (the session-7 experiment with
     // 0.35 / 0.15, docs/MODEL.md, did not beat it).
     double broken_yellow_share = 0.0, solid_yellow_share = 0.0;
+    // Share of streets whose outer lane edges are painted white solid lines; the others end at a bare kerb
+    // (BoundaryType::kCurb: asphalt to the edge, no paint, no label), as many US urban streets do. Default 1:
+    // the towns the shipped model was trained on.
+    double edge_line_share = 1.0;
 };
 
 struct Town {

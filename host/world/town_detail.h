@@ -16,6 +16,7 @@ struct GraphEdge {
     double bend = 0.0;   // lateral amplitude of the curve as a share of the length
     int bend_kind = 0;   // 0: one arc (sin pi t), 1: an S (sin 2 pi t)
     hdmap::BoundaryType centre_line = hdmap::BoundaryType::kDoubleYellow;  // two-way streets
+    hdmap::BoundaryType edge_line = hdmap::BoundaryType::kWhiteSolid;      // outer lane edges: kWhiteSolid or kCurb
 };
 
 struct Layout {

@@ -97,7 +97,7 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
         std::vector<int> lines;
         for (int k = 0; k <= n; ++k)
             lines.push_back(B.boundary(offset_range(c, s, constant(0.5 * n * w - k * w), 0, L),
-                                       k == 0 || k == n ? BoundaryType::kWhiteSolid : BoundaryType::kWhiteBroken, road));
+                                       k == 0 || k == n ? e.edge_line : BoundaryType::kWhiteBroken, road));
         for (int k = 0; k < n; ++k)
             fwd.push_back(B.lane(offset_range(c, s, constant(0.5 * n * w - (k + 0.5) * w), 0, L), {lines[static_cast<std::size_t>(k)]},
                                  {lines[static_cast<std::size_t>(k) + 1]}, road, false));
@@ -127,9 +127,9 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
             std::vector<int> outer_pieces;
             if (with_taper) {
                 for (auto [lo, hi] : {std::pair{0.0, pa}, std::pair{pa, pb}, std::pair{pb, L}})
-                    outer_pieces.push_back(B.boundary(offset_range(c, s, outer, lo, hi), BoundaryType::kWhiteSolid, road));
+                    outer_pieces.push_back(B.boundary(offset_range(c, s, outer, lo, hi), e.edge_line, road));
             } else {
-                outer_pieces.push_back(B.boundary(offset_range(c, s, outer, 0, L), BoundaryType::kWhiteSolid, road));
+                outer_pieces.push_back(B.boundary(offset_range(c, s, outer, 0, L), e.edge_line, road));
             }
             for (int k = 0; k < n; ++k) {
                 const bool last = k == n - 1;

@@ -18,6 +18,7 @@ struct DatasetArgs {
     std::uint64_t seed = 1;
     double town_km = 1.5, val_share = 0.15, aerial_share = -1.0, shift_max_px = 3.0;
     std::vector<double> town_yellow{0.0, 0.0};  // broken, solid yellow centre-line shares (TownConfig)
+    double town_edges = 1.0;                    // TownConfig::edge_line_share
     std::vector<std::string> maps, val, aerial;
     bool keep_outside = false;
     std::string aerial_edges = "solid";
@@ -42,6 +43,7 @@ void run(const DatasetArgs& a) {
         tc.seed = host::world::hash_seed(a.seed, {501, static_cast<std::uint64_t>(k)});
         tc.target_road_length_m = a.town_km * 1000;
         tc.broken_yellow_share = a.town_yellow[0], tc.solid_yellow_share = a.town_yellow[1];
+        tc.edge_line_share = a.town_edges;
         host::world::Town town = host::world::generate_town(tc);
         host::world::DatasetSource s;
         s.name = "town-" + std::to_string(k);
@@ -105,6 +107,9 @@ void add_dataset(CLI::App& app) {
                   "(the rest double yellow; default 0,0)")
         ->delimiter(',')
         ->expected(2);
+    c->add_option("--town-edge-line-share", a->town_edges,
+                  "share of the towns' streets with painted white solid edge lines (the rest: bare kerbs; default 1)")
+        ->check(CLI::Range(0.0, 1.0));
     c->add_option("--val", a->val, "sources held out for validation (default: the last town, else argoverse-ATX)")->delimiter(',');
     c->add_option("--val-share", a->val_share, "share of the samples drawn from the validation sources");
     c->add_option("--data-dir", a->data_dir, "the shared data folder (with hdmaps/, aerial-lanes/)");

@@ -30,11 +30,21 @@ torch::serialize::InputArchive open(const std::string& path) {
     return in;
 }
 
+bool stored_derived_head(torch::serialize::InputArchive& in) {
+    c10::IValue v;
+    return in.try_read("derived_head", v) && v.toInt() != 0;
+}
+
 void check_config(const std::string& path, torch::serialize::InputArchive& in, const SioNetImpl& model) {
     const SioNetConfig stored = engine::model::config_from_json(read_string(in, "config"), path);
     if (!(stored == model.config())) {
         throw Error(path + ": checkpoint of config \"" + stored.name + "\" does not match the model's config \"" +
                     model.config().name + "\"");
+    }
+    const bool head = stored_derived_head(in);
+    if (head != model.options().derived_head) {
+        throw Error(path + ": checkpoint " + (head ? "has" : "has no") + " derived_head, the model " +
+                    (head ? "has none" : "has one") + " (train --derived-head)");
     }
 }
 
@@ -49,6 +59,7 @@ void save_checkpoint(const std::string& path, SioNetImpl& model, torch::optim::O
     out.write("batch", c10::IValue(state.batch));
     out.write("step", c10::IValue(state.step));
     out.write("best_score", c10::IValue(state.best_score));
+    out.write("derived_head", c10::IValue(static_cast<int64_t>(model.options().derived_head ? 1 : 0)));
     out.write("rng", at::detail::getDefaultCPUGenerator().get_state());
     model.save(model_archive);
     out.write("model", model_archive);
@@ -64,6 +75,11 @@ void save_checkpoint(const std::string& path, SioNetImpl& model, torch::optim::O
 SioNetConfig checkpoint_config(const std::string& path) {
     torch::serialize::InputArchive in = open(path);
     return engine::model::config_from_json(read_string(in, "config"), path);
+}
+
+bool checkpoint_derived_head(const std::string& path) {
+    torch::serialize::InputArchive in = open(path);
+    return stored_derived_head(in);
 }
 
 TrainState load_checkpoint(const std::string& path, SioNetImpl& model, torch::optim::Optimizer& optimizer) {

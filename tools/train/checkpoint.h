@@ -28,6 +28,9 @@ SioNetConfig checkpoint_config(const std::string& path);
 // Restores model, optimizer and torch's RNG; the checkpoint's config must equal model.config().
 TrainState load_checkpoint(const std::string& path, SioNetImpl& model, torch::optim::Optimizer& optimizer);
 
+// Whether the checkpoint's model has a derived_head (ModelOptions::derived_head; absent in older checkpoints: no).
+bool checkpoint_derived_head(const std::string& path);
+
 // Model tensors only (export): builds nothing, checks the config.
 void load_checkpoint_model(const std::string& path, SioNetImpl& model);
 

@@ -65,7 +65,9 @@ void add_loss_options(CLI::App& sub, LossOptions& l, std::string& recon) {
 SioNet load_model(const std::string& weights, const std::string& checkpoint, const ModelOptions& m) {
     if (weights.empty() == checkpoint.empty()) throw Error("give exactly one of --weights and --checkpoint");
     if (!weights.empty()) return model_from_weights(engine::model::load_weights(weights), m);
-    SioNet model(checkpoint_config(checkpoint), m);
+    ModelOptions with_head = m;
+    with_head.derived_head = checkpoint_derived_head(checkpoint);
+    SioNet model(checkpoint_config(checkpoint), with_head);
     load_checkpoint_model(checkpoint, *model);
     model->eval();
     return model;
@@ -106,10 +108,13 @@ void add_train_command(CLI::App& app, Commands& out) {
     sub->add_option("--blur-prob", o->augment_options.blur_prob, "Probability of a Gaussian blur");
     sub->add_flag("--no-augment", *no_augment, "Train without augmentation");
     sub->add_flag("--no-resume", *no_resume, "Start afresh even when <out>/last.ckpt exists");
+    sub->add_flag("--derived-head", o->model.derived_head,
+                  "A second output head for samples whose labels are derived (label_source), trainer-only; export picks one");
     out.emplace_back(sub, [=] {
         TrainOptions t = *o;
         t.config = config->get();
         t.model = model->get();
+        t.model.derived_head = o->model.derived_head;
         t.loss.recon = parse_recon(*recon);
         t.augment = !*no_augment;
         t.resume = !*no_resume;
@@ -120,14 +125,22 @@ void add_train_command(CLI::App& app, Commands& out) {
 
 void add_export_command(CLI::App& app, Commands& out) {
     auto checkpoint = std::make_shared<std::string>(), path = std::make_shared<std::string>();
+    auto head = std::make_shared<std::string>("exact");
     CLI::App* sub = app.add_subcommand("export", "Write a checkpoint's model as engine safetensors weights");
     sub->add_option("--checkpoint", *checkpoint, "Checkpoint (last.ckpt / best.ckpt)")->required();
     sub->add_option("--out", *path, "Output .safetensors")->required();
+    sub->add_option("--head", *head, "Output head of a --derived-head model: exact (the decoder's own) or derived")
+        ->check(CLI::IsMember({"exact", "derived"}));
     out.emplace_back(sub, [=] {
-        SioNet model(checkpoint_config(*checkpoint));
+        ModelOptions m;
+        m.derived_head = checkpoint_derived_head(*checkpoint);
+        if (*head == "derived" && !m.derived_head)
+            throw Error(*checkpoint + ": --head derived, but the checkpoint has no derived_head (train --derived-head)");
+        SioNet model(checkpoint_config(*checkpoint), m);
         load_checkpoint_model(*checkpoint, *model);
+        if (*head == "derived") model->adopt_derived_head();
         engine::model::save_weights(*path, to_engine_weights(*model));
-        std::printf("wrote %s (config \"%s\")\n", path->c_str(), model->config().name.c_str());
+        std::printf("wrote %s (config \"%s\", head %s)\n", path->c_str(), model->config().name.c_str(), head->c_str());
         return 0;
     });
 }
@@ -158,7 +171,7 @@ void add_forward_command(CLI::App& app, Commands& out) {
         nlohmann::json ids = nlohmann::json::array();
         torch::NoGradGuard no_grad;
         while (auto b = loader.next()) {
-            const torch::Tensor probs = torch::sigmoid(model->forward(model->normalize(b->rgb), b->coeffs)).contiguous();
+            const torch::Tensor probs = torch::sigmoid(model->forward(model->normalize(b->rgb), b->coeffs, b->derived)).contiguous();
             bin.write(reinterpret_cast<const char*>(probs.data_ptr<float>()),
                       static_cast<std::streamsize>(sizeof(float) * static_cast<size_t>(probs.numel())));
             for (const std::string& id : b->ids) ids.push_back(id);

@@ -69,9 +69,14 @@ Sample Dataset::load(int64_t i, bool labels) const {
             if (!c.is_array() || static_cast<int64_t>(c.size()) != road_coefficients_) throw std::runtime_error("size");
             for (const auto& v : c) s.coeffs.push_back(v.get<float>());
             if (j.contains("lanes")) s.lane_count = j.at("lanes").get<int64_t>();
+            if (j.contains("label_source")) {
+                const std::string kind = j.at("label_source").get<std::string>();
+                if (kind != "exact" && kind != "derived") throw std::runtime_error("label_source");
+                s.derived_labels = kind == "derived";
+            }
         } catch (const std::exception&) {
             throw Error(path + ": expected {\"coeffs\": [" + std::to_string(road_coefficients_) +
-                        " numbers], \"lanes\": integer}");
+                        " numbers], \"lanes\": integer, \"label_source\": \"exact\" or \"derived\"}");
         }
     }
     const cv::Mat rgb = read_rgb(base + ".rgb.png", image_size_);

@@ -2,7 +2,8 @@
 // Training samples on disk (format: docs/design/training.md, "Data format"):
 //   <root>/<split>/<id>.rgb.png    masked tile, RGB, image_size x image_size
 //   <root>/<split>/<id>.lanes.png  label, RGB channels = white broken, white solid, yellow; 0 or 255
-//   <root>/<split>/<id>.json       {"coeffs": [c0, c1, c2], "lanes": n, ...} (other keys are ignored)
+//   <root>/<split>/<id>.json       {"coeffs": [c0, c1, c2], "lanes": n, "label_source": "exact" | "derived", ...}
+//                                  (label_source optional, default exact; other keys are ignored)
 //   <root>/<split>/<id>.ignore.png optional, 0 / 255: pixels excluded from the loss and the metrics; 8-bit gray
 //                                  (all classes) or RGB like the label (one channel per class)
 #include <cstdint>
@@ -23,6 +24,7 @@ struct Sample {
     int ignore_channels = 0;         // 1: one plane for all classes; 3: one per class (HWC)
     std::vector<float> coeffs;       // road_coefficients
     int64_t lane_count = -1;
+    bool derived_labels = false;     // the sidecar's label_source is "derived" (absent or "exact": false)
 };
 
 class Dataset {

@@ -53,6 +53,7 @@ Batch BatchLoader::make(int64_t b) const {
     batch.rgb = torch::empty({count, size, size, 3}, torch::kUInt8);
     batch.coeffs = torch::empty({count, r}, torch::kFloat);
     batch.lane_count = torch::empty({count}, torch::kLong);
+    batch.derived = torch::empty({count}, torch::kFloat);
     torch::Tensor lanes = o_.labels ? torch::empty({count, size, size, 3}, torch::kUInt8) : torch::Tensor();
     bool any_ignore = false;
     int64_t ic = 1;  // 3 when any sample has per-class planes; one-plane masks are then repeated per class
@@ -67,6 +68,7 @@ Batch BatchLoader::make(int64_t b) const {
         std::memcpy(batch.rgb.data_ptr<uint8_t>() + static_cast<size_t>(k) * plane, s.rgb.data(), plane);
         std::memcpy(batch.coeffs.data_ptr<float>() + k * r, s.coeffs.data(), sizeof(float) * static_cast<size_t>(r));
         batch.lane_count[k] = s.lane_count;
+        batch.derived[k] = s.derived_labels ? 1.0f : 0.0f;
         if (o_.labels) std::memcpy(lanes.data_ptr<uint8_t>() + static_cast<size_t>(k) * plane, s.lanes.data(), plane);
         if (!s.ignore.empty()) {
             uint8_t* dst = ignore.data_ptr<uint8_t>() + static_cast<size_t>(k) * pixels * static_cast<size_t>(ic);

@@ -39,6 +39,7 @@ struct Batch {
     torch::Tensor ignore;      // float [B, 1 or 3, H, W] (channels_last), 1 = not scored (3: per class); undefined when no sample has a mask
     torch::Tensor coeffs;      // float [B, R]
     torch::Tensor lane_count;  // int64 [B], -1 when the sidecar has none
+    torch::Tensor derived;     // float [B], 1 where the label is "derived" (the sidecar's label_source), else 0
     std::vector<std::string> ids;
 };
 

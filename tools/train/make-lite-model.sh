@@ -15,7 +15,10 @@
 #   cannot tell, not scored on those tiles: broken, solid, yellow; default none), DICE (weight of the soft Dice
 #   term of the loss, docs/design/training.md; default 0), TOWN_YELLOW (BROKEN,SOLID: shares of the towns' 1+1
 #   streets with a single broken / solid yellow centre line, default 0,0; the session-7 experiment used 0.35,0.15),
-#   OUT (default models/sio-lite.safetensors).
+#   TOWN_EDGES (share of the towns' streets with painted white solid edge lines, the rest bare kerbs; default 1),
+#   DERIVED_HEAD (1: train a second output head for the aerial tiles' derived labels, `sio-train train
+#   --derived-head`; default 0), HEAD (the head OUT gets from such a model: exact, the default, or derived; the
+#   other one is written beside it as OUT's name with -exact / -derived), OUT (default models/sio-lite.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -27,6 +30,15 @@ aerial_edges=${AERIAL_EDGES:-solid}
 aerial_unscored=${AERIAL_UNSCORED:-}
 dice=${DICE:-0}
 town_yellow=${TOWN_YELLOW:-0,0}
+town_edges=${TOWN_EDGES:-1}
+derived_head=${DERIVED_HEAD:-0}
+head=${HEAD:-exact}
+head_args=()
+[[ $derived_head == 1 ]] && head_args=(--derived-head)
+case $head in
+    exact | derived) ;;
+    *) echo "make-lite-model: HEAD must be exact or derived (got '$head')" >&2; exit 2 ;;
+esac
 unscored_args=()
 [[ -n $aerial_unscored ]] && unscored_args=(--aerial-unscored-classes "$aerial_unscored")
 out=${OUT:-models/sio-lite.safetensors}
@@ -48,7 +60,7 @@ aerial_val=sat_1,sat_7,sat_13,sat_19
 if [[ ! -f $work/data/manifest.json ]]; then
     rm -rf "$work/data"
     "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
-        --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --town-yellow-shares "$town_yellow" --val argoverse-ATX \
+        --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --town-yellow-shares "$town_yellow" --town-edge-line-share "$town_edges" --val argoverse-ATX \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
         --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
     mv "$work/data.tmp" "$work/data"
@@ -69,8 +81,16 @@ if [[ ! -f $work/austin-val/manifest.json ]]; then
 fi
 
 "$train" train --data "$work/data" --out "$work/run" --preset lite --epochs "$epochs" --batch 16 \
-    --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --dice-weight "$dice" --seed 1 --max-minutes "$minutes"
-"$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp"
+    --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --dice-weight "$dice" --seed 1 --max-minutes "$minutes" \
+    "${head_args[@]}"
+if [[ $derived_head == 1 ]]; then
+    other=$([[ $head == exact ]] && echo derived || echo exact)
+    "$train" export --checkpoint "$work/run/best.ckpt" --out "${out%.safetensors}-$other.safetensors.tmp" --head "$other"
+    mv "${out%.safetensors}-$other.safetensors.tmp" "${out%.safetensors}-$other.safetensors"
+    "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp" --head "$head"
+else
+    "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp"
+fi
 mv "$out.tmp" "$out"
 "$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-selection.json"
 "$train" eval --weights "$out" --data "$work/austin-val" --split val > "$work/eval-austin.json"

@@ -156,6 +156,20 @@ SioNetImpl::SioNetImpl(const SioNetConfig& config, ModelOptions options) : confi
         }
         decoder_->push_back(b);
     }
+    // Registered last, so that every other tensor draws the same initial values with or without it.
+    if (options_.derived_head) {
+        const Tensors& up = decoder_->ptr<UpBlockImpl>(static_cast<size_t>(blocks - 1))->up;
+        const int64_t fan_in = up->weight.numel() / up->weight.size(0);  // as the up-step's own (both kinds)
+        derived_head_ = register_module("derived_head", make_affine(up->weight.sizes(), up->bias.size(0), fan_in));
+    }
+}
+
+void SioNetImpl::adopt_derived_head() {
+    if (!derived_head_) return;
+    torch::NoGradGuard no_grad;
+    const Tensors& up = decoder_->ptr<UpBlockImpl>(decoder_->size() - 1)->up;
+    up->weight.copy_(derived_head_->weight);
+    up->bias.copy_(derived_head_->bias);
 }
 
 torch::Tensor SioNetImpl::normalize(const torch::Tensor& rgb_nhwc) const {
@@ -289,20 +303,25 @@ torch::Tensor SioNetImpl::reducer_forward(const torch::Tensor& tokens) {
     return channels_last(y.reshape({n, c.fusion_channels, bs, bs}));
 }
 
-torch::Tensor SioNetImpl::up_block(const torch::Tensor& x, const UpBlock& b, bool last) const {
+torch::Tensor SioNetImpl::up_conv(const torch::Tensor& x, const Tensors& up) const {
     const SioNetConfig& c = config_;
     torch::Tensor y;
     if (c.up_kind == engine::model::UpKind::conv_pixel_shuffle) {
-        y = pixel_shuffle_channels_last(torch::conv2d(x, b->up->weight, b->up->bias, 1, c.up_kernel / 2));
+        y = pixel_shuffle_channels_last(torch::conv2d(x, up->weight, up->bias, 1, c.up_kernel / 2));
     } else {
-        y = torch::conv_transpose2d(x, b->up->weight, b->up->bias, 2);
+        y = torch::conv_transpose2d(x, up->weight, up->bias, 2);
     }
-    y = channels_last(y);
+    return channels_last(y);
+}
+
+torch::Tensor SioNetImpl::up_block(const torch::Tensor& x, const UpBlock& b, bool last) const {
+    const SioNetConfig& c = config_;
+    const torch::Tensor y = up_conv(x, b->up);
     if (last) return y;  // logits; output_activation (sigmoid) is applied by the caller / the loss
     return act(norm(y, b->norm, c.norm), c.activation);
 }
 
-torch::Tensor SioNetImpl::forward(const torch::Tensor& images, const torch::Tensor& coeffs) {
+torch::Tensor SioNetImpl::forward(const torch::Tensor& images, const torch::Tensor& coeffs, const torch::Tensor& derived) {
     const SioNetConfig& c = config_;
     if (c.output_activation != Activation::sigmoid) {
         throw Error("sio-train: config \"" + c.name + "\" has output_activation " +
@@ -321,7 +340,15 @@ torch::Tensor SioNetImpl::forward(const torch::Tensor& images, const torch::Tens
     const int64_t blocks = static_cast<int64_t>(decoder_->size());
     for (int64_t j = 0; j < blocks; ++j) {
         const torch::Tensor in = torch::cat({y, skips[static_cast<size_t>(blocks - 1 - j)]}, 1);
-        y = up_block(in, UpBlock(decoder_->ptr<UpBlockImpl>(static_cast<size_t>(j))), j + 1 == blocks);
+        const bool last = j + 1 == blocks;
+        if (last && derived_head_ && derived.defined() && derived.gt(0.5).any().item<bool>()) {
+            // Both heads over the whole batch, then each sample's: the head is ~9 % of a lite forward, and one
+            // batched convolution per head is faster here than splitting the batch.
+            const torch::Tensor pick = derived.to(torch::kFloat).gt(0.5).view({-1, 1, 1, 1});
+            const torch::Tensor own = up_block(in, UpBlock(decoder_->ptr<UpBlockImpl>(static_cast<size_t>(j))), true);
+            return channels_last(torch::where(pick, up_conv(in, derived_head_), own));
+        }
+        y = up_block(in, UpBlock(decoder_->ptr<UpBlockImpl>(static_cast<size_t>(j))), last);
     }
     return y;
 }

@@ -31,6 +31,11 @@ struct ModelOptions {
     AttentionKind attention = AttentionKind::grouped_conv;
     LinearKind linear = LinearKind::conv1x1;
     int64_t token_multiple = 16;  // grouped_conv pads the token count to a multiple of this (oneDNN blocking)
+    // A second output head, "derived_head" (a copy of the decoder's last up-step, trainer-only), for samples whose
+    // labels are derived by a convention (the aerial tiles) rather than exact (renders): the two label kinds
+    // disagree where nothing is painted (docs/design/training.md "Label heads"), and a head per kind lets the
+    // shared network learn from both without averaging the conventions. Export picks one head.
+    bool derived_head = false;
 };
 
 std::string attention_name(AttentionKind k);
@@ -88,7 +93,12 @@ public:
     // [N, out_channels, H, W] (channels_last): the engine's probabilities are sigmoid(logits); losses use
     // the logits for numerical stability. BatchNorm uses batch statistics in train() mode and updates the
     // running statistics (momentum 0.1), the running statistics in eval() mode.
-    torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& coeffs);
+    // derived: optional float [N], 1 = take that sample's logits from derived_head (needs options().derived_head);
+    // undefined: every sample from the decoder's own last layer.
+    torch::Tensor forward(const torch::Tensor& images, const torch::Tensor& coeffs, const torch::Tensor& derived = {});
+
+    // Export of the derived head: copies derived_head into the decoder's last up-step (in place; no-op without one).
+    void adopt_derived_head();
 
     const SioNetConfig& config() const { return config_; }
     const ModelOptions& options() const { return options_; }
@@ -103,12 +113,14 @@ private:
     torch::Tensor conv_block(const torch::Tensor& x, const ConvBlock& b, int64_t stride, int64_t kernel,
                              engine::model::NormKind nk, engine::model::Activation a) const;
     torch::Tensor up_block(const torch::Tensor& x, const UpBlock& b, bool last) const;
+    torch::Tensor up_conv(const torch::Tensor& x, const Tensors& up) const;  // the up-step without norm / activation
 
     SioNetConfig config_;
     ModelOptions options_;
     Transformer transformer_{nullptr};
     Reducer reducer_{nullptr};
     torch::nn::ModuleList cnn_enc_, decoder_;
+    Tensors derived_head_{nullptr};
 };
 TORCH_MODULE(SioNet);
 

@@ -47,7 +47,8 @@ int64_t show_predictions(SioNetImpl& model, const ShowOptions& o) {
         const Sample smp = data.load(picks[n], true);
         const torch::Tensor rgb = torch::from_blob(const_cast<uint8_t*>(smp.rgb.data()), {1, s, s, 3}, torch::kUInt8).clone();
         const torch::Tensor coeffs = torch::from_blob(const_cast<float*>(smp.coeffs.data()), {1, c.road_coefficients}).clone();
-        const torch::Tensor probs = torch::sigmoid(model.forward(model.normalize(rgb), coeffs)).contiguous();
+        const torch::Tensor derived = torch::full({1}, smp.derived_labels ? 1.0f : 0.0f);
+        const torch::Tensor probs = torch::sigmoid(model.forward(model.normalize(rgb), coeffs, derived)).contiguous();
         const torch::Tensor pred = (probs[0] > o.threshold).to(torch::kUInt8).contiguous();
         const cv::Mat image(static_cast<int>(s), static_cast<int>(s), CV_8UC3, const_cast<uint8_t*>(smp.rgb.data()));
         // Sample labels are HWC (as decoded), the network's output is CHW.

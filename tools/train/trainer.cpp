@@ -115,7 +115,7 @@ nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOption
     int64_t batches = 0, tiles = 0;
     while (auto b = loader.next()) {
         if (max_batches > 0 && batches >= max_batches) break;
-        const torch::Tensor logits = model.forward(model.normalize(b->rgb), b->coeffs);
+        const torch::Tensor logits = model.forward(model.normalize(b->rgb), b->coeffs, b->derived);
         LossOptions with_semantic = loss;
         with_semantic.semantic_weight = 1.0;  // always report L_S, whatever its training weight
         const LossTerms t = compute_loss(logits, b->lanes, with_semantic, b->ignore);
@@ -137,7 +137,7 @@ nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOption
 
 std::string options_to_json(const TrainOptions& o) {
     return nlohmann::json{{"data_dir", o.data_dir}, {"train_split", o.train_split}, {"val_split", o.val_split},
-                          {"attention", attention_name(o.model.attention)}, {"linear", linear_name(o.model.linear)},
+                          {"attention", attention_name(o.model.attention)}, {"linear", linear_name(o.model.linear)}, {"derived_head", o.model.derived_head},
                           {"recon", recon_name(o.loss.recon)}, {"pos_weight", o.loss.pos_weight},
                           {"focal_gamma", o.loss.focal_gamma}, {"focal_alpha", o.loss.focal_alpha},
                           {"semantic_weight", o.loss.semantic_weight}, {"dice_weight", o.loss.dice_weight}, {"connectivity", o.loss.connectivity}, {"label_dilate_px", o.loss.label_dilate_px},
@@ -216,7 +216,7 @@ TrainResult train(const TrainOptions& o) {
             const double lr = learning_rate(o, state.step, total_steps);
             for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
             optimizer.zero_grad();
-            const torch::Tensor logits = model->forward(model->normalize(b->rgb), b->coeffs);
+            const torch::Tensor logits = model->forward(model->normalize(b->rgb), b->coeffs, b->derived);
             const LossTerms t = compute_loss(logits, b->lanes, o.loss, b->ignore);
             t.total.backward();
             if (o.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model->parameters(), o.grad_clip);

@@ -69,6 +69,7 @@ TEST(Dataset, WritesSamplesInTheTrainerFormatWithHeldOutMaps) {
             ASSERT_EQ(j.at("coeffs").size(), 3u);
             EXPECT_GE(j.at("lanes").get<int>(), 1);
             EXPECT_LE(j.at("lanes").get<int>(), 8);
+            EXPECT_EQ(j.at("label_source").get<std::string>(), "exact");  // rendered from the map itself
             // The tile is road-aligned and centred on its road: the fitted road passes near the centre.
             EXPECT_LT(std::abs(j.at("coeffs")[0].get<double>()), 0.2);
         }
@@ -203,6 +204,8 @@ TEST(Dataset, AerialOuterEdgesCanBeIgnoredInsteadOfLabelled) {
         const cv::Mat ls = cv::imread(solid + stem + ".lanes.png"), ln = cv::imread(none + stem + ".lanes.png");
         const cv::Mat li = cv::imread(ign + stem + ".lanes.png");
         const cv::Mat ignore = cv::imread(ign + stem + ".ignore.png", cv::IMREAD_UNCHANGED);
+        // Labels of real imagery are derived from its lane graph by a convention, not exact.
+        EXPECT_EQ(nlohmann::json::parse(std::ifstream(solid + stem + ".json")).at("label_source").get<std::string>(), "derived");
         ASSERT_EQ(ignore.type(), CV_8UC1);
         ASSERT_EQ(ignore.size(), ls.size());
         EXPECT_EQ(cv::countNonZero((ignore != 0) & (ignore != 255)), 0);  // 0 / 255 only

@@ -43,6 +43,34 @@ TEST(Town, CentreLineSharesGiveSingleYellowLinesOnTwoLaneStreets) {
     EXPECT_THROW(generate_town(cfg), Error);
 }
 
+TEST(Town, EdgeLineShareLeavesStreetsWithBareKerbs) {
+    TownConfig cfg;
+    cfg.seed = 3;
+    cfg.target_road_length_m = 3000;
+    const Town plain = generate_town(cfg);
+    cfg.edge_line_share = 0.5;
+    const Town half = generate_town(cfg);
+    // Only outer edges change, from white solid to kerb; the network, lanes and geometry stay.
+    ASSERT_EQ(plain.map.boundaries.size(), half.map.boundaries.size());
+    ASSERT_EQ(plain.map.lanes.size(), half.map.lanes.size());
+    int solid = 0, kerbs = 0;
+    for (std::size_t i = 0; i < plain.map.boundaries.size(); ++i) {
+        const auto &a = plain.map.boundaries[i], &b = half.map.boundaries[i];
+        EXPECT_EQ(a.points_local, b.points_local);
+        solid += a.type == BoundaryType::kWhiteSolid;
+        if (a.type != b.type) {
+            EXPECT_EQ(a.type, BoundaryType::kWhiteSolid);
+            EXPECT_EQ(b.type, BoundaryType::kCurb);
+            EXPECT_FALSE(b.lane_class().has_value()) << "a kerb is no lane marking: no label";
+            ++kerbs;
+        }
+    }
+    EXPECT_GT(kerbs, solid / 5);
+    EXPECT_LT(kerbs, solid * 4 / 5);
+    cfg.edge_line_share = 1.5;
+    EXPECT_THROW(generate_town(cfg), Error);
+}
+
 TEST(Town, HasTheRequiredRoadFeatures) {
     TownConfig cfg;
     cfg.seed = 3;

@@ -100,6 +100,37 @@ TEST(TrainModel, ExportedWeightsRoundTrip) {
     for (const auto& [name, t] : a) EXPECT_TRUE(torch::equal(t, b.at(name))) << name;
 }
 
+TEST(TrainModel, DerivedHeadServesTheSamplesMarkedDerived) {
+    const SioNetConfig c = testing::tiny_config();
+    ModelOptions with_head;
+    with_head.derived_head = true;
+    torch::manual_seed(6);
+    SioNet plain(c);
+    torch::manual_seed(6);
+    SioNet model(c, with_head);
+    model->eval();
+    // The head is registered last: every engine tensor starts as in the model without it.
+    const auto p = named_tensors(*plain), m = named_tensors(*model);
+    EXPECT_EQ(m.size(), p.size() + 2);
+    for (const auto& [name, t] : p) EXPECT_TRUE(torch::equal(t, m.at(name))) << name;
+    ASSERT_TRUE(m.count("derived_head.weight"));
+    const testing::Tiles tiles = testing::random_tiles(c, 4, 3);
+    const torch::Tensor rgb = torch::from_blob(const_cast<uint8_t*>(tiles.rgb.data()), {4, c.image_size, c.image_size, 3},
+                                               torch::kUInt8).clone();
+    const torch::Tensor coeffs = torch::from_blob(const_cast<float*>(tiles.coeffs.data()), {4, c.road_coefficients}).clone();
+    torch::NoGradGuard no_grad;
+    const torch::Tensor x = model->normalize(rgb);
+    const torch::Tensor own = model->forward(x, coeffs), mixed = model->forward(x, coeffs, torch::tensor({0.f, 1.f, 0.f, 1.f}));
+    EXPECT_TRUE(torch::equal(model->forward(x, coeffs, torch::zeros({4})), own));
+    model->adopt_derived_head();  // what export --head derived writes
+    const torch::Tensor derived = model->forward(x, coeffs);
+    EXPECT_GT((derived - own).abs().max().item<float>(), 1e-3) << "the two heads start from different weights";
+    for (int64_t i = 0; i < 4; ++i) {
+        const torch::Tensor& want = i % 2 ? derived : own;
+        EXPECT_LT((mixed[i] - want[i]).abs().max().item<float>(), 1e-6) << "sample " << i;
+    }
+}
+
 TEST(TrainModel, RejectsWeightsOfAnotherConfig) {
     SioNet model(testing::tiny_config());
     EXPECT_THROW(load_engine_weights(*model, engine::model::random_weights(variant_configs()[1], 1)), Error);

@@ -2,6 +2,9 @@
 // as an uninterrupted one, and export writes engine weights that load and match the checkpoint.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
 #include <fstream>
 
 #include "engine/model/weights.h"
@@ -101,6 +104,45 @@ TEST_F(TrainLoop, LossDecreasesAndExportLoadsInTheEngine) {
     EXPECT_EQ(w.config, o.config);
     const auto tensors = named_tensors(*model);
     for (const auto& [name, t] : w.tensors) EXPECT_TRUE(torch::equal(to_torch(t), tensors.at(name))) << name;
+}
+
+TEST_F(TrainLoop, DerivedHeadLearnsFromTheDerivedSamplesOnlyAndIsKeptInTheCheckpoint) {
+    // Half the training samples marked derived: the head is trained by them; the model's own last layer too
+    // (by the others). All exact: the derived head never gets a gradient and keeps its initial values.
+    for (const bool mark : {true, false}) {
+        const std::string d = dir_.str() + (mark ? "/marked" : "/unmarked");
+        make_synthetic(d, "train", 12, 32, 1);
+        make_synthetic(d, "val", 4, 32, 2);
+        if (mark)
+            for (int k = 0; k < 12; k += 2) {
+                char id[32];
+                std::snprintf(id, sizeof id, "/train/syn%05d.json", k);
+                nlohmann::json j = nlohmann::json::parse(std::ifstream(d + id));
+                j["label_source"] = "derived";
+                std::ofstream(d + id) << j.dump();
+            }
+        TrainOptions o = tiny_run(d, run(mark ? "head-marked" : "head-unmarked"));
+        o.model.derived_head = true;
+        o.max_steps = 3;
+        train(o);
+        const std::string ckpt = o.out_dir + "/last.ckpt";
+        ASSERT_TRUE(checkpoint_derived_head(ckpt));
+        ModelOptions m;
+        m.derived_head = true;
+        SioNet trained(checkpoint_config(ckpt), m);
+        load_checkpoint_model(ckpt, *trained);
+        torch::manual_seed(o.seed);
+        SioNet initial(o.config, m);
+        const auto a = named_tensors(*trained), b = named_tensors(*initial);
+        EXPECT_EQ(torch::equal(a.at("derived_head.weight"), b.at("derived_head.weight")), !mark) << (mark ? "marked" : "unmarked");
+        EXPECT_FALSE(torch::equal(a.at("decoder.1.up.weight"), b.at("decoder.1.up.weight")));
+        // A model without the head cannot take this checkpoint (nor resume it).
+        SioNet headless(checkpoint_config(ckpt));
+        EXPECT_THROW(load_checkpoint_model(ckpt, *headless), Error);
+        o.model.derived_head = false;
+        o.max_steps = 4;
+        EXPECT_THROW(train(o), Error);
+    }
 }
 
 TEST_F(TrainLoop, RejectsACheckpointOfAnotherConfig) {
