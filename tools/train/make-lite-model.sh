@@ -18,7 +18,8 @@
 #   TOWN_EDGES (share of the towns' streets with painted white solid edge lines, the rest bare kerbs; default 1),
 #   DERIVED_HEAD (1: train a second output head for the aerial tiles' derived labels, `sio-train train
 #   --derived-head`; default 0), HEAD (the head OUT gets from such a model: exact, the default, or derived; the
-#   other one is written beside it as OUT's name with -exact / -derived), OUT (default models/sio-lite.safetensors).
+#   other one is written beside it as OUT's name with -exact / -derived; the session-8 experiment in docs/MODEL.md
+#   used DERIVED_HEAD=1 TOWN_EDGES=0.5), OUT (default models/sio-lite.safetensors).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
