@@ -77,9 +77,15 @@ SioNetConfig checkpoint_config(const std::string& path) {
     return engine::model::config_from_json(read_string(in, "config"), path);
 }
 
-bool checkpoint_derived_head(const std::string& path) {
+SioNet model_from_checkpoint(const std::string& path, ModelOptions options) {
     torch::serialize::InputArchive in = open(path);
-    return stored_derived_head(in);
+    options.derived_head = stored_derived_head(in);
+    SioNet model(engine::model::config_from_json(read_string(in, "config"), path), options);
+    torch::serialize::InputArchive model_archive;
+    in.read("model", model_archive);
+    model->load(model_archive);
+    model->eval();
+    return model;
 }
 
 TrainState load_checkpoint(const std::string& path, SioNetImpl& model, torch::optim::Optimizer& optimizer) {

@@ -28,8 +28,10 @@ SioNetConfig checkpoint_config(const std::string& path);
 // Restores model, optimizer and torch's RNG; the checkpoint's config must equal model.config().
 TrainState load_checkpoint(const std::string& path, SioNetImpl& model, torch::optim::Optimizer& optimizer);
 
-// Whether the checkpoint's model has a derived_head (ModelOptions::derived_head; absent in older checkpoints: no).
-bool checkpoint_derived_head(const std::string& path);
+// The model a checkpoint holds, built and loaded from one read of the file: its config and whether it has a
+// derived_head (ModelOptions::derived_head; absent in older checkpoints: no) come from the checkpoint, the other
+// options from `options`. In eval() mode.
+SioNet model_from_checkpoint(const std::string& path, ModelOptions options = {});
 
 // Model tensors only (export): builds nothing, checks the config.
 void load_checkpoint_model(const std::string& path, SioNetImpl& model);

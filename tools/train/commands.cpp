@@ -65,12 +65,7 @@ void add_loss_options(CLI::App& sub, LossOptions& l, std::string& recon) {
 SioNet load_model(const std::string& weights, const std::string& checkpoint, const ModelOptions& m) {
     if (weights.empty() == checkpoint.empty()) throw Error("give exactly one of --weights and --checkpoint");
     if (!weights.empty()) return model_from_weights(engine::model::load_weights(weights), m);
-    ModelOptions with_head = m;
-    with_head.derived_head = checkpoint_derived_head(checkpoint);
-    SioNet model(checkpoint_config(checkpoint), with_head);
-    load_checkpoint_model(checkpoint, *model);
-    model->eval();
-    return model;
+    return model_from_checkpoint(checkpoint, m);
 }
 
 }  // namespace
@@ -132,12 +127,9 @@ void add_export_command(CLI::App& app, Commands& out) {
     sub->add_option("--head", *head, "Output head of a --derived-head model: exact (the decoder's own) or derived")
         ->check(CLI::IsMember({"exact", "derived"}));
     out.emplace_back(sub, [=] {
-        ModelOptions m;
-        m.derived_head = checkpoint_derived_head(*checkpoint);
-        if (*head == "derived" && !m.derived_head)
+        SioNet model = model_from_checkpoint(*checkpoint);
+        if (*head == "derived" && !model->options().derived_head)
             throw Error(*checkpoint + ": --head derived, but the checkpoint has no derived_head (train --derived-head)");
-        SioNet model(checkpoint_config(*checkpoint), m);
-        load_checkpoint_model(*checkpoint, *model);
         if (*head == "derived") model->adopt_derived_head();
         engine::model::save_weights(*path, to_engine_weights(*model));
         std::printf("wrote %s (config \"%s\", head %s)\n", path->c_str(), model->config().name.c_str(), head->c_str());

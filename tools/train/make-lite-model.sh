@@ -88,10 +88,8 @@ if [[ $derived_head == 1 ]]; then
     other=$([[ $head == exact ]] && echo derived || echo exact)
     "$train" export --checkpoint "$work/run/best.ckpt" --out "${out%.safetensors}-$other.safetensors.tmp" --head "$other"
     mv "${out%.safetensors}-$other.safetensors.tmp" "${out%.safetensors}-$other.safetensors"
-    "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp" --head "$head"
-else
-    "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp"
 fi
+"$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp" --head "$head"
 mv "$out.tmp" "$out"
 "$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-selection.json"
 "$train" eval --weights "$out" --data "$work/austin-val" --split val > "$work/eval-austin.json"

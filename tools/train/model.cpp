@@ -341,10 +341,10 @@ torch::Tensor SioNetImpl::forward(const torch::Tensor& images, const torch::Tens
     for (int64_t j = 0; j < blocks; ++j) {
         const torch::Tensor in = torch::cat({y, skips[static_cast<size_t>(blocks - 1 - j)]}, 1);
         const bool last = j + 1 == blocks;
-        if (last && derived_head_ && derived.defined() && derived.gt(0.5).any().item<bool>()) {
+        const torch::Tensor pick = last && derived_head_ && derived.defined() ? derived.gt(0.5).view({-1, 1, 1, 1}) : torch::Tensor();
+        if (pick.defined() && pick.any().item<bool>()) {
             // Both heads over the whole batch, then each sample's own: one more last-layer convolution per batch
             // (~9 % of a lite forward's FLOPs); splitting the batch by head was not tried.
-            const torch::Tensor pick = derived.to(torch::kFloat).gt(0.5).view({-1, 1, 1, 1});
             const torch::Tensor own = up_block(in, UpBlock(decoder_->ptr<UpBlockImpl>(static_cast<size_t>(j))), true);
             return channels_last(torch::where(pick, up_conv(in, derived_head_), own));
         }

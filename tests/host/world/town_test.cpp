@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "host/hdmap/io.h"
 #include "host/imagery/geotiff.h"
@@ -16,6 +18,21 @@ namespace {
 
 using namespace host::world;
 using host::hdmap::BoundaryType;
+
+// The boundaries whose type differs between two towns of one seed, as (before, after); the towns must have the
+// same network, lanes and boundary geometry (the marking options change types only).
+std::vector<std::pair<BoundaryType, BoundaryType>> retyped(const Town& plain, const Town& varied) {
+    EXPECT_EQ(plain.map.lanes.size(), varied.map.lanes.size());
+    EXPECT_EQ(plain.map.boundaries.size(), varied.map.boundaries.size());
+    std::vector<std::pair<BoundaryType, BoundaryType>> out;
+    if (plain.map.boundaries.size() != varied.map.boundaries.size()) return out;
+    for (std::size_t i = 0; i < plain.map.boundaries.size(); ++i) {
+        const auto &a = plain.map.boundaries[i], &b = varied.map.boundaries[i];
+        EXPECT_EQ(a.points_local, b.points_local);
+        if (a.type != b.type) out.push_back({a.type, b.type});
+    }
+    return out;
+}
 
 TEST(Town, CentreLineSharesGiveSingleYellowLinesOnTwoLaneStreets) {
     TownConfig cfg;
@@ -30,15 +47,7 @@ TEST(Town, CentreLineSharesGiveSingleYellowLinesOnTwoLaneStreets) {
     EXPECT_GT(types[BoundaryType::kYellowSolid], 0);
     EXPECT_GT(types[BoundaryType::kDoubleYellow], 0) << "the rest, and the wider streets";
     // Only the centre lines' types differ: the same network, lanes and boundary geometry.
-    ASSERT_EQ(plain.map.boundaries.size(), varied.map.boundaries.size());
-    ASSERT_EQ(plain.map.lanes.size(), varied.map.lanes.size());
-    for (std::size_t i = 0; i < plain.map.boundaries.size(); ++i) {
-        const auto &a = plain.map.boundaries[i], &b = varied.map.boundaries[i];
-        EXPECT_EQ(a.points_local, b.points_local);
-        if (a.type != b.type) {
-            EXPECT_EQ(a.type, BoundaryType::kDoubleYellow);
-        }
-    }
+    for (const auto& [from, to] : retyped(plain, varied)) EXPECT_EQ(from, BoundaryType::kDoubleYellow);
     cfg.broken_yellow_share = 0.9;  // 0.9 + 0.15 > 1
     EXPECT_THROW(generate_town(cfg), Error);
 }
@@ -51,19 +60,13 @@ TEST(Town, EdgeLineShareLeavesStreetsWithBareKerbs) {
     cfg.edge_line_share = 0.5;
     const Town half = generate_town(cfg);
     // Only outer edges change, from white solid to kerb; the network, lanes and geometry stay.
-    ASSERT_EQ(plain.map.boundaries.size(), half.map.boundaries.size());
-    ASSERT_EQ(plain.map.lanes.size(), half.map.lanes.size());
     int solid = 0, kerbs = 0;
-    for (std::size_t i = 0; i < plain.map.boundaries.size(); ++i) {
-        const auto &a = plain.map.boundaries[i], &b = half.map.boundaries[i];
-        EXPECT_EQ(a.points_local, b.points_local);
-        solid += a.type == BoundaryType::kWhiteSolid;
-        if (a.type != b.type) {
-            EXPECT_EQ(a.type, BoundaryType::kWhiteSolid);
-            EXPECT_EQ(b.type, BoundaryType::kCurb);
-            EXPECT_FALSE(b.lane_class().has_value()) << "a kerb is no lane marking: no label";
-            ++kerbs;
-        }
+    for (const auto& b : plain.map.boundaries) solid += b.type == BoundaryType::kWhiteSolid;
+    for (const auto& [from, to] : retyped(plain, half)) {
+        EXPECT_EQ(from, BoundaryType::kWhiteSolid);
+        EXPECT_EQ(to, BoundaryType::kCurb);
+        EXPECT_FALSE(host::hdmap::lane_class(to).has_value()) << "a kerb is no lane marking: no label";
+        ++kerbs;
     }
     EXPECT_GT(kerbs, solid / 5);
     EXPECT_LT(kerbs, solid * 4 / 5);

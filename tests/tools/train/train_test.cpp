@@ -126,11 +126,10 @@ TEST_F(TrainLoop, DerivedHeadLearnsFromTheDerivedSamplesOnlyAndIsKeptInTheCheckp
         o.max_steps = 3;
         train(o);
         const std::string ckpt = o.out_dir + "/last.ckpt";
-        ASSERT_TRUE(checkpoint_derived_head(ckpt));
+        SioNet trained = model_from_checkpoint(ckpt);
+        ASSERT_TRUE(trained->options().derived_head);
         ModelOptions m;
         m.derived_head = true;
-        SioNet trained(checkpoint_config(ckpt), m);
-        load_checkpoint_model(ckpt, *trained);
         torch::manual_seed(o.seed);
         SioNet initial(o.config, m);
         const auto a = named_tensors(*trained), b = named_tensors(*initial);
