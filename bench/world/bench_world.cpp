@@ -44,7 +44,9 @@ std::unique_ptr<World> make_world(host::hdmap::Map map, std::vector<Polygon> ext
     return w;
 }
 
-void run(benchmark::State& state, const World& w, bool vary) {
+// gap_close: SceneConfig::surface_gap_close_m of the render (0: off), set on the scene so that one scene serves both.
+void run(benchmark::State& state, World& w, bool vary, double gap_close_m) {
+    w.scene->surface_gap_close_m = gap_close_m;
     cv::setNumThreads(1);  // one core: OpenCV's own pool stays out of the measurement
     cv::Mat rgb;
     std::size_t k = 0;
@@ -68,9 +70,9 @@ void BM_LabelledTile_Town(benchmark::State& state) {
         Town t = generate_town(cfg);
         return make_world(std::move(t.map), std::move(t.extra_surface));
     }();
-    run(state, *w, state.range(0) != 0);
+    run(state, *w, state.range(0) != 0, static_cast<double>(state.range(1)));
 }
-BENCHMARK(BM_LabelledTile_Town)->Arg(0)->Arg(1)->ArgName("variation")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LabelledTile_Town)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"variation", "gap_close_m"})->Unit(benchmark::kMillisecond);
 
 void BM_LabelledTile_Karlsruhe(benchmark::State& state) {
     const std::string path = std::string(SIO_SHARED_DIR) + "/data/hdmaps/lanelet2-karlsruhe/mapping_example.osm";
@@ -79,9 +81,9 @@ void BM_LabelledTile_Karlsruhe(benchmark::State& state) {
         return;
     }
     static const auto w = make_world(host::hdmap::read_lanelet2(path), {});
-    run(state, *w, state.range(0) != 0);
+    run(state, *w, state.range(0) != 0, static_cast<double>(state.range(1)));
 }
-BENCHMARK(BM_LabelledTile_Karlsruhe)->Arg(0)->Arg(1)->ArgName("variation")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LabelledTile_Karlsruhe)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"variation", "gap_close_m"})->Unit(benchmark::kMillisecond);
 
 void BM_BuildScene_Town(benchmark::State& state) {
     TownConfig cfg;

@@ -95,6 +95,7 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
     p.src = &src;
     SceneConfig sc;
     sc.seed = hash_seed(cfg.seed, {401, index});
+    sc.surface_gap_close_m = cfg.surface_gap_close_m;
     if (!src.is_aerial()) {
         p.scene = std::make_unique<Scene>(build_scene(src.map, sc, src.extra_surface));
         p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);

@@ -64,6 +64,8 @@ struct DatasetConfig {
     // pixels (Chebyshev): derivation error (an outer edge is put 1.75 m beside the centre line) and the
     // trainer's label dilation.
     int ignore_dilate_px = 2;
+    // Rendered sources: SceneConfig::surface_gap_close_m.
+    double surface_gap_close_m = SceneConfig{}.surface_gap_close_m;
 };
 
 struct DatasetReport {

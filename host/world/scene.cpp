@@ -307,6 +307,7 @@ Scene build_scene(const hdmap::Map& map, const SceneConfig& cfg, const std::vect
     Scene scene;
     Rng style_rng(hash_seed(cfg.seed, {1}));
     scene.style = make_style(style_rng);
+    scene.surface_gap_close_m = cfg.surface_gap_close_m;
     scene.road_polygons = lane_polygons(map);
     for (const Polygon& p : extra_surface)
         if (p.size() >= 3) scene.road_polygons.push_back(p);

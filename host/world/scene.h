@@ -19,6 +19,13 @@ struct SceneConfig {
     // Road surface: each lane's polygon between its left and right boundaries, plus this buffer around every
     // painted boundary and curb (so paint always lies on asphalt, also for maps without lanes).
     double boundary_buffer_m = 0.6;
+    // Gaps in the surface narrower than this (m) are asphalt too: the renderer closes the road coverage with a
+    // disc of this diameter. Maps whose neighbouring lanes have boundaries of their own (Argoverse 2: a bike
+    // lane's right edge and the next lane's left edge are separate lines) leave slivers between the lane
+    // polygons, which were drawn as kerb and sidewalk - a bright unlabelled line inside the road (Austin: ~1 %
+    // of the road area, along most of its street). 0 turns the closing off (the renders the shipped model was
+    // trained on, docs/MODEL.md "Diagnosis (session 9)").
+    double surface_gap_close_m = 1.0;
     // Lane-line paint.
     double paint_width_min_m = 0.10, paint_width_max_m = 0.20;
     double dash_jitter = 0.12;        // relative variation of each road's dash and gap lengths
@@ -104,6 +111,7 @@ private:
 
 struct Scene {
     Style style;
+    double surface_gap_close_m = 0;  // SceneConfig's, for the renderer
     std::vector<Polygon> road_polygons;  // filled asphalt
     std::vector<PaintStroke> road_strokes;  // asphalt bands (width in PaintStroke::width_m) around boundaries
     std::vector<PaintStroke> lane_paint;    // lane lines: exactly the labelled boundaries (and their wear)

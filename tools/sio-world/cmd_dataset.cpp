@@ -19,6 +19,7 @@ struct DatasetArgs {
     double town_km = 1.5, val_share = 0.15, aerial_share = -1.0, shift_max_px = 3.0;
     std::vector<double> town_yellow{0.0, 0.0};  // broken, solid yellow centre-line shares (TownConfig)
     double town_edges = 1.0;                    // TownConfig::edge_line_share
+    double gap_close_m = host::world::SceneConfig{}.surface_gap_close_m;
     std::vector<std::string> maps, val, aerial;
     bool keep_outside = false;
     std::string aerial_edges = "solid";
@@ -71,6 +72,7 @@ void run(const DatasetArgs& a) {
     cfg.aerial_share = a.aerial_share;
     cfg.variation.shift_max_px = a.shift_max_px;
     cfg.keep_labels_outside_mask = a.keep_outside;
+    cfg.surface_gap_close_m = a.gap_close_m;
     const host::world::DatasetReport rep = host::world::write_dataset(sources, cfg, a.out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << a.out << ": " << rep.train << " train, " << rep.val << " val samples in " << secs << " s;";
@@ -99,6 +101,9 @@ void add_dataset(CLI::App& app) {
         ->check(CLI::IsMember({"broken", "solid", "yellow"}));
     c->add_option("--aerial-share", a->aerial_share, "share of the samples cut from --aerial tiles (default: by road length)");
     c->add_option("--shift-max-px", a->shift_max_px, "misregistration of rendered images against their labels: up to this many pixels");
+    c->add_option("--surface-gap-close-m", a->gap_close_m,
+                  "renders: gaps in the road surface narrower than this (m) are asphalt; 0: as the shipped model's renders")
+        ->check(CLI::NonNegativeNumber);
     c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");
     c->add_option("--towns", a->towns, "number of procedural towns");
     c->add_option("--town-length-km", a->town_km, "road length of each town (km)");

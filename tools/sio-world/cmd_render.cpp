@@ -16,6 +16,7 @@ namespace {
 struct RenderArgs {
     std::string map, out;
     double x = 0, y = 0, heading_deg = 0, gsd = 0.25;
+    double gap_close_m = host::world::SceneConfig{}.surface_gap_close_m;
     int size = 512;
     int lane = -1;
     long town = 0;
@@ -52,6 +53,7 @@ void run(const RenderArgs& a) {
     }
     host::world::SceneConfig cfg;
     cfg.seed = a.seed;
+    cfg.surface_gap_close_m = a.gap_close_m;
     const host::world::Scene scene = host::world::build_scene(map, cfg, extra);
     const host::world::AerialRenderer renderer(scene, a.seed);
     host::geo::TileGeometry tile;
@@ -98,6 +100,8 @@ void add_render(CLI::App& app) {
     c->add_option("--heading-deg", a->heading_deg, "tile heading (0 = north-up)");
     c->add_option("--size", a->size, "tile size (px)");
     c->add_option("--gsd", a->gsd, "ground sampling distance (m/px)");
+    c->add_option("--surface-gap-close-m", a->gap_close_m, "gaps in the road surface narrower than this (m) are asphalt (0: off)")
+        ->check(CLI::NonNegativeNumber);
     c->add_option("--seed", a->seed, "scene seed");
     c->add_option("--zoom", a->zoom, "enlarge the picture this many times (nearest neighbour, for viewing)");
     c->add_flag("--layers", a->layers, "add a third panel: lane paint (red), distractor paint (green), road (blue)");

@@ -19,7 +19,13 @@
 #   DERIVED_HEAD (1: train a second output head for the aerial tiles' derived labels, `sio-train train
 #   --derived-head`; default 0), HEAD (the head OUT gets from such a model: exact, the default, or derived; the
 #   other one is written beside it as OUT's name with -exact / -derived; the session-8 experiment in docs/MODEL.md
-#   used DERIVED_HEAD=1 TOWN_EDGES=0.5), OUT (default models/sio-lite.safetensors).
+#   used DERIVED_HEAD=1 TOWN_EDGES=0.5), HELDOUT_MAP (the real HD map held out whole for model selection and the
+#   headline figures: argoverse-ATX, the default, or another of the --maps names, e.g. argoverse-PIT, the session-9
+#   experiment; its renders go to WORK/austin-val for ATX, else WORK/<name>-val), OUT (default
+#   models/sio-lite.safetensors), SURFACE_GAP_CLOSE (the training renders: road-surface gaps narrower than this
+#   many metres are asphalt, `sio-world dataset --surface-gap-close-m`; default 0, the renders the shipped model
+#   was trained on; 1 is the renderer's default since session 9, docs/MODEL.md "Diagnosis (session 9)"; the
+#   held-out renders always use the renderer's default).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -43,6 +49,12 @@ esac
 unscored_args=()
 [[ -n $aerial_unscored ]] && unscored_args=(--aerial-unscored-classes "$aerial_unscored")
 out=${OUT:-models/sio-lite.safetensors}
+heldout_map=${HELDOUT_MAP:-argoverse-ATX}
+gap_close=${SURFACE_GAP_CLOSE:-0}
+maps=karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive
+[[ ,$maps, == *,$heldout_map,* ]] || { echo "make-lite-model: HELDOUT_MAP must be one of $maps (got '$heldout_map')" >&2; exit 2; }
+# The Austin folder keeps its historical name, so that the default run writes what docs/MODEL.md names.
+heldout=$([[ $heldout_map == argoverse-ATX ]] && echo austin || echo "$heldout_map")
 case $aerial_edges in
     solid | none | ignore) ;;
     *) echo "make-lite-model: AERIAL_EDGES must be solid, none or ignore (got '$aerial_edges')" >&2; exit 2 ;;
@@ -61,7 +73,8 @@ aerial_val=sat_1,sat_7,sat_13,sat_19
 if [[ ! -f $work/data/manifest.json ]]; then
     rm -rf "$work/data"
     "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
-        --maps karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive --towns 12 --town-yellow-shares "$town_yellow" --town-edge-line-share "$town_edges" --val argoverse-ATX \
+        --maps "$maps" --towns 12 --town-yellow-shares "$town_yellow" --town-edge-line-share "$town_edges" --val "$heldout_map" \
+        --surface-gap-close-m "$gap_close" \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
         --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
     mv "$work/data.tmp" "$work/data"
@@ -73,12 +86,13 @@ if [[ ! -f $work/aerial-val/manifest.json ]]; then
     mv "$work/aerial-val.tmp" "$work/aerial-val"
 fi
 
-# The headline validation: Austin renders again, labels only where the masked input shows the road.
-if [[ ! -f $work/austin-val/manifest.json ]]; then
-    rm -rf "$work/austin-val"
-    "$world" dataset --out "$work/austin-val.tmp" --data-dir "$data_dir" --tiles 1000 --seed 3 --shift-max-px 1 \
-        --maps argoverse-ATX --val argoverse-ATX
-    mv "$work/austin-val.tmp" "$work/austin-val"
+# The headline validation: the held-out map's renders again, labels only where the masked input shows the road,
+# rendered as the renderer does by default (gaps between lanes closed: no kerb line inside the road).
+if [[ ! -f $work/$heldout-val/manifest.json ]]; then
+    rm -rf "$work/$heldout-val"
+    "$world" dataset --out "$work/$heldout-val.tmp" --data-dir "$data_dir" --tiles 1000 --seed 3 --shift-max-px 1 \
+        --maps "$heldout_map" --val "$heldout_map"
+    mv "$work/$heldout-val.tmp" "$work/$heldout-val"
 fi
 
 "$train" train --data "$work/data" --out "$work/run" --preset lite --epochs "$epochs" --batch 16 \
@@ -92,6 +106,6 @@ fi
 "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp" --head "$head"
 mv "$out.tmp" "$out"
 "$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-selection.json"
-"$train" eval --weights "$out" --data "$work/austin-val" --split val > "$work/eval-austin.json"
+"$train" eval --weights "$out" --data "$work/$heldout-val" --split val > "$work/eval-$heldout.json"
 "$train" eval --weights "$out" --data "$work/aerial-val" --split val > "$work/eval-aerial.json"
-echo "make-lite-model: $out; validation: $work/eval-austin.json (Austin renders), $work/eval-aerial.json (real aerial), $work/eval-selection.json (the epoch-selection split)"
+echo "make-lite-model: $out; validation: $work/eval-$heldout.json ($heldout_map renders), $work/eval-aerial.json (real aerial), $work/eval-selection.json (the epoch-selection split)"

@@ -142,4 +142,49 @@ TEST(Render, MisregistrationShiftsTheImageNotTheLabel) {
     EXPECT_GT(cv::norm(a(cv::Rect(10, 10, 200, 200)), db, cv::NORM_L1) / da.total() / 3, 3.0);
 }
 
+// Two lanes side by side whose facing edges are separate, unpainted lines 0.8 m apart (as Argoverse 2 draws a
+// bike lane beside a vehicle lane): the gap is asphalt with the closing, and kerb with it off.
+TEST(Render, ClosesNarrowGapsBetweenLanesWithOwnBoundaries) {
+    host::hdmap::Map map;
+    auto line = [&](double y, host::hdmap::BoundaryType type) {
+        host::hdmap::Boundary b;
+        b.type = type;
+        for (int i = 0; i <= 40; ++i) b.points_local.emplace_back(-100.0 + 5.0 * i, y);
+        map.boundaries.push_back(b);
+        return static_cast<int>(map.boundaries.size()) - 1;
+    };
+    using host::hdmap::BoundaryType;
+    host::hdmap::Lane a, b;  // a: y in [-3.7, -0.4], b: y in [0.4, 3.7]; left is +y
+    a.right = {line(-3.7, BoundaryType::kCurb)};
+    a.left = {line(-0.4, BoundaryType::kNone)};
+    b.right = {line(0.4, BoundaryType::kNone)};
+    b.left = {line(3.7, BoundaryType::kCurb)};
+    map.lanes = {a, b};
+    TileGeometry t;  // north-up: tile row 128 is y = 0, the middle of the gap
+    t.centre_local = {0.0, 0.0};
+    SceneConfig cfg;
+    cfg.vehicles_per_km_lane = cfg.trees_per_km_road = cfg.buildings_per_km_road = cfg.overpass_prob = 0;
+    cfg.patches_per_km_lane = cfg.cracks_per_km_lane = 0;
+    cfg.stop_line_prob = cfg.crosswalk_prob = cfg.arrow_prob = cfg.text_prob = 0;
+    auto gap_row = [&](double close_m, cv::Mat* grey_out) {
+        cfg.surface_gap_close_m = close_m;
+        const Scene scene = build_scene(map, cfg);
+        const AerialRenderer r(scene, 1);
+        cv::Mat rgb;
+        RenderLayers layers;
+        r.render(t, {}, rgb, &layers);
+        cv::cvtColor(rgb, *grey_out, cv::COLOR_RGB2GRAY);
+        return layers.road;
+    };
+    cv::Mat grey_open, grey_closed;
+    const cv::Mat open = gap_row(0.0, &grey_open), closed = gap_row(1.0, &grey_closed);
+    const cv::Rect gap(28, 127, 200, 2), lane(28, 116, 200, 2);  // the gap's middle rows (127-128); rows of lane b
+    EXPECT_EQ(cv::countNonZero(open(gap) > 127), 0) << "without the closing the gap is not road";
+    EXPECT_EQ(cv::countNonZero(closed(gap) > 127), gap.area()) << "with it the gap is asphalt";
+    EXPECT_EQ(cv::countNonZero(closed(lane) == 255), lane.area());
+    // Drawn: kerb and sidewalk (bright) in the open gap, asphalt like the lane beside it when closed.
+    EXPECT_GT(cv::mean(grey_open(gap))[0], cv::mean(grey_open(lane))[0] + 20.0);
+    EXPECT_LT(std::abs(cv::mean(grey_closed(gap))[0] - cv::mean(grey_closed(lane))[0]), 10.0);
+}
+
 }  // namespace
