@@ -103,6 +103,9 @@ void add_train_command(CLI::App& app, Commands& out) {
     sub->add_option("--blur-prob", o->augment_options.blur_prob, "Probability of a Gaussian blur");
     sub->add_flag("--no-augment", *no_augment, "Train without augmentation");
     sub->add_flag("--no-resume", *no_resume, "Start afresh even when <out>/last.ckpt exists");
+    sub->add_option("--init-weights", o->init_weights,
+                    "Engine .safetensors to start a fresh run from (fine-tuning; same config); a resumed run ignores it")
+        ->check(CLI::ExistingFile);
     sub->add_flag("--derived-head", o->model.derived_head,
                   "A second output head for samples whose labels are derived (label_source), trainer-only; export picks one");
     out.emplace_back(sub, [=] {

@@ -15,6 +15,7 @@
 #include "tools/train/checkpoint.h"
 #include "tools/train/loader.h"
 #include "tools/train/metrics.h"
+#include "tools/train/weights_io.h"
 
 namespace sio_train {
 namespace fs = std::filesystem;
@@ -143,7 +144,8 @@ std::string options_to_json(const TrainOptions& o) {
                           {"semantic_weight", o.loss.semantic_weight}, {"dice_weight", o.loss.dice_weight}, {"connectivity", o.loss.connectivity}, {"label_dilate_px", o.loss.label_dilate_px},
                           {"augment", o.augment}, {"epochs", o.epochs}, {"batch_size", o.batch_size},
                           {"lr", o.lr}, {"min_lr_ratio", o.min_lr_ratio}, {"warmup_steps", o.warmup_steps},
-                          {"weight_decay", o.weight_decay}, {"grad_clip", o.grad_clip}, {"seed", o.seed}}
+                          {"weight_decay", o.weight_decay}, {"grad_clip", o.grad_clip}, {"seed", o.seed},
+                          {"init_weights", o.init_weights}}
         .dump();
 }
 
@@ -175,6 +177,9 @@ TrainResult train(const TrainOptions& o) {
         state = load_checkpoint(last, *model, optimizer);
         std::printf("resumed %s: epoch %lld, batch %lld, step %lld\n", last.c_str(), static_cast<long long>(state.epoch + 1),
                     static_cast<long long>(state.batch), static_cast<long long>(state.step));
+    } else if (!o.init_weights.empty()) {
+        load_engine_weights(*model, engine::model::load_weights(o.init_weights));
+        std::printf("initialised from %s\n", o.init_weights.c_str());
     }
     const int64_t steps_per_epoch = train_data.size() / o.batch_size;
     const int64_t total_steps = steps_per_epoch * o.epochs;

@@ -37,6 +37,9 @@ struct TrainOptions {
     int64_t tolerance_px = 2;        // tolerant IoU band
     int64_t log_every = 20;          // progress line every this many steps
     bool resume = true;              // continue from <out_dir>/last.ckpt when it exists
+    // Engine .safetensors weights a fresh run starts from instead of a random initialisation (fine-tuning: a new
+    // optimizer and schedule); their config must be the run's. A resumed run keeps its checkpoint's weights.
+    std::string init_weights;
 };
 
 enum class TrainOutcome { finished, budget_spent, step_limit, interrupted };

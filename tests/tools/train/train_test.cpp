@@ -144,6 +144,45 @@ TEST_F(TrainLoop, DerivedHeadLearnsFromTheDerivedSamplesOnlyAndIsKeptInTheCheckp
     }
 }
 
+// A fresh run with init_weights starts from those weights: with lr 0 one step leaves every parameter as it was
+// given (batch norm's running statistics do move), while the same run without them starts elsewhere; weights of
+// another config are refused.
+TEST_F(TrainLoop, InitWeightsStartAFreshRunFromEngineWeights) {
+    TrainOptions a = tiny_run(data(), run("source"));
+    a.max_steps = 3;
+    train(a);
+    SioNet trained(checkpoint_config(run("source") + "/last.ckpt"));
+    load_checkpoint_model(run("source") + "/last.ckpt", *trained);
+    const std::string weights = run("source") + "/model.safetensors";
+    engine::model::save_weights(weights, to_engine_weights(*trained));
+
+    auto params_after_one_step = [&](const std::string& name, const std::string& init) {
+        TrainOptions o = tiny_run(data(), run(name));
+        o.seed = 9;  // another random initialisation than the source run's
+        o.lr = 0.0;
+        o.max_steps = 1;
+        o.init_weights = init;
+        train(o);
+        SioNet m(checkpoint_config(run(name) + "/last.ckpt"));
+        load_checkpoint_model(run(name) + "/last.ckpt", *m);
+        std::map<std::string, torch::Tensor> p;
+        for (const auto& item : m->named_parameters()) p[item.key()] = item.value().detach().clone();
+        return p;
+    };
+    const auto init = params_after_one_step("init", weights), fresh = params_after_one_step("fresh", "");
+    int differ = 0;
+    for (const auto& item : trained->named_parameters()) {
+        EXPECT_TRUE(torch::equal(init.at(item.key()), item.value())) << item.key();
+        differ += !torch::allclose(fresh.at(item.key()), item.value());
+    }
+    EXPECT_GT(differ, 10) << "without init_weights the run starts from its own random initialisation";
+
+    TrainOptions other = tiny_run(data(), run("other"));
+    other.config.mlp_hidden = 32;
+    other.init_weights = weights;
+    EXPECT_THROW(train(other), Error);
+}
+
 TEST_F(TrainLoop, RejectsACheckpointOfAnotherConfig) {
     TrainOptions o = tiny_run(data(), run("mismatch"));
     o.max_steps = 1;
