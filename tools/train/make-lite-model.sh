@@ -5,7 +5,8 @@
 #      the labels of the training set keep lanes outside the road mask (as the shipped model was trained);
 #      the two validation sets drop them (what the masked input cannot show is not scored);
 #   2. training (sio-train train; resumes from $RUN/last.ckpt when run again after an interruption);
-#   3. export of the best epoch to the engine's safetensors format, and the validation figures as JSON.
+#   3. export of the best epoch to the engine's safetensors format (with FINETUNE=1 to WORK/base.safetensors, then a
+#      fine-tune of one epoch on fresh tiles of the corrected renderer), and the validation figures as JSON.
 # Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
 # Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 95),
 #   EPOCHS (default 3), AERIAL_EDGES (the aerial labels' outer lane edges: solid, the default; none, left out of
@@ -25,7 +26,9 @@
 #   models/sio-lite.safetensors), SURFACE_GAP_CLOSE (the training renders: road-surface gaps narrower than this
 #   many metres are asphalt, `sio-world dataset --surface-gap-close-m`; default 0, the renders the shipped model
 #   was trained on; 1 is the renderer's default since session 9, docs/MODEL.md "Diagnosis (session 9)"; the
-#   held-out renders always use the renderer's default).
+#   held-out renders always use the renderer's default), FINETUNE (1: after the base training, one epoch from the
+#   base model on 12 000 fresh tiles with the corrected renderer, `sio-train train --init-weights`, WORK/finetune,
+#   the session-9 experiment in docs/MODEL.md, not shipped; default 0: the base model is OUT).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -51,6 +54,8 @@ unscored_args=()
 out=${OUT:-models/sio-lite.safetensors}
 heldout_map=${HELDOUT_MAP:-argoverse-ATX}
 gap_close=${SURFACE_GAP_CLOSE:-0}
+finetune=${FINETUNE:-0}
+[[ $finetune == 1 && $derived_head == 1 ]] && { echo "make-lite-model: FINETUNE=1 needs DERIVED_HEAD=0 (set FINETUNE=0)" >&2; exit 2; }
 maps=karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive
 [[ ,$maps, == *,$heldout_map,* ]] || { echo "make-lite-model: HELDOUT_MAP must be one of $maps (got '$heldout_map')" >&2; exit 2; }
 # The Austin folder keeps its historical name, so that the default run writes what docs/MODEL.md names.
@@ -103,7 +108,28 @@ if [[ $derived_head == 1 ]]; then
     "$train" export --checkpoint "$work/run/best.ckpt" --out "${out%.safetensors}-$other.safetensors.tmp" --head "$other"
     mv "${out%.safetensors}-$other.safetensors.tmp" "${out%.safetensors}-$other.safetensors"
 fi
-"$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp" --head "$head"
+if [[ $finetune == 1 ]]; then
+    # Stage 2 (the session-9 experiment): one epoch from the base model on fresh tiles of the corrected renderer
+    # (gaps between lane polygons closed), at a fifth of the base's peak rate; an interrupted run resumes.
+    base=$work/base.safetensors
+    "$train" export --checkpoint "$work/run/best.ckpt" --out "$base.tmp" --head exact
+    mv "$base.tmp" "$base"
+    if [[ ! -f $work/finetune-data/manifest.json ]]; then
+        rm -rf "$work/finetune-data"
+        "$world" dataset --out "$work/finetune-data.tmp" --data-dir "$data_dir" --tiles 12000 --val-share 0.033 --seed 11 \
+            --maps "$maps" --towns 12 --town-yellow-shares "$town_yellow" --town-edge-line-share "$town_edges" \
+            --val "$heldout_map" --surface-gap-close-m 1 \
+            --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask --aerial-outer-edges "$aerial_edges" \
+            "${unscored_args[@]}"
+        mv "$work/finetune-data.tmp" "$work/finetune-data"
+    fi
+    "$train" train --data "$work/finetune-data" --out "$work/finetune" --preset lite --epochs 1 --batch 16 \
+        --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --dice-weight "$dice" --seed 1 --lr 4e-4 --warmup 50 \
+        --init-weights "$base" --max-minutes 40
+    "$train" export --checkpoint "$work/finetune/last.ckpt" --out "$out.tmp" --head exact
+else
+    "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp" --head "$head"
+fi
 mv "$out.tmp" "$out"
 "$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-selection.json"
 "$train" eval --weights "$out" --data "$work/$heldout-val" --split val > "$work/eval-$heldout.json"
