@@ -209,6 +209,8 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
             manifest["unscored_classes"][src.name] = names;
         }
     manifest["seed"] = cfg.seed;
+    // Recorded only when on, so that a dataset of the renders before the closing existed (0) keeps its bytes.
+    if (cfg.surface_gap_close_m > 0) manifest["surface_gap_close_m"] = cfg.surface_gap_close_m;
     manifest["tile_px"] = cfg.tile_px;
     manifest["gsd_m_per_px"] = cfg.gsd_m_per_px;
     for (const std::string split : {"train", "val"}) {

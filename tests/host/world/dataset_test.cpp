@@ -74,7 +74,8 @@ TEST(Dataset, WritesSamplesInTheTrainerFormatWithHeldOutMaps) {
             EXPECT_LT(std::abs(j.at("coeffs")[0].get<double>()), 0.2);
         }
     EXPECT_GE(labelled, 10);
-    EXPECT_TRUE(std::filesystem::exists(dir + "/manifest.json"));
+    // The renderer's gap closing (on by default) is recorded in the manifest.
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir + "/manifest.json")).at("surface_gap_close_m").get<double>(), 1.0);
     std::filesystem::remove_all(dir);
     // Every source held out: a validation-only dataset (e.g. the held-out aerial tiles).
     cfg.tiles = 2;
