@@ -145,9 +145,10 @@ void surface_layers(const Scene& sc, const TileCtx& c, cv::Mat& road, cv::Mat& w
     for_items(sc.road_index, c, [&](std::size_t i) { detail::fill(canvas, c.pts(sc.road_polygons[i], c.pad), cv::Scalar(255)); });
     for_items(sc.stroke_index, c, [&](std::size_t i) { draw_stroke(canvas, c, sc.road_strokes[i], 255, c.pad); });
     // Slivers between lane polygons that do not share their boundaries (SceneConfig::surface_gap_close_m): a
-    // closing with a disc of that diameter, odd in pixels. The canvas is padded, so the tile's edge is not one.
+    // closing with a disc of that diameter, odd in pixels (0, or under 3 px: none). The canvas is padded, so the
+    // tile's edge is not one.
     const int close_px = static_cast<int>(std::lround(c.m_to_px(sc.surface_gap_close_m))) | 1;
-    if (sc.surface_gap_close_m > 0 && close_px >= 3)
+    if (close_px >= 3)
         cv::morphologyEx(canvas, canvas, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {close_px, close_px}));
     // Distance from the road (px) on the canvas: sidewalks and kerbs are bands around the whole surface.
     cv::Mat off;

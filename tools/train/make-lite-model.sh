@@ -75,15 +75,19 @@ mkdir -p "$work"
 # Whole maps and whole aerial tiles are held out: Austin (renders) and one aerial tile per city.
 aerial_train=sat_2,sat_3,sat_4,sat_8,sat_9,sat_10,sat_14,sat_15,sat_16,sat_20,sat_21,sat_23,sat_24,sat_26,sat_27,sat_29,sat_30,sat_32,sat_33,sat_34
 aerial_val=sat_1,sat_7,sat_13,sat_19
-if [[ ! -f $work/data/manifest.json ]]; then
-    rm -rf "$work/data"
-    "$world" dataset --out "$work/data.tmp" --data-dir "$data_dir" --tiles 31000 --val-share 0.033 --seed 1 \
+# A training set (every source, the held-out map as its selection split) unless DIR already has one:
+# training_set DIR TILES SEED GAP_CLOSE_M. The base set and the fine-tune's differ only in these.
+training_set() {
+    [[ -f $1/manifest.json ]] && return
+    rm -rf "$1"
+    "$world" dataset --out "$1.tmp" --data-dir "$data_dir" --tiles "$2" --val-share 0.033 --seed "$3" \
         --maps "$maps" --towns 12 --town-yellow-shares "$town_yellow" --town-edge-line-share "$town_edges" --val "$heldout_map" \
-        --surface-gap-close-m "$gap_close" \
+        --surface-gap-close-m "$4" \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
         --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
-    mv "$work/data.tmp" "$work/data"
-fi
+    mv "$1.tmp" "$1"
+}
+training_set "$work/data" 31000 1 "$gap_close"
 if [[ ! -f $work/aerial-val/manifest.json ]]; then
     rm -rf "$work/aerial-val"
     "$world" dataset --out "$work/aerial-val.tmp" --data-dir "$data_dir" --tiles 800 --seed 2 \
@@ -100,8 +104,9 @@ if [[ ! -f $work/$heldout-val/manifest.json ]]; then
     mv "$work/$heldout-val.tmp" "$work/$heldout-val"
 fi
 
-"$train" train --data "$work/data" --out "$work/run" --preset lite --epochs "$epochs" --batch 16 \
-    --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --dice-weight "$dice" --seed 1 --max-minutes "$minutes" \
+# The recipe's network, batch and loss, for the base training and the fine-tune alike.
+recipe=(--preset lite --batch 16 --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --dice-weight "$dice" --seed 1)
+"$train" train --data "$work/data" --out "$work/run" "${recipe[@]}" --epochs "$epochs" --max-minutes "$minutes" \
     "${head_args[@]}"
 if [[ $derived_head == 1 ]]; then
     other=$([[ $head == exact ]] && echo derived || echo exact)
@@ -114,17 +119,8 @@ if [[ $finetune == 1 ]]; then
     base=$work/base.safetensors
     "$train" export --checkpoint "$work/run/best.ckpt" --out "$base.tmp" --head exact
     mv "$base.tmp" "$base"
-    if [[ ! -f $work/finetune-data/manifest.json ]]; then
-        rm -rf "$work/finetune-data"
-        "$world" dataset --out "$work/finetune-data.tmp" --data-dir "$data_dir" --tiles 12000 --val-share 0.033 --seed 11 \
-            --maps "$maps" --towns 12 --town-yellow-shares "$town_yellow" --town-edge-line-share "$town_edges" \
-            --val "$heldout_map" --surface-gap-close-m 1 \
-            --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask --aerial-outer-edges "$aerial_edges" \
-            "${unscored_args[@]}"
-        mv "$work/finetune-data.tmp" "$work/finetune-data"
-    fi
-    "$train" train --data "$work/finetune-data" --out "$work/finetune" --preset lite --epochs 1 --batch 16 \
-        --recon bce --pos-weight 3 --label-dilate 1 --semantic-weight 0 --dice-weight "$dice" --seed 1 --lr 4e-4 --warmup 50 \
+    training_set "$work/finetune-data" 12000 11 1
+    "$train" train --data "$work/finetune-data" --out "$work/finetune" "${recipe[@]}" --epochs 1 --lr 4e-4 --warmup 50 \
         --init-weights "$base" --max-minutes 40
     "$train" export --checkpoint "$work/finetune/last.ckpt" --out "$out.tmp" --head exact
 else
