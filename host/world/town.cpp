@@ -100,6 +100,10 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             Rng el(hash_seed(cfg.seed, {212, l.edges.size()}));  // its own stream, as the centre lines'
             if (!el.chance(cfg.edge_line_share)) e.edge_line = hdmap::BoundaryType::kCurb;
         }
+        if (!e.oneway && e.lanes_forward == 1 && e.lanes_backward == 1) {
+            Rng um(hash_seed(cfg.seed, {213, l.edges.size()}));  // its own stream, as the edge lines'
+            if (um.chance(cfg.unmarked_share)) e.centre_line = hdmap::BoundaryType::kNone, e.edge_line = hdmap::BoundaryType::kCurb;
+        }
         l.edges.push_back(e);
     };
     for (int j = 0; j < ny; ++j)
@@ -171,6 +175,7 @@ Town generate_town(const TownConfig& cfg) {
     if (!(cfg.broken_yellow_share >= 0 && cfg.solid_yellow_share >= 0 && cfg.broken_yellow_share + cfg.solid_yellow_share <= 1))
         throw Error("town: centre-line shares must be >= 0 and sum to at most 1");
     if (!(cfg.edge_line_share >= 0 && cfg.edge_line_share <= 1)) throw Error("town: edge_line_share must be in [0, 1]");
+    if (!(cfg.unmarked_share >= 0 && cfg.unmarked_share <= 1)) throw Error("town: unmarked_share must be in [0, 1]");
     if (!(cfg.block_min_m >= 40 && cfg.block_max_m >= cfg.block_min_m))
         throw Error("town: block lengths must satisfy 40 <= block_min_m <= block_max_m");
     if (!(cfg.lane_width_min_m >= 2.5 && cfg.lane_width_max_m >= cfg.lane_width_min_m && cfg.lane_width_max_m <= 5))

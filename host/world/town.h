@@ -34,6 +34,10 @@ struct TownConfig {
     // (BoundaryType::kCurb: asphalt to the edge, no paint, no label), as many US urban streets do. Default 1:
     // the towns the shipped model was trained on.
     double edge_line_share = 1.0;
+    // Share of the two-way streets with one lane each way that carry no paint at all (no centre line, bare
+    // kerbs): residential streets of many US towns, and of the real maps (Argoverse 2 marks them NONE). Default
+    // 0: the towns the shipped model was trained on. Drawn after edge_line_share, from a stream of its own.
+    double unmarked_share = 0.0;
 };
 
 struct Town {

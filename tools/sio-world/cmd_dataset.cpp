@@ -19,6 +19,8 @@ struct DatasetArgs {
     double town_km = 1.5, val_share = 0.15, aerial_share = -1.0, shift_max_px = 3.0;
     std::vector<double> town_yellow{0.0, 0.0};  // broken, solid yellow centre-line shares (TownConfig)
     double town_edges = 1.0;                    // TownConfig::edge_line_share
+    double town_unmarked = 0.0;                 // TownConfig::unmarked_share
+    std::vector<double> town_lane_widths{host::world::TownConfig{}.lane_width_min_m, host::world::TownConfig{}.lane_width_max_m};
     double gap_close_m = host::world::SceneConfig{}.surface_gap_close_m;
     std::vector<std::string> maps, val, aerial;
     bool keep_outside = false;
@@ -45,6 +47,8 @@ void run(const DatasetArgs& a) {
         tc.target_road_length_m = a.town_km * 1000;
         tc.broken_yellow_share = a.town_yellow[0], tc.solid_yellow_share = a.town_yellow[1];
         tc.edge_line_share = a.town_edges;
+        tc.unmarked_share = a.town_unmarked;
+        tc.lane_width_min_m = a.town_lane_widths[0], tc.lane_width_max_m = a.town_lane_widths[1];
         host::world::Town town = host::world::generate_town(tc);
         host::world::DatasetSource s;
         s.name = "town-" + std::to_string(k);
@@ -115,6 +119,13 @@ void add_dataset(CLI::App& app) {
     c->add_option("--town-edge-line-share", a->town_edges,
                   "share of the towns' streets with painted white solid edge lines (the rest: bare kerbs; default 1)")
         ->check(CLI::Range(0.0, 1.0));
+    c->add_option("--town-unmarked-share", a->town_unmarked,
+                  "share of the towns' two-way 1+1 streets with no paint at all (no centre line, bare kerbs; default 0)")
+        ->check(CLI::Range(0.0, 1.0));
+    c->add_option("--town-lane-widths", a->town_lane_widths,
+                  "MIN,MAX: the towns' lane widths in metres, drawn per street (default 3,3.6; 2.5 <= MIN <= MAX <= 5)")
+        ->delimiter(',')
+        ->expected(2);
     c->add_option("--val", a->val, "sources held out for validation (default: the last town, else argoverse-ATX)")->delimiter(',');
     c->add_option("--val-share", a->val_share, "share of the samples drawn from the validation sources");
     c->add_option("--data-dir", a->data_dir, "the shared data folder (with hdmaps/, aerial-lanes/)");

@@ -74,6 +74,63 @@ TEST(Town, EdgeLineShareLeavesStreetsWithBareKerbs) {
     EXPECT_THROW(generate_town(cfg), Error);
 }
 
+TEST(Town, UnmarkedShareLeavesTwoLaneStreetsWithoutPaint) {
+    TownConfig cfg;
+    cfg.seed = 3;
+    cfg.target_road_length_m = 3000;
+    const Town plain = generate_town(cfg);
+    cfg.unmarked_share = 0.6;
+    const Town bare = generate_town(cfg);
+    // Only types change: a double yellow centre line becomes no line, white solid edges become kerbs; neither
+    // is a lane marking, so those streets have no label at all.
+    int centres = 0, edges = 0;
+    for (const auto& [from, to] : retyped(plain, bare)) {
+        if (from == BoundaryType::kDoubleYellow) {
+            EXPECT_EQ(to, BoundaryType::kNone);
+            ++centres;
+        } else {
+            EXPECT_EQ(from, BoundaryType::kWhiteSolid);
+            EXPECT_EQ(to, BoundaryType::kCurb);
+            ++edges;
+        }
+        EXPECT_FALSE(host::hdmap::lane_class(to).has_value());
+    }
+    EXPECT_GT(centres, 0);
+    EXPECT_EQ(edges, 2 * centres) << "both edges of each unmarked street";
+    int plain_double = 0;
+    for (const auto& b : plain.map.boundaries) plain_double += b.type == BoundaryType::kDoubleYellow;
+    EXPECT_LT(centres, plain_double) << "wider streets keep their paint";
+    cfg.unmarked_share = -0.1;
+    EXPECT_THROW(generate_town(cfg), Error);
+}
+
+TEST(Town, LaneWidthsFollowTheConfiguredRange) {
+    // Each lane's centre line lies half a lane width from its left boundary: measured at the middle point of
+    // every street lane, the widths stay within the range.
+    for (const auto [lo, hi] : {std::pair{2.6, 2.8}, std::pair{3.9, 4.2}}) {
+        TownConfig cfg;
+        cfg.seed = 5;
+        cfg.target_road_length_m = 2000;
+        cfg.lane_width_min_m = lo, cfg.lane_width_max_m = hi;
+        const Town town = generate_town(cfg);
+        int measured = 0;
+        for (const auto& lane : town.map.lanes) {
+            // Streets only ("road-<i>"): the roundabout's ring lanes have a fixed width of their own.
+            if (lane.road_id.rfind("road-", 0) != 0 || lane.is_intersection || lane.left.size() != 1 ||
+                lane.centerline_local.size() < 3)
+                continue;
+            const Eigen::Vector2d p = lane.centerline_local[lane.centerline_local.size() / 2];
+            double d = 1e9;
+            for (const Eigen::Vector2d& q : town.map.boundaries[static_cast<std::size_t>(lane.left[0])].points_local)
+                d = std::min(d, (q - p).norm());
+            EXPECT_GE(2 * d, lo - 0.1);
+            EXPECT_LE(2 * d, hi + 0.1);
+            ++measured;
+        }
+        EXPECT_GT(measured, 10);
+    }
+}
+
 TEST(Town, HasTheRequiredRoadFeatures) {
     TownConfig cfg;
     cfg.seed = 3;
