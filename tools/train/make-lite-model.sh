@@ -5,8 +5,9 @@
 #      the labels of the training set keep lanes outside the road mask (as the shipped model was trained);
 #      the two validation sets drop them (what the masked input cannot show is not scored);
 #   2. training (sio-train train; resumes from $RUN/last.ckpt when run again after an interruption);
-#   3. export of the best epoch to the engine's safetensors format (with FINETUNE=1 to WORK/base.safetensors, then a
-#      fine-tune of one epoch on fresh tiles of the corrected renderer), and the validation figures as JSON.
+#   3. export of the best epoch to WORK/base.safetensors (the model shipped until session 10), then stage 2: a
+#      fine-tune of one epoch from it on 12 000 fresh tiles of the corrected renderer with fewer, more varied towns
+#      (docs/MODEL.md "Experiment (session 10)"), exported to OUT, and the validation figures as JSON.
 # Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
 # Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 95),
 #   EPOCHS (default 3), AERIAL_EDGES (the aerial labels' outer lane edges: solid, the default; none, left out of
@@ -24,11 +25,15 @@
 #   headline figures: argoverse-ATX, the default, or another of the --maps names, e.g. argoverse-PIT, the session-9
 #   experiment; its renders go to WORK/austin-val for ATX, else WORK/<name>-val), OUT (default
 #   models/sio-lite.safetensors), SURFACE_GAP_CLOSE (the training renders: road-surface gaps narrower than this
-#   many metres are asphalt, `sio-world dataset --surface-gap-close-m`; default 0, the renders the shipped model
+#   many metres are asphalt, `sio-world dataset --surface-gap-close-m`; default 0, the renders the base model
 #   was trained on; 1 is the renderer's default since session 9, docs/MODEL.md "Diagnosis (session 9)"; the
-#   held-out renders always use the renderer's default), FINETUNE (1: after the base training, one epoch from the
-#   base model on 12 000 fresh tiles with the corrected renderer, `sio-train train --init-weights`, WORK/finetune,
-#   the session-9 experiment in docs/MODEL.md, not shipped; default 0: the base model is OUT).
+#   held-out renders always use the renderer's default), FINETUNE (1, the default: stage 2 above,
+#   `sio-train train --init-weights`, WORK/finetune; 0: the base model is OUT, which reproduces the model shipped
+#   until session 10), FT_TILES, FT_SEED (the fine-tune set: 12000 tiles, seed 11), FT_TOWNS, FT_TOWN_EDGES,
+#   FT_TOWN_UNMARKED, FT_TOWN_LANE_WIDTHS, FT_TOWN_YELLOW (its procedural towns: how many, the share of streets with
+#   painted edge lines, the share of 1+1 streets without paint, the lane-width range MIN,MAX, the broken / solid
+#   single yellow shares; defaults 4, 0.5, 0.25, 2.7,4.0, 0,0: the shipped model's; the session-9 fine-tune in
+#   docs/MODEL.md used 12, 1, 0, 3,3.6), FT_MINUTES (the fine-tune's budget, default 90).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -54,7 +59,15 @@ unscored_args=()
 out=${OUT:-models/sio-lite.safetensors}
 heldout_map=${HELDOUT_MAP:-argoverse-ATX}
 gap_close=${SURFACE_GAP_CLOSE:-0}
-finetune=${FINETUNE:-0}
+finetune=${FINETUNE:-1}
+ft_tiles=${FT_TILES:-12000}
+ft_minutes=${FT_MINUTES:-90}
+ft_seed=${FT_SEED:-11}
+ft_towns=${FT_TOWNS:-4}
+ft_town_yellow=${FT_TOWN_YELLOW:-0,0}
+ft_town_edges=${FT_TOWN_EDGES:-0.5}
+ft_town_unmarked=${FT_TOWN_UNMARKED:-0.25}
+ft_town_lane_widths=${FT_TOWN_LANE_WIDTHS:-2.7,4.0}
 [[ $finetune == 1 && $derived_head == 1 ]] && { echo "make-lite-model: FINETUNE=1 needs DERIVED_HEAD=0 (set FINETUNE=0)" >&2; exit 2; }
 maps=karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive
 [[ ,$maps, == *,$heldout_map,* ]] || { echo "make-lite-model: HELDOUT_MAP must be one of $maps (got '$heldout_map')" >&2; exit 2; }
@@ -76,18 +89,19 @@ mkdir -p "$work"
 aerial_train=sat_2,sat_3,sat_4,sat_8,sat_9,sat_10,sat_14,sat_15,sat_16,sat_20,sat_21,sat_23,sat_24,sat_26,sat_27,sat_29,sat_30,sat_32,sat_33,sat_34
 aerial_val=sat_1,sat_7,sat_13,sat_19
 # A training set (every source, the held-out map as its selection split) unless DIR already has one:
-# training_set DIR TILES SEED GAP_CLOSE_M. The base set and the fine-tune's differ only in these.
+# training_set DIR TILES SEED GAP_CLOSE_M TOWNS TOWN_EDGES TOWN_UNMARKED TOWN_LANE_WIDTHS TOWN_YELLOW. The base set
+# and the fine-tune's differ only in these.
 training_set() {
     [[ -f $1/manifest.json ]] && return
     rm -rf "$1"
     "$world" dataset --out "$1.tmp" --data-dir "$data_dir" --tiles "$2" --val-share 0.033 --seed "$3" \
-        --maps "$maps" --towns 12 --town-yellow-shares "$town_yellow" --town-edge-line-share "$town_edges" --val "$heldout_map" \
-        --surface-gap-close-m "$4" \
+        --maps "$maps" --towns "$5" --town-yellow-shares "$9" --town-edge-line-share "$6" --val "$heldout_map" \
+        --town-unmarked-share "$7" --town-lane-widths "$8" --surface-gap-close-m "$4" \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
         --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
     mv "$1.tmp" "$1"
 }
-training_set "$work/data" 31000 1 "$gap_close"
+training_set "$work/data" 31000 1 "$gap_close" 12 "$town_edges" 0 3,3.6 "$town_yellow"
 if [[ ! -f $work/aerial-val/manifest.json ]]; then
     rm -rf "$work/aerial-val"
     "$world" dataset --out "$work/aerial-val.tmp" --data-dir "$data_dir" --tiles 800 --seed 2 \
@@ -114,14 +128,16 @@ if [[ $derived_head == 1 ]]; then
     mv "${out%.safetensors}-$other.safetensors.tmp" "${out%.safetensors}-$other.safetensors"
 fi
 if [[ $finetune == 1 ]]; then
-    # Stage 2 (the session-9 experiment): one epoch from the base model on fresh tiles of the corrected renderer
-    # (gaps between lane polygons closed), at a fifth of the base's peak rate; an interrupted run resumes.
+    # Stage 2 (since session 10): one epoch from the base model on fresh tiles of the corrected renderer (gaps
+    # between lane polygons closed) and towns that are a third of the tiles, not half, with bare kerbs, unpainted
+    # streets and a wider range of lane widths; at a fifth of the base's peak rate; an interrupted run resumes.
     base=$work/base.safetensors
     "$train" export --checkpoint "$work/run/best.ckpt" --out "$base.tmp" --head exact
     mv "$base.tmp" "$base"
-    training_set "$work/finetune-data" 12000 11 1
+    training_set "$work/finetune-data" "$ft_tiles" "$ft_seed" 1 "$ft_towns" "$ft_town_edges" "$ft_town_unmarked" \
+        "$ft_town_lane_widths" "$ft_town_yellow"
     "$train" train --data "$work/finetune-data" --out "$work/finetune" "${recipe[@]}" --epochs 1 --lr 4e-4 --warmup 50 \
-        --init-weights "$base" --max-minutes 40
+        --init-weights "$base" --max-minutes "$ft_minutes"
     "$train" export --checkpoint "$work/finetune/last.ckpt" --out "$out.tmp" --head exact
 else
     "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp" --head "$head"
