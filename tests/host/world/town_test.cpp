@@ -107,7 +107,7 @@ TEST(Town, UnmarkedShareLeavesTwoLaneStreetsWithoutPaint) {
 TEST(Town, LaneWidthsFollowTheConfiguredRange) {
     // Each lane's centre line lies half a lane width from its left boundary: measured at the middle point of
     // every street lane, the widths stay within the range.
-    for (const auto [lo, hi] : {std::pair{2.6, 2.8}, std::pair{3.9, 4.2}}) {
+    for (const auto& [lo, hi] : {std::pair{2.6, 2.8}, std::pair{3.9, 4.2}}) {
         TownConfig cfg;
         cfg.seed = 5;
         cfg.target_road_length_m = 2000;
