@@ -89,7 +89,8 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             e.bend = rng.chance(0.55) ? rng.uniform(0.04, 0.13) * rng.sign() : 0.0;
             e.bend_kind = rng.chance(0.3) ? 1 : 0;
         }
-        if (!e.oneway && e.lanes_forward == 1 && e.lanes_backward == 1) {
+        const bool one_lane_each_way = !e.oneway && e.lanes_forward == 1 && e.lanes_backward == 1;
+        if (one_lane_each_way) {
             // Its own stream, so that the rest of a seed's town is what it was before centre lines varied.
             Rng cl(hash_seed(cfg.seed, {211, l.edges.size()}));
             const double u = cl.uniform();
@@ -100,7 +101,7 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             Rng el(hash_seed(cfg.seed, {212, l.edges.size()}));  // its own stream, as the centre lines'
             if (!el.chance(cfg.edge_line_share)) e.edge_line = hdmap::BoundaryType::kCurb;
         }
-        if (!e.oneway && e.lanes_forward == 1 && e.lanes_backward == 1) {
+        if (one_lane_each_way) {
             Rng um(hash_seed(cfg.seed, {213, l.edges.size()}));  // its own stream, as the edge lines'
             if (um.chance(cfg.unmarked_share)) e.centre_line = hdmap::BoundaryType::kNone, e.edge_line = hdmap::BoundaryType::kCurb;
         }

@@ -34,10 +34,16 @@ std::vector<std::pair<BoundaryType, BoundaryType>> retyped(const Town& plain, co
     return out;
 }
 
-TEST(Town, CentreLineSharesGiveSingleYellowLinesOnTwoLaneStreets) {
+// The town the marking-option tests vary: seed 3, 3 km of road.
+TownConfig marking_test_config() {
     TownConfig cfg;
     cfg.seed = 3;
     cfg.target_road_length_m = 3000;
+    return cfg;
+}
+
+TEST(Town, CentreLineSharesGiveSingleYellowLinesOnTwoLaneStreets) {
+    TownConfig cfg = marking_test_config();
     const Town plain = generate_town(cfg);
     cfg.broken_yellow_share = 0.35, cfg.solid_yellow_share = 0.15;
     const Town varied = generate_town(cfg);
@@ -53,9 +59,7 @@ TEST(Town, CentreLineSharesGiveSingleYellowLinesOnTwoLaneStreets) {
 }
 
 TEST(Town, EdgeLineShareLeavesStreetsWithBareKerbs) {
-    TownConfig cfg;
-    cfg.seed = 3;
-    cfg.target_road_length_m = 3000;
+    TownConfig cfg = marking_test_config();
     const Town plain = generate_town(cfg);
     cfg.edge_line_share = 0.5;
     const Town half = generate_town(cfg);
@@ -75,9 +79,7 @@ TEST(Town, EdgeLineShareLeavesStreetsWithBareKerbs) {
 }
 
 TEST(Town, UnmarkedShareLeavesTwoLaneStreetsWithoutPaint) {
-    TownConfig cfg;
-    cfg.seed = 3;
-    cfg.target_road_length_m = 3000;
+    TownConfig cfg = marking_test_config();
     const Town plain = generate_town(cfg);
     cfg.unmarked_share = 0.6;
     const Town bare = generate_town(cfg);
