@@ -82,6 +82,7 @@ void cut_aerial(const DatasetSource& src, const geo::TileGeometry& g, cv::Mat& r
 // Everything one source needs to make samples, built once.
 struct Prepared {
     const DatasetSource* src = nullptr;
+    std::unique_ptr<hdmap::Map> recoloured;  // the map painted and labelled, where broken_to_yellow_share applies
     std::unique_ptr<Scene> scene;
     std::unique_ptr<AerialRenderer> renderer;
     std::unique_ptr<hdmap::SegmentIndex> labels, ignore;  // ignore: null without an ignore_map
@@ -96,11 +97,16 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
     SceneConfig sc;
     sc.seed = hash_seed(cfg.seed, {401, index});
     sc.surface_gap_close_m = cfg.surface_gap_close_m;
+    const hdmap::Map* map = &src.map;
+    if (cfg.broken_to_yellow_share > 0 && !src.is_aerial() && !src.validation) {
+        p.recoloured = std::make_unique<hdmap::Map>(recolour_broken_lines(src.map, cfg.broken_to_yellow_share, hash_seed(cfg.seed, {404, index})));
+        map = p.recoloured.get();
+    }
     if (!src.is_aerial()) {
-        p.scene = std::make_unique<Scene>(build_scene(src.map, sc, src.extra_surface));
+        p.scene = std::make_unique<Scene>(build_scene(*map, sc, src.extra_surface));
         p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
     }
-    p.labels = std::make_unique<hdmap::SegmentIndex>(src.map);
+    p.labels = std::make_unique<hdmap::SegmentIndex>(*map);
     if (!src.ignore_map.boundaries.empty()) p.ignore = std::make_unique<hdmap::SegmentIndex>(src.ignore_map);
     OsmErrorConfig oc = cfg.osm;
     oc.seed = hash_seed(cfg.seed, {402, index});
@@ -184,9 +190,19 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
 
 }  // namespace
 
+hdmap::Map recolour_broken_lines(const hdmap::Map& map, double share, std::uint64_t seed) {
+    hdmap::Map out = map;
+    Rng rng(seed);
+    for (hdmap::Boundary& b : out.boundaries)
+        if (b.type == hdmap::BoundaryType::kWhiteBroken && rng.chance(share)) b.type = hdmap::BoundaryType::kYellowBroken;
+    return out;
+}
+
 DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& cfg, const std::string& dir) {
     if (sources.empty()) throw Error("dataset: no sources");
     if (cfg.tiles < 1) throw Error("dataset: --tiles must be at least 1");
+    if (!(cfg.broken_to_yellow_share >= 0 && cfg.broken_to_yellow_share <= 1))
+        throw Error("dataset: the broken-to-yellow share must lie in [0, 1]");
     std::vector<Prepared> prep;
     for (std::size_t i = 0; i < sources.size(); ++i) prep.push_back(prepare(sources[i], i, cfg, cfg.mask.margin_m));
     bool any_val = false, any_train = false;
@@ -211,6 +227,7 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
     manifest["seed"] = cfg.seed;
     // Recorded only when on, so that a dataset of the renders before the closing existed (0) keeps its bytes.
     if (cfg.surface_gap_close_m > 0) manifest["surface_gap_close_m"] = cfg.surface_gap_close_m;
+    if (cfg.broken_to_yellow_share > 0) manifest["broken_to_yellow_share"] = cfg.broken_to_yellow_share;
     manifest["tile_px"] = cfg.tile_px;
     manifest["gsd_m_per_px"] = cfg.gsd_m_per_px;
     for (const std::string split : {"train", "val"}) {

@@ -66,6 +66,11 @@ struct DatasetConfig {
     int ignore_dilate_px = 2;
     // Rendered sources: SceneConfig::surface_gap_close_m.
     double surface_gap_close_m = SceneConfig{}.surface_gap_close_m;
+    // Rendered training sources (neither held out nor real imagery): this share of the white broken lines is
+    // painted and labelled yellow broken instead, line by line. In the real maps yellow is solid or double and
+    // sits where white never does, so a network learns the place, not the colour, and calls the dashed yellow
+    // between lanes of the Argoverse Austin map white (docs/MODEL.md "Diagnosis (session 11)"). 0: off.
+    double broken_to_yellow_share = 0.0;
 };
 
 struct DatasetReport {
@@ -84,6 +89,10 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map);
 DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path,
                                        double gsd_m_per_px = 0.25, const hdmap::BoundaryDerivation& derivation = {},
                                        bool ignore_outer_edges = false, std::uint8_t unscored_classes = 0);
+
+// A copy of the map with each white broken line turned yellow broken with probability share (its own draw from
+// seed, in boundary order); every other boundary as it was.
+hdmap::Map recolour_broken_lines(const hdmap::Map& map, double share, std::uint64_t seed);
 
 // Every source may be held out (a validation-only dataset); then all samples go to "val".
 DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& config,

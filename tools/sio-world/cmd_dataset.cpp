@@ -22,6 +22,7 @@ struct DatasetArgs {
     double town_unmarked = 0.0;                 // TownConfig::unmarked_share
     std::vector<double> town_lane_widths{host::world::TownConfig{}.lane_width_min_m, host::world::TownConfig{}.lane_width_max_m};
     double gap_close_m = host::world::SceneConfig{}.surface_gap_close_m;
+    double broken_to_yellow = 0.0;  // DatasetConfig::broken_to_yellow_share
     std::vector<std::string> maps, val, aerial;
     bool keep_outside = false;
     std::string aerial_edges = "solid";
@@ -77,6 +78,7 @@ void run(const DatasetArgs& a) {
     cfg.variation.shift_max_px = a.shift_max_px;
     cfg.keep_labels_outside_mask = a.keep_outside;
     cfg.surface_gap_close_m = a.gap_close_m;
+    cfg.broken_to_yellow_share = a.broken_to_yellow;
     const host::world::DatasetReport rep = host::world::write_dataset(sources, cfg, a.out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << a.out << ": " << rep.train << " train, " << rep.val << " val samples in " << secs << " s;";
@@ -108,6 +110,10 @@ void add_dataset(CLI::App& app) {
     c->add_option("--surface-gap-close-m", a->gap_close_m,
                   "renders: gaps in the road surface narrower than this (m) are asphalt; 0: as the shipped model's renders")
         ->check(CLI::NonNegativeNumber);
+    c->add_option("--broken-to-yellow-share", a->broken_to_yellow,
+                  "share of the rendered training maps' white broken lines painted and labelled yellow broken instead "
+                  "(colour, not place, tells the two apart; default 0)")
+        ->check(CLI::Range(0.0, 1.0));
     c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");
     c->add_option("--towns", a->towns, "number of procedural towns");
     c->add_option("--town-length-km", a->town_km, "road length of each town (km)");

@@ -299,4 +299,99 @@ TEST(Dataset, AerialUnscoredClassesGetTheirOwnIgnorePlane) {
     std::filesystem::remove_all(tmp);
 }
 
+TEST(Dataset, RecolourBrokenLinesTurnsAShareOfTheWhiteBrokenYellow) {
+    host::hdmap::Map map;
+    const host::hdmap::BoundaryType kinds[] = {host::hdmap::BoundaryType::kWhiteBroken, host::hdmap::BoundaryType::kWhiteSolid,
+                                               host::hdmap::BoundaryType::kDoubleYellow, host::hdmap::BoundaryType::kCurb};
+    for (int i = 0; i < 4000; ++i) {
+        host::hdmap::Boundary b;
+        b.type = kinds[i % 4];
+        b.points_local = {{0.0, 4.0 * i}, {30.0, 4.0 * i}};
+        map.boundaries.push_back(b);
+    }
+    const host::hdmap::Map out = recolour_broken_lines(map, 0.3, 9);
+    ASSERT_EQ(out.boundaries.size(), map.boundaries.size());
+    int yellow = 0;
+    for (std::size_t i = 0; i < map.boundaries.size(); ++i) {
+        const auto was = map.boundaries[i].type, now = out.boundaries[i].type;
+        if (was != host::hdmap::BoundaryType::kWhiteBroken) EXPECT_EQ(now, was) << i;
+        else if (now == host::hdmap::BoundaryType::kYellowBroken) ++yellow;
+        else EXPECT_EQ(now, was) << i;
+        EXPECT_EQ(out.boundaries[i].points_local, map.boundaries[i].points_local);
+    }
+    EXPECT_GT(yellow, 260);  // 1000 lines at 0.3: 300 +- 14.5 (1 sigma)
+    EXPECT_LT(yellow, 340);
+    int again = 0;
+    for (const auto& b : recolour_broken_lines(map, 0.3, 9).boundaries) again += b.type == host::hdmap::BoundaryType::kYellowBroken;
+    EXPECT_EQ(again, yellow) << "the same seed draws the same lines";
+}
+
+TEST(Dataset, BrokenToYellowShareRepaintsAndRelabelsTrainingMapsOnly) {
+    // The same dataset written twice, without and with every white broken line turned yellow: the tiles sit in
+    // the same places (the draws do not depend on the paint), so per pixel the broken labels of the first move to
+    // yellow in the second and the paint there turns yellow; the held-out map is written byte for byte alike.
+    const auto tmp = std::filesystem::temp_directory_path() / "sio_world_dataset_recolour_test";
+    std::filesystem::remove_all(tmp);
+    std::vector<DatasetSource> sources;
+    sources.push_back(town_source(1, false));
+    sources.push_back(town_source(2, true));
+    DatasetConfig cfg;
+    cfg.tiles = 10;
+    cfg.val_share = 0.2;
+    const std::string plain = (tmp / "plain").string(), recoloured = (tmp / "recoloured").string();
+    write_dataset(sources, cfg, plain);
+    cfg.broken_to_yellow_share = 1.0;
+    write_dataset(sources, cfg, recoloured);
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(recoloured + "/manifest.json")).at("broken_to_yellow_share").get<double>(), 1.0);
+    EXPECT_FALSE(nlohmann::json::parse(std::ifstream(plain + "/manifest.json")).contains("broken_to_yellow_share"));
+    const auto read = [](const std::string& path, int flags) {
+        const cv::Mat m = cv::imread(path, flags);
+        EXPECT_FALSE(m.empty()) << path;
+        return m;
+    };
+    int64_t broken_px = 0, moved_px = 0;
+    double net_growth = 0, total_change = 0;  // of red - blue, summed over the training tiles' pixels
+    for (const std::string split : {"train", "val"})
+        for (int k = 0; k < (split == "train" ? 8 : 2); ++k) {
+            char id[16];
+            std::snprintf(id, sizeof id, "/%06d", k);
+            const std::string a = plain + "/" + split + id, b = recoloured + "/" + split + id;
+            std::vector<cv::Mat> la, lb;  // B G R = yellow, white solid, white broken
+            cv::split(read(a + ".lanes.png", cv::IMREAD_COLOR), la);
+            cv::split(read(b + ".lanes.png", cv::IMREAD_COLOR), lb);
+            if (split == "val") {
+                for (const std::string ext : {".lanes.png", ".rgb.png"}) {
+                    cv::Mat diff;
+                    cv::absdiff(read(a + ext, cv::IMREAD_COLOR), read(b + ext, cv::IMREAD_COLOR), diff);
+                    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << b << ext << ": a held-out map is never recoloured";
+                }
+                continue;
+            }
+            EXPECT_EQ(cv::countNonZero(lb[2]), 0) << b << ": no white broken label is left";
+            const cv::Mat broken = la[2] > 0;
+            broken_px += cv::countNonZero(broken);
+            moved_px += cv::countNonZero(broken & (lb[0] > 0));
+            cv::Mat solid_diff;
+            cv::absdiff(la[1], lb[1], solid_diff);
+            EXPECT_EQ(cv::countNonZero(solid_diff), 0) << b << ": white solid labels stay";
+            // The images differ only around the paint that turned yellow: red - blue grows there (yellow paint is
+            // ~130 redder than blue, white ~4); the JPEG step spreads the change over its 8 x 8 blocks and rings a
+            // little the other way.
+            std::vector<cv::Mat> ra, rb;
+            cv::split(read(a + ".rgb.png", cv::IMREAD_COLOR), ra);
+            cv::split(read(b + ".rgb.png", cv::IMREAD_COLOR), rb);
+            cv::Mat da, db, grow;
+            cv::subtract(ra[2], ra[0], da, cv::noArray(), CV_32F);
+            cv::subtract(rb[2], rb[0], db, cv::noArray(), CV_32F);
+            grow = db - da;
+            net_growth += cv::sum(grow)[0];
+            total_change += cv::sum(cv::abs(grow))[0];
+        }
+    EXPECT_GT(broken_px, 500) << "the training town has white broken lines to recolour";
+    EXPECT_EQ(moved_px, broken_px) << "every broken label pixel is a yellow one now";
+    EXPECT_GT(net_growth, 5.0 * broken_px) << "the dashes turned yellow";
+    EXPECT_GT(net_growth, 0.35 * total_change) << "and less changed the other way (3 : 1 at least)";
+    std::filesystem::remove_all(tmp);
+}
+
 }  // namespace
