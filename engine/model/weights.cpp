@@ -120,6 +120,26 @@ void save_weights(const std::string& path, const Weights& w) {
     write_safetensors(path, {{kConfigMetadataKey, to_json(w.config)}, {"format", "sio-net"}}, list);
 }
 
+Weights average_weights(const std::vector<Weights>& models) {
+    if (models.empty()) throw Error("average_weights: no models");
+    Weights mean = models.front();
+    for (std::size_t m = 1; m < models.size(); ++m) {
+        if (!(models[m].config == mean.config))
+            throw Error("average_weights: model " + std::to_string(m + 1) + " has another config than model 1");
+        for (auto& [name, t] : mean.tensors) {
+            const reference::Tensor& o = models[m].at(name);
+            if (o.shape != t.shape) throw Error("average_weights: " + name + ": shapes differ between the models");
+            for (int64_t i = 0; i < t.numel(); ++i) t.data[static_cast<std::size_t>(i)] += o.data[static_cast<std::size_t>(i)];
+        }
+    }
+    // Summed in model order, then scaled once: the mean of identical models is bit-identical to them for 2^k models.
+    const float inv = 1.0f / static_cast<float>(models.size());
+    for (auto& [name, t] : mean.tensors)
+        for (float& v : t.data) v *= inv;
+    check_weights(mean, "average_weights");
+    return mean;
+}
+
 Weights random_weights(const SioNetConfig& config, uint64_t seed) {
     Sampler s(seed);
     Weights w;

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "engine/model/config.h"
 #include "engine/model/params.h"
@@ -34,6 +35,11 @@ Weights load_weights(const std::string& path);
 
 // Writes F32 tensors in parameter_list order with the config in the metadata (after check_weights).
 void save_weights(const std::string& path, const Weights& weights);
+
+// The element-wise mean of models of one config ("model soup": fine-tunes of one base model, averaged, often
+// beat each of them; docs/MODEL.md). Batch-norm statistics are averaged like the rest. Throws Error when the
+// list is empty or two configs differ (naming the first that does).
+Weights average_weights(const std::vector<Weights>& models);
 
 // Seeded random weights for tests and benchmarks, the same on every platform (own normal sampler on
 // std::mt19937_64). Conv/linear weights N(0, 2 / fan_in) (Kaiming, ReLU gain) so activations stay O(1);

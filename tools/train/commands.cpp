@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -136,6 +137,28 @@ void add_export_command(CLI::App& app, Commands& out) {
         if (*head == "derived") model->adopt_derived_head();
         engine::model::save_weights(*path, to_engine_weights(*model));
         std::printf("wrote %s (config \"%s\", head %s)\n", path->c_str(), model->config().name.c_str(), head->c_str());
+        return 0;
+    });
+}
+
+void add_average_command(CLI::App& app, Commands& out) {
+    auto inputs = std::make_shared<std::vector<std::string>>();
+    auto path = std::make_shared<std::string>();
+    CLI::App* sub = app.add_subcommand("average", "Average engine .safetensors weights of one config (a model soup of fine-tunes)");
+    sub->add_option("--weights", *inputs, "Two or more .safetensors files of the same config")->required()->delimiter(',');
+    sub->add_option("--out", *path, "Output .safetensors")->required();
+    out.emplace_back(sub, [=] {
+        if (inputs->size() < 2) throw Error("average: give two or more --weights files");
+        std::vector<engine::model::Weights> models;
+        for (const std::string& p : *inputs) models.push_back(engine::model::load_weights(p));
+        for (std::size_t i = 1; i < models.size(); ++i)
+            if (!(models[i].config == models[0].config))
+                throw Error((*inputs)[i] + ": another network config than " + inputs->front() + " (average needs one config)");
+        const engine::model::Weights mean = engine::model::average_weights(models);
+        const std::string tmp = *path + ".tmp";
+        engine::model::save_weights(tmp, mean);
+        std::filesystem::rename(tmp, *path);
+        std::printf("wrote %s: the mean of %zu models (config \"%s\")\n", path->c_str(), models.size(), mean.config.name.c_str());
         return 0;
     });
 }

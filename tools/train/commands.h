@@ -14,6 +14,7 @@ using Commands = std::vector<std::pair<CLI::App*, std::function<int()>>>;
 
 void add_train_command(CLI::App& app, Commands& out);
 void add_export_command(CLI::App& app, Commands& out);
+void add_average_command(CLI::App& app, Commands& out);
 void add_forward_command(CLI::App& app, Commands& out);
 void add_eval_command(CLI::App& app, Commands& out);
 void add_show_command(CLI::App& app, Commands& out);

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
     std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
     add_train_command(app, commands);
     add_export_command(app, commands);
+    add_average_command(app, commands);
     add_forward_command(app, commands);
     add_eval_command(app, commands);
     add_show_command(app, commands);

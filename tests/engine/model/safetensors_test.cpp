@@ -248,5 +248,30 @@ TEST_F(SafetensorsTest, SaveRefusesWeightsThatDoNotMatchTheConfig) {
     EXPECT_THROW(save_weights(path("bad.safetensors"), w), Error);
 }
 
+TEST(AverageWeights, IsTheElementwiseMeanOfModelsOfOneConfig) {
+    const Weights a = random_weights(tiny_config(), 11), b = random_weights(tiny_config(), 12), c = random_weights(tiny_config(), 13);
+    const Weights m = average_weights({a, b, c});
+    EXPECT_EQ(m.config, a.config);
+    ASSERT_EQ(m.tensors.size(), a.tensors.size());
+    double max_err = 0;
+    for (const auto& [name, t] : m.tensors)
+        for (int64_t i = 0; i < t.numel(); ++i) {
+            const std::size_t k = static_cast<std::size_t>(i);
+            const double want = (double(a.at(name).data[k]) + b.at(name).data[k] + c.at(name).data[k]) / 3;
+            max_err = std::max(max_err, std::abs(t.data[k] - want) / (1 + std::abs(want)));
+        }
+    EXPECT_LT(max_err, 1e-6);
+    // Two copies of one model average to that model, bit for bit.
+    const Weights same = average_weights({a, a});
+    for (const auto& [name, t] : same.tensors) EXPECT_EQ(t.data, a.at(name).data) << name;
+    // The mean moved away from each input (not a copy of the first).
+    EXPECT_NE(m.at("transformer.patch_embed.weight").data, a.at("transformer.patch_embed.weight").data);
+    // Different configs, or nothing: an error.
+    SioNetConfig other = tiny_config();
+    other.mlp_hidden = 32;
+    EXPECT_THROW(average_weights({a, random_weights(other, 1)}), Error);
+    EXPECT_THROW(average_weights({}), Error);
+}
+
 }  // namespace
 }  // namespace engine::model
