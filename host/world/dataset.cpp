@@ -1,5 +1,6 @@
 #include "host/world/dataset.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -85,7 +86,10 @@ struct Prepared {
     std::unique_ptr<hdmap::Map> recoloured;  // the map painted and labelled, where broken_to_yellow_share applies
     std::unique_ptr<Scene> scene;
     std::unique_ptr<AerialRenderer> renderer;
+    std::unique_ptr<hdmap::Map> label_map;  // the painted map less its unlabelled boundaries, where it has some
     std::unique_ptr<hdmap::SegmentIndex> labels, ignore;  // ignore: null without an ignore_map
+    std::unique_ptr<hdmap::Map> unlabelled_map;           // the unlabelled boundaries alone
+    std::unique_ptr<hdmap::SegmentIndex> unlabelled;
     std::unique_ptr<tiling::RoadNetwork> network;
     std::vector<int> lanes;  // per network road, from the simulated OSM's tags
     double length_m = 0;
@@ -105,6 +109,18 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
     if (!src.is_aerial()) {
         p.scene = std::make_unique<Scene>(build_scene(*map, sc, src.extra_surface));
         p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
+    }
+    if (!src.unlabelled_boundaries.empty()) {
+        p.label_map = std::make_unique<hdmap::Map>(*map);
+        p.unlabelled_map = std::make_unique<hdmap::Map>(*map);
+        p.unlabelled_map->lanes.clear();
+        p.unlabelled_map->boundaries.clear();
+        for (const int b : src.unlabelled_boundaries) {
+            p.unlabelled_map->boundaries.push_back(map->boundaries.at(static_cast<std::size_t>(b)));
+            p.label_map->boundaries[static_cast<std::size_t>(b)].type = hdmap::BoundaryType::kNone;  // no lane class
+        }
+        map = p.label_map.get();
+        p.unlabelled = std::make_unique<hdmap::SegmentIndex>(*p.unlabelled_map);
     }
     p.labels = std::make_unique<hdmap::SegmentIndex>(*map);
     if (!src.ignore_map.boundaries.empty()) p.ignore = std::make_unique<hdmap::SegmentIndex>(src.ignore_map);
@@ -146,7 +162,7 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
     cv::cvtColor(masked, rgb_bgr, cv::COLOR_RGB2BGR);
     if (!cv::imwrite(stem + ".rgb.png", rgb_bgr) || !cv::imwrite(stem + ".lanes.png", lanes_bgr))
         throw Error(stem + ": cannot write the sample's PNGs");
-    if (p.ignore || p.src->unscored_classes) {
+    if (p.ignore || p.src->unscored_classes || p.unlabelled) {
         // Every class's pixels of the ignore boundaries, grown by ignore_dilate_px; outside the road mask too
         // (unknown there as well, whatever keep_labels_outside_mask says), not outside the real image (no labels
         // there either: nothing to see).
@@ -162,6 +178,25 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
                 const int k = 2 * cfg.ignore_dilate_px + 1;
                 cv::dilate(ignore, ignore, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
             }
+        }
+        if (p.unlabelled) {
+            // Unlabelled lines: grown like the ignore boundaries, but a pixel of another label stays scored (a
+            // vehicle lane's edge a few decimetres from a cycle track's is still that lane's).
+            const cv::Mat lines = hdmap::rasterize_lanes(*p.unlabelled, spec.geometry);
+            std::vector<cv::Mat> e;
+            cv::split(lines, e);
+            cv::Mat un;
+            cv::max(e[0], e[1], un);
+            cv::max(un, e[2], un);
+            un *= 255;
+            if (cfg.ignore_dilate_px > 0) {
+                const int k = 2 * cfg.ignore_dilate_px + 1;
+                cv::dilate(un, un, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+            }
+            std::vector<cv::Mat> lab;
+            cv::split(lanes, lab);
+            un.setTo(0, (lab[0] | lab[1] | lab[2]) != 0);
+            cv::max(ignore, un, ignore);
         }
         cv::Mat out = ignore;
         if (p.src->unscored_classes) {
@@ -189,6 +224,23 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
 }
 
 }  // namespace
+
+int unscore_lane_kinds(DatasetSource& src, const std::vector<std::string>& kinds) {
+    // Per boundary: bounds a lane of the kinds / of another kind.
+    std::vector<char> of_kind(src.map.boundaries.size(), 0), of_other(src.map.boundaries.size(), 0);
+    for (const hdmap::Lane& lane : src.map.lanes) {
+        const bool k = std::find(kinds.begin(), kinds.end(), lane.kind) != kinds.end();
+        for (const auto* side : {&lane.left, &lane.right})
+            for (const int b : *side) (k ? of_kind : of_other).at(static_cast<std::size_t>(b)) = 1;
+    }
+    int n = 0;
+    for (std::size_t b = 0; b < of_kind.size(); ++b)
+        if (of_kind[b] && !of_other[b]) {
+            src.unlabelled_boundaries.push_back(static_cast<int>(b));
+            ++n;
+        }
+    return n;
+}
 
 hdmap::Map recolour_broken_lines(const hdmap::Map& map, double share, std::uint64_t seed) {
     hdmap::Map out = map;
@@ -224,6 +276,9 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
                 if ((src.unscored_classes >> k) & 1) names.push_back(k == 0 ? "broken" : k == 1 ? "solid" : "yellow");
             manifest["unscored_classes"][src.name] = names;
         }
+    for (const auto& src : sources)
+        if (!src.unlabelled_boundaries.empty())
+            manifest["unlabelled_boundaries"][src.name] = src.unlabelled_boundaries.size();
     manifest["seed"] = cfg.seed;
     // Recorded only when on, so that a dataset of the renders before the closing existed (0) keeps its bytes.
     if (cfg.surface_gap_close_m > 0) manifest["surface_gap_close_m"] = cfg.surface_gap_close_m;

@@ -40,7 +40,12 @@ struct DatasetSource {
     // anywhere on its tiles. The aerial derivation labels white solid only as outer edges, so where those are
     // ignored it never says "solid" - and "not solid" would be wrong too (docs/design/training.md).
     std::uint8_t unscored_classes = 0;
-    bool has_ignore() const { return !ignore_map.boundaries.empty() || unscored_classes != 0; }
+    // Indices into map.boundaries painted in the image but neither labelled nor scored: their pixels (dilated by
+    // ignore_dilate_px, less the pixels of the other labels) join <id>.ignore.png. Set by unscore_lane_kinds.
+    std::vector<int> unlabelled_boundaries;
+    bool has_ignore() const {
+        return !ignore_map.boundaries.empty() || unscored_classes != 0 || !unlabelled_boundaries.empty();
+    }
 };
 
 struct DatasetConfig {
@@ -89,6 +94,12 @@ DatasetSource source_from_map(const std::string& name, hdmap::Map map);
 DatasetSource source_from_aerial_lanes(const std::string& name, const std::string& lanes_json_path,
                                        double gsd_m_per_px = 0.25, const hdmap::BoundaryDerivation& derivation = {},
                                        bool ignore_outer_edges = false, std::uint8_t unscored_classes = 0);
+
+// Marks as unlabelled (DatasetSource::unlabelled_boundaries) every boundary that bounds lanes of the given
+// source kinds (Lane::kind, e.g. AV2 "BIKE", Lanelet2 "bicycle_lane") and no lane of another kind. Returns how
+// many. Why: the network maps the lanes of the road OSM describes; a two-way cycle track's centre line is not
+// one of them, and the Argoverse Austin map's yellow is almost all such lines (docs/MODEL.md, session 11).
+int unscore_lane_kinds(DatasetSource& src, const std::vector<std::string>& kinds);
 
 // A copy of the map with each white broken line turned yellow broken with probability share (its own draw from
 // seed, in boundary order); every other boundary as it was.

@@ -27,6 +27,7 @@ struct DatasetArgs {
     bool keep_outside = false;
     std::string aerial_edges = "solid";
     std::vector<std::string> aerial_unscored;  // class names: broken, solid, yellow
+    std::vector<std::string> unscored_kinds;   // lane kinds whose own boundaries are painted, not labelled
 };
 
 void run(const DatasetArgs& a) {
@@ -35,6 +36,13 @@ void run(const DatasetArgs& a) {
     for (const std::string& name : a.maps)
         for (const host::world::NamedMap& m : host::world::named_maps(name, a.data_dir + "/hdmaps"))
             sources.push_back(host::world::source_from_map(m.name, host::world::load_hd_map(m.path)));
+    if (!a.unscored_kinds.empty())
+        for (auto& s : sources) {
+            const int n = host::world::unscore_lane_kinds(s, a.unscored_kinds);
+            std::cerr << "sio-world dataset: " << s.name << ": " << n << " boundaries of lanes of kind";
+            for (const auto& k : a.unscored_kinds) std::cerr << " " << k;
+            std::cerr << " painted, not labelled, not scored\n";
+        }
     host::hdmap::BoundaryDerivation derivation;
     derivation.outer_edges = a.aerial_edges == "solid";
     std::uint8_t unscored = 0;
@@ -105,6 +113,10 @@ void add_dataset(CLI::App& app) {
                   "tiles (<id>.ignore.png becomes RGB, one channel per class): broken, solid, yellow")
         ->delimiter(',')
         ->check(CLI::IsMember({"broken", "solid", "yellow"}));
+    c->add_option("--unscored-lane-kinds", a->unscored_kinds,
+                  "real HD maps: lanes of these source kinds (AV2 BIKE, Lanelet2 bicycle_lane, ...) keep their paint, but "
+                  "the boundaries only they have are not labelled and not scored (<id>.ignore.png)")
+        ->delimiter(',');
     c->add_option("--aerial-share", a->aerial_share, "share of the samples cut from --aerial tiles (default: by road length)");
     c->add_option("--shift-max-px", a->shift_max_px, "misregistration of rendered images against their labels: up to this many pixels");
     c->add_option("--surface-gap-close-m", a->gap_close_m,

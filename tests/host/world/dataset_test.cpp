@@ -394,4 +394,82 @@ TEST(Dataset, BrokenToYellowShareRepaintsAndRelabelsTrainingMapsOnly) {
     std::filesystem::remove_all(tmp);
 }
 
+TEST(Dataset, UnscoreLaneKindsPicksTheBoundariesOnlyThoseLanesHave) {
+    // Three lanes side by side: a vehicle lane (boundaries 0 | 1), a bike lane (1 | 2), another bike lane (2 | 3).
+    DatasetSource src;
+    for (int i = 0; i < 4; ++i) {
+        host::hdmap::Boundary b;
+        b.type = i == 2 ? host::hdmap::BoundaryType::kYellowBroken : host::hdmap::BoundaryType::kWhiteSolid;
+        b.points_local = {{0.0, 2.0 * i}, {50.0, 2.0 * i}};
+        src.map.boundaries.push_back(b);
+    }
+    const char* kinds[] = {"VEHICLE", "BIKE", "BIKE"};
+    for (int i = 0; i < 3; ++i) {
+        host::hdmap::Lane l;
+        l.kind = kinds[i];
+        l.right = {i};
+        l.left = {i + 1};
+        src.map.lanes.push_back(l);
+    }
+    EXPECT_EQ(unscore_lane_kinds(src, {"BIKE"}), 2);
+    EXPECT_EQ(src.unlabelled_boundaries, (std::vector<int>{2, 3})) << "boundary 1 is the vehicle lane's too";
+    EXPECT_TRUE(src.has_ignore());
+    DatasetSource none = src;
+    none.unlabelled_boundaries.clear();
+    EXPECT_EQ(unscore_lane_kinds(none, {"TRAM"}), 0);
+    EXPECT_FALSE(none.has_ignore());
+}
+
+TEST(Dataset, UnlabelledBoundariesKeepTheirPaintAndLeaveLabelsAndScoring) {
+    // A town written twice, the second time with the boundaries only "bike" lanes have unlabelled (a third of its
+    // lanes called bike lanes): the same images; labels only lose pixels, and every lost one is in the ignore
+    // mask; no label pixel that stays is ignored; the ignore mask lies near the lost lines (dilated by 2 px).
+    const auto tmp = std::filesystem::temp_directory_path() / "sio_world_dataset_unscored_kinds_test";
+    std::filesystem::remove_all(tmp);
+    DatasetSource src = town_source(1, true);
+    for (std::size_t i = 0; i < src.map.lanes.size(); i += 3) src.map.lanes[i].kind = "bike";
+    DatasetConfig cfg;
+    cfg.tiles = 8;
+    const std::string plain = (tmp / "plain").string(), unscored = (tmp / "unscored").string();
+    write_dataset({src}, cfg, plain);
+    ASSERT_GT(unscore_lane_kinds(src, {"bike"}), 10);
+    write_dataset({src}, cfg, unscored);
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(unscored + "/manifest.json")).at("unlabelled_boundaries").at(src.name).get<std::size_t>(),
+              src.unlabelled_boundaries.size());
+    int64_t lost_px = 0, kept_px = 0, ignored_px = 0;
+    for (int k = 0; k < cfg.tiles; ++k) {
+        char id[16];
+        std::snprintf(id, sizeof id, "/val/%06d", k);
+        const cv::Mat ra = cv::imread(plain + id + ".rgb.png"), rb = cv::imread(unscored + id + ".rgb.png");
+        cv::Mat diff;
+        cv::absdiff(ra, rb, diff);
+        EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << id << ": the paint stays";
+        cv::Mat la, lb;
+        cv::cvtColor(cv::imread(plain + id + ".lanes.png"), la, cv::COLOR_BGR2GRAY);
+        cv::cvtColor(cv::imread(unscored + id + ".lanes.png"), lb, cv::COLOR_BGR2GRAY);
+        const cv::Mat ignore = cv::imread(unscored + id + ".ignore.png", cv::IMREAD_UNCHANGED);
+        ASSERT_EQ(ignore.type(), CV_8UC1) << id;
+        EXPECT_EQ(cv::countNonZero((lb != 0) & (la == 0)), 0) << id << ": no label appears";
+        const cv::Mat lost = (la != 0) & (lb == 0);
+        lost_px += cv::countNonZero(lost);
+        kept_px += cv::countNonZero(lb);
+        EXPECT_EQ(cv::countNonZero(lost & (ignore == 0)), 0) << id << ": every lost label pixel is ignored";
+        EXPECT_EQ(cv::countNonZero((lb != 0) & (ignore != 0)), 0) << id << ": no kept label pixel is ignored";
+        cv::Mat near_lost;
+        cv::dilate(lost, near_lost, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+        ignored_px += cv::countNonZero(ignore);
+        // Inside the road mask (outside it the labels are dropped anyway, the ignore mask is not).
+        cv::Mat road;
+        cv::cvtColor(rb, road, cv::COLOR_BGR2GRAY);
+        road = road != 0;
+        const cv::Mat ignored_on_road = (ignore != 0) & road;
+        EXPECT_LE(cv::countNonZero(ignored_on_road & (near_lost == 0)), cv::countNonZero(ignored_on_road) / 10)
+            << id << ": the ignore mask is the lost lines, grown";
+    }
+    EXPECT_GT(lost_px, 1000);
+    EXPECT_GT(kept_px, lost_px / 2) << "the other lanes keep their labels";
+    EXPECT_GT(ignored_px, 2 * lost_px) << "grown by the dilation";
+    std::filesystem::remove_all(tmp);
+}
+
 }  // namespace
