@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Reproduces the shipped model models/sio-lite.safetensors on this 2-core machine (docs/MODEL.md):
 #   1. the datasets: rendered tiles of real HD maps and procedural towns plus real aerial-lanes tiles (train),
-#      renders of the Argoverse 2 Austin map (held out: validation), and 4 held-out real aerial tiles;
+#      renders of the Argoverse 2 Austin map (held out: validation; scored twice, on every lane line and on the
+#      vehicle lanes' only), and 4 held-out real aerial tiles;
 #      the labels of the training set keep lanes outside the road mask (as the shipped model was trained);
 #      the two validation sets drop them (what the masked input cannot show is not scored);
 #   2. training (sio-train train; resumes from $RUN/last.ckpt when run again after an interruption);
@@ -33,7 +34,9 @@
 #   FT_TOWN_UNMARKED, FT_TOWN_LANE_WIDTHS, FT_TOWN_YELLOW (its procedural towns: how many, the share of streets with
 #   painted edge lines, the share of 1+1 streets without paint, the lane-width range MIN,MAX, the broken / solid
 #   single yellow shares; defaults 4, 0.5, 0.25, 2.7,4.0, 0,0: the shipped model's; the session-9 fine-tune in
-#   docs/MODEL.md used 12, 1, 0, 3,3.6), FT_MINUTES (the fine-tune's budget, default 90).
+#   docs/MODEL.md used 12, 1, 0, 3,3.6), FT_BROKEN_YELLOW (the share of the fine-tune set's rendered white broken
+#   lines painted and labelled yellow broken instead, `sio-world dataset --broken-to-yellow-share`; default 0),
+#   FT_MINUTES (the fine-tune's budget, default 90).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -68,6 +71,7 @@ ft_town_yellow=${FT_TOWN_YELLOW:-0,0}
 ft_town_edges=${FT_TOWN_EDGES:-0.5}
 ft_town_unmarked=${FT_TOWN_UNMARKED:-0.25}
 ft_town_lane_widths=${FT_TOWN_LANE_WIDTHS:-2.7,4.0}
+ft_broken_yellow=${FT_BROKEN_YELLOW:-0}
 [[ $finetune == 1 && $derived_head == 1 ]] && { echo "make-lite-model: FINETUNE=1 needs DERIVED_HEAD=0 (set FINETUNE=0)" >&2; exit 2; }
 maps=karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive
 [[ ,$maps, == *,$heldout_map,* ]] || { echo "make-lite-model: HELDOUT_MAP must be one of $maps (got '$heldout_map')" >&2; exit 2; }
@@ -89,19 +93,19 @@ mkdir -p "$work"
 aerial_train=sat_2,sat_3,sat_4,sat_8,sat_9,sat_10,sat_14,sat_15,sat_16,sat_20,sat_21,sat_23,sat_24,sat_26,sat_27,sat_29,sat_30,sat_32,sat_33,sat_34
 aerial_val=sat_1,sat_7,sat_13,sat_19
 # A training set (every source, the held-out map as its selection split) unless DIR already has one:
-# training_set DIR TILES SEED GAP_CLOSE_M TOWNS TOWN_EDGES TOWN_UNMARKED TOWN_LANE_WIDTHS TOWN_YELLOW. The base set
-# and the fine-tune's differ only in these.
+# training_set DIR TILES SEED GAP_CLOSE_M TOWNS TOWN_EDGES TOWN_UNMARKED TOWN_LANE_WIDTHS TOWN_YELLOW BROKEN_YELLOW.
+# The base set and the fine-tune's differ only in these.
 training_set() {
     [[ -f $1/manifest.json ]] && return
     rm -rf "$1"
     "$world" dataset --out "$1.tmp" --data-dir "$data_dir" --tiles "$2" --val-share 0.033 --seed "$3" \
         --maps "$maps" --towns "$5" --town-yellow-shares "$9" --town-edge-line-share "$6" --val "$heldout_map" \
-        --town-unmarked-share "$7" --town-lane-widths "$8" --surface-gap-close-m "$4" \
+        --town-unmarked-share "$7" --town-lane-widths "$8" --surface-gap-close-m "$4" --broken-to-yellow-share "${10}" \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
         --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
     mv "$1.tmp" "$1"
 }
-training_set "$work/data" 31000 1 "$gap_close" 12 "$town_edges" 0 3,3.6 "$town_yellow"
+training_set "$work/data" 31000 1 "$gap_close" 12 "$town_edges" 0 3,3.6 "$town_yellow" 0
 if [[ ! -f $work/aerial-val/manifest.json ]]; then
     rm -rf "$work/aerial-val"
     "$world" dataset --out "$work/aerial-val.tmp" --data-dir "$data_dir" --tiles 800 --seed 2 \
@@ -116,6 +120,15 @@ if [[ ! -f $work/$heldout-val/manifest.json ]]; then
     "$world" dataset --out "$work/$heldout-val.tmp" --data-dir "$data_dir" --tiles 1000 --seed 3 --shift-max-px 1 \
         --maps "$heldout_map" --val "$heldout_map"
     mv "$work/$heldout-val.tmp" "$work/$heldout-val"
+fi
+# The same tiles scored on the vehicle lanes only (since session 11): the boundaries only bike lanes have keep
+# their paint but are neither labelled nor scored (docs/MODEL.md "Diagnosis (session 11)": most of the Austin
+# map's label pixels are a two-way cycle track's).
+if [[ ! -f $work/$heldout-vehicle-val/manifest.json ]]; then
+    rm -rf "$work/$heldout-vehicle-val"
+    "$world" dataset --out "$work/$heldout-vehicle-val.tmp" --data-dir "$data_dir" --tiles 1000 --seed 3 --shift-max-px 1 \
+        --maps "$heldout_map" --val "$heldout_map" --unscored-lane-kinds BIKE
+    mv "$work/$heldout-vehicle-val.tmp" "$work/$heldout-vehicle-val"
 fi
 
 # The recipe's network, batch and loss, for the base training and the fine-tune alike.
@@ -135,7 +148,7 @@ if [[ $finetune == 1 ]]; then
     "$train" export --checkpoint "$work/run/best.ckpt" --out "$base.tmp" --head exact
     mv "$base.tmp" "$base"
     training_set "$work/finetune-data" "$ft_tiles" "$ft_seed" 1 "$ft_towns" "$ft_town_edges" "$ft_town_unmarked" \
-        "$ft_town_lane_widths" "$ft_town_yellow"
+        "$ft_town_lane_widths" "$ft_town_yellow" "$ft_broken_yellow"
     "$train" train --data "$work/finetune-data" --out "$work/finetune" "${recipe[@]}" --epochs 1 --lr 4e-4 --warmup 50 \
         --init-weights "$base" --max-minutes "$ft_minutes"
     "$train" export --checkpoint "$work/finetune/last.ckpt" --out "$out.tmp" --head exact
@@ -145,5 +158,6 @@ fi
 mv "$out.tmp" "$out"
 "$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-selection.json"
 "$train" eval --weights "$out" --data "$work/$heldout-val" --split val > "$work/eval-$heldout.json"
+"$train" eval --weights "$out" --data "$work/$heldout-vehicle-val" --split val > "$work/eval-$heldout-vehicle.json"
 "$train" eval --weights "$out" --data "$work/aerial-val" --split val > "$work/eval-aerial.json"
-echo "make-lite-model: $out; validation: $work/eval-$heldout.json ($heldout_map renders), $work/eval-aerial.json (real aerial), $work/eval-selection.json (the epoch-selection split)"
+echo "make-lite-model: $out; validation: $work/eval-$heldout.json ($heldout_map renders), $work/eval-$heldout-vehicle.json (the same, vehicle lanes only), $work/eval-aerial.json (real aerial), $work/eval-selection.json (the epoch-selection split)"
