@@ -25,6 +25,19 @@ cv::Mat overlay(const cv::Mat& rgb, const uint8_t* classes, int64_t size, int64_
     return out;
 }
 
+// Pixels no class scores (<id>.ignore.png: one plane, or all three of a per-class mask) tinted magenta, half way.
+void tint_ignored(cv::Mat& rgb, const Sample& smp, int64_t size) {
+    if (smp.ignore.empty() || smp.ignore_channels < 1) return;
+    const int64_t ch = smp.ignore_channels;
+    for (int64_t i = 0; i < size * size; ++i) {
+        bool all = true;
+        for (int64_t k = 0; k < ch; ++k) all = all && smp.ignore[static_cast<size_t>(i * ch + k)] != 0;
+        if (!all) continue;
+        cv::Vec3b& px = rgb.at<cv::Vec3b>(static_cast<int>(i / size), static_cast<int>(i % size));
+        px = cv::Vec3b(static_cast<uchar>((px[0] + 255) / 2), static_cast<uchar>(px[1] / 2), static_cast<uchar>((px[2] + 255) / 2));
+    }
+}
+
 }  // namespace
 
 int64_t show_predictions(SioNetImpl& model, const ShowOptions& o) {
@@ -52,8 +65,9 @@ int64_t show_predictions(SioNetImpl& model, const ShowOptions& o) {
         const torch::Tensor pred = (probs[0] > o.threshold).to(torch::kUInt8).contiguous();
         const cv::Mat image(static_cast<int>(s), static_cast<int>(s), CV_8UC3, const_cast<uint8_t*>(smp.rgb.data()));
         // Sample labels are HWC (as decoded), the network's output is CHW.
-        const cv::Mat panels[3] = {image.clone(), overlay(image, smp.lanes.data(), s, 1, 3),
-                                   overlay(image, pred.data_ptr<uint8_t>(), s, s * s, 1)};
+        cv::Mat panels[3] = {image.clone(), overlay(image, smp.lanes.data(), s, 1, 3),
+                             overlay(image, pred.data_ptr<uint8_t>(), s, s * s, 1)};
+        tint_ignored(panels[1], smp, s);
         const int64_t x0 = static_cast<int64_t>(n) % cols * (cell_w + 3 * gap), y0 = static_cast<int64_t>(n) / cols * (s + gap);
         for (int p = 0; p < 3; ++p)
             panels[p].copyTo(canvas(cv::Rect(static_cast<int>(x0 + p * (s + gap)), static_cast<int>(y0), static_cast<int>(s), static_cast<int>(s))));
