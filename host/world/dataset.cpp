@@ -142,6 +142,21 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
     return p;
 }
 
+// Every class's pixels of the boundaries, OR-ed into one 0/255 plane and grown by dilate_px (Chebyshev).
+cv::Mat grown_lines(const hdmap::SegmentIndex& lines, const geo::TileGeometry& g, int dilate_px) {
+    std::vector<cv::Mat> e;
+    cv::split(hdmap::rasterize_lanes(lines, g), e);
+    cv::Mat out;
+    cv::max(e[0], e[1], out);
+    cv::max(out, e[2], out);
+    out *= 255;
+    if (dilate_px > 0) {
+        const int k = 2 * dilate_px + 1;
+        cv::dilate(out, out, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    }
+    return out;
+}
+
 void write_sample(const Prepared& p, const tiling::TileSpec& spec, const DatasetConfig& cfg, std::uint64_t seed,
                   const std::string& stem, nlohmann::json& meta) {
     cv::Mat rgb, inside;
@@ -166,33 +181,11 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
         // Every class's pixels of the ignore boundaries, grown by ignore_dilate_px; outside the road mask too
         // (unknown there as well, whatever keep_labels_outside_mask says), not outside the real image (no labels
         // there either: nothing to see).
-        cv::Mat ignore = cv::Mat::zeros(lanes.size(), CV_8UC1);
-        if (p.ignore) {
-            const cv::Mat edges = hdmap::rasterize_lanes(*p.ignore, spec.geometry);
-            std::vector<cv::Mat> e;
-            cv::split(edges, e);
-            cv::max(e[0], e[1], ignore);
-            cv::max(ignore, e[2], ignore);
-            ignore *= 255;
-            if (cfg.ignore_dilate_px > 0) {
-                const int k = 2 * cfg.ignore_dilate_px + 1;
-                cv::dilate(ignore, ignore, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
-            }
-        }
+        cv::Mat ignore = p.ignore ? grown_lines(*p.ignore, spec.geometry, cfg.ignore_dilate_px) : cv::Mat::zeros(lanes.size(), CV_8UC1);
         if (p.unlabelled) {
             // Unlabelled lines: grown like the ignore boundaries, but a pixel of another label stays scored (a
             // vehicle lane's edge a few decimetres from a cycle track's is still that lane's).
-            const cv::Mat lines = hdmap::rasterize_lanes(*p.unlabelled, spec.geometry);
-            std::vector<cv::Mat> e;
-            cv::split(lines, e);
-            cv::Mat un;
-            cv::max(e[0], e[1], un);
-            cv::max(un, e[2], un);
-            un *= 255;
-            if (cfg.ignore_dilate_px > 0) {
-                const int k = 2 * cfg.ignore_dilate_px + 1;
-                cv::dilate(un, un, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
-            }
+            cv::Mat un = grown_lines(*p.unlabelled, spec.geometry, cfg.ignore_dilate_px);
             std::vector<cv::Mat> lab;
             cv::split(lanes, lab);
             un.setTo(0, (lab[0] | lab[1] | lab[2]) != 0);
