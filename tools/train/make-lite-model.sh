@@ -8,7 +8,8 @@
 #   2. training (sio-train train; resumes from $RUN/last.ckpt when run again after an interruption);
 #   3. export of the best epoch to WORK/base.safetensors (the model shipped until session 10), then stage 2: a
 #      fine-tune of one epoch from it on 12 000 fresh tiles of the corrected renderer with fewer, more varied towns
-#      (docs/MODEL.md "Experiment (session 10)"), exported to OUT, and the validation figures as JSON.
+#      (docs/MODEL.md "Experiment (session 10)"), exported to OUT, and the validation figures as JSON at the
+#      threshold the selection rule picks (printed with the headline figures).
 # Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
 # Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 95),
 #   EPOCHS (default 3), AERIAL_EDGES (the aerial labels' outer lane edges: solid, the default; none, left out of
@@ -156,8 +157,22 @@ else
     "$train" export --checkpoint "$work/run/best.ckpt" --out "$out.tmp" --head "$head"
 fi
 mv "$out.tmp" "$out"
-"$train" eval --weights "$out" --data "$work/data" --split val > "$work/eval-selection.json"
-"$train" eval --weights "$out" --data "$work/$heldout-val" --split val > "$work/eval-$heldout.json"
-"$train" eval --weights "$out" --data "$work/$heldout-vehicle-val" --split val > "$work/eval-$heldout-vehicle.json"
-"$train" eval --weights "$out" --data "$work/aerial-val" --split val > "$work/eval-aerial.json"
-echo "make-lite-model: $out; validation: $work/eval-$heldout.json ($heldout_map renders), $work/eval-$heldout-vehicle.json (the same, vehicle lanes only), $work/eval-aerial.json (real aerial), $work/eval-selection.json (the epoch-selection split)"
+# The selection rule (docs/MODEL.md "Validation figures"): the lowest of 0.5 / 0.6 / 0.7 whose pixel accuracy on
+# the selection split reaches 99.3 % (0.7 when none does); the held-out sets are scored at it.
+json_number() { grep -o "\"$1\":[0-9.eE+-]*" "$2" | head -1 | cut -d: -f2; }
+# The selection split is the one of the set OUT was trained on last (the fine-tune's, rendered as the held-out sets).
+selection=$work/data
+[[ $finetune == 1 ]] && selection=$work/finetune-data
+threshold=""
+for t in 0.5 0.6 0.7; do
+    "$train" eval --weights "$out" --data "$selection" --split val --threshold "$t" > "$work/eval-selection-$t.json"
+    acc=$(json_number pixel_accuracy_mean "$work/eval-selection-$t.json")
+    if [[ -z $threshold ]] && awk -v a="$acc" 'BEGIN { exit !(a >= 0.993) }'; then threshold=$t; fi
+done
+threshold=${threshold:-0.7}
+cp "$work/eval-selection-$threshold.json" "$work/eval-selection.json"
+for set in "$heldout" "$heldout-vehicle" aerial; do
+    "$train" eval --weights "$out" --data "$work/$set-val" --split val --threshold "$threshold" > "$work/eval-$set.json"
+    echo "make-lite-model: $set-val at T = $threshold: pixel accuracy $(json_number pixel_accuracy_mean "$work/eval-$set.json"), tolerant mIoU $(json_number tolerant_miou "$work/eval-$set.json")"
+done
+echo "make-lite-model: $out; validation at the selection rule's T = $threshold: $work/eval-$heldout.json ($heldout_map renders), $work/eval-$heldout-vehicle.json (the same, vehicle lanes only), $work/eval-aerial.json (real aerial), $work/eval-selection.json (the epoch-selection split)"
