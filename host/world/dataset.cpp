@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -83,13 +84,10 @@ void cut_aerial(const DatasetSource& src, const geo::TileGeometry& g, cv::Mat& r
 // Everything one source needs to make samples, built once.
 struct Prepared {
     const DatasetSource* src = nullptr;
-    std::unique_ptr<hdmap::Map> recoloured;  // the map painted and labelled, where broken_to_yellow_share applies
     std::unique_ptr<Scene> scene;
     std::unique_ptr<AerialRenderer> renderer;
-    std::unique_ptr<hdmap::Map> label_map;  // the painted map less its unlabelled boundaries, where it has some
-    std::unique_ptr<hdmap::SegmentIndex> labels, ignore;  // ignore: null without an ignore_map
-    std::unique_ptr<hdmap::Map> unlabelled_map;           // the unlabelled boundaries alone
-    std::unique_ptr<hdmap::SegmentIndex> unlabelled;
+    // ignore: null without an ignore_map; unlabelled: null without unlabelled boundaries.
+    std::unique_ptr<hdmap::SegmentIndex> labels, ignore, unlabelled;
     std::unique_ptr<tiling::RoadNetwork> network;
     std::vector<int> lanes;  // per network road, from the simulated OSM's tags
     double length_m = 0;
@@ -101,26 +99,25 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
     SceneConfig sc;
     sc.seed = hash_seed(cfg.seed, {401, index});
     sc.surface_gap_close_m = cfg.surface_gap_close_m;
+    // The map as painted (recoloured where broken_to_yellow_share applies), then as labelled (less its unlabelled
+    // boundaries); the scene and the segment indices copy what they need, so the copies live only here.
+    std::optional<hdmap::Map> recoloured, labelled;
     const hdmap::Map* map = &src.map;
-    if (cfg.broken_to_yellow_share > 0 && !src.is_aerial() && !src.validation) {
-        p.recoloured = std::make_unique<hdmap::Map>(recolour_broken_lines(src.map, cfg.broken_to_yellow_share, hash_seed(cfg.seed, {404, index})));
-        map = p.recoloured.get();
-    }
+    if (cfg.broken_to_yellow_share > 0 && !src.is_aerial() && !src.validation)
+        map = &recoloured.emplace(recolour_broken_lines(src.map, cfg.broken_to_yellow_share, hash_seed(cfg.seed, {404, index})));
     if (!src.is_aerial()) {
         p.scene = std::make_unique<Scene>(build_scene(*map, sc, src.extra_surface));
         p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
     }
     if (!src.unlabelled_boundaries.empty()) {
-        p.label_map = std::make_unique<hdmap::Map>(*map);
-        p.unlabelled_map = std::make_unique<hdmap::Map>(*map);
-        p.unlabelled_map->lanes.clear();
-        p.unlabelled_map->boundaries.clear();
+        hdmap::Map lines;  // the unlabelled boundaries alone (an index reads only the boundaries)
+        labelled.emplace(*map);
         for (const int b : src.unlabelled_boundaries) {
-            p.unlabelled_map->boundaries.push_back(map->boundaries.at(static_cast<std::size_t>(b)));
-            p.label_map->boundaries[static_cast<std::size_t>(b)].type = hdmap::BoundaryType::kNone;  // no lane class
+            lines.boundaries.push_back(map->boundaries.at(static_cast<std::size_t>(b)));
+            labelled->boundaries[static_cast<std::size_t>(b)].type = hdmap::BoundaryType::kNone;  // no lane class
         }
-        map = p.label_map.get();
-        p.unlabelled = std::make_unique<hdmap::SegmentIndex>(*p.unlabelled_map);
+        p.unlabelled = std::make_unique<hdmap::SegmentIndex>(lines);
+        map = &*labelled;
     }
     p.labels = std::make_unique<hdmap::SegmentIndex>(*map);
     if (!src.ignore_map.boundaries.empty()) p.ignore = std::make_unique<hdmap::SegmentIndex>(src.ignore_map);

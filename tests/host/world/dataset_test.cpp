@@ -29,12 +29,18 @@ DatasetSource town_source(std::uint64_t seed, bool val) {
     return s;
 }
 
-TEST(Dataset, WritesSamplesInTheTrainerFormatWithHeldOutMaps) {
-    const std::string dir = (std::filesystem::temp_directory_path() / "sio_world_dataset_test").string();
-    std::filesystem::remove_all(dir);
+// A training town and a held-out one.
+std::vector<DatasetSource> train_and_val_towns() {
     std::vector<DatasetSource> sources;
     sources.push_back(town_source(1, false));
     sources.push_back(town_source(2, true));
+    return sources;
+}
+
+TEST(Dataset, WritesSamplesInTheTrainerFormatWithHeldOutMaps) {
+    const std::string dir = (std::filesystem::temp_directory_path() / "sio_world_dataset_test").string();
+    std::filesystem::remove_all(dir);
+    const std::vector<DatasetSource> sources = train_and_val_towns();
     DatasetConfig cfg;
     cfg.tiles = 12;
     cfg.val_share = 0.25;
@@ -332,9 +338,7 @@ TEST(Dataset, BrokenToYellowShareRepaintsAndRelabelsTrainingMapsOnly) {
     // yellow in the second and the paint there turns yellow; the held-out map is written byte for byte alike.
     const auto tmp = std::filesystem::temp_directory_path() / "sio_world_dataset_recolour_test";
     std::filesystem::remove_all(tmp);
-    std::vector<DatasetSource> sources;
-    sources.push_back(town_source(1, false));
-    sources.push_back(town_source(2, true));
+    const std::vector<DatasetSource> sources = train_and_val_towns();
     DatasetConfig cfg;
     cfg.tiles = 10;
     cfg.val_share = 0.2;
