@@ -105,6 +105,13 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             Rng um(hash_seed(cfg.seed, {213, l.edges.size()}));  // its own stream, as the edge lines'
             if (um.chance(cfg.unmarked_share)) e.centre_line = hdmap::BoundaryType::kNone, e.edge_line = hdmap::BoundaryType::kCurb;
         }
+        if (!e.oneway && e.centre_line != hdmap::BoundaryType::kNone) {
+            Rng ct(hash_seed(cfg.seed, {214, l.edges.size()}));  // its own stream, as the unmarked streets'
+            if (ct.chance(cfg.cycle_track_share)) {
+                e.cycle_track_side = ct.chance(0.5) ? -1 : 1;
+                e.cycle_lane_width_m = ct.uniform(cfg.cycle_lane_width_min_m, cfg.cycle_lane_width_max_m);
+            }
+        }
         l.edges.push_back(e);
     };
     for (int j = 0; j < ny; ++j)
@@ -163,7 +170,11 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             if (g.oneway || g.a == l.roundabout_node || g.b == l.roundabout_node || len <= best_len) continue;
             if (g.highway == "primary" || g.highway == "secondary" || best < 0) best = static_cast<int>(e), best_len = len;
         }
-        if (best >= 0) l.edges[static_cast<std::size_t>(best)].taper = true;
+        if (best >= 0) {
+            GraphEdge& e = l.edges[static_cast<std::size_t>(best)];
+            e.taper = true;
+            e.cycle_track_side = 0;  // the taper widens the forward side: no cycle track beside it
+        }
     }
     return l;
 }
@@ -177,6 +188,9 @@ Town generate_town(const TownConfig& cfg) {
         throw Error("town: centre-line shares must be >= 0 and sum to at most 1");
     if (!(cfg.edge_line_share >= 0 && cfg.edge_line_share <= 1)) throw Error("town: edge_line_share must be in [0, 1]");
     if (!(cfg.unmarked_share >= 0 && cfg.unmarked_share <= 1)) throw Error("town: unmarked_share must be in [0, 1]");
+    if (!(cfg.cycle_track_share >= 0 && cfg.cycle_track_share <= 1)) throw Error("town: cycle_track_share must be in [0, 1]");
+    if (!(cfg.cycle_lane_width_min_m >= 0.8 && cfg.cycle_lane_width_max_m >= cfg.cycle_lane_width_min_m && cfg.cycle_lane_width_max_m <= 3))
+        throw Error("town: cycle lane widths must satisfy 0.8 <= cycle_lane_width_min_m <= cycle_lane_width_max_m <= 3");
     if (!(cfg.block_min_m >= 40 && cfg.block_max_m >= cfg.block_min_m))
         throw Error("town: block lengths must satisfy 40 <= block_min_m <= block_max_m");
     if (!(cfg.lane_width_min_m >= 2.5 && cfg.lane_width_max_m >= cfg.lane_width_min_m && cfg.lane_width_max_m <= 5))

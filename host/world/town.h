@@ -38,6 +38,15 @@ struct TownConfig {
     // kerbs): residential streets of many US towns, and of the real maps (Argoverse 2 marks them NONE). Default
     // 0: the towns the shipped model was trained on. Drawn after edge_line_share, from a stream of its own.
     double unmarked_share = 0.0;
+    // Share of the painted two-way streets (not the one with the lane taper) with a two-way cycle track along
+    // one side, inside the kerb: beyond the street's outer edge line (white solid on that side) two bike lanes of
+    // cycle_lane_width_m, one each way, divided by a broken yellow line (two-way bikeways are divided by yellow,
+    // MUTCD Part 9), and a white solid outer edge. Their lanes have kind "biking" (OpenDRIVE's name) and, as the
+    // real maps' roads are derived from every lane of the lane graph, the street's OSM way counts them in its
+    // lane counts (one more each way). Default 0: the towns the shipped model was trained on. Drawn after
+    // unmarked_share, from a stream of its own.
+    double cycle_track_share = 0.0;
+    double cycle_lane_width_min_m = 1.3, cycle_lane_width_max_m = 1.8;
 };
 
 struct Town {

@@ -17,6 +17,11 @@ struct GraphEdge {
     int bend_kind = 0;   // 0: one arc (sin pi t), 1: an S (sin 2 pi t)
     hdmap::BoundaryType centre_line = hdmap::BoundaryType::kDoubleYellow;  // two-way streets
     hdmap::BoundaryType edge_line = hdmap::BoundaryType::kWhiteSolid;      // outer lane edges: kWhiteSolid or kCurb
+    // A two-way cycle track beyond the outer edge of one side: 0 none, -1 the forward side (right of the centre
+    // line), +1 the backward side; each of its two bike lanes cycle_lane_width_m wide.
+    int cycle_track_side = 0;
+    double cycle_lane_width_m = 1.5;
+    double cycle_track_width_m() const { return cycle_track_side == 0 ? 0.0 : 2 * cycle_lane_width_m; }
 };
 
 struct Layout {

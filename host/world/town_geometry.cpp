@@ -50,11 +50,12 @@ public:
         t_.map.boundaries.push_back(std::move(b));
         return static_cast<int>(t_.map.boundaries.size()) - 1;
     }
-    int lane(Polyline centre, std::vector<int> left, std::vector<int> right, const std::string& road, bool junction) {
+    int lane(Polyline centre, std::vector<int> left, std::vector<int> right, const std::string& road, bool junction,
+             const char* kind = "driving") {
         hdmap::Lane l;
         l.source_id = "l" + std::to_string(t_.map.lanes.size());
         l.road_id = road;
-        l.kind = "driving";
+        l.kind = kind;
         l.left = std::move(left);
         l.right = std::move(right);
         l.is_intersection = junction;
@@ -123,13 +124,15 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
             }
             std::vector<int>& lanes = side == 0 ? fwd : bwd;
             const bool with_taper = taper && side == 0;
+            const bool cycle = e.cycle_track_side == static_cast<int>(sign);  // never with the taper (make_layout)
             const Offset outer = with_taper ? Offset([=](double x) { return sign * (n * w + extra(x)); }) : off.back();
             std::vector<int> outer_pieces;
             if (with_taper) {
                 for (auto [lo, hi] : {std::pair{0.0, pa}, std::pair{pa, pb}, std::pair{pb, L}})
                     outer_pieces.push_back(B.boundary(offset_range(c, s, outer, lo, hi), e.edge_line, road));
             } else {
-                outer_pieces.push_back(B.boundary(offset_range(c, s, outer, 0, L), e.edge_line, road));
+                // Beside a cycle track the outer edge is always painted: it parts the car lanes from the bikes'.
+                outer_pieces.push_back(B.boundary(offset_range(c, s, outer, 0, L), cycle ? BoundaryType::kWhiteSolid : e.edge_line, road));
             }
             for (int k = 0; k < n; ++k) {
                 const bool last = k == n - 1;
@@ -146,8 +149,20 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
                 if (side == 1) lc = reversed(std::move(lc));
                 lanes.push_back(B.lane(std::move(lc), {lines[static_cast<std::size_t>(k)]}, right, road, false));
             }
+            if (cycle) {
+                // The two-way cycle track: the inner bike lane runs with this side's traffic, the outer against it.
+                const double o = n * w, bw = e.cycle_lane_width_m;
+                const int yellow = B.boundary(offset_range(c, s, constant(sign * (o + bw)), 0, L), BoundaryType::kYellowBroken, road);
+                const int edge = B.boundary(offset_range(c, s, constant(sign * (o + 2 * bw)), 0, L), BoundaryType::kWhiteSolid, road);
+                Polyline with = offset_range(c, s, constant(sign * (o + 0.5 * bw)), 0, L);
+                Polyline against = offset_range(c, s, constant(sign * (o + 1.5 * bw)), 0, L);
+                if (side == 1) with = reversed(std::move(with));  // backward traffic runs against the centre line
+                else against = reversed(std::move(against));
+                B.lane(std::move(with), outer_pieces, {yellow}, road, false, "biking");
+                B.lane(std::move(against), {yellow}, {edge}, road, false, "biking");
+            }
         }
-        at_a.half_width_m = at_b.half_width_m = std::max(e.lanes_forward, e.lanes_backward) * w;
+        at_a.half_width_m = at_b.half_width_m = std::max(e.lanes_forward, e.lanes_backward) * w + e.cycle_track_width_m();
     }
     at_a.point = c.front();
     at_a.out_dir = end_dir(c, false);
@@ -324,7 +339,8 @@ Town build_town(const Layout& lay, const TownConfig& cfg, Rng& rng) {
         for (int v : {e.a, e.b}) {
             ++deg[static_cast<std::size_t>(v)];
             const double hw = e.oneway ? 0.5 * e.lanes_forward * e.lane_width_m
-                                       : std::max(e.lanes_forward, e.lanes_backward) * e.lane_width_m + (e.taper ? e.lane_width_m : 0);
+                                       : std::max(e.lanes_forward, e.lanes_backward) * e.lane_width_m + (e.taper ? e.lane_width_m : 0) +
+                                             e.cycle_track_width_m();
             half[static_cast<std::size_t>(v)] = std::max(half[static_cast<std::size_t>(v)], hw);
         }
     const double ring_r = rng.uniform(14, 18);
@@ -351,6 +367,8 @@ Town build_town(const Layout& lay, const TownConfig& cfg, Rng& rng) {
         tr.centre_local = full;
         tr.from_junction = e.a, tr.to_junction = e.b;
         tr.lanes_forward = e.lanes_forward, tr.lanes_backward = e.oneway ? 0 : e.lanes_backward;
+        // The bike lanes count, one each way, as in the roads derived from the real maps' lane graphs.
+        if (e.cycle_track_side != 0) ++tr.lanes_forward, ++tr.lanes_backward;
         tr.oneway = e.oneway;
         tr.highway = e.highway;
         town.roads.push_back(std::move(tr));

@@ -106,6 +106,70 @@ TEST(Town, UnmarkedShareLeavesTwoLaneStreetsWithoutPaint) {
     EXPECT_THROW(generate_town(cfg), Error);
 }
 
+TEST(Town, CycleTrackShareAddsTwoWayCycleTracksInsideTheKerb) {
+    TownConfig cfg = marking_test_config();
+    const Town plain = generate_town(cfg);
+    cfg.cycle_track_share = 0.5;
+    const Town town = generate_town(cfg);
+    const auto& bs = town.map.boundaries;
+    auto distance_to = [&](int boundary, const Eigen::Vector2d& p) {
+        double d = 1e9;
+        for (const Eigen::Vector2d& q : bs[static_cast<std::size_t>(boundary)].points_local) d = std::min(d, (q - p).norm());
+        return d;
+    };
+    auto mid = [](const host::hdmap::Lane& l) { return l.centerline_local[l.centerline_local.size() / 2]; };
+    auto dir = [](const host::hdmap::Lane& l) { return Eigen::Vector2d(l.centerline_local.back() - l.centerline_local.front()); };
+    // Bike lanes come in pairs sharing a broken yellow line: the inner one between the street's white solid edge
+    // and the yellow, the outer one between the yellow and a white solid edge; each 1.3-1.8 m wide; the pair
+    // runs in opposite directions.
+    std::map<int, std::vector<const host::hdmap::Lane*>> by_yellow;
+    int bike = 0;
+    for (const auto& l : town.map.lanes) {
+        if (l.kind != "biking") continue;
+        ++bike;
+        ASSERT_EQ(l.left.size(), 1u);
+        ASSERT_EQ(l.right.size(), 1u);
+        EXPECT_FALSE(l.is_intersection);
+        EXPECT_EQ(bs[static_cast<std::size_t>(l.left[0])].type == BoundaryType::kYellowBroken,
+                  bs[static_cast<std::size_t>(l.right[0])].type == BoundaryType::kWhiteSolid);
+        const int yellow = bs[static_cast<std::size_t>(l.left[0])].type == BoundaryType::kYellowBroken ? l.left[0] : l.right[0];
+        EXPECT_EQ(bs[static_cast<std::size_t>(yellow)].type, BoundaryType::kYellowBroken);
+        const int other = yellow == l.left[0] ? l.right[0] : l.left[0];
+        EXPECT_EQ(bs[static_cast<std::size_t>(other)].type, BoundaryType::kWhiteSolid);
+        const double w = 2 * distance_to(yellow, mid(l));
+        EXPECT_GE(w, 1.3 - 0.05);
+        EXPECT_LE(w, 1.8 + 0.05);
+        EXPECT_NEAR(distance_to(other, mid(l)), 0.5 * w, 0.05);
+        by_yellow[yellow].push_back(&l);
+    }
+    EXPECT_GT(bike, 0);
+    EXPECT_EQ(static_cast<std::size_t>(bike), 2 * by_yellow.size());
+    for (const auto& [yellow, pair] : by_yellow) {
+        ASSERT_EQ(pair.size(), 2u);
+        EXPECT_LT(dir(*pair[0]).dot(dir(*pair[1])), 0) << "one bike lane each way";
+    }
+    // The plain town has neither; its OSM ways count the bike lanes, one more each way, on as many streets as
+    // have a cycle track.
+    for (const auto& l : plain.map.lanes) EXPECT_NE(l.kind, "biking");
+    int yellow_broken_plain = 0;
+    for (const auto& b : plain.map.boundaries) yellow_broken_plain += b.type == BoundaryType::kYellowBroken;
+    EXPECT_EQ(yellow_broken_plain, 0);
+    ASSERT_EQ(plain.roads.size(), town.roads.size());
+    std::size_t wider = 0;
+    for (std::size_t r = 0; r < plain.roads.size(); ++r) {
+        const int extra_fwd = town.roads[r].lanes_forward - plain.roads[r].lanes_forward;
+        const int extra_bwd = town.roads[r].lanes_backward - plain.roads[r].lanes_backward;
+        EXPECT_EQ(extra_fwd, extra_bwd);
+        EXPECT_TRUE(extra_fwd == 0 || extra_fwd == 1);
+        wider += extra_fwd == 1;
+    }
+    EXPECT_EQ(wider, by_yellow.size());
+    cfg.cycle_track_share = 1.5;
+    EXPECT_THROW(generate_town(cfg), Error);
+    cfg.cycle_track_share = 0.5, cfg.cycle_lane_width_min_m = 2.0, cfg.cycle_lane_width_max_m = 1.5;
+    EXPECT_THROW(generate_town(cfg), Error);
+}
+
 TEST(Town, LaneWidthsFollowTheConfiguredRange) {
     // Each lane's centre line lies half a lane width from its left boundary: measured at the middle point of
     // every street lane, the widths stay within the range.
