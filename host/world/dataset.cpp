@@ -99,6 +99,7 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
     SceneConfig sc;
     sc.seed = hash_seed(cfg.seed, {401, index});
     sc.surface_gap_close_m = cfg.surface_gap_close_m;
+    sc.vehicle_free_lane_kinds = cfg.vehicle_free_lane_kinds;
     // The map as painted (recoloured where broken_to_yellow_share applies), then as labelled (less its unlabelled
     // boundaries); the scene and the segment indices copy what they need, so the copies live only here.
     std::optional<hdmap::Map> recoloured, labelled;
@@ -273,6 +274,7 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
     // Recorded only when on, so that a dataset of the renders before the closing existed (0) keeps its bytes.
     if (cfg.surface_gap_close_m > 0) manifest["surface_gap_close_m"] = cfg.surface_gap_close_m;
     if (cfg.broken_to_yellow_share > 0) manifest["broken_to_yellow_share"] = cfg.broken_to_yellow_share;
+    manifest["vehicle_free_lane_kinds"] = cfg.vehicle_free_lane_kinds;
     manifest["tile_px"] = cfg.tile_px;
     manifest["gsd_m_per_px"] = cfg.gsd_m_per_px;
     for (const std::string split : {"train", "val"}) {

@@ -71,6 +71,8 @@ struct DatasetConfig {
     int ignore_dilate_px = 2;
     // Rendered sources: SceneConfig::surface_gap_close_m.
     double surface_gap_close_m = SceneConfig{}.surface_gap_close_m;
+    // Rendered sources: SceneConfig::vehicle_free_lane_kinds (bike lanes get no cars).
+    std::vector<std::string> vehicle_free_lane_kinds = SceneConfig{}.vehicle_free_lane_kinds;
     // Rendered training sources (neither held out nor real imagery): this share of the white broken lines is
     // painted and labelled yellow broken instead, line by line. In the real maps yellow is solid or double and
     // sits where white never does, so a network learns the place, not the colour, and calls the dashed yellow

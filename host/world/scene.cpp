@@ -125,6 +125,7 @@ std::vector<LaneInfo> lane_infos(const hdmap::Map& map) {
         info.s = arc_lengths(info.centre);
         info.length_m = info.s.empty() ? 0.0 : info.s.back();
         info.intersection = lane.is_intersection;
+        info.kind = lane.kind;
         for (int succ : lane.successors) {
             const hdmap::Lane& next = map.lanes[static_cast<std::size_t>(succ)];
             if (next.is_intersection) info.ends_at_junction = true;

@@ -3,6 +3,7 @@
 // seed, in the map's local frame (metres, x east, y north). See docs/design/world.md "Scene".
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "host/hdmap/map.h"
@@ -36,6 +37,11 @@ struct SceneConfig {
     double distractor_clearance_m = 0.75;  // 3 px at 0.25 m/px: anti-aliased edges spread ~2 px
     // Objects.
     double vehicles_per_km_lane = 14.0;
+    // Lanes of these kinds (hdmap::Lane::kind, as each format names bike lanes: Argoverse 2 BIKE, OpenDRIVE and
+    // the towns biking, Apollo BIKING, Lanelet2 bicycle_lane) get no vehicles: a car drawn on a 1.5 m bike lane
+    // covers both of its lines, and cars do not stand in cycle tracks. Empty: every lane gets traffic (the
+    // renders the shipped model was trained on, until session 12; `--vehicles-on-bike-lanes`).
+    std::vector<std::string> vehicle_free_lane_kinds{"BIKE", "biking", "BIKING", "bicycle_lane"};
     double trees_per_km_road = 45.0;
     double buildings_per_km_road = 40.0;
     double overpass_prob = 0.6;  // probability of one overpass band over the map

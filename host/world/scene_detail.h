@@ -16,6 +16,7 @@ struct LaneInfo {
     std::vector<double> s;         // arc length along centre
     double length_m = 0.0;
     bool intersection = false;
+    std::string kind;  // hdmap::Lane::kind
     bool ends_at_junction = false, starts_at_junction = false;
     double width_m(double s_m) const;  // distance between the side chains at s_m (3.5 m where unknown)
 };

@@ -207,6 +207,8 @@ void place_vehicles(const std::vector<LaneInfo>& lanes, const SceneConfig& cfg, 
     for (std::size_t i = 0; i < lanes.size(); ++i) {
         const LaneInfo& lane = lanes[i];
         if (lane.centre.size() < 2 || lane.length_m < 6) continue;
+        const auto& no_cars = cfg.vehicle_free_lane_kinds;
+        if (std::find(no_cars.begin(), no_cars.end(), lane.kind) != no_cars.end()) continue;
         Rng rng(hash_seed(cfg.seed, {31, i}));
         // Few vehicles stand inside junctions.
         if (lane.intersection && !rng.chance(0.25)) continue;

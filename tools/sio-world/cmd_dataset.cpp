@@ -20,6 +20,8 @@ struct DatasetArgs {
     std::vector<double> town_yellow{0.0, 0.0};  // broken, solid yellow centre-line shares (TownConfig)
     double town_edges = 1.0;                    // TownConfig::edge_line_share
     double town_unmarked = 0.0;                 // TownConfig::unmarked_share
+    double town_cycle_tracks = 0.0;             // TownConfig::cycle_track_share
+    bool vehicles_on_bike_lanes = false;        // clears DatasetConfig::vehicle_free_lane_kinds
     std::vector<double> town_lane_widths{host::world::TownConfig{}.lane_width_min_m, host::world::TownConfig{}.lane_width_max_m};
     double gap_close_m = host::world::SceneConfig{}.surface_gap_close_m;
     double broken_to_yellow = 0.0;  // DatasetConfig::broken_to_yellow_share
@@ -57,6 +59,7 @@ void run(const DatasetArgs& a) {
         tc.broken_yellow_share = a.town_yellow[0], tc.solid_yellow_share = a.town_yellow[1];
         tc.edge_line_share = a.town_edges;
         tc.unmarked_share = a.town_unmarked;
+        tc.cycle_track_share = a.town_cycle_tracks;
         tc.lane_width_min_m = a.town_lane_widths[0], tc.lane_width_max_m = a.town_lane_widths[1];
         host::world::Town town = host::world::generate_town(tc);
         host::world::DatasetSource s;
@@ -86,6 +89,7 @@ void run(const DatasetArgs& a) {
     cfg.variation.shift_max_px = a.shift_max_px;
     cfg.keep_labels_outside_mask = a.keep_outside;
     cfg.surface_gap_close_m = a.gap_close_m;
+    if (a.vehicles_on_bike_lanes) cfg.vehicle_free_lane_kinds.clear();
     cfg.broken_to_yellow_share = a.broken_to_yellow;
     const host::world::DatasetReport rep = host::world::write_dataset(sources, cfg, a.out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -126,6 +130,9 @@ void add_dataset(CLI::App& app) {
                   "share of the rendered training maps' white broken lines painted and labelled yellow broken instead "
                   "(colour, not place, tells the two apart; default 0)")
         ->check(CLI::Range(0.0, 1.0));
+    c->add_flag("--vehicles-on-bike-lanes", a->vehicles_on_bike_lanes,
+                "draw traffic on bike lanes too (the renders before session 12; default: none on lanes of kind BIKE, "
+                "biking, BIKING, bicycle_lane)");
     c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");
     c->add_option("--towns", a->towns, "number of procedural towns");
     c->add_option("--town-length-km", a->town_km, "road length of each town (km)");
@@ -139,6 +146,10 @@ void add_dataset(CLI::App& app) {
         ->check(CLI::Range(0.0, 1.0));
     c->add_option("--town-unmarked-share", a->town_unmarked,
                   "share of the towns' two-way 1+1 streets with no paint at all (no centre line, bare kerbs; default 0)")
+        ->check(CLI::Range(0.0, 1.0));
+    c->add_option("--town-cycle-track-share", a->town_cycle_tracks,
+                  "share of the towns' painted two-way streets with a two-way cycle track along one side (two bike "
+                  "lanes divided by a broken yellow line, inside the kerb; default 0)")
         ->check(CLI::Range(0.0, 1.0));
     c->add_option("--town-lane-widths", a->town_lane_widths,
                   "MIN,MAX: the towns' lane widths in metres, drawn per street (default 3,3.6; 2.5 <= MIN <= MAX <= 5)")

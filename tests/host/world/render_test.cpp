@@ -1,6 +1,7 @@
 // The aerial renderer: determinism, labels on painted lines, distractors off the labels.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 #include "host/hdmap/rasterize.h"
@@ -185,6 +186,42 @@ TEST(Render, ClosesNarrowGapsBetweenLanesWithOwnBoundaries) {
     // Drawn: kerb and sidewalk (bright) in the open gap, asphalt like the lane beside it when closed.
     EXPECT_GT(cv::mean(grey_open(gap))[0], cv::mean(grey_open(lane))[0] + 20.0);
     EXPECT_LT(std::abs(cv::mean(grey_closed(gap))[0] - cv::mean(grey_closed(lane))[0]), 10.0);
+}
+
+TEST(Render, BikeLanesGetNoVehicles) {
+    // A town where every painted two-way street has a cycle track: with the default kinds no vehicle stands on
+    // a bike lane (cars sit within 0.25 m of their lane's centre line; the nearest car lane's centre is >= 1.75 m
+    // from a bike lane's), with the list emptied the bike lanes get traffic like every lane.
+    TownConfig tc;
+    tc.seed = 3;
+    tc.target_road_length_m = 3000;
+    tc.cycle_track_share = 1.0;
+    const Town town = generate_town(tc);
+    std::vector<const Polyline*> bike;
+    for (const auto& l : town.map.lanes)
+        if (l.kind == "biking") bike.push_back(&l.centerline_local);
+    ASSERT_GT(bike.size(), 4u);
+    auto on_bike_lanes = [&](const SceneConfig& cfg) {
+        const Scene scene = build_scene(town.map, cfg, town.extra_surface);
+        int n = 0;
+        for (const Vehicle& v : scene.vehicles) {
+            bool on = false;
+            for (const Polyline* c : bike)
+                for (std::size_t i = 0; i + 1 < c->size() && !on; ++i) {
+                    const Eigen::Vector2d a = (*c)[i], d = (*c)[i + 1] - a;
+                    const double t = std::clamp((v.centre - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+                    on = (a + t * d - v.centre).norm() < 0.6;
+                }
+            n += on;
+        }
+        EXPECT_GT(scene.vehicles.size(), 50u);
+        return n;
+    };
+    SceneConfig cfg;
+    cfg.seed = 7;
+    EXPECT_EQ(on_bike_lanes(cfg), 0);
+    cfg.vehicle_free_lane_kinds.clear();
+    EXPECT_GT(on_bike_lanes(cfg), 10);
 }
 
 }  // namespace
