@@ -7,9 +7,10 @@
 #      the two validation sets drop them (what the masked input cannot show is not scored);
 #   2. training (sio-train train; resumes from $RUN/last.ckpt when run again after an interruption);
 #   3. export of the best epoch to WORK/base.safetensors (the model shipped until session 10), then stage 2: a
-#      fine-tune of one epoch from it on 12 000 fresh tiles of the corrected renderer with fewer, more varied towns
-#      (docs/MODEL.md "Experiment (session 10)"), exported to OUT, and the validation figures as JSON at the
-#      threshold the selection rule picks (printed with the headline figures).
+#      fine-tune of one epoch from it on 12 000 fresh tiles of the corrected renderer (no cars on bike lanes since
+#      session 12) with fewer, more varied towns, some of whose streets have two-way cycle tracks (docs/MODEL.md
+#      "Experiment (session 10)", "Experiment (session 12)"), exported to OUT, and the validation figures as JSON
+#      at the threshold the selection rule picks (printed with the headline figures).
 # Usage: bash tools/train/make-lite-model.sh [WORK_DIR]   (default /tmp/sio-lite; needs ~4 GB)
 # Environment: BUILD (default build), DATA_DIR (../shared/data), MINUTES (training budget, default 95),
 #   EPOCHS (default 3), AERIAL_EDGES (the aerial labels' outer lane edges: solid, the default; none, left out of
@@ -37,7 +38,12 @@
 #   single yellow shares; defaults 4, 0.5, 0.25, 2.7,4.0, 0,0: the shipped model's; the session-9 fine-tune in
 #   docs/MODEL.md used 12, 1, 0, 3,3.6), FT_BROKEN_YELLOW (the share of the fine-tune set's rendered white broken
 #   lines painted and labelled yellow broken instead, `sio-world dataset --broken-to-yellow-share`; default 0),
-#   FT_MINUTES (the fine-tune's budget, default 90).
+#   FT_TOWN_CYCLE_TRACKS (the share of its towns' painted two-way streets with a two-way cycle track,
+#   `--town-cycle-track-share`; default 0.4), FT_VEHICLES_ON_BIKE_LANES (1: its renders draw traffic on bike lanes
+#   too, as before session 12; default 0; FT_TOWN_CYCLE_TRACKS=0 FT_VEHICLES_ON_BIKE_LANES=1 is the session-10
+#   model's stage 2), FT_MINUTES (the fine-tune's budget, default 90). The base set is always rendered with traffic
+#   on bike lanes (`--vehicles-on-bike-lanes`: the renders the base model was trained on); the held-out sets as
+#   the renderer does by default.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 work=${1:-/tmp/sio-lite}
@@ -73,6 +79,8 @@ ft_town_edges=${FT_TOWN_EDGES:-0.5}
 ft_town_unmarked=${FT_TOWN_UNMARKED:-0.25}
 ft_town_lane_widths=${FT_TOWN_LANE_WIDTHS:-2.7,4.0}
 ft_broken_yellow=${FT_BROKEN_YELLOW:-0}
+ft_cycle_tracks=${FT_TOWN_CYCLE_TRACKS:-0.4}
+ft_bike_traffic=${FT_VEHICLES_ON_BIKE_LANES:-0}
 [[ $finetune == 1 && $derived_head == 1 ]] && { echo "make-lite-model: FINETUNE=1 needs DERIVED_HEAD=0 (set FINETUNE=0)" >&2; exit 2; }
 maps=karlsruhe,argoverse-PIT,argoverse-MIA,argoverse-ATX,apollo,opendrive
 [[ ,$maps, == *,$heldout_map,* ]] || { echo "make-lite-model: HELDOUT_MAP must be one of $maps (got '$heldout_map')" >&2; exit 2; }
@@ -94,19 +102,21 @@ mkdir -p "$work"
 aerial_train=sat_2,sat_3,sat_4,sat_8,sat_9,sat_10,sat_14,sat_15,sat_16,sat_20,sat_21,sat_23,sat_24,sat_26,sat_27,sat_29,sat_30,sat_32,sat_33,sat_34
 aerial_val=sat_1,sat_7,sat_13,sat_19
 # A training set (every source, the held-out map as its selection split) unless DIR already has one:
-# training_set DIR TILES SEED GAP_CLOSE_M TOWNS TOWN_EDGES TOWN_UNMARKED TOWN_LANE_WIDTHS TOWN_YELLOW BROKEN_YELLOW.
-# The base set and the fine-tune's differ only in these.
+# training_set DIR TILES SEED GAP_CLOSE_M TOWNS TOWN_EDGES TOWN_UNMARKED TOWN_LANE_WIDTHS TOWN_YELLOW BROKEN_YELLOW
+# CYCLE_TRACKS BIKE_TRAFFIC. The base set and the fine-tune's differ only in these.
 training_set() {
     [[ -f $1/manifest.json ]] && return
     rm -rf "$1"
+    local traffic=()
+    [[ ${12} == 1 ]] && traffic=(--vehicles-on-bike-lanes)
     "$world" dataset --out "$1.tmp" --data-dir "$data_dir" --tiles "$2" --val-share 0.033 --seed "$3" \
         --maps "$maps" --towns "$5" --town-yellow-shares "$9" --town-edge-line-share "$6" --val "$heldout_map" \
         --town-unmarked-share "$7" --town-lane-widths "$8" --surface-gap-close-m "$4" --broken-to-yellow-share "${10}" \
         --aerial "$aerial_train" --aerial-share 0.25 --shift-max-px 1 --keep-labels-outside-mask \
-        --aerial-outer-edges "$aerial_edges" "${unscored_args[@]}"
+        --aerial-outer-edges "$aerial_edges" --town-cycle-track-share "${11}" "${traffic[@]}" "${unscored_args[@]}"
     mv "$1.tmp" "$1"
 }
-training_set "$work/data" 31000 1 "$gap_close" 12 "$town_edges" 0 3,3.6 "$town_yellow" 0
+training_set "$work/data" 31000 1 "$gap_close" 12 "$town_edges" 0 3,3.6 "$town_yellow" 0 0 1
 if [[ ! -f $work/aerial-val/manifest.json ]]; then
     rm -rf "$work/aerial-val"
     "$world" dataset --out "$work/aerial-val.tmp" --data-dir "$data_dir" --tiles 800 --seed 2 \
@@ -149,7 +159,7 @@ if [[ $finetune == 1 ]]; then
     "$train" export --checkpoint "$work/run/best.ckpt" --out "$base.tmp" --head exact
     mv "$base.tmp" "$base"
     training_set "$work/finetune-data" "$ft_tiles" "$ft_seed" 1 "$ft_towns" "$ft_town_edges" "$ft_town_unmarked" \
-        "$ft_town_lane_widths" "$ft_town_yellow" "$ft_broken_yellow"
+        "$ft_town_lane_widths" "$ft_town_yellow" "$ft_broken_yellow" "$ft_cycle_tracks" "$ft_bike_traffic"
     "$train" train --data "$work/finetune-data" --out "$work/finetune" "${recipe[@]}" --epochs 1 --lr 4e-4 --warmup 50 \
         --init-weights "$base" --max-minutes "$ft_minutes"
     "$train" export --checkpoint "$work/finetune/last.ckpt" --out "$out.tmp" --head exact
