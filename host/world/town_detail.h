@@ -1,5 +1,6 @@
 #pragma once
 // Internal to host/world: the town generator's intermediate road graph.
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@ struct GraphEdge {
     int cycle_track_side = 0;
     double cycle_lane_width_m = 1.5;
     double cycle_track_width_m() const { return cycle_track_side == 0 ? 0.0 : 2 * cycle_lane_width_m; }
+    // A two-way street's half width beside its wider side, cycle track included (the taper not).
+    double two_way_half_width_m() const { return std::max(lanes_forward, lanes_backward) * lane_width_m + cycle_track_width_m(); }
 };
 
 struct Layout {

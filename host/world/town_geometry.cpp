@@ -162,7 +162,7 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
                 B.lane(std::move(against), {yellow}, {edge}, road, false, "biking");
             }
         }
-        at_a.half_width_m = at_b.half_width_m = std::max(e.lanes_forward, e.lanes_backward) * w + e.cycle_track_width_m();
+        at_a.half_width_m = at_b.half_width_m = e.two_way_half_width_m();
     }
     at_a.point = c.front();
     at_a.out_dir = end_dir(c, false);
@@ -338,9 +338,7 @@ Town build_town(const Layout& lay, const TownConfig& cfg, Rng& rng) {
     for (const GraphEdge& e : lay.edges)
         for (int v : {e.a, e.b}) {
             ++deg[static_cast<std::size_t>(v)];
-            const double hw = e.oneway ? 0.5 * e.lanes_forward * e.lane_width_m
-                                       : std::max(e.lanes_forward, e.lanes_backward) * e.lane_width_m + (e.taper ? e.lane_width_m : 0) +
-                                             e.cycle_track_width_m();
+            const double hw = e.oneway ? 0.5 * e.lanes_forward * e.lane_width_m : e.two_way_half_width_m() + (e.taper ? e.lane_width_m : 0);
             half[static_cast<std::size_t>(v)] = std::max(half[static_cast<std::size_t>(v)], hw);
         }
     const double ring_r = rng.uniform(14, 18);

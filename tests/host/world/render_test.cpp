@@ -205,14 +205,7 @@ TEST(Render, BikeLanesGetNoVehicles) {
         const Scene scene = build_scene(town.map, cfg, town.extra_surface);
         int n = 0;
         for (const Vehicle& v : scene.vehicles) {
-            bool on = false;
-            for (const Polyline* c : bike)
-                for (std::size_t i = 0; i + 1 < c->size() && !on; ++i) {
-                    const Eigen::Vector2d a = (*c)[i], d = (*c)[i + 1] - a;
-                    const double t = std::clamp((v.centre - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
-                    on = (a + t * d - v.centre).norm() < 0.6;
-                }
-            n += on;
+            n += std::any_of(bike.begin(), bike.end(), [&](const Polyline* c) { return distance_to(*c, v.centre) < 0.6; });
         }
         EXPECT_GT(scene.vehicles.size(), 50u);
         return n;

@@ -113,9 +113,7 @@ TEST(Town, CycleTrackShareAddsTwoWayCycleTracksInsideTheKerb) {
     const Town town = generate_town(cfg);
     const auto& bs = town.map.boundaries;
     auto distance_to = [&](int boundary, const Eigen::Vector2d& p) {
-        double d = 1e9;
-        for (const Eigen::Vector2d& q : bs[static_cast<std::size_t>(boundary)].points_local) d = std::min(d, (q - p).norm());
-        return d;
+        return host::world::distance_to(bs[static_cast<std::size_t>(boundary)].points_local, p);
     };
     auto mid = [](const host::hdmap::Lane& l) { return l.centerline_local[l.centerline_local.size() / 2]; };
     auto dir = [](const host::hdmap::Lane& l) { return Eigen::Vector2d(l.centerline_local.back() - l.centerline_local.front()); };
