@@ -1,6 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : enable
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_KHR_shader_subgroup_basic : enable
 #extension GL_KHR_shader_subgroup_shuffle_relative : enable
 // Direct 3x3 convolution, padding 1, stride 1 or 2, NCHW -> NCHW, for CPU devices (lavapipe), after
@@ -28,7 +29,7 @@ const int NIN = STRIDE * RY + 3 - STRIDE;  // input rows an invocation reads: RY
 layout(binding = 0) uniform samplerBuffer Xt;  // bound at the input view's base
 layout(std140, binding = 1) uniform W_ { vec4 Wu[4096]; };
 layout(binding = 2) uniform samplerBuffer Biast;
-layout(std430, binding = 3) writeonly buffer Y_ { vec4 Y4[]; };
+layout(std430, binding = 3) writeonly buffer Y_ { u64vec2 Y8[]; };  // vec4s, stored as 64-bit pairs
 layout(push_constant) uniform PC {
     uint IC, H, W4;             // input map: channels, height, width / 4
     uint x_cpitch4, x_tile4;    // input channel pitch and tile stride, in vec4
@@ -37,6 +38,7 @@ layout(push_constant) uniform PC {
     uint oc0, ocn;              // the dispatch's first output channel and its chunk width
 };
 #include "common/activation.glsl"
+#include "common/pack64.glsl"
 
 void main() {
     const uint lane = gl_SubgroupInvocationID;
@@ -120,8 +122,8 @@ void main() {
                 [[unroll]] for (int i = 0; i < 2; i++) {
                     const vec4 a = acc[r][4 * g + 2 * i], b = acc[r][4 * g + 2 * i + 1];
                     const uint base = y_base4 + tile * y_tile4 + c * y_cpitch4 + (2 * y + i) * (2 * OW4) + 2 * x4;
-                    Y4[base] = vec4(a.x, b.x, a.y, b.y);
-                    Y4[base + 1] = vec4(a.z, b.z, a.w, b.w);
+                    Y8[base] = sio_pack64(vec4(a.x, b.x, a.y, b.y));
+                    Y8[base + 1] = sio_pack64(vec4(a.z, b.z, a.w, b.w));
                 }
             }
         }
@@ -131,7 +133,7 @@ void main() {
         const uint oc = oc0 + ob + o;
         [[unroll]] for (int r = 0; r < RY; r++) {
             const uint y = uint(y0 + r);
-            if (y < OH) Y4[y_base4 + tile * y_tile4 + oc * y_cpitch4 + y * OW4 + x4] = acc[r][o];
+            if (y < OH) Y8[y_base4 + tile * y_tile4 + oc * y_cpitch4 + y * OW4 + x4] = sio_pack64(acc[r][o]);
         }
     }
 #endif

@@ -1,6 +1,7 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : enable
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_KHR_shader_subgroup_basic : enable
 #extension GL_KHR_shader_subgroup_ballot : enable
 // C[b] = epilogue(A[b] x B[b]), fp32, the variant for CPU devices (lavapipe): no shared memory, no barriers
@@ -27,7 +28,7 @@ layout(binding = 3) uniform samplerBuffer Rt;
 #if defined(PS_NCHW) || defined(PS_NHWC) || defined(PS_ROWS_NCHW) || defined(ROWS_NCHW)
 layout(std430, binding = 4) writeonly buffer C_ { float Cf[]; };
 #else
-layout(std430, binding = 4) writeonly buffer C_ { vec4 C4[]; };
+layout(std430, binding = 4) writeonly buffer C_ { u64vec2 C8[]; };
 #endif
 layout(push_constant) uniform PC {
     uint M, N, K4;
@@ -45,8 +46,9 @@ layout(push_constant) uniform PC {
 #define LOAD_BIAS4(i) texelFetch(Biast, int(i))
 #define LOAD_BIAS1(i) texelFetch(Biast, int((i) >> 2))[(i) & 3u]
 #define LOAD_RES4(i) texelFetch(Rt, int(i))
-#define STORE4(i, v) C4[i] = (v)
+#define STORE4(i, v) C8[i] = sio_pack64(v)
 #define STORE1(i, x) Cf[i] = (x)
+#include "common/pack64.glsl"
 #include "common/gemm_epilogue.glsl"
 
 void main() {

@@ -94,11 +94,14 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
     if (path_ == ConvPath::Direct) {
         Direct& d = direct_;
         // 8 output channels x 8 rows per invocation: 64 vec4 accumulators, 9 x 8 x 8 FMAs per 2-3 texel
-        // fetches and 24 uniform loads per input row; best of 4/8/16 rows x 4/8 channels (docs/design/engine-network.md);
-        // for stride 2, 16 channels x 4 or 8 rows measured the same as 8 x 8 (session 6).
-        d.ocb = s.out_channels % 8 == 0 ? 8 : 4;
+        // fetches and 24 uniform loads per input row; best of 4/8/16 rows x 4/8 channels (docs/design/engine-network.md).
+        // Stride 2 reads 3 texels per input row for 1.5 output rows: 16 channels x 8 rows, twice the FMAs per
+        // fetch, measured 4-7 % faster on the encoder shapes with 16 input channels on a quiet machine (session 13;
+        // within noise in session 6's noisy one); 16 rows x 16 channels took 5 s to build and was no faster.
+        d.ocb = s.geometry.stride == 2 && s.out_channels % 16 == 0 ? 16 : s.out_channels % 8 == 0 ? 8 : 4;
         d.ry = std::min<uint32_t>(8, oh_);
-        const uint32_t per_window = kUniformWindow / (s.in.channels * 9 * 4);
+        const uint32_t per_window = kUniformWindow / (s.in.channels * 9 * 4);  // >= 4 (direct_applies)
+        while (d.ocb > 4 && per_window < d.ocb) d.ocb /= 2;  // a window holds at least one channel block
         d.chunk = std::min(s.out_channels, per_window / d.ocb * d.ocb);
         const uint32_t align = std::max<uint32_t>(4, static_cast<uint32_t>(ctx.info().min_buffer_alignment / 4));
         d.chunk_floats = (s.in.channels * 9 * d.chunk + align - 1) / align * align;

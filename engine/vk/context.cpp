@@ -131,14 +131,18 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
         qi.queueFamilyIndex = queue_family_;
         qi.queueCount = 1;
         qi.pQueuePriorities = &priority;
-        // Only features the device reports are enabled: fp16 arithmetic and 16-bit storage for the GPU fp16 path.
+        // Only features the device reports are enabled: fp16 arithmetic and 16-bit storage for the GPU fp16 path,
+        // 64-bit integers for the CPU kernels' stores of 8 floats at once.
         VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
         VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
         f11.storageBuffer16BitAccess = info_.storage_16bit ? VK_TRUE : VK_FALSE;
         f12.shaderFloat16 = info_.shader_float16 ? VK_TRUE : VK_FALSE;
         f11.pNext = &f12;
+        VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+        f2.features.shaderInt64 = info_.shader_int64 ? VK_TRUE : VK_FALSE;
+        f2.pNext = &f11;
         VkDeviceCreateInfo di{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-        di.pNext = &f11;
+        di.pNext = &f2;
         di.queueCreateInfoCount = 1;
         di.pQueueCreateInfos = &qi;
         check(vkCreateDevice(physical_, &di, nullptr, &device_), "vkCreateDevice");

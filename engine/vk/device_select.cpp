@@ -74,6 +74,7 @@ DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
     info.timestamp_period_ns = lim.timestampPeriod;
     info.shader_float16 = f12.shaderFloat16 == VK_TRUE;
     info.storage_16bit = f11.storageBuffer16BitAccess == VK_TRUE;
+    info.shader_int64 = feats.features.shaderInt64 == VK_TRUE;
     std::memcpy(info.uuid.data(), id.deviceUUID, 16);
 
     VkPhysicalDeviceMaintenance3Properties m3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};

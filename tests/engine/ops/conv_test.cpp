@@ -142,11 +142,15 @@ const ConvCase kCases[] = {
     {"1x1", 1, 7, 5, 9, 12, 1, 1, 0, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0},
     // The direct kernel: stride 1 and 2, subgroups whose end lanes sit inside a row (their neighbours are fetched), rows not a multiple of its 8-row blocks, maps narrower than a
     // subgroup's 32 pixels (tasks wrap rows inside a subgroup), 4- and 8-channel blocks, several
-    // uniform-buffer chunks (200 x 9 x 4 floats fill a window at 8 channels: oc 24 needs 3 dispatches).
+    // uniform-buffer chunks (200 x 9 x 4 floats fill a window at 8 channels: oc 24 needs 3 dispatches; stride 2
+    // takes 16-channel blocks: 100 input channels fit 18 per window, so oc 48 is 3 dispatches of 16; 232 input
+    // channels fit only 7, so the blocks fall back to 4 channels).
     {"direct s1", 2, 5, 24, 13, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 3, P::Auto, P::Direct},
     {"direct s1 wide", 2, 4, 8, 9, 44, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
     {"direct s1 narrow", 3, 6, 8, 5, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Gelu, ref::Activation::gelu, 0, P::Direct, P::Direct},
     {"direct s2", 2, 3, 16, 32, 40, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 2, P::Auto, P::Direct},
+    {"direct s2 16-channel chunks", 2, 100, 48, 16, 16, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 1, P::Auto, P::Direct},
+    {"direct s2 wide input", 1, 232, 16, 8, 8, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
     {"direct s2 odd rows", 2, 7, 12, 23, 8, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
     {"direct + shuffle", 3, 9, 20, 10, 12, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 1, P::Auto, P::Direct},
     {"direct chunks", 2, 200, 24, 9, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 1, P::Auto, P::Direct},
