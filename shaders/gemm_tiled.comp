@@ -10,8 +10,22 @@ layout(constant_id = 4) const uint HAS_BIAS = 1;
 layout(constant_id = 5) const uint BIAS_PER_ROW = 0;
 layout(constant_id = 6) const uint HAS_RES = 0;
 
+// A_F16 / B_F16: that operand (the weights) is stored as fp16 and widened on load; arithmetic stays fp32. The
+// fp16 storage path for GPUs (half the weight memory and bandwidth); lavapipe runs it correctly but slower.
+#if defined(A_F16) || defined(B_F16)
+#extension GL_EXT_shader_16bit_storage : require
+#extension GL_EXT_shader_explicit_arithmetic_types_float16 : require
+#endif
+#ifdef A_F16
+layout(std430, binding = 0) readonly buffer A_ { float16_t A[]; };
+#else
 layout(std430, binding = 0) readonly buffer A_ { float A[]; };
+#endif
+#ifdef B_F16
+layout(std430, binding = 1) readonly buffer B_ { float16_t B[]; };
+#else
 layout(std430, binding = 1) readonly buffer B_ { float B[]; };
+#endif
 layout(std430, binding = 2) readonly buffer Bias_ { float Bias[]; };
 layout(std430, binding = 3) readonly buffer R_ { vec4 R4[]; };
 #if defined(PS_NCHW) || defined(PS_NHWC) || defined(PS_ROWS_NCHW) || defined(ROWS_NCHW)
@@ -53,10 +67,10 @@ void main() {
             const uint idx = tid + e * 256;
             const uint am = idx / KS, ak = idx % KS;
             const uint gm = m0 + am, gk = k0 + ak;
-            As[ak][am] = (gm < M && gk < K) ? A[aBase + gm * lda + gk] : 0.0;
+            As[ak][am] = (gm < M && gk < K) ? float(A[aBase + gm * lda + gk]) : 0.0;
             const uint bk = idx / TS, bn = idx % TS;
             const uint gn = n0 + bn, gk2 = k0 + bk;
-            Bs[bk][bn] = (gn < ldb && gk2 < K) ? B[bBase + gk2 * ldb + gn] : 0.0;
+            Bs[bk][bn] = (gn < ldb && gk2 < K) ? float(B[bBase + gk2 * ldb + gn]) : 0.0;
         }
         barrier();
         [[unroll]] for (uint k = 0; k < KS; k++) {

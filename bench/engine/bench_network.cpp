@@ -45,13 +45,16 @@ int main(int argc, char** argv) {
     std::string preset = "lite", json_path;
     std::vector<uint32_t> batches{1, 4, 8, 16};
     int reps = 3;
-    bool verbose = false;
+    bool verbose = false, half = false;
+    ops::Variant variant = ops::Variant::Auto;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string k = argv[i], v = argv[i + 1];
         if (k == "--preset") preset = v;
         else if (k == "--reps") reps = std::stoi(v);
         else if (k == "--json") json_path = v;
         else if (k == "--verbose") verbose = v == "1";
+        else if (k == "--fp16-weights") half = v == "1";
+        else if (k == "--kernels") variant = v == "cpu" ? ops::Variant::Cpu : v == "gpu" ? ops::Variant::Gpu : ops::Variant::Auto;
         else if (k == "--batches") {
             batches.clear();
             std::stringstream ss(v);
@@ -80,6 +83,8 @@ int main(int argc, char** argv) {
         session::SessionOptions so;
         so.max_batch = b;
         so.timestamps = true;
+        so.variant = variant;
+        so.half_weights = half;
         session::Session s(ctx, w, so);
         const model::TileBatch tiles{b, std::span<const uint8_t>(rgb.data(), size_t(b) * w.config.image_size * w.config.image_size * 3),
                                      std::span<const float>(coeffs.data(), b * 3)};

@@ -71,6 +71,8 @@ GemmOptions gemm_options(const ConvSpec& s, bool implicit) {
     } else if (pixel_rows(s) && s.out.layout == FeatureLayout::Nchw) {
         o.out = GemmOut::RowsNchw;
     }
+    // The weights are B [K, OC] for pixel rows, A [OC, K] for weights x columns.
+    if (s.half_weights) o.half = pixel_rows(s) ? HalfOperand::B : HalfOperand::A;
     return o;
 }
 }  // namespace

@@ -29,6 +29,9 @@ struct ConvSpec {
     Activation act = Activation::None;
     FeatureView out;              // layout and placement of the result (its channels/height/width are derived)
     ConvPath path = ConvPath::Auto;  // a path that does not apply to the spec falls back as Auto does
+    // Weights stored as fp16 (GemmOptions::half; GPU variant only): pack_weights' floats are uploaded through
+    // to_half (engine/ops/half.h).
+    bool half_weights = false;
 };
 
 class Conv2d {
@@ -51,6 +54,7 @@ public:
     // The path this conv runs (never Auto).
     ConvPath path() const { return path_; }
     bool implicit() const { return path_ == ConvPath::Implicit; }
+    bool half_weights() const { return spec_.half_weights; }
 
 private:
     // The direct kernel's plan: output channels per invocation and per dispatch (one uniform-buffer window).

@@ -9,8 +9,10 @@ struct Push {
     uint32_t a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow;  // nhwc3 (pixels per tile: ps_p)
 };
 
-std::string shader_name(Variant v, GemmOut out, bool conv3, bool patch_a, bool nhwc3) {
+std::string shader_name(Variant v, GemmOut out, bool conv3, bool patch_a, bool nhwc3, HalfOperand half) {
     std::string s = v == Variant::Cpu ? "gemm_lvp" : "gemm_tiled";
+    if (half == HalfOperand::A) s += "_a16";
+    if (half == HalfOperand::B) s += "_b16";
     if (conv3) s += "_conv3";
     if (patch_a) s += "_patch";
     if (nhwc3) s += "_nhwc3";
@@ -37,7 +39,11 @@ Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(r
     vk::KernelDesc d;
     if (o.nhwc3 && (variant_ != Variant::Cpu || o.out == GemmOut::PixelShuffleNchw || o.conv3 || o.patch_a || o.residual))
         throw vk::Error("Gemm: the implicit NHWC 3x3 operand exists for the CPU variant with pixel-row outputs only");
-    d.shader = shader_name(variant_, o.out, o.conv3, o.patch_a, o.nhwc3);
+    if (o.half != HalfOperand::None && variant_ == Variant::Cpu)
+        throw vk::Error("Gemm: fp16 weights exist for the GPU variant only (lavapipe has no fp16 arithmetic: fp32 is faster there)");
+    if (o.half != HalfOperand::None && !ctx.info().storage_16bit)
+        throw vk::Error("Gemm: fp16 weights need 16-bit storage buffers, which Vulkan device '" + ctx.info().name + "' lacks");
+    d.shader = shader_name(variant_, o.out, o.conv3, o.patch_a, o.nhwc3, o.half);
     d.push_bytes = sizeof(Push);
     d.spec = {static_cast<uint32_t>(o.act), o.bias ? 1u : 0u, o.bias_per_row ? 1u : 0u, o.residual ? 1u : 0u};
     if (variant_ == Variant::Cpu) {
@@ -105,7 +111,8 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + a_rows * lda + a_image) * 4;
     const uint64_t need_b = options_.conv3 ? (uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch) * 4
                                            : (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;
-    require(a.size >= need_a && b.size >= need_b, "A or B is smaller than its operand", g);
+    const uint64_t a_elem = options_.half == HalfOperand::A ? 2 : 4, b_elem = options_.half == HalfOperand::B ? 2 : 4;
+    require(a.size >= need_a / 4 * a_elem && b.size >= need_b / 4 * b_elem, "A or B is smaller than its operand", g);
     if (options_.conv3)
         require(g.K % 12 == 0 && g.conv_w % 4 == 0 && g.conv_cpitch % 4 == 0 && g.conv_h * g.conv_w == g.N,
                 "conv3 needs K = 12 x channels, width % 4 == 0 and N = height x width", g);

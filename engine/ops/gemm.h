@@ -15,6 +15,8 @@ enum class GemmOut {
     RowsNchw,  // rows = pixels (tile * ps_p + p), columns = channels; out NCHW, channel pitch ldc, tile stride stride_c (batch 1)
 };
 
+enum class HalfOperand { None, A, B };
+
 struct GemmOptions {
     Activation act = Activation::None;
     bool bias = true;
@@ -32,6 +34,10 @@ struct GemmOptions {
     // implicit 3x3 convolution (padding 1, stride a_stride): K = 9 x channels in (ky, kx, channel) order, channels
     // % 4 == 0; stride_a = the input's tile stride, a_pitch its pixel pitch (% 4 == 0); batch 1. CPU variant only.
     bool nhwc3 = false;
+    // The operand stored as fp16 (the weights: B for linear layers and pixel-row convs, A for weights x columns),
+    // widened to fp32 on load; pitches and offsets stay in elements. The GPU variant only, on devices with 16-bit
+    // storage buffers: the fp16 storage path for GPUs (docs/design/engine-network.md).
+    HalfOperand half = HalfOperand::None;
 };
 
 // Row-major operands; pitches and offsets in floats, multiples of 4. A is M x K (lda >= pad4(K)), B is

@@ -1,6 +1,7 @@
 #include "engine/session/network.h"
 
 #include "engine/model/params.h"
+#include "engine/ops/half.h"
 #include "engine/session/session.h"
 
 #include <algorithm>
@@ -58,14 +59,20 @@ uint32_t u32(int64_t v) { return static_cast<uint32_t>(v); }
 
 }  // namespace
 
-Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, ops::Variant variant)
+Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, ops::Variant variant, bool half_weights)
     : ctx_(ctx),
       config_(W.config),
       variant_(ops::resolve(variant, ctx.info())),
+      half_(half_weights),
       weights_(ctx, VkDeviceSize{64} << 20),
       activations_(ctx, VkDeviceSize{256} << 20) {
     const model::SioNetConfig& c = config_;
     if (max_batch == 0) throw Error("session: max_batch must be at least 1");
+    if (half_ && variant_ == ops::Variant::Cpu)
+        throw Error("session: fp16 weights exist for the GPU kernels only; device '" + ctx.info().name +
+                    "' runs the CPU family, where fp32 is faster (no fp16 arithmetic)");
+    if (half_ && !ctx.info().storage_16bit)
+        throw Error("session: fp16 weights need 16-bit storage buffers, which device '" + ctx.info().name + "' lacks");
     if (c.in_channels != 3 || c.road_coefficients != 3)
         throw Error("session: the Vulkan network needs 3 input channels and 3 road coefficients");
     for (model::NormKind k : {c.norm, c.reducer_norm})
@@ -92,10 +99,16 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
     } else {
         patchify_ = std::make_unique<ops::Im2col>(ctx, FeatureLayout::Nchw, true, u32(c.patch_size), grid_, grid_);
     }
-    gemm_bias_res_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{ops::Activation::None, true, false, true, ops::GemmOut::RowMajor}, variant_);
-    gemm_bias_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{ops::Activation::None, true, false, false, ops::GemmOut::RowMajor}, variant_);
-    gemm_bias_gelu_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{to_ops(c.mlp_activation, "mlp"), true, false, false, ops::GemmOut::RowMajor}, variant_);
-    gemm_fc_ = std::make_unique<ops::Gemm>(ctx, ops::GemmOptions{to_ops(c.reducer_fc_activation, "reducer.fc"), true, false, false, ops::GemmOut::RowMajor}, variant_);
+    // The linear layers' weights are B [in, out].
+    auto linear_gemm = [&](ops::Activation act, bool residual) {
+        ops::GemmOptions o{act, true, false, residual, ops::GemmOut::RowMajor};
+        if (half_) o.half = ops::HalfOperand::B;
+        return std::make_unique<ops::Gemm>(ctx, o, variant_);
+    };
+    gemm_bias_res_ = linear_gemm(ops::Activation::None, true);
+    gemm_bias_ = linear_gemm(ops::Activation::None, false);
+    gemm_bias_gelu_ = linear_gemm(to_ops(c.mlp_activation, "mlp"), false);
+    gemm_fc_ = linear_gemm(to_ops(c.reducer_fc_activation, "reducer.fc"), false);
     road_ = std::make_unique<ops::RoadTokens>(ctx, scale);
     ln_ = std::make_unique<ops::LayerNorm>(ctx, float(c.ln_eps));
     attention_ = std::make_unique<ops::Attention>(ctx, dhp_, dh_, variant_);
@@ -202,6 +215,14 @@ vk::BufferSlice Network::put(const std::vector<float>& v) {
     return s;
 }
 
+vk::BufferSlice Network::put_weights(const std::vector<float>& v) {
+    if (!half_) return put(v);
+    const std::vector<uint16_t> h = ops::to_half(v);
+    const vk::BufferSlice s = weights_.allocate(std::max<size_t>(h.size(), 8) * 2);
+    vk::upload(ctx_, s, h.data(), h.size() * 2);
+    return s;
+}
+
 // torch.nn.Linear weight [out, in] (any trailing dims flattened into in) -> B = W^T [pad4(in), pad4(out)].
 // heads_in / heads_out re-space the head dimension to dhp_ = pad4(head width), so each head starts on a vec4:
 // qkv outputs (q | k | v, each heads x dh) and the attention projection's inputs.
@@ -223,7 +244,7 @@ Network::Linear Network::linear(const reference::Tensor& w, const reference::Ten
         for (uint32_t k = 0; k < in; ++k) packed[size_t(map_in(k)) * cols + map_out(o)] = w.data[size_t(o) * in + k];
         bias[map_out(o)] = b.data[o];
     }
-    l.w = put(packed);
+    l.w = put_weights(packed);
     l.b = put(bias);
     return l;
 }
@@ -232,7 +253,9 @@ void Network::add_conv(const std::string& name, const ops::ConvSpec& spec, const
                        uint32_t max_batch) {
     Conv c;
     c.name = name;
-    c.op = std::make_unique<ops::Conv2d>(ctx_, spec, variant_);
+    ops::ConvSpec s = spec;
+    s.half_weights = half_;
+    c.op = std::make_unique<ops::Conv2d>(ctx_, s, variant_);
     const uint64_t one = c.op->scratch_bytes(1);
     if (one > max_binding_)
         throw Error("session: " + name + " needs " + std::to_string(one >> 20) + " MiB of im2col scratch per tile, over "
@@ -240,7 +263,7 @@ void Network::add_conv(const std::string& name, const ops::ConvSpec& spec, const
     c.tiles_per_call = static_cast<uint32_t>(std::min<uint64_t>(max_batch, max_binding_ / one));
     c.in_stride = spec.in.tile_stride;
     c.out_stride = spec.out.tile_stride;
-    c.w = put(c.op->pack_weights(w.weight.data));
+    c.w = put_weights(c.op->pack_weights(w.weight.data));
     c.b = put(c.op->pack_bias(w.bias.data));
     std::vector<Conv>& list = name.rfind("reducer", 0) == 0 ? reducer_ : (name.rfind("cnn_enc", 0) == 0 ? encoder_ : decoder_);
     list.push_back(std::move(c));

@@ -21,7 +21,9 @@ namespace engine::session {
 
 class Network {
 public:
-    Network(vk::Context& ctx, const model::Weights& weights, uint32_t max_batch, ops::Variant variant);
+    // half_weights: every GEMM weight (linear layers, convolutions) stored as fp16 (the GPU kernel family only).
+    Network(vk::Context& ctx, const model::Weights& weights, uint32_t max_batch, ops::Variant variant,
+            bool half_weights = false);
 
     // Records the forward of `tiles` tiles: bytes (uint8 RGB HWC), coeffs (3 floats a tile) -> out (NCHW).
     void record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk::BufferSlice& coeffs,
@@ -32,6 +34,7 @@ public:
     uint64_t activation_bytes() const { return activations_.used_bytes(); }
     double flops_per_tile() const { return flops_per_tile_; }
     ops::Variant variant() const { return variant_; }
+    bool half_weights() const { return half_; }
     uint32_t out_channels() const { return static_cast<uint32_t>(config_.out_channels()); }
     uint32_t image_size() const { return static_cast<uint32_t>(config_.image_size); }
 
@@ -53,6 +56,7 @@ private:
     };
 
     vk::BufferSlice put(const std::vector<float>& v);
+    vk::BufferSlice put_weights(const std::vector<float>& v);  // fp16 when half_
     Linear linear(const reference::Tensor& w, const reference::Tensor& b, uint32_t in_rows, bool permute_heads_in,
                   bool permute_heads_out);
     void add_conv(const std::string& name, const ops::ConvSpec& spec, const reference::ConvWeights& w,
@@ -66,6 +70,7 @@ private:
     vk::Context& ctx_;
     model::SioNetConfig config_;
     ops::Variant variant_;
+    bool half_ = false;
     vk::Arena weights_;
     vk::Arena activations_;
     double flops_per_tile_ = 0.0;

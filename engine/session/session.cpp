@@ -24,7 +24,7 @@ struct Session::Slot {
 Session::Session(vk::Context& ctx, const model::Weights& weights, const SessionOptions& options)
     : ctx_(ctx), options_(options) {
     try {
-        net_ = std::make_unique<Network>(ctx, weights, options.max_batch, options.variant);
+        net_ = std::make_unique<Network>(ctx, weights, options.max_batch, options.variant, options.half_weights);
     } catch (const vk::Error& e) {
         throw Error(std::string("session: ") + e.what());
     }

@@ -24,6 +24,9 @@ struct SessionOptions {
     uint32_t max_batch = 8;
     ops::Variant variant = ops::Variant::Auto;
     bool timestamps = false;  // per-layer device times in timings()
+    // Every GEMM weight stored as fp16, arithmetic in fp32: the fp16 storage path for GPUs (half the weight
+    // memory). Needs the GPU kernel family; on lavapipe it is correct but slower, and refused under Auto.
+    bool half_weights = false;
 };
 
 struct LayerTime {

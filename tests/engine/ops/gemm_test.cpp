@@ -1,4 +1,5 @@
 #include "engine/ops/gemm.h"
+#include "engine/ops/half.h"
 #include "engine/reference/gemm.h"
 #include "vk_env.h"
 
@@ -139,6 +140,58 @@ TEST(Gemm, BatchedWithSharedWeights) {
         const ref::Tensor want = ref::gemm(as[i], b);
         const std::vector<float> part(got.begin() + i * M * N, got.begin() + (i + 1) * M * N);
         EXPECT_LE(rel_error(part, N, want), 1e-5) << "batch entry " << i;
+    }
+}
+
+// The fp16 storage path (GPU variant, run here on lavapipe): the weight operand, A or B, stored as fp16. Against
+// the reference over the same operand rounded to fp16 it is exact up to fp32 accumulation (the tolerance of the
+// fp32 cases); against the unrounded operand it is off by fp16 rounding, which the test also sees (so the fp16
+// buffer is what was read). The CPU variant refuses it.
+TEST(Gemm, HalfWeightsOnTheGpuVariant) {
+    vk::Context& ctx = sio_test::context();
+    if (!ctx.info().storage_16bit) GTEST_SKIP() << "no 16-bit storage buffers on this device";
+    for (const ops::HalfOperand half : {ops::HalfOperand::A, ops::HalfOperand::B}) {
+        std::mt19937 rng(half == ops::HalfOperand::A ? 21 : 22);
+        const Case c{70, 45, 130};
+        ref::Tensor a = random_tensor({c.M, c.K}, rng), b = random_tensor({c.K, c.N}, rng);
+        const ref::Tensor bias = random_tensor({c.N}, rng);
+        const ref::Tensor want_full = ref::gemm(a, b, &bias, {ref::Activation::relu});
+        ref::Tensor& w = half == ops::HalfOperand::A ? a : b;
+        w.data = ops::round_to_half(w.data);
+        const ref::Tensor want = ref::gemm(a, b, &bias, {ref::Activation::relu});
+
+        vk::Arena arena(ctx);
+        const std::vector<float> ha = padded(a, c.M), hb = padded(b, ops::pad4(c.K));
+        std::vector<float> hbias(ops::pad4(c.N), 0.0f);
+        std::copy(bias.data.begin(), bias.data.end(), hbias.begin());
+        const std::vector<uint16_t> hw = ops::to_half(half == ops::HalfOperand::A ? ha : hb);
+        const vk::BufferSlice da = arena.allocate(half == ops::HalfOperand::A ? hw.size() * 2 : ha.size() * 4),
+                              db = arena.allocate(half == ops::HalfOperand::B ? hw.size() * 2 : hb.size() * 4),
+                              dbias = arena.allocate(hbias.size() * 4), dc = arena.allocate(size_t(c.M) * ops::pad4(c.N) * 4);
+        if (half == ops::HalfOperand::A) {
+            vk::upload(ctx, da, hw.data(), hw.size() * 2);
+            vk::upload(ctx, db, hb.data(), hb.size() * 4);
+        } else {
+            vk::upload(ctx, da, ha.data(), ha.size() * 4);
+            vk::upload(ctx, db, hw.data(), hw.size() * 2);
+        }
+        vk::upload(ctx, dbias, hbias.data(), hbias.size() * 4);
+        ops::GemmOptions o{ops::Activation::Relu, true, false, false, ops::GemmOut::RowMajor};
+        o.half = half;
+        const ops::Gemm gemm(ctx, o, ops::Variant::Gpu);
+        vk::Recorder rec(ctx);
+        rec.begin();
+        ops::GemmArgs args;
+        args.M = c.M, args.N = c.N, args.K = c.K;
+        gemm.record(rec, da, db, dbias, dc, args);
+        rec.run();
+        std::vector<float> got(size_t(c.M) * ops::pad4(c.N));
+        vk::download(ctx, dc, got.data(), got.size() * 4);
+        const char* which = half == ops::HalfOperand::A ? "A" : "B";
+        EXPECT_LE(rel_error(got, ops::pad4(c.N), want), 4e-6 * std::sqrt(double(c.K)) + 1e-6) << which;
+        EXPECT_GT(rel_error(got, ops::pad4(c.N), want_full), 1e-5) << which << ": the fp32 operand was read";
+
+        EXPECT_THROW(ops::Gemm(ctx, o, ops::Variant::Cpu), vk::Error);
     }
 }
 

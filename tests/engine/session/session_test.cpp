@@ -1,4 +1,5 @@
 #include "engine/session/session.h"
+#include "engine/ops/half.h"
 #include "engine/reference/parallel.h"
 #include "vk_env.h"
 
@@ -49,7 +50,8 @@ double max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
     return m;
 }
 
-void compare(const model::Weights& w, uint32_t batch, uint32_t max_batch, double tol) {
+void compare(const model::Weights& w, uint32_t batch, uint32_t max_batch, double tol,
+             const session::SessionOptions& base = {}) {
     vk::Context& ctx = sio_test::context();
     const Tiles tiles = make_tiles(batch, w.config.image_size, 7 + batch);
     model::ForwardOptions fo;
@@ -57,7 +59,7 @@ void compare(const model::Weights& w, uint32_t batch, uint32_t max_batch, double
     const auto t0 = std::chrono::steady_clock::now();
     const reference::Tensor want = model::forward(w, tiles.batch(batch, 0, w.config.image_size), fo);
     const auto t1 = std::chrono::steady_clock::now();
-    session::SessionOptions so;
+    session::SessionOptions so = base;
     so.max_batch = max_batch;
     session::Session s(ctx, w, so);
     std::vector<float> got(s.output_floats(batch));
@@ -92,6 +94,38 @@ TEST(Session, HeadWidthsThatAreNotAMultipleOfFourArePadded) {
     model::validate(c);
     const model::Weights w = model::random_weights(c, 13);
     compare(w, 2, 2, 1e-4);
+}
+
+// The fp16 storage path (GPU kernel family, run here on lavapipe): every GEMM weight stored as fp16. Without
+// batch norm (nothing folded at load) the reference forward over the same weights rounded to fp16 is what the
+// session computes, to the fp32 tolerance; the weights take about half the memory; the CPU family refuses it.
+TEST(Session, HalfWeightsMatchTheReferenceOverRoundedWeights) {
+    vk::Context& ctx = sio_test::context();
+    if (!ctx.info().storage_16bit) GTEST_SKIP() << "no 16-bit storage buffers on this device";
+    model::SioNetConfig c = model::lite_config();
+    c.norm = model::NormKind::none;
+    c.reducer_norm = model::NormKind::none;
+    model::validate(c);
+    model::Weights w = model::random_weights(c, 16);
+    int rounded = 0;
+    for (auto& [name, t] : w.tensors)
+        if (t.shape.size() >= 2 && name.ends_with(".weight") && name != "transformer.road_embed.weight") {
+            t.data = ops::round_to_half(t.data);
+            ++rounded;
+        }
+    EXPECT_GE(rounded, 4 * int(c.depth) + 12) << "linear and conv weights";
+    session::SessionOptions half;
+    half.variant = ops::Variant::Gpu;
+    half.half_weights = true;
+    compare(w, 2, 2, 1e-4, half);
+
+    session::SessionOptions full = half;
+    full.half_weights = false;
+    const session::Session s16(ctx, w, half), s32(ctx, w, full);
+    EXPECT_LT(double(s16.weight_bytes()), 0.6 * double(s32.weight_bytes()));
+    session::SessionOptions cpu = half;
+    cpu.variant = ops::Variant::Cpu;
+    EXPECT_THROW(session::Session(ctx, w, cpu), session::Error);
 }
 
 TEST(Session, RejectsBadBatches) {
