@@ -14,7 +14,6 @@ layout(constant_id = 6) const uint HAS_RES = 0;
 // fp16 storage path for GPUs (half the weight memory and bandwidth); lavapipe runs it correctly but slower.
 #if defined(A_F16) || defined(B_F16)
 #extension GL_EXT_shader_16bit_storage : require
-#extension GL_EXT_shader_explicit_arithmetic_types_float16 : require
 #endif
 #ifdef A_F16
 layout(std430, binding = 0) readonly buffer A_ { float16_t A[]; };
