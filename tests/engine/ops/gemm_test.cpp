@@ -48,6 +48,21 @@ double rel_error(const std::vector<float>& got, uint32_t ldc, const ref::Tensor&
     return max_diff / max_ref;
 }
 
+// Records one GEMM of shape c over the uploaded operands, runs it and returns C (pitch pad4(N)).
+std::vector<float> run_gemm(const ops::Gemm& gemm, const Case& c, const vk::BufferSlice& da, const vk::BufferSlice& db,
+                            const vk::BufferSlice& dbias, const vk::BufferSlice& dc) {
+    vk::Context& ctx = sio_test::context();
+    vk::Recorder rec(ctx);
+    rec.begin();
+    ops::GemmArgs args;
+    args.M = c.M, args.N = c.N, args.K = c.K;
+    gemm.record(rec, da, db, dbias, dc, args);
+    rec.run();
+    std::vector<float> got(size_t(c.M) * ops::pad4(c.N));
+    vk::download(ctx, dc, got.data(), got.size() * 4);
+    return got;
+}
+
 void run_case(const Case& c, ops::Variant variant, ops::Activation act, ref::Activation ref_act, uint32_t seed) {
     vk::Context& ctx = sio_test::context();
     std::mt19937 rng(seed);
@@ -66,14 +81,7 @@ void run_case(const Case& c, ops::Variant variant, ops::Activation act, ref::Act
     vk::upload(ctx, dbias, hbias.data(), hbias.size() * 4);
 
     const ops::Gemm gemm(ctx, act, true, variant);
-    vk::Recorder rec(ctx);
-    rec.begin();
-    ops::GemmArgs args;
-    args.M = c.M, args.N = c.N, args.K = c.K;
-    gemm.record(rec, da, db, dbias, dc, args);
-    rec.run();
-    std::vector<float> got(size_t(c.M) * ops::pad4(c.N));
-    vk::download(ctx, dc, got.data(), got.size() * 4);
+    const std::vector<float> got = run_gemm(gemm, c, da, db, dbias, dc);
     const double tol = 4e-6 * std::sqrt(double(c.K)) + 1e-6;
     EXPECT_LE(rel_error(got, ops::pad4(c.N), want), tol)
         << ops::variant_name(variant) << " M=" << c.M << " N=" << c.N << " K=" << c.K;
@@ -179,14 +187,7 @@ TEST(Gemm, HalfWeightsOnTheGpuVariant) {
         ops::GemmOptions o{ops::Activation::Relu, true, false, false, ops::GemmOut::RowMajor};
         o.half = half;
         const ops::Gemm gemm(ctx, o, ops::Variant::Gpu);
-        vk::Recorder rec(ctx);
-        rec.begin();
-        ops::GemmArgs args;
-        args.M = c.M, args.N = c.N, args.K = c.K;
-        gemm.record(rec, da, db, dbias, dc, args);
-        rec.run();
-        std::vector<float> got(size_t(c.M) * ops::pad4(c.N));
-        vk::download(ctx, dc, got.data(), got.size() * 4);
+        const std::vector<float> got = run_gemm(gemm, c, da, db, dbias, dc);
         const char* which = half == ops::HalfOperand::A ? "A" : "B";
         EXPECT_LE(rel_error(got, ops::pad4(c.N), want), 4e-6 * std::sqrt(double(c.K)) + 1e-6) << which;
         EXPECT_GT(rel_error(got, ops::pad4(c.N), want_full), 1e-5) << which << ": the fp32 operand was read";
