@@ -75,19 +75,21 @@ void BM_Conv3x3(benchmark::State& state) {
     report(state, rec, conv.flops(tiles));
 }
 
-// args: rows, in, out, activation (0 none, 2 GELU: ops::Activation)
+// args: rows, in, out, activation (0 none, 2 GELU: ops::Activation), residual (1: C += the output buffer's
+// previous contents, in place, as the transformer's out_proj and fc2 do)
 void BM_Linear(benchmark::State& state) {
     const auto M = uint32_t(state.range(0)), K = uint32_t(state.range(1)), N = uint32_t(state.range(2));
     const auto act = static_cast<ops::Activation>(state.range(3));
+    const bool residual = state.range(4) != 0;
     vk::Arena arena(ctx());
     const auto a = random_slice(arena, size_t(M) * ops::pad4(K), 1), bw = random_slice(arena, size_t(ops::pad4(K)) * ops::pad4(N), 2),
-               bias = random_slice(arena, ops::pad4(N), 3), c = arena.allocate(size_t(M) * ops::pad4(N) * 4);
-    const ops::Gemm g(ctx(), act, true);
+               bias = random_slice(arena, ops::pad4(N), 3), c = random_slice(arena, size_t(M) * ops::pad4(N), 4);
+    const ops::Gemm g(ctx(), ops::GemmOptions{act, true, false, residual, ops::GemmOut::RowMajor});
     vk::Recorder rec(ctx(), true);
     rec.begin();
     ops::GemmArgs args;
     args.M = M, args.N = N, args.K = K;
-    g.record(rec, a, bw, bias, c, args, "linear");
+    g.record(rec, a, bw, bias, c, args, "linear", residual ? c : vk::BufferSlice{});
     report(state, rec, ops::Gemm::flops(args));
 }
 
@@ -136,12 +138,13 @@ BENCHMARK(BM_Conv3x3)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Linear)
-    ->Args({8 * 259, 128, 512, 2})   // lite mlp.fc1 (+ GELU), batch 8
-    ->Args({8 * 259, 128, 512, 0})   //   the same without the GELU
-    ->Args({8 * 259, 512, 128, 0})   // lite mlp.fc2
-    ->Args({8 * 259, 128, 384, 0})   // lite attn.in_proj
-    ->Args({8 * 259, 128, 128, 0})   // lite attn.out_proj (without its residual)
-    ->Args({4099, 784, 3136, 2})     // paper mlp.fc1 (+ GELU), batch 1
+    ->Args({8 * 259, 128, 512, 2, 0})   // lite mlp.fc1 (+ GELU), batch 8
+    ->Args({8 * 259, 128, 512, 0, 0})   //   the same without the GELU
+    ->Args({8 * 259, 512, 128, 0, 1})   // lite mlp.fc2 (+ residual)
+    ->Args({8 * 259, 128, 384, 0, 0})   // lite attn.in_proj
+    ->Args({8 * 259, 128, 128, 0, 1})   // lite attn.out_proj (+ residual)
+    ->Args({8 * 259, 128, 128, 0, 0})   //   the same without the residual
+    ->Args({4099, 784, 3136, 2, 0})     // paper mlp.fc1 (+ GELU), batch 1
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Attention)
