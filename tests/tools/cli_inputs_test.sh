@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # sio-mapper debug and run on real inputs given as GeoJSON roads (the SpaceNet Vegas chip: GeoTIFF in EPSG:4326
 # plus its road-centreline GeoJSON): the debug picture is written, `run --osm x.geojson` maps the chip with the
-# shipped model, and bad GeoJSON is a one-line error naming the file, exit code 3, nothing written.
+# shipped model, and bad GeoJSON is a one-line error naming the file, exit code 3, nothing written; so is
+# --fp16-weights on a CPU device.
 bin=$1
 shared=$2
 source "$(dirname "$0")/cli_lib.sh"
@@ -44,5 +45,11 @@ printf '0.25\n0\n0\n-0.25\n500000\n4000000\n' > "$tmp/plain.pgw"
 out=$("$bin" run --osm "$roads" --imagery "$tmp/plain.png" --imagery-crs EPSG:999999 --out "$tmp/run-crs" 2>&1); rc=$?
 check "unknown --imagery-crs: exit 3, one line naming the CRS" test $rc -eq 3 -a "$(wc -l <<<"$out")" -eq 1 -a -n "$(grep -F "EPSG:999999" <<<"$out")"
 check "unknown --imagery-crs: no output folder" test ! -e "$tmp/run-crs"
+# --fp16-weights where the device runs the CPU kernels (lavapipe): one line, exit 3, no output folder.
+if "$bin" devices 2>/dev/null | grep -Eq 'kernel variant +cpu'; then
+  out=$("$bin" run --osm "$roads" --imagery "$tif" --fp16-weights --out "$tmp/run-fp16" 2>&1); rc=$?
+  check "--fp16-weights on a CPU device: exit 3, one line" test $rc -eq 3 -a "$(wc -l <<<"$out")" -eq 1 -a -n "$(grep -F -- "--fp16-weights is for GPU devices" <<<"$out")"
+  check "--fp16-weights on a CPU device: no output folder" test ! -e "$tmp/run-fp16"
+fi
 if ((fail == 0)); then echo "all GeoJSON input cases ok"; fi
 exit $fail

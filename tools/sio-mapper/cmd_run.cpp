@@ -67,6 +67,7 @@ Runner add_run(CLI::App& app, const Global& global) {
     app.add_option("--ground-truth", cfg->ground_truth, "An HD map to score against (and for --oracle)");
     app.add_flag("--oracle", cfg->oracle, "Lane images from the ground truth instead of the network (judges the mapper)");
     app.add_option("--batch", cfg->batch, "Tiles per batch")->check(CLI::Range(1, 256));
+    app.add_flag("--fp16-weights", cfg->fp16_weights, "Store the network's weights as fp16 (GPU devices: half the weight memory)");
     app.add_option("--stride", cfg->stride_m, "Metres between tile centres along a road")->check(CLI::Range(0.5, 64.0));
     app.add_flag("--north-up", cfg->north_up, "North-up tiles instead of road-aligned ones");
     app.add_option("--threshold", cfg->threshold, "Lane probability threshold")->check(CLI::Range(0.0, 1.0));

@@ -4,21 +4,20 @@
 
 #include "files.h"
 #include "engine/model/weights.h"
-
-#include <cstdlib>
-#include <filesystem>
+#include "engine/ops/variant.h"
 #include "engine/session/session.h"
 #include "engine/vk/context.h"
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 
 namespace sio_cli {
 namespace {
 
 class NetworkSource final : public LaneSource {
 public:
-    NetworkSource(const std::string& weights_path, uint32_t batch, const std::string& device, bool validation) {
+    NetworkSource(const std::string& weights_path, uint32_t batch, const std::string& device, bool validation, bool fp16) {
         const engine::vk::ContextOptions o = context_options(device, validation);
         try {
             weights_ = engine::model::load_weights(weights_path);
@@ -33,10 +32,15 @@ public:
                              " px tiles with " + std::to_string(cfg.in_channels) + " channels and give " +
                              std::to_string(cfg.out_channels()) + " classes; the pipeline needs 256 px RGB tiles and 3 classes");
         ctx_ = std::make_unique<engine::vk::Context>(o);
+        if (fp16 && engine::ops::resolve(engine::ops::Variant::Auto, ctx_->info()) == engine::ops::Variant::Cpu)
+            throw InputError("--fp16-weights is for GPU devices; '" + ctx_->info().name +
+                             "' runs the CPU kernels, where fp32 is faster");
         engine::session::SessionOptions so;
         so.max_batch = batch;
+        so.half_weights = fp16;
         session_ = std::make_unique<engine::session::Session>(*ctx_, weights_, so);
-        describe_ = "SIO-Net " + weights_.config.name + " (" + weights_path + ") on " + ctx_->info().name;
+        describe_ = "SIO-Net " + weights_.config.name + " (" + weights_path + ") on " + ctx_->info().name +
+                    (fp16 ? ", fp16 weights" : "");
     }
     void infer(const std::vector<TileInput>& tiles, std::vector<uint8_t>& out) override {
         const size_t px = 256 * 256;
@@ -98,8 +102,8 @@ std::string shipped_weights() {
 }
 
 std::unique_ptr<LaneSource> make_network_source(const std::string& weights, uint32_t batch, const std::string& device,
-                                                bool validation) {
-    return std::make_unique<NetworkSource>(weights, batch, device, validation);
+                                                bool validation, bool fp16_weights) {
+    return std::make_unique<NetworkSource>(weights, batch, device, validation, fp16_weights);
 }
 
 std::unique_ptr<LaneSource> make_oracle_source(const host::hdmap::Map& ground_truth) {

@@ -38,8 +38,9 @@ public:
 // in the environment overrides it), or "" when there is none.
 std::string shipped_weights();
 
+// fp16_weights: the weights stored as fp16 (GPU devices; on a CPU device an InputError).
 std::unique_ptr<LaneSource> make_network_source(const std::string& weights, uint32_t batch, const std::string& device,
-                                                bool validation);
+                                                bool validation, bool fp16_weights = false);
 std::unique_ptr<LaneSource> make_oracle_source(const host::hdmap::Map& ground_truth);
 
 }  // namespace sio_cli

@@ -57,6 +57,9 @@ json fingerprint(const RunConfig& c) {
 
 json fingerprint_of(const RunConfig& c) {
     json fp = fingerprint(c);
+    // fp16 weights change the lane images a little; the key is there only when set, so run folders made before
+    // the option existed still resume.
+    if (c.fp16_weights) fp["fp16_weights"] = true;
     if (c.shard.active()) fp["shard"] = {c.shard.index, c.shard.count};
     if (!c.merge_shards.empty()) {
         json from = json::array();
@@ -169,6 +172,7 @@ RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs
     c.aerial_lanes = fp.value("aerial_lanes", false);
     c.oracle = fp.value("oracle", false);
     c.batch = fp.value("batch", c.batch);
+    c.fp16_weights = fp.value("fp16_weights", false);
     c.stride_m = fp.value("stride_m", c.stride_m);
     c.north_up = fp.value("north_up", false);
     if (fp.value("bbox", json()).is_array()) c.bbox = fp["bbox"].get<std::array<double, 4>>();
@@ -241,7 +245,7 @@ RunResult run_pipeline(const RunConfig& c) {
     }
     // Load the network (and check the weights file) before anything is written.
     std::unique_ptr<LaneSource> source;
-    if (!merging) source = c.oracle ? make_oracle_source(*gt) : make_network_source(c.weights, c.batch, c.device, c.validation);
+    if (!merging) source = c.oracle ? make_oracle_source(*gt) : make_network_source(c.weights, c.batch, c.device, c.validation, c.fp16_weights);
     const std::string lane_source = merging ? "merged from " + std::to_string(c.merge_shards.size()) + " shards (" +
                                                   shards->lane_source + ")"
                                             : source->describe();

@@ -30,6 +30,7 @@ struct RunConfig {
     std::string ground_truth;        // an HD map (GeoJSON, Lanelet2 .osm, Argoverse .json, Apollo .txt, .xodr)
     bool oracle = false;             // lane images from the ground truth instead of the network
     uint32_t batch = 8;
+    bool fp16_weights = false;       // the network's weights stored as fp16 (GPU devices only)
     double stride_m = 8.0;
     bool north_up = false;
     float threshold = 0.5f;
