@@ -1,21 +1,20 @@
 # Every shader variant: sio_shader(<registry name> <source> [DEFINES ...]).
 # Runtime choices (activation, bias, local size) are specialization constants; layouts that change the
 # declared buffer types are #define variants of the same source.
-foreach(v lvp tiled)
-  sio_shader(gemm_${v} gemm_${v}.comp)
-  sio_shader(gemm_${v}_ps_nchw gemm_${v}.comp DEFINES PS_NCHW=1)
-  sio_shader(gemm_${v}_ps_nhwc gemm_${v}.comp DEFINES PS_NHWC=1)
-  sio_shader(gemm_${v}_ps_rows_nchw gemm_${v}.comp DEFINES PS_ROWS_NCHW=1)
-  sio_shader(gemm_${v}_rows_nchw gemm_${v}.comp DEFINES ROWS_NCHW=1)
-endforeach()
-# The GPU variant with its weight operand (A or B) stored as fp16 (GemmOptions::half).
-foreach(h a b)
-  string(TOUPPER ${h} H)
-  sio_shader(gemm_tiled_${h}16 gemm_tiled.comp DEFINES ${H}_F16=1)
-  sio_shader(gemm_tiled_${h}16_ps_nchw gemm_tiled.comp DEFINES ${H}_F16=1 PS_NCHW=1)
-  sio_shader(gemm_tiled_${h}16_ps_nhwc gemm_tiled.comp DEFINES ${H}_F16=1 PS_NHWC=1)
-  sio_shader(gemm_tiled_${h}16_ps_rows_nchw gemm_tiled.comp DEFINES ${H}_F16=1 PS_ROWS_NCHW=1)
-  sio_shader(gemm_tiled_${h}16_rows_nchw gemm_tiled.comp DEFINES ${H}_F16=1 ROWS_NCHW=1)
+# tiled_a16 / tiled_b16: the GPU variant with its weight operand (A or B) stored as fp16 (GemmOptions::half).
+foreach(v lvp tiled tiled_a16 tiled_b16)
+  string(REGEX REPLACE "_.*" "" src "${v}")
+  set(defs "")
+  if(v STREQUAL "tiled_a16")
+    set(defs A_F16=1)
+  elseif(v STREQUAL "tiled_b16")
+    set(defs B_F16=1)
+  endif()
+  sio_shader(gemm_${v} gemm_${src}.comp DEFINES ${defs})
+  sio_shader(gemm_${v}_ps_nchw gemm_${src}.comp DEFINES ${defs} PS_NCHW=1)
+  sio_shader(gemm_${v}_ps_nhwc gemm_${src}.comp DEFINES ${defs} PS_NHWC=1)
+  sio_shader(gemm_${v}_ps_rows_nchw gemm_${src}.comp DEFINES ${defs} PS_ROWS_NCHW=1)
+  sio_shader(gemm_${v}_rows_nchw gemm_${src}.comp DEFINES ${defs} ROWS_NCHW=1)
 endforeach()
 # Implicit 3x3 convolutions (no im2col) for CPU devices: plain NCHW output and through PixelShuffle(2).
 sio_shader(gemm_lvp_conv3 gemm_lvp.comp DEFINES CONV3=1)

@@ -54,7 +54,6 @@ public:
     // The path this conv runs (never Auto).
     ConvPath path() const { return path_; }
     bool implicit() const { return path_ == ConvPath::Implicit; }
-    bool half_weights() const { return spec_.half_weights; }
 
 private:
     // The direct kernel's plan: output channels per invocation and per dispatch (one uniform-buffer window).

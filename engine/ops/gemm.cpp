@@ -108,11 +108,12 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     uint64_t a_image = options_.patch_a ? uint64_t(g.K / (g.conv_h * g.conv_h)) * g.conv_cpitch : 0;
     // Up to the last channel of the last pixel: the map may be one channel range of a wider buffer.
     if (options_.nhwc3) a_image = uint64_t(g.M / g.ps_p - 1) * g.stride_a + (uint64_t(g.a_h) * g.a_w - 1) * g.a_pitch + g.K / 9;
-    const uint64_t need_a = (uint64_t(g.batch - 1) * g.stride_a + a_rows * lda + a_image) * 4;
-    const uint64_t need_b = options_.conv3 ? (uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch) * 4
-                                           : (uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb) * 4;
+    // Elements of A and B the GEMM reads; an fp16 operand has 2 bytes an element.
+    const uint64_t need_a = uint64_t(g.batch - 1) * g.stride_a + a_rows * lda + a_image;
+    const uint64_t need_b = options_.conv3 ? uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch
+                                           : uint64_t(g.batch - 1) * g.stride_b + uint64_t(pad4(g.K)) * ldb;
     const uint64_t a_elem = options_.half == HalfOperand::A ? 2 : 4, b_elem = options_.half == HalfOperand::B ? 2 : 4;
-    require(a.size >= need_a / 4 * a_elem && b.size >= need_b / 4 * b_elem, "A or B is smaller than its operand", g);
+    require(a.size >= need_a * a_elem && b.size >= need_b * b_elem, "A or B is smaller than its operand", g);
     if (options_.conv3)
         require(g.K % 12 == 0 && g.conv_w % 4 == 0 && g.conv_cpitch % 4 == 0 && g.conv_h * g.conv_w == g.N,
                 "conv3 needs K = 12 x channels, width % 4 == 0 and N = height x width", g);

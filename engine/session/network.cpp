@@ -68,11 +68,6 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
       activations_(ctx, VkDeviceSize{256} << 20) {
     const model::SioNetConfig& c = config_;
     if (max_batch == 0) throw Error("session: max_batch must be at least 1");
-    if (half_ && variant_ == ops::Variant::Cpu)
-        throw Error("session: fp16 weights exist for the GPU kernels only; device '" + ctx.info().name +
-                    "' runs the CPU family, where fp32 is faster (no fp16 arithmetic)");
-    if (half_ && !ctx.info().storage_16bit)
-        throw Error("session: fp16 weights need 16-bit storage buffers, which device '" + ctx.info().name + "' lacks");
     if (c.in_channels != 3 || c.road_coefficients != 3)
         throw Error("session: the Vulkan network needs 3 input channels and 3 road coefficients");
     for (model::NormKind k : {c.norm, c.reducer_norm})
@@ -99,7 +94,8 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
     } else {
         patchify_ = std::make_unique<ops::Im2col>(ctx, FeatureLayout::Nchw, true, u32(c.patch_size), grid_, grid_);
     }
-    // The linear layers' weights are B [in, out].
+    // The linear layers' weights are B [in, out]. Gemm refuses fp16 weights on the CPU family and on devices
+    // without 16-bit storage (Session turns that into its error).
     auto linear_gemm = [&](ops::Activation act, bool residual) {
         ops::GemmOptions o{act, true, false, residual, ops::GemmOut::RowMajor};
         if (half_) o.half = ops::HalfOperand::B;

@@ -34,7 +34,6 @@ public:
     uint64_t activation_bytes() const { return activations_.used_bytes(); }
     double flops_per_tile() const { return flops_per_tile_; }
     ops::Variant variant() const { return variant_; }
-    bool half_weights() const { return half_; }
     uint32_t out_channels() const { return static_cast<uint32_t>(config_.out_channels()); }
     uint32_t image_size() const { return static_cast<uint32_t>(config_.image_size); }
 

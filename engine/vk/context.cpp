@@ -132,7 +132,7 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
         qi.queueCount = 1;
         qi.pQueuePriorities = &priority;
         // Only features the device reports are enabled: fp16 arithmetic and 16-bit storage for the GPU fp16 path,
-        // 64-bit integers for the CPU kernels' stores of 8 floats at once.
+        // 64-bit integers for the CPU kernels' stores (a vec4 as two 64-bit words).
         VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
         VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
         f11.storageBuffer16BitAccess = info_.storage_16bit ? VK_TRUE : VK_FALSE;

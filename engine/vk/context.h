@@ -39,7 +39,7 @@ struct DeviceInfo {
     bool unified_memory = false;        // a device-local memory type that is also host-visible and coherent
     bool shader_float16 = false;        // fp16 arithmetic in shaders
     bool storage_16bit = false;         // fp16 storage buffers
-    bool shader_int64 = false;          // 64-bit integers in shaders (the CPU kernels' 8-float stores)
+    bool shader_int64 = false;          // 64-bit integers in shaders (the CPU kernels store vec4s as 64-bit pairs)
     bool timestamps = false;
     double timestamp_period_ns = 1.0;
     std::array<uint8_t, 16> uuid{};
