@@ -50,6 +50,10 @@ void Network::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk::
     const uint32_t S = static_cast<uint32_t>(c.image_size), B = static_cast<uint32_t>(c.encoder_channels.size());
     const uint32_t rows = tiles * tokens_;
     input_prep_->record(rec, bytes, x_, S * S, tiles);
+    // Convolutional encoder E_c first, while the prepared image is still in cache: after the transformer it came
+    // from memory and cnn_enc.0 (3 input channels, little arithmetic per fetched row) waited on it - 6.2 -> 4.5 ms
+    // at batch 8 (docs/design/engine-network.md "Order of the forward"). Its outputs wait in the concat buffers.
+    for (uint32_t i = 0; i < B; ++i) record_conv(rec, encoder_[i], i == 0 ? x_ : concat_[B - i], concat_[B - 1 - i], tiles);
 
     // Transformer encoder E_t.
     ops::FeatureView xv;
@@ -104,8 +108,7 @@ void Network::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk::
         gemm_fc_->record(rec, *in, reducer_fc_.w, reducer_fc_.b, concat_[0], g, "reducer.fc");
     }
 
-    // Convolutional encoder E_c, then the decoder.
-    for (uint32_t i = 0; i < B; ++i) record_conv(rec, encoder_[i], i == 0 ? x_ : concat_[B - i], concat_[B - 1 - i], tiles);
+    // The decoder.
     for (uint32_t j = 0; j < B; ++j) record_conv(rec, decoder_[j], concat_[j], j + 1 == B ? out : concat_[j + 1], tiles);
 }
 
