@@ -3,11 +3,10 @@
 #extension GL_EXT_control_flow_attributes : enable
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #extension GL_KHR_shader_subgroup_basic : enable
-#extension GL_KHR_shader_subgroup_ballot : enable
 // C[b] = epilogue(A[b] x B[b]), fp32, the variant for CPU devices (lavapipe): no shared memory, no barriers
 // (lavapipe runs a workgroup on one thread; shared memory is plain memory there); operands read as vec4 texels
-// from RGBA32F texel buffers (4x faster than scalar loads there); 16 x 16 outputs per invocation; A is fetched
-// once per lane and spread over the subgroup with subgroupBroadcast. See shared/notes/lavapipe.md.
+// from RGBA32F texel buffers (4x faster than scalar loads there); 16 x 16 outputs per invocation; A's 16 rows are
+// fetched at lane-uniform addresses (docs/design/engine-network.md "GEMM inner loop"). See shared/notes/lavapipe.md.
 // Layout: row-major, pitches in vec4 (lda4, ldb4, ldc4); A's columns K..4*K4 and B's rows K..4*K4 are zero.
 // The subgroup size must be 8 (lavapipe's fixed size; ops::resolve picks this variant only then).
 layout(local_size_x_id = 0) in;
@@ -18,8 +17,7 @@ layout(constant_id = 6) const uint HAS_RES = 0;
 // TNV: vec4 columns per lane, 32 * TNV output columns per workgroup. 4 normally; the host dispatches a column
 // tail narrower than 128 with TNV = 1 (n_base4 = where it starts) so that it is not computed 128 wide.
 layout(constant_id = 7) const int TNV = 4;
-#define TMR 2
-#define TM (8 * TMR)
+#define TM 16  // output rows per invocation (lane-uniform A rows)
 
 layout(binding = 0) uniform samplerBuffer At;
 layout(binding = 1) uniform samplerBuffer Bt;
@@ -61,13 +59,15 @@ void main() {
     if (m0 >= M) return;  // the whole subgroup exits together
     const uint N4 = (N + 3) / 4;
     // Rows past M and columns past N are clamped to valid texels; their results are never stored.
-    int arow[TMR];
+    // A's rows are read at lane-uniform addresses: every lane fetches the same 16 texels (one per row) and takes
+    // its scalars from them; a subgroupBroadcast is an 8-step loop on llvmpipe 22.3 (it looks for an active lane).
+    int arow[TM];
 #ifdef PATCH_A
     // A is the NCHW image and row m its m-th conv_h x conv_h patch (a grid of G patches per row); K4 steps walk
     // (channel, ky, kx4) by counters - no divides in the loop (llvmpipe has no SIMD integer divide).
     const uint P4 = conv_h / 4, G = conv_w4 / P4;
-    [[unroll]] for (int r = 0; r < TMR; r++) {
-        const uint m = min(m0 + r * 8 + lane, M - 1);
+    [[unroll]] for (int r = 0; r < TM; r++) {
+        const uint m = min(m0 + r, M - 1);
         arow[r] = int(b * strideA4 + (m / G) * conv_h * conv_w4 + (m % G) * P4);
     }
     uint pkx4 = 0, pky = 0;
@@ -76,26 +76,26 @@ void main() {
     // A is never materialised: row m is output pixel (tile, oy, ox) of a 3x3 convolution (padding 1) over an NHWC
     // map, and K runs over (ky, kx, channel): one k4 step is 4 channels of one input pixel, a single texel. The
     // divisions happen once here; the loop walks (channel4, kx, ky) by counters.
-    int ty[TMR], tx[TMR];
-    [[unroll]] for (int r = 0; r < TMR; r++) {
-        const uint m = min(m0 + r * 8 + lane, M - 1), tile = m / ps_p, p = m % ps_p;
+    int ty[TM], tx[TM];
+    [[unroll]] for (int r = 0; r < TM; r++) {
+        const uint m = min(m0 + r, M - 1), tile = m / ps_p, p = m % ps_p;
         ty[r] = int((p / a_ow) * a_stride) - 1;
         tx[r] = int((p % a_ow) * a_stride) - 1;
         arow[r] = int(tile * strideA4);
     }
     uint pic4 = 0, pkx = 0, pky = 0;
-    int aaddr[TMR];
-    bool aok[TMR];
+    int aaddr[TM];
+    bool aok[TM];
     // The texel of tap (pky, pkx) for each row set, or "padding" (out-of-map taps read as zero).
 #define NHWC3_TAP()                                                                                                  \
-    [[unroll]] for (int r = 0; r < TMR; r++) {                                                                       \
+    [[unroll]] for (int r = 0; r < TM; r++) {                                                                        \
         const int iy = ty[r] + int(pky), ix = tx[r] + int(pkx);                                                      \
         aok[r] = iy >= 0 && iy < int(a_h) && ix >= 0 && ix < int(a_w);                                               \
         aaddr[r] = arow[r] + (clamp(iy, 0, int(a_h) - 1) * int(a_w) + clamp(ix, 0, int(a_w) - 1)) * int(a_pitch4); \
     }
     NHWC3_TAP()
 #else
-    [[unroll]] for (int r = 0; r < TMR; r++) arow[r] = int(b * strideA4 + min(m0 + r * 8 + lane, M - 1) * lda4);
+    [[unroll]] for (int r = 0; r < TM; r++) arow[r] = int(b * strideA4 + min(m0 + r, M - 1) * lda4);
 #endif
     int bcol[TNV];
     [[unroll]] for (int j = 0; j < TNV; j++) bcol[j] = int(b * strideB4 + min(n0 / 4 + j * 8 + lane, N4 - 1));
@@ -115,9 +115,9 @@ void main() {
     vec4 acc[TM][TNV];
     [[unroll]] for (int i = 0; i < TM; i++) [[unroll]] for (int j = 0; j < TNV; j++) acc[i][j] = vec4(0.0);
     for (uint k4 = 0; k4 < K4; k4++) {
-        vec4 aL[TMR];
+        vec4 aL[TM];  // aL[i][u]: A[m0 + i][4 k4 + u]
 #ifdef PATCH_A
-        [[unroll]] for (int r = 0; r < TMR; r++) aL[r] = texelFetch(At, arow[r] + aoff);
+        [[unroll]] for (int r = 0; r < TM; r++) aL[r] = texelFetch(At, arow[r] + aoff);
         aoff++;
         if (++pkx4 == P4) {
             pkx4 = 0;
@@ -128,7 +128,7 @@ void main() {
             }
         }
 #elif defined(NHWC3_A)
-        [[unroll]] for (int r = 0; r < TMR; r++) aL[r] = aok[r] ? texelFetch(At, aaddr[r] + int(pic4)) : vec4(0.0);
+        [[unroll]] for (int r = 0; r < TM; r++) aL[r] = aok[r] ? texelFetch(At, aaddr[r] + int(pic4)) : vec4(0.0);
         if (++pic4 == a_ic4) {
             pic4 = 0;
             if (++pkx == 3) {
@@ -138,7 +138,7 @@ void main() {
             NHWC3_TAP()
         }
 #else
-        [[unroll]] for (int r = 0; r < TMR; r++) aL[r] = texelFetch(At, arow[r] + int(k4));
+        [[unroll]] for (int r = 0; r < TM; r++) aL[r] = texelFetch(At, arow[r] + int(k4));
 #endif
 #ifdef CONV3
         const int ic = int(k4 / 3), ky = int(k4 % 3);
@@ -154,19 +154,23 @@ void main() {
             shifted[1][j] = cur;
             shifted[2][j] = vec4(cur.yzw, next.x);
         }
-        [[unroll]] for (int u = 0; u < 3; u++) {
-            vec4 bv[TNV];
-            [[unroll]] for (int j = 0; j < TNV; j++) bv[j] = shifted[u][j];
+#define KU 3
+#define BV(u, j) shifted[u][j]
 #else
+        vec4 bv[4][TNV];
         [[unroll]] for (int u = 0; u < 4; u++) {
-            vec4 bv[TNV];
             const int brow = int((k4 * 4 + u) * ldb4);
-            [[unroll]] for (int j = 0; j < TNV; j++) bv[j] = texelFetch(Bt, brow + bcol[j]);
+            [[unroll]] for (int j = 0; j < TNV; j++) bv[u][j] = texelFetch(Bt, brow + bcol[j]);
+        }
+#define KU 4
+#define BV(u, j) bv[u][j]
 #endif
-            [[unroll]] for (int r = 0; r < TMR; r++) [[unroll]] for (int l = 0; l < 8; l++) {
-                const float a = subgroupBroadcast(aL[r][u], l);
-                [[unroll]] for (int j = 0; j < TNV; j++) acc[r * 8 + l][j] = fma(vec4(a), bv[j], acc[r * 8 + l][j]);
-            }
+        // Each accumulator takes its KU products in a row: llvmpipe lowers fma to a multiply and an add, and with
+        // the products of a whole k step in flight LLVM spilled every one of them (1.4-1.5x slower).
+        [[unroll]] for (int i = 0; i < TM; i++) [[unroll]] for (int j = 0; j < TNV; j++) {
+            vec4 s = acc[i][j];
+            [[unroll]] for (int u = 0; u < KU; u++) s = fma(vec4(aL[i][u]), BV(u, j), s);
+            acc[i][j] = s;
         }
     }
     [[unroll]] for (int i = 0; i < TM; i++) {
