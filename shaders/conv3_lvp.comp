@@ -5,10 +5,12 @@
 #extension GL_KHR_shader_subgroup_basic : enable
 #extension GL_KHR_shader_subgroup_shuffle_relative : enable
 // Direct 3x3 convolution, padding 1, stride 1 or 2, NCHW -> NCHW, for CPU devices (lavapipe), after
-// ../shared/notes/lavapipe.md ("conv_lvp"): no im2col and no shared memory; the weights of one dispatch sit in a
-// 64 KiB uniform buffer, whose loads are scalar broadcasts on llvmpipe (4x faster there than fetching and
-// subgroup-broadcasting them); input rows are read as vec4 texels and the x-1 / x+4 neighbours come from the
-// adjacent lanes by subgroup shuffles, one edge texel per lane for the subgroup's ends.
+// ../shared/notes/lavapipe.md ("conv_lvp"): no im2col and no shared memory; a channel's 9 x OCB weights are
+// fetched once per channel as vec4 texels at lane-uniform addresses (they were a 64 KiB uniform buffer, but
+// llvmpipe 22.3 broadcasts a uniform-buffer load only when its offset is built from constants and push constants;
+// an offset that depends on the channel loop or the workgroup id made every weight an 8-lane gather); input rows
+// are read as vec4 texels and the x-1 / x+4 neighbours come from the adjacent lanes by subgroup shuffles, one
+// edge texel per lane for the subgroup's ends.
 //
 // An invocation computes 4 adjacent output pixels (one vec4) of RY output rows for OCB output channels: a
 // "task" is (row block, x4) flattened row-block-major, so a subgroup's lanes are consecutive x4 of one row block
@@ -16,7 +18,7 @@
 // Workgroup y is the block of OCB channels within the dispatch's chunk; z is the tile.
 //
 // Weights: the host packs each chunk of `ocn` output channels as [ic][ky][kx][ocn] (ocn % 4 == 0) and binds
-// the chunk's 64 KiB window; the bias is a texel buffer over all output channels.
+// the chunk's 64 KiB window as a texel buffer; the bias is a texel buffer over all output channels.
 // PS: PixelShuffle(2) on the way out: channel oc = 4c + 2i + j of the conv is pixel (2y+i, 2x+j) of channel c;
 // a lane's (i, j = 0) and (i, j = 1) vec4s interleave into two vec4 stores of row 2y+i.
 layout(local_size_x_id = 0) in;
@@ -27,7 +29,7 @@ layout(constant_id = 6) const int OCB = 8;  // output channels per invocation (a
 const int NIN = STRIDE * RY + 3 - STRIDE;  // input rows an invocation reads: RY + 2, or 2 RY + 1 at stride 2
 
 layout(binding = 0) uniform samplerBuffer Xt;  // bound at the input view's base
-layout(std140, binding = 1) uniform W_ { vec4 Wu[4096]; };
+layout(binding = 1) uniform samplerBuffer Wt;  // the chunk's weights, fetched at lane-uniform addresses
 layout(binding = 2) uniform samplerBuffer Biast;
 layout(std430, binding = 3) writeonly buffer Y_ { u64vec2 Y8[]; };  // vec4s, stored as 64-bit pairs
 layout(push_constant) uniform PC {
@@ -58,6 +60,10 @@ void main() {
         const int cb = xb + int(ic * x_cpitch4);
         const uint wb4 = (ic * 9 * ocn + ob) / 4;  // vec4 index of w[ic][0][0][ob]
         const uint wstep4 = ocn / 4;                 // one (ky, kx) tap further
+        vec4 wv[9][OCB / 4];
+        [[unroll]] for (int t = 0; t < 9; t++)
+            [[unroll]] for (int g = 0; g < OCB / 4; g++) wv[t][g] = texelFetch(Wt, int(wb4 + uint(t) * wstep4 + uint(g)));
+        vec4 rl[NIN], rc[NIN], rr[NIN];  // each input row's three shifted vec4s
         [[unroll]] for (int ri = 0; ri < NIN; ri++) {
             const int iy = STRIDE * y0 + ri - 1;
             const bool row_ok = iy >= 0 && iy < int(H);
@@ -91,20 +97,38 @@ void main() {
                 vc = vec4(c0.x, c0.z, c1.x, c1.z);
                 vr = vec4(c0.y, c0.w, c1.y, c1.w);
             }
-            [[unroll]] for (int ky = 0; ky < 3; ky++) {
-                // Output row r reads input row STRIDE * r + ky (relative to this invocation's first input row).
-                const int d = ri - ky;
-                const int r = d / STRIDE;
-                if (d >= 0 && d % STRIDE == 0 && r < RY) {  // compile-time after unrolling
-                    const uint w4 = wb4 + uint(ky * 3) * wstep4;
-                    [[unroll]] for (int o = 0; o < OCB; o++) {
-                        const float w0 = Wu[w4 + o / 4][o % 4];
-                        const float w1 = Wu[w4 + wstep4 + o / 4][o % 4];
-                        const float w2 = Wu[w4 + 2 * wstep4 + o / 4][o % 4];
-                        acc[r][o] = fma(vec4(w0), vl, fma(vec4(w1), vc, fma(vec4(w2), vr, acc[r][o])));
+            if (STRIDE == 1) {
+                rl[ri] = vl;
+                rc[ri] = vc;
+                rr[ri] = vr;
+            } else {
+                [[unroll]] for (int ky = 0; ky < 3; ky++) {
+                    // Output row r reads input row 2 r + ky (relative to this invocation's first input row).
+                    const int d = ri - ky;
+                    const int r = d / 2;
+                    if (d >= 0 && d % 2 == 0 && r < RY) {  // compile-time after unrolling
+                        [[unroll]] for (int o = 0; o < OCB; o++) {
+                            const float w0 = wv[ky * 3][o / 4][o % 4];
+                            const float w1 = wv[ky * 3 + 1][o / 4][o % 4];
+                            const float w2 = wv[ky * 3 + 2][o / 4][o % 4];
+                            acc[r][o] = fma(vec4(w0), vl, fma(vec4(w1), vc, fma(vec4(w2), vr, acc[r][o])));
+                        }
                     }
                 }
             }
+        }
+        // Stride 1: each accumulator takes its 9 products in a row once the channel's rows are fetched (llvmpipe
+        // lowers fma to a multiply and an add; one accumulator load and store per channel instead of three).
+        // Stride 2 keeps the per-row order above: its 2 RY + 1 rows held at once spilled more than they saved.
+        if (STRIDE == 1) [[unroll]] for (int r = 0; r < RY; r++) [[unroll]] for (int o = 0; o < OCB; o++) {
+            vec4 sacc = acc[r][o];
+            [[unroll]] for (int ky = 0; ky < 3; ky++) {
+                const int ri = r + ky;
+                sacc = fma(vec4(wv[ky * 3][o / 4][o % 4]), rl[ri], sacc);
+                sacc = fma(vec4(wv[ky * 3 + 1][o / 4][o % 4]), rc[ri], sacc);
+                sacc = fma(vec4(wv[ky * 3 + 2][o / 4][o % 4]), rr[ri], sacc);
+            }
+            acc[r][o] = sacc;
         }
     }
     if (!valid) return;

@@ -4,7 +4,7 @@
 
 namespace engine::ops {
 namespace {
-constexpr uint32_t kUniformWindow = 65536;  // the direct kernel's weight block (shaders/conv3_lvp.comp: vec4 Wu[4096])
+constexpr uint32_t kWeightWindow = 65536;  // the direct kernel's weight block per dispatch (a texel buffer of 4096 vec4)
 
 bool nchw_aligned(const ConvSpec& s) {
     return s.in.layout == FeatureLayout::Nchw && s.out.layout == FeatureLayout::Nchw && s.in.width % 4 == 0 &&
@@ -32,8 +32,8 @@ bool direct_applies(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
     return v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.pad == 1 &&
            (s.geometry.stride == 1 || (s.geometry.stride == 2 && s.in.width == 2 * ow)) && ow % 4 == 0 &&
            s.out_channels % 4 == 0 && s.out.cpitch % 4 == 0 && s.out.base % 4 == 0 && s.out.tile_stride % 4 == 0 &&
-           info.max_uniform_buffer_range >= kUniformWindow &&
-           uint64_t(s.in.channels) * 9 * 4 * 4 <= kUniformWindow;  // at least 4 output channels per window
+           info.max_texel_buffer_elements >= kWeightWindow / 16 &&
+           uint64_t(s.in.channels) * 9 * 4 * 4 <= kWeightWindow;  // at least 4 output channels per window
 }
 
 ConvPath choose(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
@@ -95,14 +95,14 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
         throw vk::Error("Conv2d: NHWC output pixel pitch must be a multiple of 4");
     if (path_ == ConvPath::Direct) {
         Direct& d = direct_;
-        // 8 output channels x 8 rows per invocation: 64 vec4 accumulators, 9 x 8 x 8 FMAs per 2-3 texel
-        // fetches and 24 uniform loads per input row; best of 4/8/16 rows x 4/8 channels (docs/design/engine-network.md).
+        // 8 output channels x 8 rows per invocation: 64 vec4 accumulators, 9 x 8 x 8 FMAs per 2-3 texel fetches
+        // per input row, 9 x 2 weight texels per channel; best of 4/8/16 rows x 4/8 channels (engine-network.md).
         // Stride 2 reads 3 texels per input row for 1.5 output rows: 16 channels x 8 rows, twice the FMAs per
         // fetch, measured 4-7 % faster on the encoder shapes with 16 input channels on a quiet machine (session 13;
         // within noise in session 6's noisy one); 16 rows x 16 channels took 5 s to build and was no faster.
         d.ocb = s.geometry.stride == 2 && s.out_channels % 16 == 0 ? 16 : s.out_channels % 8 == 0 ? 8 : 4;
         d.ry = std::min<uint32_t>(8, oh_);
-        const uint32_t per_window = kUniformWindow / (s.in.channels * 9 * 4);  // >= 4 (direct_applies)
+        const uint32_t per_window = kWeightWindow / (s.in.channels * 9 * 4);  // >= 4 (direct_applies)
         while (d.ocb > 4 && per_window < d.ocb) d.ocb /= 2;  // a window holds at least one channel block
         d.chunk = std::min(s.out_channels, per_window / d.ocb * d.ocb);
         const uint32_t align = std::max<uint32_t>(4, static_cast<uint32_t>(ctx.info().min_buffer_alignment / 4));
@@ -111,7 +111,7 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
         d.local = d.tasks >= 32 ? 32 : 8;
         vk::KernelDesc k;
         k.shader = s.pixel_shuffle ? "conv3_lvp_ps" : "conv3_lvp";
-        k.bindings = {vk::Binding::TexelF32x4, vk::Binding::Uniform, vk::Binding::TexelF32x4, vk::Binding::Storage};
+        k.bindings = {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::Storage};
         k.push_bytes = 13 * 4;
         k.local_size = {d.local, 1, 1};
         k.spec = {static_cast<uint32_t>(s.act), s.geometry.stride, d.ry, d.ocb};
@@ -136,8 +136,8 @@ std::vector<float> Conv2d::pack_weights(const std::vector<float>& w) const {
     if (path_ == ConvPath::Direct) {  // chunks of direct_.chunk channels, each [ic][ky][kx][chunk width]
         const uint32_t ic = spec_.in.channels, chunks = (oc + direct_.chunk - 1) / direct_.chunk;
         if (w.size() != size_t(oc) * ic * 9) throw vk::Error("Conv2d: weight count does not match [OC, IC, 3, 3]");
-        // The last window runs kUniformWindow bytes from the last chunk's start: the buffer covers it.
-        std::vector<float> a(size_t(chunks - 1) * direct_.chunk_floats + kUniformWindow / 4, 0.0f);
+        // The last window runs kWeightWindow bytes from the last chunk's start: the buffer covers it.
+        std::vector<float> a(size_t(chunks - 1) * direct_.chunk_floats + kWeightWindow / 4, 0.0f);
         for (uint32_t k = 0; k < chunks; ++k) {
             const uint32_t o0 = k * direct_.chunk, n = std::min(direct_.chunk, oc - o0);
             float* dst = a.data() + size_t(k) * direct_.chunk_floats;
@@ -256,13 +256,13 @@ void Conv2d::record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk
     const uint32_t out_channels = spec_.pixel_shuffle ? oc / 4 : oc;
     const uint64_t out_floats = o.base + uint64_t(tiles - 1) * o.tile_stride + uint64_t(out_channels - 1) * o.cpitch + out_plane;
     if (y.size < out_floats * 4) throw vk::Error("Conv2d: the output is smaller than its view");
-    if (weights.size < (uint64_t(chunks - 1) * d.chunk_floats * 4 + kUniformWindow)) throw vk::Error("Conv2d: packed weights too short");
+    if (weights.size < (uint64_t(chunks - 1) * d.chunk_floats * 4 + kWeightWindow)) throw vk::Error("Conv2d: packed weights too short");
     const vk::BufferSlice xs = x.sub(uint64_t(i.base) * 4, x.size - uint64_t(i.base) * 4);
     for (uint32_t k = 0; k < chunks; ++k) {
         const uint32_t oc0 = k * d.chunk, n = std::min(d.chunk, oc - oc0);
         const Push p{i.channels, i.height, i.width / 4, i.cpitch / 4, i.tile_stride / 4, oh_, ow_ / 4, tasks,
                      o.cpitch / 4, o.tile_stride / 4, o.base / 4, oc0, n};
-        const vk::BufferSlice w = weights.sub(uint64_t(k) * d.chunk_floats * 4, kUniformWindow);
+        const vk::BufferSlice w = weights.sub(uint64_t(k) * d.chunk_floats * 4, kWeightWindow);
         // Chunks write disjoint channels: only the first waits for earlier dispatches.
         rec.dispatch(*d.kernel, {xs, w, bias, y}, p, {div_up(tasks, d.local), n / d.ocb, tiles}, label, k > 0);
     }

@@ -56,7 +56,7 @@ public:
     bool implicit() const { return path_ == ConvPath::Implicit; }
 
 private:
-    // The direct kernel's plan: output channels per invocation and per dispatch (one uniform-buffer window).
+    // The direct kernel's plan: output channels per invocation and per dispatch (one 64 KiB weight window).
     struct Direct {
         uint32_t ry = 0, ocb = 0, chunk = 0, local = 0, tasks = 0;  // tasks: (row block, x4) pairs per tile
         uint32_t chunk_floats = 0;  // distance between chunks in the packed weights (alignment-rounded)
