@@ -91,31 +91,62 @@ int main(int argc, char** argv) {
         std::vector<float> result(s.output_floats(b));
         s.run(tiles, result);  // warm-up: records the command buffer
         std::vector<double> ms;
+        std::map<std::string, std::vector<double>> rep_ms;  // per category, one sum per rep
         for (int r = 0; r < reps; ++r) {
             const auto t0 = std::chrono::steady_clock::now();
             s.run(tiles, result);
             ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            std::map<std::string, double> sums;
+            for (const auto& t : s.timings()) sums[category(t.layer)] += t.device_ms;
+            for (const auto& [cat, t] : sums) rep_ms[cat].push_back(t);
         }
         const double m = median(ms), tps = b * 1e3 / m;
         const double mib_per_tile = double(s.activation_bytes()) / b / (1 << 20);
         std::printf("| %u | %.1f | %.2f | %.1f | %.1f |\n", b, m, tps, per_tile * tps * 1e-9, mib_per_tile);
         out["batches"].push_back({{"batch", b}, {"ms", m}, {"tiles_per_s", tps}, {"gflops", per_tile * tps * 1e-9},
                                   {"device_mib_per_tile", mib_per_tile}, {"weights_mib", double(s.weight_bytes()) / (1 << 20)}});
-        if (b == 8 || timed_batch == 0) {  // per-layer figures at batch 8 (or the first batch)
+        if (b == 8 || timed_batch == 0) {  // per-layer figures at batch 8 (or the first batch): medians over the reps
             cat_ms.clear();
-            for (const auto& t : s.timings()) {
-                cat_ms[category(t.layer)] += t.device_ms;
-                if (verbose) std::printf("  %-28s %8.3f ms\n", t.layer.c_str(), t.device_ms);
-            }
+            for (const auto& [cat, v] : rep_ms) cat_ms[cat] = median(v);
+            if (verbose)
+                for (const auto& t : s.timings()) std::printf("  %-28s %8.3f ms\n", t.layer.c_str(), t.device_ms);
             timed_batch = b;
         }
     }
-    std::printf("\nper layer type at batch %u (device timestamps):\n| layer type | device ms | GFLOP/s |\n|---|---|---|\n", timed_batch);
+    std::printf("\nper layer type at batch %u (device timestamps, medians of %d runs):\n| layer type | device ms | GFLOP/s |\n|---|---|---|\n",
+                timed_batch, reps);
+    auto gflops = [&](const std::vector<std::string>& cats, double* ms_out) {
+        double f = 0, t = 0;
+        for (const auto& c : cats) {
+            const auto it = flops.find(c);
+            const auto jt = cat_ms.find(c);
+            if (it != flops.end()) f += it->second;
+            if (jt != cat_ms.end()) t += jt->second;
+        }
+        *ms_out = t;
+        return t > 0 && f > 0 ? f * timed_batch / (t * 1e-3) * 1e-9 : 0.0;
+    };
     for (const auto& [cat, t] : cat_ms) {
-        const auto it = flops.find(cat);
-        const double gf = it == flops.end() || t <= 0 ? 0.0 : it->second * timed_batch / (t * 1e-3) * 1e-9;
+        double ms_cat = 0;
+        const double gf = gflops({cat}, &ms_cat);
         std::printf("| %s | %.2f | %s |\n", cat.c_str(), t, gf > 0 ? std::to_string(gf).substr(0, 5).c_str() : "-");
         out["layers"].push_back({{"type", cat}, {"device_ms", t}, {"gflops", gf}});
+    }
+    // The layer types (its targets): every 3x3 convolution of the network, every linear layer, the attention.
+    struct Group {
+        const char* name;
+        std::vector<std::string> cats;
+        double target;
+    };
+    const std::vector<Group> groups{{"3x3 convolutions (encoder, decoder, reducer)", {"encoder_conv", "decoder_up", "reducer_conv"}, 55},
+                                    {"linear layers (patch embedding, projections, MLP, reducer fc)", {"patch_embed", "attn_proj", "mlp", "reducer_fc"}, 45},
+                                    {"fused attention", {"attention"}, 30}};
+    std::printf("\nby the issue's layer types at batch %u:\n| type | device ms | GFLOP/s | target |\n|---|---|---|---|\n", timed_batch);
+    for (const Group& g : groups) {
+        double t = 0;
+        const double gf = gflops(g.cats, &t);
+        std::printf("| %s | %.2f | %.1f | >= %.0f |\n", g.name, t, gf, g.target);
+        out["groups"].push_back({{"type", g.name}, {"device_ms", t}, {"gflops", gf}, {"target", g.target}});
     }
     if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
     return 0;
