@@ -6,8 +6,10 @@
 // qkv: [tiles * T, ld] rows holding q | k | v (each d wide, head h at columns h*DH); out: [tiles * T, ldo].
 // One invocation per QPL query rows and a head: in each group of 8 invocations (a subgroup on lavapipe) lane l
 // takes queries base + 8 r + l, r < QPL, so every K/V fetch is the same texel for the whole subgroup and is used
-// by QPL queries (fetches, not FMAs, bound this kernel on llvmpipe: QPL 4 ran 1.7x QPL 1 there, 6 and 8 no
-// better; bench_layers, lite and paper shapes, same minute). CPU devices use 4, GPUs 1.
+// by QPL queries (fetches, not FMAs, bound this kernel on llvmpipe: half the samples sit in the texel-fetch
+// function). CPU devices use 12, GPUs 1: QPL 4 ran 1.7x QPL 1 (session 5); once the accumulators took their
+// products in a row (session 14) more rows paid: lite / paper shapes at QPL 4, 6, 8, 12, 16: 43 / 51, 46 / 55,
+// 43 / 57, 50 / 60, 35 / 60 GFLOP/s (lite's 259 tokens waste a part of the last subgroup: 8 QPL queries each).
 layout(local_size_x_id = 0) in;
 #ifdef DH4
 layout(constant_id = 3) const uint DH4_SPEC = 0;  // unused: the head width is compiled in (see shaders.cmake)
@@ -51,19 +53,25 @@ void main() {
             [[unroll]] for (int r = 0; r < QPL; r++) s[r][e] = t[r].x + t[r].y + t[r].z + t[r].w;
         }
         vec4 p[QPL];
+        float corrs[QPL];
         [[unroll]] for (int r = 0; r < QPL; r++) {
             const float mn = max(m[r], max(max(s[r].x, s[r].y), max(s[r].z, s[r].w)));
             const float corr = exp(m[r] - mn);
             p[r] = exp(s[r] - mn);
             l[r] = l[r] * corr + (p[r].x + p[r].y + p[r].z + p[r].w);
-            [[unroll]] for (uint c = 0; c < DH4; c++) acc[r][c] *= corr;
+            corrs[r] = corr;
             m[r] = mn;
         }
-        [[unroll]] for (uint e = 0; e < 4; e++) {
-            const int vb = (row0 + int(j + e)) * int(ld4) + voff;
-            [[unroll]] for (uint c = 0; c < DH4; c++) {
-                const vec4 v = texelFetch(QKVt, vb + int(c));
-                [[unroll]] for (int r = 0; r < QPL; r++) acc[r][c] = fma(vec4(p[r][e]), v, acc[r][c]);
+        // Each accumulator takes the block's rescale and 4 products in a row (llvmpipe's fma is a multiply and
+        // an add; independent products got hoisted and spilled).
+        const int vb = (row0 + int(j)) * int(ld4) + voff;
+        [[unroll]] for (uint c = 0; c < DH4; c++) {
+            vec4 v[4];
+            [[unroll]] for (uint e = 0; e < 4; e++) v[e] = texelFetch(QKVt, vb + int(e) * int(ld4) + int(c));
+            [[unroll]] for (int r = 0; r < QPL; r++) {
+                vec4 a = acc[r][c] * corrs[r];
+                [[unroll]] for (uint e = 0; e < 4; e++) a = fma(vec4(p[r][e]), v[e], a);
+                acc[r][c] = a;
             }
         }
     }

@@ -87,7 +87,7 @@ void LayerNorm::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Bu
 Attention::Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_dim, Variant variant)
     : head_dim_(head_dim),
       scale_(1.0f / std::sqrt(static_cast<float>(logical_head_dim ? logical_head_dim : head_dim))),
-      qpl_(resolve(variant, ctx.info()) == Variant::Cpu ? 4 : 1),
+      qpl_(resolve(variant, ctx.info()) == Variant::Cpu ? 12 : 1),  // 12: shaders/attention.comp
       kernel_(&kernel(ctx,
                       resolve(variant, ctx.info()) == Variant::Cpu ? "attention_dh" + std::to_string(head_dim / 4) : std::string("attention"),
                       {vk::Binding::TexelF32x4, vk::Binding::Storage}, sizeof(AttnPush), {head_dim / 4, qpl_})) {
