@@ -38,7 +38,7 @@ sio_shader(attention attention.comp)
 foreach(dh4 RANGE 1 32)
   sio_shader(attention_dh${dh4} attention.comp DEFINES DH4=${dh4}u)
 endforeach()
-# Direct 3x3 convolutions (stride 1 / 2, weights in a uniform buffer) for CPU devices, plain and through
+# Direct 3x3 convolutions (stride 1 / 2, weights read as lane-uniform texels) for CPU devices, plain and through
 # PixelShuffle(2).
 sio_shader(conv3_lvp conv3_lvp.comp)
 sio_shader(conv3_lvp_ps conv3_lvp.comp DEFINES PS=1)
