@@ -113,8 +113,8 @@ int main(int argc, char** argv) {
             timed_batch = b;
         }
     }
-    std::printf("\nper layer type at batch %u (device timestamps, medians of %d runs):\n| layer type | device ms | GFLOP/s |\n|---|---|---|\n",
-                timed_batch, reps);
+    std::printf("\nper layer type at batch %u (device timestamps, medians of %d runs):\n", timed_batch, reps);
+    std::printf("| layer type | device ms | GFLOP/s |\n|---|---|---|\n");
     auto gflops = [&](const std::vector<std::string>& cats, double* ms_out) {
         double f = 0, t = 0;
         for (const auto& c : cats) {
@@ -138,10 +138,12 @@ int main(int argc, char** argv) {
         std::vector<std::string> cats;
         double target;
     };
-    const std::vector<Group> groups{{"3x3 convolutions (encoder, decoder, reducer)", {"encoder_conv", "decoder_up", "reducer_conv"}, 55},
-                                    {"linear layers (patch embedding, projections, MLP, reducer fc)", {"patch_embed", "attn_proj", "mlp", "reducer_fc"}, 45},
-                                    {"fused attention", {"attention"}, 30}};
-    std::printf("\nby the issue's layer types at batch %u:\n| type | device ms | GFLOP/s | target |\n|---|---|---|---|\n", timed_batch);
+    const std::vector<Group> groups{
+        {"3x3 convolutions (encoder, decoder, reducer)", {"encoder_conv", "decoder_up", "reducer_conv"}, 55},
+        {"linear layers (patch embedding, projections, MLP, reducer fc)", {"patch_embed", "attn_proj", "mlp", "reducer_fc"}, 45},
+        {"fused attention", {"attention"}, 30}};
+    std::printf("\nby the issue's layer types at batch %u:\n", timed_batch);
+    std::printf("| type | device ms | GFLOP/s | target (at batch 8) |\n|---|---|---|---|\n");
     for (const Group& g : groups) {
         double t = 0;
         const double gf = gflops(g.cats, &t);
