@@ -6,7 +6,7 @@
 // C[b] = epilogue(A[b] x B[b]), fp32, the variant for CPU devices (lavapipe): no shared memory, no barriers
 // (lavapipe runs a workgroup on one thread; shared memory is plain memory there); operands read as vec4 texels
 // from RGBA32F texel buffers (4x faster than scalar loads there); 16 x 16 outputs per invocation; A's 16 rows are
-// fetched at lane-uniform addresses (docs/design/engine-network.md "GEMM inner loop"). See shared/notes/lavapipe.md.
+// fetched at lane-uniform addresses (docs/design/engine-network.md, "What llvmpipe 22.3 makes of our shaders").
 // Layout: row-major, pitches in vec4 (lda4, ldb4, ldc4); A's columns K..4*K4 and B's rows K..4*K4 are zero.
 // The subgroup size must be 8 (lavapipe's fixed size; ops::resolve picks this variant only then).
 layout(local_size_x_id = 0) in;
@@ -86,7 +86,7 @@ void main() {
     uint pic4 = 0, pkx = 0, pky = 0;
     int aaddr[TM];
     bool aok[TM];
-    // The texel of tap (pky, pkx) for each row set, or "padding" (out-of-map taps read as zero).
+    // The texel of tap (pky, pkx) for each row, or "padding" (out-of-map taps read as zero).
 #define NHWC3_TAP()                                                                                                  \
     [[unroll]] for (int r = 0; r < TM; r++) {                                                                        \
         const int iy = ty[r] + int(pky), ix = tx[r] + int(pkx);                                                      \
