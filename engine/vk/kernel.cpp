@@ -20,7 +20,6 @@ namespace {
 VkDescriptorType descriptor_type(Binding b) {
     switch (b) {
         case Binding::Storage: return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        case Binding::Uniform: return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
         case Binding::TexelF32x4:
         case Binding::TexelF16x4: return VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     }

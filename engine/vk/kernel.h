@@ -14,7 +14,6 @@ namespace engine::vk {
 
 enum class Binding : uint8_t {
     Storage,     // storage buffer (read or write)
-    Uniform,     // uniform buffer (<= maxUniformBufferRange: small weights, read as vec4)
     TexelF32x4,  // uniform texel buffer, RGBA32F: `uniform samplerBuffer`, read with texelFetch as vec4
     TexelF16x4,  // uniform texel buffer, RGBA16F (the fp16 storage path)
 };

@@ -152,13 +152,12 @@ void Recorder::dispatch(const Kernel& k, std::span<const BufferSlice> args, cons
             w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
             w.pTexelBufferView = &views[i];
         } else {
-            const bool uniform = b == Binding::Uniform;
-            const VkDeviceSize limit = uniform ? ctx_->info().max_uniform_buffer_range : ctx_->info().max_storage_buffer_range;
+            const VkDeviceSize limit = ctx_->info().max_storage_buffer_range;
             if (a.size > limit)
                 throw Error("kernel " + d.shader + ": binding " + std::to_string(i) + " range of " +
                             std::to_string(a.size) + " bytes exceeds the device limit of " + std::to_string(limit));
             infos[i] = {a.buffer->handle(), a.offset, a.size};
-            w.descriptorType = uniform ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
             w.pBufferInfo = &infos[i];
         }
     }
