@@ -63,12 +63,11 @@ void main() {
         vec4 wv[9][OCB / 4];
         [[unroll]] for (int t = 0; t < 9; t++)
             [[unroll]] for (int g = 0; g < OCB / 4; g++) wv[t][g] = texelFetch(Wt, int(wb4 + uint(t) * wstep4 + uint(g)));
-        vec4 rl[NIN], rc[NIN], rr[NIN];  // each input row's three shifted vec4s
+        vec4 rl[NIN], rc[NIN], rr[NIN];  // stride 1: each input row's three shifted vec4s, for the chains below
         [[unroll]] for (int ri = 0; ri < NIN; ri++) {
             const int iy = STRIDE * y0 + ri - 1;
             const bool row_ok = iy >= 0 && iy < int(H);
             const int rb = cb + clamp(iy, 0, int(H) - 1) * int(W4);
-            vec4 vl, vc, vr;
             if (STRIDE == 1) {
                 vec4 v = texelFetch(Xt, rb + int(x4));
                 const int e = lane == 0 ? int(x4) - 1 : int(x4) + 1;
@@ -80,9 +79,9 @@ void main() {
                 right = lane == 7 ? ev.x : right;
                 left = has_left ? left : 0.0;
                 right = has_right ? right : 0.0;
-                vl = vec4(left, v.xyz);
-                vc = v;
-                vr = vec4(v.yzw, right);
+                rl[ri] = vec4(left, v.xyz);
+                rc[ri] = v;
+                rr[ri] = vec4(v.yzw, right);
             } else {
                 // Output pixels 4 x4 .. 4 x4 + 3 read input columns 8 x4 - 1 .. 8 x4 + 7: texels 2 x4 and
                 // 2 x4 + 1, and the last float of texel 2 x4 - 1 (the previous lane's second texel).
@@ -93,15 +92,8 @@ void main() {
                 float left = subgroupShuffleUp(c1.w, 1);
                 left = lane == 0 ? (row_ok ? ev.w : 0.0) : left;
                 left = has_left ? left : 0.0;
-                vl = vec4(left, c0.y, c0.w, c1.y);
-                vc = vec4(c0.x, c0.z, c1.x, c1.z);
-                vr = vec4(c0.y, c0.w, c1.y, c1.w);
-            }
-            if (STRIDE == 1) {
-                rl[ri] = vl;
-                rc[ri] = vc;
-                rr[ri] = vr;
-            } else {
+                const vec4 vl = vec4(left, c0.y, c0.w, c1.y), vc = vec4(c0.x, c0.z, c1.x, c1.z),
+                           vr = vec4(c0.y, c0.w, c1.y, c1.w);
                 [[unroll]] for (int ky = 0; ky < 3; ky++) {
                     // Output row r reads input row 2 r + ky (relative to this invocation's first input row).
                     const int d = ri - ky;

@@ -54,7 +54,14 @@ int main(int argc, char** argv) {
         else if (k == "--json") json_path = v;
         else if (k == "--verbose") verbose = v == "1";
         else if (k == "--fp16-weights") half = v == "1";
-        else if (k == "--kernels") variant = v == "cpu" ? ops::Variant::Cpu : v == "gpu" ? ops::Variant::Gpu : ops::Variant::Auto;
+        else if (k == "--kernels") {
+            const auto parsed = ops::parse_variant(v);
+            if (!parsed) {
+                std::fprintf(stderr, "--kernels: expected auto, cpu or gpu, not %s\n", v.c_str());
+                return 2;
+            }
+            variant = *parsed;
+        }
         else if (k == "--batches") {
             batches.clear();
             std::stringstream ss(v);
@@ -115,7 +122,8 @@ int main(int argc, char** argv) {
     }
     std::printf("\nper layer type at batch %u (device timestamps, medians of %d runs):\n", timed_batch, reps);
     std::printf("| layer type | device ms | GFLOP/s |\n|---|---|---|\n");
-    auto gflops = [&](const std::vector<std::string>& cats, double* ms_out) {
+    // Device ms and GFLOP/s of a set of categories at the timed batch (0 GFLOP/s where no FLOPs are counted).
+    auto figures = [&](const std::vector<std::string>& cats) {
         double f = 0, t = 0;
         for (const auto& c : cats) {
             const auto it = flops.find(c);
@@ -123,12 +131,10 @@ int main(int argc, char** argv) {
             if (it != flops.end()) f += it->second;
             if (jt != cat_ms.end()) t += jt->second;
         }
-        *ms_out = t;
-        return t > 0 && f > 0 ? f * timed_batch / (t * 1e-3) * 1e-9 : 0.0;
+        return std::pair{t, t > 0 && f > 0 ? f * timed_batch / (t * 1e-3) * 1e-9 : 0.0};
     };
     for (const auto& [cat, t] : cat_ms) {
-        double ms_cat = 0;
-        const double gf = gflops({cat}, &ms_cat);
+        const double gf = figures({cat}).second;
         std::printf("| %s | %.2f | %s |\n", cat.c_str(), t, gf > 0 ? std::to_string(gf).substr(0, 5).c_str() : "-");
         out["layers"].push_back({{"type", cat}, {"device_ms", t}, {"gflops", gf}});
     }
@@ -145,8 +151,7 @@ int main(int argc, char** argv) {
     std::printf("\nby the issue's layer types at batch %u:\n", timed_batch);
     std::printf("| type | device ms | GFLOP/s | target (at batch 8) |\n|---|---|---|---|\n");
     for (const Group& g : groups) {
-        double t = 0;
-        const double gf = gflops(g.cats, &t);
+        const auto [t, gf] = figures(g.cats);
         std::printf("| %s | %.2f | %.1f | >= %.0f |\n", g.name, t, gf, g.target);
         out["groups"].push_back({{"type", g.name}, {"device_ms", t}, {"gflops", gf}, {"target", g.target}});
     }

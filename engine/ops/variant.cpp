@@ -18,4 +18,10 @@ const char* variant_name(Variant v) {
     }
 }
 
+std::optional<Variant> parse_variant(std::string_view name) {
+    for (Variant v : {Variant::Auto, Variant::Cpu, Variant::Gpu})
+        if (name == variant_name(v)) return v;
+    return std::nullopt;
+}
+
 }  // namespace engine::ops

@@ -4,6 +4,9 @@
 // every device (the tests run both on lavapipe); only speed differs.
 #include "engine/vk/context.h"
 
+#include <optional>
+#include <string_view>
+
 namespace engine::ops {
 
 enum class Variant { Auto, Cpu, Gpu };
@@ -11,6 +14,8 @@ enum class Variant { Auto, Cpu, Gpu };
 // The variant `requested` resolves to on this device (Auto: by device class).
 Variant resolve(Variant requested, const vk::DeviceInfo& device);
 const char* variant_name(Variant v);
+// The inverse of variant_name ("auto", "cpu", "gpu"); nothing for any other text.
+std::optional<Variant> parse_variant(std::string_view name);
 
 // Activation codes shared with shaders/common/activation.glsl.
 enum class Activation : uint32_t { None = 0, Relu = 1, Gelu = 2, Sigmoid = 3, Silu = 4 };

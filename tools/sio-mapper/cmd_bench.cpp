@@ -34,8 +34,7 @@ int run_bench(const BenchArgs& a, const Global& g) {
         throw InputError(e.what());
     }
     engine::vk::Context ctx(o);
-    const engine::ops::Variant variant =
-        a.kernels == "cpu" ? engine::ops::Variant::Cpu : a.kernels == "gpu" ? engine::ops::Variant::Gpu : engine::ops::Variant::Auto;
+    const engine::ops::Variant variant = engine::ops::parse_variant(a.kernels).value_or(engine::ops::Variant::Auto);  // checked by CLI11
     if (a.fp16_weights && engine::ops::resolve(variant, ctx.info()) == engine::ops::Variant::Cpu)
         throw InputError("--fp16-weights needs the gpu kernel family, and device '" + ctx.info().name +
                          "' runs the cpu one (add --kernels gpu to run it there anyway)");
