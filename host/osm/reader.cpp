@@ -21,7 +21,7 @@ namespace {
 using detail::one_line;
 
 using LocationIndex = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
-using LocationHandler = osmium::handler::NodeLocationsForWays<LocationIndex>;
+using LocationHandler = osmium::handler::NodeLocationsForWays<LocationIndex, LocationIndex>;
 
 std::string describe(const Problem& p) {
     std::ostringstream os;
@@ -100,13 +100,22 @@ RoadSet read_roads(const std::string& path, const ReadOptions& options) {
         if (file.format() == osmium::io::file_format::unknown) {
             throw Error(path + ": unsupported file format (expected .osm, .osm.pbf, .osm.bz2 or .osm.gz)");
         }
-        osmium::io::Reader reader(file, osmium::osm_entity_bits::node | osmium::osm_entity_bits::way);
-        LocationIndex index;
-        LocationHandler locations(index);
-        locations.ignore_errors();  // missing nodes become invalid locations, reported per way by RoadHandler
+        // Two passes, nodes then ways, so that any element order reads: Overpass writes the ways before their
+        // nodes ("(way(...);>;);out;"), JOSM saves in edit order. A PBF pass over one entity type skips the
+        // other's blocks undecoded, so the second pass costs little there. One handler for both passes: it sorts
+        // its sparse index when the first way arrives.
+        LocationIndex positive, negative;  // JOSM gives objects not yet uploaded negative ids
+        LocationHandler locations(positive, negative);
+        locations.ignore_errors();  // nodes absent from the file become invalid locations, reported per way
+        {
+            osmium::io::Reader nodes(file, osmium::osm_entity_bits::node);
+            osmium::apply(nodes, locations);
+            nodes.close();
+        }
+        osmium::io::Reader ways(file, osmium::osm_entity_bits::way);
         RoadHandler roads(options, out);
-        osmium::apply(reader, locations, roads);
-        reader.close();
+        osmium::apply(ways, locations, roads);
+        ways.close();
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {

@@ -7,6 +7,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sstream>
 #include <iostream>
 #include <numeric>
 #include <unistd.h>
@@ -222,6 +224,111 @@ TEST(OsmRead, SmallNetworkTagsAndJunctionSplitting) {
         EXPECT_EQ(g.edges[2].to, *g.find_vertex(3));
         EXPECT_FALSE(g.find_vertex(2).has_value());
     }
+}
+
+namespace {
+
+// The element lines of an OSM XML file rearranged by `order` (its header and footer kept).
+std::string reorder_elements(const std::string& xml, const std::function<void(std::vector<std::string>&)>& order) {
+    std::vector<std::string> lines;
+    std::string head, tail;
+    std::istringstream in(xml);
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("<node", 0) == 0 || line.rfind("<way", 0) == 0) lines.push_back(line);
+        else (lines.empty() ? head : tail).append(line).push_back('\n');
+    }
+    order(lines);
+    std::string out = head;
+    for (const auto& l : lines) out.append(l).push_back('\n');
+    return out.append(tail);
+}
+
+void replace_all(std::string& s, const std::string& from, const std::string& to) {
+    for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+}
+
+// The same roads, in way id order (roads come in the file's way order, which a reordering may change).
+void expect_same_roads(host::osm::RoadSet a, host::osm::RoadSet b) {
+    ASSERT_EQ(a.roads.size(), b.roads.size());
+    const auto by_id = [](const Road& x, const Road& y) { return x.way_id < y.way_id; };
+    std::stable_sort(a.roads.begin(), a.roads.end(), by_id);
+    std::stable_sort(b.roads.begin(), b.roads.end(), by_id);
+    for (size_t i = 0; i < a.roads.size(); ++i) {
+        SCOPED_TRACE("road " + std::to_string(i));
+        EXPECT_EQ(a.roads[i].way_id, b.roads[i].way_id);
+        EXPECT_EQ(a.roads[i].node_ids, b.roads[i].node_ids);
+        ASSERT_EQ(a.roads[i].geometry.size(), b.roads[i].geometry.size());
+        for (size_t k = 0; k < a.roads[i].geometry.size(); ++k) {
+            EXPECT_EQ(a.roads[i].geometry[k].lat_deg, b.roads[i].geometry[k].lat_deg);
+            EXPECT_EQ(a.roads[i].geometry[k].lon_deg, b.roads[i].geometry[k].lon_deg);
+        }
+    }
+}
+
+}  // namespace
+
+// Overpass writes `(way(...);>;);out;` with every way before its nodes; JOSM saves in edit order, with negative
+// ids for objects not yet uploaded. Each order reads as the sorted file does.
+TEST(OsmRead, AnyElementOrderReadsAsTheSortedFile) {
+    const TempDir tmp;
+    const std::string xml = small_network_xml();
+    const auto sorted = host::osm::read_roads(tmp.write("sorted.osm", xml));
+    ASSERT_EQ(sorted.roads.size(), 4u);
+    const auto ways_first = [](std::vector<std::string>& l) {
+        std::stable_partition(l.begin(), l.end(), [](const std::string& s) { return s.rfind("<way", 0) == 0; });
+    };
+    const auto reversed = [](std::vector<std::string>& l) { std::reverse(l.begin(), l.end()); };
+    const auto interleaved = [](std::vector<std::string>& l) {  // the second half first: nodes, ways, nodes
+        std::rotate(l.begin(), l.begin() + static_cast<std::ptrdiff_t>(l.size() / 2), l.end());
+    };
+    const std::string overpass = reorder_elements(xml, ways_first);
+    ASSERT_LT(overpass.find("<way"), overpass.find("<node"));
+    expect_same_roads(sorted, host::osm::read_roads(tmp.write("overpass.osm", overpass)));
+    expect_same_roads(sorted, host::osm::read_roads(tmp.write("overpass.osm.bz2", bzip2(overpass))));
+    expect_same_roads(sorted, host::osm::read_roads(tmp.write("reversed.osm", reorder_elements(xml, reversed))));
+    expect_same_roads(sorted, host::osm::read_roads(tmp.write("rotated.osm", reorder_elements(xml, interleaved))));
+
+    // Negative ids (a JOSM save of new data), ways first.
+    std::string josm = overpass;
+    for (const char* id : {"1", "2", "3", "4", "5"}) {
+        for (const char* attr : {"<node id='", "<nd ref='"}) {
+            std::string from(attr), to(attr);
+            from.append(id).push_back('\'');
+            to.append("-").append(id).push_back('\'');
+            replace_all(josm, from, to);
+        }
+    }
+    const auto negative = host::osm::read_roads(tmp.write("josm.osm", josm));
+    ASSERT_EQ(negative.roads.size(), 4u);
+    EXPECT_EQ(negative.roads[0].node_ids, (std::vector<std::int64_t>{-1, -2, -3, -4, -5}));
+    EXPECT_EQ(negative.roads[0].geometry.size(), 5u);
+    EXPECT_EQ(negative.roads[0].geometry[2].lon_deg, sorted.roads[0].geometry[2].lon_deg);
+
+    // A node absent from the file altogether is still the one-line error, whatever the order.
+    std::string cut = overpass;
+    cut.replace(cut.find("<nd ref='4'/>"), 13, "<nd ref='4'/><nd ref='999'/>");
+    const std::string cut_path = tmp.write("cut-overpass.osm", cut);
+    try {
+        host::osm::read_roads(cut_path);
+        ADD_FAILURE() << "strict mode accepted a missing node";
+    } catch (const host::osm::Error& e) {
+        EXPECT_EQ(std::string(e.what()), cut_path + ": way 10: node=999: node has no location in the file");
+    }
+}
+
+// The real Overpass export shipped in ../shared (ways before nodes, as downloaded) reads without a sort step.
+TEST(OsmRead, MiamiOverpassExportReadsUnsorted) {
+    const std::string miami = std::string(SIO_SHARED_DIR) + "/data/osm/miami/miami-downtown-2024.osm";
+    if (!fs::exists(miami)) GTEST_SKIP() << "needs ../shared/data/osm/miami: absent";
+    const auto set = host::osm::read_roads(miami);
+    EXPECT_TRUE(set.problems.empty());
+    EXPECT_EQ(set.roads.size(), 615u);  // every highway way of the file (grep -c): all are mapped classes
+    size_t with_lanes = 0;
+    for (const Road& r : set.roads) {
+        EXPECT_GE(r.geometry.size(), 2u);
+        with_lanes += r.lanes.has_value();
+    }
+    EXPECT_GT(with_lanes, 300u);
 }
 
 TEST(OsmRead, MalformedTagsThrowWhenStrictAndAreCollectedWhenLenient) {
