@@ -2,7 +2,7 @@
 
 #include <cstdlib>
 
-namespace sio_cli {
+namespace pipeline {
 
 engine::vk::ContextOptions context_options(const std::string& device, bool validation) {
     engine::vk::ContextOptions o = engine::vk::ContextOptions::from_env();
@@ -18,4 +18,4 @@ engine::vk::ContextOptions context_options(const std::string& device, bool valid
     return o;
 }
 
-}  // namespace sio_cli
+}  // namespace pipeline

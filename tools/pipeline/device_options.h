@@ -4,7 +4,7 @@
 
 #include <string>
 
-namespace sio_cli {
+namespace pipeline {
 // device: an index ("1") or a name substring ("nvidia"); empty keeps the environment's choice.
 engine::vk::ContextOptions context_options(const std::string& device, bool validation);
-}  // namespace sio_cli
+}  // namespace pipeline

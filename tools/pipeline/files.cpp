@@ -4,7 +4,7 @@
 #include <iterator>
 #include <unistd.h>
 
-namespace sio_cli {
+namespace pipeline {
 namespace fs = std::filesystem;
 
 void write_file_atomic(const fs::path& path, const void* data, size_t size) {
@@ -43,4 +43,4 @@ void ensure_writable_dir(const fs::path& dir) {
     if (::access(dir.c_str(), W_OK) != 0) throw InputError(dir.string() + ": the output folder is not writable");
 }
 
-}  // namespace sio_cli
+}  // namespace pipeline

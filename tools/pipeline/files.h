@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace sio_cli {
+namespace pipeline {
 
 class InputError : public std::runtime_error {  // bad input: exit code 3
 public:
@@ -18,4 +18,4 @@ std::string read_file(const std::filesystem::path& path);
 // Creates the folder (and parents) and checks that it is writable; InputError naming it otherwise.
 void ensure_writable_dir(const std::filesystem::path& dir);
 
-}  // namespace sio_cli
+}  // namespace pipeline

@@ -9,7 +9,7 @@
 
 #include <filesystem>
 
-namespace sio_cli {
+namespace pipeline {
 namespace fs = std::filesystem;
 
 namespace {
@@ -93,4 +93,4 @@ std::unique_ptr<host::imagery::ImagerySource> open_imagery(const std::string& pa
     }
 }
 
-}  // namespace sio_cli
+}  // namespace pipeline

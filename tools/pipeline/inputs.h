@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-namespace sio_cli {
+namespace pipeline {
 
 // By suffix: .geojson (or a .json that is not an Argoverse log map) the project's GeoJSON, Argoverse 2 log map
 // .json, Lanelet2 .osm, Apollo base_map .txt, OpenDRIVE .xodr, aerial-lanes *_lanes.json (derived boundaries;
@@ -21,4 +21,4 @@ host::hdmap::Map read_any_map(const std::string& path, const std::optional<host:
 std::unique_ptr<host::imagery::ImagerySource> open_imagery(const std::string& path, const std::string& world_crs,
                                                            bool aerial_lanes);
 
-}  // namespace sio_cli
+}  // namespace pipeline

@@ -12,7 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-namespace sio_cli {
+namespace pipeline {
 namespace {
 
 class NetworkSource final : public LaneSource {
@@ -110,4 +110,4 @@ std::unique_ptr<LaneSource> make_oracle_source(const host::hdmap::Map& ground_tr
     return std::make_unique<OracleSource>(ground_truth);
 }
 
-}  // namespace sio_cli
+}  // namespace pipeline

@@ -16,7 +16,7 @@ namespace engine::session {
 class Session;
 }
 
-namespace sio_cli {
+namespace pipeline {
 
 // One network input: a masked uint8 RGB tile (HWC, 256 x 256) and its road-shape coefficients.
 struct TileInput {
@@ -43,4 +43,4 @@ std::unique_ptr<LaneSource> make_network_source(const std::string& weights, uint
                                                 bool validation, bool fp16_weights = false);
 std::unique_ptr<LaneSource> make_oracle_source(const host::hdmap::Map& ground_truth);
 
-}  // namespace sio_cli
+}  // namespace pipeline

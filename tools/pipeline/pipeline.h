@@ -1,71 +1,26 @@
 #pragma once
-// `sio-mapper run`: OSM roads + imagery -> tiles along the roads -> lane images (SIO-Net on the Vulkan device,
-// or the ground truth rasterized: the paper's "mapper fed ground-truth lane images") -> the mapper -> a
-// georeferenced lane map (GeoJSON, Lanelet2) and a report.
+// `sio-mapper run` and `merge` as compositions of the stages (stages.h): OSM roads + imagery -> tiles along the
+// roads -> lane images (SIO-Net on the Vulkan device, or the ground truth rasterized: the paper's "mapper fed
+// ground-truth lane images") -> the mapper -> a georeferenced lane map (GeoJSON, Lanelet2) and a report.
 //
 // Every stage reads and writes explicit files in the output folder, so a killed run resumes where it stopped and
 // a region can be split into shards that run on different machines:
-//   run.json            the manifest: inputs, settings, stage status
-//   lanes/b%06d.bin     lane images of one batch of tiles (uint8 probabilities), written atomically
+//   run.json            the manifest: inputs, settings, stage status (run_folder.h)
+//   lanes/b%06d.bin     lane images of one batch of tiles (batch_file.h), written atomically
+//   road_lanes.json     the lanes of each road before joining (what a merge reads of a shard)
 //   map.geojson, map.osm, timings.json, report.md (+ pictures)
-#include "host/geo/geo.h"
-#include "host/mapper/mapper.h"
-#include "shards.h"
+#include "config.h"
 
-#include <array>
-#include <optional>
-#include <string>
-#include <vector>
+namespace pipeline {
 
-namespace sio_cli {
+// The whole run over one region or shard: checks the inputs (InputError, files.h), then lane images, mapping,
+// exports and the report. Throws std::runtime_error for other failures.
+RunResult run_region(const RunConfig& config);
 
-struct RunConfig {
-    std::string osm;                 // .osm, .osm.pbf, .osm.bz2, or GeoJSON roads (.geojson)
-    std::string imagery;             // GeoTIFF, slippy-tile folder, or an image with a world file
-    std::string imagery_crs = "EPSG:4326";  // CRS of a world file
-    bool aerial_lanes = false;       // imagery is an aerial-lanes tile, georeferenced by its *_lanes.json
-    std::optional<std::array<double, 4>> bbox;  // min_lon, min_lat, max_lon, max_lat
-    std::string out;                 // output folder
-    std::string weights;             // SIO-Net safetensors ("" with oracle)
-    std::string ground_truth;        // an HD map (GeoJSON, Lanelet2 .osm, Argoverse .json, Apollo .txt, .xodr)
-    bool oracle = false;             // lane images from the ground truth instead of the network
-    uint32_t batch = 8;
-    bool fp16_weights = false;       // the network's weights stored as fp16 (GPU devices only)
-    double stride_m = 8.0;
-    bool north_up = false;
-    float threshold = 0.5f;
-    // Mapper settings as "key=value" (host::mapper::MapperConfig field names, e.g. cluster_eps_m=1.0). Like the
-    // threshold they act on the lane images only, so they are no part of the run's fingerprint: a finished run
-    // folder re-maps its saved lane images with new settings.
-    std::vector<std::string> mapper_settings;
-    ShardSpec shard;                        // --shard K/N: only the tiles of this shard's roads (shards.h)
-    std::vector<std::string> merge_shards;  // `sio-mapper merge`: map from these shard folders, no inference
-    std::string device;              // Vulkan device choice
-    bool validation = false;
-    bool verbose = false;
-};
+// The map of a region from its finished shards (config.merge_shards; merge_config() builds the config).
+RunResult merge_region(const RunConfig& config);
 
-struct StageTime {
-    std::string stage;
-    double seconds = 0.0;
-    size_t items = 0;
-};
-
-struct RunResult {
-    size_t roads = 0, tiles = 0, tiles_without_imagery = 0, lanes = 0;
-    double lane_length_m = 0.0;
-    std::vector<StageTime> stages;
-    bool interrupted = false;
-};
-
-// Applies "key=value" settings to a mapper config; InputError naming the setting for an unknown key or a bad value.
-void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& config);
-
-// The run configuration of a merge: the shards' inputs and settings (from their manifests), this output.
-RunConfig merge_config(const ShardSet& shards, const std::vector<std::string>& dirs, const std::string& out);
-
-// Throws InputError (files.h) for bad input, std::runtime_error for other failures.
+// run_region, or merge_region when config.merge_shards is set.
 RunResult run_pipeline(const RunConfig& config);
 
-
-}  // namespace sio_cli
+}  // namespace pipeline

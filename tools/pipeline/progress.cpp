@@ -3,7 +3,7 @@
 #include <csignal>
 #include <unistd.h>
 
-namespace sio_cli {
+namespace pipeline {
 namespace {
 std::atomic<bool> g_interrupted{false};
 
@@ -71,4 +71,4 @@ void Progress::draw(bool final) {
     std::fflush(stderr);
 }
 
-}  // namespace sio_cli
+}  // namespace pipeline

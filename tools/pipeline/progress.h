@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-namespace sio_cli {
+namespace pipeline {
 
 // Installs SIGINT/SIGTERM handlers that set the flag (a second signal kills the process as usual).
 void install_interrupt_handler();
@@ -29,4 +29,4 @@ private:
     size_t last_decile_ = 0;
 };
 
-}  // namespace sio_cli
+}  // namespace pipeline

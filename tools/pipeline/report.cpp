@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <sstream>
 
-namespace sio_cli {
+namespace pipeline {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -145,4 +145,4 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
     return metrics;
 }
 
-}  // namespace sio_cli
+}  // namespace pipeline

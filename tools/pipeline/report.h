@@ -12,7 +12,7 @@
 #include <optional>
 #include <string>
 
-namespace sio_cli {
+namespace pipeline {
 
 struct ReportInputs {
     const RunConfig* config = nullptr;
@@ -27,4 +27,4 @@ struct ReportInputs {
 // metrics JSON (null without ground truth).
 nlohmann::json write_report(const std::string& out_dir, const ReportInputs& in);
 
-}  // namespace sio_cli
+}  // namespace pipeline

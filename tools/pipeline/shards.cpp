@@ -8,7 +8,7 @@
 #include <map>
 #include <numeric>
 
-namespace sio_cli {
+namespace pipeline {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -138,4 +138,4 @@ ShardSet read_shard_set(const std::vector<std::string>& dirs) {
     return set;
 }
 
-}  // namespace sio_cli
+}  // namespace pipeline

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace sio_cli {
+namespace pipeline {
 
 struct ShardSpec {
     int index = -1;  // 0-based; -1: the whole region
@@ -49,4 +49,4 @@ struct ShardSet {
 };
 ShardSet read_shard_set(const std::vector<std::string>& dirs);
 
-}  // namespace sio_cli
+}  // namespace pipeline

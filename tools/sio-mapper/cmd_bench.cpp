@@ -1,7 +1,7 @@
 #include "commands.h"
-#include "device_options.h"
+#include "tools/pipeline/device_options.h"
 
-#include "files.h"
+#include "tools/pipeline/files.h"
 #include "engine/model/params.h"
 #include "engine/ops/variant.h"
 #include "engine/session/session.h"

@@ -3,9 +3,9 @@
 // imaged roads before spending compute on a run. See docs/design/inputs-osm-tiling.md "Debug picture".
 #include "commands.h"
 
-#include "files.h"
-#include "inputs.h"
-#include "pipeline.h"
+#include "tools/pipeline/files.h"
+#include "tools/pipeline/inputs.h"
+#include "tools/pipeline/pipeline.h"
 #include "host/osm/geojson.h"
 #include "host/tiling/raster.h"
 #include "host/tiling/tiles.h"

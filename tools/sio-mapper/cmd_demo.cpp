@@ -1,9 +1,9 @@
 #include "commands.h"
 
-#include "files.h"
-#include "lane_source.h"
-#include "pipeline.h"
-#include "progress.h"
+#include "tools/pipeline/files.h"
+#include "tools/pipeline/lane_source.h"
+#include "tools/pipeline/pipeline.h"
+#include "tools/pipeline/progress.h"
 #include "host/world/town_io.h"
 
 #include <nlohmann/json.hpp>

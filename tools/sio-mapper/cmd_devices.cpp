@@ -1,5 +1,5 @@
 #include "commands.h"
-#include "device_options.h"
+#include "tools/pipeline/device_options.h"
 
 #include "engine/ops/variant.h"
 #include "engine/vk/context.h"

@@ -1,7 +1,7 @@
 #include "commands.h"
 
-#include "files.h"
-#include "inputs.h"
+#include "tools/pipeline/files.h"
+#include "tools/pipeline/inputs.h"
 #include "host/eval/report.h"
 
 #include <cstdio>

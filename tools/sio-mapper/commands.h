@@ -5,7 +5,11 @@
 #include <functional>
 #include <string>
 
+namespace pipeline {}
+
 namespace sio_cli {
+// The commands are a thin layer over the pipeline library: its names are used as the CLI's own.
+using namespace ::pipeline;
 
 // Exit codes (documented in `sio-mapper --help`).
 enum Exit : int {

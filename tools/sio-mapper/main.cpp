@@ -2,7 +2,7 @@
 #include "commands.h"
 
 #include "engine/vk/error.h"
-#include "files.h"
+#include "tools/pipeline/files.h"
 
 #include <cstdio>
 #include <map>

@@ -1,0 +1,72 @@
+#include "config.h"
+
+#include "files.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+
+namespace pipeline {
+using nlohmann::json;
+
+void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& m) {
+    const std::map<std::string, double*> reals = {
+        {"cluster_eps_m", &m.cluster_eps_m}, {"graph_eps_m", &m.graph_eps_m},   {"vertex_merge_m", &m.vertex_merge_m},
+        {"cover_m", &m.cover_m},             {"branch_eps_m", &m.branch_eps_m}, {"min_lane_length_m", &m.min_lane_length_m},
+        {"join_m", &m.join_m},               {"join_angle_rad", &m.join_angle_rad}, {"kink_window_m", &m.kink_window_m},
+        {"kink_turn_rad", &m.kink_turn_rad}};
+    const std::map<std::string, int*> ints = {{"cluster_min_pts", &m.cluster_min_pts},
+                                              {"graph_min_pts", &m.graph_min_pts},
+                                              {"max_branch_rounds", &m.max_branch_rounds},
+                                              {"min_lane_points", &m.min_lane_points}};
+    for (const std::string& kv : settings) {
+        const size_t eq = kv.find('=');
+        const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0)
+            throw InputError("--mapper " + kv + ": expected key=value with a number >= 0");
+        if (auto r = reals.find(key); r != reals.end()) *r->second = v;
+        else if (auto i = ints.find(key); i != ints.end() && v == std::floor(v)) *i->second = static_cast<int>(v);
+        else {
+            std::string known;
+            for (const auto& [k, _] : reals) known += " " + k;
+            for (const auto& [k, _] : ints) known += " " + k;
+            throw InputError("--mapper " + kv + ": unknown key or not an integer (keys:" + known + ")");
+        }
+    }
+}
+
+host::mapper::MapperConfig mapper_config(const RunConfig& c) {
+    host::mapper::MapperConfig mc;
+    mc.threshold = c.threshold;
+    apply_mapper_settings(c.mapper_settings, mc);
+    return mc;
+}
+
+RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs, const std::string& out) {
+    const json& fp = set.fingerprint;
+    const auto path = [&](const char* key) { return fp.value(key, json()).is_object() ? fp[key].value("path", "") : std::string(); };
+    RunConfig c;
+    c.osm = path("osm");
+    c.imagery = path("imagery");
+    c.weights = path("weights");
+    c.ground_truth = path("ground_truth");
+    c.imagery_crs = fp.value("imagery_crs", c.imagery_crs);
+    c.aerial_lanes = fp.value("aerial_lanes", false);
+    c.oracle = fp.value("oracle", false);
+    c.batch = fp.value("batch", c.batch);
+    c.fp16_weights = fp.value("fp16_weights", false);
+    c.stride_m = fp.value("stride_m", c.stride_m);
+    c.north_up = fp.value("north_up", false);
+    if (fp.value("bbox", json()).is_array()) c.bbox = fp["bbox"].get<std::array<double, 4>>();
+    c.threshold = set.mapping.value("threshold", c.threshold);
+    c.mapper_settings = set.mapping.value("mapper_settings", std::vector<std::string>{});
+    c.merge_shards = dirs;
+    c.out = out;
+    return c;
+}
+
+}  // namespace pipeline

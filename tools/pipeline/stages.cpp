@@ -1,0 +1,210 @@
+#include "stages.h"
+
+#include "batch_file.h"
+#include "files.h"
+#include "inputs.h"
+#include "progress.h"
+#include "host/hdmap/io.h"
+#include "host/osm/geojson.h"
+#include "host/osm/osm.h"
+#include "host/tiling/raster.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+
+namespace pipeline {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+host::hdmap::BoundaryType boundary_type(int lane_class) {
+    switch (lane_class) {
+        case 0: return host::hdmap::BoundaryType::kWhiteBroken;
+        case 1: return host::hdmap::BoundaryType::kWhiteSolid;
+        default: return host::hdmap::BoundaryType::kYellowSolid;
+    }
+}
+
+host::osm::RoadSet read_region_roads(const RunConfig& c) {
+    host::osm::ReadOptions ro;
+    if (c.bbox) ro.bbox = host::osm::BBox{(*c.bbox)[1], (*c.bbox)[0], (*c.bbox)[3], (*c.bbox)[2]};
+    try {
+        return host::osm::read_any_roads(c.osm, ro);
+    } catch (const host::osm::Error& e) {
+        throw InputError(e.what());
+    }
+}
+
+struct Bounds {
+    double min_lat = 1e9, max_lat = -1e9, min_lon = 1e9, max_lon = -1e9;
+};
+
+Bounds bounds_of(const host::osm::RoadSet& roads) {
+    Bounds b;
+    for (const auto& r : roads.roads)
+        for (const auto& p : r.geometry) {
+            b.min_lat = std::min(b.min_lat, p.lat_deg), b.max_lat = std::max(b.max_lat, p.lat_deg);
+            b.min_lon = std::min(b.min_lon, p.lon_deg), b.max_lon = std::max(b.max_lon, p.lon_deg);
+        }
+    return b;
+}
+
+}  // namespace
+
+Region prepare_region(const RunConfig& c) {
+    const host::osm::RoadSet roads = read_region_roads(c);
+    const Bounds b = bounds_of(roads);
+    const host::geo::LatLon origin{(b.min_lat + b.max_lat) / 2, (b.min_lon + b.max_lon) / 2};
+    const host::geo::LocalFrame frame(origin);
+    Region region{origin, frame, host::tiling::make_road_network(roads.roads, frame, {}), {},
+                  b.min_lat,  b.max_lat, b.min_lon, b.max_lon, 0, 0};
+    host::tiling::TilingConfig tc;
+    tc.stride_m = c.stride_m;
+    tc.orientation = c.north_up ? host::tiling::Orientation::kNorthUp : host::tiling::Orientation::kRoadAligned;
+    region.tiles = host::tiling::place_tiles(region.net, tc);
+    region.region_tiles = region.tiles.size();
+    region.roads = region.net.roads.size();
+    if (c.shard.active()) {
+        // The region's roads, frame and tiles; this shard keeps the tiles of its own roads.
+        const std::vector<int> shard = shard_of_roads(region.net, c.shard.count);
+        std::erase_if(region.tiles, [&](const host::tiling::TileSpec& t) { return shard[t.road] != c.shard.index; });
+        region.roads = static_cast<size_t>(std::count(shard.begin(), shard.end(), c.shard.index));
+        if (region.tiles.empty())
+            throw InputError("--shard " + std::to_string(c.shard.index + 1) + "/" + std::to_string(c.shard.count) +
+                             ": no roads of " + c.osm + " fall into this shard; use fewer shards");
+    }
+    if (region.tiles.empty()) throw InputError(c.osm + ": no tiles: the region has no roads to map");
+    return region;
+}
+
+RunInputs open_inputs(const RunConfig& c, const Region& region) {
+    RunInputs in;
+    if (!c.ground_truth.empty()) in.ground_truth = read_any_map(c.ground_truth, region.origin);
+    if (c.imagery.empty()) return in;
+    in.imagery = open_imagery(c.imagery, c.imagery_crs, c.aerial_lanes);
+    const auto b = in.imagery->bounds_wgs84();
+    if (b.max_lat_deg < region.min_lat_deg || b.min_lat_deg > region.max_lat_deg || b.max_lon_deg < region.min_lon_deg ||
+        b.min_lon_deg > region.max_lon_deg)
+        throw InputError(c.imagery + ": the imagery does not cover the OSM region (roads span lat " +
+                         std::to_string(region.min_lat_deg) + ".." + std::to_string(region.max_lat_deg) + ", lon " +
+                         std::to_string(region.min_lon_deg) + ".." + std::to_string(region.max_lon_deg) + ")");
+    return in;
+}
+
+TileInput prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery,
+                             const host::tiling::TileSpec& spec, bool& has_imagery) {
+    TileInput in;
+    in.geometry = spec.geometry;
+    has_imagery = true;
+    if (imagery) {
+        const auto r = imagery->read_tile(region.frame, spec.geometry);
+        has_imagery = r.image.has_value();
+        if (has_imagery) {
+            const cv::Mat mask = host::tiling::render_road_mask(region.net, spec.geometry, host::tiling::MaskConfig{});
+            const cv::Mat& img = *r.image;
+            in.rgb.assign(size_t(kTilePx) * kTilePx * 3, 0);
+            for (int y = 0; y < kTilePx; ++y)
+                for (int x = 0; x < kTilePx; ++x)
+                    if (mask.at<uint8_t>(y, x))
+                        for (int ch = 0; ch < 3; ++ch)
+                            in.rgb[(size_t(y) * kTilePx + x) * 3 + ch] = img.at<cv::Vec3b>(y, x)[ch];
+        }
+    }
+    const auto fit = host::tiling::fit_road_shape(region.net.roads[spec.road], spec);
+    for (int k = 0; k < 3; ++k) in.coeffs[k] = static_cast<float>(fit.coeffs[k]);
+    return in;
+}
+
+bool infer_lane_images(const Region& region, host::imagery::ImagerySource* imagery, LaneSource& source,
+                       const fs::path& lanes_dir, uint32_t batch) {
+    const size_t n = region.tiles.size(), nb = (n + batch - 1) / batch;
+    size_t done = 0;
+    for (size_t b = 0; b < nb; ++b) done += fs::exists(batch_path(lanes_dir, b));
+    Progress bar("lanes", n);
+    bar.advance(std::min(n, done * batch));
+    for (size_t b = 0; b < nb && !interrupted(); ++b) {
+        const fs::path path = batch_path(lanes_dir, b);
+        if (fs::exists(path)) continue;
+        std::vector<uint32_t> index;
+        std::vector<uint8_t> present;
+        std::vector<TileInput> inputs;
+        for (size_t i = b * batch; i < std::min(n, (b + 1) * batch); ++i) {
+            bool has_imagery = false;
+            TileInput in = prepare_tile_input(region, imagery, region.tiles[i], has_imagery);
+            index.push_back(static_cast<uint32_t>(i));
+            present.push_back(has_imagery ? 1 : 0);
+            if (has_imagery) inputs.push_back(std::move(in));
+        }
+        std::vector<uint8_t> probs;
+        source.infer(inputs, probs);
+        write_batch(path, index, present, probs);
+        bar.advance(index.size());
+    }
+    return !interrupted();
+}
+
+LaneImages read_lane_images(const Region& region, const fs::path& lanes_dir, uint32_t batch) {
+    LaneImages out;
+    const size_t nb = (region.tiles.size() + batch - 1) / batch;
+    for (size_t b = 0; b < nb; ++b) {
+        for (auto& t : read_batch(batch_path(lanes_dir, b))) {
+            if (!t.present) {
+                ++out.tiles_without_imagery;
+                continue;
+            }
+            host::mapper::LaneImage li;
+            li.width = li.height = kTilePx;
+            li.prob.resize(t.probs.size());
+            for (size_t k = 0; k < t.probs.size(); ++k) li.prob[k] = t.probs[k] / 255.0f;
+            li.geometry = region.tiles[t.index].geometry;
+            li.road_id = region.net.roads[region.tiles[t.index].road].way_id;
+            out.images.push_back(std::move(li));
+        }
+    }
+    return out;
+}
+
+std::vector<host::mapper::MappedLane> read_shard_lanes(const ShardSet& shards) {
+    std::vector<host::mapper::MappedLane> lanes;
+    for (const fs::path& dir : shards.dirs) {
+        const fs::path p = dir / "road_lanes.json";
+        json j;
+        try {
+            j = json::parse(read_file(p));
+        } catch (const json::exception&) {
+            throw InputError(p.string() + ": unreadable lane list (truncated or corrupt?)");
+        }
+        for (auto& l : lanes_from_json(j, p.string())) lanes.push_back(std::move(l));
+    }
+    std::stable_sort(lanes.begin(), lanes.end(), [](const host::mapper::MappedLane& a, const host::mapper::MappedLane& b) {
+        return a.road_id < b.road_id;
+    });
+    return lanes;
+}
+
+host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes,
+                                const host::mapper::MapperConfig& config, const host::geo::LocalFrame& frame) {
+    const auto lanes = host::mapper::join_lanes(std::move(road_lanes), config);
+    host::hdmap::Map map;
+    map.crs = frame.crs();
+    map.source_crs = "sio-mapper local frame";
+    for (size_t i = 0; i < lanes.size(); ++i) {
+        host::hdmap::Boundary bd;
+        bd.source_id = "lane-" + std::to_string(i);
+        bd.road_id = std::to_string(lanes[i].road_id);
+        bd.type = boundary_type(lanes[i].lane_class);
+        bd.confidence = lanes[i].confidence;
+        bd.points_local = lanes[i].points_local;
+        map.boundaries.push_back(std::move(bd));
+    }
+    return map;
+}
+
+void export_map(const fs::path& dir, const host::hdmap::Map& map) {
+    write_file_atomic(dir / "map.geojson", host::hdmap::to_geojson(map));
+    write_file_atomic(dir / "map.osm", host::hdmap::to_lanelet2(map));
+}
+
+}  // namespace pipeline

@@ -1,0 +1,80 @@
+#pragma once
+// The stages of a run, each a function of plain values, so that `run`, `merge` and other runners (a scheduler's
+// task, a test) compose them (pipeline.h):
+//   prepare_region     OSM roads -> local frame, road network, tiles (this shard's)
+//   open_inputs        ground truth and imagery, checked against the region
+//   infer_lane_images  tiles -> masked imagery -> lane source -> batch files (lanes/b%06d.bin)
+//   read_lane_images   batch files -> the mapper's lane images
+//   read_shard_lanes   the per-road lanes of finished shards (a merge's input)
+//   (host::mapper::map_roads: lane images -> per-road lanes)
+//   build_lane_map     per-road lanes -> joined lanes -> an HD map in the region's frame
+//   export_map         map.geojson, map.osm
+// Bad input is an InputError (files.h) naming the file; nothing is written before the inputs are checked.
+#include "config.h"
+#include "lane_source.h"
+
+#include "host/geo/geo.h"
+#include "host/hdmap/map.h"
+#include "host/imagery/imagery.h"
+#include "host/mapper/mapper.h"
+#include "host/tiling/road_network.h"
+#include "host/tiling/tiles.h"
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace pipeline {
+
+struct Region {
+    host::geo::LatLon origin;   // the centre of the roads' WGS84 bounds: the local frame's origin
+    host::geo::LocalFrame frame;
+    host::tiling::RoadNetwork net;             // every road of the region (masks see other shards' roads)
+    std::vector<host::tiling::TileSpec> tiles;  // this run's tiles: the shard's roads only
+    double min_lat_deg = 0, max_lat_deg = 0, min_lon_deg = 0, max_lon_deg = 0;  // the roads' bounds
+    size_t roads = 0;                          // roads in this run's scope
+    size_t region_tiles = 0;                   // tiles of the whole region
+};
+
+// Reads the roads (clipped to the bbox), builds the network and places the tiles; with a shard, keeps the tiles
+// of the shard's roads. InputError for unreadable OSM, a region without roads or an empty shard.
+Region prepare_region(const RunConfig& config);
+
+struct RunInputs {
+    std::optional<host::hdmap::Map> ground_truth;           // in the region's frame
+    std::unique_ptr<host::imagery::ImagerySource> imagery;  // null without --imagery (oracle runs)
+};
+
+// InputError when the imagery does not cover the region or a file is unreadable.
+RunInputs open_inputs(const RunConfig& config, const Region& region);
+
+// One tile's network input: the imagery cropped along the tile and masked to the roads, and the road-shape fit.
+// has_imagery is false (rgb left empty) where the imagery does not cover the tile.
+TileInput prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery,
+                             const host::tiling::TileSpec& spec, bool& has_imagery);
+
+// Writes the batch files of the tiles that have none (a batch whose file exists is done) with lane images from
+// source; `batch` tiles per file. Returns false when interrupted (finished batches are kept).
+bool infer_lane_images(const Region& region, host::imagery::ImagerySource* imagery, LaneSource& source,
+                       const std::filesystem::path& lanes_dir, uint32_t batch);
+
+struct LaneImages {
+    std::vector<host::mapper::LaneImage> images;
+    size_t tiles_without_imagery = 0;
+};
+// Every batch file read back (so a resumed run maps exactly what a fresh one would).
+LaneImages read_lane_images(const Region& region, const std::filesystem::path& lanes_dir, uint32_t batch);
+
+// The per-road lanes of every shard in road order: a road lies wholly in one shard, so ordering by road id
+// restores a single run's order.
+std::vector<host::mapper::MappedLane> read_shard_lanes(const ShardSet& shards);
+
+// Joins the per-road lanes and makes them an HD map in the region's frame.
+host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes,
+                                const host::mapper::MapperConfig& config, const host::geo::LocalFrame& frame);
+
+// map.geojson (WGS84) and map.osm (Lanelet2) in dir, each written atomically.
+void export_map(const std::filesystem::path& dir, const host::hdmap::Map& map);
+
+}  // namespace pipeline
