@@ -23,4 +23,7 @@ void append_edges_at(const std::vector<Eigen::Vector2d>& pts, const std::vector<
 // n = max(1, round(length / edge_length_m)) equal pieces of [from, to]: the interior cuts, appended.
 void append_equal_cuts(double from, double to, double edge_length_m, std::vector<double>& cuts);
 
+// One EdgeLine per distinct Edge::polyline, sorted by it: the sum of its edges' lengths, its first edge's class.
+std::vector<EdgeLine> lines_of_edges(const std::vector<Edge>& edges);
+
 }  // namespace host::eval::detail

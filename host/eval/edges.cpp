@@ -71,6 +71,16 @@ std::vector<Candidate> gated_pairs(const std::vector<Edge>& constructed, const s
     return out;
 }
 
+// The exact arc length of each line's polyline: the edges are chords, so their sum would shorten every curve.
+void set_polyline_lengths(std::span<const EvalPolyline> polylines, std::vector<EdgeLine>& lines) {
+    for (EdgeLine& l : lines) {
+        const auto i = static_cast<size_t>(l.polyline);
+        l.length_m =
+            detail::arc_lengths(detail::distinct_points(polylines[i].points_local, i, "host::eval::match_edges"))
+                .back();
+    }
+}
+
 }  // namespace
 
 namespace detail {
@@ -114,6 +124,23 @@ void append_equal_cuts(double from, double to, double edge_length_m, std::vector
     const int64_t n = std::max<int64_t>(1, std::llround((to - from) / edge_length_m));
     for (int64_t k = 1; k < n; ++k)
         cuts.push_back(from + (to - from) * static_cast<double>(k) / static_cast<double>(n));
+}
+
+std::vector<EdgeLine> lines_of_edges(const std::vector<Edge>& edges) {
+    std::vector<EdgeLine> pieces;
+    pieces.reserve(edges.size());
+    for (const Edge& e : edges) pieces.push_back({e.polyline, e.lane_class, (e.end_local - e.start_local).norm()});
+    // Stable, so that the first edge of a line (in input order) gives its class.
+    std::stable_sort(pieces.begin(), pieces.end(),
+                     [](const EdgeLine& a, const EdgeLine& b) { return a.polyline < b.polyline; });
+    std::vector<EdgeLine> out;
+    for (const EdgeLine& p : pieces) {
+        if (!out.empty() && out.back().polyline == p.polyline)
+            out.back().length_m += p.length_m;
+        else
+            out.push_back(p);
+    }
+    return out;
 }
 
 }  // namespace detail
@@ -190,7 +217,10 @@ EdgeMatching match_edges(std::span<const EvalPolyline> constructed, std::span<co
     std::vector<Edge> built = options.split == EdgeSplit::kAnchored
                                   ? split_anchored(constructed, gt, options)
                                   : split_into_edges(constructed, options.edge_length_m);
-    return match_edges(std::move(built), std::move(gt), options);
+    EdgeMatching out = match_edges(std::move(built), std::move(gt), options);
+    set_polyline_lengths(constructed, out.constructed_lines);
+    set_polyline_lengths(ground_truth, out.ground_truth_lines);
+    return out;
 }
 
 EdgeMatching match_edges(std::vector<Edge> constructed, std::vector<Edge> ground_truth, const EvalOptions& options) {
@@ -207,6 +237,8 @@ EdgeMatching match_edges(std::vector<Edge> constructed, std::vector<Edge> ground
     out.ground_truth = std::move(ground_truth);
     const std::vector<Candidate> cand = gated_pairs(out.constructed, out.ground_truth, options);
     out.candidate_pairs = static_cast<int64_t>(cand.size());
+    out.constructed_lines = detail::lines_of_edges(out.constructed);
+    out.ground_truth_lines = detail::lines_of_edges(out.ground_truth);
 
     // With B > (pairs in any matching) * gate, one more pair always outweighs any saving of cost.
     const double n_max = static_cast<double>(std::min(out.constructed.size(), out.ground_truth.size()));

@@ -99,19 +99,31 @@ struct EdgeMatch {
     bool reversed = false;  // matched in the reversed orientation
 };
 
+// One line of a map that gave at least one edge. The length ratio and fragmentation are about lines, not
+// edges, so the matching carries them.
+struct EdgeLine {
+    int32_t polyline = 0;  // Edge::polyline of its edges
+    LaneClass lane_class = LaneClass::kWhiteBroken;
+    double length_m = 0.0;  // along the polyline when matched from polylines; the sum of its edges' from edges
+};
+
 struct EdgeMatching {
     std::vector<Edge> constructed;
     std::vector<Edge> ground_truth;
-    std::vector<EdgeMatch> matches;  // one-to-one, every cost < gate_m, sorted by constructed index
-    int64_t candidate_pairs = 0;     // pairs within the gate (the assignment's nonzero weights)
+    std::vector<EdgeMatch> matches;            // one-to-one, every cost < gate_m, sorted by constructed index
+    int64_t candidate_pairs = 0;               // pairs within the gate (the assignment's nonzero weights)
+    std::vector<EdgeLine> constructed_lines;   // one per distinct Edge::polyline, sorted by it
+    std::vector<EdgeLine> ground_truth_lines;  // the same for the ground truth
 };
 
 // Splits both maps into edges (the constructed one as options.split says) and matches them
 // (host::mapper::max_weight_assignment, exact per connected component). Candidate pairs are found through a grid of
 // edge midpoints: the distance of two midpoints never exceeds the cost, so no pair within the gate is missed.
+// The lines' lengths are the polylines' exact arc lengths (edges are chords: their sum cuts the corners).
 EdgeMatching match_edges(std::span<const EvalPolyline> constructed, std::span<const EvalPolyline> ground_truth,
                          const EvalOptions& options);
-// The same on edges already cut (tests, or callers with their own edges).
+// The same on edges already cut (tests, or callers with their own edges). A line is the set of edges with one
+// Edge::polyline; its length is the sum of their lengths, its class that of the first of them.
 EdgeMatching match_edges(std::vector<Edge> constructed, std::vector<Edge> ground_truth, const EvalOptions& options);
 
 // A_m(theta) for any theta: ground-truth edges matched with cost < theta_m, in percent of all ground-truth
