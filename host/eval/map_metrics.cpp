@@ -1,9 +1,14 @@
-// C_m, A_m(theta), D_v and the class confusion of matched edges (docs/METRICS.md "Map metrics").
+// C_m, A_m(theta), D_v, the class confusion of matched edges (docs/METRICS.md "Map metrics") and the
+// precision side: edge precision, F-score, length ratio, fragmentation ("Precision, length and fragmentation").
 #include "host/eval/map_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 
+#include "host/eval/detail.h"
 #include "host/eval/error.h"
 
 namespace host::eval {
@@ -17,6 +22,124 @@ double pct(int64_t num, int64_t den) {
 }
 
 int idx(LaneClass c) { return static_cast<int>(c); }
+size_t slot(LaneClass c) { return static_cast<size_t>(idx(c)); }
+
+double ratio(double num, double den) { return den > 0.0 ? num / den : kNaN; }
+
+// Like ChamferCounts::f1: an undefined side counts as 0, so a class that one map lacks scores 0, not n/a.
+double f_score_pct(double coverage_pct, double precision_pct) {
+    if (std::isnan(coverage_pct) && std::isnan(precision_pct)) return kNaN;
+    const double c = std::isnan(coverage_pct) ? 0.0 : coverage_pct;
+    const double p = std::isnan(precision_pct) ? 0.0 : precision_pct;
+    return c + p > 0.0 ? 2.0 * c * p / (c + p) : 0.0;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return kNaN;
+    const size_t h = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+    if (v.size() % 2 == 1) return v[h];
+    return 0.5 * (v[h] + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
+}
+
+// The lines of one side: from the matching, or, for an EdgeMatching put together by hand, from its edges.
+std::vector<EdgeLine> lines_of(const std::vector<EdgeLine>& lines, const std::vector<Edge>& edges) {
+    return lines.empty() && !edges.empty() ? detail::lines_of_edges(edges) : lines;
+}
+
+const EdgeLine& line_of(const std::vector<EdgeLine>& lines, int32_t polyline) {
+    const auto it = std::lower_bound(lines.begin(), lines.end(), polyline,
+                                     [](const EdgeLine& l, int32_t p) { return l.polyline < p; });
+    if (it == lines.end() || it->polyline != polyline)
+        throw Error("host::eval::map_metrics: an edge's polyline " + std::to_string(polyline) +
+                    " is not among the matching's lines");
+    return *it;
+}
+
+// Edge precision and the constructed lines' lengths, by the constructed class.
+void constructed_side(const EdgeMatching& m, const std::vector<EdgeLine>& lines, MapMetrics& r) {
+    std::array<std::vector<double>, kNumClasses> lengths;
+    std::vector<double> all_lengths;
+    for (const Edge& c : m.constructed) ++r.precision_per_class[slot(c.lane_class)].constructed_edges;
+    for (const EdgeMatch& p : m.matches) {
+        const Edge& c = m.constructed[static_cast<size_t>(p.constructed)];
+        ++r.precision_per_class[slot(c.lane_class)].matched_constructed_edges;
+    }
+    for (const EdgeLine& l : lines) {
+        PrecisionMetrics& pc = r.precision_per_class[slot(l.lane_class)];
+        ++pc.constructed_lines;
+        pc.constructed_length_m += l.length_m;
+        lengths[slot(l.lane_class)].push_back(l.length_m);
+        all_lengths.push_back(l.length_m);
+    }
+    for (size_t k = 0; k < kNumClasses; ++k) {
+        PrecisionMetrics& pc = r.precision_per_class[k];
+        pc.edge_precision_pct = pct(pc.matched_constructed_edges, pc.constructed_edges);
+        pc.median_constructed_length_m = median(std::move(lengths[k]));
+        r.precision.constructed_edges += pc.constructed_edges;
+        r.precision.matched_constructed_edges += pc.matched_constructed_edges;
+        r.precision.constructed_lines += pc.constructed_lines;
+        r.precision.constructed_length_m += pc.constructed_length_m;
+    }
+    r.precision.edge_precision_pct = pct(r.precision.matched_constructed_edges, r.precision.constructed_edges);
+    r.precision.median_constructed_length_m = median(std::move(all_lengths));
+}
+
+// The ground-truth lines' lengths and fragmentation, by the ground-truth class.
+void ground_truth_side(const EdgeMatching& m, const std::vector<EdgeLine>& truth, MapMetrics& r) {
+    // (ground-truth line, constructed line) for every match, deduplicated: a line drawn in n pieces has n.
+    std::vector<std::pair<int32_t, int32_t>> joined;
+    joined.reserve(m.matches.size());
+    for (const EdgeMatch& p : m.matches) {
+        joined.emplace_back(m.ground_truth[static_cast<size_t>(p.ground_truth)].polyline,
+                            m.constructed[static_cast<size_t>(p.constructed)].polyline);
+    }
+    std::sort(joined.begin(), joined.end());
+    joined.erase(std::unique(joined.begin(), joined.end()), joined.end());
+
+    std::array<double, kNumClasses + 1> weighted{}, weight{};  // the last entry is the total
+    for (const EdgeLine& g : truth) {
+        PrecisionMetrics& pc = r.precision_per_class[slot(g.lane_class)];
+        ++pc.ground_truth_lines;
+        pc.ground_truth_length_m += g.length_m;
+    }
+    for (size_t i = 0; i < joined.size();) {
+        size_t j = i;
+        while (j < joined.size() && joined[j].first == joined[i].first) ++j;
+        const EdgeLine& g = line_of(truth, joined[i].first);
+        const auto k = slot(g.lane_class);
+        ++r.precision_per_class[k].matched_ground_truth_lines;
+        for (const size_t at : {k, size_t{kNumClasses}}) {
+            weighted[at] += g.length_m * static_cast<double>(j - i);
+            weight[at] += g.length_m;
+        }
+        i = j;
+    }
+    for (size_t k = 0; k < kNumClasses; ++k) {
+        PrecisionMetrics& pc = r.precision_per_class[k];
+        pc.fragmentation = pc.matched_ground_truth_lines > 0 ? ratio(weighted[k], weight[k]) : kNaN;
+        r.precision.ground_truth_lines += pc.ground_truth_lines;
+        r.precision.ground_truth_length_m += pc.ground_truth_length_m;
+        r.precision.matched_ground_truth_lines += pc.matched_ground_truth_lines;
+    }
+    r.precision.fragmentation =
+        r.precision.matched_ground_truth_lines > 0 ? ratio(weighted[kNumClasses], weight[kNumClasses]) : kNaN;
+}
+
+// Edge precision, F-score, length ratio, fragmentation and median line length, per class and total.
+void precision_metrics(const EdgeMatching& m, MapMetrics& r) {
+    const std::vector<EdgeLine> built = lines_of(m.constructed_lines, m.constructed);
+    const std::vector<EdgeLine> truth = lines_of(m.ground_truth_lines, m.ground_truth);
+    constructed_side(m, built, r);
+    ground_truth_side(m, truth, r);
+    for (size_t k = 0; k < kNumClasses; ++k) {
+        PrecisionMetrics& pc = r.precision_per_class[k];
+        pc.edge_f_score_pct = f_score_pct(r.per_class[k].coverage_pct, pc.edge_precision_pct);
+        pc.length_ratio = ratio(pc.constructed_length_m, pc.ground_truth_length_m);
+    }
+    r.precision.edge_f_score_pct = f_score_pct(r.coverage_pct, r.precision.edge_precision_pct);
+    r.precision.length_ratio = ratio(r.precision.constructed_length_m, r.precision.ground_truth_length_m);
+}
 
 }  // namespace
 
@@ -73,6 +196,7 @@ MapMetrics map_metrics(const EdgeMatching& matching, std::span<const double> acc
         diagonal += r.confusion[g][g];
     }
     r.type_accuracy_total_pct = pct(diagonal, r.matched);
+    precision_metrics(matching, r);
     return r;
 }
 

@@ -145,6 +145,27 @@ struct ClassMapMetrics {
     double mean_vertex_distance_m = 0.0;
 };
 
+// The precision side of one lane class or of the whole map: how much of the constructed map is right, how much
+// of it there is, and in how many pieces it covers the truth (docs/METRICS.md "Precision, length and
+// fragmentation"). Per class, constructed figures go by the constructed line's class and ground-truth figures by
+// the ground-truth line's class; a match may join two classes unless class_aware.
+struct PrecisionMetrics {
+    int64_t constructed_edges = 0;
+    int64_t matched_constructed_edges = 0;  // constructed edges in a matched pair
+    double edge_precision_pct = 0.0;        // matched_constructed_edges / constructed_edges
+    double edge_f_score_pct = 0.0;          // harmonic mean of C_m and edge precision (an undefined side = 0)
+    int64_t constructed_lines = 0;          // lines with at least one edge
+    int64_t ground_truth_lines = 0;
+    double constructed_length_m = 0.0;
+    double ground_truth_length_m = 0.0;
+    double length_ratio = 0.0;               // constructed_length_m / ground_truth_length_m
+    int64_t matched_ground_truth_lines = 0;  // ground-truth lines with at least one matched edge
+    // Over the matched ground-truth lines, weighted by their length: the number of distinct constructed lines
+    // matched to each (1 = drawn in one piece).
+    double fragmentation = 0.0;
+    double median_constructed_length_m = 0.0;  // of the constructed lines
+};
+
 struct MapMetrics {
     int64_t constructed_edges = 0;
     int64_t ground_truth_edges = 0;
@@ -156,6 +177,8 @@ struct MapMetrics {
     double mean_vertex_distance_m = 0.0;   // D_v = mean cost of the matched pairs
     double matched_constructed_pct = 0.0;  // matched / constructed edges (low when the map has spurious lanes)
     std::array<ClassMapMetrics, kNumClasses> per_class{};
+    PrecisionMetrics precision;  // whole map; precision.edge_precision_pct == matched_constructed_pct
+    std::array<PrecisionMetrics, kNumClasses> precision_per_class{};
     // confusion[g][c]: matched pairs whose ground-truth edge has class g and constructed edge class c.
     std::array<std::array<int64_t, kNumClasses>, kNumClasses> confusion{};
     std::array<double, kNumClasses> type_accuracy_pct{};  // confusion[g][g] / sum_c confusion[g][c]

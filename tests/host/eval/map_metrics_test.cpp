@@ -295,6 +295,24 @@ TEST(MapMetrics, WorkedExampleThreeLines) {
     EXPECT_DOUBLE_EQ(m.type_accuracy_pct[1], 0.0);
     EXPECT_TRUE(std::isnan(m.type_accuracy_pct[2]));
     EXPECT_DOUBLE_EQ(m.type_accuracy_total_pct, 50.0);
+    // The precision side (precision_test.cpp has more): by constructed class, white broken 2 of 4 edges
+    // matched, yellow 2 of 2, white solid has none; the spurious line doubles the white broken length.
+    EXPECT_NEAR(m.precision.edge_precision_pct, 200.0 / 3.0, 1e-12);
+    EXPECT_NEAR(m.precision.edge_f_score_pct, 200.0 / 3.0, 1e-12);
+    EXPECT_DOUBLE_EQ(m.precision_per_class[0].edge_precision_pct, 50.0);
+    EXPECT_TRUE(std::isnan(m.precision_per_class[1].edge_precision_pct));
+    EXPECT_DOUBLE_EQ(m.precision_per_class[2].edge_precision_pct, 100.0);
+    EXPECT_NEAR(m.precision_per_class[0].edge_f_score_pct, 200.0 / 3.0, 1e-12);
+    EXPECT_DOUBLE_EQ(m.precision_per_class[1].edge_f_score_pct, 0.0);
+    EXPECT_DOUBLE_EQ(m.precision_per_class[2].edge_f_score_pct, 0.0);
+    EXPECT_NEAR(m.precision.length_ratio, 1.0, 1e-12);
+    EXPECT_NEAR(m.precision_per_class[0].length_ratio, 2.0, 1e-12);
+    EXPECT_DOUBLE_EQ(m.precision_per_class[1].length_ratio, 0.0);
+    EXPECT_NEAR(m.precision_per_class[2].length_ratio, 1.0, 1e-12);
+    EXPECT_DOUBLE_EQ(m.precision.fragmentation, 1.0);
+    EXPECT_DOUBLE_EQ(m.precision_per_class[1].fragmentation, 1.0);  // matched by the line called yellow
+    EXPECT_TRUE(std::isnan(m.precision_per_class[2].fragmentation));
+    EXPECT_NEAR(m.precision.median_constructed_length_m, 10.0, 1e-12);
     // A_m for any theta.
     const EdgeMatching match = match_edges(built, gt, EvalOptions{});
     EXPECT_NEAR(map_accuracy_pct(match, 1.2), 100.0 / 3.0, 1e-12);  // strictly below theta

@@ -29,6 +29,11 @@ TEST(RealMap, ArgoversePittsburghAgainstEditedCopies) {
     EXPECT_DOUBLE_EQ(self.map->coverage_pct, 100.0);
     EXPECT_NEAR(self.map->mean_vertex_distance_m, 0.0, 1e-9);
     EXPECT_DOUBLE_EQ(self.map->type_accuracy_total_pct, 100.0);
+    EXPECT_DOUBLE_EQ(self.map->precision.edge_precision_pct, 100.0);
+    EXPECT_DOUBLE_EQ(self.map->precision.edge_f_score_pct, 100.0);
+    EXPECT_DOUBLE_EQ(self.map->precision.length_ratio, 1.0);
+    EXPECT_DOUBLE_EQ(self.map->precision.fragmentation, 1.0);
+    EXPECT_EQ(self.map->precision.constructed_lines, self.map->precision.ground_truth_lines);
     for (const ChamferAt& at : self.chamfer) {
         EXPECT_DOUBLE_EQ(at.total.precision(), 1.0);
         EXPECT_DOUBLE_EQ(at.total.recall(), 1.0);
@@ -60,6 +65,13 @@ TEST(RealMap, ArgoversePittsburghAgainstEditedCopies) {
     const double kept_edges = static_cast<double>(split_into_edges(kept, 5.0).size());
     EXPECT_NEAR(dropped.coverage_pct, 100.0 * kept_edges / static_cast<double>(dropped.ground_truth_edges), 1e-9);
     EXPECT_NEAR(dropped.mean_vertex_distance_m, 0.0, 1e-9);
+    // The lines kept are exact copies: precision 100 %, one piece each, and their share of the length.
+    EXPECT_DOUBLE_EQ(dropped.precision.edge_precision_pct, 100.0);
+    EXPECT_DOUBLE_EQ(dropped.precision.fragmentation, 1.0);
+    EXPECT_NEAR(dropped.precision.length_ratio,
+                dropped.precision.constructed_length_m / self.map->precision.ground_truth_length_m, 1e-12);
+    EXPECT_GT(dropped.precision.length_ratio, 0.5);  // about 2 / 3 of the lines kept
+    EXPECT_LT(dropped.precision.length_ratio, 0.8);
 
     // Through the report renderings too.
     EXPECT_EQ(to_json(self)["map"]["coverage_pct"], 100.0);
