@@ -42,6 +42,21 @@ json options_json(const EvalOptions& o) {
             {"chamfer_step_m", o.chamfer_step_m}};
 }
 
+json precision_json(const PrecisionMetrics& p) {
+    return {{"constructed_edges", p.constructed_edges},
+            {"matched_constructed_edges", p.matched_constructed_edges},
+            {"edge_precision_pct", num(p.edge_precision_pct)},
+            {"edge_f_score_pct", num(p.edge_f_score_pct)},
+            {"constructed_lines", p.constructed_lines},
+            {"ground_truth_lines", p.ground_truth_lines},
+            {"constructed_length_m", p.constructed_length_m},
+            {"ground_truth_length_m", p.ground_truth_length_m},
+            {"length_ratio", num(p.length_ratio)},
+            {"matched_ground_truth_lines", p.matched_ground_truth_lines},
+            {"fragmentation", num(p.fragmentation)},
+            {"median_constructed_length_m", num(p.median_constructed_length_m)}};
+}
+
 json map_json(const MapMetrics& m) {
     json acc = json::array();
     for (const AccuracyAt& a : m.accuracy)
@@ -50,7 +65,9 @@ json map_json(const MapMetrics& m) {
                        {"accuracy_pct", num(a.accuracy_pct)},
                        {"accuracy_of_matched_pct", num(a.accuracy_of_matched_pct)}});
     json per_class = json::object(), type_acc = json::object(), counts = json::array(), classes = json::array();
+    json precision_per_class = json::object();
     for (size_t k = 0; k < kNumClasses; ++k) {
+        precision_per_class[name(k)] = precision_json(m.precision_per_class[k]);
         const ClassMapMetrics& c = m.per_class[k];
         per_class[name(k)] = {{"ground_truth_edges", c.ground_truth_edges},
                               {"matched", c.matched},
@@ -69,8 +86,10 @@ json map_json(const MapMetrics& m) {
         {"coverage_pct", num(m.coverage_pct)},
         {"accuracy", acc},
         {"mean_vertex_distance_m", num(m.mean_vertex_distance_m)},
-        {"matched_constructed_pct", num(m.matched_constructed_pct)},
+        {"matched_constructed_pct", num(m.matched_constructed_pct)},  // the old name of edge_precision_pct
+        {"edge_precision_pct", num(m.precision.edge_precision_pct)},
         {"per_class", per_class},
+        {"precision", {{"total", precision_json(m.precision)}, {"per_class", precision_per_class}}},
         {"confusion", {{"rows", "ground_truth"}, {"cols", "constructed"}, {"classes", classes}, {"counts", counts}}},
         {"type_accuracy_pct", type_acc},
         {"type_accuracy_total_pct", num(m.type_accuracy_total_pct)}};
@@ -107,6 +126,22 @@ json pixel_json(const PixelMetrics& p) {
             {"lane_ratio_total_pct", num(p.lane_ratio_total_pct)}};
 }
 
+// Beside C_m: how much of the constructed map is right (precision, F), how much of it there is (length ratio)
+// and in how many pieces (fragmentation, median line length).
+void precision_markdown(std::ostringstream& md, const MapMetrics& m) {
+    md << "| class | C_m | edge precision | edge F-score | length ratio | fragmentation | median line length |\n"
+          "| --- | --- | --- | --- | --- | --- | --- |\n";
+    for (size_t k = 0; k <= kNumClasses; ++k) {
+        const bool total = k == kNumClasses;
+        const PrecisionMetrics& p = total ? m.precision : m.precision_per_class[k];
+        md << "| " << (total ? std::string("total") : name(k)) << " | "
+           << pct(total ? m.coverage_pct : m.per_class[k].coverage_pct) << " | " << pct(p.edge_precision_pct) << " | "
+           << pct(p.edge_f_score_pct) << " | " << frac(p.length_ratio) << " | " << fmt(p.fragmentation, "%.2f") << " | "
+           << fmt(p.median_constructed_length_m, "%.2f", " m") << " |\n";
+    }
+    md << "\n";
+}
+
 void map_markdown(std::ostringstream& md, const EvalOptions& o, const MapMetrics& m) {
     md << "## Map metrics\n\n";
     md << "Edges of ~" << o.edge_length_m << " m ("
@@ -121,7 +156,7 @@ void map_markdown(std::ostringstream& md, const EvalOptions& o, const MapMetrics
         md << "| A_m(" << a.theta_m << " m) | " << pct(a.accuracy_pct) << " | " << pct(a.accuracy_of_matched_pct)
            << " |\n";
     md << "| D_v | " << metres(m.mean_vertex_distance_m) << " | |\n";
-    md << "| matched constructed edges | " << pct(m.matched_constructed_pct) << " | |\n";
+    md << "| edge precision | " << pct(m.precision.edge_precision_pct) << " | |\n";
     md << "| type accuracy | " << pct(m.type_accuracy_total_pct) << " | |\n\n";
 
     md << "| ground-truth class | edges | matched | C_m | D_v | type accuracy |\n| --- | --- | --- | --- | --- | --- "
@@ -131,7 +166,9 @@ void map_markdown(std::ostringstream& md, const EvalOptions& o, const MapMetrics
         md << "| " << name(k) << " | " << c.ground_truth_edges << " | " << c.matched << " | " << pct(c.coverage_pct)
            << " | " << metres(c.mean_vertex_distance_m) << " | " << pct(m.type_accuracy_pct[k]) << " |\n";
     }
-    md << "\nConfusion of matched edges (rows: ground truth, columns: constructed):\n\n| |";
+    md << "\n";
+    precision_markdown(md, m);
+    md << "Confusion of matched edges (rows: ground truth, columns: constructed):\n\n| |";
     for (size_t k = 0; k < kNumClasses; ++k) md << " " << name(k) << " |";
     md << "\n| --- |";
     for (size_t k = 0; k < kNumClasses; ++k) md << " --- |";
