@@ -117,13 +117,12 @@ void ground_truth_side(const EdgeMatching& m, const std::vector<EdgeLine>& truth
     }
     for (size_t k = 0; k < kNumClasses; ++k) {
         PrecisionMetrics& pc = r.precision_per_class[k];
-        pc.fragmentation = pc.matched_ground_truth_lines > 0 ? ratio(weighted[k], weight[k]) : kNaN;
+        pc.fragmentation = ratio(weighted[k], weight[k]);  // NaN without a matched line
         r.precision.ground_truth_lines += pc.ground_truth_lines;
         r.precision.ground_truth_length_m += pc.ground_truth_length_m;
         r.precision.matched_ground_truth_lines += pc.matched_ground_truth_lines;
     }
-    r.precision.fragmentation =
-        r.precision.matched_ground_truth_lines > 0 ? ratio(weighted[kNumClasses], weight[kNumClasses]) : kNaN;
+    r.precision.fragmentation = ratio(weighted[kNumClasses], weight[kNumClasses]);
 }
 
 // Edge precision, F-score, length ratio, fragmentation and median line length, per class and total.
