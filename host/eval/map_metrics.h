@@ -99,19 +99,31 @@ struct EdgeMatch {
     bool reversed = false;  // matched in the reversed orientation
 };
 
+// One line of a map that gave at least one edge. The length ratio and fragmentation are about lines, not
+// edges, so the matching carries them.
+struct EdgeLine {
+    int32_t polyline = 0;  // Edge::polyline of its edges
+    LaneClass lane_class = LaneClass::kWhiteBroken;
+    double length_m = 0.0;  // along the polyline when matched from polylines; the sum of its edges' from edges
+};
+
 struct EdgeMatching {
     std::vector<Edge> constructed;
     std::vector<Edge> ground_truth;
-    std::vector<EdgeMatch> matches;  // one-to-one, every cost < gate_m, sorted by constructed index
-    int64_t candidate_pairs = 0;     // pairs within the gate (the assignment's nonzero weights)
+    std::vector<EdgeMatch> matches;            // one-to-one, every cost < gate_m, sorted by constructed index
+    int64_t candidate_pairs = 0;               // pairs within the gate (the assignment's nonzero weights)
+    std::vector<EdgeLine> constructed_lines;   // one per distinct Edge::polyline, sorted by it
+    std::vector<EdgeLine> ground_truth_lines;  // the same for the ground truth
 };
 
 // Splits both maps into edges (the constructed one as options.split says) and matches them
 // (host::mapper::max_weight_assignment, exact per connected component). Candidate pairs are found through a grid of
 // edge midpoints: the distance of two midpoints never exceeds the cost, so no pair within the gate is missed.
+// The lines' lengths are the polylines' exact arc lengths (edges are chords: their sum cuts the corners).
 EdgeMatching match_edges(std::span<const EvalPolyline> constructed, std::span<const EvalPolyline> ground_truth,
                          const EvalOptions& options);
-// The same on edges already cut (tests, or callers with their own edges).
+// The same on edges already cut (tests, or callers with their own edges). A line is the set of edges with one
+// Edge::polyline; its length is the sum of their lengths, its class that of the first of them.
 EdgeMatching match_edges(std::vector<Edge> constructed, std::vector<Edge> ground_truth, const EvalOptions& options);
 
 // A_m(theta) for any theta: ground-truth edges matched with cost < theta_m, in percent of all ground-truth
@@ -133,6 +145,27 @@ struct ClassMapMetrics {
     double mean_vertex_distance_m = 0.0;
 };
 
+// The precision side of one lane class or of the whole map: how much of the constructed map is right, how much
+// of it there is, and in how many pieces it covers the truth (docs/METRICS.md "Precision, length and
+// fragmentation"). Per class, constructed figures go by the constructed line's class and ground-truth figures by
+// the ground-truth line's class; a match may join two classes unless class_aware.
+struct PrecisionMetrics {
+    int64_t constructed_edges = 0;
+    int64_t matched_constructed_edges = 0;  // constructed edges in a matched pair
+    double edge_precision_pct = 0.0;        // matched_constructed_edges / constructed_edges
+    double edge_f_score_pct = 0.0;          // harmonic mean of C_m and edge precision (an undefined side = 0)
+    int64_t constructed_lines = 0;          // lines with at least one edge
+    int64_t ground_truth_lines = 0;
+    double constructed_length_m = 0.0;
+    double ground_truth_length_m = 0.0;
+    double length_ratio = 0.0;               // constructed_length_m / ground_truth_length_m
+    int64_t matched_ground_truth_lines = 0;  // ground-truth lines with at least one matched edge
+    // Over the matched ground-truth lines, weighted by their length: the number of distinct constructed lines
+    // matched to each (1 = drawn in one piece).
+    double fragmentation = 0.0;
+    double median_constructed_length_m = 0.0;  // of the constructed lines
+};
+
 struct MapMetrics {
     int64_t constructed_edges = 0;
     int64_t ground_truth_edges = 0;
@@ -144,6 +177,8 @@ struct MapMetrics {
     double mean_vertex_distance_m = 0.0;   // D_v = mean cost of the matched pairs
     double matched_constructed_pct = 0.0;  // matched / constructed edges (low when the map has spurious lanes)
     std::array<ClassMapMetrics, kNumClasses> per_class{};
+    PrecisionMetrics precision;  // whole map; precision.edge_precision_pct == matched_constructed_pct
+    std::array<PrecisionMetrics, kNumClasses> precision_per_class{};
     // confusion[g][c]: matched pairs whose ground-truth edge has class g and constructed edge class c.
     std::array<std::array<int64_t, kNumClasses>, kNumClasses> confusion{};
     std::array<double, kNumClasses> type_accuracy_pct{};  // confusion[g][g] / sum_c confusion[g][c]
