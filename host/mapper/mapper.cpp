@@ -179,7 +179,7 @@ std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const Mappe
 }
 
 std::vector<MappedLane> build_map(std::span<const LaneImage> images, const MapperConfig& cfg) {
-    return join_lanes(map_roads(images, cfg), cfg);
+    return finish_lanes(map_roads(images, cfg), cfg);
 }
 
 }  // namespace host::mapper

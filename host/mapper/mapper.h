@@ -8,7 +8,8 @@
 //  5. lane geometry: each matched pair's shared points, then the points no lane covers yet, re-clustered (the
 //     branches of merges and diverges, which clustering alone fuses into one lane), each fitted to an ordered,
 //     smoothed, simplified polyline with a class by majority vote and a confidence;
-//  6. lanes that continue one another (across road boundaries too) joined.
+//  6. lanes that continue one another (across road boundaries too) joined;
+//  7. copies of one painted line (views of overlapping tiles) fused into one, spurs dropped.
 // Every choice the paper leaves open is in docs/design/mapper.md.
 #include <Eigen/Core>
 #include <cstdint>
@@ -36,6 +37,16 @@ struct MapperConfig {
     double join_angle_rad = 0.5;    // and their directions there agree within this
     double kink_window_m = 1.5;     // a fitted lane is cut where its direction this far before and after a vertex
     double kink_turn_rad = 0.6;     // differs by more than this (crossings); 0 keeps lanes whole
+    // Fusion of the copies of one line (lane_fusion.cpp; docs/design/mapper.md "Fusion"): stretches of lines that
+    // run beside a better-supported line within fuse_m, parallel within fuse_angle_rad, are views of it and are
+    // averaged into it; 0 turns fusion off (the paper's map, copies and all).
+    double fuse_m = 0.9;
+    double fuse_angle_rad = 0.35;
+    double fuse_step_m = 0.5;        // lines are compared sample by sample this far apart
+    double fuse_min_piece_m = 1.0;   // a stretch beside nothing shorter than this is dropped with its copy
+    double fuse_depart_m = 3.0;      // a lane that leaves a line sideways for this long is a branch, and
+    double fuse_root_m = 10.0;       // this much of it beside the line is its root, not a view of the line
+    double min_line_length_m = 4.0;  // final lines shorter than this (spurs, specks) are dropped; 0 keeps all
     PolylineOptions polyline;
     int threads = 2;
 };
@@ -50,7 +61,7 @@ struct MappedLane {
 };
 
 // The whole mapper over lane images of any number of roads (grouped by LaneImage::road_id):
-// join_lanes(map_roads(images)).
+// finish_lanes(map_roads(images)).
 std::vector<MappedLane> build_map(std::span<const LaneImage> images, const MapperConfig& config = {});
 
 // Every road's lanes, roads in increasing road_id, not yet joined. Roads are independent, so the lanes of a
@@ -61,6 +72,13 @@ std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const Mappe
 
 // One road's lanes from its points (all from images of that road; LanePoint::image indexes the images).
 std::vector<MappedLane> map_road(const std::vector<LanePoint>& points, int64_t road_id, const MapperConfig& config);
+
+// The per-road lanes made into the map's lines: joined, copies of one line fused (fuse_lanes), joined again
+// (fusion leaves pieces that continue one another), spurs shorter than min_line_length_m dropped.
+std::vector<MappedLane> finish_lanes(std::vector<MappedLane> road_lanes, const MapperConfig& config);
+
+// Fuses the copies of each line into one line at their support-weighted mean position; exposed for tests.
+std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperConfig& config);
 
 // Joins lanes whose ends continue one another; exposed for tests.
 std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperConfig& config);

@@ -16,7 +16,10 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
         {"cluster_eps_m", &m.cluster_eps_m}, {"graph_eps_m", &m.graph_eps_m},   {"vertex_merge_m", &m.vertex_merge_m},
         {"cover_m", &m.cover_m},             {"branch_eps_m", &m.branch_eps_m}, {"min_lane_length_m", &m.min_lane_length_m},
         {"join_m", &m.join_m},               {"join_angle_rad", &m.join_angle_rad}, {"kink_window_m", &m.kink_window_m},
-        {"kink_turn_rad", &m.kink_turn_rad}};
+        {"kink_turn_rad", &m.kink_turn_rad}, {"fuse_m", &m.fuse_m}, {"fuse_angle_rad", &m.fuse_angle_rad},
+        {"fuse_step_m", &m.fuse_step_m}, {"fuse_min_piece_m", &m.fuse_min_piece_m},
+        {"fuse_depart_m", &m.fuse_depart_m}, {"fuse_root_m", &m.fuse_root_m},
+        {"min_line_length_m", &m.min_line_length_m}};
     const std::map<std::string, int*> ints = {{"cluster_min_pts", &m.cluster_min_pts},
                                               {"graph_min_pts", &m.graph_min_pts},
                                               {"max_branch_rounds", &m.max_branch_rounds},

@@ -186,7 +186,7 @@ std::vector<host::mapper::MappedLane> read_shard_lanes(const ShardSet& shards) {
 
 host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes,
                                 const host::mapper::MapperConfig& config, const host::geo::LocalFrame& frame) {
-    const auto lanes = host::mapper::join_lanes(std::move(road_lanes), config);
+    const auto lanes = host::mapper::finish_lanes(std::move(road_lanes), config);
     host::hdmap::Map map;
     map.crs = frame.crs();
     map.source_crs = "sio-mapper local frame";

@@ -1,0 +1,107 @@
+// Fusion of the copies of one painted line (host/mapper/lane_fusion.cpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "host/mapper/mapper.h"
+#include "host/mapper/polyline.h"
+
+using host::mapper::MappedLane;
+using host::mapper::MapperConfig;
+
+namespace {
+
+// A straight line along x from x0 to x1 at height y, vertices every metre.
+MappedLane line(double x0, double x1, double y, size_t points, int lane_class = 1) {
+    MappedLane l;
+    for (double x = x0; x < x1 + 1e-9; x += 1.0) l.points_local.emplace_back(x, y);
+    l.lane_class = lane_class;
+    l.confidence = 0.8;
+    l.n_points = points;
+    l.road_id = 7;
+    l.road_ids = {7};
+    return l;
+}
+
+// The largest distance from any vertex of `a` to the line y = y0 between x0 and x1 (and the x range covered).
+double max_offset(const MappedLane& a, double y0) {
+    double worst = 0.0;
+    for (const auto& p : a.points_local) worst = std::max(worst, std::abs(p.y() - y0));
+    return worst;
+}
+
+}  // namespace
+
+TEST(LaneFusion, CopiesOfOneLineBecomeOneAtTheirSupportWeightedMean) {
+    // Three views of one line, 0.3 m apart; the middle one twice as well supported as each other.
+    const std::vector<MappedLane> lanes = {line(0, 50, -0.3, 100), line(0, 50, 0.0, 200), line(0, 50, 0.3, 100)};
+    const auto fused = host::mapper::finish_lanes(lanes, MapperConfig{});
+    ASSERT_EQ(fused.size(), 1u);
+    EXPECT_LT(max_offset(fused[0], 0.0), 0.02);  // (-0.3 * 100 + 0 * 200 + 0.3 * 100) / 400 = 0
+    EXPECT_NEAR(host::mapper::polyline_length(fused[0].points_local), 50.0, 0.6);
+    EXPECT_EQ(fused[0].n_points, 400u);
+
+    // Unequal support: the line moves to the weighted mean offset, (0 * 300 + 0.4 * 100) / 400 = 0.1 m.
+    const auto skewed = host::mapper::finish_lanes({line(0, 50, 0.0, 300), line(0, 50, 0.4, 100)}, MapperConfig{});
+    ASSERT_EQ(skewed.size(), 1u);
+    for (size_t i = 2; i + 2 < skewed[0].points_local.size(); ++i)
+        EXPECT_NEAR(skewed[0].points_local[i].y(), 0.1, 0.02) << "vertex " << i;
+}
+
+TEST(LaneFusion, DistinctLinesStaySeparate) {
+    // Two lines 3.5 m apart with two views each, and a pair of real lines 1.2 m apart (Pittsburgh paints white
+    // lines 1 m apart): four lines.
+    const std::vector<MappedLane> lanes = {line(0, 40, 0.0, 200), line(0, 40, 0.4, 100), line(0, 40, 3.5, 200),
+                                           line(0, 40, 3.1, 100), line(0, 40, 10.0, 100), line(0, 40, 11.2, 100)};
+    const auto fused = host::mapper::finish_lanes(lanes, MapperConfig{});
+    ASSERT_EQ(fused.size(), 4u);
+    std::vector<double> ys;
+    for (const auto& l : fused) ys.push_back(l.points_local[l.points_local.size() / 2].y());
+    std::sort(ys.begin(), ys.end());
+    EXPECT_NEAR(ys[0], 0.4 / 3, 0.03);
+    EXPECT_NEAR(ys[1], 3.5 - 0.4 / 3, 0.03);
+    EXPECT_NEAR(ys[2], 10.0, 0.03);
+    EXPECT_NEAR(ys[3], 11.2, 0.03);
+}
+
+TEST(LaneFusion, AViewThatOutlastsTheLineExtendsIt) {
+    // The skeleton covers x 0..30; a weaker view beside it covers 20..60: one line from 0 to 60.
+    const auto fused = host::mapper::finish_lanes({line(0, 30, 0.0, 300), line(20, 60, 0.3, 100)}, MapperConfig{});
+    ASSERT_EQ(fused.size(), 1u);
+    const auto& pts = fused[0].points_local;
+    EXPECT_NEAR(std::min(pts.front().x(), pts.back().x()), 0.0, 0.3);
+    EXPECT_NEAR(std::max(pts.front().x(), pts.back().x()), 60.0, 0.6);
+}
+
+TEST(LaneFusion, ClassAndConfidenceAreVotedBySupportAndLength) {
+    // A solid view (class 1) with more support beside a broken one (class 0): one line, solid.
+    auto broken = line(0, 50, 0.3, 100, 0);
+    broken.confidence = 0.4;
+    const auto fused = host::mapper::finish_lanes({line(0, 50, 0.0, 300, 1), broken}, MapperConfig{});
+    ASSERT_EQ(fused.size(), 1u);
+    EXPECT_EQ(fused[0].lane_class, 1);
+    EXPECT_NEAR(fused[0].confidence, (0.8 * 300 + 0.4 * 100) / 400.0, 0.02);
+}
+
+TEST(LaneFusion, OffKeepsEveryCopyAndShortSpursAreDropped) {
+    MapperConfig off;
+    off.fuse_m = 0.0;
+    const std::vector<MappedLane> lanes = {line(0, 50, 0.0, 200), line(0, 50, 0.4, 100), line(100, 102, 0.0, 50)};
+    EXPECT_EQ(host::mapper::finish_lanes(lanes, off).size(), 3u);  // the paper's map: copies and specks
+    const auto fused = host::mapper::finish_lanes(lanes, MapperConfig{});
+    ASSERT_EQ(fused.size(), 1u);  // the 2 m speck is below min_line_length_m (4 m)
+    MapperConfig keep = MapperConfig{};
+    keep.min_line_length_m = 0.0;
+    EXPECT_EQ(host::mapper::finish_lanes(lanes, keep).size(), 2u);
+}
+
+TEST(LaneFusion, CrossingLinesAreNotFused) {
+    // Two lines crossing at 90 degrees share a point but are not parallel: both survive whole.
+    MappedLane vertical;
+    for (double y = -20; y <= 20; y += 1.0) vertical.points_local.emplace_back(20.0, y);
+    vertical.n_points = 100;
+    vertical.road_ids = {8};
+    const auto fused = host::mapper::finish_lanes({line(0, 40, 0.0, 200), vertical}, MapperConfig{});
+    ASSERT_EQ(fused.size(), 2u);
+    for (const auto& l : fused) EXPECT_NEAR(host::mapper::polyline_length(l.points_local), 40.0, 0.6);
+}
