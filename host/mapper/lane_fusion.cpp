@@ -86,9 +86,9 @@ struct Hit {
 };
 
 Hit nearest_beside(const std::vector<Track>& tracks, const SegmentGrid& grid, const Eigen::Vector2d& p,
-                   const Eigen::Vector2d& t, const MapperConfig& cfg) {
+                   const Eigen::Vector2d& t, double radius_m, const MapperConfig& cfg) {
     Hit best;
-    double best_d2 = cfg.fuse_m * cfg.fuse_m;
+    double best_d2 = radius_m * radius_m;
     const double min_cos = std::cos(cfg.fuse_angle_rad);
     for (const SegmentGrid::Entry& e : grid.near(p)) {
         const Track& tr = tracks[e.line];
@@ -112,7 +112,7 @@ Hit nearest_beside(const std::vector<Track>& tracks, const SegmentGrid& grid, co
 // projecting inside it (a copy that outlasts the line projects past its end; a noisy copy that strays for a
 // metre comes back). The root, the stretch's last fuse_root_m before the lane leaves, stays with the lane.
 void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Eigen::Vector2d>& p,
-                          std::vector<Hit>& hits, const MapperConfig& cfg) {
+                          std::vector<Hit>& hits, double radius_m, const MapperConfig& cfg) {
     const auto steps = [&](double m) { return static_cast<std::ptrdiff_t>(std::ceil(m / cfg.fuse_step_m)); };
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(hits.size());
     const auto leaves = [&](int64_t track, std::ptrdiff_t from, std::ptrdiff_t dir) {
@@ -123,7 +123,7 @@ void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Ei
         const std::vector<Eigen::Vector2d>& line = tracks[static_cast<size_t>(track)].p;
         double arc = 0.0;
         const double d = distance_to_polyline(line, p[static_cast<size_t>(last)], &arc);
-        return d > cfg.fuse_m + 0.25 && arc > 1e-6 && arc < polyline_length(line) - 1e-6;
+        return d > radius_m + 0.25 && arc > 1e-6 && arc < polyline_length(line) - 1e-6;
     };
     std::vector<uint8_t> release(hits.size(), 0);
     for (std::ptrdiff_t a = 0; a < n;) {
@@ -170,17 +170,21 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
     std::iota(order.begin(), order.end(), size_t(0));
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return support(lanes[a]) > support(lanes[b]); });
     std::vector<Track> tracks;
-    SegmentGrid grid(cfg.fuse_m);
+    SegmentGrid grid(std::max(cfg.fuse_m, cfg.fuse_short_radius_m));
     const double step = cfg.fuse_step_m;
     for (const size_t li : order) {
         const MappedLane& lane = lanes[li];
         if (lane.points_local.size() < 2) continue;
         const double w = support(lane);
+        // A short piece beside a line is a stray view of it even a little farther out: a real line that close to
+        // another runs along it, not for a few metres.
+        const double radius = polyline_length(lane.points_local) < cfg.fuse_short_m ? std::max(cfg.fuse_m, cfg.fuse_short_radius_m)
+                                                                                    : cfg.fuse_m;
         const std::vector<Eigen::Vector2d> p = resample(lane.points_local, step);
         const std::vector<Eigen::Vector2d> t = tangents(p);
         std::vector<Hit> hits(p.size());
-        for (size_t k = 0; k < p.size(); ++k) hits[k] = nearest_beside(tracks, grid, p[k], t[k], cfg);
-        release_branch_roots(tracks, p, hits, cfg);
+        for (size_t k = 0; k < p.size(); ++k) hits[k] = nearest_beside(tracks, grid, p[k], t[k], radius, cfg);
+        release_branch_roots(tracks, p, hits, radius, cfg);
         // Stretches beside an accepted line are observations of it; the rest become new lines. A new line keeps
         // one covered sample at each side so that join_lanes sees it continue the line it leaves.
         std::vector<std::pair<size_t, size_t>> beside;  // (track, samples beside it): the lane's points are shared
@@ -225,7 +229,7 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
 std::vector<MappedLane> finish_lanes(std::vector<MappedLane> road_lanes, const MapperConfig& cfg) {
     std::vector<MappedLane> lanes = join_lanes(std::move(road_lanes), cfg);
     if (cfg.fuse_m <= 0.0) return lanes;
-    lanes = join_lanes(fuse_lanes(std::move(lanes), cfg), cfg);
+    lanes = bridge_gaps(join_lanes(fuse_lanes(std::move(lanes), cfg), cfg), cfg);
     std::erase_if(lanes, [&](const MappedLane& l) { return polyline_length(l.points_local) < cfg.min_line_length_m; });
     return lanes;
 }

@@ -44,9 +44,17 @@ struct MapperConfig {
     double fuse_angle_rad = 0.35;
     double fuse_step_m = 0.5;        // lines are compared sample by sample this far apart
     double fuse_min_piece_m = 1.0;   // a stretch beside nothing shorter than this is dropped with its copy
+    double fuse_short_m = 15.0;        // a line shorter than this is fused
+    double fuse_short_radius_m = 1.5;  // within this of a longer line
     double fuse_depart_m = 3.0;      // a lane that leaves a line sideways for this long is a branch, and
     double fuse_root_m = 10.0;       // this much of it beside the line is its root, not a view of the line
     double min_line_length_m = 4.0;  // final lines shorter than this (spurs, specks) are dropped; 0 keeps all
+    // Gaps in one line (lane_bridge.cpp): pieces of one class whose ends face each other across at most bridge_m,
+    // pointing at each other within bridge_angle_rad, each one's extension within bridge_lateral_m (+5 % of the
+    // gap) of the other's end, are one line. 0 turns bridging off.
+    double bridge_m = 8.0;
+    double bridge_angle_rad = 0.3;
+    double bridge_lateral_m = 0.5;
     PolylineOptions polyline;
     int threads = 2;
 };
@@ -74,8 +82,13 @@ std::vector<MappedLane> map_roads(std::span<const LaneImage> images, const Mappe
 std::vector<MappedLane> map_road(const std::vector<LanePoint>& points, int64_t road_id, const MapperConfig& config);
 
 // The per-road lanes made into the map's lines: joined, copies of one line fused (fuse_lanes), joined again
-// (fusion leaves pieces that continue one another), spurs shorter than min_line_length_m dropped.
+// (fusion leaves pieces that continue one another), gaps bridged (bridge_gaps), spurs shorter than
+// min_line_length_m dropped. With fuse_m = 0 only the join: the paper's map.
 std::vector<MappedLane> finish_lanes(std::vector<MappedLane> road_lanes, const MapperConfig& config);
+
+// Joins pieces of one class whose ends face each other across a gap (see MapperConfig::bridge_m); exposed for
+// tests.
+std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperConfig& config);
 
 // Fuses the copies of each line into one line at their support-weighted mean position; exposed for tests.
 std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperConfig& config);

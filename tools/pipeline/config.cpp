@@ -18,8 +18,10 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
         {"join_m", &m.join_m},               {"join_angle_rad", &m.join_angle_rad}, {"kink_window_m", &m.kink_window_m},
         {"kink_turn_rad", &m.kink_turn_rad}, {"fuse_m", &m.fuse_m}, {"fuse_angle_rad", &m.fuse_angle_rad},
         {"fuse_step_m", &m.fuse_step_m}, {"fuse_min_piece_m", &m.fuse_min_piece_m},
-        {"fuse_depart_m", &m.fuse_depart_m}, {"fuse_root_m", &m.fuse_root_m},
-        {"min_line_length_m", &m.min_line_length_m}};
+        {"fuse_depart_m", &m.fuse_depart_m}, {"fuse_short_m", &m.fuse_short_m},
+        {"fuse_short_radius_m", &m.fuse_short_radius_m}, {"fuse_root_m", &m.fuse_root_m},
+        {"min_line_length_m", &m.min_line_length_m}, {"bridge_m", &m.bridge_m},
+        {"bridge_angle_rad", &m.bridge_angle_rad}, {"bridge_lateral_m", &m.bridge_lateral_m}};
     const std::map<std::string, int*> ints = {{"cluster_min_pts", &m.cluster_min_pts},
                                               {"graph_min_pts", &m.graph_min_pts},
                                               {"max_branch_rounds", &m.max_branch_rounds},

@@ -105,3 +105,52 @@ TEST(LaneFusion, CrossingLinesAreNotFused) {
     ASSERT_EQ(fused.size(), 2u);
     for (const auto& l : fused) EXPECT_NEAR(host::mapper::polyline_length(l.points_local), 40.0, 0.6);
 }
+
+TEST(LaneFusion, AShortPieceBesideALineIsAStrayViewALongOneIsALine) {
+    // 10 m at 1.2 m beside a 50 m line: fused; 50 m at 1.2 m: a line of its own (fuse_m 0.9 m).
+    EXPECT_EQ(host::mapper::finish_lanes({line(0, 50, 0.0, 300), line(20, 30, 1.2, 30)}, MapperConfig{}).size(), 1u);
+    EXPECT_EQ(host::mapper::finish_lanes({line(0, 50, 0.0, 300), line(0, 50, 1.2, 100)}, MapperConfig{}).size(), 2u);
+}
+
+TEST(LaneBridge, PiecesFacingEachOtherAcrossAGapBecomeOneLine) {
+    MapperConfig cfg;
+    // Three pieces of one line with 5 m gaps, the middle one drawn backwards.
+    MappedLane mid = line(25, 45, 0.1, 50);
+    std::reverse(mid.points_local.begin(), mid.points_local.end());
+    const auto one = host::mapper::bridge_gaps({line(0, 20, 0.0, 50), mid, line(50, 70, 0.0, 50)}, cfg);
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_EQ(one[0].points_local.size(), 21u + 21u + 21u);
+    EXPECT_EQ(one[0].n_points, 150u);
+    for (size_t i = 1; i < one[0].points_local.size(); ++i)  // ordered along the line
+        EXPECT_GT(one[0].points_local[i].x(), one[0].points_local[i - 1].x() - 1e-9) << i;
+
+    // Too far apart, offset sideways, of another class, or not facing each other: left apart.
+    EXPECT_EQ(host::mapper::bridge_gaps({line(0, 20, 0.0, 50), line(30, 50, 0.0, 50)}, cfg).size(), 2u);
+    EXPECT_EQ(host::mapper::bridge_gaps({line(0, 20, 0.0, 50), line(25, 45, 1.5, 50)}, cfg).size(), 2u);
+    EXPECT_EQ(host::mapper::bridge_gaps({line(0, 20, 0.0, 50, 0), line(25, 45, 0.0, 50, 1)}, cfg).size(), 2u);
+    MappedLane across;
+    for (double y = 2; y <= 20; y += 1.0) across.points_local.emplace_back(25.0, y);
+    EXPECT_EQ(host::mapper::bridge_gaps({line(0, 20, 0.0, 50), across}, cfg).size(), 2u);
+    cfg.bridge_m = 0.0;
+    EXPECT_EQ(host::mapper::bridge_gaps({line(0, 20, 0.0, 50), line(25, 45, 0.0, 50)}, cfg).size(), 2u);
+}
+
+TEST(LaneBridge, ARingOfPiecesStaysOpen) {
+    // Four sides of a 40 m square, 4 m short at each corner's end: the bridges would close a loop; the last is
+    // skipped, so one open line through all four remains.
+    std::vector<MappedLane> sides;
+    const Eigen::Vector2d c[4] = {{0, 0}, {40, 0}, {40, 40}, {0, 40}};
+    for (int k = 0; k < 4; ++k) {
+        MappedLane l;
+        const Eigen::Vector2d a = c[k], b = c[(k + 1) % 4], d = (b - a).normalized();
+        for (double s = 2.0; s <= 38.0 + 1e-9; s += 1.0) l.points_local.push_back(a + s * d);
+        l.n_points = 50;
+        sides.push_back(l);
+    }
+    MapperConfig cfg;
+    cfg.bridge_angle_rad = 1.6;  // corners turn by 90 degrees
+    cfg.bridge_lateral_m = 3.0;
+    const auto out = host::mapper::bridge_gaps(sides, cfg);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].points_local.size(), 4u * 37u);
+}
