@@ -1,3 +1,4 @@
 sio_test(NAME eval_test
   SOURCES map_metrics_test.cpp chamfer_test.cpp pixel_test.cpp report_test.cpp real_map_test.cpp
+    lane_graph_test.cpp lane_graph_real_test.cpp
   LINKS sio_eval)

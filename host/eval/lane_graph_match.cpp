@@ -1,0 +1,225 @@
+// GEO and TOPO: node pairs within the radius, the greedy one-to-one matching, shortest-path balls
+// (docs/METRICS.md "GEO" and "TOPO").
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <string>
+#include <tuple>
+#include <utility>
+
+#include "host/eval/error.h"
+#include "host/eval/lane_graph.h"
+#include "host/eval/lane_graph_detail.h"
+
+namespace host::eval {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+int64_t cell_of(double v_m, double cell_m) { return static_cast<int64_t>(std::floor(v_m / cell_m)); }
+
+bool pair_order(const NodePair& x, const NodePair& y) {
+    return std::tie(x.distance2_m2, x.a, x.b) < std::tie(y.distance2_m2, y.a, y.b);
+}
+
+double ratio(int64_t num, int64_t den) { return den > 0 ? static_cast<double>(num) / static_cast<double>(den) : kNaN; }
+
+// The sub-graph comparison of one TOPO seed: the greedy matching restricted to two node sets. The candidate
+// pairs are the global ones (their ranks in the global order), so no spatial query is repeated per seed.
+class SubgraphMatcher {
+public:
+    SubgraphMatcher(std::span<const NodePair> pairs, size_t constructed_nodes, size_t ground_truth_nodes)
+        : pairs_(pairs),
+          begin_(constructed_nodes + 1, 0),
+          in_gt_(ground_truth_nodes, -1),
+          used_c_(constructed_nodes, -1),
+          used_g_(ground_truth_nodes, -1) {
+        for (const NodePair& p : pairs) ++begin_[static_cast<size_t>(p.a) + 1];
+        for (size_t v = 0; v < constructed_nodes; ++v) begin_[v + 1] += begin_[v];
+        rank_.resize(pairs.size());
+        std::vector<int32_t> fill(begin_.begin(), begin_.end() - 1);
+        for (size_t r = 0; r < pairs.size(); ++r)
+            rank_[static_cast<size_t>(fill[static_cast<size_t>(pairs[r].a)]++)] = static_cast<int32_t>(r);
+    }
+
+    // How many pairs the greedy matching takes between the two sets; `stamp` must differ between calls.
+    int64_t matched(const std::vector<int32_t>& constructed, const std::vector<int32_t>& ground_truth, int32_t stamp) {
+        for (const int32_t g : ground_truth) in_gt_[static_cast<size_t>(g)] = stamp;
+        ranks_.clear();
+        for (const int32_t c : constructed)
+            for (int32_t k = begin_[static_cast<size_t>(c)]; k < begin_[static_cast<size_t>(c) + 1]; ++k) {
+                const int32_t r = rank_[static_cast<size_t>(k)];
+                if (in_gt_[static_cast<size_t>(pairs_[static_cast<size_t>(r)].b)] == stamp) ranks_.push_back(r);
+            }
+        std::sort(ranks_.begin(), ranks_.end());
+        int64_t m = 0;
+        for (const int32_t r : ranks_) {
+            const NodePair& p = pairs_[static_cast<size_t>(r)];
+            if (used_c_[static_cast<size_t>(p.a)] == stamp || used_g_[static_cast<size_t>(p.b)] == stamp) continue;
+            used_c_[static_cast<size_t>(p.a)] = used_g_[static_cast<size_t>(p.b)] = stamp;
+            ++m;
+        }
+        return m;
+    }
+
+private:
+    std::span<const NodePair> pairs_;
+    std::vector<int32_t> begin_;  // CSR over constructed nodes of their pairs' global ranks
+    std::vector<int32_t> rank_;
+    std::vector<int32_t> in_gt_, used_c_, used_g_;  // stamps of the current seed
+    std::vector<int32_t> ranks_;
+};
+
+}  // namespace
+
+std::vector<NodePair> node_pairs_within(std::span<const Eigen::Vector2d> a, std::span<const Eigen::Vector2d> b,
+                                        double radius_m) {
+    if (!std::isfinite(radius_m) || radius_m <= 0.0) throw Error("host::eval::node_pairs_within: radius_m must be > 0");
+    struct Keyed {
+        int64_t cx, cy;
+        int32_t index;
+    };
+    const auto key = [](const Keyed& k) { return std::tie(k.cx, k.cy, k.index); };
+    std::vector<Keyed> grid;
+    grid.reserve(b.size());
+    for (size_t j = 0; j < b.size(); ++j) {
+        if (!std::isfinite(b[j].x()) || !std::isfinite(b[j].y()))
+            throw Error("host::eval::node_pairs_within: point " + std::to_string(j) + " of b is not finite");
+        grid.push_back({cell_of(b[j].x(), radius_m), cell_of(b[j].y(), radius_m), static_cast<int32_t>(j)});
+    }
+    std::sort(grid.begin(), grid.end(), [&](const Keyed& x, const Keyed& y) { return key(x) < key(y); });
+    const double r2 = radius_m * radius_m;
+    std::vector<NodePair> out;
+    for (size_t i = 0; i < a.size(); ++i) {
+        if (!std::isfinite(a[i].x()) || !std::isfinite(a[i].y()))
+            throw Error("host::eval::node_pairs_within: point " + std::to_string(i) + " of a is not finite");
+        // Cells are radius_m wide, so every point closer than the radius is in the 3 x 3 neighbourhood.
+        const int64_t cx = cell_of(a[i].x(), radius_m), cy = cell_of(a[i].y(), radius_m);
+        for (int64_t x = cx - 1; x <= cx + 1; ++x)
+            for (int64_t y = cy - 1; y <= cy + 1; ++y) {
+                const Keyed lo{x, y, std::numeric_limits<int32_t>::min()};
+                auto it = std::lower_bound(grid.begin(), grid.end(), lo,
+                                           [&](const Keyed& u, const Keyed& v) { return key(u) < key(v); });
+                for (; it != grid.end() && it->cx == x && it->cy == y; ++it) {
+                    const double d2 = (a[i] - b[static_cast<size_t>(it->index)]).squaredNorm();
+                    if (d2 < r2) out.push_back({static_cast<int32_t>(i), it->index, d2});
+                }
+            }
+    }
+    std::sort(out.begin(), out.end(), pair_order);
+    return out;
+}
+
+std::vector<NodePair> greedy_match(std::span<const NodePair> sorted_pairs, size_t size_a, size_t size_b) {
+    std::vector<bool> used_a(size_a, false), used_b(size_b, false);
+    std::vector<NodePair> out;
+    for (const NodePair& p : sorted_pairs) {
+        const auto a = static_cast<size_t>(p.a), b = static_cast<size_t>(p.b);
+        if (a >= size_a || b >= size_b) throw Error("host::eval::greedy_match: a pair refers to a missing node");
+        if (used_a[a] || used_b[b]) continue;
+        used_a[a] = used_b[b] = true;
+        out.push_back(p);
+    }
+    return out;
+}
+
+namespace detail {
+
+PathBall::PathBall(const LaneNodeGraph& graph, bool directed)
+    : begin_(graph.points_local.size() + 1, 0), dist_m_(graph.points_local.size(), kInf) {
+    for (const LaneNodeGraph::Edge& e : graph.edges) {
+        ++begin_[static_cast<size_t>(e.from) + 1];
+        if (!directed) ++begin_[static_cast<size_t>(e.to) + 1];
+    }
+    for (size_t v = 0; v + 1 < begin_.size(); ++v) begin_[v + 1] += begin_[v];
+    to_.resize(static_cast<size_t>(begin_.back()));
+    length_m_.resize(to_.size());
+    std::vector<int32_t> fill(begin_.begin(), begin_.end() - 1);
+    const auto add = [&](int32_t from, int32_t to, double length_m) {
+        const auto k = static_cast<size_t>(fill[static_cast<size_t>(from)]++);
+        to_[k] = to;
+        length_m_[k] = length_m;
+    };
+    for (const LaneNodeGraph::Edge& e : graph.edges) {
+        add(e.from, e.to, e.length_m);
+        if (!directed) add(e.to, e.from, e.length_m);
+    }
+}
+
+const std::vector<int32_t>& PathBall::within(int32_t seed, double budget_m) {
+    for (const int32_t v : touched_) dist_m_[static_cast<size_t>(v)] = kInf;
+    touched_.clear();
+    settled_.clear();
+    // Path lengths are sums of node steps: a node exactly at the budget (on paper) must not fall out by rounding.
+    const double limit_m = budget_m * (1.0 + 1e-12) + 1e-9;
+    using Item = std::pair<double, int32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    dist_m_[static_cast<size_t>(seed)] = 0.0;
+    touched_.push_back(seed);
+    heap.push({0.0, seed});
+    while (!heap.empty()) {
+        const auto [d, v] = heap.top();
+        heap.pop();
+        if (d > dist_m_[static_cast<size_t>(v)]) continue;  // a stale entry
+        settled_.push_back(v);
+        for (int32_t k = begin_[static_cast<size_t>(v)]; k < begin_[static_cast<size_t>(v) + 1]; ++k) {
+            const int32_t u = to_[static_cast<size_t>(k)];
+            const double du = d + length_m_[static_cast<size_t>(k)];
+            if (du > limit_m || du >= dist_m_[static_cast<size_t>(u)]) continue;
+            if (dist_m_[static_cast<size_t>(u)] == kInf) touched_.push_back(u);
+            dist_m_[static_cast<size_t>(u)] = du;
+            heap.push({du, u});
+        }
+    }
+    return settled_;
+}
+
+GeoTopo geo_topo(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_truth, const LaneGraphOptions& options) {
+    GeoTopo out;
+    LaneGraphMetrics& m = out.metrics;
+    out.pairs = node_pairs_within(constructed.points_local, ground_truth.points_local, options.match_radius_m);
+    const std::vector<NodePair>& pairs = out.pairs;
+    out.matches = greedy_match(pairs, constructed.points_local.size(), ground_truth.points_local.size());
+    m.constructed_nodes = static_cast<int64_t>(constructed.points_local.size());
+    m.ground_truth_nodes = static_cast<int64_t>(ground_truth.points_local.size());
+    m.matched_nodes = static_cast<int64_t>(out.matches.size());
+    m.geo = {ratio(m.matched_nodes, m.constructed_nodes), ratio(m.matched_nodes, m.ground_truth_nodes)};
+
+    SubgraphMatcher sub(pairs, constructed.points_local.size(), ground_truth.points_local.size());
+    PathBall ball_c(constructed, options.topo_directed), ball_g(ground_truth, options.topo_directed);
+    double sum_p = 0.0, sum_r = 0.0;
+    for (size_t k = 0; k < out.matches.size(); k += static_cast<size_t>(options.topo_seed_stride)) {
+        const std::vector<int32_t>& cs = ball_c.within(out.matches[k].a, options.topo_budget_m);
+        const std::vector<int32_t>& gs = ball_g.within(out.matches[k].b, options.topo_budget_m);
+        const auto matched = static_cast<double>(sub.matched(cs, gs, static_cast<int32_t>(k)));
+        sum_p += matched / static_cast<double>(cs.size());  // never empty: the seed is in it
+        sum_r += matched / static_cast<double>(gs.size());
+        ++m.topo_seeds;
+    }
+    if (m.topo_seeds == 0) {
+        // No match at all: TOPO is as bad as GEO (0, or undefined where a map has no node).
+        m.topo_mean = {kNaN, kNaN};
+        m.topo = m.geo;
+        return out;
+    }
+    const auto seeds = static_cast<double>(m.topo_seeds);
+    m.topo_mean = {sum_p / seeds, sum_r / seeds};
+    m.topo = {m.geo.precision * m.topo_mean.precision, m.geo.recall * m.topo_mean.recall};
+    return out;
+}
+
+}  // namespace detail
+
+std::vector<int32_t> nodes_within_path(const LaneNodeGraph& graph, int32_t seed, double budget_m, bool directed) {
+    if (seed < 0 || static_cast<size_t>(seed) >= graph.points_local.size())
+        throw Error("host::eval::nodes_within_path: seed " + std::to_string(seed) + " is not a node");
+    detail::PathBall ball(graph, directed);
+    std::vector<int32_t> out = ball.within(seed, budget_m);
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+}  // namespace host::eval

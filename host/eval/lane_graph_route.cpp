@@ -1,0 +1,221 @@
+// The routing check: ground-truth lane pairs joined by a route, and whether the constructed lanes that
+// correspond to them are joined too (docs/METRICS.md "Routing").
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+#include <utility>
+
+#include "host/eval/lane_graph.h"
+#include "host/eval/lane_graph_detail.h"
+
+namespace host::eval::detail {
+
+namespace {
+
+// Distance sums of coincident lanes differ by rounding only: such a tie goes to the lower lane index.
+constexpr double kTieEps = 1e-9;
+
+// splitmix64: a fixed, portable sequence (std distributions differ between standard libraries).
+class SplitMix64 {
+public:
+    explicit SplitMix64(uint64_t seed) : state_(seed) {}
+    uint64_t next() {
+        uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+        return z ^ (z >> 31);
+    }
+
+private:
+    uint64_t state_;
+};
+
+// Lanes reachable from `from` in one or more successor steps (lanes without geometry included: they still
+// carry the route), marked in `reached`.
+void reachable(const LaneNodeGraph& g, int32_t from, std::vector<char>& reached, std::vector<int32_t>& stack) {
+    std::fill(reached.begin(), reached.end(), 0);
+    stack.clear();
+    for (const int32_t s : g.successors[static_cast<size_t>(from)]) stack.push_back(s);
+    while (!stack.empty()) {
+        const int32_t l = stack.back();
+        stack.pop_back();
+        if (reached[static_cast<size_t>(l)]) continue;
+        reached[static_cast<size_t>(l)] = 1;
+        for (const int32_t s : g.successors[static_cast<size_t>(l)])
+            if (!reached[static_cast<size_t>(s)]) stack.push_back(s);
+    }
+}
+
+// Every ordered pair (a, b) of ground-truth lanes with geometry, a != b, b reachable from a, in order of (a, b);
+// when there are more than max_pairs, a uniform sample of max_pairs of them (reservoir sampling over that
+// order, so the sample depends only on the graph and the seed).
+std::vector<std::pair<int32_t, int32_t>> route_pairs(const LaneNodeGraph& g, const LaneGraphOptions& options,
+                                                     int64_t& total) {
+    const size_t lanes = g.lane_nodes.size();
+    const auto max_pairs = static_cast<uint64_t>(options.max_route_pairs);
+    std::vector<std::pair<int32_t, int32_t>> kept;
+    std::vector<char> reached(lanes, 0);
+    std::vector<int32_t> stack;
+    SplitMix64 rng(options.route_seed);
+    uint64_t seen = 0;
+    for (size_t a = 0; a < lanes; ++a) {
+        if (g.lane_nodes[a].empty()) continue;
+        reachable(g, static_cast<int32_t>(a), reached, stack);
+        for (size_t b = 0; b < lanes; ++b) {
+            if (!reached[b] || b == a || g.lane_nodes[b].empty()) continue;
+            const std::pair<int32_t, int32_t> p{static_cast<int32_t>(a), static_cast<int32_t>(b)};
+            if (seen < max_pairs) {
+                kept.push_back(p);
+            } else {
+                const uint64_t j = rng.next() % (seen + 1);
+                if (j < max_pairs) kept[static_cast<size_t>(j)] = p;
+            }
+            ++seen;
+        }
+    }
+    total = static_cast<int64_t>(seen);
+    std::sort(kept.begin(), kept.end());
+    return kept;
+}
+
+// A constructed lane's credit from the nodes of one ground-truth lane.
+struct Credit {
+    int32_t lane;
+    int64_t nodes;        // ground-truth nodes with a same-way node of this lane within the radius
+    double distance_sum;  // their distances to the nearest such node
+    double index_sum;     // that node's index along the lane
+};
+
+// A node's place on one lane that lists it, and the lane's direction there.
+struct OnLane {
+    int32_t lane;
+    int32_t index;
+    Eigen::Vector2d direction;
+};
+
+std::vector<std::vector<OnLane>> places(const LaneNodeGraph& g) {
+    std::vector<std::vector<OnLane>> out(g.points_local.size());
+    for (size_t l = 0; l < g.lane_nodes.size(); ++l) {
+        const std::vector<int32_t>& nodes = g.lane_nodes[l];
+        for (size_t i = 0; i < nodes.size(); ++i) {
+            const size_t next = std::min(i + 1, nodes.size() - 1), prev = i > 0 ? i - 1 : 0;
+            const Eigen::Vector2d dir =
+                g.points_local[static_cast<size_t>(nodes[next])] - g.points_local[static_cast<size_t>(nodes[prev])];
+            out[static_cast<size_t>(nodes[i])].push_back({static_cast<int32_t>(l), static_cast<int32_t>(i), dir});
+        }
+    }
+    return out;
+}
+
+// Within 90 degrees; a single-node lane has no direction and agrees with any.
+bool same_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.dot(b) > 0.0 || a.isZero() || b.isZero(); }
+
+// Credits every constructed lane that has a node running the same way as `dir` among the candidates of one
+// ground-truth node (nearest first: the first node seen on a lane is its nearest).
+void credit(const Eigen::Vector2d& dir, std::span<const NodePair> candidates,
+            const std::vector<std::vector<OnLane>>& on_lanes, std::vector<Credit>& credits,
+            std::vector<int32_t>& seen) {
+    seen.clear();
+    for (const NodePair& p : candidates)
+        for (const OnLane& on : on_lanes[static_cast<size_t>(p.a)]) {
+            if (!same_way(dir, on.direction) || std::find(seen.begin(), seen.end(), on.lane) != seen.end()) continue;
+            seen.push_back(on.lane);
+            auto it = std::find_if(credits.begin(), credits.end(), [&](const Credit& c) { return c.lane == on.lane; });
+            if (it == credits.end()) it = credits.insert(credits.end(), Credit{on.lane, 0, 0.0, 0.0});
+            ++it->nodes;
+            it->distance_sum += std::sqrt(p.distance2_m2);
+            it->index_sum += on.index;
+        }
+}
+
+// Most nodes, then the smaller distance sum, then the lower index.
+const Credit* best_credit(const std::vector<Credit>& credits) {
+    const Credit* best = nullptr;
+    for (const Credit& c : credits) {
+        if (best &&
+            (c.nodes < best->nodes || (c.nodes == best->nodes && c.distance_sum > best->distance_sum - kTieEps &&
+                                       (c.distance_sum > best->distance_sum + kTieEps || c.lane > best->lane))))
+            continue;
+        best = &c;
+    }
+    return best;
+}
+
+}  // namespace
+
+std::vector<LaneCorrespondence> corresponding_lanes(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_truth,
+                                                    const GeoTopo& geo, double min_coverage) {
+    const std::vector<std::vector<OnLane>> on_c = places(constructed), on_g = places(ground_truth);
+    const size_t n_g = ground_truth.points_local.size();
+    // The candidate pairs of each ground-truth node, nearest first (geo.pairs is sorted by distance).
+    std::vector<int32_t> begin(n_g + 1, 0);
+    std::vector<NodePair> by_gt(geo.pairs.size());
+    for (const NodePair& p : geo.pairs) ++begin[static_cast<size_t>(p.b) + 1];
+    for (size_t v = 0; v < n_g; ++v) begin[v + 1] += begin[v];
+    std::vector<int32_t> fill(begin.begin(), begin.end() - 1);
+    for (const NodePair& p : geo.pairs) by_gt[static_cast<size_t>(fill[static_cast<size_t>(p.b)]++)] = p;
+
+    std::vector<LaneCorrespondence> out(ground_truth.lane_nodes.size());
+    std::vector<Credit> credits;
+    std::vector<int32_t> seen;
+    for (size_t l = 0; l < ground_truth.lane_nodes.size(); ++l) {
+        const std::vector<int32_t>& nodes = ground_truth.lane_nodes[l];
+        // A joint node belongs to every lane meeting there: it only speaks for a lane that has no node of its
+        // own (a lane shorter than ~1.5 steps).
+        const bool has_own = std::any_of(nodes.begin(), nodes.end(),
+                                         [&](int32_t v) { return on_g[static_cast<size_t>(v)].size() == 1; });
+        credits.clear();
+        int64_t voters = 0, covered = 0;
+        for (const int32_t node : nodes) {
+            const auto v = static_cast<size_t>(node);
+            if (has_own && on_g[v].size() != 1) continue;
+            const auto here = std::find_if(on_g[v].begin(), on_g[v].end(),
+                                           [&](const OnLane& p) { return p.lane == static_cast<int32_t>(l); });
+            const std::span<const NodePair> near(by_gt.data() + begin[v], by_gt.data() + begin[v + 1]);
+            credit(here->direction, near, on_c, credits, seen);
+            ++voters;
+            if (!seen.empty()) ++covered;
+        }
+        // A lane touched only at its ends (a missing turn between two lanes that are there) has no counterpart.
+        if (static_cast<double>(covered) < min_coverage * static_cast<double>(voters)) continue;
+        if (const Credit* best = best_credit(credits))
+            out[l] = {best->lane, best->index_sum / static_cast<double>(best->nodes)};
+    }
+    return out;
+}
+
+RoutingMetrics routing(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_truth, const GeoTopo& geo,
+                       const LaneGraphOptions& options) {
+    RoutingMetrics r;
+    const std::vector<LaneCorrespondence> corr =
+        corresponding_lanes(constructed, ground_truth, geo, options.route_min_coverage);
+    for (size_t l = 0; l < ground_truth.lane_nodes.size(); ++l) {
+        if (ground_truth.lane_nodes[l].empty()) continue;
+        ++r.ground_truth_lanes;
+        if (corr[l].lane >= 0) ++r.mapped_lanes;
+    }
+    const std::vector<std::pair<int32_t, int32_t>> pairs = route_pairs(ground_truth, options, r.ground_truth_pairs);
+    r.checked_pairs = static_cast<int64_t>(pairs.size());
+    // Constructed reachability, one search per distinct source lane (pairs are sorted by a).
+    std::unordered_map<int32_t, std::vector<char>> reach_from;
+    std::vector<int32_t> stack;
+    for (const auto& [a, b] : pairs) {
+        const LaneCorrespondence ca = corr[static_cast<size_t>(a)], cb = corr[static_cast<size_t>(b)];
+        if (ca.lane < 0 || cb.lane < 0) continue;
+        ++r.mapped_pairs;
+        // One constructed lane holding both: the route runs along it when a's part comes first.
+        bool connected = ca.lane == cb.lane && ca.position <= cb.position;
+        if (!connected) {
+            auto it = reach_from.find(ca.lane);
+            if (it == reach_from.end()) {
+                it = reach_from.emplace(ca.lane, std::vector<char>(constructed.lane_nodes.size(), 0)).first;
+                reachable(constructed, ca.lane, it->second, stack);
+            }
+            connected = it->second[static_cast<size_t>(cb.lane)] != 0;
+        }
+        if (connected) ++r.connected_pairs;
+    }
+    return r;
+}
+
+}  // namespace host::eval::detail
