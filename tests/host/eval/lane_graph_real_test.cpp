@@ -61,7 +61,7 @@ TEST(LaneGraphReal, ArgoversePittsburghAgainstItselfAndEditedCopies) {
     const Map gt = host::hdmap::read_argoverse2(kPit);
     const LaneGraphOptions o;
     // AV2 stores no centre lines: they are the boundaries' mid-lines, and consecutive lanes must meet.
-    EXPECT_GT(joined_share(gt, o), 0.95);
+    EXPECT_GT(joined_share(gt, o), 0.99);
     const LaneGraphMetrics self = lane_graph_metrics(gt, gt, o);
     EXPECT_GT(self.ground_truth_nodes, 10000);
     EXPECT_GT(self.routing.ground_truth_pairs, 100);
@@ -102,7 +102,7 @@ TEST(LaneGraphReal, Lanelet2KarlsruheAgainstItself) {
     if (!std::filesystem::exists(kKarlsruhe)) GTEST_SKIP() << "needs " << kKarlsruhe << ": absent";
     const Map gt = host::hdmap::read_lanelet2(kKarlsruhe);
     const LaneGraphOptions o;
-    EXPECT_GT(joined_share(gt, o), 0.95);
+    EXPECT_GT(joined_share(gt, o), 0.99);
     const LaneGraphMetrics self = lane_graph_metrics(gt, gt, o);
     EXPECT_GT(self.routing.ground_truth_lanes, 300);
     expect_perfect(self);
