@@ -178,6 +178,59 @@ void pixel_markdown(std::ostringstream& md, const PixelMetrics& p) {
        << pct(p.lane_ratio_total_pct) << " |\n\n";
 }
 
+json lane_graph_json(const LaneGraphOptions& o, const LaneGraphMetrics& m) {
+    const auto pr = [](const PrecisionRecall& x) {
+        return json{{"precision", num(x.precision)}, {"recall", num(x.recall)}, {"f1", num(x.f1())}};
+    };
+    json topo = pr(m.topo);
+    topo["seeds"] = m.topo_seeds;
+    topo["mean_precision"] = num(m.topo_mean.precision);
+    topo["mean_recall"] = num(m.topo_mean.recall);
+    const RoutingMetrics& r = m.routing;
+    return {{"options",
+             {{"node_step_m", o.node_step_m},
+              {"match_radius_m", o.match_radius_m},
+              {"topo_budget_m", o.topo_budget_m},
+              {"topo_seed_stride", o.topo_seed_stride},
+              {"topo_directed", o.topo_directed},
+              {"joint_merge_m", o.joint_merge_m},
+              {"route_min_coverage", o.route_min_coverage},
+              {"max_route_pairs", o.max_route_pairs},
+              {"route_seed", o.route_seed}}},
+            {"constructed_nodes", m.constructed_nodes},
+            {"ground_truth_nodes", m.ground_truth_nodes},
+            {"matched_nodes", m.matched_nodes},
+            {"geo", pr(m.geo)},
+            {"topo", topo},
+            {"routing",
+             {{"ground_truth_pairs", r.ground_truth_pairs},
+              {"checked_pairs", r.checked_pairs},
+              {"mapped_pairs", r.mapped_pairs},
+              {"connected_pairs", r.connected_pairs},
+              {"connected_share", num(r.connected_share())},
+              {"connected_of_mapped_share", num(r.connected_of_mapped_share())},
+              {"ground_truth_lanes", r.ground_truth_lanes},
+              {"mapped_lanes", r.mapped_lanes}}}};
+}
+
+void lane_graph_markdown(std::ostringstream& md, const LaneGraphOptions& o, const LaneGraphMetrics& m) {
+    md << "## Lane graph\n\nCentre-line nodes every " << o.node_step_m << " m (" << m.constructed_nodes
+       << " constructed, " << m.ground_truth_nodes << " ground truth), matched within " << o.match_radius_m
+       << " m: " << m.matched_nodes << " pairs. TOPO: sub-graphs of " << o.topo_budget_m << " m ("
+       << (o.topo_directed ? "forward" : "both ways") << ") around " << m.topo_seeds << " seeds.\n\n";
+    md << "| metric | precision | recall | F1 |\n| --- | --- | --- | --- |\n";
+    md << "| GEO | " << frac(m.geo.precision) << " | " << frac(m.geo.recall) << " | " << frac(m.geo.f1()) << " |\n";
+    md << "| TOPO | " << frac(m.topo.precision) << " | " << frac(m.topo.recall) << " | " << frac(m.topo.f1())
+       << " |\n\n";
+    const RoutingMetrics& r = m.routing;
+    md << "Routing: " << r.connected_pairs << " of " << r.checked_pairs
+       << " ground-truth lane pairs joined by a route (" << pct(100.0 * r.connected_share()) << "; "
+       << pct(100.0 * r.connected_of_mapped_share()) << " of the " << r.mapped_pairs
+       << " whose lanes both have a counterpart); " << r.checked_pairs << " of " << r.ground_truth_pairs
+       << " pairs checked; " << r.mapped_lanes << " of " << r.ground_truth_lanes
+       << " ground-truth lanes have a counterpart.\n\n";
+}
+
 }  // namespace
 
 Report evaluate_maps(std::span<const EvalPolyline> constructed, std::span<const EvalPolyline> ground_truth,
@@ -191,7 +244,16 @@ Report evaluate_maps(std::span<const EvalPolyline> constructed, std::span<const 
 }
 
 Report evaluate_maps(const hdmap::Map& constructed, const hdmap::Map& ground_truth, const EvalOptions& options) {
-    return evaluate_maps(lane_polylines(constructed), lane_polylines(ground_truth), options);
+    return evaluate_maps(constructed, ground_truth, options, LaneGraphOptions{});
+}
+
+Report evaluate_maps(const hdmap::Map& constructed, const hdmap::Map& ground_truth, const EvalOptions& options,
+                     const LaneGraphOptions& lane_graph_options) {
+    Report r = evaluate_maps(lane_polylines(constructed), lane_polylines(ground_truth), options);
+    r.lane_graph_options = lane_graph_options;
+    if (!constructed.lanes.empty() && !ground_truth.lanes.empty())
+        r.lane_graph = lane_graph_metrics(constructed, ground_truth, lane_graph_options);
+    return r;
 }
 
 nlohmann::json to_json(const Report& r) {
@@ -206,6 +268,7 @@ nlohmann::json to_json(const Report& r) {
     }
     j["chamfer"] = ch;
     j["pixel"] = r.pixel ? pixel_json(*r.pixel) : json(nullptr);
+    j["lane_graph"] = r.lane_graph ? lane_graph_json(r.lane_graph_options, *r.lane_graph) : json(nullptr);
     return j;
 }
 
@@ -215,6 +278,7 @@ std::string to_markdown(const Report& r) {
     if (r.map) map_markdown(md, r.options, *r.map);
     if (!r.chamfer.empty()) chamfer_markdown(md, r.options, r.chamfer);
     if (r.pixel) pixel_markdown(md, *r.pixel);
+    if (r.lane_graph) lane_graph_markdown(md, r.lane_graph_options, *r.lane_graph);
     return md.str();
 }
 

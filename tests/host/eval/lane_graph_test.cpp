@@ -8,6 +8,7 @@
 
 #include "host/eval/error.h"
 #include "host/eval/lane_graph_detail.h"
+#include "host/eval/report.h"
 
 using namespace host::eval;
 using host::hdmap::Lane;
@@ -389,4 +390,31 @@ TEST(LaneGraph, LanesFromADirectedCentreLineGraph) {
     EXPECT_EQ(lanes[4].successors, (std::vector<int>{4}));
     g.edges.push_back({0, 42, false});
     EXPECT_THROW(lanes_from_graph(g), Error);
+}
+
+TEST(LaneGraph, InTheReportOnlyWhenBothMapsHaveLanes) {
+    Map c = tee();
+    c.lanes.pop_back();
+    c.lanes[0].successors = {1};
+    const Report r = evaluate_maps(c, tee(), EvalOptions{}, hand());
+    ASSERT_TRUE(r.lane_graph);
+    const nlohmann::json j = to_json(r);
+    EXPECT_EQ(j["lane_graph"]["options"]["match_radius_m"], 0.5);
+    EXPECT_EQ(j["lane_graph"]["matched_nodes"], 21);
+    EXPECT_EQ(j["lane_graph"]["geo"]["precision"], 1.0);
+    EXPECT_NEAR(j["lane_graph"]["geo"]["recall"].get<double>(), 21.0 / 31.0, 1e-12);
+    EXPECT_EQ(j["lane_graph"]["topo"]["seeds"], 21);
+    EXPECT_EQ(j["lane_graph"]["routing"]["connected_share"], 0.5);
+    EXPECT_EQ(j["lane_graph"]["routing"]["mapped_pairs"], 1);
+    EXPECT_EQ(nlohmann::json::parse(j.dump()), j);
+    const std::string md = to_markdown(r);
+    EXPECT_NE(md.find("| GEO | 1.0000 | 0.6774 | 0.8077 |"), std::string::npos) << md;
+    EXPECT_NE(md.find("Routing: 1 of 2 ground-truth lane pairs joined by a route (50.00 %; 100.00 %"),
+              std::string::npos)
+        << md;
+    // No lanes on one side (lane-line maps, the mapper's maps until they have lanes): no section, JSON null.
+    const Report none = evaluate_maps(Map{}, tee());
+    EXPECT_FALSE(none.lane_graph);
+    EXPECT_TRUE(to_json(none)["lane_graph"].is_null());
+    EXPECT_EQ(to_markdown(none).find("## Lane graph"), std::string::npos);
 }
