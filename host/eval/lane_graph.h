@@ -37,8 +37,8 @@ struct LaneGraphOptions {
 // Throws host::eval::Error naming the bad field.
 void validate(const LaneGraphOptions& options);
 
-// A lane map densified into a graph of nodes every ~node_step_m along every lane's centre line. Nodes of one
-// lane are consecutive; a lane's last node is merged with its successors' first nodes where they lie within
+// A lane map densified into a graph of nodes every ~node_step_m along every lane's centre line. A lane's own
+// nodes are numbered consecutively; its last node is merged with its successors' first nodes where they lie within
 // joint_merge_m (otherwise a straight edge joins them). Edges point in the direction of travel.
 struct LaneNodeGraph {
     struct Edge {
