@@ -4,6 +4,7 @@
 #include "host/geo/geo.h"
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,10 @@ struct Road {
     std::optional<int> lanes_backward;
     Oneway oneway = Oneway::kNo;
     std::optional<double> width_m;            // the `width` tag (carriageway width), metres
+    std::string turn_lanes;                   // `turn:lanes` verbatim ("left|through|through;right"), "" if absent
+    bool bridge = false;                      // `bridge` other than "no": still a road (imaged from above)
+    bool tunnel = false;                      // `tunnel` other than "no" (incl. building_passage): not imaged
+    int layer = 0;                            // `layer`, -5..5
     std::vector<std::int64_t> node_ids;       // in way order, consecutive duplicates removed
     std::vector<geo::LatLon> geometry;        // one per node id
 };
@@ -74,6 +79,9 @@ struct ReadOptions {
     // least 2 nodes becomes one Road (with the same way_id), so tiles are never placed far outside the area.
     std::optional<BBox> bbox;
     std::optional<Polygon> polygon;
+    // true: ways tagged tunnel (other than tunnel=no), out of sight from above, are skipped and counted in
+    // RoadSet::skipped (`sio-mapper run` does so); false reads them like any road (Road::tunnel set).
+    bool skip_tunnels = false;
     // false (default): a malformed tag value or a way node without a location throws Error.
     // true: the value is treated as absent (the node dropped) and a Problem is recorded instead.
     bool lenient = false;
@@ -83,6 +91,9 @@ struct RoadSet {
     std::string file;
     std::vector<Road> roads;        // in file order of the ways
     std::vector<Problem> problems;  // empty unless ReadOptions::lenient
+    // Highway ways not kept, by reason: "highway=<class>" for classes not mapped, "tunnel", "area" (a square
+    // drawn as a closed highway), "outside the area filter".
+    std::map<std::string, size_t> skipped;
 };
 
 // Reads the roads of a .osm, .osm.pbf or .osm.bz2 file (format from the suffix, as libosmium detects it).

@@ -36,9 +36,20 @@ public:
 
     void way(const osmium::Way& way) {
         const char* highway = way.tags()["highway"];
-        if (highway == nullptr || classes_.count(highway) == 0) return;
+        if (highway == nullptr) return;
+        if (classes_.count(highway) == 0) {
+            ++out_.skipped[std::string("highway=") + highway];
+            return;
+        }
         // A highway drawn as a closed area (a square) has no centreline to tile along.
-        if (const char* area = way.tags()["area"]; area != nullptr && std::string_view(area) == "yes") return;
+        if (const char* area = way.tags()["area"]; area != nullptr && std::string_view(area) == "yes") {
+            ++out_.skipped["area"];
+            return;
+        }
+        if (const char* tunnel = way.tags()["tunnel"]; options_.skip_tunnels && tunnel != nullptr && std::string_view(tunnel) != "no") {
+            ++out_.skipped["tunnel"];
+            return;
+        }
 
         Road road;
         road.way_id = way.id();
@@ -77,6 +88,8 @@ public:
             if (!options_.lenient) throw Error(out_.file + ": " + describe(problems.front()));
             out_.problems.insert(out_.problems.end(), problems.begin(), problems.end());
         }
+        if (parts.empty())
+            ++out_.skipped[options_.bbox || options_.polygon ? "outside the area filter" : "fewer than 2 located nodes"];
         for (Road& r : parts) out_.roads.push_back(std::move(r));
     }
 

@@ -72,6 +72,18 @@ void parse_road_tags(const std::vector<Tag>& tags, Road& road, std::vector<Probl
         } else if (t.key == "oneway") {
             oneway = parse_oneway(t.value);
             if (!oneway) report(t, "not a oneway value (yes/true/1, -1/reverse, no/false/0, reversible)");
+        } else if (t.key == "turn:lanes") {
+            road.turn_lanes = t.value;
+        } else if (t.key == "bridge") {
+            road.bridge = trim(t.value) != "no";
+        } else if (t.key == "tunnel") {
+            road.tunnel = trim(t.value) != "no";
+        } else if (t.key == "layer") {
+            const std::string_view v = trim(t.value);
+            int layer = 0;
+            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), layer);
+            if (ec != std::errc() || end != v.data() + v.size() || layer < -5 || layer > 5) report(t, "not a layer (an integer -5..5)");
+            else road.layer = layer;
         } else if (t.key == "junction") {
             roundabout = t.value == "roundabout" || t.value == "circular";
         }

@@ -66,6 +66,7 @@ RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs
     c.fp16_weights = fp.value("fp16_weights", false);
     c.stride_m = fp.value("stride_m", c.stride_m);
     c.north_up = fp.value("north_up", false);
+    c.highway_classes = fp.value("highway_classes", std::vector<std::string>{});
     if (fp.value("bbox", json()).is_array()) c.bbox = fp["bbox"].get<std::array<double, 4>>();
     c.threshold = set.mapping.value("threshold", c.threshold);
     c.mapper_settings = set.mapping.value("mapper_settings", std::vector<std::string>{});

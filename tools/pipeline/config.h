@@ -17,6 +17,7 @@ struct RunConfig {
     std::string imagery_crs = "EPSG:4326";  // CRS of a world file
     bool aerial_lanes = false;       // imagery is an aerial-lanes tile, georeferenced by its *_lanes.json
     std::optional<std::array<double, 4>> bbox;  // min_lon, min_lat, max_lon, max_lat
+    std::vector<std::string> highway_classes;   // OSM highway values mapped; empty: host::osm::default_highway_classes
     std::string out;                 // output folder
     std::string weights;             // SIO-Net safetensors ("" with oracle)
     std::string ground_truth;        // an HD map (GeoJSON, Lanelet2 .osm, Argoverse .json, Apollo .txt, .xodr)

@@ -23,6 +23,18 @@ struct Timer {
     double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
 };
 
+// The region's part of the fingerprint: present only when roads outside the imagery were left out (that moves
+// the frame's origin), so run folders of regions without such roads still resume.
+json region_fingerprint(const Region& region) {
+    const auto it = region.account.skipped.find("outside the imagery");
+    if (it == region.account.skipped.end()) return nullptr;
+    return {{"ways_outside_imagery_skipped", it->second}};
+}
+
+json roads_json(const RoadAccount& a) {
+    return {{"ways_used", a.ways_used}, {"skipped", a.skipped}, {"lanes_from_class", a.lanes_from_class}};
+}
+
 void check_inputs(const RunConfig& c) {
     if (c.osm.empty()) throw InputError("no OSM file given (--osm)");
     if (c.imagery.empty() && !c.oracle) throw InputError("no imagery given (--imagery)");
@@ -46,13 +58,15 @@ void finish(const RunConfig& c, RunFolder& folder, const Region& region, RunInpu
     Timer t_exp;
     export_map(folder.dir, map);
     const ReportInputs ri{&c, &result, &map, inputs.ground_truth ? &*inputs.ground_truth : nullptr,
-                          inputs.imagery.get(), lane_source};
+                          inputs.imagery.get(), lane_source, &region.account};
     const json metrics = write_report(c.out, ri);
     result.stages.push_back({"export + report", t_exp.seconds(), result.lanes});
     json timings = json::array();
     for (const auto& s : result.stages) timings.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"items", s.items}});
     write_file_atomic(folder.dir / "timings.json", timings.dump(2));
     finish_run_folder(folder, c, result, lane_source, metrics);
+    folder.manifest["roads"] = roads_json(region.account);
+    write_file_atomic(folder.manifest_path, folder.manifest.dump(2));
 }
 
 }  // namespace
@@ -64,16 +78,17 @@ RunResult run_region(const RunConfig& c) {
         throw InputError("no weights given (--weights) and no shipped model (models/sio-lite.safetensors)");
     RunResult result;
     Timer t_prep;
-    const Region region = prepare_region(c);
+    auto imagery = open_run_imagery(c);
+    const Region region = prepare_region(c, imagery.get());
     result.roads = region.roads;
     result.tiles = region.tiles.size();
     result.stages.push_back({"prepare", t_prep.seconds(), region.tiles.size()});
-    RunInputs inputs = open_inputs(c, region);
+    RunInputs inputs = open_inputs(c, region, std::move(imagery));
     // The network is loaded (and the weights file checked) before anything is written.
     const std::unique_ptr<LaneSource> source =
         c.oracle ? make_oracle_source(*inputs.ground_truth)
                  : make_network_source(c.weights, c.batch, c.device, c.validation, c.fp16_weights);
-    RunFolder folder = open_run_folder(c);
+    RunFolder folder = open_run_folder(c, region_fingerprint(region));
 
     Timer t_inf;
     const bool complete = infer_lane_images(region, inputs.imagery.get(), *source, folder.lanes_dir, c.batch);
@@ -102,13 +117,14 @@ RunResult merge_region(const RunConfig& c) {
     const ShardSet shards = read_shard_set(c.merge_shards);
     RunResult result;
     Timer t_prep;
-    const Region region = prepare_region(c);
+    auto imagery = open_run_imagery(c);
+    const Region region = prepare_region(c, imagery.get());
     result.roads = region.roads;
     result.stages.push_back({"prepare", t_prep.seconds(), region.tiles.size()});
-    RunInputs inputs = open_inputs(c, region);
+    RunInputs inputs = open_inputs(c, region, std::move(imagery));
     const std::string lane_source =
         "merged from " + std::to_string(c.merge_shards.size()) + " shards (" + shards.lane_source + ")";
-    RunFolder folder = open_run_folder(c);
+    RunFolder folder = open_run_folder(c, region_fingerprint(region));
 
     Timer t_map;
     auto road_lanes = read_shard_lanes(shards);

@@ -100,6 +100,25 @@ json accuracy_curve(const fs::path& path, const host::eval::EdgeMatching& matchi
     return pts;
 }
 
+// Which roads were mapped and which not (and why), and where the lane count behind the road mask was guessed.
+void roads_section(std::ostringstream& md, const RoadAccount& a) {
+    md << "## Roads\n\n" << a.ways_used << " ways mapped.\n\n";
+    if (!a.skipped.empty()) {
+        md << "| not mapped | ways |\n|---|---|\n";
+        for (const auto& [why, n] : a.skipped) md << "| " << why << " | " << n << " |\n";
+        md << "\n";
+    }
+    if (!a.lanes_from_class.empty()) {
+        size_t total = 0;
+        for (const auto& [cls, n] : a.lanes_from_class) total += n;
+        md << total << " mapped road pieces have no `lanes` tag; their width (the road mask) comes from the highway "
+              "class: ";
+        bool first = true;
+        for (const auto& [cls, n] : a.lanes_from_class) md << (first ? "" : ", ") << cls << " " << n, first = false;
+        md << ".\n\n";
+    }
+}
+
 }  // namespace
 
 json write_report(const std::string& out_dir, const ReportInputs& in) {
@@ -127,6 +146,7 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
     md << "| roads | " << r.roads << " |\n| tiles | " << r.tiles << " (" << r.tiles_without_imagery << " without imagery) |\n";
     md << "| lane lines | " << r.lanes << " (" << std::round(r.lane_length_m) << " m) |\n";
     md << "| lane images | " << in.lane_source << " |\n\n";
+    if (in.roads) roads_section(md, *in.roads);
     if (in.ground_truth) {
         md << "## Metrics against the ground truth\n\nDefinitions: docs/METRICS.md of sio-mapper.\n\n" << metrics_md;
         md << "\n![A_m versus threshold](am_curve.png)\n\n";

@@ -3,6 +3,7 @@
 // like the paper's figure), the metrics table when a ground truth is given, per-stage timings and throughput,
 // and the inputs' provenance, as report.md beside the map.
 #include "pipeline.h"
+#include "stages.h"
 
 #include "host/geo/geo.h"
 #include "host/hdmap/map.h"
@@ -21,6 +22,7 @@ struct ReportInputs {
     const host::hdmap::Map* ground_truth = nullptr;  // may be null
     host::imagery::ImagerySource* imagery = nullptr;  // may be null
     std::string lane_source;
+    const RoadAccount* roads = nullptr;  // what became of the input's roads (may be null)
 };
 
 // Writes metrics.json (when a ground truth is given), overview.png, am_curve.png and report.md; returns the

@@ -35,6 +35,7 @@ json fingerprint_of(const RunConfig& c) {
     // fp16 weights change the lane images a little; the key is there only when set, so run folders made before
     // the option existed still resume.
     if (c.fp16_weights) fp["fp16_weights"] = true;
+    if (!c.highway_classes.empty()) fp["highway_classes"] = c.highway_classes;  // only when set: old folders resume
     if (c.shard.active()) fp["shard"] = {c.shard.index, c.shard.count};
     if (!c.merge_shards.empty()) {
         json from = json::array();
@@ -44,14 +45,15 @@ json fingerprint_of(const RunConfig& c) {
     return fp;
 }
 
-RunFolder open_run_folder(const RunConfig& c) {
+RunFolder open_run_folder(const RunConfig& c, const json& region_key) {
     RunFolder f;
     f.dir = c.out;
     f.lanes_dir = f.dir / "lanes";
     f.manifest_path = f.dir / "run.json";
     ensure_writable_dir(f.dir);
     ensure_writable_dir(f.lanes_dir);
-    const json fp = fingerprint_of(c);
+    json fp = fingerprint_of(c);
+    if (!region_key.is_null()) fp["region"] = region_key;
     f.manifest = {{"tool", "sio-mapper run"}, {"fingerprint", fp}, {"stages", json::object()}};
     if (fs::exists(f.manifest_path)) {
         json old;

@@ -23,7 +23,9 @@ struct RunFolder {
 
 // Creates dir and dir/lanes, reads or starts the manifest and writes it back (atomically). InputError when the
 // folder is not writable, its manifest unreadable, or it holds a run with another fingerprint.
-RunFolder open_run_folder(const RunConfig& config);
+// region_key (when not null) joins the fingerprint as "region": what the region's preparation decided beyond
+// the config.
+RunFolder open_run_folder(const RunConfig& config, const nlohmann::json& region_key = nullptr);
 
 // Marks the stages done and records the result, the mapping settings and the metrics (null: none) in run.json.
 void finish_run_folder(RunFolder& folder, const RunConfig& config, const RunResult& result,

@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <set>
 
 namespace pipeline {
 namespace fs = std::filesystem;
@@ -29,6 +31,8 @@ host::hdmap::BoundaryType boundary_type(int lane_class) {
 
 host::osm::RoadSet read_region_roads(const RunConfig& c) {
     host::osm::ReadOptions ro;
+    ro.skip_tunnels = true;  // out of sight from above: nothing for the network to see
+    if (!c.highway_classes.empty()) ro.highway_classes = c.highway_classes;
     if (c.bbox) ro.bbox = host::osm::BBox{(*c.bbox)[1], (*c.bbox)[0], (*c.bbox)[3], (*c.bbox)[2]};
     try {
         return host::osm::read_any_roads(c.osm, ro);
@@ -51,15 +55,55 @@ Bounds bounds_of(const host::osm::RoadSet& roads) {
     return b;
 }
 
+// Drops the roads with no point within kImageryMarginM of the imagery's bounds (a tile along a road reaches
+// that far beside it); InputError when none is left.
+void keep_imaged_roads(host::osm::RoadSet& roads, const host::imagery::ImagerySource& imagery, const RunConfig& c,
+                       RoadAccount& account) {
+    constexpr double kImageryMarginM = 50.0;
+    const auto b = imagery.bounds_wgs84();
+    const double mid_lat = 0.5 * (b.min_lat_deg + b.max_lat_deg);
+    const double dlat = kImageryMarginM / 111000.0, dlon = dlat / std::max(0.05, std::cos(mid_lat * M_PI / 180.0));
+    const auto imaged = [&](const host::osm::Road& r) {
+        return std::any_of(r.geometry.begin(), r.geometry.end(), [&](const host::geo::LatLon& p) {
+            return p.lat_deg >= b.min_lat_deg - dlat && p.lat_deg <= b.max_lat_deg + dlat && p.lon_deg >= b.min_lon_deg - dlon &&
+                   p.lon_deg <= b.max_lon_deg + dlon;
+        });
+    };
+    const Bounds all = bounds_of(roads);
+    std::set<int64_t> outside;
+    for (const auto& r : roads.roads)
+        if (!imaged(r)) outside.insert(r.way_id);
+    std::erase_if(roads.roads, [&](const host::osm::Road& r) { return !imaged(r); });
+    for (const auto& r : roads.roads) outside.erase(r.way_id);  // a way with one piece in view is used
+    if (!outside.empty()) account.skipped["outside the imagery"] = outside.size();
+    if (roads.roads.empty())
+        throw InputError(c.imagery + ": the imagery does not cover the OSM region (roads span lat " +
+                         std::to_string(all.min_lat) + ".." + std::to_string(all.max_lat) + ", lon " +
+                         std::to_string(all.min_lon) + ".." + std::to_string(all.max_lon) + ")");
+}
+
 }  // namespace
 
-Region prepare_region(const RunConfig& c) {
-    const host::osm::RoadSet roads = read_region_roads(c);
+std::unique_ptr<host::imagery::ImagerySource> open_run_imagery(const RunConfig& c) {
+    if (c.imagery.empty()) return nullptr;
+    return open_imagery(c.imagery, c.imagery_crs, c.aerial_lanes);
+}
+
+Region prepare_region(const RunConfig& c, const host::imagery::ImagerySource* imagery) {
+    host::osm::RoadSet roads = read_region_roads(c);
+    RoadAccount account;
+    account.skipped = roads.skipped;
+    if (imagery) keep_imaged_roads(roads, *imagery, c, account);
+    for (const auto& r : roads.roads)
+        if (!r.lanes && !r.lanes_forward && !r.lanes_backward) ++account.lanes_from_class[r.highway];
+    std::set<int64_t> ways;
+    for (const auto& r : roads.roads) ways.insert(r.way_id);
+    account.ways_used = ways.size();
     const Bounds b = bounds_of(roads);
     const host::geo::LatLon origin{(b.min_lat + b.max_lat) / 2, (b.min_lon + b.max_lon) / 2};
     const host::geo::LocalFrame frame(origin);
     Region region{origin, frame, host::tiling::make_road_network(roads.roads, frame, {}), {},
-                  b.min_lat,  b.max_lat, b.min_lon, b.max_lon, 0, 0};
+                  b.min_lat,  b.max_lat, b.min_lon, b.max_lon, 0, 0, std::move(account)};
     host::tiling::TilingConfig tc;
     tc.stride_m = c.stride_m;
     tc.orientation = c.north_up ? host::tiling::Orientation::kNorthUp : host::tiling::Orientation::kRoadAligned;
@@ -79,17 +123,10 @@ Region prepare_region(const RunConfig& c) {
     return region;
 }
 
-RunInputs open_inputs(const RunConfig& c, const Region& region) {
+RunInputs open_inputs(const RunConfig& c, const Region& region, std::unique_ptr<host::imagery::ImagerySource> imagery) {
     RunInputs in;
+    in.imagery = std::move(imagery);
     if (!c.ground_truth.empty()) in.ground_truth = read_any_map(c.ground_truth, region.origin);
-    if (c.imagery.empty()) return in;
-    in.imagery = open_imagery(c.imagery, c.imagery_crs, c.aerial_lanes);
-    const auto b = in.imagery->bounds_wgs84();
-    if (b.max_lat_deg < region.min_lat_deg || b.min_lat_deg > region.max_lat_deg || b.max_lon_deg < region.min_lon_deg ||
-        b.min_lon_deg > region.max_lon_deg)
-        throw InputError(c.imagery + ": the imagery does not cover the OSM region (roads span lat " +
-                         std::to_string(region.min_lat_deg) + ".." + std::to_string(region.max_lat_deg) + ", lon " +
-                         std::to_string(region.min_lon_deg) + ".." + std::to_string(region.max_lon_deg) + ")");
     return in;
 }
 

@@ -1,8 +1,9 @@
 #pragma once
 // The stages of a run, each a function of plain values, so that `run`, `merge` and other runners (a scheduler's
 // task, a test) compose them (pipeline.h):
-//   prepare_region     OSM roads -> local frame, road network, tiles (this shard's)
-//   open_inputs        ground truth and imagery, checked against the region
+//   open_run_imagery   the imagery source
+//   prepare_region     OSM roads (those the imagery reaches) -> local frame, road network, tiles (this shard's)
+//   open_inputs        the ground truth in the region's frame
 //   infer_lane_images  tiles -> masked imagery -> lane source -> batch files (lanes/b%06d.bin)
 //   read_lane_images   batch files -> the mapper's lane images
 //   read_shard_lanes   the per-road lanes of finished shards (a merge's input)
@@ -21,11 +22,20 @@
 #include "host/tiling/tiles.h"
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
 
 namespace pipeline {
+
+// What became of the input's roads: the report and run.json state it.
+struct RoadAccount {
+    size_t ways_used = 0;                  // OSM ways (or GeoJSON lines) mapped
+    std::map<std::string, size_t> skipped;  // ways not mapped, by reason (host::osm::RoadSet::skipped + imagery)
+    std::map<std::string, size_t> lanes_from_class;  // used ways without lanes tags, by highway class: their
+                                                     // width (the road mask) comes from the class table
+};
 
 struct Region {
     host::geo::LatLon origin;   // the centre of the roads' WGS84 bounds: the local frame's origin
@@ -35,19 +45,26 @@ struct Region {
     double min_lat_deg = 0, max_lat_deg = 0, min_lon_deg = 0, max_lon_deg = 0;  // the roads' bounds
     size_t roads = 0;                          // roads in this run's scope
     size_t region_tiles = 0;                   // tiles of the whole region
+    RoadAccount account;
 };
 
-// Reads the roads (clipped to the bbox), builds the network and places the tiles; with a shard, keeps the tiles
-// of the shard's roads. InputError for unreadable OSM, a region without roads or an empty shard.
-Region prepare_region(const RunConfig& config);
+// The imagery of a run (null without --imagery: oracle runs). InputError for an unreadable source.
+std::unique_ptr<host::imagery::ImagerySource> open_run_imagery(const RunConfig& config);
+
+// Reads the roads (clipped to the bbox), keeps those that reach the imagery (when there is one: a way wholly
+// outside it has nothing to see; the region's frame then centres on what is imaged), builds the network and
+// places the tiles; with a shard, keeps the tiles of the shard's roads. InputError for unreadable OSM, a region
+// without roads, imagery that covers none of them, or an empty shard.
+Region prepare_region(const RunConfig& config, const host::imagery::ImagerySource* imagery);
 
 struct RunInputs {
     std::optional<host::hdmap::Map> ground_truth;           // in the region's frame
     std::unique_ptr<host::imagery::ImagerySource> imagery;  // null without --imagery (oracle runs)
 };
 
-// InputError when the imagery does not cover the region or a file is unreadable.
-RunInputs open_inputs(const RunConfig& config, const Region& region);
+// The ground truth (if any) read into the region's frame, with the imagery already opened.
+RunInputs open_inputs(const RunConfig& config, const Region& region,
+                      std::unique_ptr<host::imagery::ImagerySource> imagery);
 
 // One tile's network input: the imagery cropped along the tile and masked to the roads, and the road-shape fit.
 // has_imagery is false (rgb left empty) where the imagery does not cover the tile.

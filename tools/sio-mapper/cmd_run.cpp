@@ -62,6 +62,10 @@ Runner add_run(CLI::App& app, const Global& global) {
     app.add_option("--imagery-crs", cfg->imagery_crs, "CRS of a world file (EPSG code or PROJ string)");
     app.add_flag("--aerial-lanes", cfg->aerial_lanes, "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
     app.add_option("--bbox", *bbox, "Only roads inside min_lon,min_lat,max_lon,max_lat")->delimiter(',')->expected(4);
+    app.add_option("--highways", cfg->highway_classes,
+                   "OSM highway values to map, comma-separated (default: motorway, trunk, primary, secondary, tertiary, "
+                   "residential, unclassified and their _link ramps)")
+        ->delimiter(',');
     app.add_option("--out", cfg->out, "Output folder (resumes a run found there)")->required();
     app.add_option("--weights", cfg->weights, "SIO-Net weights (safetensors); default: the shipped models/sio-lite.safetensors");
     app.add_option("--ground-truth", cfg->ground_truth, "An HD map to score against (and for --oracle)");

@@ -446,3 +446,29 @@ TEST(OsmFilter, PolygonContains) {
     const host::osm::Polygon empty;
     EXPECT_FALSE(empty.contains({0.0, 0.0}));
 }
+
+// What is not mapped is counted by reason; bridges, tunnels, layers and turn lanes are read.
+TEST(OsmRead, SkippedWaysAreCountedAndStructureTagsRead) {
+    const TempDir tmp;
+    std::string xml = small_network_xml("<tag k='turn:lanes' v='left|through|through;right'/><tag k='bridge' v='yes'/>"
+                                        "<tag k='layer' v='1'/>");
+    xml.replace(xml.find("<tag k='oneway' v='-1'/>"), 24, "<tag k='oneway' v='-1'/><tag k='tunnel' v='building_passage'/>");
+    const std::string path = tmp.write("net.osm", xml);
+    const auto all = host::osm::read_roads(path);
+    ASSERT_EQ(all.roads.size(), 4u);
+    EXPECT_EQ(all.roads[0].turn_lanes, "left|through|through;right");
+    EXPECT_TRUE(all.roads[0].bridge);
+    EXPECT_EQ(all.roads[0].layer, 1);
+    EXPECT_TRUE(all.roads[1].tunnel);
+    EXPECT_FALSE(all.roads[2].tunnel);
+    EXPECT_EQ(all.skipped, (std::map<std::string, size_t>{{"highway=footway", 1}}));
+    const auto seen = host::osm::read_roads(path, {.skip_tunnels = true});
+    ASSERT_EQ(seen.roads.size(), 3u);
+    EXPECT_EQ(seen.skipped, (std::map<std::string, size_t>{{"highway=footway", 1}, {"tunnel", 1}}));
+    const auto boxed = host::osm::read_roads(path, {.bbox = host::osm::BBox{46.9, 9.0, 47.0005, 9.5006}});
+    EXPECT_EQ(boxed.skipped.at("outside the area filter"), 1u);  // the loop lies north-east of the box
+
+    std::string bad = small_network_xml("<tag k='layer' v='high'/>");
+    const std::string bad_path = tmp.write("bad-layer.osm", bad);
+    EXPECT_THROW(host::osm::read_roads(bad_path), host::osm::Error);
+}
