@@ -1,0 +1,165 @@
+// build_lanelets: the stages of detail.h run in order, and their pieces and junctions written into the map.
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "host/lanelet/detail.h"
+
+namespace host::lanelet {
+namespace {
+
+using namespace detail;
+
+void validate(const LaneletConfig& c) {
+    auto positive = [](double v, const char* name) {
+        if (!(v > 0)) throw hdmap::Error(std::string("build_lanelets: ") + name + " must be positive");
+    };
+    positive(c.min_lane_width_m, "min_lane_width_m");
+    positive(c.default_lane_width_m, "default_lane_width_m");
+    positive(c.station_step_m, "station_step_m");
+    positive(c.duplicate_merge_m, "duplicate_merge_m");
+    positive(c.track_gate_m, "track_gate_m");
+    positive(c.snap_m, "snap_m");
+    positive(c.junction_step_m, "junction_step_m");
+    if (!(c.max_lane_width_m >= c.min_lane_width_m))
+        throw hdmap::Error("build_lanelets: max_lane_width_m must be >= min_lane_width_m");
+    if (!(c.max_angle_deg > 0 && c.max_angle_deg < 90)) throw hdmap::Error("build_lanelets: max_angle_deg must be in (0, 90)");
+    if (!(c.reach_margin_m >= 0 && c.reference_smoothing_m >= 0 && c.max_gap_m >= 0 && c.max_link_gap_m >= 0 &&
+          c.min_track_m >= 0 && c.min_piece_m >= 0 && c.junction_margin_m >= 0 && c.simplify_m >= 0 &&
+          c.max_unpainted_end_m >= 0))
+        throw hdmap::Error("build_lanelets: margins, gaps and lengths must be >= 0");
+}
+
+class Emitter {
+public:
+    Emitter(hdmap::Map& out, const LaneletConfig& cfg) : out_(out), cfg_(cfg) {}
+
+    // The piece's slots as boundaries (in the driving direction of the lanes they bound; a line between the two
+    // directions keeps the chain's direction) and its lanes; fills PieceLane::id.
+    void piece(Piece& p) {
+        std::vector<int> index(p.slots.size());
+        for (std::size_t s = 0; s < p.slots.size(); ++s) {
+            bool along = false, any = false;
+            for (const PieceLane& l : p.lanes)
+                if (l.a == static_cast<int>(s) || l.b == static_cast<int>(s)) any = true, along = along || l.dir > 0;
+            hdmap::Boundary b;
+            b.source_id = numbered("b", static_cast<long long>(out_.boundaries.size()));
+            b.road_id = p.road_id;
+            b.type = p.slots[s].type;
+            b.points_local = simplify(p.slots[s].pts, cfg_.simplify_m);
+            if (any && !along) std::reverse(b.points_local.begin(), b.points_local.end());
+            if (p.slots[s].track < 0) ++virtual_;
+            index[s] = static_cast<int>(out_.boundaries.size());
+            out_.boundaries.push_back(std::move(b));
+        }
+        for (PieceLane& l : p.lanes) {
+            hdmap::Lane lane;
+            lane.source_id = numbered("l", static_cast<long long>(out_.lanes.size()));
+            lane.road_id = p.road_id;
+            lane.kind = "road";
+            const int left = l.dir > 0 ? l.a : l.b, right = l.dir > 0 ? l.b : l.a;
+            lane.left = {index[static_cast<std::size_t>(left)]};
+            lane.right = {index[static_cast<std::size_t>(right)]};
+            const Slot& sa = p.slots[static_cast<std::size_t>(l.a)];
+            const Slot& sb = p.slots[static_cast<std::size_t>(l.b)];
+            lane.centerline_local = simplify(midline(sa.pts, sb.pts, static_cast<int>(sa.pts.size())), cfg_.simplify_m);
+            if (l.dir < 0) std::reverse(lane.centerline_local.begin(), lane.centerline_local.end());
+            l.id = static_cast<int>(out_.lanes.size());
+            out_.lanes.push_back(std::move(lane));
+        }
+    }
+    int virtual_boundaries() const { return virtual_; }
+
+private:
+    hdmap::Map& out_;
+    const LaneletConfig& cfg_;
+    int virtual_ = 0;
+};
+
+// The lanes of a chain's end piece that arrive at (in) or leave (out) the vertex there, leftmost first.
+Arm arm_of(const Chain& ch, const Piece& p, bool at_end) {
+    Arm arm;
+    arm.at_end = at_end;
+    arm.out_dir = at_end ? ch.out_end : ch.out_start;
+    arm.turn_lanes = at_end ? ch.turn_at_end : ch.turn_at_start;
+    const Eigen::Vector2d t = ch.tangent[static_cast<std::size_t>(at_end ? p.k1 : p.k0)];
+    for (const PieceLane& l : p.lanes) {
+        const Slot& sa = p.slots[static_cast<std::size_t>(l.a)];
+        const Slot& sb = p.slots[static_cast<std::size_t>(l.b)];
+        const Eigen::Vector2d pa = at_end ? sa.pts.back() : sa.pts.front(), pb = at_end ? sb.pts.back() : sb.pts.front();
+        ArmLane al;
+        al.lane = l.id;
+        al.left = l.dir > 0 ? pa : pb;
+        al.right = l.dir > 0 ? pb : pa;
+        al.dir = l.dir * t;
+        const bool incoming = (l.dir > 0) == at_end;
+        (incoming ? arm.in : arm.out).push_back(al);
+    }
+    // Lanes along the chain are listed left to right already; lanes against it are listed right to left.
+    auto leftmost_first = [&](std::vector<ArmLane>& v, bool along) {
+        if (!along) std::reverse(v.begin(), v.end());
+    };
+    leftmost_first(arm.in, at_end);
+    leftmost_first(arm.out, !at_end);
+    return arm;
+}
+
+}  // namespace
+
+LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads, const LaneletConfig& cfg) {
+    validate(cfg);
+    LaneletStats st;
+    st.roads = static_cast<int>(roads.size());
+    const Network net = build_network(roads, cfg);
+    st.chains = static_cast<int>(net.chains.size());
+    const std::vector<std::vector<Track>> tracks = find_tracks(net, map, cfg, &st.lines_unused);
+    hdmap::Map out;
+    out.crs = map.crs;
+    out.source_crs = map.source_crs;
+    out.problems = map.problems;
+    Emitter emit(out, cfg);
+    std::vector<std::vector<Piece>> pieces(net.chains.size());
+    for (std::size_t c = 0; c < net.chains.size(); ++c) {
+        st.tracks += static_cast<int>(tracks[c].size());
+        std::vector<PieceLink> links;
+        pieces[c] = build_pieces(net.chains[c], tracks[c], net, cfg, &links);
+        for (Piece& p : pieces[c]) emit.piece(p);
+        for (const PieceLink& l : links) {
+            const int from = pieces[c][static_cast<std::size_t>(l.from_piece)].lanes[static_cast<std::size_t>(l.from_lane)].id;
+            const int to = pieces[c][static_cast<std::size_t>(l.to_piece)].lanes[static_cast<std::size_t>(l.to_lane)].id;
+            out.lanes[static_cast<std::size_t>(from)].successors.push_back(to);
+        }
+        st.pieces += static_cast<int>(pieces[c].size());
+    }
+    st.road_lanelets = static_cast<int>(out.lanes.size());
+    for (std::size_t v = 0; v < net.vertices.size(); ++v) {
+        std::vector<Arm> arms;
+        for (const auto& [c, at_end] : net.vertices[v].arms) {
+            const auto& ps = pieces[static_cast<std::size_t>(c)];
+            if (ps.empty()) continue;
+            Arm arm = arm_of(net.chains[static_cast<std::size_t>(c)], at_end ? ps.back() : ps.front(), at_end);
+            arm.chain = c;
+            arms.push_back(std::move(arm));
+        }
+        const std::string road_id = numbered("node:", net.vertices[v].node);
+        st.junction_lanelets += connect_vertex(arms, cfg, cfg.default_lane_width_m, out, &st.u_turns, road_id);
+    }
+    st.virtual_boundaries = emit.virtual_boundaries() + (static_cast<int>(out.lanes.size()) - st.road_lanelets) * 2;
+    map = std::move(out);
+    return st;
+}
+
+LaneletRoad lanelet_road(const osm::Road& road, const geo::LocalFrame& frame, double width_m) {
+    LaneletRoad r;
+    r.way_id = road.way_id;
+    for (const geo::LatLon& p : road.geometry) r.centre_local.push_back(frame.to_local(p));
+    r.node_ids = road.node_ids;
+    r.width_m = width_m;
+    r.oneway = road.oneway == osm::Oneway::kReversible ? osm::Oneway::kNo : road.oneway;
+    r.lanes = road.lanes;
+    r.lanes_forward = road.lanes_forward;
+    r.lanes_backward = road.lanes_backward;
+    return r;
+}
+
+}  // namespace host::lanelet

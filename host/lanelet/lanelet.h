@@ -1,0 +1,94 @@
+#pragma once
+// Lanelets from lane lines and OpenStreetMap roads: the lanes between a road's painted lines, their driving
+// directions, pieces that meet end to end, and junction lanelets that join the arms, so that a Lanelet2 routing
+// graph connects the map. Pure (no I/O). See docs/design/lanelet.md.
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "host/geo/geo.h"
+#include "host/hdmap/map.h"
+#include "host/osm/osm.h"
+
+namespace host::lanelet {
+
+// One OSM way in the map's local frame, with the tags the lanes need.
+struct LaneletRoad {
+    std::int64_t way_id = 0;
+    std::vector<Eigen::Vector2d> centre_local;  // the way's nodes in order, metres in the map's local frame
+    // The OSM node ids: one per point, or only the two end nodes (size 2 with more points), or empty (fresh ids).
+    // Roads meet where they share a node id; a way is split there, as host::osm::build_road_graph splits it.
+    std::vector<std::int64_t> node_ids;
+    double width_m = 0.0;  // carriageway width (both directions); <= 0: the lane count x default_lane_width_m
+    osm::Oneway oneway = osm::Oneway::kNo;  // kReversible is treated as two-way
+    std::optional<int> lanes, lanes_forward, lanes_backward;  // forward: along the node order
+    // turn:lanes values ("left|through;right|right"), the lanes from left to right in the driving direction;
+    // turn_lanes is the one-way key. They apply where the way ends in that direction (OSM's convention).
+    std::string turn_lanes, turn_lanes_forward, turn_lanes_backward;
+};
+
+// A LaneletRoad of an OSM road, projected into frame; width_m as the caller computes it (host/tiling's
+// road_width_m in the product). turn:lanes are not read by host/osm yet, so they are left empty.
+LaneletRoad lanelet_road(const osm::Road& road, const geo::LocalFrame& frame, double width_m);
+
+struct LaneletConfig {
+    bool left_hand_traffic = false;  // UK, Japan, ...: traffic keeps left, forward lanes lie left of the centre
+    // Lines closer than this are one boundary (copies, fragments, a line beside a just-opening lane).
+    double min_lane_width_m = 2.3;
+    double max_lane_width_m = 4.8;      // a wider gap between two lines holds more than one lane
+    double default_lane_width_m = 3.3;  // where neither the paint nor OSM says
+    double station_step_m = 1.0;        // cross-sections along the road every this much
+    double reference_smoothing_m = 10.0;  // the OSM centre line is smoothed over this window for the normals
+    double reach_margin_m = 3.5;        // lines up to half the OSM width plus this from the centre line belong to it
+    double max_angle_deg = 30.0;        // a line belongs to a road only where it runs (anti)parallel within this
+    double duplicate_merge_m = 1.0;     // hits of different lines closer than this on one cross-section are one line
+    double track_gate_m = 1.0;          // a line moves at most this far sideways between two stations
+    double max_gap_m = 30.0;            // a line unseen for up to this long continues (gaps of a broken detection)
+    double max_link_gap_m = 120.0;      // line pieces this far apart and in line (within link_gate_m) are one line
+    double link_gate_m = 0.8;
+    double min_track_m = 6.0;           // shorter line pieces are noise
+    double min_piece_m = 8.0;           // shorter stretches of one cross-section are merged into a neighbour
+    double snap_m = 0.9;                // lines of two pieces that meet closer than this are one line at the cut
+    double junction_margin_m = 3.0;     // unpainted road ends stop this far beyond the widest half road
+    double max_unpainted_end_m = 10.0;  // painted lanes stopping farther from that point run on to this distance
+    double chain_max_deg = 35.0;        // a degree-2 node turning less is a continuation, not a junction
+    double straight_max_deg = 35.0;     // turns up to this are "through"
+    double u_turn_min_deg = 150.0;      // turns beyond this are U-turns (only made at dead ends)
+    bool dead_end_u_turns = true;       // a two-way road that ends gets a U-turn lanelet
+    double junction_step_m = 1.0;       // point spacing of junction lanelets' boundaries
+    double simplify_m = 0.02;           // Douglas-Peucker tolerance of the written boundaries (ends kept)
+};
+
+// What build_lanelets did, for reports.
+struct LaneletStats {
+    int roads = 0, chains = 0, pieces = 0, road_lanelets = 0, junction_lanelets = 0, u_turns = 0;
+    int tracks = 0;                  // painted lines found along the roads (after joining pieces)
+    int lines_unused = 0;            // input boundaries that no road took a cross-section of
+    int virtual_boundaries = 0;      // boundaries made where no paint was seen
+};
+
+// Builds lanelets for map from its boundaries (the painted lines, any road_id) and the region's roads, which
+// must be in map's local frame. map.boundaries are replaced by the lanelets' boundaries (the paint resampled
+// along the roads plus virtual ones) and map.lanes by the lanelets: one left and one right boundary each, both
+// running in the driving direction except a line shared with the opposite direction (it runs with the road's
+// forward lanes); successors link lanelets that share both end points. Lanes of kind "road", junction lanelets
+// is_intersection. Throws hdmap::Error for an invalid configuration.
+LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads, const LaneletConfig& config = {});
+
+// The centre line of a lane in its driving direction: Lane::centerline_local if set, else the middle of its
+// two sides, oriented as Lanelet2 orients them (geometry::align: the right side lies right of the left one).
+std::vector<Eigen::Vector2d> lane_centerline(const hdmap::Map& map, const hdmap::Lane& lane);
+
+// Lanes reachable from lane `from` along successors (from included), as flags per lane.
+std::vector<bool> reachable(const hdmap::Map& map, int from);
+
+// The lane graph as GeoJSON (RFC 7946, lon/lat): one LineString feature per lane, its centre line in the
+// driving direction, properties id (the lane index), source_id, road_id, successors, predecessors (lane
+// indices), is_intersection, left_type / right_type (BoundaryType names) and lane_change_left / _right (the
+// side is a broken line). Additive to host/hdmap's map GeoJSON; docs/design/lanelet.md "Lane graph GeoJSON".
+std::string lane_graph_geojson(const hdmap::Map& map);
+
+}  // namespace host::lanelet

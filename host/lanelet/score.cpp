@@ -1,0 +1,176 @@
+// Scoring built lanelets against a true lane map (score.h).
+#include "host/lanelet/score.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "host/lanelet/geometry.h"
+#include "host/lanelet/lanelet.h"
+
+namespace host::lanelet {
+namespace {
+
+using detail::Polyline;
+
+// Segments of a set of centre lines in a grid: which lanes run through a point, in which direction.
+class Coverage {
+public:
+    Coverage(const std::vector<Polyline>& lines, const ScoreConfig& cfg) : lines_(lines), cfg_(cfg) {
+        for (std::size_t l = 0; l < lines.size(); ++l)
+            for (std::size_t i = 1; i < lines[l].size(); ++i) {
+                segs_.push_back({static_cast<int>(l), static_cast<int>(i)});
+                const Eigen::Vector2d pad(cfg.match_m, cfg.match_m);
+                grid_.add(static_cast<int>(segs_.size()) - 1, lines[l][i - 1].cwiseMin(lines[l][i]) - pad,
+                          lines[l][i - 1].cwiseMax(lines[l][i]) + pad);
+            }
+    }
+    // Lanes within match_m of p running along dir (unit) within the angle.
+    std::vector<int> at(const Eigen::Vector2d& p, const Eigen::Vector2d& dir) const {
+        grid_.query(p, p, ids_);
+        std::vector<int> out;
+        const double cos_max = std::cos(cfg_.max_angle_deg * M_PI / 180.0);
+        for (int s : ids_) {
+            const auto [l, i] = segs_[static_cast<std::size_t>(s)];
+            const Eigen::Vector2d a = lines_[static_cast<std::size_t>(l)][static_cast<std::size_t>(i) - 1];
+            const Eigen::Vector2d b = lines_[static_cast<std::size_t>(l)][static_cast<std::size_t>(i)];
+            const Eigen::Vector2d e = b - a;
+            const double len2 = e.squaredNorm();
+            if (len2 < 1e-18 || e.dot(dir) < cos_max * std::sqrt(len2)) continue;
+            const double t = std::clamp((p - a).dot(e) / len2, 0.0, 1.0);
+            if ((a + t * e - p).norm() <= cfg_.match_m) out.push_back(l);
+        }
+        std::sort(out.begin(), out.end());
+        out.erase(std::unique(out.begin(), out.end()), out.end());
+        return out;
+    }
+
+private:
+    const std::vector<Polyline>& lines_;
+    const ScoreConfig& cfg_;
+    std::vector<std::pair<int, int>> segs_;
+    detail::BoxGrid grid_{16.0};
+    mutable std::vector<int> ids_;
+};
+
+struct Sample {
+    Eigen::Vector2d p, dir;
+};
+
+std::vector<Sample> samples_of(const Polyline& line, double step) {
+    std::vector<Sample> out;
+    const Polyline r = detail::resample(line, step);
+    const std::vector<Eigen::Vector2d> t = detail::tangents(r);
+    for (std::size_t i = 0; i < r.size(); ++i) out.push_back({r[i], t[i]});
+    return out;
+}
+
+// The sample about probe_m inside the line from its start (or end), at most a fifth of the way in.
+const Sample& probe(const std::vector<Sample>& s, bool at_end, double probe_m, double step) {
+    const auto n = static_cast<std::ptrdiff_t>(s.size());
+    const auto k = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(std::lround(probe_m / step)), n / 5);
+    return s[static_cast<std::size_t>(at_end ? n - 1 - k : k)];
+}
+
+// The share of each line's samples covered by the other set.
+std::vector<double> covered_share(const std::vector<Polyline>& lines, const Coverage& other, double step) {
+    std::vector<double> share(lines.size(), 0.0);
+    for (std::size_t l = 0; l < lines.size(); ++l) {
+        if (lines[l].size() < 2) continue;
+        const std::vector<Sample> s = samples_of(lines[l], step);
+        int hit = 0;
+        for (const Sample& x : s) hit += !other.at(x.p, x.dir).empty();
+        share[l] = static_cast<double>(hit) / static_cast<double>(s.size());
+    }
+    return share;
+}
+
+std::vector<int> within_hops(const hdmap::Map& m, int from, int hops) {
+    std::vector<int> frontier{from}, all{from};
+    for (int h = 0; h < hops; ++h) {
+        std::vector<int> next;
+        for (int l : frontier)
+            for (int s : m.lanes[static_cast<std::size_t>(l)].successors)
+                if (std::find(all.begin(), all.end(), s) == all.end()) all.push_back(s), next.push_back(s);
+        frontier = std::move(next);
+    }
+    return all;
+}
+
+}  // namespace
+
+Score score_lanelets(const hdmap::Map& truth, const hdmap::Map& built, const ScoreConfig& cfg) {
+    Score sc;
+    std::vector<bool> keep(truth.lanes.size(), true);
+    if (!cfg.kinds.empty())
+        for (std::size_t l = 0; l < truth.lanes.size(); ++l)
+            keep[l] = std::find(cfg.kinds.begin(), cfg.kinds.end(), truth.lanes[l].kind) != cfg.kinds.end();
+    std::vector<Polyline> tc(truth.lanes.size()), bc(built.lanes.size());
+    for (std::size_t l = 0; l < truth.lanes.size(); ++l)
+        if (keep[l]) tc[l] = lane_centerline(truth, truth.lanes[l]);
+    for (std::size_t l = 0; l < built.lanes.size(); ++l) bc[l] = lane_centerline(built, built.lanes[l]);
+    const Coverage built_cov(bc, cfg), true_cov(tc, cfg);
+    const std::vector<double> share = covered_share(tc, built_cov, cfg.sample_m);
+    std::vector<std::vector<Sample>> ts(truth.lanes.size());
+    for (std::size_t l = 0; l < truth.lanes.size(); ++l) {
+        if (tc[l].size() < 2) continue;
+        ts[l] = samples_of(tc[l], cfg.sample_m);
+        ++sc.true_lanes;
+        const bool ok = share[l] >= cfg.min_share;
+        sc.matched_lanes += ok;
+        if (truth.lanes[l].is_intersection) ++sc.true_junction_lanes, sc.matched_junction_lanes += ok;
+    }
+    const std::vector<double> bshare = covered_share(bc, true_cov, cfg.sample_m);
+    for (std::size_t l = 0; l < bc.size(); ++l)
+        if (bc[l].size() >= 2) ++sc.built_lanes, sc.built_matched += bshare[l] >= cfg.min_share;
+    // Successor pairs: a built lane at A's end reaches one at B's start within max_hops.
+    for (std::size_t a = 0; a < truth.lanes.size(); ++a) {
+        if (ts[a].empty()) continue;
+        const Sample& pa = probe(ts[a], true, cfg.end_probe_m, cfg.sample_m);
+        const std::vector<int> from = built_cov.at(pa.p, pa.dir);
+        for (int b : truth.lanes[a].successors) {
+            if (b < 0 || static_cast<std::size_t>(b) >= ts.size() || ts[static_cast<std::size_t>(b)].empty()) continue;
+            ++sc.true_pairs;
+            const Sample& pb = probe(ts[static_cast<std::size_t>(b)], false, cfg.end_probe_m, cfg.sample_m);
+            const std::vector<int> to = built_cov.at(pb.p, pb.dir);
+            bool found = false;
+            for (int f : from) {
+                const std::vector<int> near = within_hops(built, f, cfg.max_hops);
+                for (int t : to) found = found || std::find(near.begin(), near.end(), t) != near.end();
+            }
+            sc.pairs_found += found;
+        }
+    }
+    // Routes: every lane B the truth reaches from A; found where a built lane at A's middle reaches one at B's.
+    std::vector<std::vector<int>> mid(truth.lanes.size());
+    for (std::size_t l = 0; l < truth.lanes.size(); ++l)
+        if (!ts[l].empty()) mid[l] = built_cov.at(ts[l][ts[l].size() / 2].p, ts[l][ts[l].size() / 2].dir);
+    for (std::size_t a = 0; a < truth.lanes.size(); ++a) {
+        if (ts[a].empty()) continue;
+        const std::vector<bool> t_reach = reachable(truth, static_cast<int>(a));
+        std::vector<bool> b_reach(built.lanes.size(), false);
+        for (int f : mid[a]) {
+            const std::vector<bool> r = reachable(built, f);
+            for (std::size_t i = 0; i < r.size(); ++i) b_reach[i] = b_reach[i] || r[i];
+        }
+        for (std::size_t b = 0; b < truth.lanes.size(); ++b) {
+            if (b == a || !t_reach[b] || ts[b].empty()) continue;
+            ++sc.routes;
+            sc.routes_found += std::any_of(mid[b].begin(), mid[b].end(), [&](int x) { return b_reach[static_cast<std::size_t>(x)]; });
+        }
+    }
+    return sc;
+}
+
+std::string to_string(const Score& s) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "lanes %d/%d (%.1f %%; junction lanes %d/%d), built lanes matched %d/%d (%.1f %%), successor pairs "
+                  "%d/%d (%.1f %%), routes %lld/%lld (%.1f %%)",
+                  s.matched_lanes, s.true_lanes, 100 * s.lane_share(), s.matched_junction_lanes, s.true_junction_lanes,
+                  s.built_matched, s.built_lanes, 100 * s.built_share(), s.pairs_found, s.true_pairs, 100 * s.pair_share(),
+                  s.routes_found, s.routes, 100 * s.route_share());
+    return buf;
+}
+
+}  // namespace host::lanelet

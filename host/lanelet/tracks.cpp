@@ -1,0 +1,216 @@
+// Painted lines -> tracks. Every station of a chain casts a ray along its normal; the hits on the lines that run
+// (anti)parallel give lateral offsets. A line piece belongs to the chain whose carriageway it lies closest to
+// inside of, so parallel roads and crossing arms do not share lines. Hits closer than duplicate_merge_m on one
+// cross-section are one line (copies of a line); tracks follow each line from station to station across gaps.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "host/lanelet/detail.h"
+
+namespace host::lanelet::detail {
+
+double Track::d_at(int station) const {
+    if (station <= k.front()) return d.front();
+    if (station >= k.back()) return d.back();
+    const auto it = std::lower_bound(k.begin(), k.end(), station);
+    const std::size_t j = static_cast<std::size_t>(it - k.begin());
+    if (k[j] == station) return d[j];
+    const double t = static_cast<double>(station - k[j - 1]) / (k[j] - k[j - 1]);
+    return d[j - 1] + t * (d[j] - d[j - 1]);
+}
+
+namespace {
+
+struct Segment {
+    Eigen::Vector2d a, b;
+    int boundary;
+};
+
+struct Hit {
+    int chain, k;
+    double d, score;  // score: distance outside the carriageway (negative inside); the owner has the lowest
+    int segment;
+};
+
+struct Cluster {
+    double d = 0, weight = 0;
+    std::array<double, 8> votes{};
+};
+
+// Every line resampled to short segments, so that a long straight segment is not owned by one chain alone.
+std::vector<Segment> segments_of(const hdmap::Map& lines) {
+    std::vector<Segment> segs;
+    for (std::size_t b = 0; b < lines.boundaries.size(); ++b) {
+        const hdmap::Boundary& line = lines.boundaries[b];
+        if (line.type == hdmap::BoundaryType::kNone || line.points_local.size() < 2) continue;
+        const Polyline p = resample(dedupe(line.points_local), 2.0);
+        for (std::size_t i = 1; i < p.size(); ++i) segs.push_back({p[i - 1], p[i], static_cast<int>(b)});
+    }
+    return segs;
+}
+
+std::vector<Hit> cast_rays(const Network& net, const std::vector<Segment>& segs, const LaneletConfig& cfg) {
+    BoxGrid grid(16.0);
+    for (std::size_t i = 0; i < segs.size(); ++i)
+        grid.add(static_cast<int>(i), segs[i].a.cwiseMin(segs[i].b), segs[i].a.cwiseMax(segs[i].b));
+    const double cos_max = std::cos(cfg.max_angle_deg * M_PI / 180.0);
+    std::vector<Hit> hits;
+    std::vector<int> ids;
+    for (std::size_t c = 0; c < net.chains.size(); ++c) {
+        const Chain& ch = net.chains[c];
+        for (int k = 0; k < ch.stations(); ++k) {
+            const double half = 0.5 * ch.attrs_at(k).width_m, reach = half + cfg.reach_margin_m;
+            const Eigen::Vector2d o = ch.ref[static_cast<std::size_t>(k)], n = ch.normal[static_cast<std::size_t>(k)];
+            const Eigen::Vector2d p0 = o - reach * n, p1 = o + reach * n;
+            grid.query(p0.cwiseMin(p1), p0.cwiseMax(p1), ids);
+            for (int s : ids) {
+                const Segment& sg = segs[static_cast<std::size_t>(s)];
+                const Eigen::Vector2d e = sg.b - sg.a;
+                const double len = e.norm();
+                if (len < 1e-9 || std::abs(e.dot(ch.tangent[static_cast<std::size_t>(k)])) < cos_max * len) continue;
+                double u = 0, t = 0;
+                if (!ray_hits_segment(o, n, sg.a, sg.b, u, t) || std::abs(u) > reach) continue;
+                hits.push_back({static_cast<int>(c), k, u, std::abs(u) - half, s});
+            }
+        }
+    }
+    return hits;
+}
+
+// Keeps the hits on segments that the hit's chain owns (the lowest score over all chains that hit it).
+std::vector<Hit> owned(std::vector<Hit> hits, std::size_t n_segments) {
+    std::vector<double> best(n_segments, std::numeric_limits<double>::infinity());
+    std::vector<int> owner(n_segments, -1);
+    for (const Hit& h : hits) {
+        const auto s = static_cast<std::size_t>(h.segment);
+        if (h.score < best[s]) best[s] = h.score, owner[s] = h.chain;
+    }
+    std::erase_if(hits, [&](const Hit& h) { return owner[static_cast<std::size_t>(h.segment)] != h.chain; });
+    return hits;
+}
+
+std::vector<Cluster> clusters_at(std::vector<const Hit*>& at, const std::vector<Segment>& segs, const hdmap::Map& lines,
+                                 const LaneletConfig& cfg) {
+    std::sort(at.begin(), at.end(), [](const Hit* a, const Hit* b) { return a->d < b->d; });
+    std::vector<Cluster> out;
+    double first = 0;
+    for (const Hit* h : at) {
+        const hdmap::Boundary& line = lines.boundaries[static_cast<std::size_t>(segs[static_cast<std::size_t>(h->segment)].boundary)];
+        const double w = std::max(1e-3, line.confidence);
+        if (out.empty() || h->d - first >= cfg.duplicate_merge_m) out.emplace_back(), first = h->d;
+        Cluster& c = out.back();
+        c.d = (c.d * c.weight + h->d * w) / (c.weight + w);
+        c.weight += w;
+        c.votes[static_cast<std::size_t>(line.type)] += w * cfg.station_step_m;
+    }
+    return out;
+}
+
+hdmap::BoundaryType argmax(const std::array<double, 8>& votes) {
+    return static_cast<hdmap::BoundaryType>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+}
+
+// Follows the clusters from station to station: each continues the nearest open track within the gate.
+std::vector<Track> follow(const std::vector<std::vector<Cluster>>& by_station, const LaneletConfig& cfg) {
+    std::vector<Track> tracks;
+    const int max_gap = static_cast<int>(std::lround(cfg.max_gap_m / cfg.station_step_m));
+    for (int k = 0; k < static_cast<int>(by_station.size()); ++k) {
+        const auto& cl = by_station[static_cast<std::size_t>(k)];
+        struct Cand { double cost; std::size_t c, t; };
+        std::vector<Cand> cands;
+        for (std::size_t t = 0; t < tracks.size(); ++t) {
+            const int gap = k - tracks[t].k1();
+            if (gap > max_gap) continue;
+            const double gate = cfg.track_gate_m + 0.03 * (gap - 1) * cfg.station_step_m;
+            for (std::size_t c = 0; c < cl.size(); ++c) {
+                const double cost = std::abs(cl[c].d - tracks[t].d.back());
+                if (cost < gate) cands.push_back({cost, c, t});
+            }
+        }
+        std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) { return a.cost < b.cost; });
+        std::vector<bool> c_used(cl.size(), false), t_used(tracks.size(), false);
+        for (const Cand& cd : cands) {
+            if (c_used[cd.c] || t_used[cd.t]) continue;
+            c_used[cd.c] = t_used[cd.t] = true;
+            Track& tr = tracks[cd.t];
+            tr.k.push_back(k), tr.d.push_back(cl[cd.c].d), tr.types.push_back(argmax(cl[cd.c].votes));
+            for (std::size_t i = 0; i < 8; ++i) tr.votes[i] += cl[cd.c].votes[i];
+        }
+        for (std::size_t c = 0; c < cl.size(); ++c) {
+            if (c_used[c]) continue;
+            Track tr;
+            tr.k = {k}, tr.d = {cl[c].d}, tr.types = {argmax(cl[c].votes)}, tr.votes = cl[c].votes;
+            tracks.push_back(std::move(tr));
+        }
+    }
+    return tracks;
+}
+
+void append(Track& a, const Track& b) {
+    a.k.insert(a.k.end(), b.k.begin(), b.k.end());
+    a.d.insert(a.d.end(), b.d.begin(), b.d.end());
+    a.types.insert(a.types.end(), b.types.begin(), b.types.end());
+    for (std::size_t i = 0; i < 8; ++i) a.votes[i] += b.votes[i];
+}
+
+// A line missing for longer than max_gap_m (worn paint, a missed detection) is one line again where its two
+// pieces are in line; the nearest such successor is taken, so parallel lines are not crossed.
+void link_pieces(std::vector<Track>& tracks, const LaneletConfig& cfg) {
+    const int max_gap = static_cast<int>(std::lround(cfg.max_link_gap_m / cfg.station_step_m));
+    std::sort(tracks.begin(), tracks.end(), [](const Track& a, const Track& b) { return a.k0() < b.k0(); });
+    for (bool changed = true; changed;) {
+        changed = false;
+        for (std::size_t a = 0; a < tracks.size() && !changed; ++a) {
+            std::size_t best = tracks.size();
+            double best_cost = cfg.link_gate_m;
+            for (std::size_t b = 0; b < tracks.size(); ++b) {
+                const int gap = tracks[b].k0() - tracks[a].k1();
+                if (b == a || gap <= 0 || gap > max_gap) continue;
+                const double cost = std::abs(tracks[b].d.front() - tracks[a].d.back());
+                if (cost < best_cost) best_cost = cost, best = b;
+            }
+            if (best == tracks.size()) continue;
+            append(tracks[a], tracks[best]);
+            tracks.erase(tracks.begin() + static_cast<std::ptrdiff_t>(best));
+            changed = true;
+        }
+    }
+}
+
+}  // namespace
+
+std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map& lines, const LaneletConfig& cfg,
+                                            int* unused) {
+    const std::vector<Segment> segs = segments_of(lines);
+    const std::vector<Hit> hits = owned(cast_rays(net, segs, cfg), segs.size());
+    std::vector<bool> line_used(lines.boundaries.size(), false);
+    std::vector<std::vector<std::vector<const Hit*>>> at(net.chains.size());
+    for (std::size_t c = 0; c < net.chains.size(); ++c) at[c].resize(static_cast<std::size_t>(net.chains[c].stations()));
+    for (const Hit& h : hits) {
+        at[static_cast<std::size_t>(h.chain)][static_cast<std::size_t>(h.k)].push_back(&h);
+        line_used[static_cast<std::size_t>(segs[static_cast<std::size_t>(h.segment)].boundary)] = true;
+    }
+    std::vector<std::vector<Track>> out(net.chains.size());
+    for (std::size_t c = 0; c < net.chains.size(); ++c) {
+        std::vector<std::vector<Cluster>> by_station;
+        for (auto& hs : at[c]) by_station.push_back(clusters_at(hs, segs, lines, cfg));
+        std::vector<Track> tracks = follow(by_station, cfg);
+        link_pieces(tracks, cfg);
+        for (Track& t : tracks) {
+            t.support_m = static_cast<double>(t.k.size()) * cfg.station_step_m;
+            t.type = argmax(t.votes);
+        }
+        std::erase_if(tracks, [&](const Track& t) { return t.support_m < cfg.min_track_m; });
+        out[c] = std::move(tracks);
+    }
+    if (unused) {
+        *unused = 0;
+        for (std::size_t b = 0; b < lines.boundaries.size(); ++b)
+            if (!line_used[b] && lines.boundaries[b].type != hdmap::BoundaryType::kNone) ++*unused;
+    }
+    return out;
+}
+
+}  // namespace host::lanelet::detail
