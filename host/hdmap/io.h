@@ -34,7 +34,9 @@ Map read_argoverse2(const std::string& path, const std::optional<Av2City>& city 
                     const ReadOptions& opt = {});
 
 // Lanelet2 OSM XML: the left/right ways of every type=lanelet relation, plus painted lines (line_thin,
-// line_thick) that no lanelet references. Successors are derived from shared end nodes.
+// line_thick) that no lanelet references. Successors are derived from shared end nodes, each lanelet's bounds
+// turned into its driving direction as Lanelet2's loader turns them (geometry::align); `sio:intersection=yes`
+// sets Lane::is_intersection.
 Map read_lanelet2(const std::string& path, const ReadOptions& opt = {});
 
 // Apollo base_map.txt (protobuf text format, UTM from header.projection.proj).
@@ -53,7 +55,8 @@ void write_geojson(const Map& map, const std::string& path);
 std::string to_geojson(const Map& map);
 Map from_geojson(const std::string& text, const std::string& name_for_messages, const ReadOptions& opt = {});
 
-// Lanelet2 OSM XML export: tags in docs/design/hdmap.md "Lanelet2 writer"; reads back with read_lanelet2.
+// Lanelet2 OSM XML export: tags in docs/design/hdmap.md "Lanelet2 writer" (plus `sio:intersection=yes` on the
+// relations of intersection lanes, docs/design/lanelet.md); reads back with read_lanelet2.
 void write_lanelet2(const Map& map, const std::string& path);
 std::string to_lanelet2(const Map& map);
 

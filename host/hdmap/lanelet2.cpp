@@ -1,5 +1,7 @@
 // Lanelet2 OSM XML: reader (ways as line strings, type=lanelet relations as lanes) and writer.
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <regex>
@@ -64,6 +66,39 @@ bool parse_ll(const std::string* s, long long& v) {
     if (s == nullptr) return false;
     const auto res = std::from_chars(s->data(), s->data() + s->size(), v);
     return res.ec == std::errc() && res.ptr == s->data() + s->size();
+}
+
+// Lanelet2's signedDistance sign (lanelet2_core geometry): > 0 where p lies left of the line at its closest
+// segment, in a local equirectangular plane (only the sign is needed).
+double side_of(const std::vector<geo::LatLon>& line, const geo::LatLon& p) {
+    const double k = std::cos(line.front().lat_deg * M_PI / 180.0);
+    auto xy = [&](const geo::LatLon& q) { return Eigen::Vector2d(q.lon_deg * k, q.lat_deg); };
+    const Eigen::Vector2d x = xy(p);
+    double best = 1e300, sign = 0.0;
+    for (std::size_t i = 1; i < line.size(); ++i) {
+        const Eigen::Vector2d a = xy(line[i - 1]), e = xy(line[i]) - a;
+        const double len2 = e.squaredNorm();
+        const double t = len2 > 0 ? std::clamp((x - a).dot(e) / len2, 0.0, 1.0) : 0.0;
+        const double d = (a + t * e - x).squaredNorm();
+        if (d < best) best = d, sign = e.x() * (x - a).y() - e.y() * (x - a).x();
+    }
+    return sign;
+}
+
+// Which bounds a lanelet's driving direction inverts, as Lanelet2's loader decides (geometry::align): the left
+// bound is inverted unless the right bound's middle point lies on its right, then the right bound unless the
+// left one's middle lies on its left. A line shared by two opposite lanes is thus one bound of each, either way.
+std::pair<bool, bool> align(const std::vector<geo::LatLon>& left, const std::vector<geo::LatLon>& right) {
+    if (left.size() < 2 || right.size() < 2) return {false, false};
+    auto middle = [](const std::vector<geo::LatLon>& l) {
+        if (l.size() > 2) return l[l.size() / 2];
+        return geo::LatLon{0.5 * (l.front().lat_deg + l.back().lat_deg), 0.5 * (l.front().lon_deg + l.back().lon_deg)};
+    };
+    const bool flip_left = !(side_of(left, middle(right)) < 0);
+    std::vector<geo::LatLon> l = left;
+    if (flip_left) std::reverse(l.begin(), l.end());
+    const bool flip_right = !(side_of(right, middle(l)) > 0);
+    return {flip_left, flip_right};
 }
 
 // "sio-mapper ... origin lat=<deg> lon=<deg>" written by write_lanelet2.
@@ -156,7 +191,7 @@ Map read_lanelet2(const std::string& path, const ReadOptions& opt_in) {
         return index;
     };
 
-    // Oriented end nodes of each lane (left bound's direction; a right bound drawn the other way is reversed).
+    // Oriented end nodes of each lane, its bounds turned into its driving direction as Lanelet2 turns them.
     struct Ends { long long left0, left1, right0, right1; };
     std::vector<Ends> ends;
     for (const xml::Element* rel : lanelets) {
@@ -166,6 +201,7 @@ Map read_lanelet2(const std::string& path, const ReadOptions& opt_in) {
         if (lane.source_id.empty()) lane.source_id = *rel->attribute("id");
         lane.road_id = tag(rel_tags, "sio:road_id");
         lane.kind = tag(rel_tags, "subtype");
+        lane.is_intersection = tag(rel_tags, "sio:intersection") == "yes";
         for (const xml::Element& m : rel->children) {
             long long ref = 0;
             const std::string* role = m.attribute("role");
@@ -189,10 +225,9 @@ Map read_lanelet2(const std::string& path, const ReadOptions& opt_in) {
             if (!l.empty() && !r.empty()) {
                 const auto& lp = wgs.points[static_cast<std::size_t>(lane.left[0])];
                 const auto& rp = wgs.points[static_cast<std::size_t>(lane.right[0])];
-                const bool flip = !lp.empty() && !rp.empty() &&
-                                  geo::geodesic_distance_m(lp.front(), rp.front()) >
-                                      geo::geodesic_distance_m(lp.front(), rp.back());
-                e = {l.front(), l.back(), flip ? r.back() : r.front(), flip ? r.front() : r.back()};
+                const auto [flip_left, flip_right] = align(lp, rp);
+                e = {flip_left ? l.back() : l.front(), flip_left ? l.front() : l.back(),
+                     flip_right ? r.back() : r.front(), flip_right ? r.front() : r.back()};
             }
             ends.push_back(e);
         }
@@ -283,6 +318,7 @@ std::string to_lanelet2(const Map& map) {
         tag_line("one_way", "yes");
         if (!lane.road_id.empty()) tag_line("sio:road_id", lane.road_id);
         if (!lane.source_id.empty()) tag_line("sio:source_id", lane.source_id);
+        if (lane.is_intersection) tag_line("sio:intersection", "yes");
         out << "  </relation>\n";
     }
     out << "</osm>\n";

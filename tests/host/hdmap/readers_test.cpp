@@ -183,7 +183,10 @@ TEST(Lanelet2, KarlsruheCountsAndLengths) {
     EXPECT_LE(box.lat1, 49.01116);
     int with_successor = 0;
     for (const auto& l : map.lanes) with_successor += !l.successors.empty();
-    EXPECT_EQ(with_successor, 249);
+    // Bounds oriented as Lanelet2's loader orients them (geometry::align), B follows A where A's end nodes are B's
+    // start nodes: 311 (a Python script of the same rule over the XML agrees; orienting by the left bound's
+    // drawing direction alone, as before, gave 249: a centre line shared by opposite lanes runs against one).
+    EXPECT_EQ(with_successor, 311);
     geojson_round_trip(map, "karlsruhe");
 }
 

@@ -179,6 +179,55 @@ TEST(Lanelet2Writer, WithoutOurTagsTypesComeFromLanelet2Tags) {
     std::filesystem::remove(path);
 }
 
+// Two pieces of a two-way road: the centre line is one way per piece, drawn eastwards, the left bound of the
+// westbound lanes too. Read back, both directions continue (bounds oriented as Lanelet2 orients them), and
+// sio:intersection survives.
+TEST(Lanelet2Writer, CentreLineSharedByOppositeLanesKeepsBothDirectionsConnected) {
+    hm::Map map;
+    map.crs = host::geo::LocalFrame({49.0, 8.4}).crs();
+    auto line = [&](double x0, double x1, double y, BT t) {
+        hm::Boundary b;
+        b.source_id = "b" + std::to_string(map.boundaries.size());
+        b.type = t;
+        b.points_local = {{x0, y}, {0.5 * (x0 + x1), y}, {x1, y}};
+        if (t == BT::kWhiteSolid && y > 0) std::reverse(b.points_local.begin(), b.points_local.end());  // westbound
+        map.boundaries.push_back(std::move(b));
+        return static_cast<int>(map.boundaries.size()) - 1;
+    };
+    auto lane = [&](int left, int right, bool junction) {
+        hm::Lane l;
+        l.source_id = "l" + std::to_string(map.lanes.size());
+        l.left = {left};
+        l.right = {right};
+        l.is_intersection = junction;
+        map.lanes.push_back(std::move(l));
+        return static_cast<int>(map.lanes.size()) - 1;
+    };
+    for (double x0 : {-50.0, 0.0}) {
+        const int north = line(x0, x0 + 50, 3.3, BT::kWhiteSolid), centre = line(x0, x0 + 50, 0, BT::kDoubleYellow);
+        const int south = line(x0, x0 + 50, -3.3, BT::kWhiteSolid);
+        lane(centre, south, x0 == 0.0);  // eastbound (the east piece marked as a junction lanelet)
+        lane(centre, north, false);   // westbound: its left bound runs against it
+    }
+    const std::string path = hdmap_test::temp_path("two_way.osm");
+    hm::write_lanelet2(map, path);
+    const hm::Map back = hm::read_lanelet2(path);
+    std::filesystem::remove(path);
+    ASSERT_EQ(back.lanes.size(), 4u);
+    std::map<std::string, const hm::Lane*> by_id;
+    for (const auto& l : back.lanes) by_id[l.source_id] = &l;
+    auto succ = [&](const std::string& id) {
+        std::vector<std::string> out;
+        for (int s : by_id.at(id)->successors) out.push_back(back.lanes[static_cast<std::size_t>(s)].source_id);
+        return out;
+    };
+    EXPECT_EQ(succ("l0"), std::vector<std::string>{"l2"});  // eastbound: west piece -> east piece
+    EXPECT_EQ(succ("l3"), std::vector<std::string>{"l1"});  // westbound: east piece -> west piece
+    EXPECT_TRUE(succ("l1").empty());
+    EXPECT_TRUE(by_id.at("l2")->is_intersection);
+    EXPECT_FALSE(by_id.at("l0")->is_intersection);
+}
+
 TEST(Lanelet2Writer, KarlsruheAndPittsburghRoundTrip) {
     const std::string karlsruhe = hdmaps_dir() + "/lanelet2-karlsruhe/mapping_example.osm";
     const std::string pit =
