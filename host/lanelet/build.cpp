@@ -21,6 +21,7 @@ void validate(const LaneletConfig& c) {
     positive(c.track_gate_m, "track_gate_m");
     positive(c.snap_m, "snap_m");
     positive(c.junction_step_m, "junction_step_m");
+    positive(c.u_turn_radius_m, "u_turn_radius_m");
     if (!(c.max_lane_width_m >= c.min_lane_width_m))
         throw hdmap::Error("build_lanelets: max_lane_width_m must be >= min_lane_width_m");
     if (!(c.max_angle_deg > 0 && c.max_angle_deg < 90)) throw hdmap::Error("build_lanelets: max_angle_deg must be in (0, 90)");
@@ -82,10 +83,15 @@ Arm arm_of(const Chain& ch, const Piece& p, bool at_end) {
     arm.at_end = at_end;
     arm.out_dir = at_end ? ch.out_end : ch.out_start;
     arm.turn_lanes = at_end ? ch.turn_at_end : ch.turn_at_start;
-    const Eigen::Vector2d t = ch.tangent[static_cast<std::size_t>(at_end ? p.k1 : p.k0)];
     for (const PieceLane& l : p.lanes) {
         const Slot& sa = p.slots[static_cast<std::size_t>(l.a)];
         const Slot& sb = p.slots[static_cast<std::size_t>(l.b)];
+        // The lane's own direction over its last (first) few metres: the paint's, where the OSM line may be off.
+        const std::size_t n = sa.pts.size(), back = std::min<std::size_t>(n - 1, 3);
+        const std::size_t i1 = at_end ? n - 1 : back, i0 = at_end ? n - 1 - back : 0;
+        const Eigen::Vector2d chord = sa.pts[i1] + sb.pts[i1] - sa.pts[i0] - sb.pts[i0];
+        const Eigen::Vector2d t = chord.norm() > 1e-9 ? Eigen::Vector2d(chord.normalized())
+                                                      : ch.tangent[static_cast<std::size_t>(at_end ? p.k1 : p.k0)];
         const Eigen::Vector2d pa = at_end ? sa.pts.back() : sa.pts.front(), pb = at_end ? sb.pts.back() : sb.pts.front();
         ArmLane al;
         al.lane = l.id;
@@ -142,7 +148,7 @@ LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads,
             arms.push_back(std::move(arm));
         }
         const std::string road_id = numbered("node:", net.vertices[v].node);
-        st.junction_lanelets += connect_vertex(arms, cfg, cfg.default_lane_width_m, out, &st.u_turns, road_id);
+        st.junction_lanelets += connect_vertex(arms, cfg, out, &st.u_turns, road_id);
     }
     st.virtual_boundaries = emit.virtual_boundaries() + (static_cast<int>(out.lanes.size()) - st.road_lanelets) * 2;
     map = std::move(out);

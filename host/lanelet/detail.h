@@ -134,7 +134,7 @@ struct Arm {
 
 // Junction lanelets for one vertex, appended to map (boundaries kNone, lanes is_intersection, road_id) with
 // their successor links. Returns the number of lanelets made; *u_turns counts those at dead ends.
-int connect_vertex(const std::vector<Arm>& arms, const LaneletConfig& cfg, double lane_w, hdmap::Map& map,
-                   int* u_turns, const std::string& road_id);
+int connect_vertex(const std::vector<Arm>& arms, const LaneletConfig& cfg, hdmap::Map& map, int* u_turns,
+                   const std::string& road_id);
 
 }  // namespace host::lanelet::detail

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "host/lanelet/detail.h"
 
@@ -84,31 +85,103 @@ Pairs connections(const Arm& a, const Arm& b, Turn turn, bool only_exit, const s
     return {{n_in - 1, n_out - 1}};
 }
 
+struct Link {
+    int arm_in, in, arm_out, out;
+    auto key() const { return std::tuple{arm_in, in, arm_out, out}; }
+};
+
+// No lane is left without a way on, nor an exit lane without a way in, where the junction has any: such a lane
+// takes the connection of its nearest neighbour that has one (a turn into a road of two lanes may take either;
+// a lane of a ring that the turn rules left out still leads somewhere).
+void complete(const std::vector<Arm>& arms, std::vector<Link>& links) {
+    const std::vector<Link> given = links;
+    for (std::size_t j = 0; j < arms.size(); ++j)
+        for (int o = 0; o < static_cast<int>(arms[j].out.size()); ++o) {
+            const Link* best = nullptr;
+            bool has = false;
+            for (const Link& l : given) {
+                if (l.arm_out != static_cast<int>(j)) continue;
+                has = has || l.out == o;
+                if (!best || std::abs(l.out - o) < std::abs(best->out - o)) best = &l;
+            }
+            if (!has && best) links.push_back({best->arm_in, best->in, best->arm_out, o});
+        }
+    for (std::size_t i = 0; i < arms.size(); ++i)
+        for (int k = 0; k < static_cast<int>(arms[i].in.size()); ++k) {
+            const Link* best = nullptr;
+            bool has = false;
+            for (const Link& l : given) {
+                if (l.arm_in != static_cast<int>(i)) continue;
+                has = has || l.in == k;
+                if (!best || std::abs(l.in - k) < std::abs(best->in - k)) best = &l;
+            }
+            if (has || !best) continue;
+            const int n_out = static_cast<int>(arms[static_cast<std::size_t>(best->arm_out)].out.size());
+            links.push_back({best->arm_in, k, best->arm_out, std::clamp(best->out + (k - best->in), 0, n_out - 1)});
+        }
+    std::sort(links.begin(), links.end(), [](const Link& a, const Link& b) { return a.key() < b.key(); });
+    links.erase(std::unique(links.begin(), links.end(), [](const Link& a, const Link& b) { return a.key() == b.key(); }), links.end());
+}
+
 class JunctionMaker {
 public:
-    JunctionMaker(const LaneletConfig& cfg, double lane_w, hdmap::Map& map, std::string road_id)
-        : cfg_(cfg), lane_w_(lane_w), map_(map), road_id_(std::move(road_id)) {}
+    JunctionMaker(const LaneletConfig& cfg, hdmap::Map& map, std::string road_id)
+        : cfg_(cfg), map_(map), road_id_(std::move(road_id)) {}
 
-    void lanelet(const ArmLane& in, const ArmLane& out, bool u_turn) {
-        // A U-turn's sides start and end side by side: fixed handles make a loop instead of a straight return.
-        const double h = u_turn ? 1.5 * lane_w_ : -1.0;
+    void lanelet(const ArmLane& in, const ArmLane& out) {
+        hdmap::Lane lane = start(in, out);
+        lane.left = {boundary(bezier(in.left, in.dir, out.left, out.dir, cfg_.junction_step_m))};
+        lane.right = {boundary(bezier(in.right, in.dir, out.right, out.dir, cfg_.junction_step_m))};
+        lane.centerline_local = bezier(0.5 * (in.left + in.right), in.dir, 0.5 * (out.left + out.right), out.dir,
+                                       cfg_.junction_step_m);
+        finish(std::move(lane), in);
+    }
+    // A dead end's U-turn: a loop round a turning circle centred 0.75 of its radius beyond the lane ends (the
+    // far side driven, the near 0.3 rad of the circle cut off towards the lane ends). The radius is
+    // u_turn_radius_m, or the half road plus 2 m where the road is wider (the circle is wider than the road);
+    // the sides lie half a lane inside and outside; the ends are exactly the lanes' end points.
+    void u_turn(const ArmLane& in, const ArmLane& out, bool left_turn) {
+        const Eigen::Vector2d ci = 0.5 * (in.left + in.right), co = 0.5 * (out.left + out.right);
+        const double half_w = 0.25 * ((in.left - in.right).norm() + (out.left - out.right).norm());
+        const double r = std::max(cfg_.u_turn_radius_m, 0.5 * (co - ci).norm() + half_w + 2.0);
+        const Eigen::Vector2d q = 0.5 * (ci + co) + 0.75 * r * in.dir;
+        const double sign = left_turn ? 1.0 : -1.0;  // counter-clockwise for a left U-turn
+        auto loop = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, double r) {
+            const double a0 = std::atan2(a.y() - q.y(), a.x() - q.x()) + sign * 0.3;
+            double a1 = std::atan2(b.y() - q.y(), b.x() - q.x()) - sign * 0.3;
+            while (sign * (a1 - a0) <= 0) a1 += sign * 2 * M_PI;
+            const int n = std::max(4, static_cast<int>(std::ceil(r * std::abs(a1 - a0) / cfg_.junction_step_m)));
+            Polyline p{a};
+            for (int k = 0; k <= n; ++k) {
+                const double t = a0 + (a1 - a0) * k / n;
+                p.push_back(q + r * Eigen::Vector2d(std::cos(t), std::sin(t)));
+            }
+            p.push_back(b);
+            return p;
+        };
+        hdmap::Lane lane = start(in, out);
+        lane.left = {boundary(loop(in.left, out.left, r - sign * half_w))};
+        lane.right = {boundary(loop(in.right, out.right, r + sign * half_w))};
+        lane.centerline_local = loop(ci, co, r);
+        finish(std::move(lane), in);
+    }
+    int made() const { return made_; }
+
+private:
+    hdmap::Lane start(const ArmLane& /*in*/, const ArmLane& out) const {
         hdmap::Lane lane;
         lane.source_id = numbered("j", static_cast<long long>(map_.lanes.size()));
         lane.road_id = road_id_;
         lane.kind = "road";
         lane.is_intersection = true;
-        lane.left = {boundary(bezier(in.left, in.dir, out.left, out.dir, cfg_.junction_step_m, h))};
-        lane.right = {boundary(bezier(in.right, in.dir, out.right, out.dir, cfg_.junction_step_m, h))};
-        lane.centerline_local = bezier(0.5 * (in.left + in.right), in.dir, 0.5 * (out.left + out.right), out.dir,
-                                       cfg_.junction_step_m, h);
         lane.successors = {out.lane};
+        return lane;
+    }
+    void finish(hdmap::Lane lane, const ArmLane& in) {
         map_.lanes[static_cast<std::size_t>(in.lane)].successors.push_back(static_cast<int>(map_.lanes.size()));
         map_.lanes.push_back(std::move(lane));
         ++made_;
     }
-    int made() const { return made_; }
-
-private:
     int boundary(Polyline pts) {
         hdmap::Boundary b;
         b.source_id = numbered("jb", static_cast<long long>(map_.boundaries.size()));
@@ -120,7 +193,6 @@ private:
     }
 
     const LaneletConfig& cfg_;
-    double lane_w_;
     hdmap::Map& map_;
     std::string road_id_;
     int made_ = 0;
@@ -128,19 +200,21 @@ private:
 
 }  // namespace
 
-int connect_vertex(const std::vector<Arm>& arms, const LaneletConfig& cfg, double lane_w, hdmap::Map& map,
-                   int* u_turns, const std::string& road_id) {
-    JunctionMaker jm(cfg, lane_w, map, road_id);
+int connect_vertex(const std::vector<Arm>& arms, const LaneletConfig& cfg, hdmap::Map& map, int* u_turns,
+                   const std::string& road_id) {
+    JunctionMaker jm(cfg, map, road_id);
     if (arms.size() == 1) {
-        // A dead end: turn on the lane nearest the centre line (left in right-hand traffic) into the same side.
+        // A dead end: round the turning circle from the kerb-side lane into the kerb-side lane (right in
+        // right-hand traffic), as one drives round a circle wider than the road.
         const Arm& a = arms[0];
         if (!cfg.dead_end_u_turns || a.in.empty() || a.out.empty()) return 0;
-        const ArmLane& in = cfg.left_hand_traffic ? a.in.back() : a.in.front();
-        const ArmLane& out = cfg.left_hand_traffic ? a.out.back() : a.out.front();
-        jm.lanelet(in, out, true);
+        const ArmLane& in = cfg.left_hand_traffic ? a.in.front() : a.in.back();
+        const ArmLane& out = cfg.left_hand_traffic ? a.out.front() : a.out.back();
+        jm.u_turn(in, out, !cfg.left_hand_traffic);
         if (u_turns) ++*u_turns;
         return jm.made();
     }
+    std::vector<Link> links;
     for (std::size_t i = 0; i < arms.size(); ++i) {
         const Arm& a = arms[i];
         if (a.in.empty()) continue;
@@ -154,8 +228,12 @@ int connect_vertex(const std::vector<Arm>& arms, const LaneletConfig& cfg, doubl
         if (tl.size() != a.in.size()) tl.clear();  // turn:lanes that do not match the lanes found are not used
         for (const auto& [j, turn] : exits)
             for (const auto& [li, lo] : connections(a, arms[j], turn, exits.size() == 1, tl, cfg))
-                jm.lanelet(a.in[static_cast<std::size_t>(li)], arms[j].out[static_cast<std::size_t>(lo)], false);
+                links.push_back({static_cast<int>(i), li, static_cast<int>(j), lo});
     }
+    complete(arms, links);
+    for (const Link& l : links)
+        jm.lanelet(arms[static_cast<std::size_t>(l.arm_in)].in[static_cast<std::size_t>(l.in)],
+                   arms[static_cast<std::size_t>(l.arm_out)].out[static_cast<std::size_t>(l.out)]);
     return jm.made();
 }
 

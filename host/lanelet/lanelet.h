@@ -58,6 +58,7 @@ struct LaneletConfig {
     double straight_max_deg = 35.0;     // turns up to this are "through"
     double u_turn_min_deg = 150.0;      // turns beyond this are U-turns (only made at dead ends)
     bool dead_end_u_turns = true;       // a two-way road that ends gets a U-turn lanelet
+    double u_turn_radius_m = 7.5;       // its loop: a turning circle of 10 m kerb radius driven 2.5 m inside
     double junction_step_m = 1.0;       // point spacing of junction lanelets' boundaries
     double simplify_m = 0.02;           // Douglas-Peucker tolerance of the written boundaries (ends kept)
 };

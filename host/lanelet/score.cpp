@@ -118,6 +118,7 @@ Score score_lanelets(const hdmap::Map& truth, const hdmap::Map& built, const Sco
         ++sc.true_lanes;
         const bool ok = share[l] >= cfg.min_share;
         sc.matched_lanes += ok;
+        if (!ok) sc.unmatched.push_back(static_cast<int>(l));
         if (truth.lanes[l].is_intersection) ++sc.true_junction_lanes, sc.matched_junction_lanes += ok;
     }
     const std::vector<double> bshare = covered_share(bc, true_cov, cfg.sample_m);
@@ -139,6 +140,7 @@ Score score_lanelets(const hdmap::Map& truth, const hdmap::Map& built, const Sco
                 for (int t : to) found = found || std::find(near.begin(), near.end(), t) != near.end();
             }
             sc.pairs_found += found;
+            if (!found) sc.missing_pairs.push_back({static_cast<int>(a), b});
         }
     }
     // Routes: every lane B the truth reaches from A; found where a built lane at A's middle reaches one at B's.
@@ -156,20 +158,22 @@ Score score_lanelets(const hdmap::Map& truth, const hdmap::Map& built, const Sco
         for (std::size_t b = 0; b < truth.lanes.size(); ++b) {
             if (b == a || !t_reach[b] || ts[b].empty()) continue;
             ++sc.routes;
-            sc.routes_found += std::any_of(mid[b].begin(), mid[b].end(), [&](int x) { return b_reach[static_cast<std::size_t>(x)]; });
+            const bool found = std::any_of(mid[b].begin(), mid[b].end(), [&](int x) { return b_reach[static_cast<std::size_t>(x)]; });
+            sc.routes_found += found;
+            if (share[a] >= cfg.min_share && share[b] >= cfg.min_share) ++sc.routes_matched, sc.routes_matched_found += found;
         }
     }
     return sc;
 }
 
 std::string to_string(const Score& s) {
-    char buf[400];
+    char buf[512];
     std::snprintf(buf, sizeof buf,
                   "lanes %d/%d (%.1f %%; junction lanes %d/%d), built lanes matched %d/%d (%.1f %%), successor pairs "
-                  "%d/%d (%.1f %%), routes %lld/%lld (%.1f %%)",
+                  "%d/%d (%.1f %%), routes %lld/%lld (%.1f %%; between matched lanes %.1f %%)",
                   s.matched_lanes, s.true_lanes, 100 * s.lane_share(), s.matched_junction_lanes, s.true_junction_lanes,
                   s.built_matched, s.built_lanes, 100 * s.built_share(), s.pairs_found, s.true_pairs, 100 * s.pair_share(),
-                  s.routes_found, s.routes, 100 * s.route_share());
+                  s.routes_found, s.routes, 100 * s.route_share(), 100 * s.matched_route_share());
     return buf;
 }
 

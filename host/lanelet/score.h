@@ -2,6 +2,7 @@
 // How well built lanelets reproduce a ground-truth lane map: lanes matched by centre line, successor pairs
 // reproduced, and routes between lanes that the truth connects. Pure. docs/design/lanelet.md "Scoring".
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "host/hdmap/map.h"
@@ -25,9 +26,14 @@ struct Score {
     int built_lanes = 0, built_matched = 0;  // built lanes covering >= min_share of their length by a true lane
     int true_pairs = 0, pairs_found = 0;     // successor pairs of true lanes
     long long routes = 0, routes_found = 0;  // (A, B) with B reachable from A in the truth, A != B
+    long long routes_matched = 0, routes_matched_found = 0;  // ... of those whose A and B are both matched
+    std::vector<int> unmatched;                      // true lanes not matched (indices into truth.lanes)
+    std::vector<std::pair<int, int>> missing_pairs;  // true successor pairs not reproduced
     double lane_share() const { return true_lanes ? double(matched_lanes) / true_lanes : 0.0; }
     double pair_share() const { return true_pairs ? double(pairs_found) / true_pairs : 0.0; }
     double route_share() const { return routes ? double(routes_found) / double(routes) : 0.0; }
+    // Routing alone: the share of routes between matched lanes that the built graph has.
+    double matched_route_share() const { return routes_matched ? double(routes_matched_found) / double(routes_matched) : 0.0; }
     double built_share() const { return built_lanes ? double(built_matched) / built_lanes : 0.0; }
 };
 

@@ -245,6 +245,47 @@ std::vector<int> active_at(const std::vector<Track>& t, int k, double min_w) {
     return out;
 }
 
+// A lane that opens (or closes) beside another: its line is closer than a lane width to the neighbour where the
+// lane begins, so active_at drops it there. While the gap keeps narrowing towards the lane's end and is at least
+// half a lane width, the line stays: the lane starts where it is half open, as maps draw it. A parallel copy of
+// a line never narrows and so never comes back.
+void extend_openings(std::vector<std::vector<int>>& active, const std::vector<Track>& t, int kA, const LaneletConfig& cfg) {
+    const int n = static_cast<int>(active.size());
+    auto has = [&](int i, int tr) { return std::find(active[static_cast<std::size_t>(i)].begin(), active[static_cast<std::size_t>(i)].end(), tr) != active[static_cast<std::size_t>(i)].end(); };
+    // The smallest gap from track tr to the lines active at station index i.
+    auto gap = [&](int i, int tr) {
+        double g = 1e300;
+        const double d = t[static_cast<std::size_t>(tr)].d_at(kA + i);
+        for (int o : active[static_cast<std::size_t>(i)])
+            if (o != tr) g = std::min(g, std::abs(t[static_cast<std::size_t>(o)].d_at(kA + i) - d));
+        return g;
+    };
+    auto extend = [&](int tr, int i, int dir) {  // from station index i, where tr is active, outwards
+        double last_gap = gap(i, tr);
+        for (int j = i + dir; j >= 0 && j < n && !has(j, tr); j += dir) {
+            const int k = kA + j;
+            if (k < t[static_cast<std::size_t>(tr)].k0() || k > t[static_cast<std::size_t>(tr)].k1()) break;
+            const double g = gap(j, tr);
+            if (g < 0.5 * cfg.min_lane_width_m || g > last_gap - 0.01 * cfg.station_step_m) break;
+            auto& a = active[static_cast<std::size_t>(j)];
+            a.push_back(tr);
+            std::sort(a.begin(), a.end(), [&](int x, int y) { return t[static_cast<std::size_t>(x)].d_at(k) > t[static_cast<std::size_t>(y)].d_at(k); });
+            last_gap = g;
+        }
+    };
+    for (int tr = 0; tr < static_cast<int>(t.size()); ++tr) {
+        // Every start and end of the track's active stretches (a line can be dropped in the middle too: where a
+        // lane closes and another opens beside it).
+        std::vector<std::pair<int, int>> ends;
+        for (int j = 0; j < n; ++j) {
+            if (!has(j, tr)) continue;
+            if (j > 0 && !has(j - 1, tr)) ends.push_back({j, -1});
+            if (j + 1 < n && !has(j + 1, tr)) ends.push_back({j, 1});
+        }
+        for (const auto& [j, dir] : ends) extend(tr, j, dir);
+    }
+}
+
 double median(std::vector<double> v) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     return v[v.size() / 2];
@@ -437,6 +478,9 @@ std::vector<Piece> build_pieces(const Chain& ch, const std::vector<Track>& track
         kA = std::min(first_full, trim0 + slack);
         kB = std::max(last_full, last - trim1 - slack);
     }
+    // ... and never into a junction: paint that runs on through it (a ring road's inner lines, lines drawn
+    // across a junction) is the junction lanelets' business.
+    kA = std::max(kA, trim0), kB = std::min(kB, last - trim1);
     kA = std::clamp(kA, 0, last), kB = std::clamp(kB, 0, last);
     if (kB - kA < 2) {  // a road shorter than its junctions: keep a short middle piece
         const int mid = (kA + kB) / 2;
@@ -452,6 +496,7 @@ std::vector<Piece> build_pieces(const Chain& ch, const std::vector<Track>& track
             group.push_back(g);
         }
     }
+    extend_openings(active, tracks, kA, cfg);
     // Stations before the first and after the last line seen take the nearest seen cross-section.
     const auto first = std::find_if(active.begin(), active.end(), [](const auto& a) { return !a.empty(); });
     if (first != active.end()) {
