@@ -92,10 +92,10 @@ Layout osm_layout(const Expect& e, const Attrs& a, const LaneletConfig& cfg) {
 }
 
 // Extra lanes beyond the outermost line of one side: at least one beyond a broken line (lanes lie on both sides
-// of it), none beyond an edge-like line unless the tags ask for more lanes than the paint shows.
+// of it); beyond any line as many as the tags ask for over what the paint shows (a kerb or bus lane beyond a
+// solid line is common, and OSM counts it).
 int extension(BoundaryType outer, int paint_lanes, int expected, bool tagged) {
     if (paint_lanes == 0) return std::max(1, expected);
-    if (is_edge(outer)) return 0;
     const int missing = tagged ? std::max(0, expected - paint_lanes) : 0;
     return is_broken(outer) ? std::max(1, missing) : missing;
 }
@@ -131,7 +131,7 @@ public:
             const int paint = std::accumulate(gap_lanes.begin(), gap_lanes.end(), 0);
             e_left = extension(type(active.front()), paint, 0, false);
             e_right = extension(type(active.back()), paint, 0, false);
-            fit_total(e, active, gap_lanes, dm, e_left, e_right);
+            fit_total(e, active, gap_lanes, dm, a.width_m, e_left, e_right);
         }
         Layout l = slots_of(active, gap_lanes, e_left, e_right);
         if (!e.oneway) l.centre = centre_track >= 0 ? e_left + first_slot_of(gap_lanes, centre_track) : split(l, e, k_mid);
@@ -141,14 +141,22 @@ public:
 private:
     BoundaryType type(int t) const { return t_[static_cast<std::size_t>(t)].type; }
 
-    // The tagged lane count wins over the paint where the paint leaves room: lanes are added beyond outer
-    // lines that are not edges, and virtual dividers dropped where the paint shows more lanes than tagged.
+    // The tagged lane count wins over the paint: missing lanes are added beyond the outer lines, and virtual
+    // dividers dropped where the paint shows more lanes than tagged.
     void fit_total(const Expect& e, const std::vector<int>& active, std::vector<int>& gap_lanes, const std::vector<double>& dm,
-                   int& e_left, int& e_right) const {
+                   double width_m, int& e_left, int& e_right) const {
         if (!e.tagged) return;
         auto total = [&] { return std::accumulate(gap_lanes.begin(), gap_lanes.end(), 0) + e_left + e_right; };
+        // Missing lanes go beyond a line that is not an edge first, else to the side with more room inside the
+        // OSM width, else to the kerb side of the traffic.
         const bool left_open = !is_edge(type(active.front())), right_open = !is_edge(type(active.back()));
-        while (total() < e.total && (left_open || right_open)) (left_open && (!right_open || e_left <= e_right) ? e_left : e_right) += 1;
+        const double room_left = 0.5 * width_m - dm.front(), room_right = 0.5 * width_m + dm.back();
+        const bool kerb_left = cfg_.left_hand_traffic;
+        while (total() < e.total) {
+            bool left = left_open != right_open ? left_open : std::abs(room_left - room_right) > 0.5 * lw_ ? room_left > room_right : kerb_left;
+            if (left_open == right_open && e_left + e_right > 0) left = e_left < e_right ? true : e_right < e_left ? false : left;
+            (left ? e_left : e_right) += 1;
+        }
         for (std::size_t i = 0; i < gap_lanes.size() && total() > e.total; ++i)
             while (gap_lanes[i] > 1 && total() > e.total && (dm[i] - dm[i + 1]) / (gap_lanes[i] - 1) <= cfg_.max_lane_width_m) --gap_lanes[i];
     }

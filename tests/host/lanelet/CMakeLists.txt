@@ -4,5 +4,5 @@ sio_test(NAME lanelet_test
 
 # Scored against the procedural towns (host/world) and the real maps of ../shared/data/hdmaps.
 sio_test(NAME lanelet_eval_test
-  SOURCES town_test.cpp
+  SOURCES town_test.cpp real_maps_test.cpp
   LINKS sio_lanelet sio_world sio_hdmap sio_osm sio_tiling sio_geo)
