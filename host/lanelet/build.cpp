@@ -118,7 +118,8 @@ LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads,
     st.roads = static_cast<int>(roads.size());
     const Network net = build_network(roads, cfg);
     st.chains = static_cast<int>(net.chains.size());
-    const std::vector<std::vector<Track>> tracks = find_tracks(net, map, cfg, &st.lines_unused);
+    std::vector<bool> used;
+    const std::vector<std::vector<Track>> tracks = find_tracks(net, map, cfg, &used);
     hdmap::Map out;
     out.crs = map.crs;
     out.source_crs = map.source_crs;
@@ -151,6 +152,13 @@ LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads,
         st.junction_lanelets += connect_vertex(arms, cfg, out, &st.u_turns, road_id);
     }
     st.virtual_boundaries = emit.virtual_boundaries() + (static_cast<int>(out.lanes.size()) - st.road_lanelets) * 2;
+    // Lines no road took (paint inside junctions, on car parks, far from any OSM way) stay in the map as lines
+    // without lanes, as Lanelet2 maps keep painted lines that bound no lanelet.
+    for (std::size_t b = 0; b < map.boundaries.size(); ++b)
+        if (!used[b] && map.boundaries[b].type != hdmap::BoundaryType::kNone && map.boundaries[b].points_local.size() >= 2) {
+            out.boundaries.push_back(map.boundaries[b]);
+            ++st.lines_unused;
+        }
     map = std::move(out);
     return st;
 }

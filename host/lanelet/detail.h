@@ -85,9 +85,10 @@ struct Track {
     double d_at(int station) const;
 };
 
-// The tracks of every chain (index = chain); *unused counts the input boundaries that no chain took.
+// The tracks of every chain (index = chain); (*used)[b] says whether any chain took a cross-section of
+// input boundary b.
 std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map& lines, const LaneletConfig& cfg,
-                                            int* unused);
+                                            std::vector<bool>* used);
 
 // One boundary of a piece: a track, or a virtual line placed relative to tracks or to the chain.
 struct Slot {

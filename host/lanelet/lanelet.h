@@ -67,16 +67,19 @@ struct LaneletConfig {
 struct LaneletStats {
     int roads = 0, chains = 0, pieces = 0, road_lanelets = 0, junction_lanelets = 0, u_turns = 0;
     int tracks = 0;                  // painted lines found along the roads (after joining pieces)
-    int lines_unused = 0;            // input boundaries that no road took a cross-section of
-    int virtual_boundaries = 0;      // boundaries made where no paint was seen
+    int lines_unused = 0;            // input lines no road took a cross-section of (kept as lines without lanes)
+    int virtual_boundaries = 0;      // boundaries made where no paint was seen (junction lanelets' sides included)
 };
 
-// Builds lanelets for map from its boundaries (the painted lines, any road_id) and the region's roads, which
-// must be in map's local frame. map.boundaries are replaced by the lanelets' boundaries (the paint resampled
-// along the roads plus virtual ones) and map.lanes by the lanelets: one left and one right boundary each, both
-// running in the driving direction except a line shared with the opposite direction (it runs with the road's
-// forward lanes); successors link lanelets that share both end points. Lanes of kind "road", junction lanelets
-// is_intersection. Throws hdmap::Error for an invalid configuration.
+// Builds lanelets for map from its boundaries (the painted lines; road_id is not needed, lines are assigned to
+// roads by position) and the region's roads, which must be in map's local frame. map.boundaries are replaced by
+// the lanelets' boundaries (the paint resampled across the roads' stations, plus virtual ones) and map.lanes by
+// the lanelets (input lines that no road takes any of are kept, unchanged and bounding no lane): one left and
+// one right boundary each, both drawn in the lanelet's driving direction except a
+// line between the two directions of a road, which is drawn one way (Lanelet2 orients bounds itself); every
+// successor shares both end points with its predecessor (the same coordinates, so one OSM node each). Lanes
+// have kind "road" and centre lines; junction lanelets are is_intersection with virtual (kNone) sides.
+// Deterministic. Throws hdmap::Error for an invalid configuration.
 LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads, const LaneletConfig& config = {});
 
 // The centre line of a lane in its driving direction: Lane::centerline_local if set, else the middle of its

@@ -182,7 +182,7 @@ void link_pieces(std::vector<Track>& tracks, const LaneletConfig& cfg) {
 }  // namespace
 
 std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map& lines, const LaneletConfig& cfg,
-                                            int* unused) {
+                                            std::vector<bool>* used) {
     const std::vector<Segment> segs = segments_of(lines);
     const std::vector<Hit> hits = owned(cast_rays(net, segs, cfg), segs.size());
     std::vector<bool> line_used(lines.boundaries.size(), false);
@@ -205,11 +205,7 @@ std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map
         std::erase_if(tracks, [&](const Track& t) { return t.support_m < cfg.min_track_m; });
         out[c] = std::move(tracks);
     }
-    if (unused) {
-        *unused = 0;
-        for (std::size_t b = 0; b < lines.boundaries.size(); ++b)
-            if (!line_used[b] && lines.boundaries[b].type != hdmap::BoundaryType::kNone) ++*unused;
-    }
+    if (used) *used = std::move(line_used);
     return out;
 }
 

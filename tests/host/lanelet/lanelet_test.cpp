@@ -203,4 +203,28 @@ TEST(Lanelet, DuplicatedAndFragmentedLinesGiveTheSameLanelets) {
     for (const auto& l : b) EXPECT_NEAR(std::abs(l.y), std::abs(l.y) > 3.3 ? 4.95 + 0.125 : 1.65 + 0.06, 0.3);
 }
 
+TEST(Lanelet, LinesNoRoadTakesStayAsLinesWithoutLanes) {
+    Map m = empty_map();
+    paint(m, 1.65, BoundaryType::kWhiteSolid);
+    paint(m, -1.65, BoundaryType::kWhiteSolid);
+    add_line(m, straight({0, 80}, {40, 80}), BoundaryType::kWhiteBroken);  // 80 m off the road: a car park
+    const std::vector<LaneletRoad> roads{road(7, straight({-100, 0}, {100, 0}, 50), {1, 2, 3, 4, 5}, Oneway::kForward, 1, 3.3)};
+    const auto st = build_lanelets(m, roads);
+    EXPECT_EQ(st.lines_unused, 1);
+    EXPECT_EQ(road_lanes(m).size(), 1u);
+    int kept = 0;
+    for (const auto& b : m.boundaries) kept += b.source_id == "in2" && b.points_local.front().y() == 80.0;
+    EXPECT_EQ(kept, 1);
+}
+
+TEST(Lanelet, InvalidConfigurationThrows) {
+    Map m = empty_map();
+    host::lanelet::LaneletConfig cfg;
+    cfg.max_lane_width_m = 2.0;  // below the minimum lane width
+    EXPECT_THROW(build_lanelets(m, std::vector<LaneletRoad>{}, cfg), host::hdmap::Error);
+    cfg = {};
+    cfg.station_step_m = 0;
+    EXPECT_THROW(build_lanelets(m, std::vector<LaneletRoad>{}, cfg), host::hdmap::Error);
+}
+
 }  // namespace
