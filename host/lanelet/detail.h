@@ -116,6 +116,12 @@ struct PieceLink {
 std::vector<Piece> build_pieces(const Chain& chain, const std::vector<Track>& tracks, const Network& net,
                                 const LaneletConfig& cfg, std::vector<PieceLink>* links);
 
+// At the station shared by p (ending there) and q (starting there): slots closer than snap_m become one point;
+// a slot that ends or starts there joins the nearest point within a lane width (a lane that closes or opens
+// to nothing); lanes whose two sides meet the same two points continue each other (appended to *links, pieces
+// numbered pi and qi).
+void snap_cut(Piece& p, Piece& q, int pi, int qi, const LaneletConfig& cfg, std::vector<PieceLink>* links);
+
 // Where the half-width of the widest road at a vertex ends, plus the margin: unpainted ends stop there.
 double junction_trim_m(const Network& net, int vertex, const LaneletConfig& cfg);
 

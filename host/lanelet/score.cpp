@@ -99,41 +99,26 @@ std::vector<int> within_hops(const hdmap::Map& m, int from, int hops) {
 
 }  // namespace
 
-Score score_lanelets(const hdmap::Map& truth, const hdmap::Map& built, const ScoreConfig& cfg) {
-    Score sc;
-    std::vector<bool> keep(truth.lanes.size(), true);
-    if (!cfg.kinds.empty())
-        for (std::size_t l = 0; l < truth.lanes.size(); ++l)
-            keep[l] = std::find(cfg.kinds.begin(), cfg.kinds.end(), truth.lanes[l].kind) != cfg.kinds.end();
-    std::vector<Polyline> tc(truth.lanes.size()), bc(built.lanes.size());
-    for (std::size_t l = 0; l < truth.lanes.size(); ++l)
-        if (keep[l]) tc[l] = lane_centerline(truth, truth.lanes[l]);
-    for (std::size_t l = 0; l < built.lanes.size(); ++l) bc[l] = lane_centerline(built, built.lanes[l]);
-    const Coverage built_cov(bc, cfg), true_cov(tc, cfg);
-    const std::vector<double> share = covered_share(tc, built_cov, cfg.sample_m);
-    std::vector<std::vector<Sample>> ts(truth.lanes.size());
-    for (std::size_t l = 0; l < truth.lanes.size(); ++l) {
-        if (tc[l].size() < 2) continue;
-        ts[l] = samples_of(tc[l], cfg.sample_m);
-        ++sc.true_lanes;
-        const bool ok = share[l] >= cfg.min_share;
-        sc.matched_lanes += ok;
-        if (!ok) sc.unmatched.push_back(static_cast<int>(l));
-        if (truth.lanes[l].is_intersection) ++sc.true_junction_lanes, sc.matched_junction_lanes += ok;
-    }
-    const std::vector<double> bshare = covered_share(bc, true_cov, cfg.sample_m);
-    for (std::size_t l = 0; l < bc.size(); ++l)
-        if (bc[l].size() >= 2) ++sc.built_lanes, sc.built_matched += bshare[l] >= cfg.min_share;
-    // Successor pairs: a built lane at A's end reaches one at B's start within max_hops.
+namespace {
+
+// What the scores share: the true lanes' samples and how much of each the built lanes cover.
+struct Matching {
+    std::vector<std::vector<Sample>> ts;  // samples of the true lanes scored (empty: not scored)
+    std::vector<double> share;            // covered share per true lane
+};
+
+// Successor pairs: a built lane at A's end reaches one at B's start within max_hops.
+void score_pairs(const hdmap::Map& truth, const hdmap::Map& built, const Coverage& cov, const Matching& mt,
+                 const ScoreConfig& cfg, Score& sc) {
     for (std::size_t a = 0; a < truth.lanes.size(); ++a) {
-        if (ts[a].empty()) continue;
-        const Sample& pa = probe(ts[a], true, cfg.end_probe_m, cfg.sample_m);
-        const std::vector<int> from = built_cov.at(pa.p, pa.dir);
+        if (mt.ts[a].empty()) continue;
+        const Sample& pa = probe(mt.ts[a], true, cfg.end_probe_m, cfg.sample_m);
+        const std::vector<int> from = cov.at(pa.p, pa.dir);
         for (int b : truth.lanes[a].successors) {
-            if (b < 0 || static_cast<std::size_t>(b) >= ts.size() || ts[static_cast<std::size_t>(b)].empty()) continue;
+            if (b < 0 || static_cast<std::size_t>(b) >= mt.ts.size() || mt.ts[static_cast<std::size_t>(b)].empty()) continue;
             ++sc.true_pairs;
-            const Sample& pb = probe(ts[static_cast<std::size_t>(b)], false, cfg.end_probe_m, cfg.sample_m);
-            const std::vector<int> to = built_cov.at(pb.p, pb.dir);
+            const Sample& pb = probe(mt.ts[static_cast<std::size_t>(b)], false, cfg.end_probe_m, cfg.sample_m);
+            const std::vector<int> to = cov.at(pb.p, pb.dir);
             bool found = false;
             for (int f : from) {
                 const std::vector<int> near = within_hops(built, f, cfg.max_hops);
@@ -143,10 +128,15 @@ Score score_lanelets(const hdmap::Map& truth, const hdmap::Map& built, const Sco
             if (!found) sc.missing_pairs.push_back({static_cast<int>(a), b});
         }
     }
-    // Routes: every lane B the truth reaches from A; found where a built lane at A's middle reaches one at B's.
+}
+
+// Routes: every lane B the truth reaches from A; found where a built lane at A's middle reaches one at B's.
+void score_routes(const hdmap::Map& truth, const hdmap::Map& built, const Coverage& cov, const Matching& mt,
+                  const ScoreConfig& cfg, Score& sc) {
+    const auto& ts = mt.ts;
     std::vector<std::vector<int>> mid(truth.lanes.size());
     for (std::size_t l = 0; l < truth.lanes.size(); ++l)
-        if (!ts[l].empty()) mid[l] = built_cov.at(ts[l][ts[l].size() / 2].p, ts[l][ts[l].size() / 2].dir);
+        if (!ts[l].empty()) mid[l] = cov.at(ts[l][ts[l].size() / 2].p, ts[l][ts[l].size() / 2].dir);
     for (std::size_t a = 0; a < truth.lanes.size(); ++a) {
         if (ts[a].empty()) continue;
         const std::vector<bool> t_reach = reachable(truth, static_cast<int>(a));
@@ -160,9 +150,38 @@ Score score_lanelets(const hdmap::Map& truth, const hdmap::Map& built, const Sco
             ++sc.routes;
             const bool found = std::any_of(mid[b].begin(), mid[b].end(), [&](int x) { return b_reach[static_cast<std::size_t>(x)]; });
             sc.routes_found += found;
-            if (share[a] >= cfg.min_share && share[b] >= cfg.min_share) ++sc.routes_matched, sc.routes_matched_found += found;
+            if (mt.share[a] >= cfg.min_share && mt.share[b] >= cfg.min_share) ++sc.routes_matched, sc.routes_matched_found += found;
         }
     }
+}
+
+}  // namespace
+
+Score score_lanelets(const hdmap::Map& truth, const hdmap::Map& built, const ScoreConfig& cfg) {
+    Score sc;
+    std::vector<Polyline> tc(truth.lanes.size()), bc(built.lanes.size());
+    for (std::size_t l = 0; l < truth.lanes.size(); ++l)
+        if (cfg.kinds.empty() || std::find(cfg.kinds.begin(), cfg.kinds.end(), truth.lanes[l].kind) != cfg.kinds.end())
+            tc[l] = lane_centerline(truth, truth.lanes[l]);
+    for (std::size_t l = 0; l < built.lanes.size(); ++l) bc[l] = lane_centerline(built, built.lanes[l]);
+    const Coverage built_cov(bc, cfg), true_cov(tc, cfg);
+    Matching mt;
+    mt.share = covered_share(tc, built_cov, cfg.sample_m);
+    mt.ts.resize(truth.lanes.size());
+    for (std::size_t l = 0; l < truth.lanes.size(); ++l) {
+        if (tc[l].size() < 2) continue;
+        mt.ts[l] = samples_of(tc[l], cfg.sample_m);
+        ++sc.true_lanes;
+        const bool ok = mt.share[l] >= cfg.min_share;
+        sc.matched_lanes += ok;
+        if (!ok) sc.unmatched.push_back(static_cast<int>(l));
+        if (truth.lanes[l].is_intersection) ++sc.true_junction_lanes, sc.matched_junction_lanes += ok;
+    }
+    const std::vector<double> bshare = covered_share(bc, true_cov, cfg.sample_m);
+    for (std::size_t l = 0; l < bc.size(); ++l)
+        if (bc[l].size() >= 2) ++sc.built_lanes, sc.built_matched += bshare[l] >= cfg.min_share;
+    score_pairs(truth, built, built_cov, mt, cfg, sc);
+    score_routes(truth, built, built_cov, mt, cfg, sc);
     return sc;
 }
 

@@ -395,87 +395,17 @@ Piece make_piece(const Chain& ch, const std::vector<Track>& tracks, const Layout
     return p;
 }
 
-// Moves a slot's end (at_end) or start onto pos, blending the shift over n stations so no kink is made.
-void move_end(Slot& s, bool at_end, const Eigen::Vector2d& pos, int n) {
-    const Eigen::Vector2d delta = pos - (at_end ? s.pts.back() : s.pts.front());
-    if (delta.squaredNorm() == 0.0) return;
-    const int m = static_cast<int>(s.pts.size());
-    n = std::clamp(n, 1, m - 1);
-    for (int i = 0; i <= n; ++i) {
-        const double w = 1.0 - static_cast<double>(i) / n;
-        Eigen::Vector2d& q = s.pts[static_cast<std::size_t>(at_end ? m - 1 - i : i)];
-        q += w * delta;
-    }
-    (at_end ? s.pts.back() : s.pts.front()) = pos;  // exactly: the writer shares nodes by exact coordinates
-}
-
-// At the station shared by p (ending there) and q (starting there): slots closer than snap_m are one node;
-// a slot that ends or starts there joins the nearest node within a lane width (a lane that closes or opens
-// to nothing). Lanes whose two sides are the same two nodes continue each other.
-void snap_cut(Piece& p, Piece& q, int pi, int qi, const LaneletConfig& cfg, std::vector<PieceLink>* links) {
-    const std::size_t np = p.slots.size(), nq = q.slots.size();
-    std::vector<int> node_p(np, -1), node_q(nq, -1);
-    std::vector<Eigen::Vector2d> pos;
-    auto dist = [&](std::size_t j, std::size_t i) { return (p.slots[j].pts.back() - q.slots[i].pts.front()).norm(); };
-    std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
-    for (std::size_t j = 0; j < np; ++j)
-        for (std::size_t i = 0; i < nq; ++i)
-            if (dist(j, i) < cfg.snap_m) pairs.push_back({dist(j, i), j, i});
-    std::sort(pairs.begin(), pairs.end());
-    for (const auto& [d, j, i] : pairs) {
-        if (node_p[j] >= 0 || node_q[i] >= 0) continue;
-        node_p[j] = node_q[i] = static_cast<int>(pos.size());
-        pos.push_back(p.slots[j].pts.back());
-    }
-    const double reach = cfg.min_lane_width_m + cfg.snap_m;
-    for (std::size_t j = 0; j < np; ++j) {
-        if (node_p[j] >= 0) continue;
-        std::size_t best = nq;
-        for (std::size_t i = 0; i < nq; ++i)
-            if (dist(j, i) < reach && (best == nq || dist(j, i) < dist(j, best))) best = i;
-        if (best < nq && node_q[best] >= 0) node_p[j] = node_q[best];
-        else {
-            node_p[j] = static_cast<int>(pos.size());
-            pos.push_back(p.slots[j].pts.back());
-            if (best < nq) node_q[best] = node_p[j];
-        }
-    }
-    for (std::size_t i = 0; i < nq; ++i) {
-        if (node_q[i] >= 0) continue;
-        std::size_t best = np;
-        for (std::size_t j = 0; j < np; ++j)
-            if (dist(j, i) < reach && (best == np || dist(j, i) < dist(best, i))) best = j;
-        if (best < np) node_q[i] = node_p[best];
-        else node_q[i] = static_cast<int>(pos.size()), pos.push_back(q.slots[i].pts.front());
-    }
-    const int blend = std::max(1, static_cast<int>(std::lround(0.5 * cfg.min_piece_m / cfg.station_step_m)));
-    for (std::size_t j = 0; j < np; ++j) move_end(p.slots[j], true, pos[static_cast<std::size_t>(node_p[j])], blend);
-    for (std::size_t i = 0; i < nq; ++i) move_end(q.slots[i], false, pos[static_cast<std::size_t>(node_q[i])], blend);
-    if (!links) return;
-    for (std::size_t x = 0; x < p.lanes.size(); ++x)
-        for (std::size_t y = 0; y < q.lanes.size(); ++y) {
-            const PieceLane& a = p.lanes[x];
-            const PieceLane& b = q.lanes[y];
-            const int la = node_p[static_cast<std::size_t>(a.a)], ra = node_p[static_cast<std::size_t>(a.b)];
-            if (a.dir != b.dir || la == ra || la != node_q[static_cast<std::size_t>(b.a)] || ra != node_q[static_cast<std::size_t>(b.b)]) continue;
-            if (a.dir > 0) links->push_back({pi, static_cast<int>(x), qi, static_cast<int>(y)});
-            else links->push_back({qi, static_cast<int>(y), pi, static_cast<int>(x)});
-        }
-}
-
-}  // namespace
-
-std::vector<Piece> build_pieces(const Chain& ch, const std::vector<Track>& tracks, const Network& net,
-                                const LaneletConfig& cfg, std::vector<PieceLink>* links) {
+// The stations the chain's lanes cover. Lanes run where most of the cross-section is painted (an edge line that
+// runs on past a T junction does not take the lanes into the junction), at least to max_unpainted_end_m short of
+// where the junction's widest road ends, and never into a junction: paint that runs on through it (a ring road's
+// inner lines, lines drawn across a junction) is the junction lanelets' business.
+std::pair<int, int> extent(const Chain& ch, const std::vector<Track>& tracks, const Network& net, const LaneletConfig& cfg) {
     const int last = ch.stations() - 1;
-    if (last < 1) return {};
     const double step = cfg.station_step_m;
     const int trim0 = static_cast<int>(std::ceil(junction_trim_m(net, ch.v_start, cfg) / step));
     const int trim1 = static_cast<int>(std::ceil(junction_trim_m(net, ch.v_end, cfg) / step));
     int kA = trim0, kB = last - trim1;
     if (!tracks.empty()) {
-        // Lanes run where most of the cross-section is painted (an edge line that runs on past a T junction does
-        // not take the lanes into the junction), and no further than max_unpainted_end_m short of the junction.
         std::vector<int> count(static_cast<std::size_t>(last) + 1, 0);
         for (int k = 0; k <= last; ++k) count[static_cast<std::size_t>(k)] = static_cast<int>(active_at(tracks, k, cfg.min_lane_width_m).size());
         const int most = *std::max_element(count.begin(), count.end());
@@ -486,16 +416,19 @@ std::vector<Piece> build_pieces(const Chain& ch, const std::vector<Track>& track
         kA = std::min(first_full, trim0 + slack);
         kB = std::max(last_full, last - trim1 - slack);
     }
-    // ... and never into a junction: paint that runs on through it (a ring road's inner lines, lines drawn
-    // across a junction) is the junction lanelets' business.
-    kA = std::max(kA, trim0), kB = std::min(kB, last - trim1);
-    kA = std::clamp(kA, 0, last), kB = std::clamp(kB, 0, last);
+    kA = std::clamp(std::max(kA, trim0), 0, last), kB = std::clamp(std::min(kB, last - trim1), 0, last);
     if (kB - kA < 2) {  // a road shorter than its junctions: keep a short middle piece
         const int mid = (kA + kB) / 2;
         kA = std::max(0, mid - 1), kB = std::min(last, kA + 2);
     }
+    return {kA, kB};
+}
+
+// The active tracks of stations kA..kB and their tag groups (a new group where the tags change the layout).
+// Stations before the first and after the last line seen take the nearest seen cross-section.
+std::vector<std::vector<int>> cross_sections(const Chain& ch, const std::vector<Track>& tracks, int kA, int kB,
+                                             const LaneletConfig& cfg, std::vector<int>& group) {
     std::vector<std::vector<int>> active;
-    std::vector<int> group;
     int g = 0;
     for (std::size_t pi = 0; pi < ch.parts.size(); ++pi) {
         if (pi > 0 && !ch.parts[pi].attrs.same_layout(ch.parts[pi - 1].attrs)) ++g;
@@ -505,15 +438,25 @@ std::vector<Piece> build_pieces(const Chain& ch, const std::vector<Track>& track
         }
     }
     extend_openings(active, tracks, kA, cfg);
-    // Stations before the first and after the last line seen take the nearest seen cross-section.
     const auto first = std::find_if(active.begin(), active.end(), [](const auto& a) { return !a.empty(); });
     if (first != active.end()) {
         for (auto it = active.begin(); it != first; ++it) *it = *first;
         const auto lastp = std::find_if(active.rbegin(), active.rend(), [](const auto& a) { return !a.empty(); });
         for (auto it = active.rbegin(); it != lastp; ++it) *it = *lastp;
     }
+    return active;
+}
+
+}  // namespace
+
+std::vector<Piece> build_pieces(const Chain& ch, const std::vector<Track>& tracks, const Network& net,
+                                const LaneletConfig& cfg, std::vector<PieceLink>* links) {
+    if (ch.stations() < 2) return {};
+    const auto [kA, kB] = extent(ch, tracks, net, cfg);
+    std::vector<int> group;
+    std::vector<std::vector<int>> active = cross_sections(ch, tracks, kA, kB, cfg, group);
     const double lane_w = lane_width(ch, active, tracks, kA, cfg);
-    const int min_n = std::max(2, static_cast<int>(std::lround(cfg.min_piece_m / step)));
+    const int min_n = std::max(2, static_cast<int>(std::lround(cfg.min_piece_m / cfg.station_step_m)));
     const std::vector<Run> runs = runs_of(active, group, kA, min_n);
     const LayoutMaker maker(tracks, cfg, lane_w);
     std::vector<Piece> pieces;

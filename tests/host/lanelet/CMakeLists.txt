@@ -1,5 +1,5 @@
 sio_test(NAME lanelet_test
-  SOURCES lanelet_test.cpp junction_test.cpp export_test.cpp
+  SOURCES lanelet_test.cpp junction_test.cpp export_test.cpp score_test.cpp
   LINKS sio_lanelet sio_hdmap sio_osm sio_geo nlohmann_json::nlohmann_json)
 
 # Scored against the procedural towns (host/world) and the real maps of ../shared/data/hdmaps.
