@@ -118,10 +118,17 @@ private:
         if (end.at_to) std::reverse(p.begin(), p.end());
         return direction_from_start(p, 5.0);
     }
+    // A road goes on through a node of two edge ends that turns little and keeps its traffic (a one-way way
+    // meeting a two-way one is where a divided road begins: a junction).
     bool continues(std::int64_t node) const {
         const auto& ends = at_.at(node);
         if (ends.size() != 2 || ends[0].edge == ends[1].edge) return false;
-        return turn_deg(-away(ends[0]), away(ends[1])) < cfg_.chain_max_deg;
+        if (turn_deg(-away(ends[0]), away(ends[1])) >= cfg_.chain_max_deg) return false;
+        auto travel = [&](const EdgeEnd& end, bool arriving) {  // walking into the node on end 0, out on end 1
+            const Edge& e = edges_[static_cast<std::size_t>(end.edge)];
+            return attrs_of(roads_[static_cast<std::size_t>(e.road)], e.road, arriving ? !end.at_to : end.at_to, cfg_).travel;
+        };
+        return travel(ends[0], true) == travel(ends[1], false);
     }
     int vertex(std::int64_t node, const Eigen::Vector2d& p) {
         auto [it, inserted] = vertex_of_.try_emplace(node, static_cast<int>(net_.vertices.size()));

@@ -188,4 +188,23 @@ TEST(Junction, RoadsChainThroughADegreeTwoNodeWithoutAJunction) {
     EXPECT_EQ(st.road_lanelets, 2);
 }
 
+TEST(Junction, OneWayMeetingTwoWayInLineIsAJunction) {
+    // A one-way road of two westbound lanes meets a 1 + 1 road end to end at node 2: a divided road's end. Both
+    // one-way lanes go on into the westbound lane; nothing enters the one-way road.
+    Map m = empty_map();
+    paint_road(m, {-150, 0}, {0, 0}, 1, 0, 10);
+    for (double y : {3.3, 0.0, -3.3})
+        add_line(m, straight({10, y}, {150, y}, 2.0), y == 0 ? BoundaryType::kWhiteBroken : BoundaryType::kWhiteSolid);
+    LaneletRoad one_way = road(12, {{150, 0}, {0, 0}}, {3, 2}, Oneway::kForward, 2, 6.6);  // drawn westwards
+    const std::vector<LaneletRoad> roads{two_way(10, {{-150, 0}, {0, 0}}, {1, 2}, 1), one_way};
+    const auto st = build_lanelets(m, roads, no_u_turns());
+    EXPECT_EQ(st.chains, 2);
+    const int north = lane_at(m, {20, 1.65}, W), south = lane_at(m, {20, -1.65}, W), out = lane_at(m, {-20, 1.65}, W);
+    ASSERT_GE(north, 0);
+    ASSERT_GE(south, 0);
+    ASSERT_GE(out, 0);
+    const std::set<std::pair<int, int>> expected{{north, out}, {south, out}};
+    EXPECT_EQ(pairs_through_junctions(m), expected);
+}
+
 }  // namespace
