@@ -54,7 +54,7 @@ std::vector<LaneletRoad> simulated_roads(const host::world::Town& town, std::uin
     oc.seed = seed;
     const auto osm = host::world::simulate_osm(town.roads, town.junctions, oc);
     const host::geo::LocalFrame frame(town.map.crs.origin);
-    const std::string path = (std::filesystem::temp_directory_path() / ("sio_lanelet_town_" + std::to_string(seed) + ".osm")).string();
+    const std::string path = (std::filesystem::temp_directory_path() / ("sio_lanelet_town_roads_" + std::to_string(seed) + ".osm")).string();
     host::world::write_osm_xml(osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "lanelet test", path);
     const auto set = host::osm::read_roads(path);
     std::filesystem::remove(path);
@@ -74,13 +74,14 @@ struct Rebuilt {
     host::lanelet::LaneletStats stats;
 };
 
-Rebuilt rebuild(const host::world::Town& town, const std::vector<LaneletRoad>& roads) {
+// name: a file name part unique to the caller (ctest runs test cases in parallel processes).
+Rebuilt rebuild(const host::world::Town& town, const std::vector<LaneletRoad>& roads, const std::string& name) {
     Map built = painted_lines(town.map);
     Rebuilt run;
     run.stats = host::lanelet::build_lanelets(built, roads);
     run.score = host::lanelet::score_lanelets(town.map, built, town_score_config());
     // The routing a Lanelet2 user gets: the export read back, successors from shared end nodes.
-    const std::string path = (std::filesystem::temp_directory_path() / "sio_lanelet_town.osm").string();
+    const std::string path = (std::filesystem::temp_directory_path() / ("sio_lanelet_town_" + name + ".osm")).string();
     host::hdmap::write_lanelet2(built, path);
     host::hdmap::ReadOptions ro;
     ro.origin = built.crs.origin;
@@ -105,7 +106,7 @@ TEST(LaneletTown, RebuildsTheTownsLanesFromPaintAndTrueRoads) {
         host::world::TownConfig tc;
         tc.seed = seed;
         const auto town = host::world::generate_town(tc);
-        const Rebuilt r = rebuild(town, true_roads(town));
+        const Rebuilt r = rebuild(town, true_roads(town), "true_" + std::to_string(seed));
         std::printf("town seed %llu, true roads: %s\n  export read back: %s\n", static_cast<unsigned long long>(seed),
                     host::lanelet::to_string(r.score).c_str(), host::lanelet::to_string(r.exported).c_str());
         expect_targets(r, seed);
@@ -117,7 +118,7 @@ TEST(LaneletTown, RebuildsTheTownsLanesFromPaintAndSimulatedOsm) {
         host::world::TownConfig tc;
         tc.seed = seed;
         const auto town = host::world::generate_town(tc);
-        const Rebuilt r = rebuild(town, simulated_roads(town, seed));
+        const Rebuilt r = rebuild(town, simulated_roads(town, seed), "sim_" + std::to_string(seed));
         std::printf("town seed %llu, simulated OSM: %s\n  export read back: %s\n", static_cast<unsigned long long>(seed),
                     host::lanelet::to_string(r.score).c_str(), host::lanelet::to_string(r.exported).c_str());
         expect_targets(r, seed);
