@@ -173,6 +173,9 @@ LaneletRoad lanelet_road(const osm::Road& road, const geo::LocalFrame& frame, do
     r.lanes = road.lanes;
     r.lanes_forward = road.lanes_forward;
     r.lanes_backward = road.lanes_backward;
+    r.turn_lanes = road.turn_lanes;
+    r.turn_lanes_forward = road.turn_lanes_forward;
+    r.turn_lanes_backward = road.turn_lanes_backward;
     return r;
 }
 

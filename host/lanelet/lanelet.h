@@ -31,7 +31,7 @@ struct LaneletRoad {
 };
 
 // A LaneletRoad of an OSM road, projected into frame; width_m as the caller computes it (host/tiling's
-// road_width_m in the product). turn:lanes are not read by host/osm yet, so they are left empty.
+// road_width_m in the product), turn:lanes keys included.
 LaneletRoad lanelet_road(const osm::Road& road, const geo::LocalFrame& frame, double width_m);
 
 struct LaneletConfig {

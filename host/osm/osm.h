@@ -37,6 +37,7 @@ struct Road {
     Oneway oneway = Oneway::kNo;
     std::optional<double> width_m;            // the `width` tag (carriageway width), metres
     std::string turn_lanes;                   // `turn:lanes` verbatim ("left|through|through;right"), "" if absent
+    std::string turn_lanes_forward, turn_lanes_backward;  // `turn:lanes:forward` / `:backward` verbatim
     bool bridge = false;                      // `bridge` other than "no": still a road (imaged from above)
     bool tunnel = false;                      // `tunnel` other than "no" (incl. building_passage): not imaged
     int layer = 0;                            // `layer`, -5..5

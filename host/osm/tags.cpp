@@ -74,6 +74,10 @@ void parse_road_tags(const std::vector<Tag>& tags, Road& road, std::vector<Probl
             if (!oneway) report(t, "not a oneway value (yes/true/1, -1/reverse, no/false/0, reversible)");
         } else if (t.key == "turn:lanes") {
             road.turn_lanes = t.value;
+        } else if (t.key == "turn:lanes:forward") {
+            road.turn_lanes_forward = t.value;
+        } else if (t.key == "turn:lanes:backward") {
+            road.turn_lanes_backward = t.value;
         } else if (t.key == "bridge") {
             road.bridge = trim(t.value) != "no";
         } else if (t.key == "tunnel") {

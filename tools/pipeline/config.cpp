@@ -70,6 +70,7 @@ RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs
     if (fp.value("bbox", json()).is_array()) c.bbox = fp["bbox"].get<std::array<double, 4>>();
     c.threshold = set.mapping.value("threshold", c.threshold);
     c.mapper_settings = set.mapping.value("mapper_settings", std::vector<std::string>{});
+    c.left_hand_traffic = set.mapping.value("left_hand_traffic", false);
     c.merge_shards = dirs;
     c.out = out;
     return c;

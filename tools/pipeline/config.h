@@ -31,6 +31,7 @@ struct RunConfig {
     // threshold they act on the lane images only, so they are no part of the run's fingerprint: a finished run
     // folder re-maps its saved lane images with new settings.
     std::vector<std::string> mapper_settings;
+    bool left_hand_traffic = false;  // lanelets' driving directions (acts on the lines: not in the fingerprint)
     ShardSpec shard;                        // --shard K/N: only the tiles of this shard's roads (shards.h)
     std::vector<std::string> merge_shards;  // `sio-mapper merge`: map from these shard folders, no inference
     std::string device;              // Vulkan device choice
@@ -45,7 +46,7 @@ struct StageTime {
 };
 
 struct RunResult {
-    size_t roads = 0, tiles = 0, tiles_without_imagery = 0, lanes = 0;
+    size_t roads = 0, tiles = 0, tiles_without_imagery = 0, lanes = 0, lanelets = 0;
     double lane_length_m = 0.0;
     std::vector<StageTime> stages;
     bool interrupted = false;

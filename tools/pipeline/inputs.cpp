@@ -1,6 +1,7 @@
 #include "inputs.h"
 
 #include "files.h"
+#include "host/eval/lane_graph.h"
 #include "host/hdmap/aerial_lanes.h"
 #include "host/hdmap/io.h"
 #include "host/imagery/geotiff.h"
@@ -31,6 +32,9 @@ host::hdmap::Map read_aerial_lanes_map(const std::string& path, const std::optio
     hd::BoundaryDerivation derivation;
     derivation.outer_edges = outer_edges;
     hd::Map map = hd::aerial_lanes_map(tile, derivation);
+    // The whole lane graph (ways and junction links, with successors) as the lanes, for the lane-graph metrics:
+    // aerial_lanes_map keeps only the way chains, without successors.
+    map.lanes = host::eval::aerial_lane_graph_map(tile).lanes;
     const auto gt = host::imagery::aerial_lanes_geotransform(tile.corner_sw, tile.height_px, 1.0 / tile.m_per_px);
     const host::geo::LocalFrame frame(origin ? *origin : tile.centre_wgs84());
     auto convert = [&](Eigen::Vector2d& p) {

@@ -55,10 +55,15 @@ void finish(const RunConfig& c, RunFolder& folder, const Region& region, RunInpu
     // Items: lane points (points/s; lanes/s is the lane count over the same seconds). A merge counts its lanes.
     result.stages.push_back({"mapper", t_map.seconds(), lane_points.value_or(result.lanes)});
 
+    Timer t_lanelets;
+    const host::hdmap::Map lanelets = build_lanelet_map(map, region, c.left_hand_traffic);
+    result.lanelets = lanelets.lanes.size();
+    result.stages.push_back({"lanelets", t_lanelets.seconds(), result.lanelets});
+
     Timer t_exp;
-    export_map(folder.dir, map);
+    export_map(folder.dir, map, lanelets);
     const ReportInputs ri{&c, &result, &map, inputs.ground_truth ? &*inputs.ground_truth : nullptr,
-                          inputs.imagery.get(), lane_source, &region.account};
+                          inputs.imagery.get(), lane_source, &region.account, &lanelets};
     const json metrics = write_report(c.out, ri);
     result.stages.push_back({"export + report", t_exp.seconds(), result.lanes});
     json timings = json::array();

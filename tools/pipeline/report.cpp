@@ -129,7 +129,10 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
     std::string metrics_md;
     if (in.ground_truth) {
         const host::eval::EvalOptions eo;
-        const auto report = host::eval::evaluate_maps(*in.map, *in.ground_truth, eo);
+        auto report = host::eval::evaluate_maps(*in.map, *in.ground_truth, eo);
+        // The lines are scored as lines; the lanelets' centre lines against the truth's lanes (GEO/TOPO, routes).
+        if (in.lanelets && !in.lanelets->lanes.empty() && !in.ground_truth->lanes.empty())
+            report.lane_graph = host::eval::lane_graph_metrics(*in.lanelets, *in.ground_truth, report.lane_graph_options);
         metrics = host::eval::to_json(report);
         const auto cons = host::eval::lane_polylines(*in.map), gt = host::eval::lane_polylines(*in.ground_truth);
         metrics["accuracy_curve"] = accuracy_curve(out / "am_curve.png", host::eval::match_edges(cons, gt, eo));
@@ -145,6 +148,7 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
     md << ".\n\n## Result\n\n| | |\n|---|---|\n";
     md << "| roads | " << r.roads << " |\n| tiles | " << r.tiles << " (" << r.tiles_without_imagery << " without imagery) |\n";
     md << "| lane lines | " << r.lanes << " (" << std::round(r.lane_length_m) << " m) |\n";
+    md << "| lanelets | " << r.lanelets << " (map.osm, lane graph in lanes.geojson) |\n";
     md << "| lane images | " << in.lane_source << " |\n\n";
     if (in.roads) roads_section(md, *in.roads);
     if (in.ground_truth) {

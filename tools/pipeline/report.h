@@ -23,6 +23,8 @@ struct ReportInputs {
     host::imagery::ImagerySource* imagery = nullptr;  // may be null
     std::string lane_source;
     const RoadAccount* roads = nullptr;  // what became of the input's roads (may be null)
+    const host::hdmap::Map* lanelets = nullptr;  // the lanelet map (may be null): lane-graph metrics when the
+                                                 // ground truth has lanes
 };
 
 // Writes metrics.json (when a ground truth is given), overview.png, am_curve.png and report.md; returns the

@@ -74,8 +74,10 @@ void finish_run_folder(RunFolder& f, const RunConfig& c, const RunResult& r, con
                        const json& metrics) {
     f.manifest["stages"] = {{"lanes", "done"}, {"map", "done"}};
     f.manifest["result"] = {{"roads", r.roads}, {"tiles", r.tiles}, {"tiles_without_imagery", r.tiles_without_imagery},
-                            {"lanes", r.lanes}, {"lane_length_m", r.lane_length_m}, {"lane_source", lane_source}};
+                            {"lanes", r.lanes}, {"lane_length_m", r.lane_length_m}, {"lanelets", r.lanelets},
+                            {"lane_source", lane_source}};
     f.manifest["mapping"] = {{"threshold", c.threshold}, {"mapper_settings", c.mapper_settings}};
+    if (c.left_hand_traffic) f.manifest["mapping"]["left_hand_traffic"] = true;  // only when set: shard sets stay comparable
     if (!metrics.is_null()) f.manifest["metrics"] = metrics;
     write_file_atomic(f.manifest_path, f.manifest.dump(2));
 }

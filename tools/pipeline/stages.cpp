@@ -5,6 +5,7 @@
 #include "inputs.h"
 #include "progress.h"
 #include "host/hdmap/io.h"
+#include "host/lanelet/lanelet.h"
 #include "host/osm/geojson.h"
 #include "host/osm/osm.h"
 #include "host/tiling/raster.h"
@@ -103,7 +104,7 @@ Region prepare_region(const RunConfig& c, const host::imagery::ImagerySource* im
     const host::geo::LatLon origin{(b.min_lat + b.max_lat) / 2, (b.min_lon + b.max_lon) / 2};
     const host::geo::LocalFrame frame(origin);
     Region region{origin, frame, host::tiling::make_road_network(roads.roads, frame, {}), {},
-                  b.min_lat,  b.max_lat, b.min_lon, b.max_lon, 0, 0, std::move(account)};
+                  b.min_lat,  b.max_lat, b.min_lon, b.max_lon, 0, 0, std::move(account), std::move(roads.roads)};
     host::tiling::TilingConfig tc;
     tc.stride_m = c.stride_m;
     tc.orientation = c.north_up ? host::tiling::Orientation::kNorthUp : host::tiling::Orientation::kRoadAligned;
@@ -239,9 +240,22 @@ host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes
     return map;
 }
 
-void export_map(const fs::path& dir, const host::hdmap::Map& map) {
-    write_file_atomic(dir / "map.geojson", host::hdmap::to_geojson(map));
-    write_file_atomic(dir / "map.osm", host::hdmap::to_lanelet2(map));
+host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& region, bool left_hand_traffic) {
+    std::vector<host::lanelet::LaneletRoad> roads;
+    roads.reserve(region.osm_roads.size());
+    for (const auto& r : region.osm_roads)
+        roads.push_back(host::lanelet::lanelet_road(r, region.frame, host::tiling::road_width_m(r, {})));
+    host::hdmap::Map map = lines;
+    host::lanelet::LaneletConfig cfg;
+    cfg.left_hand_traffic = left_hand_traffic;
+    host::lanelet::build_lanelets(map, roads, cfg);
+    return map;
+}
+
+void export_map(const fs::path& dir, const host::hdmap::Map& lines, const host::hdmap::Map& lanelets) {
+    write_file_atomic(dir / "map.geojson", host::hdmap::to_geojson(lines));
+    write_file_atomic(dir / "map.osm", host::hdmap::to_lanelet2(lanelets));
+    write_file_atomic(dir / "lanes.geojson", host::lanelet::lane_graph_geojson(lanelets));
 }
 
 }  // namespace pipeline

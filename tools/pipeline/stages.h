@@ -9,7 +9,8 @@
 //   read_shard_lanes   the per-road lanes of finished shards (a merge's input)
 //   (host::mapper::map_roads: lane images -> per-road lanes)
 //   build_lane_map     per-road lanes -> joined lanes -> an HD map in the region's frame
-//   export_map         map.geojson, map.osm
+//   build_lanelet_map  lines + OSM roads -> lanelets with successors
+//   export_map         map.geojson, map.osm (Lanelet2), lanes.geojson
 // Bad input is an InputError (files.h) naming the file; nothing is written before the inputs are checked.
 #include "config.h"
 #include "lane_source.h"
@@ -18,6 +19,7 @@
 #include "host/hdmap/map.h"
 #include "host/imagery/imagery.h"
 #include "host/mapper/mapper.h"
+#include "host/osm/osm.h"
 #include "host/tiling/road_network.h"
 #include "host/tiling/tiles.h"
 
@@ -46,6 +48,7 @@ struct Region {
     size_t roads = 0;                          // roads in this run's scope
     size_t region_tiles = 0;                   // tiles of the whole region
     RoadAccount account;
+    std::vector<host::osm::Road> osm_roads;    // the mapped OSM ways (pieces), for the lanelets' topology
 };
 
 // The imagery of a run (null without --imagery: oracle runs). InputError for an unreadable source.
@@ -91,7 +94,12 @@ std::vector<host::mapper::MappedLane> read_shard_lanes(const ShardSet& shards);
 host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes,
                                 const host::mapper::MapperConfig& config, const host::geo::LocalFrame& frame);
 
-// map.geojson (WGS84) and map.osm (Lanelet2) in dir, each written atomically.
-void export_map(const std::filesystem::path& dir, const host::hdmap::Map& map);
+// Lanelets from the map's lines and the region's roads (host::lanelet::build_lanelets): lanes between the
+// lines, driving directions, junction lanelets, successors. The lines map itself is left as it is.
+host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& region, bool left_hand_traffic);
+
+// map.geojson (the lines, WGS84), map.osm (Lanelet2: the lanelets, their boundaries and the lines no lanelet
+// uses) and lanes.geojson (the lane graph: centre lines with successor ids) in dir, each written atomically.
+void export_map(const std::filesystem::path& dir, const host::hdmap::Map& lines, const host::hdmap::Map& lanelets);
 
 }  // namespace pipeline

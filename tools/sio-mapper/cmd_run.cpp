@@ -28,7 +28,8 @@ int run(const RunConfig& c, const std::vector<double>& bbox, const std::string& 
     }
     std::printf("roads %zu, tiles %zu (%zu without imagery), lanes %zu, %.1f km of lane lines\n", r.roads, r.tiles,
                 r.tiles_without_imagery, r.lanes, r.lane_length_m / 1000.0);
-    std::printf("map: %s/map.geojson, %s/map.osm\n", cfg.out.c_str(), cfg.out.c_str());
+    std::printf("map: %s/map.geojson, %s/map.osm (%zu lanelets), lane graph %s/lanes.geojson\n", cfg.out.c_str(),
+                cfg.out.c_str(), r.lanelets, cfg.out.c_str());
     return kOk;
 }
 
@@ -78,6 +79,8 @@ Runner add_run(CLI::App& app, const Global& global) {
     app.add_option("--mapper", cfg->mapper_settings,
                    "Mapper setting key=value, repeatable (cluster_eps_m, graph_eps_m, join_m, ...: docs/design/mapper.md); "
                    "re-running a finished --out folder re-maps its lane images");
+    app.add_flag("--left-hand-traffic", cfg->left_hand_traffic,
+                 "Lanelets drive on the left (UK, Japan, ...); re-running a finished --out folder rebuilds them");
     auto shard = std::make_shared<std::string>();
     app.add_option("--shard", *shard,
                    "Map only shard K of N (K/N, 1 <= K <= N): the region's roads cut west to east into N parts of equal "
