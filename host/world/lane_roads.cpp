@@ -52,7 +52,8 @@ public:
             if (s.chain == self) continue;
             const Eigen::Vector2d e = s.b - s.a;
             const double len = e.norm();
-            if (len < 1e-9 || std::abs(e.dot(d)) / len < cos_max) continue;
+            const double cos_dir = cfg_.same_direction_only ? e.dot(d) / std::max(len, 1e-300) : std::abs(e.dot(d)) / std::max(len, 1e-300);
+            if (len < 1e-9 || cos_dir < cos_max) continue;
             // p + u n = a + v e
             const double den = n.x() * (-e.y()) - n.y() * (-e.x());
             if (std::abs(den) < 1e-12) continue;

@@ -17,6 +17,9 @@ struct LaneRoadsConfig {
     double max_angle_deg = 30.0;   // neighbours run (anti)parallel within this angle
     double min_road_m = 10.0;      // shorter pieces are dropped
     double extend_ends_m = 8.0;    // chain ends reach this far on into the intersection (OSM meets there)
+    // Hop only across neighbours running the same way: every carriageway (one direction of travel) becomes a
+    // one-way road of its own, centred on its lanes, as OSM maps a road with two one-way ways (osm_offsets.h).
+    bool same_direction_only = false;
 };
 
 // The cross-section of every lane chain ("way" edges; "link" edges inside intersections are skipped): its
