@@ -8,5 +8,6 @@ void add_render(CLI::App& app);
 void add_town(CLI::App& app);
 void add_dataset(CLI::App& app);
 void add_osm_prior(CLI::App& app);
+void add_osm_offsets(CLI::App& app);
 
 }  // namespace sio_world

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
     sio_world::add_render(app);
     sio_world::add_town(app);
     sio_world::add_osm_prior(app);
+    sio_world::add_osm_offsets(app);
     sio_world::add_dataset(app);
     try {
         app.parse(argc, argv);
