@@ -12,9 +12,45 @@ namespace host::world {
 
 namespace {
 
-Eigen::Vector2d random_vector(Rng& rng, double lo, double hi) {
-    const double a = rng.uniform(0, 2 * M_PI), m = rng.uniform(lo, hi);
-    return {m * std::cos(a), m * std::sin(a)};
+Eigen::Vector2d unit_vector(Rng& rng) {
+    const double a = rng.uniform(0, 2 * M_PI);
+    return {std::cos(a), std::sin(a)};
+}
+
+// A log-normal draw given its median and 90th percentile (z_0.9 = 1.2816); 0 for a zero median.
+double log_normal(Rng& rng, double median, double p90) {
+    if (median <= 0) return 0.0;
+    return median * std::exp(std::log(p90 / median) / 1.2815515655446004 * rng.normal());
+}
+
+// The drift of one way: an AR(1) sequence (stationary, standard deviation sigma) at knots every step_m,
+// correlation exp(-step / correlation) from knot to knot.
+std::vector<double> drift_knots(Rng& rng, double length_m, double sigma, const OsmErrorConfig& cfg) {
+    const auto n = static_cast<std::size_t>(std::ceil(length_m / cfg.drift_step_m)) + 2;
+    const double rho = std::exp(-cfg.drift_step_m / cfg.drift_correlation_m), innovation = std::sqrt(1 - rho * rho);
+    std::vector<double> k(n);
+    k[0] = sigma * rng.normal();
+    for (std::size_t i = 1; i < n; ++i) k[i] = rho * k[i - 1] + innovation * sigma * rng.normal();
+    return k;
+}
+
+double drift_at(const std::vector<double>& knots, double s_m, double step_m) {
+    const double x = s_m / step_m;
+    const auto i = std::min(static_cast<std::size_t>(std::max(0.0, std::floor(x))), knots.size() - 2);
+    const double t = std::clamp(x - static_cast<double>(i), 0.0, 1.0);
+    return (1 - t) * knots[i] + t * knots[i + 1];
+}
+
+void check(const OsmErrorConfig& cfg) {
+    if (!(cfg.offset_min_m >= 0 && cfg.offset_max_m >= cfg.offset_min_m))
+        throw Error("simulate_osm: need 0 <= offset_min_m <= offset_max_m");
+    if (!(cfg.way_offset_median_m >= 0 && cfg.way_offset_p90_m >= cfg.way_offset_median_m && cfg.drift_sigma_median_m >= 0 &&
+          cfg.drift_sigma_p90_m >= cfg.drift_sigma_median_m))
+        throw Error("simulate_osm: need 0 <= way_offset_median_m <= way_offset_p90_m and 0 <= drift_sigma_median_m <= drift_sigma_p90_m");
+    if (!(cfg.shift_max_m >= 0 && cfg.drift_correlation_m > 0 && cfg.drift_step_m > 0 && cfg.junction_blend_m > 0))
+        throw Error("simulate_osm: need shift_max_m >= 0 and drift_correlation_m, drift_step_m, junction_blend_m > 0");
+    if (!(cfg.simplify_min_m >= 0 && cfg.simplify_max_m >= cfg.simplify_min_m && cfg.max_node_spacing_m > 1))
+        throw Error("simulate_osm: need 0 <= simplify_min_m <= simplify_max_m and max_node_spacing_m > 1");
 }
 
 // Keeps a displacement's magnitude inside [lo, hi] (a blend of two displacements can be shorter than both).
@@ -43,15 +79,18 @@ OsmTags way_tags(const CentrelineRoad& r, int index) {
 
 SimulatedOsm simulate_osm(const std::vector<CentrelineRoad>& roads, const std::vector<Eigen::Vector2d>& junctions,
                           const OsmErrorConfig& cfg) {
-    if (!(cfg.offset_min_m >= 0 && cfg.offset_max_m >= cfg.offset_min_m))
-        throw Error("simulate_osm: need 0 <= offset_min_m <= offset_max_m");
-    if (!(cfg.simplify_min_m >= 0 && cfg.simplify_max_m >= cfg.simplify_min_m && cfg.max_node_spacing_m > 1))
-        throw Error("simulate_osm: need 0 <= simplify_min_m <= simplify_max_m and max_node_spacing_m > 1");
+    check(cfg);
     SimulatedOsm osm;
+    // One shift for the region (its own stream: the per-way draws do not depend on it), then the junction nodes.
+    Rng srng(hash_seed(cfg.seed, {200}));
+    const Eigen::Vector2d shift = srng.uniform(0, cfg.shift_max_m) * unit_vector(srng);
+    osm.shift_m = shift;
     Rng jrng(hash_seed(cfg.seed, {201}));
     std::vector<Eigen::Vector2d> jdisp;
     for (std::size_t j = 0; j < junctions.size(); ++j) {
-        jdisp.push_back(random_vector(jrng, cfg.offset_min_m, cfg.offset_max_m));
+        const Eigen::Vector2d u = unit_vector(jrng);
+        jdisp.push_back(clamp_magnitude(shift + log_normal(jrng, cfg.way_offset_median_m, cfg.way_offset_p90_m) * u, u,
+                                        cfg.offset_min_m, cfg.offset_max_m));
         osm.nodes.push_back({static_cast<std::int64_t>(j) + 1, junctions[j] + jdisp.back(), jdisp.back().norm(), {}});
     }
     std::vector<bool> junction_used(junctions.size(), false);
@@ -63,15 +102,13 @@ SimulatedOsm simulate_osm(const std::vector<CentrelineRoad>& roads, const std::v
         const std::vector<double> s = arc_lengths(truth);
         const std::vector<Eigen::Vector2d> n = left_normals(truth);
         const double L = s.back();
-        const double m0 = rng.uniform(cfg.offset_min_m, cfg.offset_max_m), sign = rng.sign();
-        const double phase = rng.uniform(0, 2 * M_PI), drift = 0.3 * (cfg.offset_max_m - cfg.offset_min_m);
+        const double m0 = log_normal(rng, cfg.way_offset_median_m, cfg.way_offset_p90_m), sign = rng.sign();
+        const std::vector<double> knots = drift_knots(rng, L, log_normal(rng, cfg.drift_sigma_median_m, cfg.drift_sigma_p90_m), cfg);
         auto junction = [&](int j) { return j >= 0 && static_cast<std::size_t>(j) < junctions.size(); };
         Polyline moved(truth.size());
         std::vector<double> err(truth.size());
         for (std::size_t i = 0; i < truth.size(); ++i) {
-            const double m = std::clamp(m0 + drift * std::sin(2 * M_PI * s[i] / cfg.offset_wavelength_m + phase),
-                                        cfg.offset_min_m, cfg.offset_max_m);
-            Eigen::Vector2d d = sign * m * n[i];
+            Eigen::Vector2d d = shift + (sign * m0 + drift_at(knots, s[i], cfg.drift_step_m)) * n[i];
             // Ways share their junction node, so near it the error becomes the node's.
             for (auto [j, dist] : {std::pair{road.from_junction, s[i]}, std::pair{road.to_junction, L - s[i]}}) {
                 if (!junction(j) || dist >= cfg.junction_blend_m) continue;

@@ -61,6 +61,10 @@ TownFiles write_town(const TownWriteConfig& cfg_in, const std::string& dir) {
                    {"vehicles", scene.vehicles.size()}, {"trees", scene.trees.size()}, {"buildings", scene.buildings.size()},
                    {"distractor_marks", scene.distractors.size()}};
     j["osm_error"] = {{"offset_min_m", cfg.osm.offset_min_m}, {"offset_max_m", cfg.osm.offset_max_m},
+                      {"shift_max_m", cfg.osm.shift_max_m}, {"shift_m", {osm.shift_m.x(), osm.shift_m.y()}},
+                      {"way_offset_median_m", cfg.osm.way_offset_median_m}, {"way_offset_p90_m", cfg.osm.way_offset_p90_m},
+                      {"drift_sigma_median_m", cfg.osm.drift_sigma_median_m}, {"drift_sigma_p90_m", cfg.osm.drift_sigma_p90_m},
+                      {"drift_correlation_m", cfg.osm.drift_correlation_m},
                       {"simplify_min_m", cfg.osm.simplify_min_m}, {"simplify_max_m", cfg.osm.simplify_max_m},
                       {"max_node_spacing_m", cfg.osm.max_node_spacing_m}};
     j["imagery"] = {{"file", "imagery.tif"}, {"gsd_m_per_px", mosaic.gsd_m_per_px}, {"width_px", mosaic.rgb.cols},

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "commands.h"
+#include "osm_error_options.h"
 #include "host/world/dataset.h"
 #include "host/world/sources.h"
 #include "host/world/town.h"
@@ -30,6 +31,7 @@ struct DatasetArgs {
     std::string aerial_edges = "solid";
     std::vector<std::string> aerial_unscored;  // class names: broken, solid, yellow
     std::vector<std::string> unscored_kinds;   // lane kinds whose own boundaries are painted, not labelled
+    host::world::OsmErrorConfig osm;           // the simulated prior's error (seed derived per source)
 };
 
 void run(const DatasetArgs& a) {
@@ -91,6 +93,7 @@ void run(const DatasetArgs& a) {
     cfg.surface_gap_close_m = a.gap_close_m;
     if (a.vehicles_on_bike_lanes) cfg.vehicle_free_lane_kinds.clear();
     cfg.broken_to_yellow_share = a.broken_to_yellow;
+    cfg.osm = a.osm;
     const host::world::DatasetReport rep = host::world::write_dataset(sources, cfg, a.out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << a.out << ": " << rep.train << " train, " << rep.val << " val samples in " << secs << " s;";
@@ -133,6 +136,7 @@ void add_dataset(CLI::App& app) {
     c->add_flag("--vehicles-on-bike-lanes", a->vehicles_on_bike_lanes,
                 "draw traffic on bike lanes too (the renders before session 12; default: none on lanes of kind BIKE, "
                 "biking, BIKING, bicycle_lane)");
+    add_osm_error_options(c, a->osm);
     c->add_flag("--keep-labels-outside-mask", a->keep_outside, "keep label pixels where the masked input is black (default: dropped)");
     c->add_option("--towns", a->towns, "number of procedural towns");
     c->add_option("--town-length-km", a->town_km, "road length of each town (km)");

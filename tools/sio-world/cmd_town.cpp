@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "osm_error_options.h"
 #include "host/hdmap/aerial_lanes.h"
 #include "host/world/lane_roads.h"
 #include "host/world/sources.h"
@@ -36,7 +37,7 @@ void run_town(const TownArgs& a) {
 struct PriorArgs {
     std::string lanes, map, out;
     std::uint64_t seed = 1;
-    double offset_min = 0.5, offset_max = 3.0;
+    host::world::OsmErrorConfig osm;  // the measured error unless flags say otherwise
     bool lone_lines = true;
 };
 
@@ -48,10 +49,8 @@ void run_map_prior(const PriorArgs& a) {
     if (a.lone_lines) {
         for (auto& r : host::world::roads_from_lane_graph(host::world::lone_line_graph(map))) roads.push_back(std::move(r));
     }
-    host::world::OsmErrorConfig cfg;
+    host::world::OsmErrorConfig cfg = a.osm;
     cfg.seed = a.seed;
-    cfg.offset_min_m = a.offset_min;
-    cfg.offset_max_m = a.offset_max;
     const host::world::SimulatedOsm osm = host::world::simulate_osm(roads, {}, cfg);
     const host::geo::LocalFrame frame = map.frame();
     host::world::write_osm_xml(
@@ -68,10 +67,8 @@ void run_prior(const PriorArgs& a) {
     if (a.lanes.empty()) throw std::runtime_error("osm-prior needs --lanes or --map");
     const host::hdmap::AerialLanesTile tile = host::hdmap::read_aerial_lanes(a.lanes);
     const auto roads = host::world::roads_from_lane_graph(tile.graph);
-    host::world::OsmErrorConfig cfg;
+    host::world::OsmErrorConfig cfg = a.osm;
     cfg.seed = a.seed;
-    cfg.offset_min_m = a.offset_min;
-    cfg.offset_max_m = a.offset_max;
     const host::world::SimulatedOsm osm = host::world::simulate_osm(roads, {}, cfg);
     // The tile's own (approximate) georeference, so the ways line up with the JPEG as the imagery reads it.
     const host::geo::LatLon c = tile.centre_wgs84();
@@ -103,8 +100,7 @@ void add_osm_prior(CLI::App& app) {
     c->add_option("--lanes", a->lanes, "sat_N_lanes.json of ../shared/data/aerial-lanes");
     c->add_option("--map", a->map, "or an HD map of any supported format (roads from its lane centre lines)");
     c->add_option("--seed", a->seed, "seed of the simulated error");
-    c->add_option("--offset-min", a->offset_min, "smallest node displacement (m)");
-    c->add_option("--offset-max", a->offset_max, "largest node displacement (m)");
+    add_osm_error_options(c, a->osm);
     c->add_flag("!--lanes-only", a->lone_lines,
                 "with --map: roads from lane centre lines only (by default painted lines that bound no lane add roads too)");
     c->add_option("--out", a->out, "output .osm")->required();

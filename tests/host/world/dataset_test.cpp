@@ -462,10 +462,12 @@ TEST(Dataset, UnlabelledBoundariesKeepTheirPaintAndLeaveLabelsAndScoring) {
         cv::Mat near_lost;
         cv::dilate(lost, near_lost, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
         ignored_px += cv::countNonZero(ignore);
-        // Inside the road mask (outside it the labels are dropped anyway, the ignore mask is not).
+        // Inside the road mask (outside it the labels are dropped anyway, the ignore mask is not), less its outer
+        // 2 px: a line just outside the mask has no label, yet its ignore band (grown 2 px) reaches in.
         cv::Mat road;
         cv::cvtColor(rb, road, cv::COLOR_BGR2GRAY);
         road = road != 0;
+        cv::erode(road, road, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
         const cv::Mat ignored_on_road = (ignore != 0) & road;
         EXPECT_LE(cv::countNonZero(ignored_on_road & (near_lost == 0)), cv::countNonZero(ignored_on_road) / 10)
             << id << ": the ignore mask is the lost lines, grown";

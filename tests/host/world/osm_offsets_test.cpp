@@ -1,10 +1,12 @@
-// The OSM offset measurement: known offsets and shifts on hand-made lane graphs, the real Miami export over sat_19.
+// The OSM offset measurement: known offsets and shifts on hand-made lane graphs, the real Miami export over sat_19,
+// and the simulated OSM error against the distribution it is configured with.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 
 #include "host/world/osm_offsets.h"
+#include "host/world/osm_sim.h"
 
 namespace {
 
@@ -118,6 +120,91 @@ TEST(OsmOffsets, RealMiamiExportOverSat19) {
     EXPECT_LT(rep.all.residual.p90_m, 2.5);
     EXPECT_LT(rep.all.residual.median_m, rep.all.raw.median_m);  // the shift explains part of the offset
     EXPECT_GT(rep.all.lanes.agree, rep.all.lanes.osm_more + rep.all.lanes.osm_fewer);
+}
+
+// Straight roads on a lattice (spacing 100 m more than their length), alternately east-west and north-south.
+std::vector<CentrelineRoad> straight_roads(int n, double length_m) {
+    std::vector<CentrelineRoad> roads;
+    const double pitch = length_m + 100.0;
+    for (int i = 0; i < n; ++i) {
+        CentrelineRoad r;
+        const Eigen::Vector2d o(pitch * (i % 32), pitch * (i / 32));
+        r.centre_local = {o, o + (i % 2 ? Eigen::Vector2d(0, length_m) : Eigen::Vector2d(length_m, 0))};
+        roads.push_back(r);
+    }
+    return roads;
+}
+
+TEST(OsmSim, WayOffsetsFollowTheConfiguredLogNormal) {
+    const std::vector<CentrelineRoad> roads = straight_roads(1000, 150);
+    OsmErrorConfig cfg;
+    cfg.seed = 7;
+    cfg.shift_max_m = 0, cfg.drift_sigma_median_m = 0, cfg.drift_sigma_p90_m = 0;
+    const SimulatedOsm osm = simulate_osm(roads, {}, cfg);
+    std::vector<MeasuredWay> ways;
+    for (const OsmWay& w : osm.ways) {
+        MeasuredWay m;
+        for (std::int64_t id : w.node_ids) m.points_local.push_back(osm.node(id).p_local);
+        ways.push_back(m);
+    }
+    const OffsetReport rep = report_offsets(ways, measure_offsets(ways, true_centres(roads)), {.fit_shift = false});
+    ASSERT_EQ(rep.per_way.ways, 1000);
+    EXPECT_NEAR(rep.per_way.offset_median_m, cfg.way_offset_median_m, 0.1 * cfg.way_offset_median_m);
+    EXPECT_NEAR(rep.per_way.offset_p90_m, cfg.way_offset_p90_m, 0.15 * cfg.way_offset_p90_m);
+    EXPECT_LT(rep.per_way.deviation_p90_m, 1e-6);  // no drift: each way is parallel to its road
+    EXPECT_LE(rep.per_way.offset_max_m, cfg.offset_max_m + 1e-9);
+}
+
+TEST(OsmSim, DriftAndShiftFollowTheirConfiguration) {
+    const std::vector<CentrelineRoad> roads = straight_roads(1000, 400);
+    OsmErrorConfig cfg;
+    cfg.seed = 11;
+    cfg.shift_max_m = 0, cfg.way_offset_median_m = 0, cfg.way_offset_p90_m = 0;
+    cfg.simplify_min_m = cfg.simplify_max_m = 0;  // every 1 m sample a node: the drift as drawn
+    const SimulatedOsm osm = simulate_osm(roads, {}, cfg);
+    std::vector<MeasuredWay> ways;
+    for (const OsmWay& w : osm.ways) {
+        MeasuredWay m;
+        for (std::int64_t id : w.node_ids) m.points_local.push_back(osm.node(id).p_local);
+        ways.push_back(m);
+    }
+    // The lateral error every metre (the offset is 0): per way its standard deviation, and the correlation one
+    // correlation length on over all ways.
+    // (The steepest drifts turn a way by more than the default 30 degrees; the roads are 100 m apart.)
+    const auto samples = measure_offsets(ways, true_centres(roads), {.step_m = 1.0, .max_angle_deg = 80.0});
+    std::vector<std::vector<double>> lat(ways.size());
+    for (const OffsetSample& s : samples) {
+        ASSERT_TRUE(s.matched);
+        lat[static_cast<std::size_t>(s.way)].push_back(s.lateral_m);
+    }
+    std::vector<double> sigmas;
+    double c0 = 0, c_corr = 0;
+    const auto lag = static_cast<std::size_t>(cfg.drift_correlation_m);
+    for (const auto& l : lat) {
+        double ss = 0;
+        for (double v : l) ss += v * v;
+        sigmas.push_back(std::sqrt(ss / static_cast<double>(l.size())));
+        for (std::size_t i = 0; i + lag < l.size(); ++i) c0 += l[i] * l[i], c_corr += l[i] * l[i + lag];
+    }
+    // The knots have the configured standard deviation; linear between knots 10 m apart (knot correlation
+    // rho = exp(-10 / 13)) the variance averages to (2 + rho) / 3 of it, and the correlation 13 m on is 0.49.
+    const double rho = std::exp(-cfg.drift_step_m / cfg.drift_correlation_m), rms = std::sqrt((2 + rho) / 3);
+    EXPECT_NEAR(quantile(sigmas, 0.5), rms * cfg.drift_sigma_median_m, 0.1 * cfg.drift_sigma_median_m);
+    EXPECT_NEAR(quantile(sigmas, 0.9), rms * cfg.drift_sigma_p90_m, 0.15 * cfg.drift_sigma_p90_m);
+    EXPECT_NEAR(c_corr / c0, 0.49, 0.08);
+    // The region's shift: one vector for all nodes, magnitude uniform in [0, shift_max_m] over seeds.
+    OsmErrorConfig only_shift;
+    only_shift.way_offset_median_m = only_shift.way_offset_p90_m = 0;
+    only_shift.drift_sigma_median_m = only_shift.drift_sigma_p90_m = 0;
+    double sum = 0;
+    for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+        only_shift.seed = seed;
+        const SimulatedOsm s = simulate_osm(straight_roads(4, 100), {}, only_shift);
+        EXPECT_LE(s.shift_m.norm(), only_shift.shift_max_m + 1e-9);
+        for (const OsmNode& node : s.nodes) EXPECT_NEAR(node.error_m, s.shift_m.norm(), 1e-9);
+        sum += s.shift_m.norm();
+    }
+    EXPECT_NEAR(sum / 200, only_shift.shift_max_m / 2, 0.1);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "host/hdmap/aerial_lanes.h"
 #include "host/osm/osm.h"
 #include "host/world/lane_roads.h"
+#include "host/world/osm_offsets.h"
 #include "host/world/osm_sim.h"
 #include "host/world/scene.h"
 #include "world_fixtures.h"
@@ -27,7 +28,9 @@ TEST(OsmSim, ErrorMagnitudesStayInTheirRanges) {
                 const OsmNode& n = osm.node(w.node_ids[k]);
                 EXPECT_GE(n.error_m, lo - 1e-9);
                 EXPECT_LE(n.error_m, hi + 1e-9);
-                EXPECT_LE(distance_to(truth, n.p_local), hi + 1e-6);
+                // A junction node is displaced from the junction point, which on a roundabout lies on the circle,
+                // up to a chord's sagitta (~2 cm) outside the ring's polyline.
+                EXPECT_LE(distance_to(truth, n.p_local), hi + 0.05);
                 if (k > 0) {  // simplified segments stay within offset + tolerance of the truth
                     const Eigen::Vector2d mid = 0.5 * (n.p_local + osm.node(w.node_ids[k - 1]).p_local);
                     EXPECT_LE(distance_to(truth, mid), hi + cfg.simplify_max_m + 0.05);
@@ -36,12 +39,15 @@ TEST(OsmSim, ErrorMagnitudesStayInTheirRanges) {
             }
         }
     }
-    // The typical lateral error is well inside the range, not stuck at an end.
+    // With the measured defaults the typical node error is well under a metre, some are several metres off
+    // (osm_offsets_test.cpp checks the distribution itself).
     const SimulatedOsm osm = simulate_osm(town.roads, town.junctions, {});
-    double sum = 0;
-    for (const OsmNode& n : osm.nodes) sum += n.error_m;
-    EXPECT_GT(sum / osm.nodes.size(), 1.0);
-    EXPECT_LT(sum / osm.nodes.size(), 2.5);
+    std::vector<double> errors;
+    for (const OsmNode& n : osm.nodes) errors.push_back(n.error_m);
+    EXPECT_GT(quantile(errors, 0.5), 0.2);
+    EXPECT_LT(quantile(errors, 0.5), 1.5);
+    EXPECT_GT(quantile(errors, 0.95), 2.0);
+    EXPECT_LE(quantile(errors, 1.0), OsmErrorConfig{}.offset_max_m + 1e-9);
     EXPECT_THROW(simulate_osm(town.roads, town.junctions, {.offset_min_m = 2, .offset_max_m = 1}), Error);
 }
 
@@ -62,12 +68,13 @@ TEST(OsmSim, XmlParsesWithHostOsmAndLiesNearTheLaneCentres) {
         EXPECT_EQ(r.oneway != host::osm::Oneway::kNo, truth.oneway || truth.roundabout);
         for (const auto& ll : r.geometry) {
             const Eigen::Vector2d p = frame.to_local(ll);
-            EXPECT_LE(distance_to(truth.centre_local, p), 3.0 + 1e-3) << "within 3 m of the road's true centre";
+            // The cap, plus a roundabout junction's sagitta (above).
+            EXPECT_LE(distance_to(truth.centre_local, p), OsmErrorConfig{}.offset_max_m + 0.05) << "within the error's cap of the road's true centre";
             double best = 1e9;
             for (const auto& c : centres) best = std::min(best, distance_to(c, p));
             // The road centre is up to half a lane (1.8 m) from the nearest lane centre (a two-way road's centre
             // line), plus the curvature of junction lanes near shared nodes.
-            EXPECT_LE(best, 3.0 + 1.8 + 0.5);
+            EXPECT_LE(best, OsmErrorConfig{}.offset_max_m + 1.8 + 0.5);
             near_3m += best <= 3.0;
             ++nodes;
         }
@@ -182,7 +189,7 @@ TEST(LaneRoads, OsmPriorForARealAerialLanesTile) {
     for (const OsmNode& n : osm.nodes) {
         double best = 1e9;
         for (const auto& w : ways) best = std::min(best, distance_to(w, n.p_local));
-        EXPECT_LT(best, 3.0 + 8.0 + 5.5) << "node " << n.id;
+        EXPECT_LT(best, OsmErrorConfig{}.offset_max_m + 8.0 + 5.5) << "node " << n.id;
     }
     std::filesystem::remove(out);
 }
