@@ -113,8 +113,8 @@ OffsetReport report_offsets(const std::vector<MeasuredWay>& ways, const std::vec
 double quantile(std::vector<double> values, double q);
 
 // The OSM ways of the given highway classes over an aerial-lanes tile, in the tile's metric frame through the
-// tile's own approximate georeference (as the pipeline reads the JPEG: 111111 m per degree), whole ways that
-// reach within 200 m of the tile. Throws host::osm::Error for an unreadable file.
+// tile's own approximate georeference (as the pipeline reads the JPEG: 111111 m per degree), cut to the tile grown
+// by 200 m (host/osm's bbox cut). Throws host::osm::Error for an unreadable file or one with no such ways.
 std::vector<MeasuredWay> tile_osm_ways(const std::string& osm_path, const hdmap::AerialLanesTile& tile,
                                        const std::vector<std::string>& highway_classes);
 // Tile frame <-> WGS84 by that approximation.
