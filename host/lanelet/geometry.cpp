@@ -1,5 +1,7 @@
 #include "host/lanelet/geometry.h"
 
+#include "host/hdmap/map.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -11,11 +13,7 @@ std::string numbered(const char* prefix, long long n) {
     return s;
 }
 
-double length_m(const Polyline& line) {
-    double m = 0.0;
-    for (std::size_t i = 1; i < line.size(); ++i) m += (line[i] - line[i - 1]).norm();
-    return m;
-}
+double length_m(const Polyline& line) { return hdmap::polyline_length_m(line); }
 
 std::vector<double> arc_lengths(const Polyline& line) {
     std::vector<double> s(line.size(), 0.0);
