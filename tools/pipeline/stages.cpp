@@ -155,6 +155,16 @@ TileInput prepare_tile_input(const Region& region, host::imagery::ImagerySource*
     return in;
 }
 
+namespace {
+
+// The tiles of batch b: batches hold `batch` consecutive tiles, the last one the rest.
+BatchSpec batch_spec(size_t tiles, uint32_t batch, size_t b) {
+    const size_t first = b * batch;
+    return {static_cast<uint32_t>(first), static_cast<uint32_t>(std::min(tiles, first + batch) - first)};
+}
+
+}  // namespace
+
 bool infer_lane_images(const Region& region, host::imagery::ImagerySource* imagery, LaneSource& source,
                        const fs::path& lanes_dir, uint32_t batch) {
     const size_t n = region.tiles.size(), nb = (n + batch - 1) / batch;
@@ -185,9 +195,10 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
 
 LaneImages read_lane_images(const Region& region, const fs::path& lanes_dir, uint32_t batch) {
     LaneImages out;
-    const size_t nb = (region.tiles.size() + batch - 1) / batch;
+    const size_t n = region.tiles.size(), nb = (n + batch - 1) / batch;
     for (size_t b = 0; b < nb; ++b) {
-        for (auto& t : read_batch(batch_path(lanes_dir, b))) {
+        // The tiles' indices are checked against the batch's, so a corrupt file cannot index outside the region.
+        for (auto& t : read_batch(batch_path(lanes_dir, b), batch_spec(n, batch, b))) {
             if (!t.present) {
                 ++out.tiles_without_imagery;
                 continue;
