@@ -14,6 +14,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
 #include <set>
 
 namespace pipeline {
@@ -163,22 +167,69 @@ BatchSpec batch_spec(size_t tiles, uint32_t batch, size_t b) {
     return {static_cast<uint32_t>(first), static_cast<uint32_t>(std::min(tiles, first + batch) - first)};
 }
 
+// A test hook read from the environment: a count of batches, or none when the variable is unset or empty.
+std::optional<size_t> batch_count_hook(const char* name) {
+    const char* v = std::getenv(name);
+    if (!v || !*v) return std::nullopt;
+    char* end = nullptr;
+    const unsigned long long k = std::strtoull(v, &end, 10);
+    if (*end != '\0' || *v == '-') throw InputError(std::string(name) + "=" + v + ": expected a number of batches (a test hook)");
+    std::fprintf(stderr, "note: test hook %s=%llu is set\n", name, k);
+    return static_cast<size_t>(k);
+}
+
+// Which batches need computing. A batch file is a cache, so one that is truncated, corrupt or missing between
+// kept ones (deleted by hand, lost with a disk) is recomputed with a note rather than refused.
+std::vector<bool> batches_to_compute(const fs::path& lanes_dir, size_t tiles, uint32_t batch) {
+    const size_t nb = (tiles + batch - 1) / batch;
+    std::vector<std::string> problem(nb);
+    size_t last_present = 0;  // one past the last batch whose file exists
+    for (size_t b = 0; b < nb; ++b) {
+        problem[b] = batch_problem(batch_path(lanes_dir, b), batch_spec(tiles, batch, b));
+        if (problem[b] != "missing") last_present = b + 1;
+    }
+    std::vector<bool> todo(nb, false);
+    size_t kept = 0;
+    for (size_t b = 0; b < nb; ++b) {
+        if (problem[b].empty()) {
+            ++kept;
+            continue;
+        }
+        todo[b] = true;
+        // A missing batch after the last present one is work not yet done (a fresh or interrupted run), no news.
+        if (problem[b] == "missing" && b >= last_present) continue;
+        std::fprintf(stderr, "note: %s: %s; recomputing the batch\n", batch_path(lanes_dir, b).c_str(),
+                     problem[b] == "missing" ? "missing (later batches exist)" : problem[b].c_str());
+    }
+    if (kept > 0 && kept < nb)
+        std::fprintf(stderr, "lanes: resuming: %zu of %zu batches kept in %s\n", kept, nb, lanes_dir.c_str());
+    return todo;
+}
+
 }  // namespace
 
 bool infer_lane_images(const Region& region, host::imagery::ImagerySource* imagery, LaneSource& source,
                        const fs::path& lanes_dir, uint32_t batch) {
-    const size_t n = region.tiles.size(), nb = (n + batch - 1) / batch;
-    size_t done = 0;
-    for (size_t b = 0; b < nb; ++b) done += fs::exists(batch_path(lanes_dir, b));
+    // Test hooks (tests/tools/cli_resume_test.sh, cli_heal_test.sh): behave as if interrupted, or stop the process
+    // (SIGSTOP) for the test to kill or resume, once this many batches were written, so a resume is always tested
+    // mid-run.
+    const std::optional<size_t> stop_after = batch_count_hook("SIO_TEST_STOP_AFTER_BATCHES");
+    const std::optional<size_t> pause_after = batch_count_hook("SIO_TEST_PAUSE_AFTER_BATCHES");
+    const size_t n = region.tiles.size();
+    const std::vector<bool> todo = batches_to_compute(lanes_dir, n, batch);
     Progress bar("lanes", n);
-    bar.advance(std::min(n, done * batch));
-    for (size_t b = 0; b < nb && !interrupted(); ++b) {
+    size_t written = 0;
+    for (size_t b = 0; b < todo.size(); ++b)
+        if (!todo[b]) bar.advance(batch_spec(n, batch, b).count);
+    for (size_t b = 0; b < todo.size() && !interrupted(); ++b) {
+        if (!todo[b]) continue;
+        if (stop_after && written == *stop_after) return false;
         const fs::path path = batch_path(lanes_dir, b);
-        if (fs::exists(path)) continue;
         std::vector<uint32_t> index;
         std::vector<uint8_t> present;
         std::vector<TileInput> inputs;
-        for (size_t i = b * batch; i < std::min(n, (b + 1) * batch); ++i) {
+        const BatchSpec spec = batch_spec(n, batch, b);
+        for (size_t i = spec.first; i < size_t(spec.first) + spec.count; ++i) {
             bool has_imagery = false;
             TileInput in = prepare_tile_input(region, imagery, region.tiles[i], has_imagery);
             index.push_back(static_cast<uint32_t>(i));
@@ -189,6 +240,7 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
         source.infer(inputs, probs);
         write_batch(path, index, present, probs);
         bar.advance(index.size());
+        if (++written == pause_after) std::raise(SIGSTOP);
     }
     return !interrupted();
 }
