@@ -8,7 +8,7 @@ target_link_libraries(make_random_weights PRIVATE sio_warnings sio_model_spec)
 add_test(NAME cli_demo_and_resume COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh" "$<TARGET_FILE:sio-mapper>" "$<TARGET_FILE:make_random_weights>")
 set_tests_properties(cli_demo_and_resume PROPERTIES TIMEOUT 900)
 
-# tools/pipeline's run-folder files (batch files).
+# tools/pipeline's run-folder files (batch files, the run lock).
 add_subdirectory(pipeline)
 # tools/train's tests (built only where LibTorch is installed).
 add_subdirectory(train)

@@ -2,6 +2,16 @@
 
 #include "files.h"
 
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <regex>
+#include <sys/file.h>
+#include <thread>
+#include <unistd.h>
+
 namespace pipeline {
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -28,7 +38,81 @@ json fingerprint(const RunConfig& c) {
             {"stride_m", c.stride_m},         {"north_up", c.north_up}};
 }
 
+// The holder's "pid N on HOST" from the lock file. A holder writes it just after taking the lock, so an empty file
+// is read again for a moment before the holder is called unknown.
+std::string lock_holder(int fd) {
+    for (int attempt = 0; attempt < 20; ++attempt) {
+        char buf[512] = {};
+        const ssize_t got = ::pread(fd, buf, sizeof buf - 1, 0);
+        std::string s(buf, got > 0 ? static_cast<size_t>(got) : 0);
+        while (!s.empty() && (s.back() == '\n' || s.back() == '\0')) s.pop_back();
+        if (!s.empty()) return s;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return "holder unknown";
+}
+
+// Temporary files of write_file_atomic (NAME.tmp.PID) left by a run killed mid-write. Only called with the folder
+// locked, so no live writer owns them; in dir only a run folder's own outputs are touched.
+void remove_stale_temporaries(const fs::path& dir, const fs::path& lanes_dir) {
+    static const std::regex lanes_tmp(R"(b[0-9]{6}\.bin\.tmp\.[0-9]+)");
+    static const std::regex dir_tmp(R"((run\.json|road_lanes\.json|map\.geojson|map\.osm|timings\.json|metrics\.json|report\.md|[a-z_]+\.png)\.tmp\.[0-9]+)");
+    auto sweep = [](const fs::path& d, const std::regex& re) {
+        std::error_code ec;
+        for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
+            const std::string name = it->path().filename().string();
+            if (it->is_regular_file(ec) && std::regex_match(name, re)) fs::remove(it->path(), ec);
+        }
+    };
+    sweep(lanes_dir, lanes_tmp);
+    sweep(dir, dir_tmp);
+}
+
 }  // namespace
+
+RunLock::RunLock(const fs::path& dir) {
+    const fs::path path = dir / "run.lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);  // another user's lock file: lock, name nobody
+    if (fd_ < 0) throw InputError(path.string() + ": cannot open the run's lock file: " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
+        char host[256] = {};
+        if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "unknown host");
+        const std::string who = "pid " + std::to_string(::getpid()) + " on " + host + "\n";
+        // Best effort: the lock is the flock; the text only names its holder in a refusal.
+        const bool named = ::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, who.data(), who.size(), 0) == ssize_t(who.size());
+        (void)named;
+        return;
+    }
+    const int err = errno;
+    if (err == EWOULDBLOCK) {
+        const std::string holder = lock_holder(fd_);
+        ::close(fd_);
+        fd_ = -1;
+        throw InputError(dir.string() + ": another sio-mapper run is using this folder (" + holder +
+                         "); wait for it to end or use another --out folder");
+    }
+    // A file system without flock (some network mounts): the run goes on unguarded rather than not at all.
+    std::fprintf(stderr, "note: %s: cannot lock (%s); two runs on this folder would not be kept apart\n",
+                 path.c_str(), std::strerror(err));
+    ::close(fd_);
+    fd_ = -1;
+}
+
+RunLock::~RunLock() {
+    if (fd_ >= 0) ::close(fd_);  // closing the last descriptor releases the flock
+}
+
+RunLock::RunLock(RunLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+
+RunLock& RunLock::operator=(RunLock&& other) noexcept {
+    if (this != &other) {
+        if (fd_ >= 0) ::close(fd_);
+        fd_ = other.fd_;
+        other.fd_ = -1;
+    }
+    return *this;
+}
 
 json fingerprint_of(const RunConfig& c) {
     json fp = fingerprint(c);
@@ -51,6 +135,7 @@ RunFolder open_run_folder(const RunConfig& c, const json& region_key) {
     f.lanes_dir = f.dir / "lanes";
     f.manifest_path = f.dir / "run.json";
     ensure_writable_dir(f.dir);
+    f.lock = RunLock(f.dir);
     ensure_writable_dir(f.lanes_dir);
     json fp = fingerprint_of(c);
     if (!region_key.is_null()) fp["region"] = region_key;
@@ -65,6 +150,7 @@ RunFolder open_run_folder(const RunConfig& c, const json& region_key) {
         if (old.value("fingerprint", json()) != fp)
             throw InputError(f.dir.string() + ": holds a run with other inputs or settings; use another --out folder");
         f.manifest = old;
+        remove_stale_temporaries(f.dir, f.lanes_dir);
     }
     write_file_atomic(f.manifest_path, f.manifest.dump(2));
     return f;
