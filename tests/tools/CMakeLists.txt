@@ -7,6 +7,9 @@ add_executable(make_random_weights make_random_weights.cpp)
 target_link_libraries(make_random_weights PRIVATE sio_warnings sio_model_spec)
 add_test(NAME cli_demo_and_resume COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh" "$<TARGET_FILE:sio-mapper>" "$<TARGET_FILE:make_random_weights>")
 set_tests_properties(cli_demo_and_resume PROPERTIES TIMEOUT 900)
+# A run folder heals (bad batch files recomputed) and is locked against a second run.
+add_test(NAME cli_heal COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_heal_test.sh" "$<TARGET_FILE:sio-mapper>")
+set_tests_properties(cli_heal PROPERTIES TIMEOUT 900)
 
 # tools/pipeline's run-folder files (batch files, the run lock).
 add_subdirectory(pipeline)

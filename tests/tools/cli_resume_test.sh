@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# A run killed with SIGKILL midway resumes and yields a byte-identical map; the demo prints the paper's metrics.
+# A run interrupted, or killed with SIGKILL, after K batches resumes: it keeps those batches and yields a
+# byte-identical map; the demo prints the paper's metrics.
 bin=$1
 mkweights=$2
 source "$(dirname "$0")/cli_lib.sh"
@@ -19,26 +20,49 @@ points=$(grep -B2 '"stage": "mapper"' "$tmp/demo/run/timings.json" | sed -n 's/.
 [[ ${points:-0} -gt 1000 ]] || { echo "FAIL mapper stage items (lane points) = '${points:-}'"; fail=1; }
 echo "ok   demo prints the metrics and writes the report"
 
-# Resume: a full run, and a run killed after its first batches and started again.
+# Resume, at a point the test chooses (not a race with the run): a full run; a run stopped as if interrupted after
+# K batches (SIO_TEST_STOP_AFTER_BATCHES) and started again; a run that stops itself after K batches
+# (SIO_TEST_PAUSE_AFTER_BATCHES), killed there with SIGKILL, and started again. Each resume must keep the batches
+# found (not recompute them), compute the rest, and map byte for byte what the full run mapped.
 "$mkweights" lite 1 "$tmp/w.safetensors" || { echo "FAIL make_random_weights"; exit 1; }
 world=$tmp/demo/world
 args=(run --osm "$world/roads.osm" --imagery "$world/imagery.tif" --weights "$tmp/w.safetensors" --batch 2)
-"$bin" "${args[@]}" --out "$tmp/full" >/dev/null 2>&1 || { echo "FAIL full run"; exit 1; }
-"$bin" "${args[@]}" --out "$tmp/killed" >/dev/null 2>&1 &
+"$bin" "${args[@]}" --out "$tmp/full" >"$tmp/full.log" 2>&1 || { echo "FAIL full run"; cat "$tmp/full.log"; exit 1; }
+nb=$(batches "$tmp/full")
+if ((nb < 5)); then echo "FAIL the full run has $nb batches, too few to stop it midway"; exit 1; fi
+echo "ok   full run: $nb batches"
+# resumed <name> <dir> <K>: the run left K batches and no map; run again, it must resume and match the full run.
+resumed() {
+  local name=$1 d=$2 k=$3 out rc kept
+  check "$name: kept exactly $k of $nb batches" test "$(batches "$d")" -eq "$k"
+  check "$name: wrote no map" test ! -e "$d/map.geojson"
+  kept=$(stat -c '%n %i %Y' "$d"/lanes/b*.bin)
+  out=$("$bin" "${args[@]}" --out "$d" 2>&1); rc=$?
+  check "$name: resumed run exit 0" test $rc -eq 0 || echo "$out"
+  check "$name: resumed run says it resumes" grep -qF "lanes: resuming: $k of $nb batches kept" <<<"$out"
+  check "$name: the kept batches were read, not recomputed" test "$(stat -c '%n %i %Y' $(cut -d' ' -f1 <<<"$kept"))" = "$kept"
+  check "$name: all $nb batches there" test "$(batches "$d")" -eq "$nb"
+  for f in map.geojson map.osm; do
+    check "$name: resumed $f is byte-identical" cmp -s "$tmp/full/$f" "$d/$f"
+  done
+  check "$name: no temporary file left behind" test -z "$(find "$d" -name '*.tmp.*')"
+}
+k=2
+out=$(SIO_TEST_STOP_AFTER_BATCHES=$k "$bin" "${args[@]}" --out "$tmp/stopped" 2>&1); rc=$?
+check "stopped after $k batches: exit 130 (interrupted)" test $rc -eq 130 || echo "$out"
+check "stopped after $k batches: says how to resume" grep -q "run the same command to resume" <<<"$out"
+resumed "stopped" "$tmp/stopped" $k
+k=3
+SIO_TEST_PAUSE_AFTER_BATCHES=$k "$bin" "${args[@]}" --out "$tmp/killed" >"$tmp/killed.log" 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do
-  [[ -f $tmp/killed/lanes/b000002.bin ]] && break
-  kill -0 $pid 2>/dev/null || break
-  sleep 0.2
-done
-if kill -9 $pid 2>/dev/null; then echo "ok   killed the run after $(ls "$tmp/killed/lanes" | grep -c '\.bin$') batches"; else echo "note: the run ended before it could be killed"; fi
-wait $pid 2>/dev/null
-[[ ! -f $tmp/killed/map.geojson ]] || echo "note: the killed run had already written its map"
-"$bin" "${args[@]}" --out "$tmp/killed" >/dev/null 2>&1 || { echo "FAIL resumed run"; exit 1; }
-for f in map.geojson map.osm; do
-  if cmp -s "$tmp/full/$f" "$tmp/killed/$f"; then echo "ok   resumed $f is byte-identical"; else echo "FAIL resumed $f differs"; fail=1; fi
-done
-if ls "$tmp/killed/lanes" | grep -q '\.tmp'; then echo "FAIL a temporary file was left behind"; fail=1; fi
+bg_pids+=("$pid")
+if wait_stopped "$pid"; then
+  kill -9 "$pid"; wait "$pid" 2>/dev/null
+  echo "ok   killed the run (SIGKILL) after $k batches"
+  resumed "killed" "$tmp/killed" $k
+else
+  echo "FAIL the run did not stop itself after $k batches"; cat "$tmp/killed.log"; fail=1
+fi
 
 # A weights file of the wrong preset (a valid network for 128 px tiles): one line naming it, exit 3, nothing written.
 "$mkweights" lite 1 "$tmp/w128.safetensors" 128 || { echo "FAIL make_random_weights 128"; exit 1; }
