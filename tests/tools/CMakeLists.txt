@@ -1,7 +1,11 @@
-# End-to-end checks of the sio-mapper command: exit codes and one-line errors.
+# End-to-end checks of the sio-mapper command: exit codes and one-line errors. A script exits 77 when it cannot run
+# here (../shared/data absent), which CTest reports as a skip, never as a pass.
 add_test(NAME cli_devices COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_devices_test.sh" "$<TARGET_FILE:sio-mapper>")
 add_test(NAME cli_run_bad_input COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_run_test.sh" "$<TARGET_FILE:sio-mapper>" "${SIO_SHARED_DIR}")
 add_test(NAME cli_geojson_inputs COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_inputs_test.sh" "$<TARGET_FILE:sio-mapper>" "${SIO_SHARED_DIR}")
+set_tests_properties(cli_run_bad_input cli_geojson_inputs PROPERTIES SKIP_RETURN_CODE 77)
+# Those two exit 77 without the data (a skip, not a pass).
+add_test(NAME cli_skips_are_skips COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_skip_test.sh" "$<TARGET_FILE:sio-mapper>")
 add_test(NAME cli_shards COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_shard_test.sh" "$<TARGET_FILE:sio-mapper>")
 add_executable(make_random_weights make_random_weights.cpp)
 target_link_libraries(make_random_weights PRIVATE sio_warnings sio_model_spec)

@@ -2,14 +2,14 @@
 # sio-mapper debug and run on real inputs given as GeoJSON roads (the SpaceNet Vegas chip: GeoTIFF in EPSG:4326
 # plus its road-centreline GeoJSON): the debug picture is written, `run --osm x.geojson` maps the chip with the
 # shipped model, and bad GeoJSON is a one-line error naming the file, exit code 3, nothing written; so is
-# --fp16-weights on a CPU device.
+# --fp16-weights on a CPU device. Without the chip in ../shared/data it exits 77, which CTest reports as a skip.
 bin=$1
 shared=$2
 source "$(dirname "$0")/cli_lib.sh"
 dir=$shared/data/imagery/spacenet-vegas
 roads=$dir/AOI_2_Vegas_img0_ground_truth_randomized.geojson
 tif=$dir/RGB-PanSharpen_AOI_2_Vegas_img0.tif
-if [[ ! -f $roads || ! -f $tif ]]; then echo "skipped: needs ../shared/data/imagery/spacenet-vegas (absent)"; exit 0; fi
+if [[ ! -f $roads || ! -f $tif ]]; then echo "skipped: needs ../shared/data/imagery/spacenet-vegas (absent)"; exit 77; fi
 
 # debug: the summary line counts the chip's 38 roads, the PNG is a real picture of the asked size.
 out=$("$bin" debug --osm "$roads" --imagery "$tif" --max-px 400 --out "$tmp/debug.png" 2>&1); rc=$?

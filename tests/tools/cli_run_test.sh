@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sio-mapper run / eval with bad input: each case is a one-line error naming what and where, exit code 3, and
-# nothing left behind in the output folder.
+# nothing left behind in the output folder. Without ../shared/data it exits 77, which CTest reports as a skip.
 bin=$1
 shared=$2
 source "$(dirname "$0")/cli_lib.sh"
@@ -18,7 +18,7 @@ gone() {  # gone <name> <path>: the failed run left nothing behind
 osm=$shared/data/osm/munich/munich.osm
 gt=$shared/data/hdmaps/lanelet2-karlsruhe/mapping_example.osm
 tif=$shared/data/imagery/denver-15cm/201404_13SED190110_201404_0x1500m_CL_1.tif
-if [[ ! -f $osm || ! -f $gt || ! -f $tif ]]; then echo "skipped: needs ../shared/data (absent)"; exit 0; fi
+if [[ ! -f $osm || ! -f $gt || ! -f $tif ]]; then echo "skipped: needs ../shared/data (absent)"; exit 77; fi
 printf 'not a weights file' > "$tmp/bad.safetensors"
 printf '<osm version="0.6"><node id="1" lat="1" lon="1"/></osm>' > "$tmp/noroads.osm"
 head -c 300 "$osm" > "$tmp/truncated.osm"
