@@ -8,3 +8,7 @@ endif()
 # Layering: the include rules of STYLE.md that link visibility alone cannot enforce (system headers such as
 # vulkan/vulkan.h or GeographicLib sit on the default include path).
 add_test(NAME layering COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh" "${CMAKE_SOURCE_DIR}")
+# The layering check's self-test: it fails on each kind of violating include, on a missing folder and on a grep
+# error, so the check above cannot pass by accident.
+add_test(NAME layering_self_test COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layering_test.sh"
+                                         "${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh")
