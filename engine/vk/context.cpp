@@ -53,7 +53,7 @@ InstanceHandles create_instance(bool validation) {
     std::vector<const char*> layers, extensions;
     if (validation) {
         if (!layer_present("VK_LAYER_KHRONOS_validation"))
-            throw Error("Vulkan validation requested (SIO_VK_VALIDATION) but VK_LAYER_KHRONOS_validation is not "
+            throw NoDeviceError("Vulkan validation requested (SIO_VK_VALIDATION) but VK_LAYER_KHRONOS_validation is not "
                         "installed: apt-get install vulkan-validationlayers");
         layers.push_back("VK_LAYER_KHRONOS_validation");
         extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -72,8 +72,8 @@ InstanceHandles create_instance(bool validation) {
     if (validation) ci.pNext = &mi;  // also covers instance creation and destruction
     InstanceHandles h;
     const VkResult r = vkCreateInstance(&ci, nullptr, &h.instance);
-    if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED) throw Error(kNoDriver);
-    check(r, "vkCreateInstance");
+    if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED) throw NoDeviceError(kNoDriver);
+    if (r != VK_SUCCESS) throw NoDeviceError(std::string("vkCreateInstance: ") + result_name(r));
     if (validation) {
         auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
             vkGetInstanceProcAddr(h.instance, "vkCreateDebugUtilsMessengerEXT"));
@@ -101,14 +101,14 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
     messenger_ = h.messenger;
     try {
         const auto devices = detail::physical_devices(instance_);
-        if (devices.empty()) throw Error(kNoDriver);
+        if (devices.empty()) throw NoDeviceError(kNoDriver);
         std::vector<DeviceInfo> infos;
         for (uint32_t i = 0; i < devices.size(); ++i) infos.push_back(detail::describe(devices[i], i));
         const uint32_t chosen = choose_device(infos, options);
         physical_ = devices[chosen];
         info_ = infos[chosen];
         if (info_.api_version < VK_API_VERSION_1_2)
-            throw Error("Vulkan device '" + info_.name + "' supports only Vulkan " +
+            throw NoDeviceError("Vulkan device '" + info_.name + "' supports only Vulkan " +
                         std::to_string(VK_API_VERSION_MAJOR(info_.api_version)) + "." +
                         std::to_string(VK_API_VERSION_MINOR(info_.api_version)) + "; 1.2 is required");
         vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
@@ -123,7 +123,7 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
             if ((families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT)) family = static_cast<int>(i);
         for (uint32_t i = 0; i < nq && family < 0; ++i)
             if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) family = static_cast<int>(i);
-        if (family < 0) throw Error("Vulkan device '" + info_.name + "' has no compute queue");
+        if (family < 0) throw NoDeviceError("Vulkan device '" + info_.name + "' has no compute queue");
         queue_family_ = static_cast<uint32_t>(family);
 
         const float priority = 1.0f;
@@ -145,7 +145,8 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
         di.pNext = &f2;
         di.queueCreateInfoCount = 1;
         di.pQueueCreateInfos = &qi;
-        check(vkCreateDevice(physical_, &di, nullptr, &device_), "vkCreateDevice");
+        if (const VkResult rd = vkCreateDevice(physical_, &di, nullptr, &device_); rd != VK_SUCCESS)
+            throw NoDeviceError("Vulkan device '" + info_.name + "' could not be opened: vkCreateDevice: " + result_name(rd));
         vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
         kernels_ = std::make_unique<KernelCache>(*this, pipeline_cache_path_);
     } catch (...) {

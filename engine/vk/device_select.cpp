@@ -21,10 +21,15 @@ const char* device_class_name(DeviceClass c) {
 namespace detail {
 
 std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+    // A driver that cannot list its devices leaves none usable.
+    auto enumerate = [](VkResult r) {
+        if (r != VK_SUCCESS && r != VK_INCOMPLETE)
+            throw NoDeviceError(std::string("vkEnumeratePhysicalDevices: ") + result_name(r));
+    };
     uint32_t n = 0;
-    check(vkEnumeratePhysicalDevices(instance, &n, nullptr), "vkEnumeratePhysicalDevices");
+    enumerate(vkEnumeratePhysicalDevices(instance, &n, nullptr));
     std::vector<VkPhysicalDevice> out(n);
-    if (n > 0) check(vkEnumeratePhysicalDevices(instance, &n, out.data()), "vkEnumeratePhysicalDevices");
+    if (n > 0) enumerate(vkEnumeratePhysicalDevices(instance, &n, out.data()));
     out.resize(n);
     return out;
 }
@@ -133,19 +138,19 @@ int class_rank(DeviceClass c) {
 
 uint32_t choose_device(const std::vector<DeviceInfo>& devices, const ContextOptions& options) {
     if (devices.empty())
-        throw Error("no Vulkan device found: install a Vulkan driver (apt-get install mesa-vulkan-drivers for the "
+        throw NoDeviceError("no Vulkan device found: install a Vulkan driver (apt-get install mesa-vulkan-drivers for the "
                     "lavapipe CPU device, or your GPU's driver)");
     if (options.device_index) {
         const int i = *options.device_index;
         if (i < 0 || i >= static_cast<int>(devices.size()))
-            throw Error("Vulkan device index " + std::to_string(i) + " is out of range: " +
+            throw NoDeviceError("Vulkan device index " + std::to_string(i) + " is out of range: " +
                         std::to_string(devices.size()) + " device(s) present (" + roster(devices) + ")");
         return static_cast<uint32_t>(i);
     }
     if (!options.device_name.empty()) {
         for (const auto& d : devices)
             if (lower(d.name).find(lower(options.device_name)) != std::string::npos) return d.index;
-        throw Error("no Vulkan device name contains '" + options.device_name + "' (present: " + roster(devices) + ")");
+        throw NoDeviceError("no Vulkan device name contains '" + options.device_name + "' (present: " + roster(devices) + ")");
     }
     uint32_t best = 0;
     for (const auto& d : devices)

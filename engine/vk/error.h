@@ -12,6 +12,14 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// No Vulkan device can be used: no driver, none present, the one asked for (--device, SIO_VK_DEVICE) absent, or
+// the chosen one lacking what the engine needs (Vulkan 1.2, a compute queue) or failing to open. An environment
+// problem the user fixes (sio-mapper's exit code 4); every other Error is a failure of the engine itself.
+class NoDeviceError : public Error {
+public:
+    using Error::Error;
+};
+
 // "VK_ERROR_OUT_OF_DEVICE_MEMORY" etc.
 const char* result_name(VkResult r);
 

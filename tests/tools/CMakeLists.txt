@@ -17,5 +17,7 @@ set_tests_properties(cli_heal PROPERTIES TIMEOUT 900)
 
 # tools/pipeline's run-folder files (batch files, the run lock).
 add_subdirectory(pipeline)
+# sio-mapper's exit codes.
+add_subdirectory(sio-mapper)
 # tools/train's tests (built only where LibTorch is installed).
 add_subdirectory(train)

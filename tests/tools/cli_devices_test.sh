@@ -14,6 +14,8 @@ expect() {  # expect <name> <want-rc> <want-substring> -- command...
 }
 expect "lists devices" 0 "chosen: " -- "$bin" devices
 expect "help" 0 "Exit codes" -- "$bin" --help
+expect "help: exit 4 is the device" 0 "4 no usable Vulkan device" -- "$bin" --help
+expect "help: exit 1 is an internal error" 0 "1 an internal or unexpected error" -- "$bin" --help
 expect "no subcommand" 2 "" -- "$bin"
 expect "unknown flag" 2 "" -- "$bin" devices --no-such-flag
 expect "wrong index" 4 "out of range" -- "$bin" --device 99 devices

@@ -1,5 +1,7 @@
 #pragma once
 // The subcommands of sio-mapper. Each registers its options on the app and returns the function that runs it.
+#include "exit_codes.h"
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
@@ -10,16 +12,6 @@ namespace pipeline {}
 namespace sio_cli {
 // The commands are a thin layer over the pipeline library: its names are used as the CLI's own.
 using namespace ::pipeline;
-
-// Exit codes (documented in `sio-mapper --help`).
-enum Exit : int {
-    kOk = 0,
-    kFailure = 1,      // an unexpected failure at run time
-    kUsage = 2,        // bad command line or config file
-    kBadInput = 3,     // an input file is missing, unreadable or wrong
-    kNoDevice = 4,     // no usable Vulkan device
-    kInterrupted = 130,
-};
 
 // Options every subcommand shares.
 struct Global {

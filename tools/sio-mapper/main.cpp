@@ -1,9 +1,6 @@
 // sio-mapper: lane-level HD maps from satellite imagery and OpenStreetMap.
 #include "commands.h"
 
-#include "engine/vk/error.h"
-#include "tools/pipeline/files.h"
-
 #include <cstdio>
 #include <map>
 
@@ -13,7 +10,10 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.set_config("--config", "", "Read options from a TOML/INI file (keys are the long option names)");
     app.footer(
-        "Exit codes: 0 ok, 1 failure, 2 bad usage, 3 bad input, 4 no usable Vulkan device, 130 interrupted.\n"
+        "Exit codes: 0 ok; 1 an internal or unexpected error (\"internal error: ...\" is a bug: please report it);\n"
+        "2 bad usage; 3 bad input (a missing, unreadable or wrong input, an unwritable output folder, or one in use by\n"
+        "another run); 4 no usable Vulkan device (no driver, no such device, or one without Vulkan 1.2 compute);\n"
+        "130 interrupted (finished batches are kept: the same command resumes).\n"
         "Environment: SIO_VK_DEVICE (device index or name), SIO_VK_VALIDATION=1, SIO_VK_PIPELINE_CACHE (path).");
     Global global;
     app.add_option("--device", global.device, "Vulkan device: an index from `sio-mapper devices` or a name substring");
@@ -57,15 +57,10 @@ int main(int argc, char** argv) {
     try {
         for (auto& [sub, run] : runners)
             if (sub->parsed()) return run();
-    } catch (const InputError& e) {
-        std::fprintf(stderr, "sio-mapper: %s\n", e.what());
-        return kBadInput;
-    } catch (const engine::vk::Error& e) {
-        std::fprintf(stderr, "sio-mapper: %s\n", e.what());
-        return kNoDevice;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "sio-mapper: %s\n", e.what());
-        return kFailure;
+    } catch (...) {
+        const Failure f = failure_of(std::current_exception());
+        std::fprintf(stderr, "sio-mapper: %s\n", f.message.c_str());
+        return f.code;
     }
     return kUsage;
 }
