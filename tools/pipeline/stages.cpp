@@ -217,10 +217,12 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
     const std::optional<size_t> pause_after = batch_count_hook("SIO_TEST_PAUSE_AFTER_BATCHES");
     const size_t n = region.tiles.size();
     const std::vector<bool> todo = batches_to_compute(lanes_dir, n, batch);
-    Progress bar("lanes", n);
-    size_t written = 0;
+    size_t kept_tiles = 0;
     for (size_t b = 0; b < todo.size(); ++b)
-        if (!todo[b]) bar.advance(batch_spec(n, batch, b).count);
+        if (!todo[b]) kept_tiles += batch_spec(n, batch, b).count;
+    Progress bar("lanes", n);
+    bar.advance(kept_tiles);
+    size_t written = 0;
     for (size_t b = 0; b < todo.size() && !interrupted(); ++b) {
         if (!todo[b]) continue;
         if (stop_after && written == *stop_after) return false;
