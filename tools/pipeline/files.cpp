@@ -23,7 +23,8 @@ void write_file_atomic(const fs::path& path, const void* data, size_t size) {
     std::error_code ec;
     fs::rename(tmp, path, ec);
     if (ec) {
-        fs::remove(tmp, ec);
+        std::error_code ignored;  // ec keeps the rename's reason for the message
+        fs::remove(tmp, ignored);
         throw InputError(path.string() + ": cannot rename the finished file into place: " + ec.message());
     }
 }
