@@ -2,13 +2,15 @@
 # A run folder heals: a batch file truncated, emptied, with a flipped byte, replaced by another file or deleted is
 # recomputed with a one-line note (not refused), and the map equals the one of an untouched run byte for byte; a
 # version-1 batch file (no checksum) is still read; a killed writer's temporary file is swept away. Two runs on one
-# folder: the second is refused with one line naming the first (pid, host), exit 3, and computes nothing.
+# folder: the second is refused with one line naming the first (pid, host), exit 3, and computes nothing. A damaged
+# run.json, or a folder of another run, is refused (exit 3) and left as it was.
 bin=$1
 source "$(dirname "$0")/cli_lib.sh"
 "$bin" demo --oracle --out "$tmp/demo" >/dev/null 2>&1 || { echo "FAIL demo --oracle"; exit 1; }
 w=$tmp/demo/world
 args=(run --oracle --osm "$w/roads.osm" --imagery "$w/imagery.tif" --ground-truth "$w/map.geojson" --batch 2)
-"$bin" "${args[@]}" --out "$tmp/full" >/dev/null 2>&1 || { echo "FAIL untouched run"; exit 1; }
+"$bin" "${args[@]}" --out "$tmp/full" >"$tmp/full.log" 2>&1 || { echo "FAIL untouched run"; cat "$tmp/full.log"; exit 1; }
+check "untouched run mapped lanes" grep -Eq '^roads .*, lanes [1-9]' "$tmp/full.log"
 nb=$(batches "$tmp/full")
 if ((nb < 5)); then echo "FAIL the untouched run has $nb batches, too few for the cases"; exit 1; fi
 echo "ok   untouched run: $nb batches"
@@ -55,6 +57,15 @@ check "version-1 file kept as it was" cmp -s "$tmp/v1.bin" "$tmp/heal-version-1/
 # A writer killed between writing and renaming leaves NAME.tmp.PID: swept away by the next run.
 heal stale-temporary "$b2" "" sh -c "head -c 1000 $b2 > $b2.tmp.99999 && echo '{' > run.json.tmp.99999"
 check "stale temporaries removed" test ! -e "$tmp/heal-stale-temporary/$b2.tmp.99999" -a ! -e "$tmp/heal-stale-temporary/run.json.tmp.99999"
+
+# The manifest is not a cache: it says whose batches these are. Damaged or another run's, the folder is refused
+# (one line, exit 3) and left as it was.
+d=$tmp/bad-manifest
+cp -r "$tmp/full" "$d"
+head -c 20 "$tmp/full/run.json" > "$d/run.json"
+expect3 "truncated run.json refused" "$d/run.json: unreadable run manifest" -- "$bin" "${args[@]}" --out "$d"
+check "truncated run.json: the folder left as it was" test "$(batches "$d")" -eq "$nb" -a "$(head -c 20 "$tmp/full/run.json")" = "$(cat "$d/run.json")"
+expect3 "another run's folder refused" "holds a run with other inputs or settings" -- "$bin" "${args[@]}" --stride 16 --out "$tmp/full"
 
 # The lock: a run that stopped itself after one batch (SIO_TEST_PAUSE_AFTER_BATCHES) holds the folder.
 SIO_TEST_PAUSE_AFTER_BATCHES=1 "$bin" "${args[@]}" --out "$tmp/locked" >"$tmp/locked.log" 2>&1 &

@@ -31,6 +31,8 @@ args=(run --osm "$world/roads.osm" --imagery "$world/imagery.tif" --weights "$tm
 nb=$(batches "$tmp/full")
 if ((nb < 5)); then echo "FAIL the full run has $nb batches, too few to stop it midway"; exit 1; fi
 echo "ok   full run: $nb batches"
+# A map without lanes would equal any other: the comparisons below need lanes to mean something.
+check "full run mapped lanes" grep -Eq '^roads .*, lanes [1-9]' "$tmp/full.log" || cat "$tmp/full.log"
 # resumed <name> <dir> <K>: the run left K batches and no map; run again, it must resume and match the full run.
 resumed() {
   local name=$1 d=$2 k=$3 out rc kept
