@@ -23,7 +23,7 @@ heal() {
   local name=$1 batch=$2 reason=$3; shift 3
   local d=$tmp/heal-$name out rc notes
   cp -r "$tmp/full" "$d"
-  rm -f "$d/map.geojson" "$d/map.osm"
+  rm -f "$d/map.geojson" "$d/map.osm" "$d/lanes.geojson"
   (cd "$d" && "$@") || { echo "FAIL $name: the damage command failed"; fail=1; return; }
   out=$("$bin" "${args[@]}" --out "$d" 2>&1); rc=$?
   notes=$(grep '^note: ' <<<"$out")
@@ -38,6 +38,7 @@ heal() {
   [[ -z $reason ]] || check "$name: $batch is the untouched run's again" cmp -s "$tmp/full/$batch" "$d/$batch"
   check "$name: map.geojson equals the untouched run's" cmp -s "$tmp/full/map.geojson" "$d/map.geojson"
   check "$name: map.osm equals the untouched run's" cmp -s "$tmp/full/map.osm" "$d/map.osm"
+  check "$name: lanes.geojson equals the untouched run's" cmp -s "$tmp/full/lanes.geojson" "$d/lanes.geojson"
   out=$("$bin" "${args[@]}" --out "$d" 2>&1); rc=$?
   check "$name: healed, the next run has no note" test $rc -eq 0 -a -z "$(grep '^note: ' <<<"$out")"
 }

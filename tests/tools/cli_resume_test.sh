@@ -44,7 +44,7 @@ resumed() {
   check "$name: resumed run says it resumes" grep -qF "lanes: resuming: $k of $nb batches kept" <<<"$out"
   check "$name: the kept batches were read, not recomputed" test "$(stat -c '%n %i %Y' $(cut -d' ' -f1 <<<"$kept"))" = "$kept"
   check "$name: all $nb batches there" test "$(batches "$d")" -eq "$nb"
-  for f in map.geojson map.osm; do
+  for f in map.geojson map.osm lanes.geojson; do
     check "$name: resumed $f is byte-identical" cmp -s "$tmp/full/$f" "$d/$f"
   done
   check "$name: no temporary file left behind" test -z "$(find "$d" -name '*.tmp.*')"

@@ -56,7 +56,7 @@ std::string lock_holder(int fd) {
 // locked, so no live writer owns them; in dir only a run folder's own outputs are touched.
 void remove_stale_temporaries(const fs::path& dir, const fs::path& lanes_dir) {
     static const std::regex lanes_tmp(R"(b[0-9]{6}\.bin\.tmp\.[0-9]+)");
-    static const std::regex dir_tmp(R"((run\.json|road_lanes\.json|map\.geojson|map\.osm|timings\.json|metrics\.json|report\.md|[a-z_]+\.png)\.tmp\.[0-9]+)");
+    static const std::regex dir_tmp(R"((run\.json|road_lanes\.json|map\.geojson|map\.osm|lanes\.geojson|timings\.json|metrics\.json|report\.md|[a-z_]+\.png)\.tmp\.[0-9]+)");
     auto sweep = [](const fs::path& d, const std::regex& re) {
         std::error_code ec;
         for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
