@@ -11,13 +11,17 @@ if [[ $rc -ne 0 ]]; then echo "FAIL demo exit $rc"; echo "$out"; exit 1; fi
 for key in "C_m" "A_m(0.25)" "A_m(1.00)" "A_m(1.50)" "D_v"; do
   if [[ $out != *"$key"* ]]; then echo "FAIL demo output lacks $key"; echo "$out"; fail=1; fi
 done
-for f in report.md overview.png am_curve.png map.geojson map.osm metrics.json; do
+for f in report.md overview.png am_curve.png map.geojson map.osm lanes.geojson metrics.json; do
   [[ -s $tmp/demo/run/$f ]] || { echo "FAIL demo wrote no $f"; fail=1; }
 done
 # The mapper's stage counts its input points (points/s in the report), apart from reading the lane images back.
 grep -q '"stage": "read lane images"' "$tmp/demo/run/timings.json" || { echo "FAIL timings.json lacks the read stage"; fail=1; }
 points=$(grep -B2 '"stage": "mapper"' "$tmp/demo/run/timings.json" | sed -n 's/.*"items": \([0-9]*\).*/\1/p')
 [[ ${points:-0} -gt 1000 ]] || { echo "FAIL mapper stage items (lane points) = '${points:-}'"; fail=1; }
+# The Lanelet2 export is routable: lanelet relations, and the lane graph lists successors.
+lanelets=$(grep -c "<tag k='type' v='lanelet' />" "$tmp/demo/run/map.osm")
+[[ ${lanelets:-0} -gt 10 ]] || { echo "FAIL map.osm holds ${lanelets:-0} lanelets"; fail=1; }
+grep -q '"successors":\[[0-9]' "$tmp/demo/run/lanes.geojson" || { echo "FAIL lanes.geojson lists no successor"; fail=1; }
 echo "ok   demo prints the metrics and writes the report"
 
 # Resume, at a point the test chooses (not a race with the run): a full run; a run stopped as if interrupted after
