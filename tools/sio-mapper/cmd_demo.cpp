@@ -62,7 +62,15 @@ int run_demo(const DemoArgs& a, const Global& g) {
     std::printf("  C_m        %s\n", pct(m.at("coverage_pct")).c_str());
     for (const auto& acc : m.at("accuracy"))
         std::printf("  A_m(%.2f)  %s\n", acc.at("theta_m").get<double>(), pct(acc.at("accuracy_pct")).c_str());
+    // Precision beside recall: a map that draws every line twice scores C_m as well as a clean one.
+    if (m.contains("precision") && m["precision"].contains("total")) {
+        const auto& p = m["precision"]["total"];
+        auto num = [](const nlohmann::json& v) { return v.is_null() ? std::string("n/a") : std::to_string(v.get<double>()).substr(0, 5); };
+        std::printf("  edge precision %s, length ratio %s, fragmentation %s\n", pct(p.at("edge_precision_pct")).c_str(),
+                    num(p.at("length_ratio")).c_str(), num(p.at("fragmentation")).c_str());
+    }
     std::printf("  D_v        %s m\n", m.at("mean_vertex_distance_m").is_null() ? "n/a" : std::to_string(m.at("mean_vertex_distance_m").get<double>()).substr(0, 6).c_str());
+    if (manifest.contains("result")) std::printf("  lanelets   %zu (map.osm), lane graph lanes.geojson\n", manifest["result"].value("lanelets", size_t(0)));
     std::printf("report: %s\n", (out / "run" / "report.md").string().c_str());
     return kOk;
 }
