@@ -3,6 +3,7 @@
 #include "files.h"
 #include "host/eval/map_metrics.h"
 #include "host/eval/report.h"
+#include "host/lanelet/score.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -100,6 +101,23 @@ json accuracy_curve(const fs::path& path, const host::eval::EdgeMatching& matchi
     return pts;
 }
 
+// The lanelets against the truth's lanes (host::lanelet::score_lanelets): true lanes matched by a lanelet centre
+// line, true successor pairs reproduced, true routes the lanelets also have.
+json lanelet_score(const host::hdmap::Map& truth, const host::hdmap::Map& lanelets, std::string& md) {
+    const host::lanelet::Score sc = host::lanelet::score_lanelets(truth, lanelets);
+    const auto share = [](double v) { return std::round(v * 1000.0) / 10.0; };
+    std::ostringstream os;
+    os << "\n### Lanelets against the true lanes\n\n| | |\n|---|---|\n";
+    os << "| true lanes matched by a lanelet | " << sc.matched_lanes << " / " << sc.true_lanes << " (" << share(sc.lane_share()) << " %) |\n";
+    os << "| true successor pairs reproduced | " << sc.pairs_found << " / " << sc.true_pairs << " (" << share(sc.pair_share()) << " %) |\n";
+    os << "| true routes also routable | " << sc.routes_found << " / " << sc.routes << " (" << share(sc.route_share()) << " %) |\n";
+    os << "| lanelets on a true lane | " << sc.built_matched << " / " << sc.built_lanes << " (" << share(sc.built_share()) << " %) |\n";
+    md += os.str();
+    return {{"true_lanes", sc.true_lanes},       {"matched_lanes", sc.matched_lanes}, {"true_pairs", sc.true_pairs},
+            {"pairs_found", sc.pairs_found},     {"routes", sc.routes},               {"routes_found", sc.routes_found},
+            {"built_lanes", sc.built_lanes},     {"built_matched", sc.built_matched}};
+}
+
 // Which roads were mapped and which not (and why), and where the lane count behind the road mask was guessed.
 void roads_section(std::ostringstream& md, const RoadAccount& a) {
     md << "## Roads\n\n" << a.ways_used << " ways mapped.\n\n";
@@ -138,6 +156,11 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
         metrics["accuracy_curve"] = accuracy_curve(out / "am_curve.png", host::eval::match_edges(cons, gt, eo));
         write_file_atomic(out / "metrics.json", metrics.dump(2));
         metrics_md = host::eval::to_markdown(report);
+        if (in.lanelets && !in.lanelets->lanes.empty() && !in.ground_truth->lanes.empty()) {
+            const json lanes = lanelet_score(*in.ground_truth, *in.lanelets, metrics_md);
+            metrics["lanelets"] = lanes;
+            write_file_atomic(out / "metrics.json", metrics.dump(2));
+        }
     }
     overview(out / "overview.png", in);
 
