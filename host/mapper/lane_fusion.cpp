@@ -19,6 +19,7 @@ namespace {
 // A line resampled every step: positions, unit tangents, and per sample the observations' weighted offsets.
 struct Track {
     std::vector<Eigen::Vector2d> p, t;
+    double length_m = 0.0;  // of p, which stays put until finish_track
     std::vector<double> offset_sum, weight_sum;
     std::array<double, kLaneClasses> class_votes{0.0, 0.0, 0.0};
     double confidence_sum = 0.0, confidence_weight = 0.0;
@@ -61,6 +62,7 @@ double support(const MappedLane& l) { return std::max<double>(1.0, static_cast<d
 Track make_track(std::vector<Eigen::Vector2d> p, const MappedLane& from, double weight) {
     Track tr;
     tr.t = tangents(p);
+    tr.length_m = polyline_length(p);
     tr.p = std::move(p);
     // The line itself is one observation at offset 0, with its own support.
     tr.offset_sum.assign(tr.p.size(), 0.0);
@@ -120,10 +122,10 @@ void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Ei
         if (last < 0 || last >= n) return false;
         for (std::ptrdiff_t k = from; k != last + dir; k += dir)
             if (hits[static_cast<size_t>(k)].track == track) return false;
-        const std::vector<Eigen::Vector2d>& line = tracks[static_cast<size_t>(track)].p;
+        const Track& tr = tracks[static_cast<size_t>(track)];
         double arc = 0.0;
-        const double d = distance_to_polyline(line, p[static_cast<size_t>(last)], &arc);
-        return d > radius_m + 0.25 && arc > 1e-6 && arc < polyline_length(line) - 1e-6;
+        const double d = distance_to_polyline(tr.p, p[static_cast<size_t>(last)], &arc);
+        return d > radius_m + 0.25 && arc > 1e-6 && arc < tr.length_m - 1e-6;
     };
     std::vector<uint8_t> release(hits.size(), 0);
     for (std::ptrdiff_t a = 0; a < n;) {

@@ -43,11 +43,9 @@ void check_inputs(const RunConfig& c) {
 }
 
 // The stages every composition ends with: road_lanes.json, join, exports, report, timings, manifest.
-void finish(const RunConfig& c, RunFolder& folder, const Region& region, RunInputs& inputs,
-            std::vector<host::mapper::MappedLane> road_lanes, const std::string& lane_source,
-            std::optional<size_t> lane_points,
-            Timer t_map, RunResult& result) {
-    const host::mapper::MapperConfig mc = mapper_config(c);
+void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder& folder, const Region& region,
+            RunInputs& inputs, std::vector<host::mapper::MappedLane> road_lanes, const std::string& lane_source,
+            std::optional<size_t> lane_points, Timer t_map, RunResult& result) {
     write_file_atomic(folder.dir / "road_lanes.json", lanes_to_json(road_lanes).dump());
     const host::hdmap::Map map = build_lane_map(std::move(road_lanes), mc, region.frame);
     for (const auto& b : map.boundaries) result.lane_length_m += b.length_m();
@@ -69,16 +67,15 @@ void finish(const RunConfig& c, RunFolder& folder, const Region& region, RunInpu
     json timings = json::array();
     for (const auto& s : result.stages) timings.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"items", s.items}});
     write_file_atomic(folder.dir / "timings.json", timings.dump(2));
-    finish_run_folder(folder, c, result, lane_source, metrics);
     folder.manifest["roads"] = roads_json(region.account);
-    write_file_atomic(folder.manifest_path, folder.manifest.dump(2));
+    finish_run_folder(folder, c, result, lane_source, metrics);
 }
 
 }  // namespace
 
 RunResult run_region(const RunConfig& c) {
     check_inputs(c);
-    (void)mapper_config(c);  // bad --mapper settings are refused before any work
+    const host::mapper::MapperConfig mc = mapper_config(c);  // bad --mapper settings are refused before any work
     if (!c.oracle && c.weights.empty())
         throw InputError("no weights given (--weights) and no shipped model (models/sio-lite.safetensors)");
     RunResult result;
@@ -110,15 +107,15 @@ RunResult run_region(const RunConfig& c) {
     // Each road's lanes (the shard's part of a region; kept so that shards merge exactly), then joined.
     Timer t_map;
     size_t lane_points = 0;
-    auto road_lanes = host::mapper::map_roads(images.images, mapper_config(c), &lane_points);
+    auto road_lanes = host::mapper::map_roads(images.images, mc, &lane_points);
     images.images.clear();
-    finish(c, folder, region, inputs, std::move(road_lanes), source->describe(), lane_points, t_map, result);
+    finish(c, mc, folder, region, inputs, std::move(road_lanes), source->describe(), lane_points, t_map, result);
     return result;
 }
 
 RunResult merge_region(const RunConfig& c) {
     check_inputs(c);
-    (void)mapper_config(c);
+    const host::mapper::MapperConfig mc = mapper_config(c);
     const ShardSet shards = read_shard_set(c.merge_shards);
     RunResult result;
     Timer t_prep;
@@ -135,7 +132,7 @@ RunResult merge_region(const RunConfig& c) {
     auto road_lanes = read_shard_lanes(shards);
     result.tiles = shards.tiles;
     result.tiles_without_imagery = shards.tiles_without_imagery;
-    finish(c, folder, region, inputs, std::move(road_lanes), lane_source, std::nullopt, t_map, result);
+    finish(c, mc, folder, region, inputs, std::move(road_lanes), lane_source, std::nullopt, t_map, result);
     return result;
 }
 

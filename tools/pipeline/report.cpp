@@ -149,18 +149,14 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
         const host::eval::EvalOptions eo;
         auto report = host::eval::evaluate_maps(*in.map, *in.ground_truth, eo);
         // The lines are scored as lines; the lanelets' centre lines against the truth's lanes (GEO/TOPO, routes).
-        if (in.lanelets && !in.lanelets->lanes.empty() && !in.ground_truth->lanes.empty())
-            report.lane_graph = host::eval::lane_graph_metrics(*in.lanelets, *in.ground_truth, report.lane_graph_options);
+        const bool lanes = in.lanelets && !in.lanelets->lanes.empty() && !in.ground_truth->lanes.empty();
+        if (lanes) report.lane_graph = host::eval::lane_graph_metrics(*in.lanelets, *in.ground_truth, report.lane_graph_options);
         metrics = host::eval::to_json(report);
         const auto cons = host::eval::lane_polylines(*in.map), gt = host::eval::lane_polylines(*in.ground_truth);
         metrics["accuracy_curve"] = accuracy_curve(out / "am_curve.png", host::eval::match_edges(cons, gt, eo));
-        write_file_atomic(out / "metrics.json", metrics.dump(2));
         metrics_md = host::eval::to_markdown(report);
-        if (in.lanelets && !in.lanelets->lanes.empty() && !in.ground_truth->lanes.empty()) {
-            const json lanes = lanelet_score(*in.ground_truth, *in.lanelets, metrics_md);
-            metrics["lanelets"] = lanes;
-            write_file_atomic(out / "metrics.json", metrics.dump(2));
-        }
+        if (lanes) metrics["lanelets"] = lanelet_score(*in.ground_truth, *in.lanelets, metrics_md);
+        write_file_atomic(out / "metrics.json", metrics.dump(2));
     }
     overview(out / "overview.png", in);
 
