@@ -10,45 +10,65 @@ using detail::LaneInfo;
 
 BoxGrid::BoxGrid(const std::vector<Eigen::Vector2d>& lo, const std::vector<Eigen::Vector2d>& hi, double cell_m)
     : cell_m_(cell_m), lo_(lo), hi_(hi) {
-    if (lo.empty()) return;
-    Eigen::Vector2d mn = lo[0], mx = hi[0];
-    for (std::size_t i = 0; i < lo.size(); ++i) mn = mn.cwiseMin(lo[i]), mx = mx.cwiseMax(hi[i]);
-    // Keep the grid below ~4e6 cells whatever the extent.
-    const double area = std::max(1.0, (mx - mn).prod());
-    cell_m_ = std::max(cell_m, std::sqrt(area / 4e6));
-    origin_ = mn;
-    nx_ = static_cast<int>((mx.x() - mn.x()) / cell_m_) + 1;
-    ny_ = static_cast<int>((mx.y() - mn.y()) / cell_m_) + 1;
-    std::vector<int> count(static_cast<std::size_t>(nx_) * ny_ + 1, 0);
-    auto cells = [&](std::size_t i, auto&& fn) {
-        const int x0 = static_cast<int>((lo[i].x() - origin_.x()) / cell_m_), x1 = static_cast<int>((hi[i].x() - origin_.x()) / cell_m_);
-        const int y0 = static_cast<int>((lo[i].y() - origin_.y()) / cell_m_), y1 = static_cast<int>((hi[i].y() - origin_.y()) / cell_m_);
-        for (int y = y0; y <= y1; ++y)
-            for (int x = x0; x <= x1; ++x) fn(static_cast<std::size_t>(y) * nx_ + x);
-    };
-    for (std::size_t i = 0; i < lo.size(); ++i) cells(i, [&](std::size_t c) { ++count[c + 1]; });
-    for (std::size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
-    start_ = count;
-    items_.assign(static_cast<std::size_t>(count.back()), 0);
-    for (std::size_t i = 0; i < lo.size(); ++i)
-        cells(i, [&](std::size_t c) { items_[static_cast<std::size_t>(count[c]++)] = static_cast<int>(i); });
+    // Only the cells that hold an item are stored (sorted keys, items per key), so memory and the items per cell
+    // stay the same however far apart the items lie: a dense grid over the bounding box had to grow its cells
+    // with the extent (a 300 km motorway), and every query then scanned more items.
+    std::vector<std::pair<std::uint64_t, int>> entries;
+    for (std::size_t i = 0; i < lo.size(); ++i) {
+        const CellRange r = cells_of(lo[i], hi[i]);
+        // A box over more cells than this (a 10 km diagonal lane's box at 32 m cells is 1e5) is checked by every
+        // query instead: its cells would cost more memory than scanning it does.
+        if ((r.x1 - r.x0 + 1) * (r.y1 - r.y0 + 1) > (1 << 17)) {
+            oversize_.push_back(static_cast<int>(i));
+            continue;
+        }
+        for (std::int64_t y = r.y0; y <= r.y1; ++y)
+            for (std::int64_t x = r.x0; x <= r.x1; ++x) entries.emplace_back(key(x, y), static_cast<int>(i));
+    }
+    std::sort(entries.begin(), entries.end());
+    items_.reserve(entries.size());
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+        if (k == 0 || entries[k].first != entries[k - 1].first) {
+            keys_.push_back(entries[k].first);
+            start_.push_back(static_cast<int>(k));
+        }
+        items_.push_back(entries[k].second);
+    }
+    start_.push_back(static_cast<int>(entries.size()));
+}
+
+BoxGrid::CellRange BoxGrid::cells_of(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const {
+    auto cell = [&](double v) { return static_cast<std::int64_t>(std::floor(v / cell_m_)); };
+    return {cell(lo.x()), cell(lo.y()), cell(hi.x()), cell(hi.y())};
+}
+
+std::uint64_t BoxGrid::key(std::int64_t x, std::int64_t y) {
+    return (static_cast<std::uint64_t>(y) << 32) ^ (static_cast<std::uint64_t>(x) & 0xffffffffu);
 }
 
 void BoxGrid::query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::vector<int>& out) const {
     out.clear();
-    if (nx_ == 0) return;
-    const int x0 = std::max(0, static_cast<int>(std::floor((lo.x() - origin_.x()) / cell_m_)));
-    const int y0 = std::max(0, static_cast<int>(std::floor((lo.y() - origin_.y()) / cell_m_)));
-    const int x1 = std::min(nx_ - 1, static_cast<int>(std::floor((hi.x() - origin_.x()) / cell_m_)));
-    const int y1 = std::min(ny_ - 1, static_cast<int>(std::floor((hi.y() - origin_.y()) / cell_m_)));
-    for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-            const std::size_t c = static_cast<std::size_t>(y) * nx_ + x;
+    auto meets = [&](int i) {
+        const auto ii = static_cast<std::size_t>(i);
+        return lo_[ii].x() <= hi.x() && hi_[ii].x() >= lo.x() && lo_[ii].y() <= hi.y() && hi_[ii].y() >= lo.y();
+    };
+    const CellRange r = keys_.empty() ? CellRange{0, 0, -1, -1} : cells_of(lo, hi);
+    // A query box over more cells than are occupied (a whole-region query) scans the items instead.
+    if (static_cast<double>(r.x1 - r.x0 + 1) * static_cast<double>(r.y1 - r.y0 + 1) > static_cast<double>(keys_.size())) {
+        for (std::size_t i = 0; i < lo_.size(); ++i)
+            if (meets(static_cast<int>(i))) out.push_back(static_cast<int>(i));
+        return;
+    }
+    for (int i : oversize_)
+        if (meets(i)) out.push_back(i);
+    for (std::int64_t y = r.y0; y <= r.y1; ++y)
+        for (std::int64_t x = r.x0; x <= r.x1; ++x) {
+            const auto it = std::lower_bound(keys_.begin(), keys_.end(), key(x, y));
+            if (it == keys_.end() || *it != key(x, y)) continue;
+            const auto c = static_cast<std::size_t>(it - keys_.begin());
             for (int k = start_[c]; k < start_[c + 1]; ++k) {
                 const int i = items_[static_cast<std::size_t>(k)];
-                const auto ii = static_cast<std::size_t>(i);
-                if (lo_[ii].x() <= hi.x() && hi_[ii].x() >= lo.x() && lo_[ii].y() <= hi.y() && hi_[ii].y() >= lo.y())
-                    out.push_back(i);
+                if (meets(i)) out.push_back(i);
             }
         }
     std::sort(out.begin(), out.end());

@@ -99,7 +99,8 @@ struct Style {
     double grass_share = 0.6;  // how much of the open ground is green
 };
 
-// A uniform grid over item bounding boxes: which items may touch a query box.
+// A uniform grid over item bounding boxes: which items may touch a query box. Sparse: only occupied cells are
+// kept, so a query costs the same in a 100 m town and a 300 km region.
 class BoxGrid {
 public:
     BoxGrid() = default;
@@ -108,10 +109,16 @@ public:
     void query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::vector<int>& out) const;
 
 private:
-    Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+    struct CellRange {
+        std::int64_t x0, y0, x1, y1;
+    };
+    CellRange cells_of(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) const;
+    static std::uint64_t key(std::int64_t x, std::int64_t y);
+
     double cell_m_ = 32.0;
-    int nx_ = 0, ny_ = 0;
-    std::vector<int> start_, items_;
+    std::vector<std::uint64_t> keys_;  // occupied cells, sorted
+    std::vector<int> start_, items_;   // items of keys_[c]: items_[start_[c] .. start_[c + 1])
+    std::vector<int> oversize_;        // items over too many cells to list: every query checks them
     std::vector<Eigen::Vector2d> lo_, hi_;
 };
 
