@@ -14,6 +14,8 @@ set_tests_properties(cli_demo_and_resume PROPERTIES TIMEOUT 900)
 # A run folder heals (bad batch files recomputed) and is locked against a second run.
 add_test(NAME cli_heal COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_heal_test.sh" "$<TARGET_FILE:sio-mapper>")
 set_tests_properties(cli_heal PROPERTIES TIMEOUT 900)
+# Imagery that fails mid-run: exit 3 naming the file and block, the folder resumes once the file is whole.
+add_test(NAME cli_imagery_mid_read COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_imagery_test.sh" "$<TARGET_FILE:sio-mapper>")
 
 # tools/pipeline's run-folder files (batch files, the run lock).
 add_subdirectory(pipeline)

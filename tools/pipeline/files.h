@@ -12,6 +12,14 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// The imagery failed to read in the middle of a run (a truncated file, a bad block): bad input too, but the run
+// folder is marked so that the run resumes once the file is repaired, though its size then differs
+// (run_folder.h).
+class ImageryReadError : public InputError {
+public:
+    using InputError::InputError;
+};
+
 void write_file_atomic(const std::filesystem::path& path, const std::string& bytes);
 void write_file_atomic(const std::filesystem::path& path, const void* data, size_t size);
 std::string read_file(const std::filesystem::path& path);

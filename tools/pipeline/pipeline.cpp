@@ -93,7 +93,13 @@ RunResult run_region(const RunConfig& c) {
     RunFolder folder = open_run_folder(c, region_fingerprint(region));
 
     Timer t_inf;
-    const bool complete = infer_lane_images(region, inputs.imagery.get(), *source, folder.lanes_dir, c.batch);
+    bool complete = false;
+    try {
+        complete = infer_lane_images(region, inputs.imagery.get(), *source, folder.lanes_dir, c.batch);
+    } catch (const ImageryReadError& e) {
+        mark_imagery_read_failure(folder, e.what());
+        throw;
+    }
     result.stages.push_back({"lane images", t_inf.seconds(), region.tiles.size()});
     if (!complete) {
         result.interrupted = true;

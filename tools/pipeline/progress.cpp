@@ -66,7 +66,7 @@ void Progress::draw(bool final) {
         last_decile_ = decile;
         last_ = now;
         std::fprintf(stderr, "%s: %zu/%zu (%.1f/s, %s elapsed, ETA %s)%s\n", name_.c_str(), done_, total_, rate,
-                     hms(elapsed).c_str(), hms(eta).c_str(), final ? " done" : "");
+                     hms(elapsed).c_str(), hms(eta).c_str(), !final ? "" : done_ >= total_ ? " done" : " stopped");
     }
     std::fflush(stderr);
 }

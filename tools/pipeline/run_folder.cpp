@@ -114,6 +114,25 @@ RunLock& RunLock::operator=(RunLock&& other) noexcept {
     return *this;
 }
 
+namespace {
+
+// A run stopped by an imagery read failure resumes when only the imagery's size changed since.
+bool repaired_imagery(const json& old_manifest, const json& fp) {
+    if (!old_manifest.contains("imagery_read_failed")) return false;
+    json a = old_manifest.value("fingerprint", json()), b = fp;
+    if (!a.is_object() || !a.contains("imagery") || !a["imagery"].is_object() || !b["imagery"].is_object()) return false;
+    a["imagery"].erase("bytes");
+    b["imagery"].erase("bytes");
+    return a == b;
+}
+
+}  // namespace
+
+void mark_imagery_read_failure(RunFolder& f, const std::string& message) {
+    f.manifest["imagery_read_failed"] = {{"message", message}};
+    write_file_atomic(f.manifest_path, f.manifest.dump(2));
+}
+
 json fingerprint_of(const RunConfig& c) {
     json fp = fingerprint(c);
     // fp16 weights change the lane images a little; the key is there only when set, so run folders made before
@@ -147,8 +166,16 @@ RunFolder open_run_folder(const RunConfig& c, const json& region_key) {
         } catch (const json::exception&) {
             throw InputError(f.manifest_path.string() + ": unreadable run manifest; use an empty output folder");
         }
-        if (old.value("fingerprint", json()) != fp)
+        const json old_fp = old.value("fingerprint", json());
+        if (old_fp != fp && !repaired_imagery(old, fp))
             throw InputError(f.dir.string() + ": holds a run with other inputs or settings; use another --out folder");
+        if (old_fp != fp) {
+            std::fprintf(stderr, "note: %s: resuming after the imagery failed to read (%s); its size is now %s bytes\n",
+                         f.dir.c_str(), old["imagery_read_failed"].value("message", "").c_str(),
+                         fp["imagery"]["bytes"].dump().c_str());
+            old["fingerprint"] = fp;
+            old.erase("imagery_read_failed");
+        }
         f.manifest = old;
         remove_stale_temporaries(f.dir, f.lanes_dir);
     }

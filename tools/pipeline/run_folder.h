@@ -42,10 +42,15 @@ struct RunFolder {
 
 // Creates dir and dir/lanes, locks the folder (RunLock), removes temporary files left by a killed run, reads or
 // starts the manifest and writes it back (atomically). InputError when the folder is not writable, another run
-// holds it, its manifest is unreadable, or it holds a run with another fingerprint.
+// holds it, its manifest is unreadable, or it holds a run with another fingerprint. One exception: a folder
+// marked by mark_imagery_read_failure accepts the same run whose imagery file has another size (the file was
+// repaired or its copy completed), with a note; the batches it keeps were read from blocks that did read.
 // region_key (when not null) joins the fingerprint as "region": what the region's preparation decided beyond
 // the config.
 RunFolder open_run_folder(const RunConfig& config, const nlohmann::json& region_key = nullptr);
+
+// Records in run.json that the imagery failed to read mid-run (what GDAL said, the file's size then).
+void mark_imagery_read_failure(RunFolder& folder, const std::string& message);
 
 // Marks the stages done and records the result, the mapping settings and the metrics (null: none) in run.json.
 void finish_run_folder(RunFolder& folder, const RunConfig& config, const RunResult& result,

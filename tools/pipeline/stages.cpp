@@ -233,7 +233,17 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
         const BatchSpec spec = batch_spec(n, batch, b);
         for (size_t i = spec.first; i < size_t(spec.first) + spec.count; ++i) {
             bool has_imagery = false;
-            TileInput in = prepare_tile_input(region, imagery, region.tiles[i], has_imagery);
+            TileInput in;
+            try {
+                in = prepare_tile_input(region, imagery, region.tiles[i], has_imagery);
+            } catch (const host::imagery::Error& e) {
+                std::string m = e.what();
+                char where[160];
+                std::snprintf(where, sizeof where, " at tile %zu of %zu; %zu finished batches kept in ", i + 1, n,
+                              written + size_t(std::count(todo.begin(), todo.end(), false)));
+                m.append(where).append(lanes_dir.string()).append(": the same command resumes once the file reads");
+                throw ImageryReadError(m);
+            }
             index.push_back(static_cast<uint32_t>(i));
             present.push_back(has_imagery ? 1 : 0);
             if (has_imagery) inputs.push_back(std::move(in));
