@@ -4,6 +4,7 @@
 #include "lane_source.h"
 #include "progress.h"
 #include "report.h"
+#include "road_mapper.h"
 #include "run_folder.h"
 #include "stages.h"
 
@@ -92,10 +93,14 @@ RunResult run_region(const RunConfig& c) {
                  : make_network_source(c.weights, c.batch, c.device, c.validation, c.fp16_weights);
     RunFolder folder = open_run_folder(c, region_fingerprint(region));
 
+    // Roads are mapped while the rest are inferred (RoadMapper): the "mapper" stage is what is left after the last
+    // batch.
     Timer t_inf;
+    RoadMapper mapper(region, mc);
     bool complete = false;
     try {
-        complete = infer_lane_images(region, inputs.imagery.get(), *source, folder.lanes_dir, c.batch);
+        complete = infer_lane_images(region, inputs.imagery.get(), *source, folder.lanes_dir, c.batch,
+                                     [&](const std::vector<BatchTile>& tiles) { mapper.add(tiles); });
     } catch (const ImageryReadError& e) {
         mark_imagery_read_failure(folder, e.what());
         throw;
@@ -105,16 +110,10 @@ RunResult run_region(const RunConfig& c) {
         result.interrupted = true;
         return result;
     }
-    Timer t_read;
-    LaneImages images = read_lane_images(region, folder.lanes_dir, c.batch);
-    result.tiles_without_imagery = images.tiles_without_imagery;
-    result.stages.push_back({"read lane images", t_read.seconds(), images.images.size()});
-
-    // Each road's lanes (the shard's part of a region; kept so that shards merge exactly), then joined.
     Timer t_map;
-    size_t lane_points = 0;
-    auto road_lanes = host::mapper::map_roads(images.images, mc, &lane_points);
-    images.images.clear();
+    auto road_lanes = mapper.finish();
+    result.tiles_without_imagery = mapper.tiles_without_imagery();
+    const size_t lane_points = mapper.lane_points();
     finish(c, mc, folder, region, inputs, std::move(road_lanes), source->describe(), lane_points, t_map, result);
     return result;
 }

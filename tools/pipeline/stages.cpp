@@ -8,6 +8,7 @@
 #include "host/lanelet/lanelet.h"
 #include "host/osm/geojson.h"
 #include "host/osm/osm.h"
+#include "host/tiling/producer.h"
 #include "host/tiling/raster.h"
 
 #include <nlohmann/json.hpp>
@@ -208,8 +209,45 @@ std::vector<bool> batches_to_compute(const fs::path& lanes_dir, size_t tiles, ui
 
 }  // namespace
 
+namespace {
+
+// An imagery read failure of one tile, carried from the producer's worker to the loop that knows the run's state.
+struct TileReadError : std::runtime_error {
+    TileReadError(const std::string& what, size_t tile) : std::runtime_error(what), tile(tile) {}
+    size_t tile;
+};
+
+// The tiles of the batches to compute, in order: producer position j is tile todo_tiles[j]. Every batch but the
+// region's last is full, so the producer's batches (j / batch) are exactly the batches to compute.
+std::vector<size_t> tiles_to_compute(const std::vector<bool>& todo, size_t n, uint32_t batch) {
+    std::vector<size_t> tiles;
+    for (size_t b = 0; b < todo.size(); ++b) {
+        if (!todo[b]) continue;
+        const BatchSpec spec = batch_spec(n, batch, b);
+        for (size_t i = spec.first; i < size_t(spec.first) + spec.count; ++i) tiles.push_back(i);
+    }
+    return tiles;
+}
+
+// A batch's tiles as read_batch would return them from the file just written.
+std::vector<BatchTile> batch_tiles(const std::vector<uint32_t>& index, const std::vector<uint8_t>& present,
+                                   const std::vector<uint8_t>& probs) {
+    std::vector<BatchTile> tiles(index.size());
+    size_t k = 0;
+    for (size_t i = 0; i < index.size(); ++i) {
+        tiles[i].index = index[i];
+        tiles[i].present = present[i] != 0;
+        if (!tiles[i].present) continue;
+        tiles[i].probs.assign(probs.begin() + std::ptrdiff_t(k * kTileProbBytes), probs.begin() + std::ptrdiff_t((k + 1) * kTileProbBytes));
+        ++k;
+    }
+    return tiles;
+}
+
+}  // namespace
+
 bool infer_lane_images(const Region& region, host::imagery::ImagerySource* imagery, LaneSource& source,
-                       const fs::path& lanes_dir, uint32_t batch) {
+                       const fs::path& lanes_dir, uint32_t batch, const BatchSink& on_batch) {
     // Test hooks (tests/tools/cli_resume_test.sh, cli_heal_test.sh): behave as if interrupted, or stop the process
     // (SIGSTOP) for the test to kill or resume, once this many batches were written, so a resume is always tested
     // mid-run.
@@ -217,66 +255,66 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
     const std::optional<size_t> pause_after = batch_count_hook("SIO_TEST_PAUSE_AFTER_BATCHES");
     const size_t n = region.tiles.size();
     const std::vector<bool> todo = batches_to_compute(lanes_dir, n, batch);
-    size_t kept_tiles = 0;
-    for (size_t b = 0; b < todo.size(); ++b)
-        if (!todo[b]) kept_tiles += batch_spec(n, batch, b).count;
+    const size_t kept = size_t(std::count(todo.begin(), todo.end(), false));
+    const std::vector<size_t> tiles = tiles_to_compute(todo, n, batch);
     Progress bar("lanes", n);
-    bar.advance(kept_tiles);
-    size_t written = 0;
-    for (size_t b = 0; b < todo.size() && !interrupted(); ++b) {
-        if (!todo[b]) continue;
-        if (stop_after && written == *stop_after) return false;
-        const fs::path path = batch_path(lanes_dir, b);
-        std::vector<uint32_t> index;
-        std::vector<uint8_t> present;
-        std::vector<TileInput> inputs;
-        const BatchSpec spec = batch_spec(n, batch, b);
-        for (size_t i = spec.first; i < size_t(spec.first) + spec.count; ++i) {
+    bar.advance(n - tiles.size());
+    // Tiles are read, masked and fitted on a worker thread while the device infers the batch before (one worker:
+    // on lavapipe the device's threads share the same cores); a window of two batches bounds the memory.
+    host::tiling::TileBatchProducer producer(
+        tiles.size(),
+        [&](size_t j, host::tiling::PreparedTile& out) {
             bool has_imagery = false;
             TileInput in;
             try {
-                in = prepare_tile_input(region, imagery, region.tiles[i], has_imagery);
+                in = prepare_tile_input(region, imagery, region.tiles[tiles[j]], has_imagery);
             } catch (const host::imagery::Error& e) {
-                std::string m = e.what();
-                char where[160];
-                std::snprintf(where, sizeof where, " at tile %zu of %zu; %zu finished batches kept in ", i + 1, n,
-                              written + size_t(std::count(todo.begin(), todo.end(), false)));
-                m.append(where).append(lanes_dir.string()).append(": the same command resumes once the file reads");
-                throw ImageryReadError(m);
+                throw TileReadError(e.what(), tiles[j]);
             }
-            index.push_back(static_cast<uint32_t>(i));
-            present.push_back(has_imagery ? 1 : 0);
-            if (has_imagery) inputs.push_back(std::move(in));
+            out.index = tiles[j];
+            out.coeffs = in.coeffs;
+            out.imagery_complete = has_imagery;  // here: whether the tile has imagery (oracle runs may have none at all)
+            out.image = in.rgb.empty() ? cv::Mat() : cv::Mat(kTilePx, kTilePx, CV_8UC3, in.rgb.data()).clone();
+        },
+        host::tiling::ProducerConfig{batch, 1, 2});
+    size_t written = 0;
+    for (size_t b = 0; b < todo.size() && !interrupted(); ++b) {
+        if (!todo[b]) {  // a kept batch: read back, so that a resumed run maps exactly what a fresh one would
+            if (on_batch) on_batch(read_batch(batch_path(lanes_dir, b), batch_spec(n, batch, b)));
+            continue;
+        }
+        if (stop_after && written == *stop_after) return false;
+        std::optional<host::tiling::TileBatch> next;
+        try {
+            next = producer.next();
+        } catch (const TileReadError& e) {
+            std::string m = e.what();
+            char where[96];
+            std::snprintf(where, sizeof where, " at tile %zu of %zu; %zu finished batches kept in ", e.tile + 1, n,
+                          kept + written);
+            m.append(where).append(lanes_dir.string()).append(": the same command resumes once the file reads");
+            throw ImageryReadError(m);
+        }
+        std::vector<uint32_t> index;
+        std::vector<uint8_t> present;
+        std::vector<TileInput> inputs;
+        for (const auto& t : next->tiles) {
+            index.push_back(static_cast<uint32_t>(t.index));
+            present.push_back(t.imagery_complete ? 1 : 0);
+            if (!t.imagery_complete) continue;
+            TileInput& in = inputs.emplace_back();
+            in.geometry = region.tiles[t.index].geometry;
+            in.coeffs = t.coeffs;
+            if (!t.image.empty()) in.rgb.assign(t.image.data, t.image.data + t.image.total() * t.image.elemSize());
         }
         std::vector<uint8_t> probs;
         source.infer(inputs, probs);
-        write_batch(path, index, present, probs);
+        write_batch(batch_path(lanes_dir, b), index, present, probs);
         bar.advance(index.size());
+        if (on_batch) on_batch(batch_tiles(index, present, probs));
         if (++written == pause_after) std::raise(SIGSTOP);
     }
     return !interrupted();
-}
-
-LaneImages read_lane_images(const Region& region, const fs::path& lanes_dir, uint32_t batch) {
-    LaneImages out;
-    const size_t n = region.tiles.size(), nb = (n + batch - 1) / batch;
-    for (size_t b = 0; b < nb; ++b) {
-        // The tiles' indices are checked against the batch's, so a corrupt file cannot index outside the region.
-        for (auto& t : read_batch(batch_path(lanes_dir, b), batch_spec(n, batch, b))) {
-            if (!t.present) {
-                ++out.tiles_without_imagery;
-                continue;
-            }
-            host::mapper::LaneImage li;
-            li.width = li.height = kTilePx;
-            li.prob.resize(t.probs.size());
-            for (size_t k = 0; k < t.probs.size(); ++k) li.prob[k] = t.probs[k] / 255.0f;
-            li.geometry = region.tiles[t.index].geometry;
-            li.road_id = region.net.roads[region.tiles[t.index].road].way_id;
-            out.images.push_back(std::move(li));
-        }
-    }
-    return out;
 }
 
 std::vector<host::mapper::MappedLane> read_shard_lanes(const ShardSet& shards) {

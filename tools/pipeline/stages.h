@@ -4,14 +4,15 @@
 //   open_run_imagery   the imagery source
 //   prepare_region     OSM roads (those the imagery reaches) -> local frame, road network, tiles (this shard's)
 //   open_inputs        the ground truth in the region's frame
-//   infer_lane_images  tiles -> masked imagery -> lane source -> batch files (lanes/b%06d.bin)
-//   read_lane_images   batch files -> the mapper's lane images
+//   infer_lane_images  tiles -> masked imagery -> lane source -> batch files (lanes/b%06d.bin), each batch
+//                      handed on in tile order (kept batches read back)
+//   RoadMapper         (road_mapper.h) those batches -> per-road lanes, each road mapped once its tiles are in
 //   read_shard_lanes   the per-road lanes of finished shards (a merge's input)
-//   (host::mapper::map_roads: lane images -> per-road lanes)
 //   build_lane_map     per-road lanes -> joined lanes -> an HD map in the region's frame
 //   build_lanelet_map  lines + OSM roads -> lanelets with successors
 //   export_map         map.geojson, map.osm (Lanelet2), lanes.geojson
 // Bad input is an InputError (files.h) naming the file; nothing is written before the inputs are checked.
+#include "batch_file.h"
 #include "config.h"
 #include "lane_source.h"
 
@@ -24,6 +25,7 @@
 #include "host/tiling/tiles.h"
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -75,16 +77,13 @@ TileInput prepare_tile_input(const Region& region, host::imagery::ImagerySource*
                              const host::tiling::TileSpec& spec, bool& has_imagery);
 
 // Writes the batch files of the tiles that have none (a batch whose file exists is done) with lane images from
-// source; `batch` tiles per file. Returns false when interrupted (finished batches are kept).
+// source; `batch` tiles per file. Tiles are prepared on a worker thread (host::tiling::TileBatchProducer) while
+// the source infers the batch before. on_batch (when set) receives every batch in tile order as it would be read
+// back from its file: kept batches read back, new ones as written. Returns false when interrupted (finished
+// batches are kept). ImageryReadError when the imagery fails to read.
+using BatchSink = std::function<void(const std::vector<BatchTile>&)>;
 bool infer_lane_images(const Region& region, host::imagery::ImagerySource* imagery, LaneSource& source,
-                       const std::filesystem::path& lanes_dir, uint32_t batch);
-
-struct LaneImages {
-    std::vector<host::mapper::LaneImage> images;
-    size_t tiles_without_imagery = 0;
-};
-// Every batch file read back (so a resumed run maps exactly what a fresh one would).
-LaneImages read_lane_images(const Region& region, const std::filesystem::path& lanes_dir, uint32_t batch);
+                       const std::filesystem::path& lanes_dir, uint32_t batch, const BatchSink& on_batch = {});
 
 // The per-road lanes of every shard in road order: a road lies wholly in one shard, so ordering by road id
 // restores a single run's order.
