@@ -139,7 +139,10 @@ json fingerprint_of(const RunConfig& c) {
     // the option existed still resume.
     if (c.fp16_weights) fp["fp16_weights"] = true;
     if (!c.highway_classes.empty()) fp["highway_classes"] = c.highway_classes;  // only when set: old folders resume
-    if (c.shard.active()) fp["shard"] = {c.shard.index, c.shard.count};
+    if (c.shard.active()) {
+        fp["shard"] = {c.shard.index, c.shard.count};
+        fp["shard_layout"] = shard_layout_name(c.shard.layout);  // shards of two layouts hold other roads
+    }
     if (!c.merge_shards.empty()) {
         json from = json::array();
         for (const auto& d : c.merge_shards) from.push_back(fs::weakly_canonical(fs::absolute(d)).string());

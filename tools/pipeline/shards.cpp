@@ -25,29 +25,138 @@ ShardSpec parse_shard(const std::string& text) {
     return {k - 1, n};
 }
 
-std::vector<int> shard_of_roads(const host::tiling::RoadNetwork& net, int count) {
-    // One entry per OSM way: its pieces' total length and length-weighted mean x.
-    std::map<int64_t, std::pair<double, double>> ways;  // way id -> (length, sum of x * length)
-    for (const auto& r : net.roads) {
-        const double len = std::max(r.length_m, 1e-9);
-        auto& w = ways[r.way_id];
-        w.first += len;
-        w.second += r.point_at(0.5 * r.length_m).x() * len;
+ShardLayout parse_shard_layout(const std::string& text) {
+    if (text == "hilbert") return ShardLayout::hilbert;
+    if (text == "strips") return ShardLayout::strips;
+    if (text == "bisect") return ShardLayout::bisect;
+    throw InputError("--shard-layout " + text + ": expected bisect, hilbert or strips");
+}
+
+const char* shard_layout_name(ShardLayout layout) {
+    switch (layout) {
+        case ShardLayout::strips: return "strips";
+        case ShardLayout::hilbert: return "hilbert";
+        case ShardLayout::bisect: break;
     }
-    std::vector<std::pair<double, int64_t>> order;  // (mean x, way id): west to east, ties by id
-    double total = 0;
+    return "bisect";
+}
+
+uint64_t hilbert_index(uint32_t x, uint32_t y, int order) {
+    // The classic rotate-and-flip walk from the largest quadrant down (Hilbert 1891; Warren, Hacker's Delight 16).
+    uint64_t d = 0;
+    for (uint32_t s = 1u << (order - 1); s > 0; s >>= 1) {
+        const uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;
+        d += uint64_t(s) * s * ((3 * rx) ^ ry);
+        if (ry == 0) {
+            if (rx == 1) {
+                x = s - 1 - (x & (s - 1));
+                y = s - 1 - (y & (s - 1));
+            }
+            std::swap(x, y);
+        }
+        x &= s - 1;
+        y &= s - 1;
+    }
+    return d;
+}
+
+namespace {
+
+struct Way {
+    double length_m = 0, sum_x = 0, sum_y = 0;  // the pieces' total length and length-weighted sums of their middles
+};
+
+// The sort key of every way: west to east (strips), or the Hilbert position of its mean point in a square over
+// the region (a square, so that the curve's cells are square and a shard is as wide as it is tall).
+std::vector<std::pair<double, int64_t>> way_order(const std::map<int64_t, Way>& ways, ShardLayout layout) {
+    double min_x = 1e300, min_y = 1e300, max_x = -1e300, max_y = -1e300;
     for (const auto& [id, w] : ways) {
-        order.emplace_back(w.second / w.first, id);
-        total += w.first;
+        const double x = w.sum_x / w.length_m, y = w.sum_y / w.length_m;
+        min_x = std::min(min_x, x), max_x = std::max(max_x, x), min_y = std::min(min_y, y), max_y = std::max(max_y, y);
+    }
+    constexpr int kOrder = 16;  // 65536 cells a side: 15 cm cells over a 10 km region, ties only for twins
+    const double side_m = std::max({max_x - min_x, max_y - min_y, 1e-9});
+    const auto cell = [&](double v, double lo) {
+        return static_cast<uint32_t>(std::clamp((v - lo) / side_m * 65535.0, 0.0, 65535.0));
+    };
+    std::vector<std::pair<double, int64_t>> order;  // (key, way id): ties by id
+    for (const auto& [id, w] : ways) {
+        const double x = w.sum_x / w.length_m, y = w.sum_y / w.length_m;
+        const double key = layout == ShardLayout::strips
+                               ? x
+                               : static_cast<double>(hilbert_index(cell(x, min_x), cell(y, min_y), kOrder));
+        order.emplace_back(key, id);
     }
     std::sort(order.begin(), order.end());
-    std::map<int64_t, int> shard;
+    return order;
+}
+
+}  // namespace
+
+namespace {
+
+struct WayPoint {
+    int64_t id = 0;
+    double x = 0, y = 0, length_m = 0;
+};
+
+// Recursive bisection: the ways [begin, end) cut across their wider extent where the road length splits as the
+// shard counts of the two sides do (floor(count / 2) to the west or south), each side cut again, down to one
+// shard. Every cut is across the longer side, so a shard stays about as wide as it is tall for any count and
+// any region shape.
+void bisect(std::vector<WayPoint>& w, size_t begin, size_t end, int first, int count, std::map<int64_t, int>& shard) {
+    if (count == 1 || end - begin <= 1) {
+        for (size_t i = begin; i < end; ++i) shard[w[i].id] = first;
+        return;
+    }
+    double min_x = 1e300, min_y = 1e300, max_x = -1e300, max_y = -1e300, total = 0;
+    for (size_t i = begin; i < end; ++i) {
+        min_x = std::min(min_x, w[i].x), max_x = std::max(max_x, w[i].x), min_y = std::min(min_y, w[i].y);
+        max_y = std::max(max_y, w[i].y), total += w[i].length_m;
+    }
+    const bool across_x = max_x - min_x >= max_y - min_y;
+    std::sort(w.begin() + begin, w.begin() + end, [&](const WayPoint& a, const WayPoint& b) {
+        const double ka = across_x ? a.x : a.y, kb = across_x ? b.x : b.y;
+        return ka != kb ? ka < kb : a.id < b.id;
+    });
+    const int left = count / 2;
+    const double target = total * left / count;
     double before = 0;
-    for (const auto& [x, id] : order) {
-        const double len = ways[id].first;
-        // The way belongs to the shard that holds the middle of its length on the west-to-east length axis.
-        shard[id] = std::min(count - 1, static_cast<int>(std::floor(count * (before + 0.5 * len) / total)));
-        before += len;
+    size_t split = begin;
+    // A way goes to the first side when the middle of its length lies before the target (as strips cut).
+    while (split < end && before + 0.5 * w[split].length_m <= target) before += w[split++].length_m;
+    split = std::clamp(split, begin + 1, end - 1);
+    bisect(w, begin, split, first, left, shard);
+    bisect(w, split, end, first + left, count - left, shard);
+}
+
+}  // namespace
+
+std::vector<int> shard_of_roads(const host::tiling::RoadNetwork& net, int count, ShardLayout layout) {
+    std::map<int64_t, Way> ways;  // way id -> its pieces
+    double total = 0;
+    for (const auto& r : net.roads) {
+        const double len = std::max(r.length_m, 1e-9);
+        const Eigen::Vector2d mid = r.point_at(0.5 * r.length_m);
+        auto& w = ways[r.way_id];
+        w.length_m += len;
+        w.sum_x += mid.x() * len;
+        w.sum_y += mid.y() * len;
+        total += len;
+    }
+    std::map<int64_t, int> shard;
+    if (layout == ShardLayout::bisect) {
+        std::vector<WayPoint> points;
+        for (const auto& [id, w] : ways) points.push_back({id, w.sum_x / w.length_m, w.sum_y / w.length_m, w.length_m});
+        bisect(points, 0, points.size(), 0, count, shard);
+    } else {
+        double before = 0;
+        for (const auto& [key, id] : way_order(ways, layout)) {
+            const double len = ways[id].length_m;
+            // The way belongs to the shard that holds the middle of its length along the order's length axis.
+            shard[id] = std::min(count - 1, static_cast<int>(std::floor(count * (before + 0.5 * len) / total)));
+            before += len;
+        }
     }
     std::vector<int> out;
     out.reserve(net.roads.size());
@@ -113,6 +222,9 @@ ShardSet read_shard_set(const std::vector<std::string>& dirs) {
             set.mapping = mapping;
             set.lane_source = m.value("result", json::object()).value("lane_source", "");
             count = n;
+        } else if (fp.value("shard_layout", "strips") != set.fingerprint.value("shard_layout", "strips")) {
+            throw InputError(d + ": cut with --shard-layout " + fp.value("shard_layout", "strips") + ", " + dirs.front() +
+                             " with " + set.fingerprint.value("shard_layout", "strips") + "; run every shard with one layout");
         } else if (fp != set.fingerprint || n != count) {
             throw InputError(d + ": a shard of another run (inputs or settings differ from " + dirs.front() + ")");
         } else if (mapping != set.mapping) {
