@@ -15,6 +15,8 @@ PACKAGES=(
   libtorch-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # a one-node Slurm cluster for the shard tests (tests/tools/cli_slurm_test.sh: munged, slurmctld, slurmd, sbatch)
+  munge slurm-wlm slurm-client
   # reference baselines (benchmarks only)
   python3-sklearn python3-scipy python3-numpy
 )

@@ -7,6 +7,13 @@ set_tests_properties(cli_run_bad_input cli_geojson_inputs PROPERTIES SKIP_RETURN
 # Those two exit 77 without the data (a skip, not a pass).
 add_test(NAME cli_skips_are_skips COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_skip_test.sh" "$<TARGET_FILE:sio-mapper>")
 add_test(NAME cli_shards COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_shard_test.sh" "$<TARGET_FILE:sio-mapper>")
+# sio-mapper plan: the plan's local runner (one shard failing once) merges to a single run's map; bad options.
+add_test(NAME cli_plan COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_plan_test.sh" "$<TARGET_FILE:sio-mapper>")
+set_tests_properties(cli_plan PROPERTIES TIMEOUT 600)
+# The same plan submitted to a one-node Slurm cluster started by the test (munge, slurmctld, slurmd as root); a
+# task fails once and is requeued. Exits 77 (a skip) only without root; daemons that do not start fail it.
+add_test(NAME cli_slurm COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_slurm_test.sh" "$<TARGET_FILE:sio-mapper>")
+set_tests_properties(cli_slurm PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 add_executable(make_random_weights make_random_weights.cpp)
 target_link_libraries(make_random_weights PRIVATE sio_warnings sio_model_spec)
 add_test(NAME cli_demo_and_resume COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_test.sh" "$<TARGET_FILE:sio-mapper>" "$<TARGET_FILE:make_random_weights>")

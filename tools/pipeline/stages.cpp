@@ -21,6 +21,9 @@
 #include <optional>
 #include <set>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 namespace pipeline {
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -118,7 +121,7 @@ Region prepare_region(const RunConfig& c, const host::imagery::ImagerySource* im
     region.roads = region.net.roads.size();
     if (c.shard.active()) {
         // The region's roads, frame and tiles; this shard keeps the tiles of its own roads.
-        const std::vector<int> shard = shard_of_roads(region.net, c.shard.count);
+        const std::vector<int> shard = shard_of_roads(region.net, c.shard.count, c.shard.layout);
         std::erase_if(region.tiles, [&](const host::tiling::TileSpec& t) { return shard[t.road] != c.shard.index; });
         region.roads = static_cast<size_t>(std::count(shard.begin(), shard.end(), c.shard.index));
         if (region.tiles.empty())
@@ -177,6 +180,18 @@ std::optional<size_t> batch_count_hook(const char* name) {
     if (*end != '\0' || *v == '-') throw InputError(std::string(name) + "=" + v + ": expected a number of batches (a test hook)");
     std::fprintf(stderr, "note: test hook %s=%llu is set\n", name, k);
     return static_cast<size_t>(k);
+}
+
+// With SIO_TEST_STOP_ONCE=<marker file> set, SIO_TEST_STOP_AFTER_BATCHES stops only the first process to reach
+// the stop, the one that creates the marker (O_EXCL): of a scheduler's tasks, which all see the same environment,
+// one fails once (tests/tools/cli_slurm_test.sh) and its retry runs on.
+bool stop_claimed() {
+    const char* marker = std::getenv("SIO_TEST_STOP_ONCE");
+    if (!marker || !*marker) return true;
+    const int fd = ::open(marker, O_CREAT | O_EXCL | O_WRONLY, 0644);
+    if (fd < 0) return false;
+    ::close(fd);
+    return true;
 }
 
 // Which batches need computing. A batch file is a cache, so one that is truncated, corrupt or missing between
@@ -283,7 +298,7 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
             if (on_batch) on_batch(read_batch(batch_path(lanes_dir, b), batch_spec(n, batch, b)));
             continue;
         }
-        if (stop_after && written == *stop_after) return false;
+        if (stop_after && written == *stop_after && stop_claimed()) return false;
         std::optional<host::tiling::TileBatch> next;
         try {
             next = producer.next();

@@ -10,15 +10,8 @@
 namespace sio_cli {
 namespace {
 
-int run(const RunConfig& c, const std::vector<double>& bbox, const std::string& shard) {
-    RunConfig cfg = c;
-    if (!shard.empty()) cfg.shard = parse_shard(shard);
-    if (!bbox.empty()) {
-        if (bbox.size() != 4 || bbox[0] >= bbox[2] || bbox[1] >= bbox[3])
-            throw InputError("--bbox needs min_lon,min_lat,max_lon,max_lat with min < max");
-        cfg.bbox = std::array<double, 4>{bbox[0], bbox[1], bbox[2], bbox[3]};
-    }
-    if (!cfg.oracle && cfg.weights.empty()) cfg.weights = shipped_weights();
+int run(const RunConfig& c, const std::vector<double>& bbox, const std::string& shard, const std::string& layout) {
+    RunConfig cfg = checked_run_config(c, bbox, shard, layout);
     install_interrupt_handler();
     const RunResult r = run_pipeline(cfg);
     for (const auto& s : r.stages) std::fprintf(stderr, "  %-12s %8.2f s  (%zu items)\n", s.stage.c_str(), s.seconds, s.items);
@@ -55,40 +48,62 @@ Runner add_merge(CLI::App& app, const Global&) {
     return [dirs, out] { return merge(*dirs, *out); };
 }
 
-Runner add_run(CLI::App& app, const Global& global) {
-    auto cfg = std::make_shared<RunConfig>();
-    auto bbox = std::make_shared<std::vector<double>>();
-    app.add_option("--osm", cfg->osm, "roads: OpenStreetMap (.osm, .osm.pbf, .osm.bz2) or GeoJSON (.geojson, e.g. SpaceNet road labels)")->required();
-    app.add_option("--imagery", cfg->imagery, "GeoTIFF, slippy-tile folder z/x/y, or an image with a world file");
-    app.add_option("--imagery-crs", cfg->imagery_crs, "CRS of a world file (EPSG code or PROJ string)");
-    app.add_flag("--aerial-lanes", cfg->aerial_lanes, "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
-    app.add_option("--bbox", *bbox, "Only roads inside min_lon,min_lat,max_lon,max_lat")->delimiter(',')->expected(4);
-    app.add_option("--highways", cfg->highway_classes,
+void add_run_options(CLI::App& app, RunConfig& cfg, std::vector<double>& bbox, std::string& layout) {
+    app.add_option("--osm", cfg.osm, "roads: OpenStreetMap (.osm, .osm.pbf, .osm.bz2) or GeoJSON (.geojson, e.g. SpaceNet road labels)")->required();
+    app.add_option("--imagery", cfg.imagery, "GeoTIFF, slippy-tile folder z/x/y, or an image with a world file");
+    app.add_option("--imagery-crs", cfg.imagery_crs, "CRS of a world file (EPSG code or PROJ string)");
+    app.add_flag("--aerial-lanes", cfg.aerial_lanes, "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
+    app.add_option("--bbox", bbox, "Only roads inside min_lon,min_lat,max_lon,max_lat")->delimiter(',')->expected(4);
+    app.add_option("--highways", cfg.highway_classes,
                    "OSM highway values to map, comma-separated (default: motorway, trunk, primary, secondary, tertiary, "
                    "residential, unclassified and their _link ramps)")
         ->delimiter(',');
-    app.add_option("--out", cfg->out, "Output folder (resumes a run found there)")->required();
-    app.add_option("--weights", cfg->weights, "SIO-Net weights (safetensors); default: the shipped models/sio-lite.safetensors");
-    app.add_option("--ground-truth", cfg->ground_truth, "An HD map to score against (and for --oracle)");
-    app.add_flag("--oracle", cfg->oracle, "Lane images from the ground truth instead of the network (judges the mapper)");
-    app.add_option("--batch", cfg->batch, "Tiles per batch")->check(CLI::Range(1, 256));
-    app.add_flag("--fp16-weights", cfg->fp16_weights, "Store the network's weights as fp16 (GPU devices: half the weight memory)");
-    app.add_option("--stride", cfg->stride_m, "Metres between tile centres along a road")->check(CLI::Range(0.5, 64.0));
-    app.add_flag("--north-up", cfg->north_up, "North-up tiles instead of road-aligned ones");
-    app.add_option("--threshold", cfg->threshold, "Lane probability threshold")->check(CLI::Range(0.0, 1.0));
-    app.add_option("--mapper", cfg->mapper_settings,
+    app.add_option("--weights", cfg.weights, "SIO-Net weights (safetensors); default: the shipped models/sio-lite.safetensors");
+    app.add_option("--ground-truth", cfg.ground_truth, "An HD map to score against (and for --oracle)");
+    app.add_flag("--oracle", cfg.oracle, "Lane images from the ground truth instead of the network (judges the mapper)");
+    app.add_option("--batch", cfg.batch, "Tiles per batch")->check(CLI::Range(1, 256));
+    app.add_flag("--fp16-weights", cfg.fp16_weights, "Store the network's weights as fp16 (GPU devices: half the weight memory)");
+    app.add_option("--stride", cfg.stride_m, "Metres between tile centres along a road")->check(CLI::Range(0.5, 64.0));
+    app.add_flag("--north-up", cfg.north_up, "North-up tiles instead of road-aligned ones");
+    app.add_option("--threshold", cfg.threshold, "Lane probability threshold")->check(CLI::Range(0.0, 1.0));
+    app.add_option("--mapper", cfg.mapper_settings,
                    "Mapper setting key=value, repeatable (cluster_eps_m, graph_eps_m, join_m, ...: docs/design/mapper.md); "
                    "re-running a finished --out folder re-maps its lane images");
-    app.add_flag("--left-hand-traffic", cfg->left_hand_traffic,
+    app.add_flag("--left-hand-traffic", cfg.left_hand_traffic,
                  "Lanelets drive on the left (UK, Japan, ...); re-running a finished --out folder rebuilds them");
+    app.add_option("--shard-layout", layout,
+                   "How the roads are cut into shards of equal road length: bisect (cut across the wider side, again "
+                   "and again: about square shards; the default), hilbert (along a Hilbert curve) or strips (west to east)");
+}
+
+RunConfig checked_run_config(const RunConfig& c, const std::vector<double>& bbox, const std::string& shard,
+                             const std::string& layout) {
+    RunConfig cfg = c;
+    if (!shard.empty()) cfg.shard = parse_shard(shard);
+    cfg.shard.layout = parse_shard_layout(layout);
+    if (!bbox.empty()) {
+        if (bbox.size() != 4 || bbox[0] >= bbox[2] || bbox[1] >= bbox[3])
+            throw InputError("--bbox needs min_lon,min_lat,max_lon,max_lat with min < max");
+        cfg.bbox = std::array<double, 4>{bbox[0], bbox[1], bbox[2], bbox[3]};
+    }
+    if (!cfg.oracle && cfg.weights.empty()) cfg.weights = shipped_weights();
+    return cfg;
+}
+
+Runner add_run(CLI::App& app, const Global& global) {
+    auto cfg = std::make_shared<RunConfig>();
+    auto bbox = std::make_shared<std::vector<double>>();
+    auto layout = std::make_shared<std::string>("bisect");
+    add_run_options(app, *cfg, *bbox, *layout);
+    app.add_option("--out", cfg->out, "Output folder (resumes a run found there)")->required();
     auto shard = std::make_shared<std::string>();
     app.add_option("--shard", *shard,
-                   "Map only shard K of N (K/N, 1 <= K <= N): the region's roads cut west to east into N parts of equal "
-                   "length; `sio-mapper merge` joins the shard folders");
-    return [cfg, bbox, shard, &global] {
+                   "Map only shard K of N (K/N, 1 <= K <= N): the region's roads cut into N parts of equal length "
+                   "(--shard-layout); `sio-mapper merge` joins the shard folders; `sio-mapper plan` runs them all");
+    return [cfg, bbox, shard, layout, &global] {
         cfg->device = global.device;
         cfg->validation = global.validation;
-        return run(*cfg, *bbox, *shard);
+        return run(*cfg, *bbox, *shard, *layout);
     };
 }
 

@@ -6,8 +6,11 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
-namespace pipeline {}
+namespace pipeline {
+struct RunConfig;
+}
 
 namespace sio_cli {
 // The commands are a thin layer over the pipeline library: its names are used as the CLI's own.
@@ -28,5 +31,12 @@ Runner add_eval(CLI::App& app, const Global& global);
 Runner add_demo(CLI::App& app, const Global& global);
 Runner add_bench(CLI::App& app, const Global& global);
 Runner add_debug(CLI::App& app, const Global& global);
+Runner add_plan(CLI::App& app, const Global& global);
+
+// The options of `run` that say what to map and how (all but --out and --shard), shared with `plan`, and the
+// config they make, checked (InputError); the shipped weights filled in for a network run.
+void add_run_options(CLI::App& app, RunConfig& config, std::vector<double>& bbox, std::string& layout);
+RunConfig checked_run_config(const RunConfig& config, const std::vector<double>& bbox, const std::string& shard,
+                             const std::string& layout);
 
 }  // namespace sio_cli

@@ -45,6 +45,10 @@ int main(int argc, char** argv) {
         runners[sub] = add_merge(*sub, global);
     }
     {
+        CLI::App* sub = app.add_subcommand("plan", "Cut a region into N shards and write (or --submit) the Slurm, local and Kubernetes jobs that map and merge them");
+        runners[sub] = add_plan(*sub, global);
+    }
+    {
         CLI::App* sub = app.add_subcommand("eval", "A map against a ground truth: C_m, A_m(theta), D_v, Chamfer P/R/F1, type accuracy");
         runners[sub] = add_eval(*sub, global);
     }
