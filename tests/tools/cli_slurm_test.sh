@@ -4,7 +4,7 @@
 # submitted by `sio-mapper plan --submit` (a job array and a merge job depending on it). One array task fails once
 # midway (SIO_TEST_STOP_AFTER_BATCHES with SIO_TEST_STOP_ONCE: the first task to write a batch stops after it),
 # requeues itself (shard.sh: scontrol requeue, SLURM_RESTART_COUNT) and resumes its batches; the merge's map
-# equals a single run's byte for byte. Daemons that do not start are a failure, with their logs printed; only a
+# equals a single run's byte for byte. A second plan without retries: the shard that fails is named by the merge. Daemons that do not start are a failure, with their logs printed; only a
 # run without root exits 77 (a skip). The daemons are stopped on exit.
 bin=$1
 source "$(dirname "$0")/cli_lib.sh"
@@ -30,7 +30,7 @@ stop_cluster() {
 trap stop_cluster EXIT
 show_logs() {
   local f
-  for f in "$c"/log/* "$tmp"/plan/logs/*; do [[ -f $f ]] && { echo "----- $f"; tail -n 40 "$f"; }; done
+  for f in "$c"/log/* "$tmp"/plan*/logs/*; do [[ -f $f ]] && { echo "----- $f"; tail -n 40 "$f"; }; done
 }
 die() { echo "FAIL $*"; show_logs; exit 1; }
 
@@ -92,16 +92,20 @@ array=$(sed -n 's/^submitted: array job \([0-9]*\) .*/\1/p' <<<"$out")
 merge=$(sed -n 's/.*merge job \([0-9]*\) .*/\1/p' <<<"$out")
 check "job ids printed (array $array, merge $merge)" test -n "$array" -a -n "$merge" || die "no job ids"
 
-# Wait for the merge. A requeued task waits out Slurm's requeue delay (about 2 minutes, not configurable); the
-# test starts it at once, as an operator would with scontrol update.
-state=
-for _ in $(seq 1 600); do
-  state=$(scontrol -o show job "$merge" 2>/dev/null | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p')
-  [[ $state == COMPLETED || $state == FAILED || $state == CANCELLED || $state == TIMEOUT ]] && break
-  scontrol -o show job "$array" 2>/dev/null | grep 'JobState=PENDING' | grep 'Restarts=[1-9]' |
-    sed -n 's/^JobId=\([0-9]*\) .*/\1/p' | while read -r id; do scontrol update JobId="$id" StartTime=now; done
-  sleep 0.5
-done
+# wait_job <job id>: until it has ended; prints its final state. A requeued task waits out Slurm's requeue delay
+# (about 2 minutes, not configurable); the test starts it at once, as an operator would with scontrol update.
+wait_job() {
+  local state=
+  for _ in $(seq 1 600); do
+    state=$(scontrol -o show job "$1" 2>/dev/null | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p')
+    [[ $state == COMPLETED || $state == FAILED || $state == CANCELLED || $state == TIMEOUT ]] && break
+    scontrol -o show job "$array" 2>/dev/null | grep 'JobState=PENDING' | grep 'Restarts=[1-9]' |
+      sed -n 's/^JobId=\([0-9]*\) .*/\1/p' | while read -r id; do scontrol update JobId="$id" StartTime=now; done
+    sleep 0.5
+  done
+  echo "$state"
+}
+state=$(wait_job "$merge")
 check "merge job completed (state $state)" test "$state" == COMPLETED || die "merge job"
 check "one task failed once" test -e "$tmp/stopped-once"
 restarts=$(scontrol -o show job "$array" | grep -o 'Restarts=[0-9]*' | sort | uniq -c | tr -s ' ' | paste -sd,)
@@ -113,5 +117,19 @@ check "the requeued shard resumed its batches" grep -q "resuming: 1 of" $requeue
 check "every shard finished" test "$(ls "$p/done" | wc -l)" -eq 3
 check "merged GeoJSON equals the whole run's" cmp "$tmp/full/map.geojson" "$p/merged/map.geojson"
 check "merged Lanelet2 equals the whole run's" cmp "$tmp/full/map.osm" "$p/merged/map.osm"
+
+# A shard that fails for good (no retries left) is named by the merge, which runs anyway (afterany).
+p=$tmp/plan-fail
+out=$(SIO_TEST_STOP_AFTER_BATCHES=1 SIO_TEST_STOP_ONCE=$tmp/stopped-again "$bin" plan "${args[@]}" --shards 3 \
+  --retries 0 --out "$p" --submit 2>&1); rc=$?
+check "second plan --submit exit 0" test $rc -eq 0 || die "plan --submit ($out)"
+array=$(sed -n 's/^submitted: array job \([0-9]*\) .*/\1/p' <<<"$out")
+merge=$(sed -n 's/.*merge job \([0-9]*\) .*/\1/p' <<<"$out")
+state=$(wait_job "$merge")
+check "merge after a failed shard: job failed (state $state)" test "$state" == FAILED
+failed=$(grep -l "sio-mapper run exited 130" "$p"/logs/shard-*.log | sed -n 's/.*shard-\([0-9]*\)\.log/\1/p')
+check "one shard failed for good (shard $failed)" test "$(echo "$failed" | grep -c .)" -eq 1
+check "no task requeued without retries" test "$(scontrol -o show job "$array" | grep -c 'Restarts=0 ')" -eq 3
+check "the merge names shard $failed/3" grep -q "shard $failed/3 has not finished" "$p/logs/merge.log"
 if ((fail == 0)); then echo "all slurm cases ok"; else show_logs; fi
 exit $fail
