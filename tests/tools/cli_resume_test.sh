@@ -15,7 +15,7 @@ for f in report.md overview.png am_curve.png map.geojson map.osm lanes.geojson m
   [[ -s $tmp/demo/run/$f ]] || { echo "FAIL demo wrote no $f"; fail=1; }
 done
 # The mapper's stage counts its input points (points/s in the report), apart from reading the lane images back.
-grep -q '"stage": "read lane images"' "$tmp/demo/run/timings.json" || { echo "FAIL timings.json lacks the read stage"; fail=1; }
+grep -q '"stage": "lane images"' "$tmp/demo/run/timings.json" || { echo "FAIL timings.json lacks the lane-image stage"; fail=1; }
 points=$(grep -B2 '"stage": "mapper"' "$tmp/demo/run/timings.json" | sed -n 's/.*"items": \([0-9]*\).*/\1/p')
 [[ ${points:-0} -gt 1000 ]] || { echo "FAIL mapper stage items (lane points) = '${points:-}'"; fail=1; }
 # The Lanelet2 export is routable: lanelet relations, and the lane graph lists successors.
