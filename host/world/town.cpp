@@ -183,7 +183,7 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
 
 Town generate_town(const TownConfig& cfg) {
     if (!(cfg.target_road_length_m > 0)) throw Error("town: target_road_length_m must be positive");
-    if (cfg.target_road_length_m > 50000) throw Error("town: target_road_length_m above 50 km is not supported");
+    if (cfg.target_road_length_m > 500000) throw Error("town: target_road_length_m above 500 km is not supported");
     if (!(cfg.broken_yellow_share >= 0 && cfg.solid_yellow_share >= 0 && cfg.broken_yellow_share + cfg.solid_yellow_share <= 1))
         throw Error("town: centre-line shares must be >= 0 and sum to at most 1");
     if (!(cfg.edge_line_share >= 0 && cfg.edge_line_share <= 1)) throw Error("town: edge_line_share must be in [0, 1]");

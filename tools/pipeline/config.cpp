@@ -8,7 +8,15 @@
 #include <cstdlib>
 #include <map>
 
+#include <sys/resource.h>
+
 namespace pipeline {
+
+double peak_rss_mb() {
+    rusage u{};
+    ::getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KB on Linux
+}
 using nlohmann::json;
 
 void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& m) {

@@ -39,10 +39,14 @@ struct RunConfig {
     bool verbose = false;
 };
 
+// The process's peak resident memory so far (getrusage), MB.
+double peak_rss_mb();
+
 struct StageTime {
     std::string stage;
     double seconds = 0.0;
     size_t items = 0;
+    double peak_rss_mb = pipeline::peak_rss_mb();  // at the stage's end (when the record is made): the peak so far
 };
 
 struct RunResult {

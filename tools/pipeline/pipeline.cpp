@@ -66,7 +66,7 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
     const json metrics = write_report(c.out, ri);
     result.stages.push_back({"export + report", t_exp.seconds(), result.lanes});
     json timings = json::array();
-    for (const auto& s : result.stages) timings.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"items", s.items}});
+    for (const auto& s : result.stages) timings.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"items", s.items}, {"peak_rss_mb", s.peak_rss_mb}});
     write_file_atomic(folder.dir / "timings.json", timings.dump(2));
     folder.manifest["roads"] = roads_json(region.account);
     finish_run_folder(folder, c, result, lane_source, metrics);

@@ -87,7 +87,7 @@ void add_town(CLI::App& app) {
     auto a = std::make_shared<TownArgs>();
     CLI::App* c = app.add_subcommand("town", "Generate a procedural town: map.geojson, roads.osm, imagery.tif, world.json");
     c->add_option("--seed", a->seed, "seed (the whole town follows from it)");
-    c->add_option("--length-km", a->length_km, "target road length (km); 0.4 is one block")->check(CLI::Range(0.05, 50.0));
+    c->add_option("--length-km", a->length_km, "target road length (km); 0.4 is one block; up to 500 (a county: ~6 GB of memory to render)")->check(CLI::Range(0.05, 500.0));
     c->add_option("--lat", a->lat, "origin latitude (deg)");
     c->add_option("--lon", a->lon, "origin longitude (deg)");
     c->add_option("--out", a->out, "output folder")->required();

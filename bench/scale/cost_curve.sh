@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The cost curve (issue "A region larger than one machine", item 4): procedural towns of growing road length,
+# each mapped as one run and as 16 shards + merge; wall and CPU time end to end and per stage, peak memory per
+# stage (timings.json's peak_rss_mb: the process's peak so far at each stage's end) and per process.
+#   bash bench/scale/cost_curve.sh BUILD OUT [--network] [KM ...]      (default KM: 10 100 300; oracle lane images)
+# --network: lane images from the shipped model on the Vulkan device instead of the ground truth (--oracle).
+# Writes OUT/cost_curve.md (a table) and OUT/<km>/{single,s1..s16,merged}/timings.json.
+set -euo pipefail
+build=$1 out=$2; shift 2
+source_mode=(--oracle)
+kms=()
+for a in "$@"; do
+  if [[ $a == --network ]]; then source_mode=(); else kms+=("$a"); fi
+done
+((${#kms[@]})) || kms=(10 100 300)
+bin=$build/tools/sio-mapper/sio-mapper world=$build/tools/sio-world/sio-world
+mkdir -p "$out"
+timed() {  # timed <log> command...: GNU time's wall, user, sys seconds and peak KB appended to <log>.time
+  local log=$1; shift
+  /usr/bin/time -f "%e %U %S %M" -o "$log.time" "$@" >"$log" 2>&1
+}
+for km in "${kms[@]}"; do
+  d=$out/$km
+  mkdir -p "$d"
+  [[ -f $d/world/roads.osm ]] || timed "$d/world.log" "$world" town --seed 3 --length-km "$km" --out "$d/world"
+  args=(run "${source_mode[@]}" --osm "$d/world/roads.osm" --imagery "$d/world/imagery.tif" --ground-truth "$d/world/map.geojson")
+  [[ -f $d/single/timings.json ]] || timed "$d/single.log" "$bin" "${args[@]}" --out "$d/single"
+  for k in $(seq 1 16); do
+    [[ -f $d/s$k/timings.json ]] || timed "$d/s$k.log" "$bin" "${args[@]}" --shard "$k/16" --out "$d/s$k"
+  done
+  [[ -f $d/merged/timings.json ]] || timed "$d/merged.log" "$bin" merge "$d"/s{1..16} --out "$d/merged"
+  cmp -s "$d/single/map.geojson" "$d/merged/map.geojson" && echo "$km km: merged map == single run" || echo "$km km: merged map DIFFERS from the single run"
+done
+/usr/bin/python3 - "$out" "${kms[@]}" <<'PY'
+import json, sys, os
+out, kms = sys.argv[1], sys.argv[2:]
+def t(p):
+    w, u, s, kb = open(p + '.time').read().split()[-4:]
+    return float(w), float(u) + float(s), int(kb) / 1024
+rows, stage_rows = [], []
+for km in kms:
+    d = os.path.join(out, km)
+    gen = open(os.path.join(d, 'world.log')).read().split(':')[1].split('km')[0].strip() if os.path.exists(os.path.join(d, 'world.log')) else km
+    road_km = float(gen)
+    w, cpu, mb = t(os.path.join(d, 'single.log'))
+    st = json.load(open(os.path.join(d, 'single', 'timings.json')))
+    tiles = next(s['items'] for s in st if s['stage'] == 'prepare')
+    shards = [t(os.path.join(d, f's{k}.log')) for k in range(1, 17)]
+    mw, mcpu, mmb = t(os.path.join(d, 'merged.log'))
+    total_cpu = sum(s[1] for s in shards) + mcpu
+    rows.append(f"| {road_km:.1f} | {tiles} | {w:.1f} | {cpu:.1f} | {road_km / (w / 60):.1f} | {mb:.0f} | "
+                f"{sum(s[1] for s in shards):.1f} | {max(s[2] for s in shards):.0f} | {mcpu:.1f} ({100 * mcpu / total_cpu:.1f} %) | {mmb:.0f} ({mmb / max(s[2] for s in shards):.2f}x) |")
+    stage_rows.append(f"| {road_km:.1f} | " + " | ".join(f"{s['stage']} {s['seconds']:.1f} s / {s.get('peak_rss_mb', 0):.0f} MB" for s in st) + " |")
+md = ["| road km | tiles | single: wall s | CPU s | km/min | peak MB | 16 shards: CPU s | max shard peak MB | merge CPU s (share of all) | merge peak MB (vs a shard) |",
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"] + rows + ["", "Per stage of the single run (seconds / process peak MB at the stage's end):", "", "| road km | stages |", "| --- | --- |"] + stage_rows
+open(os.path.join(out, 'cost_curve.md'), 'w').write("\n".join(md) + "\n")
+print("\n".join(md))
+PY
