@@ -17,6 +17,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # a one-node Slurm cluster for the shard tests (tests/tools/cli_slurm_test.sh: munged, slurmctld, slurmd, sbatch)
   munge slurm-wlm slurm-client
+  # the run folder's map viewer (Leaflet, embedded at build time) and its browser test (headless Chromium)
+  libjs-leaflet chromium-headless-shell
   # reference baselines (benchmarks only)
   python3-sklearn python3-scipy python3-numpy
 )

@@ -23,6 +23,9 @@ add_test(NAME cli_heal COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_heal_test.s
 set_tests_properties(cli_heal PROPERTIES TIMEOUT 900)
 # Imagery that fails mid-run: exit 3 naming the file and block, the folder resumes once the file is whole.
 add_test(NAME cli_imagery_mid_read COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_imagery_test.sh" "$<TARGET_FILE:sio-mapper>")
+# The run folder's map viewer in headless Chromium (exits 77 without Chromium).
+add_test(NAME cli_viewer COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_viewer_test.sh" "$<TARGET_FILE:sio-mapper>" "${SIO_SHARED_DIR}")
+set_tests_properties(cli_viewer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 
 # tools/pipeline's run-folder files (batch files, the run lock).
 add_subdirectory(pipeline)

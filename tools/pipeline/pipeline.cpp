@@ -7,6 +7,7 @@
 #include "road_mapper.h"
 #include "run_folder.h"
 #include "stages.h"
+#include "viewer.h"
 
 #include <nlohmann/json.hpp>
 
@@ -43,7 +44,7 @@ void check_inputs(const RunConfig& c) {
     if (c.batch == 0) throw InputError("--batch must be at least 1");
 }
 
-// The stages every composition ends with: road_lanes.json, join, exports, report, timings, manifest.
+// The stages every composition ends with: road_lanes.json, join, exports, report, viewer, timings, manifest.
 void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder& folder, const Region& region,
             RunInputs& inputs, std::vector<host::mapper::MappedLane> road_lanes, const std::string& lane_source,
             std::optional<size_t> lane_points, Timer t_map, RunResult& result) {
@@ -61,10 +62,15 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
 
     Timer t_exp;
     export_map(folder.dir, map, lanelets);
-    const ReportInputs ri{&c, &result, &map, inputs.ground_truth ? &*inputs.ground_truth : nullptr,
-                          inputs.imagery.get(), lane_source, &region.account, &lanelets};
+    const host::hdmap::Map* truth = inputs.ground_truth ? &*inputs.ground_truth : nullptr;
+    host::eval::EdgeMatching matching;
+    const ReportInputs ri{&c, &result, &map, truth, inputs.imagery.get(), lane_source, &region.account, &lanelets, &matching};
     const json metrics = write_report(c.out, ri);
     result.stages.push_back({"export + report", t_exp.seconds(), result.lanes});
+    Timer t_viewer;
+    write_viewer(folder.dir, {&region, &result, &map, &lanelets, truth, truth ? &matching : nullptr,
+                              inputs.imagery.get(), metrics, lane_source});
+    result.stages.push_back({"viewer", t_viewer.seconds(), result.lanes});
     json timings = json::array();
     for (const auto& s : result.stages) timings.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"items", s.items}, {"peak_rss_mb", s.peak_rss_mb}});
     write_file_atomic(folder.dir / "timings.json", timings.dump(2));

@@ -18,6 +18,8 @@ using nlohmann::json;
 
 namespace {
 
+const cv::Scalar kNoImagery(40, 40, 40);
+
 cv::Scalar class_colour(host::hdmap::BoundaryType t) {
     using B = host::hdmap::BoundaryType;
     switch (t) {
@@ -25,14 +27,6 @@ cv::Scalar class_colour(host::hdmap::BoundaryType t) {
         case B::kWhiteSolid: return {255, 255, 255};
         default: return {255, 210, 0};
     }
-}
-
-void write_png(const fs::path& path, const cv::Mat& rgb) {
-    cv::Mat bgr;
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    std::vector<uint8_t> bytes;
-    cv::imencode(".png", bgr, bytes);
-    write_file_atomic(path, bytes.data(), bytes.size());
 }
 
 // The map (and the ground truth, thin and cyan) over the imagery, at most ~2000 px on a side.
@@ -49,11 +43,11 @@ void overview(const fs::path& path, const ReportInputs& in) {
     hi += Eigen::Vector2d(20, 20);
     const double gsd = std::max(0.25, std::max(hi.x() - lo.x(), hi.y() - lo.y()) / 2000.0);
     const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / gsd)), h = static_cast<int>(std::ceil((hi.y() - lo.y()) / gsd));
-    cv::Mat img(h, w, CV_8UC3, cv::Scalar(40, 40, 40));
+    cv::Mat img(h, w, CV_8UC3, kNoImagery);
     if (in.imagery) {
         const host::geo::LocalFrame frame(in.map->crs.origin);
-        auto r = in.imagery->read_partial(host::imagery::OutputGrid::local_rect(frame, {lo.x(), hi.y()}, gsd, w, h));
-        if (r.image) img = *r.image;
+        auto r = read_imagery_rgb(*in.imagery, host::imagery::OutputGrid::local_rect(frame, {lo.x(), hi.y()}, gsd, w, h));
+        if (r) img = *r;
     }
     auto px = [&](const Eigen::Vector2d& p) {
         return cv::Point(static_cast<int>((p.x() - lo.x()) / gsd * 16), static_cast<int>((hi.y() - p.y()) / gsd * 16));
@@ -68,7 +62,7 @@ void overview(const fs::path& path, const ReportInputs& in) {
     };
     if (in.ground_truth) draw(*in.ground_truth, true);
     draw(*in.map, false);
-    write_png(path, img);
+    write_image_atomic(path, img);
 }
 
 // A_m(theta) for theta in 0.05 .. 2 m, drawn as a curve with axes (the paper's accuracy-vs-threshold figure).
@@ -97,7 +91,7 @@ json accuracy_curve(const fs::path& path, const host::eval::EdgeMatching& matchi
     cv::polylines(img, curve, false, {200, 40, 40}, 2, cv::LINE_AA);
     cv::putText(img, "threshold theta (m)", {W / 2 - 80, H - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
     cv::putText(img, "A_m(theta) %", {5, 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
-    write_png(path, img);
+    write_image_atomic(path, img);
     return pts;
 }
 
@@ -139,6 +133,23 @@ void roads_section(std::ostringstream& md, const RoadAccount& a) {
 
 }  // namespace
 
+std::optional<cv::Mat> read_imagery_rgb(host::imagery::ImagerySource& imagery, const host::imagery::OutputGrid& grid) {
+    auto r = imagery.read_partial(grid);
+    if (!r.image) return std::nullopt;
+    if (!r.valid.empty()) r.image->setTo(kNoImagery, r.valid == 0);
+    return std::move(*r.image);
+}
+
+void write_image_atomic(const fs::path& path, const cv::Mat& rgb) {
+    cv::Mat bgr;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    std::vector<uint8_t> bytes;
+    const std::string ext = path.extension().string();
+    const std::vector<int> params = ext == ".jpg" ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, 80} : std::vector<int>{};
+    cv::imencode(ext, bgr, bytes, params);
+    write_file_atomic(path, bytes.data(), bytes.size());
+}
+
 json write_report(const std::string& out_dir, const ReportInputs& in) {
     const fs::path out(out_dir);
     const RunConfig& c = *in.config;
@@ -153,7 +164,9 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
         if (lanes) report.lane_graph = host::eval::lane_graph_metrics(*in.lanelets, *in.ground_truth, report.lane_graph_options);
         metrics = host::eval::to_json(report);
         const auto cons = host::eval::lane_polylines(*in.map), gt = host::eval::lane_polylines(*in.ground_truth);
-        metrics["accuracy_curve"] = accuracy_curve(out / "am_curve.png", host::eval::match_edges(cons, gt, eo));
+        host::eval::EdgeMatching matching = host::eval::match_edges(cons, gt, eo);
+        metrics["accuracy_curve"] = accuracy_curve(out / "am_curve.png", matching);
+        if (in.matching) *in.matching = std::move(matching);
         metrics_md = host::eval::to_markdown(report);
         if (lanes) metrics["lanelets"] = lanelet_score(*in.ground_truth, *in.lanelets, metrics_md);
         write_file_atomic(out / "metrics.json", metrics.dump(2));

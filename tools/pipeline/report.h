@@ -6,10 +6,12 @@
 #include "stages.h"
 
 #include "host/geo/geo.h"
+#include "host/eval/map_metrics.h"
 #include "host/hdmap/map.h"
 #include "host/imagery/imagery.h"
 
 #include <nlohmann/json.hpp>
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -25,10 +27,18 @@ struct ReportInputs {
     const RoadAccount* roads = nullptr;  // what became of the input's roads (may be null)
     const host::hdmap::Map* lanelets = nullptr;  // the lanelet map (may be null): lane-graph metrics when the
                                                  // ground truth has lanes
+    host::eval::EdgeMatching* matching = nullptr;  // when given (and a ground truth is): receives the edge matching
+                                                   // the metrics were scored on (the viewer's unmatched edges)
 };
 
 // Writes metrics.json (when a ground truth is given), overview.png, am_curve.png and report.md; returns the
 // metrics JSON (null without ground truth).
 nlohmann::json write_report(const std::string& out_dir, const ReportInputs& in);
+
+// The imagery sampled on grid, dark grey where it has none: the overview's background and the viewer's base
+// layer. nullopt when no pixel of the grid has imagery.
+std::optional<cv::Mat> read_imagery_rgb(host::imagery::ImagerySource& imagery, const host::imagery::OutputGrid& grid);
+// An RGB image written atomically as PNG or JPEG (by the path's extension).
+void write_image_atomic(const std::filesystem::path& path, const cv::Mat& rgb);
 
 }  // namespace pipeline

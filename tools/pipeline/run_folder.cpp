@@ -56,7 +56,8 @@ std::string lock_holder(int fd) {
 // locked, so no live writer owns them; in dir only a run folder's own outputs are touched.
 void remove_stale_temporaries(const fs::path& dir, const fs::path& lanes_dir) {
     static const std::regex lanes_tmp(R"(b[0-9]{6}\.bin\.tmp\.[0-9]+)");
-    static const std::regex dir_tmp(R"((run\.json|road_lanes\.json|map\.geojson|map\.osm|lanes\.geojson|timings\.json|metrics\.json|report\.md|[a-z_]+\.png)\.tmp\.[0-9]+)");
+    static const std::regex dir_tmp(R"((run\.json|road_lanes\.json|map\.geojson|map\.osm|lanes\.geojson|timings\.json|metrics\.json|report\.md|index\.html|[a-z_]+\.png)\.tmp\.[0-9]+)");
+    static const std::regex viewer_tmp(R"([A-Za-z0-9_.-]+\.(js|css|png|jpg)\.tmp\.[0-9]+)");
     auto sweep = [](const fs::path& d, const std::regex& re) {
         std::error_code ec;
         for (fs::directory_iterator it(d, ec), end; !ec && it != end; it.increment(ec)) {
@@ -66,6 +67,13 @@ void remove_stale_temporaries(const fs::path& dir, const fs::path& lanes_dir) {
     };
     sweep(lanes_dir, lanes_tmp);
     sweep(dir, dir_tmp);
+    // The viewer's folder (viewer.h) is the run's own, tiles included: its temporaries go at every depth.
+    std::error_code ec;
+    for (fs::recursive_directory_iterator it(dir / "viewer", ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        std::error_code rm;
+        if (it->is_regular_file(rm) && std::regex_match(name, viewer_tmp)) fs::remove(it->path(), rm);
+    }
 }
 
 }  // namespace
