@@ -9,6 +9,8 @@ through the DevTools protocol over --remote-debugging-pipe (the standard library
       clicks a lane line and reads its popup; writes a screenshot.
   viewer_check.py time RUN_DIR [--runs N]
       Prints the page's own "drawn" mark (ms since navigation) of N fresh loads.
+  viewer_check.py shot RUN_DIR --screenshot OUT.png [--view LAT,LON,ZOOM] [--size WxH]
+      Only the screenshot (docs/img/viewer-town.png), of the whole map or of the given view.
 Exit 77 when no Chromium is installed (tools/setup-debian.sh installs chromium-headless-shell).
 """
 import argparse
@@ -242,13 +244,28 @@ def check(page, run, truth, shot):
     return problems
 
 
+def shot(page, view, path):
+    if view:
+        lat, lon, zoom = (float(v) for v in view.split(","))
+        page.js("window.SIO_VIEWER.tiles_loaded = false; window.SIO_VIEWER.map.setView([%f, %f], %f, {animate: false}); 0"
+                % (lat, lon, zoom))
+    if page.js("!!window.SIO_VIEWER_DATA.base") and not page.wait_for("window.SIO_VIEWER.tiles_loaded === true", 30):
+        return ["the imagery tiles never finished loading"]
+    page.b.pump(0.5)
+    with open(path, "wb") as f:
+        f.write(base64.b64decode(page.b.send("Page.captureScreenshot", {"format": "png"}, session=page.s)["data"]))
+    return []
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["check", "time"])
+    ap.add_argument("mode", choices=["check", "time", "shot"])
     ap.add_argument("run")
     ap.add_argument("--truth")
     ap.add_argument("--screenshot")
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--view")
+    ap.add_argument("--size", default="1280x800")
     a = ap.parse_args()
     binary = find_browser()
     if not binary:
@@ -267,6 +284,7 @@ def main():
                     p = Page(b)
                     p.open(index)
                     times.append(p.js("window.SIO_VIEWER.drawn_ms"))
+                    print("load: %s, drawn %.0f ms" % (p.js("JSON.stringify(window.SIO_VIEWER.phases_ms)"), times[-1]))
                     errs = p.errors()
                 finally:
                     b.close()
@@ -277,19 +295,23 @@ def main():
             print("drawn mark, ms (%d loads): min %.0f, median %.0f, max %.0f"
                   % (len(times), times[0], times[len(times) // 2], times[-1]))
             return 0
-        b = Browser(binary, profile)
+        width, height = (int(v) for v in a.size.split("x"))
+        b = Browser(binary, profile, width, height)
         try:
             p = Page(b)
             p.open(index)
             print("drawn after %.0f ms" % p.js("window.SIO_VIEWER.drawn_ms"))
-            problems = check(p, a.run, a.truth, a.screenshot)
+            if a.mode == "shot":
+                problems = shot(p, a.view, a.screenshot)
+            else:
+                problems = check(p, a.run, a.truth, a.screenshot)
             b.pump(0.2)
             problems = p.errors() + problems
         finally:
             b.close()
     for pr in problems:
         print("FAIL " + pr)
-    if not problems:
+    if not problems and a.mode == "check":
         print("ok   viewer: no console error, layers drawn as the run's files, toggle and popup work")
     return 1 if problems else 0
 

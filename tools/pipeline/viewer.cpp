@@ -17,17 +17,57 @@ using nlohmann::json;
 
 namespace {
 
-// One layer of data.js: features of {"c": [lat, lon, lat, lon, ...], "p": {properties}} written by hand (a
-// city's map has 10^5 points; a json tree of them would be slow and big), 1e-7 deg (~1 cm) like map.geojson.
+// The polyline with the vertices Douglas-Peucker keeps at tolerance_m: a surveyed truth has a vertex every metre
+// on straight roads, which the browser would project at every zoom for nothing.
+std::vector<Eigen::Vector2d> simplified(const std::vector<Eigen::Vector2d>& pts, double tolerance_m) {
+    if (pts.size() < 3) return pts;
+    std::vector<char> keep(pts.size(), 0);
+    keep.front() = keep.back() = 1;
+    std::vector<std::pair<size_t, size_t>> todo{{0, pts.size() - 1}};
+    while (!todo.empty()) {
+        const auto [a, b] = todo.back();
+        todo.pop_back();
+        const Eigen::Vector2d d = pts[b] - pts[a];
+        const double len = d.norm();
+        double worst = -1;
+        size_t at = a;
+        for (size_t i = a + 1; i < b; ++i) {
+            const Eigen::Vector2d v = pts[i] - pts[a];
+            const double dist = len > 1e-12 ? std::abs(d.x() * v.y() - d.y() * v.x()) / len : v.norm();
+            if (dist > worst) worst = dist, at = i;
+        }
+        if (worst > tolerance_m) {
+            keep[at] = 1;
+            todo.push_back({a, at});
+            todo.push_back({at, b});
+        }
+    }
+    std::vector<Eigen::Vector2d> out;
+    for (size_t i = 0; i < pts.size(); ++i)
+        if (keep[i]) out.push_back(pts[i]);
+    return out;
+}
+
+// How far a drawn vertex may move: a tenth of the finest base-layer pixel (0.25 m), invisible at any zoom.
+constexpr double kDrawTolerance_m = 0.025;
+
+// One layer of data.js: features of {"c": [lat, lon, dlat, dlon, ...], "p": {properties}} written by hand (a
+// city's map has 10^5 points; a json tree of them would be slow and big): integers of 1e-7 deg (~1 cm, like
+// map.geojson), the first point's and then each point's step from the one before, which halves the file (the
+// browser's parse time) and adds no rounding: the sums are the rounded coordinates exactly.
 class LayerWriter {
 public:
     LayerWriter(std::string& out, const host::geo::LocalFrame& frame) : out_(out), frame_(frame) {}
-    void feature(const std::vector<Eigen::Vector2d>& points_local, const json& props) {
+    void feature(const std::vector<Eigen::Vector2d>& line_local, const json& props, bool simplify = true) {
+        const std::vector<Eigen::Vector2d> points_local = simplify ? simplified(line_local, kDrawTolerance_m) : line_local;
         out_ += count_++ ? ",\n{\"c\":[" : "\n{\"c\":[";
         char buf[64];
+        long long lat_prev = 0, lon_prev = 0;
         for (size_t i = 0; i < points_local.size(); ++i) {
             const host::geo::LatLon ll = frame_.to_wgs84(points_local[i]);
-            std::snprintf(buf, sizeof buf, "%s%.7f,%.7f", i ? "," : "", ll.lat_deg, ll.lon_deg);
+            const long long lat = std::llround(ll.lat_deg * 1e7), lon = std::llround(ll.lon_deg * 1e7);
+            std::snprintf(buf, sizeof buf, "%s%lld,%lld", i ? "," : "", lat - lat_prev, lon - lon_prev);
+            lat_prev = lat, lon_prev = lon;
             out_ += buf;
         }
         out_ += "],\"p\":";
@@ -105,9 +145,9 @@ void tiles_layer(LayerWriter& w, const Region& r) {
     for (size_t i = 0; i < r.tiles.size(); ++i) {
         const auto& g = r.tiles[i].geometry;
         const double W = g.width_px, H = g.height_px;
-        w.feature({g.pixel_to_local(0, 0), g.pixel_to_local(W, 0), g.pixel_to_local(W, H), g.pixel_to_local(0, H),
-                   g.pixel_to_local(0, 0)},
-                  {{"tile", i}, {"way_id", r.net.roads[r.tiles[i].road].way_id}, {"s_m", rounded(r.tiles[i].s_m, 0.01)}});
+        w.feature({g.pixel_to_local(0, 0), g.pixel_to_local(W, 0), g.pixel_to_local(W, H), g.pixel_to_local(0, H)},
+                  {{"tile", i}, {"way_id", r.net.roads[r.tiles[i].road].way_id}, {"s_m", rounded(r.tiles[i].s_m, 0.01)}},
+                  false);
     }
 }
 
@@ -150,13 +190,26 @@ json write_base_tiles(const fs::path& dir, host::imagery::ImagerySource& imagery
     return {{"min_zoom", min_zoom}, {"max_zoom", max_zoom}, {"tiles", tiles}};
 }
 
-// The roads' bounds, a little wider (the lines lie beside the centre lines), within the imagery's footprint.
-host::imagery::Bounds base_box(const Region& r, const host::imagery::ImagerySource& imagery) {
-    const double pad_deg = 40.0 / 111320.0;
-    const double pad_lon_deg = pad_deg / std::max(0.1, std::cos(0.5 * (r.min_lat_deg + r.max_lat_deg) * M_PI / 180.0));
-    const host::imagery::Bounds ib = imagery.bounds_wgs84();
-    return {std::max(r.min_lat_deg - pad_deg, ib.min_lat_deg), std::max(r.min_lon_deg - pad_lon_deg, ib.min_lon_deg),
-            std::min(r.max_lat_deg + pad_deg, ib.max_lat_deg), std::min(r.max_lon_deg + pad_lon_deg, ib.max_lon_deg)};
+// The WGS84 box around this run's tile footprints: the region's for a run, the shard's strip for a shard (so a
+// shard resamples only its own imagery), and around every line the mapper can draw.
+host::imagery::Bounds tiles_box(const Region& r) {
+    host::imagery::Bounds b{90, 180, -90, -180};
+    for (const auto& t : r.tiles) {
+        const auto& g = t.geometry;
+        for (const auto& corner : {g.pixel_to_local(0, 0), g.pixel_to_local(g.width_px, 0),
+                                   g.pixel_to_local(0, g.height_px), g.pixel_to_local(g.width_px, g.height_px)}) {
+            const host::geo::LatLon ll = r.frame.to_wgs84(corner);
+            b.min_lat_deg = std::min(b.min_lat_deg, ll.lat_deg), b.max_lat_deg = std::max(b.max_lat_deg, ll.lat_deg);
+            b.min_lon_deg = std::min(b.min_lon_deg, ll.lon_deg), b.max_lon_deg = std::max(b.max_lon_deg, ll.lon_deg);
+        }
+    }
+    if (r.tiles.empty()) return {r.min_lat_deg, r.min_lon_deg, r.max_lat_deg, r.max_lon_deg};
+    return b;
+}
+
+host::imagery::Bounds intersection(const host::imagery::Bounds& a, const host::imagery::Bounds& b) {
+    return {std::max(a.min_lat_deg, b.min_lat_deg), std::max(a.min_lon_deg, b.min_lon_deg),
+            std::min(a.max_lat_deg, b.max_lat_deg), std::min(a.max_lon_deg, b.max_lon_deg)};
 }
 
 json summary_json(const ViewerInputs& in) {
@@ -167,10 +220,11 @@ json summary_json(const ViewerInputs& in) {
 }
 
 // data.js: `window.SIO_VIEWER_DATA = {...};`, the layers written feature by feature.
-std::string data_js(const ViewerInputs& in, const json& base, const std::string& base_note) {
+std::string data_js(const ViewerInputs& in, const host::imagery::Bounds& box, const json& base,
+                    const std::string& base_note) {
     const Region& region = *in.region;
     json head = {{"summary", summary_json(in)},
-                 {"bounds", {{region.min_lat_deg, region.min_lon_deg}, {region.max_lat_deg, region.max_lon_deg}}},
+                 {"bounds", {{box.min_lat_deg, box.min_lon_deg}, {box.max_lat_deg, box.max_lon_deg}}},
                  {"base", base},
                  {"base_note", base_note},
                  {"metrics", in.metrics},
@@ -211,6 +265,7 @@ void write_viewer(const fs::path& dir, const ViewerInputs& in) {
         fs::create_directories((dir / a.name).parent_path());
         write_file_atomic(dir / a.name, a.data, a.size);
     }
+    const host::imagery::Bounds box = tiles_box(*in.region);
     json base = nullptr;
     std::string note;
     if (!viewer_assets::kHaveLeaflet) {
@@ -219,10 +274,11 @@ void write_viewer(const fs::path& dir, const ViewerInputs& in) {
         note = "This run has no imagery (--oracle without --imagery): no base layer.";
     } else {
         const double gsd_m = in.region->tiles.empty() ? 0.25 : in.region->tiles.front().geometry.gsd_m_per_px;
-        base = write_base_tiles(dir, *in.imagery, base_box(*in.region, *in.imagery), gsd_m);
-        if (base.is_null()) note = "The imagery covers none of the region: no base layer.";
+        const host::imagery::Bounds b = intersection(box, in.imagery->bounds_wgs84());
+        if (b.min_lat_deg < b.max_lat_deg && b.min_lon_deg < b.max_lon_deg) base = write_base_tiles(dir, *in.imagery, b, gsd_m);
+        if (base.is_null()) note = "The imagery covers none of the run's tiles: no base layer.";
     }
-    write_file_atomic(dir / "viewer" / "data.js", data_js(in, base, note));
+    write_file_atomic(dir / "viewer" / "data.js", data_js(in, box, base, note));
     for (size_t i = 0; i < viewer_assets::kNumAssets; ++i)
         if (std::string_view(viewer_assets::kAssets[i].name) == "index.html")
             write_file_atomic(dir / "index.html", viewer_assets::kAssets[i].data, viewer_assets::kAssets[i].size);

@@ -5,7 +5,8 @@
 // set, with the time since navigation in drawn_ms, once every layer that is on is on the canvas.
 (function () {
   'use strict';
-  const state = (window.SIO_VIEWER = { drawn: false, drawn_ms: null, layers: {}, map: null });
+  const state = (window.SIO_VIEWER = { drawn: false, drawn_ms: null, layers: {}, map: null, phases_ms: {} });
+  state.phases_ms.scripts_loaded = performance.now();  // Leaflet and data.js parsed
   const D = window.SIO_VIEWER_DATA;
   const note = document.getElementById('note');
   document.getElementById('panel-toggle').addEventListener('click', () => {
@@ -46,23 +47,28 @@
   const renderer = L.canvas({ tolerance: 6, padding: 0.3 });
   map.fitBounds(D.bounds, { padding: [10, 10] });
 
+  // data.js's coordinates: integers of 1e-7 deg, the first point and then steps (viewer.cpp LayerWriter).
   function latlngs(c) {
-    const out = new Array(c.length / 2);
-    for (let i = 0; i < c.length; i += 2) out[i / 2] = [c[i], c[i + 1]];
+    const n = c.length / 2, out = new Array(n);
+    let lat = 0, lon = 0;
+    for (let i = 0; i < n; ++i) {
+      lat += c[2 * i];
+      lon += c[2 * i + 1];
+      out[i] = new L.LatLng(lat * 1e-7, lon * 1e-7);
+    }
     return out;
   }
-  // An arrowhead (1.5 m, half-angle 28 deg) at the middle vertex of a lanelet's centre line, in its direction.
+  // An arrowhead (1.5 m, half-angle 28 deg) at the middle of a lanelet's centre line, in its direction.
   function withArrow(ll) {
     const k = Math.max(1, Math.floor(ll.length / 2));
-    const [a, b] = [ll[k - 1], ll[k]];
-    const cos = Math.cos((b[0] * Math.PI) / 180);
-    const dx = (b[1] - a[1]) * cos * 111320, dy = (b[0] - a[0]) * 110574;
-    const len = Math.hypot(dx, dy);
-    if (len < 1e-6) return ll;
-    const tip = [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2];
+    const a = ll[k - 1], b = ll[k];
+    const cos = Math.cos((b.lat * Math.PI) / 180);
+    const dx = (b.lng - a.lng) * cos * 111320, dy = (b.lat - a.lat) * 110574;
+    if (Math.hypot(dx, dy) < 1e-6) return ll;
+    const tip = new L.LatLng((a.lat + b.lat) / 2, (a.lng + b.lng) / 2);
     const head = (s) => {
       const ang = Math.atan2(dy, dx) + Math.PI + s * 0.49;
-      return [tip[0] + (1.5 * Math.sin(ang)) / 110574, tip[1] + (1.5 * Math.cos(ang)) / (cos * 111320)];
+      return new L.LatLng(tip.lat + (1.5 * Math.sin(ang)) / 110574, tip.lng + (1.5 * Math.cos(ang)) / (cos * 111320));
     };
     return [ll, [head(1), tip, head(-1)]];
   }
@@ -75,24 +81,37 @@
     return '<b>' + esc(title) + '</b><table>' + rows + '</table>';
   }
 
+  // A layer that starts off is built when it is first turned on (the tile footprints of a city are 10^4
+  // polygons); one click handler per layer opens the popups (a popup object per line would cost memory).
   const overlays = {};
   for (const [key, label, on, style, title] of LAYERS) {
     const feats = D.layers[key];
     if (!feats) continue;
-    const group = L.layerGroup();
-    for (const f of feats) {
-      const ll = latlngs(f.c);
-      const opts = Object.assign({ renderer, interactive: true }, style(f.p));
-      const shape = key === 'tiles' ? L.polygon(ll, opts) : L.polyline(key === 'lanelets' ? withArrow(ll) : ll, opts);
-      shape.bindPopup(() => popup(title, f.p), { maxWidth: 320 });
-      group.addLayer(shape);
-    }
+    const group = L.featureGroup();
+    const fill = () => {
+      for (const f of feats) {
+        const ll = latlngs(f.c);
+        const opts = Object.assign({ renderer, interactive: true }, style(f.p));
+        const shape = key === 'tiles' ? L.polygon(ll, opts) : L.polyline(key === 'lanelets' ? withArrow(ll) : ll, opts);
+        shape.sioProps = f.p;
+        group.addLayer(shape);
+      }
+    };
+    group.on('click', (e) => {
+      L.popup({ maxWidth: 320 }).setLatLng(e.latlng).setContent(popup(title, e.layer.sioProps)).openOn(map);
+    });
     state.layers[key] = group;
     const html = '<span data-layer="' + key + '">' + esc(label) + ' (' + feats.length + ')</span>';
     overlays[html] = group;
-    if (on) group.addTo(map);
+    if (on) {
+      fill();
+      group.addTo(map);
+    } else {
+      group.once('add', fill);
+    }
   }
 
+  state.phases_ms.layers_built = performance.now();
   const bases = {};
   if (D.base) {
     const have = new Set(D.base.tiles);
