@@ -15,3 +15,4 @@ run "$build/bench/tiling/bench_tiling" --benchmark_min_time=1
 run "$build/bench/world/bench_world" --benchmark_min_time=1
 run bash "$root/bench/mapper/run_side_by_side.sh" "$build"
 run bash "$root/bench/peer/libtorch_vs_engine.sh" "$build"
+run bash "$root/bench/viewer/open_time.sh" "$build"
