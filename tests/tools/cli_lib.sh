@@ -39,3 +39,9 @@ flip_byte() {  # flip_byte <file> <offset>: the byte at offset XOR 0xff, in plac
   v=$(od -An -tu1 -j "$2" -N1 "$1" | tr -d ' ')
   printf "\\$(printf '%03o' $((v ^ 255)))" | dd of="$1" bs=1 seek="$2" conv=notrunc status=none
 }
+oracle_town() {  # oracle_town <bin>: the demo town in $tmp/demo, args=(its oracle run's inputs), its whole run in $tmp/full
+  "$1" demo --oracle --out "$tmp/demo" > /dev/null 2>&1 || { echo "FAIL demo --oracle"; exit 1; }
+  local w=$tmp/demo/world
+  args=(--oracle --osm "$w/roads.osm" --imagery "$w/imagery.tif" --ground-truth "$w/map.geojson")
+  "$1" run "${args[@]}" --out "$tmp/full" > /dev/null 2>&1; check "whole run" test $? -eq 0
+}

@@ -5,10 +5,8 @@
 # a missing option); shards of another layout refuse to merge.
 bin=$1
 source "$(dirname "$0")/cli_lib.sh"
-"$bin" demo --oracle --out "$tmp/demo" > /dev/null 2>&1 || { echo "FAIL demo --oracle"; exit 1; }
+oracle_town "$bin"
 w=$tmp/demo/world
-args=(--oracle --osm "$w/roads.osm" --imagery "$w/imagery.tif" --ground-truth "$w/map.geojson")
-"$bin" run "${args[@]}" --out "$tmp/full" > /dev/null 2>&1; check "whole run" test $? -eq 0
 
 out=$("$bin" plan "${args[@]}" --shards 3 --out "$tmp/plan" 2>&1); rc=$?
 echo "$out"

@@ -4,10 +4,7 @@
 # and bad --shard values are one-line errors with exit code 3.
 bin=$1
 source "$(dirname "$0")/cli_lib.sh"
-"$bin" demo --oracle --out "$tmp/demo" > /dev/null 2>&1 || { echo "FAIL demo --oracle"; exit 1; }
-w=$tmp/demo/world
-args=(--oracle --osm "$w/roads.osm" --imagery "$w/imagery.tif" --ground-truth "$w/map.geojson")
-"$bin" run "${args[@]}" --out "$tmp/full" > /dev/null 2>&1; check "whole run" test $? -eq 0
+oracle_town "$bin"
 for k in 1 2 3; do
   out=$("$bin" run "${args[@]}" --shard $k/3 --out "$tmp/s$k" 2>&1); rc=$?
   check "shard $k/3" test $rc -eq 0
