@@ -16,6 +16,9 @@ check "merge exit 0" test $rc -eq 0
 check "merged GeoJSON equals the whole run's" cmp "$tmp/full/map.geojson" "$tmp/merged/map.geojson"
 check "merged Lanelet2 equals the whole run's" cmp "$tmp/full/map.osm" "$tmp/merged/map.osm"
 check "merged metrics" grep -q coverage_pct "$tmp/merged/metrics.json"
+# A shard is not scored against the whole region's truth: the merge is.
+check "shards not scored" test ! -e "$tmp/s1/metrics.json"
+check "a shard's report says where it is scored" grep -q "A shard is scored in the merge" "$tmp/s1/report.md"
 # The shards' lanes before joining outnumber the map's lanes: lanes were joined across shard borders.
 n_shard=$(cat "$tmp"/s?/road_lanes.json | grep -o '"road_ids"' | wc -l)
 n_map=$(grep -o '"type": *"Feature"' "$tmp/merged/map.geojson" | wc -l)

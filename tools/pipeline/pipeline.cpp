@@ -62,7 +62,9 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
 
     Timer t_exp;
     export_map(folder.dir, map, lanelets);
-    const host::hdmap::Map* truth = inputs.ground_truth ? &*inputs.ground_truth : nullptr;
+    // A shard maps part of the region but the ground truth covers all of it: the merge scores the map (scoring
+    // each shard against the whole truth cost as much as scoring the region, 16 times over).
+    const host::hdmap::Map* truth = inputs.ground_truth && !c.shard.active() ? &*inputs.ground_truth : nullptr;
     host::eval::EdgeMatching matching;
     const ReportInputs ri{&c, &result, &map, truth, inputs.imagery.get(), lane_source, &region.account, &lanelets, &matching};
     const json metrics = write_report(c.out, ri);

@@ -186,6 +186,8 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
     if (in.ground_truth) {
         md << "## Metrics against the ground truth\n\nDefinitions: docs/METRICS.md of sio-mapper.\n\n" << metrics_md;
         md << "\n![A_m versus threshold](am_curve.png)\n\n";
+    } else if (!c.ground_truth.empty() && c.shard.active()) {
+        md << "## Metrics\n\nA shard is scored in the merge (`sio-mapper merge`): the ground truth covers the whole region.\n\n";
     }
     md << "## Stages\n\n| stage | seconds | items | items/s |\n|---|---|---|---|\n";
     for (const auto& s : r.stages)

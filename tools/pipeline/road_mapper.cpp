@@ -26,23 +26,21 @@ void RoadMapper::add(const std::vector<BatchTile>& tiles) {
         Job& job = open_[road];
         job.road_id = road;
         if (t.present) {
-            host::mapper::LaneImage& li = job.images.emplace_back();
-            li.width = li.height = kTilePx;
-            li.prob.resize(t.probs.size());
-            for (size_t k = 0; k < t.probs.size(); ++k) li.prob[k] = t.probs[k] / 255.0f;
-            li.geometry = spec.geometry;
-            li.road_id = road;
+            job.tiles.push_back(&spec);
+            job.probs.push_back(t.probs);
             job.image_index.push_back(next_image_index_++);
         } else {
             ++tiles_without_imagery_;
         }
         if (--tiles_left_[road] > 0) continue;
-        if (job.images.empty()) {  // no tile of the road had imagery: map_roads never sees it either
+        if (job.tiles.empty()) {  // no tile of the road had imagery: map_roads never sees it either
             open_.erase(road);
             continue;
         }
         {
-            std::lock_guard lock(mutex_);
+            std::unique_lock lock(mutex_);
+            changed_.wait(lock, [&] { return queued_images_ < kMaxQueuedImages || error_; });
+            queued_images_ += job.tiles.size();
             queue_.push_back(std::move(job));
         }
         open_.erase(road);
@@ -60,18 +58,35 @@ void RoadMapper::work() {
             job = std::move(queue_.front());
             queue_.pop_front();
         }
+        std::vector<host::mapper::MappedLane> lanes;
+        size_t points = 0;
+        std::exception_ptr error;
         try {
             std::vector<host::mapper::LanePoint> pts;
-            for (size_t i = 0; i < job.images.size(); ++i)
-                host::mapper::append_lane_points(job.images[i], job.image_index[i], config_.threshold, pts);
-            job.images.clear();
-            std::vector<host::mapper::MappedLane> lanes = host::mapper::map_road(pts, job.road_id, config_);
-            std::lock_guard lock(mutex_);
-            lane_points_ += pts.size();
-            lanes_[job.road_id] = std::move(lanes);
+            host::mapper::LaneImage li;  // one at a time, as map_roads converts them (probability = byte / 255)
+            li.width = li.height = kTilePx;
+            li.road_id = job.road_id;
+            for (size_t i = 0; i < job.tiles.size(); ++i) {
+                li.geometry = job.tiles[i]->geometry;
+                li.prob.resize(job.probs[i].size());
+                for (size_t k = 0; k < li.prob.size(); ++k) li.prob[k] = job.probs[i][k] / 255.0f;
+                std::vector<uint8_t>().swap(job.probs[i]);
+                host::mapper::append_lane_points(li, job.image_index[i], config_.threshold, pts);
+            }
+            points = pts.size();
+            lanes = host::mapper::map_road(pts, job.road_id, config_);
         } catch (...) {
+            error = std::current_exception();
+        }
+        {
             std::lock_guard lock(mutex_);
-            if (!error_) error_ = std::current_exception();
+            queued_images_ -= job.tiles.size();
+            if (error) {
+                if (!error_) error_ = error;
+            } else {
+                lane_points_ += points;
+                lanes_[job.road_id] = std::move(lanes);
+            }
         }
         changed_.notify_all();
     }
@@ -82,8 +97,11 @@ std::vector<host::mapper::MappedLane> RoadMapper::finish() {
     // maps whatever images it is given.
     {
         std::lock_guard lock(mutex_);
-        for (auto& [road, job] : open_)
-            if (!job.images.empty()) queue_.push_back(std::move(job));
+        for (auto& [road, job] : open_) {
+            if (job.tiles.empty()) continue;
+            queued_images_ += job.tiles.size();
+            queue_.push_back(std::move(job));
+        }
         open_.clear();
         closing_ = true;
     }

@@ -37,9 +37,13 @@ public:
 private:
     struct Job {
         int64_t road_id;
-        std::vector<host::mapper::LaneImage> images;
+        std::vector<const host::tiling::TileSpec*> tiles;  // the road's tiles with imagery
+        std::vector<std::vector<uint8_t>> probs;            // their lane images as stored (a quarter of floats)
         std::vector<int32_t> image_index;  // each image's position among all tiles with imagery
     };
+    // Queued lane images beyond which add() waits for the worker (re-mapping a finished folder reads batches
+    // faster than they are mapped): 512 x 192 KB.
+    static constexpr size_t kMaxQueuedImages = 512;
     void work();
 
     const Region& region_;
@@ -52,6 +56,7 @@ private:
     std::mutex mutex_;
     std::condition_variable changed_;
     std::deque<Job> queue_;
+    size_t queued_images_ = 0;
     bool closing_ = false;
     std::exception_ptr error_;
     std::map<int64_t, std::vector<host::mapper::MappedLane>> lanes_;  // per road, in road-id order
