@@ -12,6 +12,9 @@ endif()
 option(SIO_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SIO_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SIO_WERROR "Treat warnings as errors" OFF)
+# Only the libFuzzer harnesses of the readers (tests/fuzz) and the libraries they need, built with clang,
+# ASan and UBSan; nothing else (no shaders, no Vulkan engine, no CLI). cmake/SioFuzz.cmake.
+option(SIO_FUZZ "Build only the fuzz harnesses (clang; tests/fuzz/run.sh)" OFF)
 
 # Warnings for the project's own code only (third-party headers come in as SYSTEM).
 add_library(sio_warnings INTERFACE)
@@ -29,6 +32,11 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 
 include(cmake/SioHelpers.cmake)
+
+if(SIO_FUZZ)
+  include(cmake/SioFuzz.cmake)
+  return()
+endif()
 
 add_subdirectory(shaders)
 add_subdirectory(engine)

@@ -19,6 +19,8 @@ PACKAGES=(
   munge slurm-wlm slurm-client
   # the run folder's map viewer (Leaflet, embedded at build time) and its browser test (headless Chromium)
   libjs-leaflet chromium-headless-shell
+  # fuzz harnesses (tests/fuzz): clang 14 with libFuzzer, ASan and UBSan runtimes
+  clang libclang-rt-14-dev
   # reference baselines (benchmarks only)
   python3-sklearn python3-scipy python3-numpy
 )

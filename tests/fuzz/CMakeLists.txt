@@ -1,0 +1,44 @@
+# libFuzzer harnesses, one per reader of outside data (SIO_FUZZ=ON only; cmake/SioFuzz.cmake). Run: tests/fuzz/run.sh.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(CLI11 REQUIRED)
+
+# The readers of tools/pipeline (batch files, run.json, road_lanes.json, --mapper settings) without the rest of the
+# pipeline library (which links the Vulkan engine). Exposed as sio_library does: through a symlinked include root.
+set(pipeline_dir "${CMAKE_SOURCE_DIR}/tools/pipeline")
+add_library(sio_fuzz_pipeline STATIC
+  ${pipeline_dir}/batch_file.cpp ${pipeline_dir}/files.cpp ${pipeline_dir}/run_folder.cpp ${pipeline_dir}/config.cpp
+  ${pipeline_dir}/shards.cpp)
+set(pipeline_root "${CMAKE_BINARY_DIR}/include/sio_fuzz_pipeline")
+file(MAKE_DIRECTORY "${pipeline_root}/tools")
+if(NOT EXISTS "${pipeline_root}/tools/pipeline")
+  file(CREATE_LINK "${pipeline_dir}" "${pipeline_root}/tools/pipeline" SYMBOLIC)
+endif()
+target_include_directories(sio_fuzz_pipeline PUBLIC "${pipeline_root}")
+# Only host/mapper's headers (MapperConfig, MappedLane): its library is not built for these readers.
+target_include_directories(sio_fuzz_pipeline PUBLIC $<TARGET_PROPERTY:sio_mapper,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(sio_fuzz_pipeline PUBLIC sio_tiling nlohmann_json::nlohmann_json)
+
+# sio_fuzz(NAME LINKS ...): fuzz_NAME from fuzz_NAME.cpp.
+function(sio_fuzz name)
+  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  target_include_directories(fuzz_${name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(fuzz_${name} PRIVATE sio_warnings ${ARGN})
+  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+sio_fuzz(safetensors sio_model_spec)
+sio_fuzz(osm_xml sio_osm)
+sio_fuzz(osm_pbf sio_osm)
+sio_fuzz(geojson_roads sio_osm)
+sio_fuzz(geojson_map sio_hdmap)
+sio_fuzz(lanelet2 sio_hdmap)
+sio_fuzz(opendrive sio_hdmap)
+sio_fuzz(apollo sio_hdmap)
+sio_fuzz(argoverse sio_hdmap)
+sio_fuzz(aerial_lanes sio_hdmap)
+sio_fuzz(image sio_imagery ${OpenCV_LIBS})
+sio_fuzz(geotiff sio_imagery)
+sio_fuzz(run_json sio_fuzz_pipeline)
+sio_fuzz(batch_file sio_fuzz_pipeline)
+sio_fuzz(road_lanes sio_fuzz_pipeline)
+sio_fuzz(config sio_fuzz_pipeline CLI11::CLI11)

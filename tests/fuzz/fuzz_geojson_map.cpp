@@ -1,0 +1,15 @@
+// Fuzz harness: host/hdmap read_geojson (the project's own HD map GeoJSON, e.g. a --ground-truth), strict and lenient.
+// Fine: host::hdmap::Error.
+#include "fuzz_common.h"
+
+#include "host/hdmap/io.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    const std::string path = sio_fuzz::write_input(data, size, "input.geojson");
+    for (const bool lenient : {false, true}) {
+        host::hdmap::ReadOptions opt;
+        opt.lenient = lenient;
+        sio_fuzz::expect_only<host::hdmap::Error>([&] { (void)host::hdmap::read_geojson(path, opt); });
+    }
+    return 0;
+}

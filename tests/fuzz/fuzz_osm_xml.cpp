@@ -1,0 +1,20 @@
+// Fuzz harness: host/osm read_roads on OSM XML (libosmium), strict and lenient, then the road graph the tiler builds.
+// Fine: host::osm::Error.
+#include "fuzz_common.h"
+
+#include "host/osm/osm.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    const std::string path = sio_fuzz::write_input(data, size, "input.osm");
+    for (const bool lenient : {false, true}) {
+        sio_fuzz::expect_only<host::osm::Error>([&] {
+            host::osm::ReadOptions opt;
+            opt.lenient = lenient;
+            opt.skip_tunnels = true;
+            auto set = host::osm::read_roads(path, opt);
+            for (const auto& r : set.roads) (void)host::osm::length_m(r.geometry);
+            (void)host::osm::build_road_graph(std::move(set.roads));
+        });
+    }
+    return 0;
+}
