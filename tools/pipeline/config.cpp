@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 
 #include <sys/resource.h>
@@ -59,7 +60,10 @@ host::mapper::MapperConfig mapper_config(const RunConfig& c) {
     return mc;
 }
 
-RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs, const std::string& out) {
+namespace {
+
+// merge_config without the translation of a manifest's json::exception.
+RunConfig merge_config_of(const ShardSet& set, const std::vector<std::string>& dirs, const std::string& out) {
     const json& fp = set.fingerprint;
     const auto path = [&](const char* key) { return fp.value(key, json()).is_object() ? fp[key].value("path", "") : std::string(); };
     RunConfig c;
@@ -82,6 +86,18 @@ RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs
     c.merge_shards = dirs;
     c.out = out;
     return c;
+}
+
+}  // namespace
+
+RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs, const std::string& out) {
+    try {
+        return merge_config_of(set, dirs, out);
+    } catch (const json::exception& e) {
+        // A setting of the wrong type in the manifests ("batch": "8"): found by tests/fuzz (fuzz_run_json).
+        const std::string where = dirs.empty() ? std::string("merge") : (std::filesystem::path(dirs.front()) / "run.json").string();
+        throw InputError(where + ": a run setting of the wrong type (" + e.what() + ")");
+    }
 }
 
 }  // namespace pipeline

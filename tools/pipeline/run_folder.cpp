@@ -177,15 +177,24 @@ RunFolder open_run_folder(const RunConfig& c, const json& region_key) {
         } catch (const json::exception&) {
             throw InputError(f.manifest_path.string() + ": unreadable run manifest; use an empty output folder");
         }
-        const json old_fp = old.value("fingerprint", json());
-        if (old_fp != fp && !repaired_imagery(old, fp))
-            throw InputError(f.dir.string() + ": holds a run with other inputs or settings; use another --out folder");
-        if (old_fp != fp) {
-            std::fprintf(stderr, "note: %s: resuming after the imagery failed to read (%s); its size is now %s bytes\n",
-                         f.dir.c_str(), old["imagery_read_failed"].value("message", "").c_str(),
-                         fp["imagery"]["bytes"].dump().c_str());
-            old["fingerprint"] = fp;
-            old.erase("imagery_read_failed");
+        // Valid JSON but not an object ([], 3, "x"): found by tests/fuzz (fuzz_run_json); value() would throw.
+        if (!old.is_object())
+            throw InputError(f.manifest_path.string() + ": not a run manifest (not a JSON object); use an empty output folder");
+        // A member of the wrong type ("imagery_read_failed": "x") would be a json::exception.
+        try {
+            const json old_fp = old.value("fingerprint", json());
+            if (old_fp != fp && !repaired_imagery(old, fp))
+                throw InputError(f.dir.string() + ": holds a run with other inputs or settings; use another --out folder");
+            if (old_fp != fp) {
+                std::fprintf(stderr, "note: %s: resuming after the imagery failed to read (%s); its size is now %s bytes\n",
+                             f.dir.c_str(), old["imagery_read_failed"].value("message", "").c_str(),
+                             fp["imagery"]["bytes"].dump().c_str());
+                old["fingerprint"] = fp;
+                old.erase("imagery_read_failed");
+            }
+        } catch (const json::exception& e) {
+            throw InputError(f.manifest_path.string() + ": not a run manifest of sio-mapper run (" + e.what() +
+                             "); use an empty output folder");
         }
         f.manifest = old;
         remove_stale_temporaries(f.dir, f.lanes_dir);

@@ -208,35 +208,44 @@ ShardSet read_shard_set(const std::vector<std::string>& dirs) {
         } catch (const json::exception&) {
             throw InputError(manifest_path.string() + ": unreadable run manifest");
         }
-        json fp = m.value("fingerprint", json());
-        if (!fp.is_object() || !fp.contains("shard"))
-            throw InputError(d + ": not a shard run (it was run without --shard K/N)");
-        const int k = fp["shard"].at(0).get<int>(), n = fp["shard"].at(1).get<int>();
-        if (m.value("stages", json::object()).value("map", "") != "done" || !fs::exists(dir / "road_lanes.json"))
-            throw InputError(d + ": shard " + std::to_string(k + 1) + "/" + std::to_string(n) +
-                             " has not finished: run it again to resume, then merge");
-        fp.erase("shard");
-        const json mapping = m.value("mapping", json());
-        if (found.empty()) {
-            set.fingerprint = fp;
-            set.mapping = mapping;
-            set.lane_source = m.value("result", json::object()).value("lane_source", "");
-            count = n;
-        } else if (fp.value("shard_layout", "strips") != set.fingerprint.value("shard_layout", "strips")) {
-            throw InputError(d + ": cut with --shard-layout " + fp.value("shard_layout", "strips") + ", " + dirs.front() +
-                             " with " + set.fingerprint.value("shard_layout", "strips") + "; run every shard with one layout");
-        } else if (fp != set.fingerprint || n != count) {
-            throw InputError(d + ": a shard of another run (inputs or settings differ from " + dirs.front() + ")");
-        } else if (mapping != set.mapping) {
-            throw InputError(d + ": mapped with other --threshold / --mapper settings than " + dirs.front() +
-                             "; run the shards with the same settings");
+        // A member of the wrong type ("stages": [], "shard": "x") is a json::exception: found by tests/fuzz
+        // (fuzz_run_json). The InputErrors thrown inside pass through.
+        try {
+            json fp = m.value("fingerprint", json());
+            if (!fp.is_object() || !fp.contains("shard"))
+                throw InputError(d + ": not a shard run (it was run without --shard K/N)");
+            const int k = fp["shard"].at(0).get<int>(), n = fp["shard"].at(1).get<int>();
+            if (n < 1 || k < 0 || k >= n)
+                throw InputError(manifest_path.string() + ": shard " + std::to_string(int64_t(k) + 1) + "/" +
+                                 std::to_string(n) + " is not a shard (corrupt run manifest?)");
+            if (m.value("stages", json::object()).value("map", "") != "done" || !fs::exists(dir / "road_lanes.json"))
+                throw InputError(d + ": shard " + std::to_string(k + 1) + "/" + std::to_string(n) +
+                                 " has not finished: run it again to resume, then merge");
+            fp.erase("shard");
+            const json mapping = m.value("mapping", json());
+            if (found.empty()) {
+                set.fingerprint = fp;
+                set.mapping = mapping;
+                set.lane_source = m.value("result", json::object()).value("lane_source", "");
+                count = n;
+            } else if (fp.value("shard_layout", "strips") != set.fingerprint.value("shard_layout", "strips")) {
+                throw InputError(d + ": cut with --shard-layout " + fp.value("shard_layout", "strips") + ", " + dirs.front() +
+                                 " with " + set.fingerprint.value("shard_layout", "strips") + "; run every shard with one layout");
+            } else if (fp != set.fingerprint || n != count) {
+                throw InputError(d + ": a shard of another run (inputs or settings differ from " + dirs.front() + ")");
+            } else if (mapping != set.mapping) {
+                throw InputError(d + ": mapped with other --threshold / --mapper settings than " + dirs.front() +
+                                 "; run the shards with the same settings");
+            }
+            for (const auto& [k2, p] : found)
+                if (k2 == k) throw InputError(d + ": shard " + std::to_string(k + 1) + "/" + std::to_string(n) + " given twice (also " + p.string() + ")");
+            found.emplace_back(k, dir);
+            const json r = m.value("result", json::object());
+            set.tiles += r.value("tiles", size_t(0));
+            set.tiles_without_imagery += r.value("tiles_without_imagery", size_t(0));
+        } catch (const json::exception& e) {
+            throw InputError(manifest_path.string() + ": not a run manifest of sio-mapper run (" + e.what() + ")");
         }
-        for (const auto& [k2, p] : found)
-            if (k2 == k) throw InputError(d + ": shard " + std::to_string(k + 1) + "/" + std::to_string(n) + " given twice (also " + p.string() + ")");
-        found.emplace_back(k, dir);
-        const json r = m.value("result", json::object());
-        set.tiles += r.value("tiles", size_t(0));
-        set.tiles_without_imagery += r.value("tiles_without_imagery", size_t(0));
     }
     if (static_cast<int>(found.size()) != count) {
         std::string missing;
