@@ -156,6 +156,9 @@ GeoTiffSource::GeoTiffSource(const std::string& path, const GeoTiffOptions& opti
     impl_->ds.reset(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
     if (!impl_->ds) throw Error(path + ": not a raster GDAL can read (" + detail::QuietGdalErrors::last() + ")");
     GDALDataset& ds = *impl_->ds;
+    if (double(ds.GetRasterXSize()) * ds.GetRasterYSize() > kMaxRaster_px)
+        throw Error(path + ": the header claims " + std::to_string(ds.GetRasterXSize()) + " x " +
+                    std::to_string(ds.GetRasterYSize()) + " px, more than the 1e11 px a GeoTIFF may have (corrupt?)");
     if (ds.GetRasterCount() < 1) throw Error(path + ": no raster bands");
     GeoTransform gt{};
     if (ds.GetGeoTransform(gt.data()) != CE_None) {

@@ -26,6 +26,13 @@ public:
 
 inline constexpr double kDefaultGsd_m_per_px = 0.25;  // the paper's 256 px x 0.25 m = 64 m tiles
 
+// The largest images opened, checked against the size a file's header claims before anything of that size is
+// allocated (a corrupt or hostile header is an Error, not an out-of-memory abort). A plain image is decoded whole:
+// 2^28 px is 805 MB as RGB (aerial-lanes tiles are 2^24). A GeoTIFF is read by windows, so only its sampling sets
+// a bound: 10^11 px is a 30 cm orthophoto of 95 km x 95 km.
+inline constexpr double kMaxPlainImage_px = 268435456.0;
+inline constexpr double kMaxRaster_px = 1e11;
+
 // An affine pixel -> CRS mapping in GDAL's order: x = g[0] + col * g[1] + row * g[2],
 // y = g[3] + col * g[4] + row * g[5], with (col, row) = (0, 0) the top-left corner of the top-left pixel.
 using GeoTransform = std::array<double, 6>;

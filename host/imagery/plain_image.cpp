@@ -4,6 +4,7 @@
 #include "host/imagery/image_io.h"
 #include "host/imagery/sampling.h"
 
+#include <gdal_priv.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <vector>
@@ -20,8 +22,27 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Refuses an image whose header claims more than kMaxPlainImage_px before OpenCV decodes (allocates) it. GDAL reads
+// the header only (PNG IHDR, JPEG SOF, TIFF IFD); a format GDAL does not know is left to OpenCV, whose own limit
+// (CV_IO_MAX_IMAGE_PIXELS, 2^30 px) makes it return nothing rather than allocate.
+void check_claimed_size(const std::string& path) {
+    detail::gdal_init();
+    detail::QuietGdalErrors quiet;
+    struct Close {
+        void operator()(GDALDataset* d) const { GDALClose(d); }
+    };
+    const std::unique_ptr<GDALDataset, Close> ds(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+    if (!ds) return;
+    const int w = ds->GetRasterXSize(), h = ds->GetRasterYSize();
+    if (double(w) * h > kMaxPlainImage_px) {
+        throw Error(path + ": the header claims " + std::to_string(w) + " x " + std::to_string(h) +
+                    " px, more than the 268435456 px a plain image may have (corrupt? a large one: make it a tiled GeoTIFF)");
+    }
+}
+
 detail::Decoded load(const std::string& path) {
     if (!std::filesystem::is_regular_file(path)) throw Error(path + ": file not found");
+    check_claimed_size(path);
     detail::Decoded d;
     if (!detail::decode_image(path, d)) throw Error(path + ": not an image OpenCV can decode");
     return d;

@@ -239,6 +239,34 @@ TEST_F(SafetensorsTest, BrokenContainersGiveTheirError) {
     expect_error(path("absent.safetensors"), "cannot open");
 }
 
+// Issue 28: a header claiming 10^12 elements (4 TB of F32) is an Error before anything of that size is allocated;
+// an allocation would throw std::bad_alloc instead, which is not an Error, so these would fail.
+TEST_F(SafetensorsTest, HugeClaimedShapesAreRefusedWithoutAllocating) {
+    const std::string p = path("huge.safetensors");
+    const std::vector<unsigned char> data(16, 0);
+    auto write_claim = [&](const Json& shape, uint64_t end) {
+        Json header = {{"w", {{"dtype", "F32"}, {"shape", shape}, {"data_offsets", {0, end}}}}};
+        write_bytes(p, join(header, data));
+    };
+    auto expect_refused = [&](const std::string& fragment) {
+        try {
+            (void)read_safetensors(p);
+            ADD_FAILURE() << "no error; expected \"" << fragment << "\"";
+        } catch (const Error& e) {
+            const std::string msg = e.what();
+            EXPECT_NE(msg.find(p), std::string::npos) << msg;
+            EXPECT_NE(msg.find(fragment), std::string::npos) << msg;
+        }
+        expect_error(p, fragment);  // load_weights too
+    };
+    write_claim({1000000, 1000000}, uint64_t{4000000000000});  // offsets that agree with the claim
+    expect_refused("run past the 16 data bytes");
+    write_claim({1000000, 1000000}, 16);  // offsets that agree with the file
+    expect_refused("needs 4000000000000");
+    write_claim({1000000, 1000000, 1000000}, 16);  // 10^18: the count itself would overflow a byte size
+    expect_refused("absurdly large");
+}
+
 TEST_F(SafetensorsTest, SaveRefusesWeightsThatDoNotMatchTheConfig) {
     Weights w = random_weights(tiny_config(), 5);
     w.tensors.at("decoder.0.up.bias").data[3] = std::numeric_limits<float>::infinity();

@@ -105,6 +105,62 @@ TEST(ImageryErrors, PlainImageBadInputs) {
     expect_error([&] { host::imagery::aerial_lanes_corner(json); }, {json, "corner_lat_lon"});
 }
 
+// Big-endian u32, and the PNG chunk CRC (CRC-32, as zlib's).
+void put_be32(std::string& s, uint32_t v) {
+    for (int shift = 24; shift >= 0; shift -= 8) s.push_back(char((v >> shift) & 0xff));
+}
+uint32_t png_crc(const std::string& bytes) {
+    uint32_t c = 0xffffffffu;
+    for (unsigned char b : bytes) {
+        c ^= b;
+        for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+}
+void put_chunk(std::string& png, const std::string& type, const std::string& data) {
+    put_be32(png, uint32_t(data.size()));
+    png += type + data;
+    put_be32(png, png_crc(type + data));
+}
+
+// Issue 28: a header's claimed size is refused before anything of that size is allocated (an RGB decode of
+// 10^6 x 10^6 px would be 3 TB; a bad_alloc or an OpenCV refusal would not say why).
+TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
+    TempDir tmp;
+    // A PNG whose IHDR claims 10^6 x 10^6 RGB px, followed by a few bytes of (invalid) image data.
+    std::string png = "\x89PNG\r\n\x1a\n", ihdr;
+    put_be32(ihdr, 1000000);
+    put_be32(ihdr, 1000000);
+    ihdr += std::string("\x08\x02\x00\x00\x00", 5);
+    put_chunk(png, "IHDR", ihdr);
+    put_chunk(png, "IDAT", std::string("\x78\x9c\x03\x00\x00\x00\x00\x01", 8));
+    put_chunk(png, "IEND", "");
+    const std::string huge_png = tmp.str("huge.png");
+    std::ofstream(huge_png, std::ios::binary) << png;
+    write_text(tmp.str("huge.pgw"), "1e-5\n0\n0\n-1e-5\n16.3\n48.2\n");
+    expect_error([&] { host::imagery::PlainImageSource::from_world_file(huge_png); },
+                 {huge_png, "claims 1000000 x 1000000 px"});
+    expect_error([&] { host::imagery::PlainImageSource::from_corners(huge_png, {16.3, 48.1}, {16.4, 48.2}); },
+                 {huge_png, "claims 1000000 x 1000000 px"});
+
+    // A GeoTIFF of 10^6 x 10^6 px, its tiles never written (sparse, about 1 MB on disk).
+    GDALAllRegister();
+    const std::string huge_tif = tmp.str("huge.tif");
+    {
+        GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+        const char* opts[] = {"TILED=YES", "BLOCKXSIZE=4096", "BLOCKYSIZE=4096", "COMPRESS=DEFLATE", "SPARSE_OK=TRUE",
+                              "BIGTIFF=YES", nullptr};
+        GDALDatasetUniquePtr ds(gtiff->Create(huge_tif.c_str(), 1000000, 1000000, 3, GDT_Byte, const_cast<char**>(opts)));
+        ASSERT_TRUE(ds);
+        double gt[6] = {500000.0, 0.1, 0.0, 5000000.0, 0.0, -0.1};
+        ds->SetGeoTransform(gt);
+        OGRSpatialReference srs;
+        srs.SetFromUserInput("EPSG:32633");
+        ds->SetSpatialRef(&srs);
+    }
+    expect_error([&] { host::imagery::GeoTiffSource s(huge_tif); }, {huge_tif, "claims 1000000 x 1000000 px"});
+}
+
 TEST(ImageryErrors, SlippyBadInputs) {
     TempDir tmp;
     const std::string missing = tmp.str("no-tiles-here");

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <iostream>
 #include <numeric>
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -134,6 +135,36 @@ TEST(OsmRead, TruncatedPbfGivesOneLineErrorNamingTheFile) {
         EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
         EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
     }
+}
+
+// Issue 28: a way of 10^6 nodes (OSM's API caps ways at 2000; a file can hold any count) reads, in bounded memory:
+// one road with every node, and the process's peak resident memory stays under 1 GB (the file is ~50 MB).
+TEST(OsmRead, WayOfAMillionNodesReadsInBoundedMemory) {
+    const TempDir tmp;
+    constexpr int kNodes = 1000000;
+    std::string xml = "<?xml version=\"1.0\"?>\n<osm version=\"0.6\">\n";
+    xml.reserve(size_t(kNodes) * 56);
+    char line[96];
+    for (int i = 1; i <= kNodes; ++i) {
+        // A straight line north, 1e-7 degrees (1.1 cm) per node: 11.1 km.
+        std::snprintf(line, sizeof line, "<node id=\"%d\" lat=\"%.7f\" lon=\"11.5\"/>\n", i, 48.0 + i * 1e-7);
+        xml += line;
+    }
+    xml += "<way id=\"1\">\n";
+    for (int i = 1; i <= kNodes; ++i) {
+        std::snprintf(line, sizeof line, "<nd ref=\"%d\"/>\n", i);
+        xml += line;
+    }
+    xml += "<tag k=\"highway\" v=\"residential\"/>\n</way>\n</osm>\n";
+    const std::string path = tmp.write("million.osm", xml);
+    xml = std::string();
+    const auto set = host::osm::read_roads(path);
+    ASSERT_EQ(set.roads.size(), 1u);
+    EXPECT_EQ(set.roads[0].geometry.size(), size_t(kNodes));
+    EXPECT_NEAR(host::osm::length_m(set.roads[0].geometry), 11119.5, 15.0);
+    rusage usage{};
+    ASSERT_EQ(getrusage(RUSAGE_SELF, &usage), 0);
+    EXPECT_LT(usage.ru_maxrss / 1024, 1024) << "peak resident memory in MB";
 }
 
 TEST(OsmRead, CorruptMissingAndRoadlessFilesGiveErrors) {
