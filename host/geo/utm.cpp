@@ -83,8 +83,11 @@ TmercParams parse_proj_tmerc(const std::string& proj) {
         t.false_easting_m = num("x_0", 0.0);
         t.false_northing_m = num("y_0", 0.0);
     } else if (kind == "utm") {
-        const int zone = static_cast<int>(num("zone", 0));
-        if (zone < 1 || zone > 60) throw Error("proj string: UTM zone missing or out of range in '" + proj + "'");
+        // Checked as a double: casting 1e83 to int is undefined (found by tests/fuzz, fuzz_apollo).
+        const double zone_number = num("zone", 0);
+        if (!(zone_number >= 1.0 && zone_number < 61.0))
+            throw Error("proj string: UTM zone missing or out of range in '" + proj + "'");
+        const int zone = static_cast<int>(zone_number);
         t.lon0_deg = -183.0 + 6.0 * zone;
         t.k0 = 0.9996;
         t.false_easting_m = 500000.0;

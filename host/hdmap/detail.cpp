@@ -44,7 +44,15 @@ Map finish(WgsMap&& wgs, const ReadOptions& opt, Problems& problems, bool allow_
     std::vector<geo::LatLon> all;
     for (const auto& pts : wgs.points) all.insert(all.end(), pts.begin(), pts.end());
     if (all.empty() && !allow_empty) problems.fail("no lane boundaries found");
-    const geo::LocalFrame frame(opt.origin ? *opt.origin : bbox_centre(all));
+    // A map centred beyond +-84 deg (a corrupt coordinate) has no local frame: geo::Error, which callers do not
+    // expect from a reader (found by tests/fuzz, fuzz_lanelet2).
+    const geo::LocalFrame frame = [&] {
+        try {
+            return geo::LocalFrame(opt.origin ? *opt.origin : bbox_centre(all));
+        } catch (const geo::Error& e) {
+            problems.fail(std::string("no local frame for the map (") + e.what() + ")");
+        }
+    }();
 
     Map map;
     map.crs = frame.crs();

@@ -2,6 +2,7 @@
 // cubic widths, roadMarks per lane border, lane links; geoReference "+proj=tmerc|utm" to WGS84.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -12,6 +13,15 @@
 
 namespace host::hdmap {
 namespace {
+
+constexpr double kMaxRoadLength_m = 100000.0;
+
+// A number for a message: "%g" (a corrupt one may be 1e300 or nan).
+std::string fmt(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
 
 struct Mark {
     double s = 0.0;  // absolute s along the road
@@ -137,6 +147,11 @@ public:
         out.id = str(r, "id");
         out.junction = str(r, "junction");
         out.length_m = num(r, "length");
+        // Bounded, so a corrupt length cannot make millions of samples per border (found by tests/fuzz,
+        // fuzz_opendrive): the longest roads in real files are a few km.
+        if (!(out.length_m >= 0.0 && out.length_m <= kMaxRoadLength_m))
+            problems_.fail("line " + std::to_string(r.line) + ": road " + out.id + " has length " + fmt(out.length_m) +
+                           " m, outside 0 .. 100000 m (corrupt?)");
         out.lht = str(r, "rule") == "LHT";
         if (const xml::Element* link = r.child("link")) {
             for (const xml::Element& k : link->children) {
@@ -158,6 +173,9 @@ public:
             if (c.name != "laneSection") continue;
             Section sec;
             sec.s0 = num(c, "s");
+            if (!(std::abs(sec.s0) <= kMaxRoadLength_m))
+                problems_.fail("line " + std::to_string(c.line) + ": road " + out.id + " has a laneSection at s = " +
+                               fmt(sec.s0) + " m, outside -100000 .. 100000 m (corrupt?)");
             for (const xml::Element& side : c.children) {
                 for (const xml::Element& ln : side.children) {
                     if (ln.name != "lane") continue;

@@ -157,7 +157,12 @@ cv::Rect sample_window(const SourceCoords& coords, const Eigen::Vector2d& scale,
 }
 
 int decimation(double rest_factor) {
-    return rest_factor >= 2.0 && std::isfinite(rest_factor) ? static_cast<int>(std::floor(rest_factor)) : 1;
+    // Bounded before the cast: a hostile geotransform gives factors like 7e51, whose cast to int is undefined (found
+    // by tests/fuzz, fuzz_geotiff). 2^20 px per output pixel already reads one source pixel per output tile.
+    constexpr double kMaxDecimation = 1 << 20;
+    return rest_factor >= 2.0 && std::isfinite(rest_factor)
+               ? static_cast<int>(std::floor(std::min(rest_factor, kMaxDecimation)))
+               : 1;
 }
 
 cv::Rect decimation_window(const cv::Rect& window, int decimation, const cv::Size& raster_px) {

@@ -72,6 +72,10 @@ TEST(Tmerc, ParsesUtmAndTmercStrings) {
     const LatLon r = host::geo::tmerc_reverse(q, {1234.5, -987.0});
     EXPECT_LT((host::geo::tmerc_forward(q, r) - Eigen::Vector2d(1234.5, -987.0)).norm(), 1e-6);
     EXPECT_THROW(host::geo::parse_proj_tmerc("+proj=lcc +lat_1=1"), host::geo::Error);
+    // A zone far outside int (found by tests/fuzz, fuzz_apollo: its cast was undefined behaviour), and its edges.
+    for (const char* zone : {"1.7e83", "-1e300", "nan", "0", "61", "0.5"})
+        EXPECT_THROW(host::geo::parse_proj_tmerc(std::string("+proj=utm +zone=") + zone), host::geo::Error) << zone;
+    EXPECT_NEAR(host::geo::parse_proj_tmerc("+proj=utm +zone=60").lon0_deg, 177.0, 1e-12);
 }
 
 TEST(WebMercator, TileCornersAndZoom) {

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -285,6 +286,59 @@ TEST(BadInput, TruncatedRealFilesThrowNamingTheFile) {
         });
         std::filesystem::remove(path);
     }
+}
+
+// Found by tests/fuzz: each was another exception, undefined behaviour or a 20 s sampling loop; now an Error
+// naming the file.
+TEST(BadInput, FuzzFindingsAreErrorsNamingTheFile) {
+    auto expect_error = [](const std::string& path, const std::function<void()>& read, const std::string& fragment) {
+        try {
+            read();
+            ADD_FAILURE() << "no Error for " << path;
+        } catch (const hm::Error& e) {
+            const std::string msg = e.what();
+            EXPECT_NE(msg.find(path), std::string::npos) << msg;
+            EXPECT_NE(msg.find(fragment), std::string::npos) << msg;
+        }
+    };
+    // fuzz_lanelet2: a map centred at 89 N has no local frame (was host::geo::Error, not the reader's).
+    const std::string polar = hdmap_test::temp_path("polar.osm");
+    write_file(polar, R"(<osm>
+  <node id='1' lat='89.0' lon='8.4'/><node id='2' lat='89.001' lon='8.4'/>
+  <node id='3' lat='89.0' lon='8.401'/><node id='4' lat='89.001' lon='8.401'/>
+  <way id='10'><nd ref='1'/><nd ref='2'/><tag k='type' v='line_thin'/><tag k='subtype' v='solid'/></way>
+  <way id='11'><nd ref='3'/><nd ref='4'/><tag k='type' v='line_thin'/><tag k='subtype' v='solid'/></way>
+  <relation id='20'><member type='way' ref='10' role='left'/><member type='way' ref='11' role='right'/>
+    <tag k='type' v='lanelet'/></relation>
+</osm>)");
+    expect_error(polar, [&] { (void)hm::read_lanelet2(polar); }, "no local frame");
+    // fuzz_apollo: a UTM zone of 1.7e83 (its cast to int was undefined behaviour).
+    const std::string apollo = hdmap_test::temp_path("zone.txt");
+    write_file(apollo, "header { projection { proj: \"+proj=utm +zone=1.7e83\" } }\nlane { id { id: \"a\" } }\n");
+    expect_error(apollo, [&] { (void)hm::read_apollo(apollo); }, "zone");
+    // fuzz_opendrive: a road 1333 km long (2.7 million samples per border at 0.5 m) and a section far beyond it.
+    const std::string xodr = hdmap_test::temp_path("long.xodr");
+    const std::string road = R"(<?xml version="1.0"?>
+<OpenDRIVE><header><geoReference><![CDATA[+proj=tmerc +lat_0=48 +lon_0=11 +k=1 +x_0=0 +y_0=0]]></geoReference></header>
+ <road id="A" length="LENGTH" junction="-1">
+  <planView><geometry s="0" x="0" y="0" hdg="0" length="100"><line/></geometry></planView>
+  <lanes><laneSection s="S"><right><lane id="-1" type="driving"><width sOffset="0" a="3.5" b="0" c="0" d="0"/></lane></right>
+   <center><lane id="0" type="none"/></center></laneSection></lanes>
+ </road>
+</OpenDRIVE>)";
+    auto with = [&](const std::string& length, const std::string& s) {
+        std::string text = road;
+        text.replace(text.find("LENGTH"), 6, length);
+        text.replace(text.find("\"S\""), 3, "\"" + s + "\"");
+        write_file(xodr, text);
+    };
+    with("1333300", "0");
+    expect_error(xodr, [&] { (void)hm::read_opendrive(xodr); }, "has length 1.3333e+06 m");
+    with("100", "1e300");
+    expect_error(xodr, [&] { (void)hm::read_opendrive(xodr); }, "laneSection at s = 1e+300 m");
+    with("100", "0");
+    EXPECT_NO_THROW((void)hm::read_opendrive(xodr));
+    for (const std::string& p : {polar, apollo, xodr}) std::filesystem::remove(p);
 }
 
 TEST(BadInput, MalformedContentThrowsInStrictModeAndIsCollectedInLenientMode) {

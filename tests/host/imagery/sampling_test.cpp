@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 namespace {
@@ -17,6 +18,18 @@ double max_error_px(const SourceCoords& sc, const host::imagery::detail::PixelFn
     for (int r = 0; r < sc.height_px(); ++r)
         for (int c = 0; c < sc.width_px(); ++c) worst = std::max(worst, (sc.at(c, r) - fn({c + 0.5, r + 0.5})).norm());
     return worst;
+}
+
+// A hostile geotransform's factor (found by tests/fuzz, fuzz_geotiff: 7e51, whose cast to int was undefined
+// behaviour) is bounded; ordinary factors are their floor.
+TEST(Decimation, IsTheFloorBoundedForAnyFactor) {
+    using host::imagery::detail::decimation;
+    EXPECT_EQ(decimation(1.9), 1);
+    EXPECT_EQ(decimation(2.0), 2);
+    EXPECT_EQ(decimation(7.8), 7);
+    EXPECT_EQ(decimation(7.33525e51), 1 << 20);
+    EXPECT_EQ(decimation(std::numeric_limits<double>::infinity()), 1);
+    EXPECT_EQ(decimation(std::numeric_limits<double>::quiet_NaN()), 1);
 }
 
 TEST(SourceCoords, AffineNeedsOnlyTheCoarsestGrid) {
