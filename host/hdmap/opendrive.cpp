@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 #include "host/hdmap/detail.h"
 #include "host/hdmap/io.h"
@@ -120,7 +121,10 @@ public:
 
     LaneRec lane(const xml::Element& e, double section_s0) {
         LaneRec l;
-        l.id = static_cast<int>(num(e, "id"));
+        const double id = num(e, "id");
+        // Checked as a double: casting 1e300 to int is undefined.
+        if (!(std::abs(id) <= 1e6)) problems_.fail("line " + std::to_string(e.line) + ": lane id " + fmt(id) + " out of range");
+        l.id = static_cast<int>(id);
         l.type = str(e, "type");
         for (const xml::Element& c : e.children) {
             if (c.name == "width") {
@@ -180,6 +184,11 @@ public:
                 for (const xml::Element& ln : side.children) {
                     if (ln.name != "lane") continue;
                     LaneRec l = lane(ln, sec.s0);
+                    // Lanes are found by id and side (id > 0 left, < 0 right): a lane on the wrong side was looked
+                    // up past its side's end (found by tests/fuzz, fuzz_opendrive: ASan).
+                    if ((side.name == "left" && l.id <= 0) || (side.name == "right" && l.id >= 0))
+                        problems_.fail("line " + std::to_string(ln.line) + ": road " + out.id + ": lane id " +
+                                       std::to_string(l.id) + " in <" + side.name + ">");
                     if (side.name == "center") sec.center = std::move(l);
                     else if (side.name == "left") sec.left.push_back(std::move(l));
                     else if (side.name == "right") sec.right.push_back(std::move(l));
@@ -247,9 +256,11 @@ public:
 
 private:
     static const LaneRec& lane_rec(const Road& road, int si, int lane_id) {
-        const Section& sec = road.sections[static_cast<std::size_t>(si)];
+        const Section& sec = road.sections.at(static_cast<std::size_t>(si));
         const auto& side = lane_id > 0 ? sec.left : sec.right;
-        return *std::find_if(side.begin(), side.end(), [&](const LaneRec& l) { return l.id == lane_id; });
+        const auto it = std::find_if(side.begin(), side.end(), [&](const LaneRec& l) { return l.id == lane_id; });
+        if (it == side.end()) throw std::logic_error("opendrive: lane index names a lane its road does not have");
+        return *it;
     }
 
     // Sample positions: every record start inside the section, and a uniform split of the gaps between them.
@@ -399,6 +410,11 @@ Map read_opendrive(const std::string& path, const OpenDriveOptions& opt) {
         if (e.name == "road") roads.push_back(parser.road(e));
     }
     if (roads.empty()) problems.fail("no <road> elements");
+    // Lanes are keyed by road id: a second road of one id made links() look a lane up in the wrong road and read
+    // past its lanes (found by tests/fuzz, fuzz_opendrive: ASan, heap use after free).
+    std::set<std::string> ids;
+    for (const Road& r : roads)
+        if (!ids.insert(r.id).second) problems.fail("road id \"" + r.id + "\" is used by two roads");
     Builder builder(tm, opt, wgs);
     try {
         for (const Road& r : roads) builder.road(r);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <mutex>
 
@@ -64,6 +65,15 @@ GeoReference::GeoReference(const OGRSpatialReference& crs, const GeoTransform& g
     if (GDALInvGeoTransform(gt_.data(), inv_.data()) == 0)
         throw Error(file_ + ": degenerate geotransform (pixel size 0)");
     QuietGdalErrors quiet;
+    // A geocentric CRS is no map of the ground; one dressed as geographic (a GeoTIFF's keys naming EPSG:4368,
+    // "REGVEN (geocentric)", with degrees) crashed PROJ 9.1 in OGRCreateCoordinateTransformation (found by tests/fuzz,
+    // fuzz_geotiff: SEGV in ObjectUsage::domains). Refused by the CRS itself and by the EPSG code it names.
+    const char* authority = crs.GetAuthorityName(nullptr);
+    const char* code = crs.GetAuthorityCode(nullptr);
+    OGRSpatialReference named;
+    if (crs.IsGeocentric() || (authority != nullptr && code != nullptr && std::string(authority) == "EPSG" &&
+                               named.importFromEPSG(std::atoi(code)) == OGRERR_NONE && named.IsGeocentric()))
+        throw Error(file_ + ": a geocentric CRS (" + crs_label_ + "), not a map projection or geographic CRS");
     OGRSpatialReference file_crs(crs);
     file_crs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
     const OGRSpatialReference wgs84 = wgs84_traditional();

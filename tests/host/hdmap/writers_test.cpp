@@ -338,6 +338,17 @@ TEST(BadInput, FuzzFindingsAreErrorsNamingTheFile) {
     expect_error(xodr, [&] { (void)hm::read_opendrive(xodr); }, "laneSection at s = 1e+300 m");
     with("100", "0");
     EXPECT_NO_THROW((void)hm::read_opendrive(xodr));
+    // A lane on the wrong side for its id was looked up past its side's end (ASan), and an id beyond int.
+    std::string wrong_side = road;
+    wrong_side.replace(wrong_side.find("LENGTH"), 6, "100");
+    wrong_side.replace(wrong_side.find("\"S\""), 3, "\"0\"");
+    const std::string good_lane = "<lane id=\"-1\"";
+    for (const std::string& bad : {std::string("<lane id=\"1\""), std::string("<lane id=\"-1e300\"")}) {
+        std::string text = wrong_side;
+        text.replace(text.find(good_lane), good_lane.size(), bad);
+        write_file(xodr, text);
+        expect_error(xodr, [&] { (void)hm::read_opendrive(xodr); }, "lane id");
+    }
     for (const std::string& p : {polar, apollo, xodr}) std::filesystem::remove(p);
 }
 
