@@ -4,6 +4,7 @@
 #include <GeographicLib/TransverseMercator.hpp>
 #include <GeographicLib/UTMUPS.hpp>
 
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -95,6 +96,10 @@ TmercParams parse_proj_tmerc(const std::string& proj) {
     } else {
         throw Error("proj string: only +proj=tmerc and +proj=utm are supported, got '" + proj + "'");
     }
+    // GeographicLib throws its own GeographicErr for these (found by tests/fuzz, fuzz_opendrive: k=0).
+    if (!(t.k0 > 0.0 && std::isfinite(t.k0)) || !(std::abs(t.lat0_deg) <= 90.0) || !std::isfinite(t.lon0_deg) ||
+        !std::isfinite(t.false_easting_m) || !std::isfinite(t.false_northing_m))
+        throw Error("proj string: scale factor, origin or false easting/northing out of range in '" + proj + "'");
     return t;
 }
 

@@ -160,6 +160,16 @@ GeoTiffSource::GeoTiffSource(const std::string& path, const GeoTiffOptions& opti
         throw Error(path + ": the header claims " + std::to_string(ds.GetRasterXSize()) + " x " +
                     std::to_string(ds.GetRasterYSize()) + " px, more than the 1e11 px a GeoTIFF may have (corrupt?)");
     if (ds.GetRasterCount() < 1) throw Error(path + ": no raster bands");
+    // GDAL reads whole blocks: a header claiming one block of gigabytes (found by tests/fuzz, fuzz_geotiff: a
+    // 1.6 GB malloc) is refused before the first read.
+    {
+        int block_w = 0, block_h = 0;
+        ds.GetRasterBand(1)->GetBlockSize(&block_w, &block_h);
+        const double block_bytes = double(block_w) * block_h * GDALGetDataTypeSizeBytes(ds.GetRasterBand(1)->GetRasterDataType());
+        if (block_bytes > kMaxBlock_bytes)
+            throw Error(path + ": blocks of " + std::to_string(block_w) + " x " + std::to_string(block_h) +
+                        " px, more than 256 MB each (corrupt? re-tile it: gdal_translate -co TILED=YES)");
+    }
     GeoTransform gt{};
     if (ds.GetGeoTransform(gt.data()) != CE_None) {
         if (ds.GetGCPCount() > 0) throw Error(path + ": georeferenced by GCPs only (warp it first with gdalwarp)");

@@ -32,6 +32,8 @@ inline constexpr double kDefaultGsd_m_per_px = 0.25;  // the paper's 256 px x 0.
 // a bound: 10^11 px is a 30 cm orthophoto of 95 km x 95 km.
 inline constexpr double kMaxPlainImage_px = 268435456.0;
 inline constexpr double kMaxRaster_px = 1e11;
+// GDAL reads a GeoTIFF by whole blocks (tiles or strips): 256 MB is an untiled 9000 x 9000 px RGB image in one strip.
+inline constexpr double kMaxBlock_bytes = 268435456.0;
 
 // An affine pixel -> CRS mapping in GDAL's order: x = g[0] + col * g[1] + row * g[2],
 // y = g[3] + col * g[4] + row * g[5], with (col, row) = (0, 0) the top-left corner of the top-left pixel.

@@ -159,6 +159,21 @@ TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
         ds->SetSpatialRef(&srs);
     }
     expect_error([&] { host::imagery::GeoTiffSource s(huge_tif); }, {huge_tif, "claims 1000000 x 1000000 px"});
+
+    // Tiles of 20000 x 20000 px: a 400 MB block per band that GDAL would allocate on the first read (fuzz_geotiff).
+    const std::string block_tif = tmp.str("blocks.tif");
+    {
+        GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+        const char* opts[] = {"TILED=YES", "BLOCKXSIZE=20000", "BLOCKYSIZE=20000", "SPARSE_OK=TRUE", "BIGTIFF=YES", nullptr};
+        GDALDatasetUniquePtr ds(gtiff->Create(block_tif.c_str(), 40000, 40000, 3, GDT_Byte, const_cast<char**>(opts)));
+        ASSERT_TRUE(ds);
+        double gt[6] = {500000.0, 0.1, 0.0, 5000000.0, 0.0, -0.1};
+        ds->SetGeoTransform(gt);
+        OGRSpatialReference srs;
+        srs.SetFromUserInput("EPSG:32633");
+        ds->SetSpatialRef(&srs);
+    }
+    expect_error([&] { host::imagery::GeoTiffSource s(block_tif); }, {block_tif, "blocks of 20000 x 20000 px"});
 }
 
 // Found by tests/fuzz (fuzz_geotiff): a 502-byte GeoTIFF whose keys name EPSG:4368 ("REGVEN (geocentric)") as a
