@@ -56,7 +56,7 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
     result.stages.push_back({"mapper", t_map.seconds(), lane_points.value_or(result.lanes)});
 
     Timer t_lanelets;
-    const host::hdmap::Map lanelets = build_lanelet_map(map, region, c.left_hand_traffic);
+    const host::hdmap::Map lanelets = build_lanelet_map(map, region, c.left_hand_traffic, c.shard.active());
     result.lanelets = lanelets.lanes.size();
     result.stages.push_back({"lanelets", t_lanelets.seconds(), result.lanelets});
 
