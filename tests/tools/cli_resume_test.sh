@@ -16,7 +16,8 @@ for f in report.md overview.png am_curve.png map.geojson map.osm lanes.geojson m
 done
 # The mapper's stage counts its input points (points/s in the report), apart from reading the lane images back.
 grep -q '"stage": "lane images"' "$tmp/demo/run/timings.json" || { echo "FAIL timings.json lacks the lane-image stage"; fail=1; }
-points=$(grep -B2 '"stage": "mapper"' "$tmp/demo/run/timings.json" | sed -n 's/.*"items": \([0-9]*\).*/\1/p')
+# The mapper's record, whatever the order of its keys: the object holding "stage": "mapper", flattened.
+points=$(tr -d ' \n' <"$tmp/demo/run/timings.json" | grep -o '{[^}]*"stage":"mapper"[^}]*}' | sed -n 's/.*"items":\([0-9]*\).*/\1/p')
 [[ ${points:-0} -gt 1000 ]] || { echo "FAIL mapper stage items (lane points) = '${points:-}'"; fail=1; }
 # The Lanelet2 export is routable: lanelet relations, and the lane graph lists successors.
 lanelets=$(grep -c "<tag k='type' v='lanelet' />" "$tmp/demo/run/map.osm")
