@@ -40,6 +40,21 @@ bool parse_double(std::string_view text, double& value) {
     return res.ec == std::errc() && res.ptr == text.data() + text.size();
 }
 
+namespace {
+
+// A reader's NaN or out-of-range point is its file's problem, not a geo::Error without the file's name (found by
+// tests/fuzz, fuzz_opendrive: "invalid WGS84 coordinate (lat -nan, lon -nan)" escaped read_opendrive).
+Eigen::Vector2d to_local(const geo::LocalFrame& frame, const geo::LatLon& p, const std::string& what,
+                         Problems& problems) {
+    try {
+        return frame.to_local(p);
+    } catch (const geo::Error& e) {
+        problems.fail(what + ": " + e.what());
+    }
+}
+
+}  // namespace
+
 Map finish(WgsMap&& wgs, const ReadOptions& opt, Problems& problems, bool allow_empty) {
     std::vector<geo::LatLon> all;
     for (const auto& pts : wgs.points) all.insert(all.end(), pts.begin(), pts.end());
@@ -66,7 +81,7 @@ Map finish(WgsMap&& wgs, const ReadOptions& opt, Problems& problems, bool allow_
         }
         b.points_local.clear();
         b.points_local.reserve(wgs.points[i].size());
-        for (const geo::LatLon& p : wgs.points[i]) b.points_local.push_back(frame.to_local(p));
+        for (const geo::LatLon& p : wgs.points[i]) b.points_local.push_back(to_local(frame, p, "boundary " + b.source_id, problems));
         new_index[i] = static_cast<int>(map.boundaries.size());
         map.boundaries.push_back(std::move(b));
     }
@@ -81,7 +96,8 @@ Map finish(WgsMap&& wgs, const ReadOptions& opt, Problems& problems, bool allow_
         }
     }
     for (std::size_t i = 0; i < wgs.centerlines.size() && i < wgs.lanes.size(); ++i) {
-        for (const geo::LatLon& p : wgs.centerlines[i]) wgs.lanes[i].centerline_local.push_back(frame.to_local(p));
+        for (const geo::LatLon& p : wgs.centerlines[i])
+            wgs.lanes[i].centerline_local.push_back(to_local(frame, p, "lane " + wgs.lanes[i].source_id, problems));
     }
     map.lanes = std::move(wgs.lanes);
     map.problems = problems.take();

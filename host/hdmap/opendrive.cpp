@@ -292,7 +292,14 @@ private:
 
     geo::LatLon wgs(const odr::Pose& pose, double t_m) const {
         const Eigen::Vector2d n(-std::sin(pose.hdg_rad), std::cos(pose.hdg_rad));
-        return geo::tmerc_reverse(tm_, pose.p + t_m * n);
+        const Eigen::Vector2d q = pose.p + t_m * n;
+        // A width or offset polynomial that overflows (b = 1e125) gives inf, and tmerc_reverse NaN, which escaped
+        // later as a geo::Error without the file's name (found by tests/fuzz, fuzz_opendrive); caught in
+        // read_opendrive and reported as the file's problem.
+        if (!q.allFinite())
+            throw geo::Error("a lane border " + std::to_string(t_m) +
+                             " m from the reference line is not finite (a width or laneOffset polynomial overflows)");
+        return geo::tmerc_reverse(tm_, q);
     }
 
     // The boundary pieces of one border (split where its roadMark changes), in +s order.

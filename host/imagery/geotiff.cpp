@@ -247,7 +247,9 @@ ReadResult GeoTiffSource::read_impl(const OutputGrid& grid, Coverage coverage) {
     const Eigen::Vector2d scale(double(level_px.width) / width_px(), double(level_px.height) / height_px());
     const cv::Rect needed = detail::sample_window(sc, scale, level_px);
     if (needed.empty()) return ReadResult::missing(impl_->path + ": the request lies outside the raster", level);
-    const int decim = detail::decimation(scale_px / (level == 0 ? 1.0 : impl_->ov_factors[level - 1]));
+    const int decim = detail::bounded_decimation(
+        needed, detail::decimation(scale_px / (level == 0 ? 1.0 : impl_->ov_factors[level - 1])), level_px,
+        {grid.width_px, grid.height_px});
     const cv::Rect win = detail::decimation_window(needed, decim, level_px);
     const cv::Size buffer_px = detail::decimated_size(win.size(), decim);
     // Buffer pixel = (level pixel - window origin) * buffer / window: exact for GDAL's averaging too.

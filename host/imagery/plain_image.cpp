@@ -185,7 +185,8 @@ ReadResult PlainImageSource::read_impl(const OutputGrid& grid, Coverage coverage
     const Eigen::Vector2d unit(1.0, 1.0);
     const cv::Rect needed = detail::sample_window(sc, unit, impl_->rgb.size());
     if (needed.empty()) return ReadResult::missing(impl_->name + ": the request lies outside the image");
-    const int decim = detail::decimation(sc.min_scale());
+    const int decim = detail::bounded_decimation(needed, detail::decimation(sc.min_scale()), impl_->rgb.size(),
+                                                 {grid.width_px, grid.height_px});
     const cv::Rect win = detail::decimation_window(needed, decim, impl_->rgb.size());
     // Sampling a view of the window keeps the outside test (against the view's size) exact at the image edges.
     cv::Mat pixels = impl_->rgb(win), valid = impl_->valid.empty() ? cv::Mat() : impl_->valid(win);

@@ -177,6 +177,23 @@ cv::Size decimated_size(const cv::Size& window, int decimation) {
             std::max(1, (window.height + decimation - 1) / decimation)};
 }
 
+int bounded_decimation(const cv::Rect& needed, int decimation, const cv::Size& raster_px, const cv::Size& output_px) {
+    const double max_area = std::max(kMaxBuffer_px, 4.0 * double(output_px.width) * output_px.height);
+    const auto fits = [&](int d) {
+        const cv::Size b = decimated_size(decimation_window(needed, d, raster_px).size(), d);
+        return b.width <= kMaxBufferSide_px && b.height <= kMaxBufferSide_px && double(b.width) * b.height <= max_area;
+    };
+    int d = std::max(1, decimation);
+    if (fits(d)) return d;
+    // A first guess from the window alone, then up until the grown window fits (a few steps at most: growing
+    // by d on each side adds at most 2 buffer pixels a side).
+    const double w = needed.width, h = needed.height;
+    d = std::max({d, int(std::ceil(w / kMaxBufferSide_px)), int(std::ceil(h / kMaxBufferSide_px)),
+                  int(std::ceil(std::sqrt(w * h / max_area)))});
+    while (!fits(d)) d += std::max(1, d / 64);
+    return d;
+}
+
 Sampled sample_bilinear(const cv::Mat& src, const cv::Mat& valid, const cv::Mat& map_x, const cv::Mat& map_y) {
     Sampled out;
     // Bilinear weights in cv::remap are quantized to 1/32 px (INTER_TAB_SIZE): at most 1/64 px of position error.

@@ -206,6 +206,13 @@ ReadResult SlippyTileSource::read_impl(const OutputGrid& grid, Coverage coverage
            << impl_->options.max_tiles_per_read << ")";
         return ReadResult::missing(os.str(), z);
     }
+    // cv::remap asserts on sides of SHRT_MAX: a long thin request (32768 x 1 px) fits the tile count above.
+    if (std::max(ntx, nty) * kTile_px > detail::kMaxBufferSide_px) {
+        std::ostringstream os;
+        os << impl_->dir << ": the request needs a mosaic of " << ntx << " x " << nty << " tiles at zoom " << z
+           << " (more than " << detail::kMaxBufferSide_px << " px on a side; read it in smaller pieces)";
+        return ReadResult::missing(os.str(), z);
+    }
     cv::Mat mosaic(nty * kTile_px, ntx * kTile_px, CV_8UC3), valid;
     std::vector<std::string> missing;
     for (int ty = ty0; ty <= ty1; ++ty)

@@ -247,6 +247,26 @@ TEST(OpenDriveReader, HandWrittenRoadsGiveTheExpectedBordersTypesAndLinks) {
     EXPECT_EQ(a1->kind, "driving");
 }
 
+// Found by tests/fuzz (fuzz_opendrive): a width polynomial that overflows to inf made NaN coordinates, whose
+// geo::Error ("invalid WGS84 coordinate (lat -nan, lon -nan)") escaped read_opendrive without the file's name.
+TEST(OpenDriveReader, OverflowingWidthIsTheFilesError) {
+    std::string xodr = kStraightXodr;
+    const std::string width_b = R"(<width sOffset="0" a="2" b="0")";
+    ASSERT_NE(xodr.find(width_b), std::string::npos);
+    xodr.replace(xodr.find(width_b), width_b.size(), R"(<width sOffset="0" a="2" b="1e308")");
+    const std::string path = hdmap_test::temp_path("overflow.xodr");
+    std::ofstream(path) << xodr;
+    try {
+        (void)hm::read_opendrive(path, {});
+        ADD_FAILURE() << "no Error";
+    } catch (const hm::Error& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find(path), std::string::npos) << msg;
+        EXPECT_NE(msg.find("not finite"), std::string::npos) << msg;
+    }
+    std::filesystem::remove(path);
+}
+
 TEST(OpenDriveReader, MunichGeometriesAreContinuous) {
     // A real file check of the line/arc evaluation: each geometry ends where the file says the next begins.
     const std::string path = hdmap_test::hdmaps_dir() + "/opendrive-munich-mona/MONAEast.xodr";

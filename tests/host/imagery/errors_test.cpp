@@ -176,6 +176,36 @@ TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
     expect_error([&] { host::imagery::GeoTiffSource s(block_tif); }, {block_tif, "blocks of 20000 x 20000 px"});
 }
 
+// Found by tests/fuzz (fuzz_geotiff): pixels 5,000 times narrower than tall put a 16 x 16 px request at 1 m onto
+// 80,000 source columns and 16 rows, at decimation 1 (chosen by the rows' scale); cv::remap asserted on the
+// buffer's width (cv::Exception, not an imagery error) and other such headers made 1.46 GB buffers. The read is now
+// averaged coarser along the long side: a constant raster reads back the constant.
+TEST(ImageryErrors, ReadsOfSkewedPixelsAreBoundedNotAsserted) {
+    TempDir tmp;
+    GDALAllRegister();
+    const std::string path = tmp.str("skewed.tif");
+    {
+        GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+        const char* opts[] = {"TILED=YES", "COMPRESS=DEFLATE", nullptr};
+        GDALDatasetUniquePtr ds(gtiff->Create(path.c_str(), 200000, 100, 3, GDT_Byte, const_cast<char**>(opts)));
+        ASSERT_TRUE(ds);
+        double gt[6] = {500000.0, 0.0002, 0.0, 5000000.0, 0.0, -1.0};
+        ds->SetGeoTransform(gt);
+        OGRSpatialReference srs;
+        srs.SetFromUserInput("EPSG:32633");
+        ds->SetSpatialRef(&srs);
+        for (int b = 1; b <= 3; ++b) ASSERT_EQ(ds->GetRasterBand(b)->Fill(90.0 + b), CE_None);
+    }
+    host::imagery::GeoTiffSource src(path);
+    const auto b = src.bounds_wgs84();
+    const host::geo::LocalFrame frame({0.5 * (b.min_lat_deg + b.max_lat_deg), 0.5 * (b.min_lon_deg + b.max_lon_deg)});
+    const auto r = src.read(host::imagery::OutputGrid::local_rect(frame, {-8.0, 8.0}, 1.0, 16, 16));
+    ASSERT_TRUE(r) << r.reason;
+    ASSERT_EQ(r.image->size(), cv::Size(16, 16));
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) EXPECT_EQ(r.image->at<cv::Vec3b>(y, x), cv::Vec3b(91, 92, 93)) << x << ", " << y;
+}
+
 // Found by tests/fuzz (fuzz_geotiff): a 502-byte GeoTIFF whose keys name EPSG:4368 ("REGVEN (geocentric)") as a
 // geographic CRS crashed PROJ 9.1 (SEGV) when the transformation to WGS84 was made; now refused before.
 TEST(ImageryErrors, GeocentricCrsIsRefusedBeforeProjSeesIt) {

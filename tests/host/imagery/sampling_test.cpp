@@ -32,6 +32,33 @@ TEST(Decimation, IsTheFloorBoundedForAnyFactor) {
     EXPECT_EQ(decimation(std::numeric_limits<double>::quiet_NaN()), 1);
 }
 
+// The buffer behind a read is bounded (found by tests/fuzz, fuzz_geotiff: a 16 x 16 px request whose window made a
+// 1.46 GB buffer, and one wider than cv::remap's SHRT_MAX): ordinary windows keep their decimation, oversized ones
+// get the smallest larger one whose grown window fits.
+TEST(Decimation, BufferIsBoundedOnASideAndInArea) {
+    using namespace host::imagery::detail;
+    const cv::Size raster(200000, 200000), out(16, 16);
+    const auto buffer = [&](const cv::Rect& needed, int d) {
+        return decimated_size(decimation_window(needed, d, raster).size(), d);
+    };
+    EXPECT_EQ(bounded_decimation({100, 100, 362, 362}, 1, raster, {256, 256}), 1);
+    EXPECT_EQ(bounded_decimation({100, 100, 4000, 4000}, 3, raster, {1400, 1400}), 3);
+    for (const cv::Rect needed : {cv::Rect(0, 0, 64000, 64), cv::Rect(10, 10, 64, 190000), cv::Rect(5, 5, 9000, 9000),
+                                  cv::Rect(0, 0, 200000, 200000)}) {
+        const int d = bounded_decimation(needed, 1, raster, out);
+        const cv::Size b = buffer(needed, d);
+        EXPECT_LE(std::max(b.width, b.height), kMaxBufferSide_px) << needed;
+        EXPECT_LE(double(b.width) * b.height, kMaxBuffer_px) << needed;
+        // The smallest that fits: one less does not (d > 1 here, every window is oversized at 1).
+        ASSERT_GT(d, 1) << needed;
+        const cv::Size c = buffer(needed, d - 1);
+        EXPECT_TRUE(std::max(c.width, c.height) > kMaxBufferSide_px || double(c.width) * c.height > kMaxBuffer_px)
+            << needed << " d " << d;
+    }
+    // A large output may have a buffer of four times its pixels.
+    EXPECT_EQ(bounded_decimation({0, 0, 10000, 10000}, 1, raster, {8000, 8000}), 1);
+}
+
 TEST(SourceCoords, AffineNeedsOnlyTheCoarsestGrid) {
     const auto fn = [](const Eigen::Vector2d& p) {
         return Eigen::Vector2d(3.0 + 1.2 * p.x() - 0.3 * p.y(), 7.0 + 0.4 * p.x() + 0.9 * p.y());
