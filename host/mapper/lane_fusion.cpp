@@ -113,6 +113,12 @@ Hit nearest_beside(const std::vector<Track>& tracks, const SegmentGrid& grid, co
 // on beside nothing for fuse_depart_m and ends up clearly farther than fuse_m from the line while still
 // projecting inside it (a copy that outlasts the line projects past its end; a noisy copy that strays for a
 // metre comes back). The root, the stretch's last fuse_root_m before the lane leaves, stays with the lane.
+// A lane that comes in from the side, runs beside the line and leaves it again (joined lanes through a junction
+// whose true lines share a segment: Lanelet2 Karlsruhe's guidance lines) has two roots: there the stretch is one
+// painted line, so both roots are kept out of the line's mean but drawn by nobody (kIgnored): the lane is cut
+// into its approach and its departure. Kept, they were copies of the shared segment (10-20 m each on Karlsruhe's
+// oracle map).
+constexpr int64_t kIgnored = -2;
 void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Eigen::Vector2d>& p,
                           std::vector<Hit>& hits, double radius_m, const MapperConfig& cfg) {
     const auto steps = [&](double m) { return static_cast<std::ptrdiff_t>(std::ceil(m / cfg.fuse_step_m)); };
@@ -133,15 +139,17 @@ void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Ei
         std::ptrdiff_t b = a;
         while (b < n && hits[static_cast<size_t>(b)].track == track) ++b;
         if (track >= 0) {
-            if (a > 0 && leaves(track, a - 1, -1))
-                for (std::ptrdiff_t k = a; k < std::min(b, a + steps(cfg.fuse_root_m)); ++k) release[static_cast<size_t>(k)] = 1;
-            if (b < n && leaves(track, b, +1))
-                for (std::ptrdiff_t k = std::max(a, b - steps(cfg.fuse_root_m)); k < b; ++k) release[static_cast<size_t>(k)] = 1;
+            const bool in = a > 0 && leaves(track, a - 1, -1), out = b < n && leaves(track, b, +1);
+            const uint8_t mark = in && out && cfg.fuse_cut_crossings ? 2 : 1;
+            if (in)
+                for (std::ptrdiff_t k = a; k < std::min(b, a + steps(cfg.fuse_root_m)); ++k) release[static_cast<size_t>(k)] = mark;
+            if (out)
+                for (std::ptrdiff_t k = std::max(a, b - steps(cfg.fuse_root_m)); k < b; ++k) release[static_cast<size_t>(k)] = mark;
         }
         a = b;
     }
     for (size_t k = 0; k < hits.size(); ++k)
-        if (release[k]) hits[k].track = -1;
+        if (release[k]) hits[k].track = release[k] == 2 ? kIgnored : -1;
 }
 
 MappedLane finish_track(Track& tr, const MapperConfig& cfg) {
@@ -191,7 +199,7 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
         // one covered sample at each side so that join_lanes sees it continue the line it leaves.
         std::vector<std::pair<size_t, size_t>> beside;  // (track, samples beside it): the lane's points are shared
         for (size_t k = 0; k < p.size(); ++k) {
-            if (hits[k].track < 0) continue;
+            if (hits[k].track < 0) continue;  // beside nothing, or an ignored root
             const size_t id = static_cast<size_t>(hits[k].track);
             Track& tr = tracks[id];
             tr.offset_sum[hits[k].sample] += w * hits[k].offset;
@@ -202,12 +210,12 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
         }
         for (const auto& [id, samples] : beside) tracks[id].n_points += lane.n_points * samples / p.size();
         for (size_t k = 0; k < p.size();) {
-            if (hits[k].track >= 0) {
+            if (hits[k].track != -1) {
                 ++k;
                 continue;
             }
             size_t end = k;
-            while (end < p.size() && hits[end].track < 0) ++end;
+            while (end < p.size() && hits[end].track == -1) ++end;
             const size_t lo = k > 0 ? k - 1 : k, hi = end < p.size() ? end + 1 : end;
             if ((hi - lo) >= 2 && (end - k) * step >= cfg.fuse_min_piece_m) {
                 std::vector<Eigen::Vector2d> piece(p.begin() + static_cast<std::ptrdiff_t>(lo),

@@ -48,6 +48,9 @@ struct MapperConfig {
     double fuse_short_radius_m = 1.5;  // within this of a longer line
     double fuse_depart_m = 3.0;      // a lane that leaves a line sideways for this long is a branch, and
     double fuse_root_m = 10.0;       // this much of it beside the line is its root, not a view of the line
+    // A lane with a root at both ends of its stretch beside a line (it comes in from the side and leaves again) is
+    // cut there: the roots are drawn by nobody (1), or kept with the lane as one-sided roots are (0).
+    int fuse_cut_crossings = 1;
     double min_line_length_m = 4.0;  // final lines shorter than this (spurs, specks) are dropped; 0 keeps all
     // Gaps in one line (lane_bridge.cpp): pieces of one class whose ends face each other across at most bridge_m,
     // pointing at each other within bridge_angle_rad, each one's extension within bridge_lateral_m (+5 % of the

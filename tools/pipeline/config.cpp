@@ -34,7 +34,8 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
     const std::map<std::string, int*> ints = {{"cluster_min_pts", &m.cluster_min_pts},
                                               {"graph_min_pts", &m.graph_min_pts},
                                               {"max_branch_rounds", &m.max_branch_rounds},
-                                              {"min_lane_points", &m.min_lane_points}};
+                                              {"min_lane_points", &m.min_lane_points},
+                                              {"fuse_cut_crossings", &m.fuse_cut_crossings}};
     for (const std::string& kv : settings) {
         const size_t eq = kv.find('=');
         const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);

@@ -112,6 +112,32 @@ TEST(LaneFusion, AShortPieceBesideALineIsAStrayViewALongOneIsALine) {
     EXPECT_EQ(host::mapper::finish_lanes({line(0, 50, 0.0, 300), line(0, 50, 1.2, 100)}, MapperConfig{}).size(), 2u);
 }
 
+TEST(LaneFusion, ALaneThatRunsBesideALineAndLeavesAgainIsCutThere) {
+    // A lane comes in from the side, runs 20 m along a line 0.2 m off it and leaves again (joined lanes through a
+    // junction whose true lines share a segment): the shared stretch is drawn once, and the line is not pulled.
+    MappedLane b;
+    b.points_local = {{10.0, 8.0}, {20.0, 0.2}, {40.0, 0.2}, {50.0, 8.0}};
+    b.lane_class = 1;
+    b.n_points = 100;
+    b.road_ids = {8};
+    const auto total = [](const std::vector<MappedLane>& ls) {
+        double m = 0.0;
+        for (const auto& l : ls) m += host::mapper::polyline_length(l.points_local);
+        return m;
+    };
+    const double side = std::hypot(10.0, 7.8);
+    const auto cut = host::mapper::finish_lanes({line(0, 60, 0.0, 300), b}, MapperConfig{});
+    EXPECT_NEAR(total(cut), 60.0 + 2 * side, 2.0);
+    for (const auto& l : cut) {
+        if (host::mapper::polyline_length(l.points_local) > 55.0) {
+            EXPECT_LT(max_offset(l, 0.0), 0.05);
+        }
+    }
+    MapperConfig keep;
+    keep.fuse_cut_crossings = 0;  // roots kept with the lane, as one-sided ones are: the stretch drawn twice
+    EXPECT_NEAR(total(host::mapper::finish_lanes({line(0, 60, 0.0, 300), b}, keep)), 60.0 + 2 * side + 20.0, 2.0);
+}
+
 TEST(LaneBridge, PiecesFacingEachOtherAcrossAGapBecomeOneLine) {
     MapperConfig cfg;
     // Three pieces of one line with 5 m gaps, the middle one drawn backwards.
