@@ -1,4 +1,6 @@
-# Tests mirror the source tree: tests/engine/<layer>, tests/host/<layer>, tests/tools.
+# Tests mirror the source tree: tests/engine/<layer>, tests/host/<layer>, tests/tools; tests/common holds what
+# several suites share ("common/temp_dir.h").
+include_directories("${CMAKE_CURRENT_SOURCE_DIR}")
 add_subdirectory(engine)
 add_subdirectory(host)
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")

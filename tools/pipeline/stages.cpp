@@ -139,28 +139,22 @@ RunInputs open_inputs(const RunConfig& c, const Region& region, std::unique_ptr<
     return in;
 }
 
-TileInput prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery,
-                             const host::tiling::TileSpec& spec, bool& has_imagery) {
-    TileInput in;
-    in.geometry = spec.geometry;
-    has_imagery = true;
+void prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery,
+                        const host::tiling::TileSpec& spec, host::tiling::PreparedTile& out) {
+    out.image.release();
+    out.imagery_complete = true;
     if (imagery) {
         const auto r = imagery->read_tile(region.frame, spec.geometry);
-        has_imagery = r.image.has_value();
-        if (has_imagery) {
+        out.imagery_complete = r.image.has_value();
+        if (out.imagery_complete) {
             const cv::Mat mask = host::tiling::render_road_mask(region.net, spec.geometry, host::tiling::MaskConfig{});
-            const cv::Mat& img = *r.image;
-            in.rgb.assign(size_t(kTilePx) * kTilePx * 3, 0);
-            for (int y = 0; y < kTilePx; ++y)
-                for (int x = 0; x < kTilePx; ++x)
-                    if (mask.at<uint8_t>(y, x))
-                        for (int ch = 0; ch < 3; ++ch)
-                            in.rgb[(size_t(y) * kTilePx + x) * 3 + ch] = img.at<cv::Vec3b>(y, x)[ch];
+            // The masked pixels straight into the network's input: no per-tile staging copy.
+            out.image = cv::Mat::zeros(kTilePx, kTilePx, CV_8UC3);
+            r.image->copyTo(out.image, mask);
         }
     }
     const auto fit = host::tiling::fit_road_shape(region.net.roads[spec.road], spec);
-    for (int k = 0; k < 3; ++k) in.coeffs[k] = static_cast<float>(fit.coeffs[k]);
-    return in;
+    for (int k = 0; k < 3; ++k) out.coeffs[k] = static_cast<float>(fit.coeffs[k]);
 }
 
 namespace {
@@ -279,17 +273,12 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
     host::tiling::TileBatchProducer producer(
         tiles.size(),
         [&](size_t j, host::tiling::PreparedTile& out) {
-            bool has_imagery = false;
-            TileInput in;
             try {
-                in = prepare_tile_input(region, imagery, region.tiles[tiles[j]], has_imagery);
+                prepare_tile_input(region, imagery, region.tiles[tiles[j]], out);
             } catch (const host::imagery::Error& e) {
                 throw TileReadError(e.what(), tiles[j]);
             }
             out.index = tiles[j];
-            out.coeffs = in.coeffs;
-            out.imagery_complete = has_imagery;  // here: whether the tile has imagery (oracle runs may have none at all)
-            out.image = in.rgb.empty() ? cv::Mat() : cv::Mat(kTilePx, kTilePx, CV_8UC3, in.rgb.data()).clone();
         },
         host::tiling::ProducerConfig{batch, 1, 2});
     size_t written = 0;

@@ -21,6 +21,7 @@
 #include "host/imagery/imagery.h"
 #include "host/mapper/mapper.h"
 #include "host/osm/osm.h"
+#include "host/tiling/raster.h"
 #include "host/tiling/road_network.h"
 #include "host/tiling/tiles.h"
 
@@ -71,10 +72,11 @@ struct RunInputs {
 RunInputs open_inputs(const RunConfig& config, const Region& region,
                       std::unique_ptr<host::imagery::ImagerySource> imagery);
 
-// One tile's network input: the imagery cropped along the tile and masked to the roads, and the road-shape fit.
-// has_imagery is false (rgb left empty) where the imagery does not cover the tile.
-TileInput prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery,
-                             const host::tiling::TileSpec& spec, bool& has_imagery);
+// One tile's network input: the imagery cropped along the tile and masked to the roads (out.image, CV_8UC3 RGB,
+// empty without imagery), and the road-shape fit (out.coeffs). out.imagery_complete is false where the imagery
+// does not cover the tile; a run without imagery (oracle) has none and counts every tile as covered.
+void prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery,
+                        const host::tiling::TileSpec& spec, host::tiling::PreparedTile& out);
 
 // Writes the batch files of the tiles that have none (a batch whose file exists is done) with lane images from
 // source; `batch` tiles per file. Tiles are prepared on a worker thread (host::tiling::TileBatchProducer) while

@@ -1,6 +1,8 @@
 #pragma once
 // Shared by the imagery tests: data paths, temporary folders, and an independent GDAL/OGR reference for
 // "where does this WGS84 point fall in this raster" and "what is the bilinear value there".
+#include "common/temp_dir.h"
+
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
@@ -29,27 +31,7 @@ inline bool have(const std::string& rel) {
     return std::filesystem::exists(data(rel));
 }
 
-// A fresh folder under the system temp folder, removed with its contents at scope end.
-class TempDir {
-public:
-    TempDir() {
-        static std::atomic<int> counter{0};
-        path_ = std::filesystem::temp_directory_path() /
-                ("sio-imagery-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-        std::filesystem::remove_all(path_);
-        std::filesystem::create_directories(path_);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        std::filesystem::remove_all(path_, ec);
-    }
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-    std::string str(const std::string& name = {}) const { return (path_ / name).string(); }
-
-private:
-    std::filesystem::path path_;
-};
+using sio_test::TempDir;
 
 // The reference mapping, written directly against GDAL/OGR: WGS84 -> the file's CRS -> inverse geotransform,
 // one point at a time (no control grid).

@@ -164,7 +164,7 @@ TEST(AssignmentScipy, SameObjectiveAsLinearSumAssignment) {
     std::mt19937 rng(5);
     for (auto [rows, cols, density] : {std::tuple{150, 150, 0.05}, {90, 160, 0.1}, {200, 70, 0.3}}) {
         const Eigen::MatrixXd w = random_weights(rows, cols, density, true, rng);
-        const std::string path = (dir.path / "w.f64").string();
+        const std::string path = (dir.path() / "w.f64").string();
         {
             const Eigen::Matrix<double, -1, -1, Eigen::RowMajor> rm = w;
             std::ofstream f(path, std::ios::binary);

@@ -63,7 +63,7 @@ TEST(DbscanSklearnReal, KarlsruheOracleLanePointsAtTheMappersSettings) {
     const size_t n = xy.size() / 2;
     ASSERT_GT(n, 20000u) << "Karlsruhe has ~4 km of lane lines";
     mapper_test::TempDir dir("sio-dbscan-real");
-    const std::string points = (dir.path / "karlsruhe.f64").string(), labels = (dir.path / "labels.i32").string();
+    const std::string points = (dir.path() / "karlsruhe.f64").string(), labels = (dir.path() / "labels.i32").string();
     {
         std::ofstream f(points, std::ios::binary);
         f.write(reinterpret_cast<const char*>(xy.data()), static_cast<std::streamsize>(xy.size() * sizeof(double)));

@@ -16,8 +16,8 @@ void compare_with_sklearn(size_t n) {
     if (!mapper_test::python_has("sklearn") || !mapper_test::python_has("numpy"))
         GTEST_SKIP() << "needs /usr/bin/python3 with numpy and sklearn: absent";
     mapper_test::TempDir dir("sio-dbscan");
-    const std::string points = (dir.path / ("lanes_" + std::to_string(n) + ".f64")).string();
-    const std::string labels = (dir.path / "labels.i32").string();
+    const std::string points = (dir.path() / ("lanes_" + std::to_string(n) + ".f64")).string();
+    const std::string labels = (dir.path() / "labels.i32").string();
     // gen_lanes.py's command line writes all three sizes; importing it makes just the one needed.
     const std::string gen = "/usr/bin/python3 -c \"import sys; sys.path.insert(0, '" + kBaselines +
                             "'); import gen_lanes; gen_lanes.gen_lanes(" + std::to_string(n) + ").tofile('" +

@@ -1,4 +1,5 @@
 #pragma once
+#include "common/temp_dir.h"
 // Point sets and helpers shared by the mapper tests.
 #include <algorithm>
 #include <cmath>
@@ -59,19 +60,7 @@ inline std::vector<double> lane_points(size_t n, uint32_t seed, double sigma_m =
     return out;
 }
 
-// A fresh directory under the system temp dir, removed by the destructor.
-struct TempDir {
-    std::filesystem::path path;
-    explicit TempDir(const std::string& stem) {
-        path = std::filesystem::temp_directory_path() /
-               (stem + "-" + std::to_string(static_cast<unsigned long>(std::random_device{}())));
-        std::filesystem::create_directories(path);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        std::filesystem::remove_all(path, ec);
-    }
-};
+using sio_test::TempDir;
 
 inline bool file_exists(const std::string& p) { return std::filesystem::exists(p); }
 

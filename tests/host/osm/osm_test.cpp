@@ -215,7 +215,7 @@ TEST(OsmRead, MunichXmlFilesLoad) {
 TEST(OsmRead, SmallNetworkTagsAndJunctionSplitting) {
     const TempDir tmp;
     const std::string xml = small_network_xml();
-    for (const std::string& path : {tmp.write("net.osm", xml), tmp.write("net.osm.bz2", bzip2(xml))}) {
+    for (const std::string& path : {tmp.write("net.osm", xml).string(), tmp.write("net.osm.bz2", bzip2(xml)).string()}) {
         SCOPED_TRACE(path);
         const auto set = host::osm::read_roads(path);
         ASSERT_EQ(set.roads.size(), 4u);  // the footway is dropped

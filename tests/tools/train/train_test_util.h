@@ -1,4 +1,5 @@
 #pragma once
+#include "common/temp_dir.h"
 // Shared fixtures of the trainer tests: a tiny config (every code path in milliseconds), seeded tiles,
 // and a temporary folder.
 #include <cstdint>
@@ -48,24 +49,6 @@ inline Tiles random_tiles(const engine::model::SioNetConfig& c, int64_t count, u
     return t;
 }
 
-// A fresh, empty folder under the system temp dir, removed when the object goes.
-class TempDir {
-public:
-    explicit TempDir(const std::string& name) : path_(std::filesystem::temp_directory_path() / ("sio_train_test_" + name)) {
-        std::filesystem::remove_all(path_);
-        std::filesystem::create_directories(path_);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        std::filesystem::remove_all(path_, ec);
-    }
-    TempDir(const TempDir&) = delete;
-    TempDir& operator=(const TempDir&) = delete;
-    std::string str() const { return path_.string(); }
-    std::filesystem::path path() const { return path_; }
-
-private:
-    std::filesystem::path path_;
-};
+using sio_test::TempDir;
 
 }  // namespace sio_train::testing
