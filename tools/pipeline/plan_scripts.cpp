@@ -167,24 +167,7 @@ spec:
           containerName: shard
           operator: In
           values: [2, 3]
-  template:
-    spec:
-      restartPolicy: Never
-      containers:
-        - name: shard
-          image: @IMAGE@
-          command: ["/bin/bash", "@PLAN@/shard.sh"]
-          env:
-            - name: SIO_MAPPER
-              value: sio-mapper
-@K8S_RESOURCES@          volumeMounts:
-            - name: data
-              mountPath: @MOUNT@
-      volumes:
-        - name: data
-          persistentVolumeClaim:
-            claimName: @CLAIM@
-)SH";
+@K8S_SHARD_POD@)SH";
 
 const char* const kKubernetesMerge = R"SH(# The merge of the plan in @PLAN@ as a Kubernetes Job: apply it once job/@JOB@-shards has ended
 # (kubernetes.yaml). It merges every shard that ran and names those that failed.
@@ -194,17 +177,20 @@ metadata:
   name: @JOB@-merge
 spec:
   backoffLimit: 0
-  template:
+@K8S_MERGE_POD@)SH";
+
+// The pod of either job: one container running a script of the plan, the volume that holds plan and inputs.
+const char* const kKubernetesPod = R"SH(  template:
     spec:
       restartPolicy: Never
       containers:
-        - name: merge
+        - name: @CONTAINER@
           image: @IMAGE@
-          command: ["/bin/bash", "@PLAN@/merge.sh"]
+          command: ["/bin/bash", "@PLAN@/@SCRIPT@"]
           env:
             - name: SIO_MAPPER
               value: sio-mapper
-          volumeMounts:
+@RESOURCES@          volumeMounts:
             - name: data
               mountPath: @MOUNT@
       volumes:
@@ -254,7 +240,7 @@ PlanScripts plan_scripts(const PlanOptions& o, const std::vector<std::string>& r
         if (o.gpus_per_task > 0)
             k8s_resources.append("            limits:\n              nvidia.com/gpu: \"").append(std::to_string(o.gpus_per_task)).append("\"\n");
     }
-    const std::map<std::string, std::string> fields = {
+    std::map<std::string, std::string> fields = {
         {"PLAN", o.dir},
         {"N", std::to_string(o.shards)},
         {"RETRIES", std::to_string(o.retries)},
@@ -270,8 +256,15 @@ PlanScripts plan_scripts(const PlanOptions& o, const std::vector<std::string>& r
         {"IMAGE", o.k8s_image},
         {"MOUNT", common_mount(o.dir, run_args)},
         {"PARALLELISM", std::to_string(o.throttle > 0 ? o.throttle : o.shards)},
-        {"K8S_RESOURCES", k8s_resources},
     };
+    // Filled first and whole: the outer fill below sees no placeholder inside them.
+    const auto pod = [&](const char* container, const char* script, const std::string& resources) {
+        auto f = fields;
+        f.insert({{"CONTAINER", container}, {"SCRIPT", script}, {"RESOURCES", resources}});
+        return filled(kKubernetesPod, f);
+    };
+    fields["K8S_SHARD_POD"] = pod("shard", "shard.sh", k8s_resources);
+    fields["K8S_MERGE_POD"] = pod("merge", "merge.sh", "");
     return {filled(kShard, fields),          filled(kMerge, fields), filled(kArray, fields),
             filled(kMergeJob, fields),       filled(kLocal, fields), filled(kKubernetes, fields),
             filled(kKubernetesMerge, fields)};

@@ -10,11 +10,18 @@
 namespace sio_cli {
 namespace {
 
+// One line a stage on stderr: its time, items and the peak memory so far.
+void print_stages(const RunResult& r) {
+    for (const auto& s : r.stages)
+        std::fprintf(stderr, "  %-12s %8.2f s  (%zu items, peak %.0f MB)\n", s.stage.c_str(), s.seconds, s.items,
+                     s.peak_rss_mb);
+}
+
 int run(const RunConfig& c, const std::vector<double>& bbox, const std::string& shard, const std::string& layout) {
     RunConfig cfg = checked_run_config(c, bbox, shard, layout);
     install_interrupt_handler();
     const RunResult r = run_pipeline(cfg);
-    for (const auto& s : r.stages) std::fprintf(stderr, "  %-12s %8.2f s  (%zu items, peak %.0f MB)\n", s.stage.c_str(), s.seconds, s.items, s.peak_rss_mb);
+    print_stages(r);
     if (r.interrupted) {
         std::fprintf(stderr, "interrupted: finished batches are kept in %s; run the same command to resume\n", cfg.out.c_str());
         return kInterrupted;
@@ -30,7 +37,7 @@ int merge(const std::vector<std::string>& dirs, const std::string& out) {
     const RunConfig cfg = merge_config(read_shard_set(dirs), dirs, out);
     install_interrupt_handler();
     const RunResult r = run_pipeline(cfg);
-    for (const auto& s : r.stages) std::fprintf(stderr, "  %-12s %8.2f s  (%zu items, peak %.0f MB)\n", s.stage.c_str(), s.seconds, s.items, s.peak_rss_mb);
+    print_stages(r);
     std::printf("merged %zu shards: roads %zu, tiles %zu (%zu without imagery), lanes %zu, %.1f km of lane lines\n",
                 dirs.size(), r.roads, r.tiles, r.tiles_without_imagery, r.lanes, r.lane_length_m / 1000.0);
     std::printf("map: %s/map.geojson, %s/map.osm\n", out.c_str(), out.c_str());
