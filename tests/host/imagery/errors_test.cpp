@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <fstream>
+#include <vector>
 
 namespace {
 
@@ -125,6 +126,22 @@ void put_chunk(std::string& png, const std::string& type, const std::string& dat
 
 // Issue 28: a header's claimed size is refused before anything of that size is allocated (an RGB decode of
 // 10^6 x 10^6 px would be 3 TB; a bad_alloc or an OpenCV refusal would not say why).
+// An empty GeoTIFF of w x h px in UTM 33N, pixels px_x by px_y metres, with the creation options given.
+GDALDatasetUniquePtr create_utm_tif(const std::string& path, int w, int h, std::vector<const char*> opts,
+                                    double px_x, double px_y) {
+    GDALAllRegister();
+    opts.push_back(nullptr);
+    GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+    GDALDatasetUniquePtr ds(gtiff->Create(path.c_str(), w, h, 3, GDT_Byte, const_cast<char**>(opts.data())));
+    if (!ds) return ds;
+    double gt[6] = {500000.0, px_x, 0.0, 5000000.0, 0.0, -px_y};
+    ds->SetGeoTransform(gt);
+    OGRSpatialReference srs;
+    srs.SetFromUserInput("EPSG:32633");
+    ds->SetSpatialRef(&srs);
+    return ds;
+}
+
 TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
     TempDir tmp;
     // A PNG whose IHDR claims 10^6 x 10^6 RGB px, followed by a few bytes of (invalid) image data.
@@ -144,35 +161,18 @@ TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
                  {huge_png, "claims 1000000 x 1000000 px"});
 
     // A GeoTIFF of 10^6 x 10^6 px, its tiles never written (sparse, about 1 MB on disk).
-    GDALAllRegister();
     const std::string huge_tif = tmp.str("huge.tif");
-    {
-        GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
-        const char* opts[] = {"TILED=YES", "BLOCKXSIZE=4096", "BLOCKYSIZE=4096", "COMPRESS=DEFLATE", "SPARSE_OK=TRUE",
-                              "BIGTIFF=YES", nullptr};
-        GDALDatasetUniquePtr ds(gtiff->Create(huge_tif.c_str(), 1000000, 1000000, 3, GDT_Byte, const_cast<char**>(opts)));
-        ASSERT_TRUE(ds);
-        double gt[6] = {500000.0, 0.1, 0.0, 5000000.0, 0.0, -0.1};
-        ds->SetGeoTransform(gt);
-        OGRSpatialReference srs;
-        srs.SetFromUserInput("EPSG:32633");
-        ds->SetSpatialRef(&srs);
-    }
+    ASSERT_TRUE(create_utm_tif(huge_tif, 1000000, 1000000,
+                               {"TILED=YES", "BLOCKXSIZE=4096", "BLOCKYSIZE=4096", "COMPRESS=DEFLATE", "SPARSE_OK=TRUE",
+                                "BIGTIFF=YES"},
+                               0.1, 0.1));
     expect_error([&] { host::imagery::GeoTiffSource s(huge_tif); }, {huge_tif, "claims 1000000 x 1000000 px"});
 
     // Tiles of 20000 x 20000 px: a 400 MB block per band that GDAL would allocate on the first read (fuzz_geotiff).
     const std::string block_tif = tmp.str("blocks.tif");
-    {
-        GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
-        const char* opts[] = {"TILED=YES", "BLOCKXSIZE=20000", "BLOCKYSIZE=20000", "SPARSE_OK=TRUE", "BIGTIFF=YES", nullptr};
-        GDALDatasetUniquePtr ds(gtiff->Create(block_tif.c_str(), 40000, 40000, 3, GDT_Byte, const_cast<char**>(opts)));
-        ASSERT_TRUE(ds);
-        double gt[6] = {500000.0, 0.1, 0.0, 5000000.0, 0.0, -0.1};
-        ds->SetGeoTransform(gt);
-        OGRSpatialReference srs;
-        srs.SetFromUserInput("EPSG:32633");
-        ds->SetSpatialRef(&srs);
-    }
+    ASSERT_TRUE(create_utm_tif(block_tif, 40000, 40000,
+                               {"TILED=YES", "BLOCKXSIZE=20000", "BLOCKYSIZE=20000", "SPARSE_OK=TRUE", "BIGTIFF=YES"},
+                               0.1, 0.1));
     expect_error([&] { host::imagery::GeoTiffSource s(block_tif); }, {block_tif, "blocks of 20000 x 20000 px"});
 }
 
@@ -182,18 +182,10 @@ TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
 // averaged coarser along the long side: a constant raster reads back the constant.
 TEST(ImageryErrors, ReadsOfSkewedPixelsAreBoundedNotAsserted) {
     TempDir tmp;
-    GDALAllRegister();
     const std::string path = tmp.str("skewed.tif");
     {
-        GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
-        const char* opts[] = {"TILED=YES", "COMPRESS=DEFLATE", nullptr};
-        GDALDatasetUniquePtr ds(gtiff->Create(path.c_str(), 200000, 100, 3, GDT_Byte, const_cast<char**>(opts)));
+        GDALDatasetUniquePtr ds = create_utm_tif(path, 200000, 100, {"TILED=YES", "COMPRESS=DEFLATE"}, 0.0002, 1.0);
         ASSERT_TRUE(ds);
-        double gt[6] = {500000.0, 0.0002, 0.0, 5000000.0, 0.0, -1.0};
-        ds->SetGeoTransform(gt);
-        OGRSpatialReference srs;
-        srs.SetFromUserInput("EPSG:32633");
-        ds->SetSpatialRef(&srs);
         for (int b = 1; b <= 3; ++b) ASSERT_EQ(ds->GetRasterBand(b)->Fill(90.0 + b), CE_None);
     }
     host::imagery::GeoTiffSource src(path);
