@@ -14,3 +14,7 @@ add_test(NAME layering COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layering.
 # error, so the check above cannot pass by accident.
 add_test(NAME layering_self_test COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_layering_test.sh"
                                          "${CMAKE_CURRENT_SOURCE_DIR}/check_layering.sh")
+
+# Layout: every tracked .cpp/.h as .clang-format makes it (docs/STYLE.md "Layout"); a skip without clang-format-14.
+add_test(NAME format COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh" "${CMAKE_SOURCE_DIR}")
+set_tests_properties(format PROPERTIES SKIP_RETURN_CODE 77)

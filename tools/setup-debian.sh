@@ -21,6 +21,8 @@ PACKAGES=(
   libjs-leaflet chromium-headless-shell
   # fuzz harnesses (tests/fuzz): clang 14 with libFuzzer, ASan and UBSan runtimes
   clang libclang-rt-14-dev
+  # the layout check (CTest format, .clang-format)
+  clang-format-14
   # reference baselines (benchmarks only)
   python3-sklearn python3-scipy python3-numpy
 )

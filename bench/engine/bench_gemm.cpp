@@ -96,8 +96,8 @@ void register_all() {
             ->Args({1024, 1024, 1024})
             ->Args({4096, 784, 784})
             ->Args({4096, 768, 784})
-            ->Args({4096, 3136, 784})   // paper MLP up-projection, one tile
-            ->Args({2176, 512, 128})    // lite MLP, batch 8 x 272 tokens
+            ->Args({4096, 3136, 784})  // paper MLP up-projection, one tile
+            ->Args({2176, 512, 128})   // lite MLP, batch 8 x 272 tokens
             ->UseManualTime()
             ->Unit(benchmark::kMillisecond);
     }

@@ -47,19 +47,24 @@ void report(benchmark::State& state, vk::Recorder& rec, double flops) {
 void BM_Conv3x3(benchmark::State& state) {
     const auto tiles = uint32_t(state.range(0)), ic = uint32_t(state.range(1)), oc = uint32_t(state.range(2)),
                res = uint32_t(state.range(3)), stride = uint32_t(state.range(4));
-    const bool ps = state.range(5) != 0, nhwc = state.range(6) == 1 || state.range(6) == 2, in_nhwc = state.range(6) >= 2;
+    const bool ps = state.range(5) != 0, nhwc = state.range(6) == 1 || state.range(6) == 2,
+               in_nhwc = state.range(6) >= 2;
     const auto path = static_cast<ops::ConvPath>(state.range(7));
     ops::ConvSpec s;
-    if (in_nhwc) s.in = {ops::FeatureLayout::Nhwc, ic, res, res, 0, res * res * ops::pad4(ic), ops::pad4(ic)};
-    else s.in = {ops::FeatureLayout::Nchw, ic, res, res, 0, ic * res * res, res * res};
+    if (in_nhwc)
+        s.in = {ops::FeatureLayout::Nhwc, ic, res, res, 0, res * res * ops::pad4(ic), ops::pad4(ic)};
+    else
+        s.in = {ops::FeatureLayout::Nchw, ic, res, res, 0, ic * res * res, res * res};
     s.geometry = {3, stride, 1};
     s.out_channels = oc;
     s.pixel_shuffle = ps;
     s.act = ops::Activation::Relu;
     s.path = path;
     const uint32_t ores = (ps ? 2 : 1) * ((res + 2 - 3) / stride + 1), occ = ps ? oc / 4 : oc;
-    if (nhwc) s.out = {ops::FeatureLayout::Nhwc, occ, ores, ores, 0, ores * ores * ops::pad4(occ), ops::pad4(occ)};
-    else s.out = {ops::FeatureLayout::Nchw, occ, ores, ores, 0, occ * ops::pad4(ores * ores), ops::pad4(ores * ores)};
+    if (nhwc)
+        s.out = {ops::FeatureLayout::Nhwc, occ, ores, ores, 0, ores * ores * ops::pad4(occ), ops::pad4(occ)};
+    else
+        s.out = {ops::FeatureLayout::Nchw, occ, ores, ores, 0, occ * ops::pad4(ores * ores), ops::pad4(ores * ores)};
     const ops::Conv2d conv(ctx(), s);
     vk::Arena arena(ctx());
     const auto x = random_slice(arena, size_t(tiles) * ic * res * res, 1);
@@ -71,7 +76,9 @@ void BM_Conv3x3(benchmark::State& state) {
     rec.begin();
     conv.record(rec, x, w, b, scratch, y, tiles, "conv");
     const ops::ConvPath got = conv.path();
-    state.SetLabel(got == ops::ConvPath::Direct ? "direct" : got == ops::ConvPath::Implicit ? "implicit GEMM" : "im2col + GEMM");
+    state.SetLabel(got == ops::ConvPath::Direct     ? "direct"
+                   : got == ops::ConvPath::Implicit ? "implicit GEMM"
+                                                    : "im2col + GEMM");
     report(state, rec, conv.flops(tiles));
 }
 
@@ -82,7 +89,8 @@ void BM_Linear(benchmark::State& state) {
     const auto act = static_cast<ops::Activation>(state.range(3));
     const bool residual = state.range(4) != 0;
     vk::Arena arena(ctx());
-    const auto a = random_slice(arena, size_t(M) * ops::pad4(K), 1), bw = random_slice(arena, size_t(ops::pad4(K)) * ops::pad4(N), 2),
+    const auto a = random_slice(arena, size_t(M) * ops::pad4(K), 1),
+               bw = random_slice(arena, size_t(ops::pad4(K)) * ops::pad4(N), 2),
                bias = random_slice(arena, ops::pad4(N), 3), c = random_slice(arena, size_t(M) * ops::pad4(N), 4);
     const ops::Gemm g(ctx(), ops::GemmOptions{act, true, false, residual, ops::GemmOut::RowMajor});
     vk::Recorder rec(ctx(), true);
@@ -112,44 +120,44 @@ void BM_Attention(benchmark::State& state) {
 // SIO-Net lite shapes at batch 8 (tiles, ic, oc, size, stride, pixel shuffle, layouts as above, path: 0 auto =
 // direct where it applies, else implicit GEMM where it applies, 1 im2col + GEMM, 2 implicit GEMM).
 BENCHMARK(BM_Conv3x3)
-    ->Args({8, 3, 16, 256, 2, 0, 0, 0})     // cnn_enc.0
-    ->Args({8, 3, 16, 256, 2, 0, 0, 1})     //   the same through im2col
-    ->Args({8, 16, 16, 128, 2, 0, 0, 0})    // cnn_enc.1
-    ->Args({8, 16, 16, 128, 2, 0, 0, 1})    //   the same through im2col
-    ->Args({8, 16, 32, 64, 2, 0, 0, 0})     // cnn_enc.2
-    ->Args({8, 16, 32, 64, 2, 0, 0, 1})     //   the same through im2col
-    ->Args({8, 32, 12, 128, 1, 1, 0, 0})    // decoder.5 (conv to 4 x 3, shuffle to 256)
-    ->Args({8, 32, 12, 128, 1, 1, 0, 2})    //   the same as an implicit GEMM
-    ->Args({8, 32, 64, 64, 1, 1, 0, 0})     // decoder.4
-    ->Args({8, 32, 64, 64, 1, 1, 0, 2})     //   the same as an implicit GEMM
-    ->Args({8, 64, 64, 32, 1, 1, 0, 0})     // decoder.3
-    ->Args({8, 64, 64, 32, 1, 1, 0, 2})     //   the same as an implicit GEMM
-    ->Args({8, 128, 128, 16, 1, 1, 0, 0})   // decoder.2 (NCHW out at 32)
-    ->Args({8, 128, 128, 16, 1, 1, 0, 2})   //   the same as an implicit GEMM
-    ->Args({8, 256, 256, 8, 1, 1, 3, 0})    // decoder.1 (NHWC 8 x 8 in, NCHW out at 16): implicit GEMM over NHWC
-    ->Args({8, 256, 256, 8, 1, 1, 3, 1})    //   the same through im2col
-    ->Args({8, 128, 128, 16, 2, 0, 2, 0})   // reducer.convs.0 (the token grid, NHWC 16 -> 8)
-    ->Args({8, 128, 128, 16, 2, 0, 2, 1})   //   the same through im2col
-    ->Args({8, 128, 128, 8, 2, 0, 3, 0})    // cnn_enc.5 / reducer.convs.1 (NHWC 8 -> NCHW 4, pixel rows)
-    ->Args({8, 128, 128, 8, 2, 0, 3, 1})    //   the same through im2col
-    ->Args({8, 64, 64, 64, 1, 0, 0, 0})     // a plain 64 -> 64 at 64x64
-    ->Args({8, 64, 64, 64, 1, 0, 0, 2})     //   the same as an implicit GEMM
-    ->Args({8, 32, 32, 128, 1, 0, 0, 0})    // the notes' reference shape: 32 -> 32 at 128x128
+    ->Args({8, 3, 16, 256, 2, 0, 0, 0})    // cnn_enc.0
+    ->Args({8, 3, 16, 256, 2, 0, 0, 1})    //   the same through im2col
+    ->Args({8, 16, 16, 128, 2, 0, 0, 0})   // cnn_enc.1
+    ->Args({8, 16, 16, 128, 2, 0, 0, 1})   //   the same through im2col
+    ->Args({8, 16, 32, 64, 2, 0, 0, 0})    // cnn_enc.2
+    ->Args({8, 16, 32, 64, 2, 0, 0, 1})    //   the same through im2col
+    ->Args({8, 32, 12, 128, 1, 1, 0, 0})   // decoder.5 (conv to 4 x 3, shuffle to 256)
+    ->Args({8, 32, 12, 128, 1, 1, 0, 2})   //   the same as an implicit GEMM
+    ->Args({8, 32, 64, 64, 1, 1, 0, 0})    // decoder.4
+    ->Args({8, 32, 64, 64, 1, 1, 0, 2})    //   the same as an implicit GEMM
+    ->Args({8, 64, 64, 32, 1, 1, 0, 0})    // decoder.3
+    ->Args({8, 64, 64, 32, 1, 1, 0, 2})    //   the same as an implicit GEMM
+    ->Args({8, 128, 128, 16, 1, 1, 0, 0})  // decoder.2 (NCHW out at 32)
+    ->Args({8, 128, 128, 16, 1, 1, 0, 2})  //   the same as an implicit GEMM
+    ->Args({8, 256, 256, 8, 1, 1, 3, 0})   // decoder.1 (NHWC 8 x 8 in, NCHW out at 16): implicit GEMM over NHWC
+    ->Args({8, 256, 256, 8, 1, 1, 3, 1})   //   the same through im2col
+    ->Args({8, 128, 128, 16, 2, 0, 2, 0})  // reducer.convs.0 (the token grid, NHWC 16 -> 8)
+    ->Args({8, 128, 128, 16, 2, 0, 2, 1})  //   the same through im2col
+    ->Args({8, 128, 128, 8, 2, 0, 3, 0})   // cnn_enc.5 / reducer.convs.1 (NHWC 8 -> NCHW 4, pixel rows)
+    ->Args({8, 128, 128, 8, 2, 0, 3, 1})   //   the same through im2col
+    ->Args({8, 64, 64, 64, 1, 0, 0, 0})    // a plain 64 -> 64 at 64x64
+    ->Args({8, 64, 64, 64, 1, 0, 0, 2})    //   the same as an implicit GEMM
+    ->Args({8, 32, 32, 128, 1, 0, 0, 0})   // the notes' reference shape: 32 -> 32 at 128x128
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Linear)
-    ->Args({8 * 259, 128, 512, 2, 0})   // lite mlp.fc1 (+ GELU), batch 8
-    ->Args({8 * 259, 128, 512, 0, 0})   //   the same without the GELU
-    ->Args({8 * 259, 512, 128, 0, 1})   // lite mlp.fc2 (+ residual)
-    ->Args({8 * 259, 128, 384, 0, 0})   // lite attn.in_proj
-    ->Args({8 * 259, 128, 128, 0, 1})   // lite attn.out_proj (+ residual)
-    ->Args({8 * 259, 128, 128, 0, 0})   //   the same without the residual
-    ->Args({4099, 784, 3136, 2, 0})     // paper mlp.fc1 (+ GELU), batch 1
+    ->Args({8 * 259, 128, 512, 2, 0})  // lite mlp.fc1 (+ GELU), batch 8
+    ->Args({8 * 259, 128, 512, 0, 0})  //   the same without the GELU
+    ->Args({8 * 259, 512, 128, 0, 1})  // lite mlp.fc2 (+ residual)
+    ->Args({8 * 259, 128, 384, 0, 0})  // lite attn.in_proj
+    ->Args({8 * 259, 128, 128, 0, 1})  // lite attn.out_proj (+ residual)
+    ->Args({8 * 259, 128, 128, 0, 0})  //   the same without the residual
+    ->Args({4099, 784, 3136, 2, 0})    // paper mlp.fc1 (+ GELU), batch 1
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Attention)
-    ->Args({8, 259, 128, 4})      // lite, batch 8
-    ->Args({1, 4099, 800, 8})     // paper, batch 1 (heads padded 98 -> 100)
+    ->Args({8, 259, 128, 4})   // lite, batch 8
+    ->Args({1, 4099, 800, 8})  // paper, batch 1 (heads padded 98 -> 100)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 

@@ -21,7 +21,10 @@ namespace {
 // Which count_flops() category a dispatch label belongs to (im2col and norms carry no FLOPs of their own).
 std::string category(const std::string& label) {
     auto starts = [&](const char* p) { return label.rfind(p, 0) == 0; };
-    auto ends = [&](const char* s) { return label.size() >= std::string(s).size() && label.compare(label.size() - std::string(s).size(), std::string::npos, s) == 0; };
+    auto ends = [&](const char* s) {
+        return label.size() >= std::string(s).size() &&
+               label.compare(label.size() - std::string(s).size(), std::string::npos, s) == 0;
+    };
     if (ends(".im2col") || label == "patchify") return "im2col";
     if (label == "patch_embed") return "patch_embed";
     if (starts("attn.")) return "attn_proj";
@@ -49,11 +52,16 @@ int main(int argc, char** argv) {
     ops::Variant variant = ops::Variant::Auto;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string k = argv[i], v = argv[i + 1];
-        if (k == "--preset") preset = v;
-        else if (k == "--reps") reps = std::stoi(v);
-        else if (k == "--json") json_path = v;
-        else if (k == "--verbose") verbose = v == "1";
-        else if (k == "--fp16-weights") half = v == "1";
+        if (k == "--preset")
+            preset = v;
+        else if (k == "--reps")
+            reps = std::stoi(v);
+        else if (k == "--json")
+            json_path = v;
+        else if (k == "--verbose")
+            verbose = v == "1";
+        else if (k == "--fp16-weights")
+            half = v == "1";
         else if (k == "--kernels") {
             const auto parsed = ops::parse_variant(v);
             if (!parsed) {
@@ -61,8 +69,7 @@ int main(int argc, char** argv) {
                 return 2;
             }
             variant = *parsed;
-        }
-        else if (k == "--batches") {
+        } else if (k == "--batches") {
             batches.clear();
             std::stringstream ss(v);
             for (std::string t; std::getline(ss, t, ',');) batches.push_back(static_cast<uint32_t>(std::stoul(t)));
@@ -75,7 +82,8 @@ int main(int argc, char** argv) {
     const model::Weights w = model::random_weights(model::preset(preset), 1);
     const auto flops = model::count_flops(w.config);
     const double per_tile = model::total(flops);
-    std::printf("device: %s\npreset: %s, %.3f GFLOP per tile\n", ctx.info().name.c_str(), preset.c_str(), per_tile * 1e-9);
+    std::printf("device: %s\npreset: %s, %.3f GFLOP per tile\n", ctx.info().name.c_str(), preset.c_str(),
+                per_tile * 1e-9);
     nlohmann::json out = {{"device", ctx.info().name}, {"preset", preset}, {"gflop_per_tile", per_tile * 1e-9}};
     const uint32_t max_b = *std::max_element(batches.begin(), batches.end());
     std::mt19937 rng(3);
@@ -83,7 +91,8 @@ int main(int argc, char** argv) {
     for (auto& b : rgb) b = static_cast<uint8_t>(rng() & 0xff);
     std::vector<float> coeffs(max_b * 3, 0.1f);
 
-    std::printf("\n| batch | ms per batch | tiles/s | effective GFLOP/s | device MiB per tile |\n|---|---|---|---|---|\n");
+    std::printf(
+        "\n| batch | ms per batch | tiles/s | effective GFLOP/s | device MiB per tile |\n|---|---|---|---|---|\n");
     std::map<std::string, double> cat_ms;
     uint32_t timed_batch = 0;
     for (uint32_t b : batches) {
@@ -93,8 +102,9 @@ int main(int argc, char** argv) {
         so.variant = variant;
         so.half_weights = half;
         session::Session s(ctx, w, so);
-        const model::TileBatch tiles{b, std::span<const uint8_t>(rgb.data(), size_t(b) * w.config.image_size * w.config.image_size * 3),
-                                     std::span<const float>(coeffs.data(), b * 3)};
+        const model::TileBatch tiles{
+            b, std::span<const uint8_t>(rgb.data(), size_t(b) * w.config.image_size * w.config.image_size * 3),
+            std::span<const float>(coeffs.data(), b * 3)};
         std::vector<float> result(s.output_floats(b));
         s.run(tiles, result);  // warm-up: records the command buffer
         std::vector<double> ms;
@@ -110,8 +120,12 @@ int main(int argc, char** argv) {
         const double m = median(ms), tps = b * 1e3 / m;
         const double mib_per_tile = double(s.activation_bytes()) / b / (1 << 20);
         std::printf("| %u | %.1f | %.2f | %.1f | %.1f |\n", b, m, tps, per_tile * tps * 1e-9, mib_per_tile);
-        out["batches"].push_back({{"batch", b}, {"ms", m}, {"tiles_per_s", tps}, {"gflops", per_tile * tps * 1e-9},
-                                  {"device_mib_per_tile", mib_per_tile}, {"weights_mib", double(s.weight_bytes()) / (1 << 20)}});
+        out["batches"].push_back({{"batch", b},
+                                  {"ms", m},
+                                  {"tiles_per_s", tps},
+                                  {"gflops", per_tile * tps * 1e-9},
+                                  {"device_mib_per_tile", mib_per_tile},
+                                  {"weights_mib", double(s.weight_bytes()) / (1 << 20)}});
         if (b == 8 || timed_batch == 0) {  // per-layer figures at batch 8 (or the first batch): medians over the reps
             cat_ms.clear();
             for (const auto& [cat, v] : rep_ms) cat_ms[cat] = median(v);
@@ -146,7 +160,9 @@ int main(int argc, char** argv) {
     };
     const std::vector<Group> groups{
         {"3x3 convolutions (encoder, decoder, reducer)", {"encoder_conv", "decoder_up", "reducer_conv"}, 55},
-        {"linear layers (patch embedding, projections, MLP, reducer fc)", {"patch_embed", "attn_proj", "mlp", "reducer_fc"}, 45},
+        {"linear layers (patch embedding, projections, MLP, reducer fc)",
+         {"patch_embed", "attn_proj", "mlp", "reducer_fc"},
+         45},
         {"fused attention", {"attention"}, 30}};
     std::printf("\nby the issue's layer types at batch %u:\n", timed_batch);
     std::printf("| type | device ms | GFLOP/s | target (at batch 8) |\n|---|---|---|---|\n");

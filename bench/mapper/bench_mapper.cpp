@@ -22,8 +22,7 @@ std::atomic<size_t> g_live{0}, g_peak{0};
 void note_alloc(size_t bytes) {
     const size_t now = g_live.fetch_add(bytes, std::memory_order_relaxed) + bytes;
     size_t peak = g_peak.load(std::memory_order_relaxed);
-    while (now > peak && !g_peak.compare_exchange_weak(peak, now, std::memory_order_relaxed)) {
-    }
+    while (now > peak && !g_peak.compare_exchange_weak(peak, now, std::memory_order_relaxed)) {}
 }
 
 }  // namespace
@@ -96,7 +95,8 @@ void BM_Dbscan(benchmark::State& state) {
     }
     state.counters["clusters"] = clusters;
     state.counters["peak_bytes_per_point"] = static_cast<double>(peak) / static_cast<double>(n);
-    state.counters["points_per_s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["points_per_s"] =
+        benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Dbscan)
     ->ArgsProduct({{10000, 100000, 1000000}, {1, 2}})

@@ -48,7 +48,8 @@ Run read_run(const std::filesystem::path& dir, const std::string& osm_path) {
     double lat0 = 1e9, lat1 = -1e9, lon0 = 1e9, lon1 = -1e9;
     for (const auto& r : roads.roads)
         for (const auto& p : r.geometry)
-            lat0 = std::min(lat0, p.lat_deg), lat1 = std::max(lat1, p.lat_deg), lon0 = std::min(lon0, p.lon_deg), lon1 = std::max(lon1, p.lon_deg);
+            lat0 = std::min(lat0, p.lat_deg), lat1 = std::max(lat1, p.lat_deg), lon0 = std::min(lon0, p.lon_deg),
+            lon1 = std::max(lon1, p.lon_deg);
     Run run;
     run.origin = {(lat0 + lat1) / 2, (lon0 + lon1) / 2};
     const host::geo::LocalFrame frame(run.origin);
@@ -91,7 +92,8 @@ void crop(const std::string& file, const Eigen::Vector2d& centre, double half_m,
     const int n = static_cast<int>(2 * half_m / gsd);
     cv::Mat img(n, n, CV_8UC3, cv::Scalar(30, 30, 30));
     auto px = [&](const Eigen::Vector2d& p) {
-        return cv::Point(static_cast<int>((p.x() - centre.x() + half_m) / gsd), static_cast<int>((centre.y() + half_m - p.y()) / gsd));
+        return cv::Point(static_cast<int>((p.x() - centre.x() + half_m) / gsd),
+                         static_cast<int>((centre.y() + half_m - p.y()) / gsd));
     };
     auto line = [&](const std::vector<Eigen::Vector2d>& l, cv::Scalar bgr, int w) {
         std::vector<cv::Point> pts;
@@ -105,7 +107,8 @@ void crop(const std::string& file, const Eigen::Vector2d& centre, double half_m,
     for (const auto& l : gt) line(l.points_local, {255, 255, 0}, 1);
     for (const auto& l : cons) line(l.points_local, {255, 0, 255}, 1);
     std::vector<int> matched(m.ground_truth.size(), -1);
-    for (size_t k = 0; k < m.matches.size(); ++k) matched[static_cast<size_t>(m.matches[k].ground_truth)] = static_cast<int>(k);
+    for (size_t k = 0; k < m.matches.size(); ++k)
+        matched[static_cast<size_t>(m.matches[k].ground_truth)] = static_cast<int>(k);
     for (size_t g = 0; g < m.ground_truth.size(); ++g) {
         const auto& e = m.ground_truth[g];
         const cv::Scalar c = matched[g] < 0 ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 200, 0);
@@ -117,8 +120,8 @@ void crop(const std::string& file, const Eigen::Vector2d& centre, double half_m,
             cv::line(img, px(e.start_local), px(mm.reversed ? ce.end_local : ce.start_local), {0, 255, 255}, 1);
             cv::line(img, px(e.end_local), px(mm.reversed ? ce.start_local : ce.end_local), {0, 255, 255}, 1);
             if (mm.cost_m > 0.1)
-                cv::putText(img, std::to_string(static_cast<int>(mm.cost_m * 100)), px(0.5 * (e.start_local + e.end_local)),
-                            cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 255, 255}, 1);
+                cv::putText(img, std::to_string(static_cast<int>(mm.cost_m * 100)),
+                            px(0.5 * (e.start_local + e.end_local)), cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 255, 255}, 1);
         }
     }
     cv::imwrite(file, img);
@@ -173,9 +176,11 @@ int main(int argc, char** argv) {
                 sum += c;
                 if (c > 0.25) over += c, ++n_over;
             }
-        std::printf("ground-truth edges %zu, matched %lld (%.2f %%), D_v %.4f m; %d matches > 0.25 m carry %.1f %% of the cost\n",
-                    m.ground_truth.size(), static_cast<long long>(matched), 100.0 * matched / m.ground_truth.size(),
-                    sum / matched, n_over, 100.0 * over / sum);
+        std::printf(
+            "ground-truth edges %zu, matched %lld (%.2f %%), D_v %.4f m; %d matches > 0.25 m carry %.1f %% of the "
+            "cost\n",
+            m.ground_truth.size(), static_cast<long long>(matched), 100.0 * matched / m.ground_truth.size(),
+            sum / matched, n_over, 100.0 * over / sum);
         // Unmatched ground-truth edges with no lane point in the 3 x 3 one-metre cells around their midpoint were
         // never imaged (the tiling's or the OSM prior's miss); the others had points the mapper did not map.
         std::unordered_map<uint64_t, int> cells;
@@ -194,21 +199,28 @@ int main(int argc, char** argv) {
                 for (int dy = -1; dy <= 1; ++dy) seen |= cells.count(key(c.x() + dx, c.y() + dy)) > 0;
             unimaged += !seen;
         }
-        std::printf("unmatched ground-truth edges %d: %d with no lane point within 1-2 m of the midpoint (never imaged), "
-                    "%d imaged\n", unmatched, unimaged, unmatched - unimaged);
+        std::printf(
+            "unmatched ground-truth edges %d: %d with no lane point within 1-2 m of the midpoint (never imaged), "
+            "%d imaged\n",
+            unmatched, unimaged, unmatched - unimaged);
         std::sort(lines.begin(), lines.end(), [](const Line& a, const Line& b) {
             return a.unmatched != b.unmatched ? a.unmatched > b.unmatched : a.cost_sum > b.cost_sum;
         });
         for (size_t k = 0; k < std::min<size_t>(lines.size(), 25); ++k) {
             const Line& l = lines[k];
             const auto& pl = gt[static_cast<size_t>(l.index)];
-            std::printf("gt line %d class %d length %.1f m: %d edges, %d unmatched, cost sum %.2f m, at (%.1f, %.1f)\n",
-                        l.index, static_cast<int>(pl.lane_class), [&] {
-                            double s = 0;
-                            for (size_t i = 1; i < pl.points_local.size(); ++i) s += (pl.points_local[i] - pl.points_local[i - 1]).norm();
-                            return s;
-                        }(), l.edges, l.unmatched, l.cost_sum, l.mid.x(), l.mid.y());
-            if (k < 12) crop((out / ("worst_" + std::to_string(k) + ".png")).string(), l.mid, 30.0, m, cons, gt, run.points);
+            std::printf(
+                "gt line %d class %d length %.1f m: %d edges, %d unmatched, cost sum %.2f m, at (%.1f, %.1f)\n",
+                l.index, static_cast<int>(pl.lane_class),
+                [&] {
+                    double s = 0;
+                    for (size_t i = 1; i < pl.points_local.size(); ++i)
+                        s += (pl.points_local[i] - pl.points_local[i - 1]).norm();
+                    return s;
+                }(),
+                l.edges, l.unmatched, l.cost_sum, l.mid.x(), l.mid.y());
+            if (k < 12)
+                crop((out / ("worst_" + std::to_string(k) + ".png")).string(), l.mid, 30.0, m, cons, gt, run.points);
         }
         // The costliest matched edges, close-ups 16 m wide, at least 10 m apart.
         std::vector<size_t> order;
@@ -218,7 +230,9 @@ int main(int argc, char** argv) {
         std::vector<Eigen::Vector2d> shown;
         for (const size_t g : order) {
             const Eigen::Vector2d c = 0.5 * (m.ground_truth[g].start_local + m.ground_truth[g].end_local);
-            if (std::any_of(shown.begin(), shown.end(), [&](const Eigen::Vector2d& q) { return (q - c).norm() < 10.0; })) continue;
+            if (std::any_of(shown.begin(), shown.end(),
+                            [&](const Eigen::Vector2d& q) { return (q - c).norm() < 10.0; }))
+                continue;
             std::printf("edge close-up %zu: cost %.2f m at (%.1f, %.1f)\n", shown.size(), cost[g], c.x(), c.y());
             crop((out / ("edge_" + std::to_string(shown.size()) + ".png")).string(), c, 8.0, m, cons, gt, run.points);
             shown.push_back(c);

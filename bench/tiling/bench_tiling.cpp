@@ -27,7 +27,7 @@ std::vector<LocalRoad> city_roads() {
         LocalRoad ew, ns;
         for (double t = -500.0; t <= 500.0; t += 10.0) {
             ew.points_local.emplace_back(t, c + 6.0 * std::sin(t / 90.0));  // curving east-west avenues
-            ns.points_local.emplace_back(c, t);                               // straight north-south streets
+            ns.points_local.emplace_back(c, t);                             // straight north-south streets
         }
         ew.width_m = 10.5;
         ns.width_m = 5.5;

@@ -44,7 +44,8 @@ LaneGraph motorway(double km) {
 
 double lane_km(const LaneGraph& g) {
     double m = 0;
-    for (const auto& e : g.edges) m += (g.nodes_m[static_cast<std::size_t>(e.to)] - g.nodes_m[static_cast<std::size_t>(e.from)]).norm();
+    for (const auto& e : g.edges)
+        m += (g.nodes_m[static_cast<std::size_t>(e.to)] - g.nodes_m[static_cast<std::size_t>(e.from)]).norm();
     return m / 1000;
 }
 
@@ -54,16 +55,20 @@ void run(benchmark::State& state, const LaneGraph& g) {
     const double km = lane_km(g);
     state.counters["lane_km"] = km;
     state.counters["roads"] = static_cast<double>(roads);
-    state.counters["lane_km_per_s"] = benchmark::Counter(km * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["lane_km_per_s"] =
+        benchmark::Counter(km * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_RoadsFromLanes_Motorway(benchmark::State& state) {
-    run(state, motorway(static_cast<double>(state.range(0))));
-}
-BENCHMARK(BM_RoadsFromLanes_Motorway)->ArgName("road_km")->RangeMultiplier(2)->Range(10, 320)->Unit(benchmark::kMillisecond);
+void BM_RoadsFromLanes_Motorway(benchmark::State& state) { run(state, motorway(static_cast<double>(state.range(0)))); }
+BENCHMARK(BM_RoadsFromLanes_Motorway)
+    ->ArgName("road_km")
+    ->RangeMultiplier(2)
+    ->Range(10, 320)
+    ->Unit(benchmark::kMillisecond);
 
 void BM_RoadsFromLanes_MonaRepeated(benchmark::State& state) {
-    const std::filesystem::path file = std::filesystem::path(SIO_SHARED_DIR) / "data/hdmaps/opendrive-munich-mona/MONAEast.xodr";
+    const std::filesystem::path file =
+        std::filesystem::path(SIO_SHARED_DIR) / "data/hdmaps/opendrive-munich-mona/MONAEast.xodr";
     if (!std::filesystem::exists(file)) {
         state.SkipWithError("../shared/data absent");
         return;
@@ -80,7 +85,11 @@ void BM_RoadsFromLanes_MonaRepeated(benchmark::State& state) {
     }
     run(state, g);
 }
-BENCHMARK(BM_RoadsFromLanes_MonaRepeated)->ArgName("copies")->RangeMultiplier(2)->Range(1, 32)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RoadsFromLanes_MonaRepeated)
+    ->ArgName("copies")
+    ->RangeMultiplier(2)
+    ->Range(1, 32)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

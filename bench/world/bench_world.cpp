@@ -60,7 +60,8 @@ void run(benchmark::State& state, World& w, bool vary, double gap_close_m) {
         ++k;
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
-    state.counters["tiles_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["tiles_per_s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_LabelledTile_Town(benchmark::State& state) {
@@ -72,7 +73,10 @@ void BM_LabelledTile_Town(benchmark::State& state) {
     }();
     run(state, *w, state.range(0) != 0, static_cast<double>(state.range(1)));
 }
-BENCHMARK(BM_LabelledTile_Town)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"variation", "gap_close_m"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LabelledTile_Town)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"variation", "gap_close_m"})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_LabelledTile_Karlsruhe(benchmark::State& state) {
     const std::string path = std::string(SIO_SHARED_DIR) + "/data/hdmaps/lanelet2-karlsruhe/mapping_example.osm";
@@ -83,7 +87,10 @@ void BM_LabelledTile_Karlsruhe(benchmark::State& state) {
     static const auto w = make_world(host::hdmap::read_lanelet2(path), {});
     run(state, *w, state.range(0) != 0, static_cast<double>(state.range(1)));
 }
-BENCHMARK(BM_LabelledTile_Karlsruhe)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"variation", "gap_close_m"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LabelledTile_Karlsruhe)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"variation", "gap_close_m"})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_BuildScene_Town(benchmark::State& state) {
     TownConfig cfg;

@@ -21,7 +21,7 @@ SioNetConfig paper_config() {
     c.mlp_hidden = 4 * 784;
     // 64x64 grid -> 4x4 in four stride-2 convolutions, narrowing 784 -> 256 on the way.
     c.reducer_convs = {{512, 2}, {256, 2}, {256, 2}, {256, 2}};
-    c.fusion_channels = 256;                           // f_t = (256, 4, 4), as wide as the conv encoder's e5
+    c.fusion_channels = 256;                          // f_t = (256, 4, 4), as wide as the conv encoder's e5
     c.encoder_channels = {16, 16, 32, 64, 128, 256};  // the lite preset narrows the last two to fit 20 MB
 
     return c;
@@ -109,9 +109,7 @@ std::string norm_name(NormKind k) {
     return "?";
 }
 
-std::string up_kind_name(UpKind k) {
-    return k == UpKind::conv_pixel_shuffle ? "conv_pixel_shuffle" : "conv_transpose";
-}
+std::string up_kind_name(UpKind k) { return k == UpKind::conv_pixel_shuffle ? "conv_pixel_shuffle" : "conv_transpose"; }
 
 std::string pos_encoding_name(PosEncoding k) { return k == PosEncoding::learned ? "learned" : "none"; }
 

@@ -24,9 +24,12 @@ Enum parse_enum(const std::string& text, std::initializer_list<std::pair<Enum, s
 }
 
 NormKind parse_norm(const std::string& t, const std::string& where, const char* field) {
-    return parse_enum<NormKind>(
-        t, {{NormKind::none, "none"}, {NormKind::batch, "batch"}, {NormKind::group, "group"}, {NormKind::instance, "instance"}},
-        where, field);
+    return parse_enum<NormKind>(t,
+                                {{NormKind::none, "none"},
+                                 {NormKind::batch, "batch"},
+                                 {NormKind::group, "group"},
+                                 {NormKind::instance, "instance"}},
+                                where, field);
 }
 
 // Reads fields of one JSON object, remembering which were used.
@@ -84,9 +87,7 @@ public:
         const std::string t = text(field);
         try {
             return reference::parse_activation(t);
-        } catch (const reference::Error& e) {
-            throw Error(where_ + ": config field \"" + field + "\": " + e.what());
-        }
+        } catch (const reference::Error& e) { throw Error(where_ + ": config field \"" + field + "\": " + e.what()); }
     }
     // Throws for the first field that was never read.
     void reject_unknown() const {
@@ -200,17 +201,16 @@ SioNetConfig config_from_json(std::string_view text, std::string_view where_view
     c.activation = r.activation("activation");
     c.leaky_slope = r.number("leaky_slope");
     c.decoder_channels = r.integers("decoder_channels");
-    c.up_kind = parse_enum<UpKind>(r.text("up_kind"),
-                                   {{UpKind::conv_pixel_shuffle, "conv_pixel_shuffle"}, {UpKind::conv_transpose, "conv_transpose"}},
-                                   where, "up_kind");
+    c.up_kind = parse_enum<UpKind>(
+        r.text("up_kind"),
+        {{UpKind::conv_pixel_shuffle, "conv_pixel_shuffle"}, {UpKind::conv_transpose, "conv_transpose"}}, where,
+        "up_kind");
     c.up_kernel = r.integer("up_kernel");
     c.output_activation = r.activation("output_activation");
     r.reject_unknown();
     try {
         validate(c);
-    } catch (const Error& e) {
-        throw Error(where + ": " + e.what());
-    }
+    } catch (const Error& e) { throw Error(where + ": " + e.what()); }
     return c;
 }
 

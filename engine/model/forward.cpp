@@ -57,7 +57,8 @@ private:
             case NormKind::none: return x;
             case NormKind::batch:
                 return reference::batch_norm_inference(x, p(name + ".weight"), p(name + ".bias"),
-                                                       p(name + ".running_mean"), p(name + ".running_var"), c_.norm_eps);
+                                                       p(name + ".running_mean"), p(name + ".running_var"),
+                                                       c_.norm_eps);
             case NormKind::group:
                 return reference::group_norm(x, c_.norm_groups, p(name + ".weight"), p(name + ".bias"), c_.norm_eps);
             case NormKind::instance:
@@ -89,10 +90,11 @@ private:
         const int64_t n = x.dim(0), d = c_.width;
         const Tensor& pw = p("transformer.patch_embed.weight");
         Tensor patches = reference::patch_embed(x, pw, &p("transformer.patch_embed.bias"));
-        count("patch_embed", 2.0 * static_cast<double>(patches.numel()) * static_cast<double>(pw.dim(1) * pw.dim(2) * pw.dim(3)));
+        count("patch_embed",
+              2.0 * static_cast<double>(patches.numel()) * static_cast<double>(pw.dim(1) * pw.dim(2) * pw.dim(3)));
         if (c_.pos_encoding == PosEncoding::learned) reference::add_position_embed(patches, p("transformer.pos_embed"));
-        const Tensor road = reference::road_token_embed(coeffs, n, c_.road_coeff_scale, p("transformer.road_embed.weight"),
-                                                        p("transformer.road_embed.bias"));
+        const Tensor road = reference::road_token_embed(
+            coeffs, n, c_.road_coeff_scale, p("transformer.road_embed.weight"), p("transformer.road_embed.bias"));
         Tensor h = reference::concat_channels({&patches, &road});  // patch tokens first, road tokens last
         trace("transformer.embed", h);
         for (int64_t i = 0; i < c_.depth; ++i) {
@@ -102,7 +104,8 @@ private:
             count("attn_proj", 2.0 * static_cast<double>(n * t) * static_cast<double>(4 * d * d));
             count("attention", 4.0 * static_cast<double>(n) * static_cast<double>(t * t) * static_cast<double>(d));
             a = reference::multi_head_self_attention(a, p(q + ".attn.in_proj.weight"), &p(q + ".attn.in_proj.bias"),
-                                                     p(q + ".attn.out_proj.weight"), &p(q + ".attn.out_proj.bias"), c_.heads);
+                                                     p(q + ".attn.out_proj.weight"), &p(q + ".attn.out_proj.bias"),
+                                                     c_.heads);
             reference::add_inplace(h, a);
             Tensor m = reference::layer_norm(h, p(q + ".norm2.weight"), p(q + ".norm2.bias"), c_.ln_eps);
             m = linear(m, q + ".mlp.fc1", c_.mlp_activation, "mlp");
@@ -110,7 +113,8 @@ private:
             reference::add_inplace(h, m);
             trace(q, h);
         }
-        if (c_.final_norm) h = reference::layer_norm(h, p("transformer.norm.weight"), p("transformer.norm.bias"), c_.ln_eps);
+        if (c_.final_norm)
+            h = reference::layer_norm(h, p("transformer.norm.weight"), p("transformer.norm.bias"), c_.ln_eps);
         trace("transformer.out", h);
         return h;
     }
@@ -184,7 +188,8 @@ Tensor normalize_input(const SioNetConfig& c, const TileBatch& tiles) {
         for (int64_t k = 0; k < ch; ++k) {
             const double scale = 1.0 / (255.0 * c.input_std[k]), shift = c.input_mean[k] / c.input_std[k];
             for (int64_t px = 0; px < s * s; ++px) {
-                x.data[(b * ch + k) * s * s + px] = static_cast<float>(tiles.rgb_hwc[(b * s * s + px) * ch + k] * scale - shift);
+                x.data[(b * ch + k) * s * s + px] =
+                    static_cast<float>(tiles.rgb_hwc[(b * s * s + px) * ch + k] * scale - shift);
             }
         }
     return x;

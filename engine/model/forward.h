@@ -23,7 +23,7 @@ struct ForwardOptions {
     // false: conv, then batch norm from its running statistics (the definition); true: the folded
     // convolutions of inference_conv() and conv_transpose as sub-pixel conv (what the engine runs).
     bool fold_batch_norm = false;
-    FlopCount* flops = nullptr;                             // adds FLOPs by layer type (see count_flops)
+    FlopCount* flops = nullptr;                                 // adds FLOPs by layer type (see count_flops)
     std::map<std::string, reference::Tensor>* trace = nullptr;  // intermediate activations, see forward.cpp
 };
 

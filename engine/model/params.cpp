@@ -60,7 +60,8 @@ std::vector<ParamSpec> parameter_list(const SioNetConfig& c) {
     const int64_t d = c.width, p = c.patch_size;
     b.add("transformer.patch_embed.weight", {d, c.in_channels, p, p}, ParamRole::conv_weight, c.in_channels * p * p);
     b.add("transformer.patch_embed.bias", {d}, ParamRole::conv_bias, c.in_channels * p * p);
-    if (c.pos_encoding == PosEncoding::learned) b.add("transformer.pos_embed", {c.patch_tokens(), d}, ParamRole::pos_embed);
+    if (c.pos_encoding == PosEncoding::learned)
+        b.add("transformer.pos_embed", {c.patch_tokens(), d}, ParamRole::pos_embed);
     b.add("transformer.road_embed.weight", {c.road_coefficients, d}, ParamRole::road_embed_weight);
     b.add("transformer.road_embed.bias", {c.road_coefficients, d}, ParamRole::road_embed_bias);
     for (int64_t i = 0; i < c.depth; ++i) {

@@ -32,8 +32,8 @@ struct ParamSpec {
     std::string name;
     reference::Shape shape;
     ParamRole role;
-    int64_t fan_in = 1;      // inputs seen by one output (initialisation)
-    bool trainable = true;   // false for BatchNorm running statistics (torch buffers)
+    int64_t fan_in = 1;     // inputs seen by one output (initialisation)
+    bool trainable = true;  // false for BatchNorm running statistics (torch buffers)
 };
 
 // In forward order. Names: transformer.{patch_embed,pos_embed,road_embed,blocks.i.{norm1,attn.in_proj,

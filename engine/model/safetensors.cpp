@@ -19,10 +19,9 @@ constexpr uint64_t kMaxHeaderBytes = 100u << 20;  // the reference implementatio
 
 // Bytes per element of the dtypes the format defines; 0 for unknown names.
 size_t dtype_size(const std::string& dtype) {
-    static const std::map<std::string, size_t> sizes{{"F64", 8}, {"F32", 4}, {"F16", 2}, {"BF16", 2}, {"I64", 8},
-                                                     {"I32", 4}, {"I16", 2}, {"I8", 1},   {"U8", 1},  {"U16", 2},
-                                                     {"U32", 4}, {"U64", 8}, {"BOOL", 1}, {"F8_E4M3", 1},
-                                                     {"F8_E5M2", 1}};
+    static const std::map<std::string, size_t> sizes{
+        {"F64", 8}, {"F32", 4}, {"F16", 2}, {"BF16", 2}, {"I64", 8},  {"I32", 4},     {"I16", 2},    {"I8", 1},
+        {"U8", 1},  {"U16", 2}, {"U32", 4}, {"U64", 8},  {"BOOL", 1}, {"F8_E4M3", 1}, {"F8_E5M2", 1}};
     const auto it = sizes.find(dtype);
     return it == sizes.end() ? 0 : it->second;
 }
@@ -57,7 +56,8 @@ SafetensorsEntry parse_entry(const std::string& path, const std::string& name, c
     const auto dt = e.find("dtype"), sh = e.find("shape"), off = e.find("data_offsets");
     if (dt == e.end() || !dt->is_string()) throw Error(where + "missing or non-string \"dtype\"");
     if (sh == e.end() || !sh->is_array()) throw Error(where + "missing or non-array \"shape\"");
-    if (off == e.end() || !off->is_array() || off->size() != 2) throw Error(where + "\"data_offsets\" is not [begin, end]");
+    if (off == e.end() || !off->is_array() || off->size() != 2)
+        throw Error(where + "\"data_offsets\" is not [begin, end]");
     SafetensorsEntry out;
     out.name = name;
     out.dtype = dt->get<std::string>();
@@ -119,7 +119,8 @@ SafetensorsContents read_safetensors(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(path + ": cannot open the weights file");
     const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (bytes.size() < 8) throw Error(path + ": " + std::to_string(bytes.size()) + " bytes, too short for a safetensors header");
+    if (bytes.size() < 8)
+        throw Error(path + ": " + std::to_string(bytes.size()) + " bytes, too short for a safetensors header");
     uint64_t header_len;
     std::memcpy(&header_len, bytes.data(), 8);
     if (header_len > kMaxHeaderBytes || header_len > bytes.size() - 8) {
@@ -129,9 +130,7 @@ SafetensorsContents read_safetensors(const std::string& path) {
     Json header;
     try {
         header = Json::parse(bytes.begin() + 8, bytes.begin() + 8 + static_cast<std::ptrdiff_t>(header_len));
-    } catch (const Json::exception& e) {
-        throw Error(path + ": header is not valid JSON (" + e.what() + ")");
-    }
+    } catch (const Json::exception& e) { throw Error(path + ": header is not valid JSON (" + e.what() + ")"); }
     if (!header.is_object()) throw Error(path + ": header is not a JSON object");
     const unsigned char* data = bytes.data() + 8 + header_len;
     const uint64_t data_bytes = bytes.size() - 8 - header_len;
@@ -178,7 +177,8 @@ void write_safetensors(const std::string& path, const std::map<std::string, std:
     header["__metadata__"] = metadata;
     uint64_t offset = 0;
     for (const NamedTensor& t : tensors) {
-        if (t.name == "__metadata__" || header.contains(t.name)) throw Error(path + ": duplicate tensor name \"" + t.name + "\"");
+        if (t.name == "__metadata__" || header.contains(t.name))
+            throw Error(path + ": duplicate tensor name \"" + t.name + "\"");
         const uint64_t bytes = 4 * static_cast<uint64_t>(t.tensor->numel());
         header[t.name] = {{"dtype", "F32"}, {"shape", t.tensor->shape}, {"data_offsets", {offset, offset + bytes}}};
         offset += bytes;

@@ -98,14 +98,16 @@ Weights load_weights(const std::string& path) {
     SafetensorsContents file = read_safetensors(path);
     const auto meta = file.metadata.find(kConfigMetadataKey);
     if (meta == file.metadata.end()) {
-        throw Error(path + ": no \"" + std::string(kConfigMetadataKey) + "\" in __metadata__ (not an SIO-Net weights file)");
+        throw Error(path + ": no \"" + std::string(kConfigMetadataKey) +
+                    "\" in __metadata__ (not an SIO-Net weights file)");
     }
     Weights w;
     w.config = config_from_json(meta->second, path);
     for (SafetensorsEntry& e : file.tensors) {
         if (ends_with(e.name, ".num_batches_tracked")) continue;  // a torch BatchNorm counter, unused at inference
         if (!e.is_float) {
-            throw Error(path + ": tensor \"" + e.name + "\" has dtype " + e.dtype + " (expected F32, F16, BF16 or F64)");
+            throw Error(path + ": tensor \"" + e.name + "\" has dtype " + e.dtype +
+                        " (expected F32, F16, BF16 or F64)");
         }
         w.tensors.emplace(e.name, Tensor(e.shape, std::move(e.values)));
     }
@@ -129,7 +131,8 @@ Weights average_weights(const std::vector<Weights>& models) {
         for (auto& [name, t] : mean.tensors) {
             const reference::Tensor& o = models[m].at(name);
             if (o.shape != t.shape) throw Error("average_weights: " + name + ": shapes differ between the models");
-            for (int64_t i = 0; i < t.numel(); ++i) t.data[static_cast<std::size_t>(i)] += o.data[static_cast<std::size_t>(i)];
+            for (int64_t i = 0; i < t.numel(); ++i)
+                t.data[static_cast<std::size_t>(i)] += o.data[static_cast<std::size_t>(i)];
         }
     }
     // Summed in model order, then scaled once: the mean of identical models is bit-identical to them for 2^k models.

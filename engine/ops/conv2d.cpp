@@ -4,7 +4,8 @@
 
 namespace engine::ops {
 namespace {
-constexpr uint32_t kWeightWindow = 65536;  // the direct kernel's weight block per dispatch (a texel buffer of 4096 vec4)
+constexpr uint32_t kWeightWindow =
+    65536;  // the direct kernel's weight block per dispatch (a texel buffer of 4096 vec4)
 
 bool nchw_aligned(const ConvSpec& s) {
     return s.in.layout == FeatureLayout::Nchw && s.out.layout == FeatureLayout::Nchw && s.in.width % 4 == 0 &&
@@ -23,7 +24,8 @@ bool nhwc_implicit_applies(const ConvSpec& s, Variant v) {
 }
 
 bool implicit_applies(const ConvSpec& s, Variant v) {
-    return (v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.stride == 1 && s.geometry.pad == 1) ||
+    return (v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.stride == 1 &&
+            s.geometry.pad == 1) ||
            nhwc_implicit_applies(s, v);
 }
 
@@ -54,9 +56,7 @@ ConvPath choose(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
 // NCHW map - shuffled up (decoder.1: 64 pixels per tile but 256 channels; as rows of channels its GEMM had only 64
 // columns per tile) or down to the 4 x 4 bottleneck (reducer.convs.1, cnn_enc.5: 16 columns per tile, an eighth
 // of a workgroup's 128).
-bool pixel_rows(const ConvSpec& s) {
-    return s.out.layout == FeatureLayout::Nhwc || s.in.layout == FeatureLayout::Nhwc;
-}
+bool pixel_rows(const ConvSpec& s) { return s.out.layout == FeatureLayout::Nhwc || s.in.layout == FeatureLayout::Nhwc; }
 
 GemmOptions gemm_options(const ConvSpec& s, bool implicit) {
     GemmOptions o;
@@ -66,8 +66,10 @@ GemmOptions gemm_options(const ConvSpec& s, bool implicit) {
     o.bias = true;
     o.bias_per_row = !pixel_rows(s);
     if (s.pixel_shuffle) {
-        if (!pixel_rows(s)) o.out = GemmOut::PixelShuffleNchw;
-        else o.out = s.out.layout == FeatureLayout::Nhwc ? GemmOut::PixelShuffleNhwc : GemmOut::PixelShuffleRowsNchw;
+        if (!pixel_rows(s))
+            o.out = GemmOut::PixelShuffleNchw;
+        else
+            o.out = s.out.layout == FeatureLayout::Nhwc ? GemmOut::PixelShuffleNhwc : GemmOut::PixelShuffleRowsNchw;
     } else if (pixel_rows(s) && s.out.layout == FeatureLayout::Nchw) {
         o.out = GemmOut::RowsNchw;
     }
@@ -83,13 +85,15 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
       oh_(s.geometry.out_h(s.in.height)),
       ow_(s.geometry.out_w(s.in.width)),
       pixels_(oh_ * ow_),
-      k_(path_ == ConvPath::Implicit && s.in.layout == FeatureLayout::Nchw ? s.in.channels * 12
-                                                                           : s.in.channels * s.geometry.kernel * s.geometry.kernel),
+      k_(path_ == ConvPath::Implicit && s.in.layout == FeatureLayout::Nchw
+             ? s.in.channels * 12
+             : s.in.channels * s.geometry.kernel * s.geometry.kernel),
       im2col_(ctx, s.in.layout, pixel_rows(s), s.geometry.kernel, oh_, ow_),
       gemm_(ctx, gemm_options(s, path_ == ConvPath::Implicit), variant) {
     if (s.pixel_shuffle && s.out_channels % 4) throw vk::Error("Conv2d: PixelShuffle(2) needs out_channels % 4 == 0");
-    if (s.out.layout == FeatureLayout::Nchw && (s.out.cpitch % 4 || s.out.cpitch < (s.pixel_shuffle ? 4 : 1) * pixels_ ||
-                                                 s.out.tile_stride % 4 || s.out.base % 4))
+    if (s.out.layout == FeatureLayout::Nchw &&
+        (s.out.cpitch % 4 || s.out.cpitch < (s.pixel_shuffle ? 4 : 1) * pixels_ || s.out.tile_stride % 4 ||
+         s.out.base % 4))
         throw vk::Error("Conv2d: NCHW output channel pitch must be a multiple of 4 covering the map");
     if (s.out.layout == FeatureLayout::Nhwc && s.out.cpitch % 4)
         throw vk::Error("Conv2d: NHWC output pixel pitch must be a multiple of 4");
@@ -122,7 +126,8 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
 uint32_t Conv2d::out_height() const { return spec_.pixel_shuffle ? 2 * oh_ : oh_; }
 uint32_t Conv2d::out_width() const { return spec_.pixel_shuffle ? 2 * ow_ : ow_; }
 double Conv2d::flops(uint32_t tiles) const {
-    return 2.0 * spec_.out_channels * double(spec_.in.channels) * spec_.geometry.kernel * spec_.geometry.kernel * pixels_ * tiles;
+    return 2.0 * spec_.out_channels * double(spec_.in.channels) * spec_.geometry.kernel * spec_.geometry.kernel *
+           pixels_ * tiles;
 }
 
 uint64_t Conv2d::scratch_bytes(uint32_t tiles) const {
@@ -143,7 +148,8 @@ std::vector<float> Conv2d::pack_weights(const std::vector<float>& w) const {
             float* dst = a.data() + size_t(k) * direct_.chunk_floats;
             for (uint32_t o = 0; o < n; ++o)
                 for (uint32_t c = 0; c < ic; ++c)
-                    for (uint32_t t = 0; t < 9; ++t) dst[(size_t(c) * 9 + t) * n + o] = w[(size_t(o0 + o) * ic + c) * 9 + t];
+                    for (uint32_t t = 0; t < 9; ++t)
+                        dst[(size_t(c) * 9 + t) * n + o] = w[(size_t(o0 + o) * ic + c) * 9 + t];
         }
         return a;
     }
@@ -153,7 +159,8 @@ std::vector<float> Conv2d::pack_weights(const std::vector<float>& w) const {
         std::vector<float> b(size_t(k_) * pad4(oc), 0.0f);
         for (uint32_t o = 0; o < oc; ++o)
             for (uint32_t c = 0; c < ic; ++c)
-                for (uint32_t t = 0; t < 9; ++t) b[(size_t(t) * ic + c) * pad4(oc) + o] = w[(size_t(o) * ic + c) * 9 + t];
+                for (uint32_t t = 0; t < 9; ++t)
+                    b[(size_t(t) * ic + c) * pad4(oc) + o] = w[(size_t(o) * ic + c) * 9 + t];
         return b;
     }
     if (path_ == ConvPath::Implicit) {  // A [OC, IC x 3 x 4]: (ic, ky, kx) with kx padded to 4
@@ -187,15 +194,16 @@ std::vector<float> Conv2d::pack_bias(const std::vector<float>& bias) const {
 }
 
 void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,
-                    const vk::BufferSlice& bias, const vk::BufferSlice& scratch, const vk::BufferSlice& y, uint32_t tiles,
-                    const char* label) const {
+                    const vk::BufferSlice& bias, const vk::BufferSlice& scratch, const vk::BufferSlice& y,
+                    uint32_t tiles, const char* label) const {
     if (path_ == ConvPath::Direct) return record_direct(rec, x, weights, bias, y, tiles, label);
     const FeatureView& o = spec_.out;
     GemmArgs g;
     if (path_ == ConvPath::Implicit && spec_.in.layout == FeatureLayout::Nhwc) {
         g = pixel_row_args(tiles);
         g.stride_a = spec_.in.tile_stride;
-        g.a_h = spec_.in.height, g.a_w = spec_.in.width, g.a_pitch = spec_.in.cpitch, g.a_stride = spec_.geometry.stride, g.a_ow = ow_;
+        g.a_h = spec_.in.height, g.a_w = spec_.in.width, g.a_pitch = spec_.in.cpitch,
+        g.a_stride = spec_.geometry.stride, g.a_ow = ow_;
         const vk::BufferSlice xs = x.sub(uint64_t(spec_.in.base) * 4, x.size - uint64_t(spec_.in.base) * 4);
         gemm_.record(rec, xs, weights, bias, y, g, label);
     } else if (path_ == ConvPath::Implicit) {
@@ -209,7 +217,8 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
         const vk::BufferSlice xs = x.sub(uint64_t(spec_.in.base) * 4, x.size - uint64_t(spec_.in.base) * 4);
         gemm_.record(rec, weights, xs, bias, y, g, label);
     } else if (!pixel_rows(spec_)) {
-        im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(pixels_), (std::string(label) + ".im2col").c_str());
+        im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(pixels_),
+                       (std::string(label) + ".im2col").c_str());
         g.M = spec_.out_channels, g.N = pixels_, g.K = k_;
         g.lda = pad4(k_), g.ldb = pad4(pixels_), g.ldc = o.cpitch;
         g.batch = tiles, g.stride_a = 0, g.stride_b = pad4(k_) * pad4(pixels_), g.stride_c = o.tile_stride;
@@ -217,7 +226,8 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
         if (spec_.pixel_shuffle) g.ps_w = ow_;
         gemm_.record(rec, weights, scratch, bias, y, g, label);
     } else {
-        im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(k_), (std::string(label) + ".im2col").c_str());
+        im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(k_),
+                       (std::string(label) + ".im2col").c_str());
         g = pixel_row_args(tiles);
         g.lda = pad4(k_);
         gemm_.record(rec, scratch, weights, bias, y, g, label);
@@ -235,14 +245,16 @@ GemmArgs Conv2d::pixel_row_args(uint32_t tiles) const {
     g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
     g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
     g.c_base = o.base;
-    g.ps_p = pixels_;                                                    // output pixels per tile
-    if (o.layout == FeatureLayout::Nchw) g.stride_c = o.tile_stride;  // (PixelShuffle)RowsNchw: the tile stride, batch 1
+    g.ps_p = pixels_;  // output pixels per tile
+    if (o.layout == FeatureLayout::Nchw)
+        g.stride_c = o.tile_stride;  // (PixelShuffle)RowsNchw: the tile stride, batch 1
     if (spec_.pixel_shuffle) g.ps_w = ow_;
     return g;
 }
 
 void Conv2d::record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,
-                           const vk::BufferSlice& bias, const vk::BufferSlice& y, uint32_t tiles, const char* label) const {
+                           const vk::BufferSlice& bias, const vk::BufferSlice& y, uint32_t tiles,
+                           const char* label) const {
     struct Push {
         uint32_t IC, H, W4, x_cpitch4, x_tile4, OH, OW4, tasks, y_cpitch4, y_tile4, y_base4, oc0, ocn;
     };
@@ -254,14 +266,17 @@ void Conv2d::record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk
     if (x.size < (i.base + in_floats) * 4) throw vk::Error("Conv2d: the input is smaller than its view");
     const uint32_t out_plane = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
     const uint32_t out_channels = spec_.pixel_shuffle ? oc / 4 : oc;
-    const uint64_t out_floats = o.base + uint64_t(tiles - 1) * o.tile_stride + uint64_t(out_channels - 1) * o.cpitch + out_plane;
+    const uint64_t out_floats =
+        o.base + uint64_t(tiles - 1) * o.tile_stride + uint64_t(out_channels - 1) * o.cpitch + out_plane;
     if (y.size < out_floats * 4) throw vk::Error("Conv2d: the output is smaller than its view");
-    if (weights.size < (uint64_t(chunks - 1) * d.chunk_floats * 4 + kWeightWindow)) throw vk::Error("Conv2d: packed weights too short");
+    if (weights.size < (uint64_t(chunks - 1) * d.chunk_floats * 4 + kWeightWindow))
+        throw vk::Error("Conv2d: packed weights too short");
     const vk::BufferSlice xs = x.sub(uint64_t(i.base) * 4, x.size - uint64_t(i.base) * 4);
     for (uint32_t k = 0; k < chunks; ++k) {
         const uint32_t oc0 = k * d.chunk, n = std::min(d.chunk, oc - oc0);
-        const Push p{i.channels, i.height, i.width / 4, i.cpitch / 4, i.tile_stride / 4, oh_, ow_ / 4, tasks,
-                     o.cpitch / 4, o.tile_stride / 4, o.base / 4, oc0, n};
+        const Push p{i.channels, i.height, i.width / 4,  i.cpitch / 4,      i.tile_stride / 4, oh_,
+                     ow_ / 4,    tasks,    o.cpitch / 4, o.tile_stride / 4, o.base / 4,        oc0,
+                     n};
         const vk::BufferSlice w = weights.sub(uint64_t(k) * d.chunk_floats * 4, kWeightWindow);
         // Chunks write disjoint channels: only the first waits for earlier dispatches.
         rec.dispatch(*d.kernel, {xs, w, bias, y}, p, {div_up(tasks, d.local), n / d.ocb, tiles}, label, k > 0);

@@ -22,12 +22,12 @@ namespace engine::ops {
 enum class ConvPath { Auto, Im2col, Implicit, Direct };
 
 struct ConvSpec {
-    FeatureView in;               // channels, height, width and where they are
+    FeatureView in;  // channels, height, width and where they are
     ConvGeometry geometry;
-    uint32_t out_channels = 0;    // GEMM output channels (4 C when pixel_shuffle)
-    bool pixel_shuffle = false;   // PixelShuffle(2): out is C = out_channels / 4 at 2H x 2W
+    uint32_t out_channels = 0;   // GEMM output channels (4 C when pixel_shuffle)
+    bool pixel_shuffle = false;  // PixelShuffle(2): out is C = out_channels / 4 at 2H x 2W
     Activation act = Activation::None;
-    FeatureView out;              // layout and placement of the result (its channels/height/width are derived)
+    FeatureView out;                 // layout and placement of the result (its channels/height/width are derived)
     ConvPath path = ConvPath::Auto;  // a path that does not apply to the spec falls back as Auto does
     // Weights stored as fp16 (GemmOptions::half; GPU variant only): pack_weights' floats are uploaded through
     // to_half (engine/ops/half.h).
@@ -48,8 +48,9 @@ public:
     uint32_t out_width() const;
     double flops(uint32_t tiles) const;
 
-    void record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights, const vk::BufferSlice& bias,
-                const vk::BufferSlice& scratch, const vk::BufferSlice& y, uint32_t tiles, const char* label = "conv") const;
+    void record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,
+                const vk::BufferSlice& bias, const vk::BufferSlice& scratch, const vk::BufferSlice& y, uint32_t tiles,
+                const char* label = "conv") const;
 
     // The path this conv runs (never Auto).
     ConvPath path() const { return path_; }

@@ -5,7 +5,7 @@ namespace {
 struct Push {
     uint32_t M, N, K4, lda4, ldb4, ldc4, stride_a4, stride_b4, stride_c4, c_base4, r_base4, ldr4, stride_r4, ps_w, ps_p;
     uint32_t conv_h, conv_w4, conv_cpitch4;
-    uint32_t n_base4;  // gemm_lvp: first output column of the dispatch / 4
+    uint32_t n_base4;                                    // gemm_lvp: first output column of the dispatch / 4
     uint32_t a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow;  // nhwc3 (pixels per tile: ps_p)
 };
 
@@ -30,25 +30,31 @@ void require(bool ok, const char* what, const GemmArgs& g) {
 }
 }  // namespace
 
-Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant) : variant_(resolve(variant, ctx.info())), options_(o) {
+Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant)
+    : variant_(resolve(variant, ctx.info())), options_(o) {
     if (o.residual && o.out != GemmOut::RowMajor) throw vk::Error("Gemm: a residual needs the row-major output");
-    if (o.conv3 && (variant_ != Variant::Cpu || (o.out != GemmOut::RowMajor && o.out != GemmOut::PixelShuffleNchw) || o.residual))
+    if (o.conv3 &&
+        (variant_ != Variant::Cpu || (o.out != GemmOut::RowMajor && o.out != GemmOut::PixelShuffleNchw) || o.residual))
         throw vk::Error("Gemm: the implicit 3x3 convolution exists for the CPU variant with NCHW output only");
     if (o.patch_a && (variant_ != Variant::Cpu || o.out != GemmOut::RowMajor || o.conv3))
         throw vk::Error("Gemm: the implicit patch operand exists for the CPU variant with row-major output only");
     vk::KernelDesc d;
-    if (o.nhwc3 && (variant_ != Variant::Cpu || o.out == GemmOut::PixelShuffleNchw || o.conv3 || o.patch_a || o.residual))
+    if (o.nhwc3 &&
+        (variant_ != Variant::Cpu || o.out == GemmOut::PixelShuffleNchw || o.conv3 || o.patch_a || o.residual))
         throw vk::Error("Gemm: the implicit NHWC 3x3 operand exists for the CPU variant with pixel-row outputs only");
     if (o.half != HalfOperand::None && variant_ == Variant::Cpu)
-        throw vk::Error("Gemm: fp16 weights exist for the GPU variant only (lavapipe has no fp16 arithmetic: fp32 is faster there)");
+        throw vk::Error(
+            "Gemm: fp16 weights exist for the GPU variant only (lavapipe has no fp16 arithmetic: fp32 is faster "
+            "there)");
     if (o.half != HalfOperand::None && !ctx.info().storage_16bit)
-        throw vk::Error("Gemm: fp16 weights need 16-bit storage buffers, which Vulkan device '" + ctx.info().name + "' lacks");
+        throw vk::Error("Gemm: fp16 weights need 16-bit storage buffers, which Vulkan device '" + ctx.info().name +
+                        "' lacks");
     d.shader = shader_name(variant_, o.out, o.conv3, o.patch_a, o.nhwc3, o.half);
     d.push_bytes = sizeof(Push);
     d.spec = {static_cast<uint32_t>(o.act), o.bias ? 1u : 0u, o.bias_per_row ? 1u : 0u, o.residual ? 1u : 0u};
     if (variant_ == Variant::Cpu) {
-        d.bindings = {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4,
-                      vk::Binding::Storage};
+        d.bindings = {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4,
+                      vk::Binding::TexelF32x4, vk::Binding::Storage};
         d.local_size = {64, 1, 1};
     } else {
         d.bindings = {vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage,
@@ -78,7 +84,8 @@ Gemm::Gemm(vk::Context& ctx, Activation act, bool bias, Variant variant)
     : Gemm(ctx, GemmOptions{act, bias, false, false, GemmOut::RowMajor}, variant) {}
 
 void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferSlice& b, const vk::BufferSlice& bias,
-                  const vk::BufferSlice& c, const GemmArgs& g, const char* label, const vk::BufferSlice& residual) const {
+                  const vk::BufferSlice& c, const GemmArgs& g, const char* label,
+                  const vk::BufferSlice& residual) const {
     if (g.M == 0 || g.N == 0 || g.K == 0 || g.batch == 0) return;
     const uint32_t lda = g.lda ? g.lda : pad4(g.K), ldb = g.ldb ? g.ldb : pad4(g.N), ldc = g.ldc ? g.ldc : pad4(g.N);
     const uint32_t ldr = g.ldr ? g.ldr : ldc;
@@ -89,13 +96,19 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
             "strides and offsets must be multiples of 4 floats", g);
     require(lda >= pad4(g.K) && ldb >= pad4(g.N), "a pitch is narrower than its operand", g);
     require(ps || ldc >= pad4(g.N), "the output pitch is narrower than N", g);
-    if (options_.out == GemmOut::PixelShuffleNchw) require(g.ps_w % 4 == 0 && g.ps_w > 0 && g.M % 4 == 0, "PixelShuffle NCHW needs ps_w % 4 == 0 and M % 4 == 0", g);
+    if (options_.out == GemmOut::PixelShuffleNchw)
+        require(g.ps_w % 4 == 0 && g.ps_w > 0 && g.M % 4 == 0, "PixelShuffle NCHW needs ps_w % 4 == 0 and M % 4 == 0",
+                g);
     if (options_.out == GemmOut::PixelShuffleNhwc || options_.out == GemmOut::PixelShuffleRowsNchw)
-        require(g.ps_w > 0 && g.ps_p > 0 && g.N % 4 == 0, "PixelShuffle from pixel rows needs ps_w, ps_p and N % 4 == 0", g);
-    if (options_.out == GemmOut::PixelShuffleRowsNchw) require(g.batch == 1, "PixelShuffle rows -> NCHW takes one batch entry (stride_c is the tile stride)", g);
+        require(g.ps_w > 0 && g.ps_p > 0 && g.N % 4 == 0,
+                "PixelShuffle from pixel rows needs ps_w, ps_p and N % 4 == 0", g);
+    if (options_.out == GemmOut::PixelShuffleRowsNchw)
+        require(g.batch == 1, "PixelShuffle rows -> NCHW takes one batch entry (stride_c is the tile stride)", g);
     if (options_.out == GemmOut::RowsNchw)
-        require(g.batch == 1 && g.ps_p > 0 && g.M % g.ps_p == 0 && g.ldc >= g.ps_p,
-                "rows -> NCHW takes one batch entry, ps_p pixels per tile (M = tiles x ps_p) and a channel pitch >= ps_p", g);
+        require(
+            g.batch == 1 && g.ps_p > 0 && g.M % g.ps_p == 0 && g.ldc >= g.ps_p,
+            "rows -> NCHW takes one batch entry, ps_p pixels per tile (M = tiles x ps_p) and a channel pitch >= ps_p",
+            g);
     if (options_.patch_a)
         require(g.conv_h % 4 == 0 && g.conv_h > 0 && g.conv_w % g.conv_h == 0 && g.conv_cpitch % 4 == 0 &&
                     g.K % (g.conv_h * g.conv_h) == 0 && uint64_t(g.M) * g.conv_h * g.conv_h <= g.conv_cpitch,
@@ -103,11 +116,14 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
     if (options_.nhwc3)
         require(g.batch == 1 && g.K % 36 == 0 && g.a_pitch % 4 == 0 && g.a_pitch >= g.K / 9 && g.a_h > 0 && g.a_w > 0 &&
                     g.a_ow > 0 && g.a_stride > 0 && g.stride_a % 4 == 0 && g.ps_p > 0 && g.M % g.ps_p == 0,
-                "nhwc3 needs batch 1, K = 9 x channels (% 4 == 0), a pixel pitch % 4 == 0 and M = tiles x ps_p output pixels", g);
+                "nhwc3 needs batch 1, K = 9 x channels (% 4 == 0), a pixel pitch % 4 == 0 and M = tiles x ps_p output "
+                "pixels",
+                g);
     const uint64_t a_rows = options_.patch_a || options_.nhwc3 ? 0 : g.M;
     uint64_t a_image = options_.patch_a ? uint64_t(g.K / (g.conv_h * g.conv_h)) * g.conv_cpitch : 0;
     // Up to the last channel of the last pixel: the map may be one channel range of a wider buffer.
-    if (options_.nhwc3) a_image = uint64_t(g.M / g.ps_p - 1) * g.stride_a + (uint64_t(g.a_h) * g.a_w - 1) * g.a_pitch + g.K / 9;
+    if (options_.nhwc3)
+        a_image = uint64_t(g.M / g.ps_p - 1) * g.stride_a + (uint64_t(g.a_h) * g.a_w - 1) * g.a_pitch + g.K / 9;
     // Elements of A and B the GEMM reads; an fp16 operand has 2 bytes an element.
     const uint64_t need_a = uint64_t(g.batch - 1) * g.stride_a + a_rows * lda + a_image;
     const uint64_t need_b = options_.conv3 ? uint64_t(g.batch - 1) * g.stride_b + uint64_t(g.K / 12) * g.conv_cpitch
@@ -118,7 +134,8 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
         require(g.K % 12 == 0 && g.conv_w % 4 == 0 && g.conv_cpitch % 4 == 0 && g.conv_h * g.conv_w == g.N,
                 "conv3 needs K = 12 x channels, width % 4 == 0 and N = height x width", g);
     if (!ps) {
-        const uint64_t need_c = (g.c_base + uint64_t(g.batch - 1) * g.stride_c + uint64_t(g.M - 1) * ldc + pad4(g.N)) * 4;
+        const uint64_t need_c =
+            (g.c_base + uint64_t(g.batch - 1) * g.stride_c + uint64_t(g.M - 1) * ldc + pad4(g.N)) * 4;
         require(c.size >= need_c, "C is smaller than its operand", g);
     }
     if (options_.bias) {
@@ -126,18 +143,41 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
         require(bias.size >= pad4(len) * 4u, "the bias is shorter than its operand", g);
     }
     if (options_.residual) {
-        const uint64_t need_r = (g.r_base + uint64_t(g.batch - 1) * g.stride_r + uint64_t(g.M - 1) * ldr + pad4(g.N)) * 4;
+        const uint64_t need_r =
+            (g.r_base + uint64_t(g.batch - 1) * g.stride_r + uint64_t(g.M - 1) * ldr + pad4(g.N)) * 4;
         require(residual.size >= need_r, "the residual is smaller than its operand", g);
     }
-    Push p{g.M,           g.N,           pad4(g.K) / 4, lda / 4,       ldb / 4,  ldc / 4,  g.stride_a / 4, g.stride_b / 4,
-           g.stride_c / 4, g.c_base / 4, g.r_base / 4,  ldr / 4,       g.stride_r / 4, g.ps_w, g.ps_p,
-           g.conv_h,       g.conv_w / 4,  g.conv_cpitch / 4, 0,
-           g.a_h,          g.a_w,         g.a_pitch / 4, g.K / 36,      g.a_stride, g.a_ow};
+    Push p{g.M,
+           g.N,
+           pad4(g.K) / 4,
+           lda / 4,
+           ldb / 4,
+           ldc / 4,
+           g.stride_a / 4,
+           g.stride_b / 4,
+           g.stride_c / 4,
+           g.c_base / 4,
+           g.r_base / 4,
+           ldr / 4,
+           g.stride_r / 4,
+           g.ps_w,
+           g.ps_p,
+           g.conv_h,
+           g.conv_w / 4,
+           g.conv_cpitch / 4,
+           0,
+           g.a_h,
+           g.a_w,
+           g.a_pitch / 4,
+           g.K / 36,
+           g.a_stride,
+           g.a_ow};
     // Unused bindings still need a valid buffer; they are never read.
     const vk::BufferSlice bias_or_any = options_.bias ? bias : b;
     const vk::BufferSlice res_or_any = options_.residual ? residual : b;
     if (variant_ != Variant::Cpu) {
-        rec.dispatch(*kernel_, {a, b, bias_or_any, res_or_any, c}, p, {div_up(g.N, 64), div_up(g.M, 64), g.batch}, label);
+        rec.dispatch(*kernel_, {a, b, bias_or_any, res_or_any, c}, p, {div_up(g.N, 64), div_up(g.M, 64), g.batch},
+                     label);
         return;
     }
     // 128 columns per workgroup; a tail of at most 64 columns goes to the 32-column kernel instead of one more
@@ -157,8 +197,8 @@ void Gemm::record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferS
                      {split ? full : div_up(g.N, 128), div_up(g.M, rows), g.batch}, label);
     if (split) {
         p.n_base4 = full * 32;
-        rec.dispatch(lvp_kernel(subgroups, true), {a, b, bias_or_any, res_or_any, c}, p, {div_up(tail, 32), div_up(g.M, rows), g.batch},
-                     label, /*independent=*/full > 0);
+        rec.dispatch(lvp_kernel(subgroups, true), {a, b, bias_or_any, res_or_any, c}, p,
+                     {div_up(tail, 32), div_up(g.M, rows), g.batch}, label, /*independent=*/full > 0);
     }
 }
 

@@ -48,11 +48,12 @@ struct GemmArgs {
     uint32_t lda = 0, ldb = 0, ldc = 0;  // 0 means pad4 of the natural width
     uint32_t batch = 1;
     uint32_t stride_a = 0, stride_b = 0, stride_c = 0;  // floats between batch entries
-    uint32_t c_base = 0;                                 // floats added to every output index
-    uint32_t ldr = 0, stride_r = 0, r_base = 0;          // residual layout (ldr 0 = ldc)
-    uint32_t ps_w = 0, ps_p = 0;                         // PixelShuffle: input width; pixel rows: output pixels per tile
-    uint32_t conv_h = 0, conv_w = 0, conv_cpitch = 0;    // conv3: input map height, width (% 4 == 0), channel pitch
-    uint32_t a_h = 0, a_w = 0, a_pitch = 0, a_stride = 1, a_ow = 0;  // nhwc3: input map, its pixel pitch, the output width
+    uint32_t c_base = 0;                                // floats added to every output index
+    uint32_t ldr = 0, stride_r = 0, r_base = 0;         // residual layout (ldr 0 = ldc)
+    uint32_t ps_w = 0, ps_p = 0;                        // PixelShuffle: input width; pixel rows: output pixels per tile
+    uint32_t conv_h = 0, conv_w = 0, conv_cpitch = 0;   // conv3: input map height, width (% 4 == 0), channel pitch
+    uint32_t a_h = 0, a_w = 0, a_pitch = 0, a_stride = 1,
+             a_ow = 0;  // nhwc3: input map, its pixel pitch, the output width
 };
 
 class Gemm {
@@ -76,7 +77,7 @@ private:
     vk::KernelDesc desc_;
     vk::Context* ctx_ = nullptr;
     mutable const vk::Kernel* lvp_[4][2] = {};  // [log2 subgroups][tail]
-    const vk::Kernel* kernel_;  // owned by the context's kernel cache
+    const vk::Kernel* kernel_;                  // owned by the context's kernel cache
 };
 
 }  // namespace engine::ops

@@ -28,11 +28,24 @@ void Im2col::record(vk::Recorder& rec, const vk::BufferSlice& x, const FeatureVi
     if (ld % 4 || ld < pad4(p_major_ ? K : P)) throw vk::Error("Im2col: output pitch too small or not a multiple of 4");
     const uint32_t rows = p_major_ ? P : pad4(K);
     const uint64_t need = uint64_t(tiles) * rows * ld * 4;
-    if (out.size < need) throw vk::Error("Im2col: output buffer holds " + std::to_string(out.size) + " bytes, needs " + std::to_string(need));
+    if (out.size < need)
+        throw vk::Error("Im2col: output buffer holds " + std::to_string(out.size) + " bytes, needs " +
+                        std::to_string(need));
     if (g.kernel != kernel_size_ || oh != out_h_ || ow != out_w_)
         throw vk::Error("Im2col: the kernel was built for another kernel or map size");
-    const Push p{v.channels, v.height, v.width, oh, ow, g.stride, g.pad, v.base, v.tile_stride, v.cpitch,
-                 ld, rows, p_major_ ? 0u : rows * ld};
+    const Push p{v.channels,
+                 v.height,
+                 v.width,
+                 oh,
+                 ow,
+                 g.stride,
+                 g.pad,
+                 v.base,
+                 v.tile_stride,
+                 v.cpitch,
+                 ld,
+                 rows,
+                 p_major_ ? 0u : rows * ld};
     if (p_major_) {
         if (uint64_t(tiles) * oh > 65535) throw vk::Error("Im2col: too many tiles x rows for one dispatch");
         rec.dispatch(*kernel_, {x, out}, p, {div_up(ld / 4, kLocal), ow, tiles * oh}, label);

@@ -19,7 +19,8 @@ const vk::Kernel& kernel(vk::Context& ctx, const std::string& shader, std::vecto
 
 void need(const vk::BufferSlice& s, uint64_t bytes, const char* what) {
     if (s.size < bytes)
-        throw vk::Error(std::string(what) + ": buffer of " + std::to_string(s.size) + " bytes, needs " + std::to_string(bytes));
+        throw vk::Error(std::string(what) + ": buffer of " + std::to_string(s.size) + " bytes, needs " +
+                        std::to_string(bytes));
 }
 
 struct InputPush {
@@ -41,7 +42,8 @@ struct AttnPush {
 }  // namespace
 
 InputPrep::InputPrep(vk::Context& ctx, std::array<float, 3> mean, std::array<float, 3> std)
-    : mean_(mean), kernel_(&kernel(ctx, "input_prep", {vk::Binding::Storage, vk::Binding::Storage}, sizeof(InputPush))) {
+    : mean_(mean),
+      kernel_(&kernel(ctx, "input_prep", {vk::Binding::Storage, vk::Binding::Storage}, sizeof(InputPush))) {
     for (int c = 0; c < 3; ++c) inv_std_[c] = 1.0f / std[c];
 }
 
@@ -55,11 +57,13 @@ void InputPrep::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk
 
 RoadTokens::RoadTokens(vk::Context& ctx, std::array<float, 3> scale)
     : scale_(scale),
-      kernel_(&kernel(ctx, "road_tokens", {vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage},
+      kernel_(&kernel(ctx, "road_tokens",
+                      {vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage},
                       sizeof(RoadPush))) {}
 
-void RoadTokens::record(vk::Recorder& rec, const vk::BufferSlice& coeffs, const vk::BufferSlice& w, const vk::BufferSlice& b,
-                        const vk::BufferSlice& h, uint32_t width, uint32_t first, uint32_t tokens, uint32_t tiles) const {
+void RoadTokens::record(vk::Recorder& rec, const vk::BufferSlice& coeffs, const vk::BufferSlice& w,
+                        const vk::BufferSlice& b, const vk::BufferSlice& h, uint32_t width, uint32_t first,
+                        uint32_t tokens, uint32_t tiles) const {
     if (width % 4) throw vk::Error("RoadTokens: width must be a multiple of 4");
     need(coeffs, uint64_t(tiles) * 3 * 4, "RoadTokens coefficients");
     need(h, uint64_t(tiles) * tokens * width * 4, "RoadTokens tokens");
@@ -69,12 +73,13 @@ void RoadTokens::record(vk::Recorder& rec, const vk::BufferSlice& coeffs, const 
 
 LayerNorm::LayerNorm(vk::Context& ctx, float eps)
     : eps_(eps),
-      kernel_(&kernel(ctx, "layernorm", {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::Storage},
+      kernel_(&kernel(ctx, "layernorm",
+                      {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::Storage},
                       sizeof(LnPush))) {}
 
 void LayerNorm::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& gamma,
-                       const vk::BufferSlice& beta, const vk::BufferSlice& y, uint32_t rows, uint32_t width, uint32_t ldx,
-                       uint32_t ldy) const {
+                       const vk::BufferSlice& beta, const vk::BufferSlice& y, uint32_t rows, uint32_t width,
+                       uint32_t ldx, uint32_t ldy) const {
     if (width % 4) throw vk::Error("LayerNorm: width must be a multiple of 4");
     ldx = ldx ? ldx : width;
     ldy = ldy ? ldy : width;
@@ -89,7 +94,8 @@ Attention::Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_
       scale_(1.0f / std::sqrt(static_cast<float>(logical_head_dim ? logical_head_dim : head_dim))),
       qpl_(resolve(variant, ctx.info()) == Variant::Cpu ? 12 : 1),  // 12: shaders/attention.comp
       kernel_(&kernel(ctx,
-                      resolve(variant, ctx.info()) == Variant::Cpu ? "attention_dh" + std::to_string(head_dim / 4) : std::string("attention"),
+                      resolve(variant, ctx.info()) == Variant::Cpu ? "attention_dh" + std::to_string(head_dim / 4)
+                                                                   : std::string("attention"),
                       {vk::Binding::TexelF32x4, vk::Binding::Storage}, sizeof(AttnPush), {head_dim / 4, qpl_})) {
     if (head_dim % 4 || head_dim == 0 || head_dim > 128)
         throw vk::Error("Attention: head width " + std::to_string(head_dim) + " must be a multiple of 4 in 4..128");

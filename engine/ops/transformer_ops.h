@@ -52,7 +52,9 @@ public:
     Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_dim = 0, Variant variant = Variant::Auto);
     void record(vk::Recorder& rec, const vk::BufferSlice& qkv, const vk::BufferSlice& out, uint32_t tokens,
                 uint32_t width, uint32_t heads, uint32_t tiles, const char* label = "attention") const;
-    static double flops(uint32_t tokens, uint32_t width, uint32_t tiles) { return 4.0 * tokens * tokens * width * tiles; }
+    static double flops(uint32_t tokens, uint32_t width, uint32_t tiles) {
+        return 4.0 * tokens * tokens * width * tiles;
+    }
 
 private:
     uint32_t head_dim_;

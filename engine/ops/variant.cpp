@@ -6,7 +6,8 @@ Variant resolve(Variant requested, const vk::DeviceInfo& device) {
     if (requested != Variant::Auto) return requested;
     // The CPU kernels rely on an 8-wide subgroup (lavapipe's fixed size) and 64-bit integers (their stores); any
     // other CPU-class driver gets them only if it matches.
-    if (device.device_class == vk::DeviceClass::Cpu && device.subgroup_size == 8 && device.shader_int64) return Variant::Cpu;
+    if (device.device_class == vk::DeviceClass::Cpu && device.subgroup_size == 8 && device.shader_int64)
+        return Variant::Cpu;
     return Variant::Gpu;
 }
 

@@ -77,8 +77,8 @@ Tensor scaled_dot_product_attention(const Tensor& q, const Tensor& k, const Tens
     return out;
 }
 
-Tensor multi_head_self_attention(const Tensor& x, const Tensor& in_proj_w, const Tensor* in_proj_b,
-                                 const Tensor& out_w, const Tensor* out_b, int64_t heads) {
+Tensor multi_head_self_attention(const Tensor& x, const Tensor& in_proj_w, const Tensor* in_proj_b, const Tensor& out_w,
+                                 const Tensor* out_b, int64_t heads) {
     expect_rank(x, 3, "self-attention input");
     const int64_t d = x.dim(2);
     if (in_proj_w.shape != Shape{3 * d, d} || out_w.shape != Shape{d, d}) {
@@ -86,7 +86,8 @@ Tensor multi_head_self_attention(const Tensor& x, const Tensor& in_proj_w, const
                     ", out_proj " + to_string(out_w.shape));
     }
     const Tensor qkv = linear(x, in_proj_w, in_proj_b);
-    const Tensor att = scaled_dot_product_attention(columns(qkv, 0, d), columns(qkv, d, d), columns(qkv, 2 * d, d), heads);
+    const Tensor att =
+        scaled_dot_product_attention(columns(qkv, 0, d), columns(qkv, d, d), columns(qkv, 2 * d, d), heads);
     return linear(att, out_w, out_b);
 }
 

@@ -13,8 +13,7 @@ namespace {
 
 void check_vec(const Tensor* t, int64_t n, const char* what) {
     if (t != nullptr && (t->rank() != 1 || t->dim(0) != n)) {
-        throw Error(std::string(what) + ": shape " + to_string(t->shape) + ", expected [" + std::to_string(n) +
-                    "]");
+        throw Error(std::string(what) + ": shape " + to_string(t->shape) + ", expected [" + std::to_string(n) + "]");
     }
 }
 
@@ -79,8 +78,8 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& w, const Tensor* bias, in
     const int64_t oc = w.dim(1), kh = w.dim(2), kw = w.dim(3);
     const int64_t oh = (h - 1) * stride - 2 * pad + kh, ow = (wd - 1) * stride - 2 * pad + kw;
     if (w.dim(0) != ic || stride < 1 || pad < 0 || oh < 1 || ow < 1) {
-        throw Error("conv_transpose2d: input " + to_string(x.shape) + ", weight " + to_string(w.shape) +
-                    ", stride " + std::to_string(stride) + ", pad " + std::to_string(pad));
+        throw Error("conv_transpose2d: input " + to_string(x.shape) + ", weight " + to_string(w.shape) + ", stride " +
+                    std::to_string(stride) + ", pad " + std::to_string(pad));
     }
     check_vec(bias, oc, "conv_transpose2d bias");
     Tensor y({n, oc, oh, ow});
@@ -170,7 +169,8 @@ ConvWeights fold_batch_norm(const Tensor& w, const Tensor* b, const Tensor& gamm
     const int64_t per = oc == 0 ? 0 : w.numel() / oc;
     for (int64_t o = 0; o < oc; ++o) {
         const double scale = gamma.data[o] / std::sqrt(static_cast<double>(var.data[o]) + eps);
-        for (int64_t k = 0; k < per; ++k) out.weight.data[o * per + k] = static_cast<float>(w.data[o * per + k] * scale);
+        for (int64_t k = 0; k < per; ++k)
+            out.weight.data[o * per + k] = static_cast<float>(w.data[o * per + k] * scale);
         const double bias = b ? b->data[o] : 0.0;
         out.bias.data[o] = static_cast<float>((bias - mean.data[o]) * scale + beta.data[o]);
     }

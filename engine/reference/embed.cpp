@@ -4,8 +4,8 @@
 
 namespace engine::reference {
 
-Tensor road_token_embed(std::span<const float> coeffs, int64_t n, const std::vector<double>& scale, const Tensor& weight,
-                        const Tensor& bias) {
+Tensor road_token_embed(std::span<const float> coeffs, int64_t n, const std::vector<double>& scale,
+                        const Tensor& weight, const Tensor& bias) {
     expect_rank(weight, 2, "road_token_embed weight");
     const int64_t r = weight.dim(0), d = weight.dim(1);
     if (bias.shape != weight.shape || static_cast<int64_t>(scale.size()) != r ||

@@ -10,8 +10,8 @@ namespace {
 
 void check_bias(const Tensor* bias, int64_t n, const char* what) {
     if (bias != nullptr && (bias->rank() != 1 || bias->dim(0) != n)) {
-        throw Error(std::string(what) + ": bias shape " + to_string(bias->shape) + ", expected [" +
-                    std::to_string(n) + "]");
+        throw Error(std::string(what) + ": bias shape " + to_string(bias->shape) + ", expected [" + std::to_string(n) +
+                    "]");
     }
 }
 

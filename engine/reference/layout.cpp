@@ -39,8 +39,8 @@ Tensor slice_tokens(const Tensor& x, int64_t first, int64_t count) {
     expect_rank(x, 3, "slice_tokens input");
     const int64_t n = x.dim(0), t = x.dim(1), c = x.dim(2);
     if (first < 0 || count < 0 || first + count > t) {
-        throw Error("slice_tokens: tokens [" + std::to_string(first) + ", " + std::to_string(first + count) +
-                    ") of " + to_string(x.shape));
+        throw Error("slice_tokens: tokens [" + std::to_string(first) + ", " + std::to_string(first + count) + ") of " +
+                    to_string(x.shape));
     }
     Tensor y({n, count, c});
     for (int64_t b = 0; b < n; ++b) {
@@ -88,9 +88,7 @@ Tensor flatten(const Tensor& x) {
 }
 
 Tensor reshape(Tensor x, Shape shape) {
-    if (numel_of(shape) != x.numel()) {
-        throw Error("reshape: " + to_string(x.shape) + " to " + to_string(shape));
-    }
+    if (numel_of(shape) != x.numel()) { throw Error("reshape: " + to_string(x.shape) + " to " + to_string(shape)); }
     x.shape = std::move(shape);
     return x;
 }

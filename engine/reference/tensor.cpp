@@ -21,8 +21,7 @@ std::string to_string(const Shape& shape) {
     return s.str();
 }
 
-Tensor::Tensor(Shape shape_, float fill)
-    : shape(std::move(shape_)), data(static_cast<size_t>(numel_of(shape)), fill) {}
+Tensor::Tensor(Shape shape_, float fill) : shape(std::move(shape_)), data(static_cast<size_t>(numel_of(shape)), fill) {}
 
 Tensor::Tensor(Shape shape_, std::vector<float> values) : shape(std::move(shape_)), data(std::move(values)) {
     if (numel_of(shape) != numel()) {

@@ -74,7 +74,8 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
         if (k == model::NormKind::group || k == model::NormKind::instance)
             throw Error("session: group/instance norm is not implemented by the Vulkan session (use batch norm)");
     d_ = u32(c.width), heads_ = u32(c.heads), dh_ = d_ / heads_, dhp_ = pad4(dh_), dq_ = heads_ * dhp_;
-    hidden_ = u32(c.mlp_hidden), tokens_ = u32(c.tokens()), patch_tokens_ = u32(c.patch_tokens()), grid_ = u32(c.grid_size());
+    hidden_ = u32(c.mlp_hidden), tokens_ = u32(c.tokens()), patch_tokens_ = u32(c.patch_tokens()),
+    grid_ = u32(c.grid_size());
     patch_k_ = 3 * u32(c.patch_size * c.patch_size);
     if (d_ % 4) throw Error("session: the token width must be a multiple of 4");
     max_binding_ = ctx.info().max_storage_buffer_range;
@@ -110,7 +111,8 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
     attention_ = std::make_unique<ops::Attention>(ctx, dhp_, dh_, variant_);
 
     // Transformer weights.
-    patch_embed_ = linear(W.at("transformer.patch_embed.weight"), W.at("transformer.patch_embed.bias"), 0, false, false);
+    patch_embed_ =
+        linear(W.at("transformer.patch_embed.weight"), W.at("transformer.patch_embed.bias"), 0, false, false);
     if (pos) pos_ = put(W.at("transformer.pos_embed").data);
     road_w_ = put(W.at("transformer.road_embed.weight").data);
     road_b_ = put(W.at("transformer.road_embed.bias").data);
@@ -125,7 +127,8 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
         b.fc2 = linear(W.at(q + ".mlp.fc2.weight"), W.at(q + ".mlp.fc2.bias"), 0, false, false);
         blocks_.push_back(std::move(b));
     }
-    if (c.final_norm) final_g_ = put(W.at("transformer.norm.weight").data), final_b_ = put(W.at("transformer.norm.bias").data);
+    if (c.final_norm)
+        final_g_ = put(W.at("transformer.norm.weight").data), final_b_ = put(W.at("transformer.norm.bias").data);
 
     // Reducer: the patch tokens as an NHWC grid (road tokens are the last rows of each tile and are skipped).
     FeatureView in;
@@ -141,7 +144,8 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
         s.act = to_ops(c.reducer_activation, "reducer");
         res = s.geometry.out_h(res);
         s.out = view(layout_for(res, bs), s.out_channels, res);
-        add_conv(model::reducer_prefix(static_cast<int64_t>(i)), s, model::inference_conv(W, model::reducer_prefix(static_cast<int64_t>(i))), max_batch);
+        add_conv(model::reducer_prefix(static_cast<int64_t>(i)), s,
+                 model::inference_conv(W, model::reducer_prefix(static_cast<int64_t>(i))), max_batch);
         reducer_out_.push_back(activations_.allocate(uint64_t(max_batch) * s.out.tile_stride * 4));
         in = s.out;
     }
@@ -186,7 +190,8 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
         s.out_channels = u32(cw.weight.dim(0));
         s.pixel_shuffle = true;
         s.act = to_ops(last ? c.output_activation : c.activation, "decoder");
-        s.out = last ? view(FeatureLayout::Nchw, s.out_channels / 4, S) : part(concat_views[j + 1], 0, s.out_channels / 4);
+        s.out =
+            last ? view(FeatureLayout::Nchw, s.out_channels / 4, S) : part(concat_views[j + 1], 0, s.out_channels / 4);
         add_conv(model::decoder_prefix(j), s, cw, max_batch);
     }
 
@@ -254,14 +259,16 @@ void Network::add_conv(const std::string& name, const ops::ConvSpec& spec, const
     c.op = std::make_unique<ops::Conv2d>(ctx_, s, variant_);
     const uint64_t one = c.op->scratch_bytes(1);
     if (one > max_binding_)
-        throw Error("session: " + name + " needs " + std::to_string(one >> 20) + " MiB of im2col scratch per tile, over "
+        throw Error("session: " + name + " needs " + std::to_string(one >> 20) +
+                    " MiB of im2col scratch per tile, over "
                     "the device's binding range");
     c.tiles_per_call = static_cast<uint32_t>(std::min<uint64_t>(max_batch, max_binding_ / one));
     c.in_stride = spec.in.tile_stride;
     c.out_stride = spec.out.tile_stride;
     c.w = put_weights(c.op->pack_weights(w.weight.data));
     c.b = put(c.op->pack_bias(w.bias.data));
-    std::vector<Conv>& list = name.rfind("reducer", 0) == 0 ? reducer_ : (name.rfind("cnn_enc", 0) == 0 ? encoder_ : decoder_);
+    std::vector<Conv>& list =
+        name.rfind("reducer", 0) == 0 ? reducer_ : (name.rfind("cnn_enc", 0) == 0 ? encoder_ : decoder_);
     list.push_back(std::move(c));
 }
 

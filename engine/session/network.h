@@ -50,7 +50,7 @@ private:
         std::string name;
         std::unique_ptr<ops::Conv2d> op;
         vk::BufferSlice w, b;
-        uint32_t tiles_per_call = 1;  // keeps the im2col scratch within one binding's range
+        uint32_t tiles_per_call = 1;             // keeps the im2col scratch within one binding's range
         uint32_t in_stride = 0, out_stride = 0;  // floats between tiles of its input and output
     };
 

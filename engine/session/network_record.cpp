@@ -24,7 +24,8 @@ void Network::record_linear(vk::Recorder& rec, const ops::Gemm& g, const vk::Buf
         args.lda = lda, args.ldb = pad4(l.out), args.ldc = ldc;
         const vk::BufferSlice ca = a.sub(uint64_t(r0) * lda * 4, uint64_t(n) * lda * 4);
         const vk::BufferSlice cc = c.sub(uint64_t(r0) * ldc * 4, uint64_t(n) * ldc * 4);
-        const vk::BufferSlice cr = residual ? residual->sub(uint64_t(r0) * ldc * 4, uint64_t(n) * ldc * 4) : vk::BufferSlice{};
+        const vk::BufferSlice cr =
+            residual ? residual->sub(uint64_t(r0) * ldc * 4, uint64_t(n) * ldc * 4) : vk::BufferSlice{};
         g.record(rec, ca, l.w, l.b, cc, args, label, cr);
     }
 }
@@ -53,7 +54,8 @@ void Network::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk::
     // Convolutional encoder E_c first, while the prepared image is still in cache: after the transformer it came
     // from memory and cnn_enc.0 (3 input channels, little arithmetic per fetched row) waited on it - 6.2 -> 4.5 ms
     // at batch 8 (docs/design/engine-network.md "Order of the forward"). Its outputs wait in the concat buffers.
-    for (uint32_t i = 0; i < B; ++i) record_conv(rec, encoder_[i], i == 0 ? x_ : concat_[B - i], concat_[B - 1 - i], tiles);
+    for (uint32_t i = 0; i < B; ++i)
+        record_conv(rec, encoder_[i], i == 0 ? x_ : concat_[B - i], concat_[B - 1 - i], tiles);
 
     // Transformer encoder E_t.
     ops::FeatureView xv;
@@ -73,8 +75,10 @@ void Network::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk::
         } else {
             patchify_->record(rec, x_, xv, {p, p, 0}, tiles, patches_, pad4(patch_k_), "patchify");
             g.stride_a = patch_tokens_ * pad4(patch_k_);
-            if (pos_) gemm_bias_res_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed", pos_);
-            else gemm_bias_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed");
+            if (pos_)
+                gemm_bias_res_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed", pos_);
+            else
+                gemm_bias_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed");
         }
     }
     road_->record(rec, coeffs, road_w_, road_b_, h_, d_, patch_tokens_, tokens_, tiles);
@@ -109,7 +113,8 @@ void Network::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk::
     }
 
     // The decoder.
-    for (uint32_t j = 0; j < B; ++j) record_conv(rec, decoder_[j], concat_[j], j + 1 == B ? out : concat_[j + 1], tiles);
+    for (uint32_t j = 0; j < B; ++j)
+        record_conv(rec, decoder_[j], concat_[j], j + 1 == B ? out : concat_[j + 1], tiles);
 }
 
 }  // namespace engine::session

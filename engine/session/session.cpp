@@ -25,14 +25,12 @@ Session::Session(vk::Context& ctx, const model::Weights& weights, const SessionO
     : ctx_(ctx), options_(options) {
     try {
         net_ = std::make_unique<Network>(ctx, weights, options.max_batch, options.variant, options.half_weights);
-    } catch (const vk::Error& e) {
-        throw Error(std::string("session: ") + e.what());
-    }
+    } catch (const vk::Error& e) { throw Error(std::string("session: ") + e.what()); }
     const uint64_t s = net_->image_size();
     const uint64_t in_bytes = (options.max_batch * s * s * 3 + 3) / 4 * 4;
     for (int i = 0; i < 2; ++i)
-        slots_.push_back(std::make_unique<Slot>(ctx, in_bytes, options.max_batch * 16ull,
-                                                output_floats(options.max_batch) * 4));
+        slots_.push_back(
+            std::make_unique<Slot>(ctx, in_bytes, options.max_batch * 16ull, output_floats(options.max_batch) * 4));
 }
 
 Session::~Session() {
@@ -97,7 +95,8 @@ void Session::collect(std::span<float> out) {
     pending_.pop_front();
     slot.running->wait();
     const size_t n = output_floats(slot.tiles);
-    if (out.size() < n) throw Error("session: output span holds " + std::to_string(out.size()) + " floats, needs " + std::to_string(n));
+    if (out.size() < n)
+        throw Error("session: output span holds " + std::to_string(out.size()) + " floats, needs " + std::to_string(n));
     vk::download(ctx_, {&slot.out, 0, slot.out.size()}, out.data(), n * 4);
     last_timings_.clear();
     for (const auto& t : slot.running->timings()) last_timings_.push_back({t.label, t.device_ms});

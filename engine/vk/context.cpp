@@ -15,8 +15,8 @@ std::atomic<uint64_t> g_validation_errors{0};
 std::atomic<uint64_t> g_validation_warnings{0};
 
 VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                          VkDebugUtilsMessageTypeFlagsEXT, const VkDebugUtilsMessengerCallbackDataEXT* data,
-                                          void*) {
+                                          VkDebugUtilsMessageTypeFlagsEXT,
+                                          const VkDebugUtilsMessengerCallbackDataEXT* data, void*) {
     if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) {
         ++g_validation_errors;
         std::fprintf(stderr, "vulkan validation error: %s\n", data->pMessage);
@@ -53,13 +53,15 @@ InstanceHandles create_instance(bool validation) {
     std::vector<const char*> layers, extensions;
     if (validation) {
         if (!layer_present("VK_LAYER_KHRONOS_validation"))
-            throw NoDeviceError("Vulkan validation requested (SIO_VK_VALIDATION) but VK_LAYER_KHRONOS_validation is not "
-                        "installed: apt-get install vulkan-validationlayers");
+            throw NoDeviceError(
+                "Vulkan validation requested (SIO_VK_VALIDATION) but VK_LAYER_KHRONOS_validation is not "
+                "installed: apt-get install vulkan-validationlayers");
         layers.push_back("VK_LAYER_KHRONOS_validation");
         extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     }
     VkDebugUtilsMessengerCreateInfoEXT mi{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    mi.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
+    mi.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
     mi.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                      VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
     mi.pfnUserCallback = on_message;
@@ -109,8 +111,8 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
         info_ = infos[chosen];
         if (info_.api_version < VK_API_VERSION_1_2)
             throw NoDeviceError("Vulkan device '" + info_.name + "' supports only Vulkan " +
-                        std::to_string(VK_API_VERSION_MAJOR(info_.api_version)) + "." +
-                        std::to_string(VK_API_VERSION_MINOR(info_.api_version)) + "; 1.2 is required");
+                                std::to_string(VK_API_VERSION_MAJOR(info_.api_version)) + "." +
+                                std::to_string(VK_API_VERSION_MINOR(info_.api_version)) + "; 1.2 is required");
         vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
 
         uint32_t nq = 0;
@@ -120,7 +122,8 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
         // Prefer a compute-only family (async compute on GPUs), else any family with compute.
         int family = -1;
         for (uint32_t i = 0; i < nq; ++i)
-            if ((families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT)) family = static_cast<int>(i);
+            if ((families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) && !(families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT))
+                family = static_cast<int>(i);
         for (uint32_t i = 0; i < nq && family < 0; ++i)
             if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) family = static_cast<int>(i);
         if (family < 0) throw NoDeviceError("Vulkan device '" + info_.name + "' has no compute queue");
@@ -146,7 +149,8 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
         di.queueCreateInfoCount = 1;
         di.pQueueCreateInfos = &qi;
         if (const VkResult rd = vkCreateDevice(physical_, &di, nullptr, &device_); rd != VK_SUCCESS)
-            throw NoDeviceError("Vulkan device '" + info_.name + "' could not be opened: vkCreateDevice: " + result_name(rd));
+            throw NoDeviceError("Vulkan device '" + info_.name +
+                                "' could not be opened: vkCreateDevice: " + result_name(rd));
         vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
         kernels_ = std::make_unique<KernelCache>(*this, pipeline_cache_path_);
     } catch (...) {
@@ -159,9 +163,7 @@ Context::Context(const ContextOptions& options) : pipeline_cache_path_(options.p
 Context::~Context() {
     try {
         save_pipeline_cache();
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "warning: %s\n", e.what());
-    }
+    } catch (const std::exception& e) { std::fprintf(stderr, "warning: %s\n", e.what()); }
     kernels_.reset();
     if (device_ != VK_NULL_HANDLE) vkDestroyDevice(device_, nullptr);
     detail::InstanceHandles h{instance_, messenger_};
@@ -172,7 +174,8 @@ void Context::save_pipeline_cache() const {
     if (kernels_ && !pipeline_cache_path_.empty()) kernels_->save(pipeline_cache_path_);
 }
 
-uint32_t Context::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred) const {
+uint32_t Context::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
+                              VkMemoryPropertyFlags preferred) const {
     int fallback = -1;
     for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
         if (!(type_bits & (1u << i))) continue;

@@ -36,15 +36,17 @@ struct DeviceInfo {
     uint64_t min_buffer_alignment = 0;  // max of the storage/uniform/texel offset alignments
     uint64_t max_allocation_bytes = 0;
     uint64_t device_local_bytes = 0;
-    bool unified_memory = false;        // a device-local memory type that is also host-visible and coherent
-    bool shader_float16 = false;        // fp16 arithmetic in shaders
-    bool storage_16bit = false;         // fp16 storage buffers
-    bool shader_int64 = false;          // 64-bit integers in shaders (the CPU kernels store vec4s as 64-bit pairs)
+    bool unified_memory = false;  // a device-local memory type that is also host-visible and coherent
+    bool shader_float16 = false;  // fp16 arithmetic in shaders
+    bool storage_16bit = false;   // fp16 storage buffers
+    bool shader_int64 = false;    // 64-bit integers in shaders (the CPU kernels store vec4s as 64-bit pairs)
     bool timestamps = false;
     double timestamp_period_ns = 1.0;
     std::array<uint8_t, 16> uuid{};
 
-    bool is_gpu() const { return device_class == DeviceClass::DiscreteGpu || device_class == DeviceClass::IntegratedGpu; }
+    bool is_gpu() const {
+        return device_class == DeviceClass::DiscreteGpu || device_class == DeviceClass::IntegratedGpu;
+    }
 };
 
 struct ContextOptions {

@@ -91,7 +91,8 @@ DeviceInfo describe(VkPhysicalDevice device, uint32_t index) {
     VkPhysicalDeviceMemoryProperties mem{};
     vkGetPhysicalDeviceMemoryProperties(device, &mem);
     for (uint32_t h = 0; h < mem.memoryHeapCount; ++h)
-        if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) info.device_local_bytes += mem.memoryHeaps[h].size;
+        if (mem.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+            info.device_local_bytes += mem.memoryHeaps[h].size;
     const VkMemoryPropertyFlags unified = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
                                           VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
     for (uint32_t t = 0; t < mem.memoryTypeCount; ++t)
@@ -138,19 +139,21 @@ int class_rank(DeviceClass c) {
 
 uint32_t choose_device(const std::vector<DeviceInfo>& devices, const ContextOptions& options) {
     if (devices.empty())
-        throw NoDeviceError("no Vulkan device found: install a Vulkan driver (apt-get install mesa-vulkan-drivers for the "
-                    "lavapipe CPU device, or your GPU's driver)");
+        throw NoDeviceError(
+            "no Vulkan device found: install a Vulkan driver (apt-get install mesa-vulkan-drivers for the "
+            "lavapipe CPU device, or your GPU's driver)");
     if (options.device_index) {
         const int i = *options.device_index;
         if (i < 0 || i >= static_cast<int>(devices.size()))
             throw NoDeviceError("Vulkan device index " + std::to_string(i) + " is out of range: " +
-                        std::to_string(devices.size()) + " device(s) present (" + roster(devices) + ")");
+                                std::to_string(devices.size()) + " device(s) present (" + roster(devices) + ")");
         return static_cast<uint32_t>(i);
     }
     if (!options.device_name.empty()) {
         for (const auto& d : devices)
             if (lower(d.name).find(lower(options.device_name)) != std::string::npos) return d.index;
-        throw NoDeviceError("no Vulkan device name contains '" + options.device_name + "' (present: " + roster(devices) + ")");
+        throw NoDeviceError("no Vulkan device name contains '" + options.device_name +
+                            "' (present: " + roster(devices) + ")");
     }
     uint32_t best = 0;
     for (const auto& d : devices)
@@ -163,16 +166,20 @@ ContextOptions ContextOptions::from_env() {
     if (const char* d = std::getenv("SIO_VK_DEVICE"); d && *d) {
         char* end = nullptr;
         const long v = std::strtol(d, &end, 10);
-        if (end && *end == '\0') o.device_index = static_cast<int>(v);
-        else o.device_name = d;
+        if (end && *end == '\0')
+            o.device_index = static_cast<int>(v);
+        else
+            o.device_name = d;
     }
     if (const char* v = std::getenv("SIO_VK_VALIDATION"); v && *v && std::string(v) != "0") o.validation = true;
     if (const char* p = std::getenv("SIO_VK_PIPELINE_CACHE"); p && *p) {
         if (std::string(p) == "default") {
             const char* xdg = std::getenv("XDG_CACHE_HOME");
             const char* home = std::getenv("HOME");
-            if (xdg && *xdg) o.pipeline_cache_path = std::string(xdg) + "/sio-mapper/pipelines.bin";
-            else if (home && *home) o.pipeline_cache_path = std::string(home) + "/.cache/sio-mapper/pipelines.bin";
+            if (xdg && *xdg)
+                o.pipeline_cache_path = std::string(xdg) + "/sio-mapper/pipelines.bin";
+            else if (home && *home)
+                o.pipeline_cache_path = std::string(home) + "/.cache/sio-mapper/pipelines.bin";
         } else {
             o.pipeline_cache_path = p;
         }

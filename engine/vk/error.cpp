@@ -5,8 +5,7 @@ namespace engine::vk {
 const char* result_name(VkResult r) {
     switch (r) {
 #define SIO_CASE(x) \
-    case x:         \
-        return #x;
+    case x: return #x;
         SIO_CASE(VK_SUCCESS)
         SIO_CASE(VK_NOT_READY)
         SIO_CASE(VK_TIMEOUT)
@@ -26,8 +25,7 @@ const char* result_name(VkResult r) {
         SIO_CASE(VK_ERROR_OUT_OF_POOL_MEMORY)
         SIO_CASE(VK_ERROR_INVALID_SHADER_NV)
 #undef SIO_CASE
-        default:
-            return "VK_ERROR_UNKNOWN";
+        default: return "VK_ERROR_UNKNOWN";
     }
 }
 

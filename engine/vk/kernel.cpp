@@ -86,7 +86,8 @@ Kernel::Kernel(Context& ctx, VkPipelineCache cache, KernelDesc desc) : desc_(std
     ci.stage.pSpecializationInfo = &si;
     ci.layout = pl;
     VkPipeline p = VK_NULL_HANDLE;
-    check(vkCreateComputePipelines(dev, cache, 1, &ci, nullptr, &p), ("vkCreateComputePipelines(" + desc_.shader + ")").c_str());
+    check(vkCreateComputePipelines(dev, cache, 1, &ci, nullptr, &p),
+          ("vkCreateComputePipelines(" + desc_.shader + ")").c_str());
     pipeline_ = UniquePipeline(dev, p);
     create_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }

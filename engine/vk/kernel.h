@@ -19,11 +19,11 @@ enum class Binding : uint8_t {
 };
 
 struct KernelDesc {
-    std::string shader;                          // registry name of the SPIR-V variant
-    std::vector<Binding> bindings;               // binding i of set 0
-    uint32_t push_bytes = 0;                     // push-constant block size
+    std::string shader;                            // registry name of the SPIR-V variant
+    std::vector<Binding> bindings;                 // binding i of set 0
+    uint32_t push_bytes = 0;                       // push-constant block size
     std::array<uint32_t, 3> local_size{64, 1, 1};  // specialization constants 0, 1, 2 (local_size_{x,y,z}_id)
-    std::vector<uint32_t> spec;                  // specialization constants 3, 4, ...
+    std::vector<uint32_t> spec;                    // specialization constants 3, 4, ...
 
     bool operator<(const KernelDesc& o) const;
 };

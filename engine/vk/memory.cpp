@@ -7,9 +7,8 @@ namespace engine::vk {
 namespace {
 
 constexpr VkBufferUsageFlags kUsage =
-    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
-    VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT |
-    VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
+    VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
 
 VkDeviceSize round_up(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
 
@@ -32,7 +31,9 @@ Buffer::Buffer(Context& ctx, VkDeviceSize size_bytes, MemoryUse use) : device_(c
         case MemoryUse::Device:
             required = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
             // Unified memory: take the host-visible device-local type, so that transfers are memcpy.
-            preferred = ctx.info().unified_memory ? (VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) : 0;
+            preferred = ctx.info().unified_memory
+                            ? (VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)
+                            : 0;
             break;
         case MemoryUse::Staging:
             required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
@@ -68,7 +69,8 @@ BufferSlice BufferSlice::sub(VkDeviceSize byte_offset, VkDeviceSize bytes) const
 
 Arena::Arena(Context& ctx, VkDeviceSize chunk_bytes)
     : ctx_(&ctx),
-      chunk_bytes_(std::min<VkDeviceSize>(chunk_bytes, ctx.info().max_allocation_bytes ? ctx.info().max_allocation_bytes : chunk_bytes)),
+      chunk_bytes_(std::min<VkDeviceSize>(
+          chunk_bytes, ctx.info().max_allocation_bytes ? ctx.info().max_allocation_bytes : chunk_bytes)),
       alignment_(std::max<VkDeviceSize>(ctx.info().min_buffer_alignment, 64)) {}
 
 BufferSlice Arena::allocate(VkDeviceSize bytes) {
@@ -136,8 +138,9 @@ void staged_copy(Context& ctx, const BufferSlice& dst_or_src, void* host, size_t
     VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_SHADER_READ_BIT;
-    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                         0, 1, &mb, 0, nullptr, 0, nullptr);
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &mb, 0, nullptr, 0,
+                         nullptr);
     check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
     VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     VkFence fence = VK_NULL_HANDLE;
@@ -153,22 +156,27 @@ void staged_copy(Context& ctx, const BufferSlice& dst_or_src, void* host, size_t
 
 void check_range(const BufferSlice& s, size_t bytes, const char* what) {
     if (!s.buffer) throw Error(std::string(what) + ": empty slice");
-    if (bytes > s.size) throw Error(std::string(what) + ": " + std::to_string(bytes) + " bytes do not fit a slice of " +
-                                    std::to_string(s.size));
+    if (bytes > s.size)
+        throw Error(std::string(what) + ": " + std::to_string(bytes) + " bytes do not fit a slice of " +
+                    std::to_string(s.size));
 }
 
 }  // namespace
 
 void upload(Context& ctx, const BufferSlice& dst, const void* src, size_t bytes) {
     check_range(dst, bytes, "upload");
-    if (void* p = dst.host()) std::memcpy(p, src, bytes);
-    else staged_copy(ctx, dst, const_cast<void*>(src), bytes, true);
+    if (void* p = dst.host())
+        std::memcpy(p, src, bytes);
+    else
+        staged_copy(ctx, dst, const_cast<void*>(src), bytes, true);
 }
 
 void download(Context& ctx, const BufferSlice& src, void* dst, size_t bytes) {
     check_range(src, bytes, "download");
-    if (const void* p = src.host()) std::memcpy(dst, p, bytes);
-    else staged_copy(ctx, src, dst, bytes, false);
+    if (const void* p = src.host())
+        std::memcpy(dst, p, bytes);
+    else
+        staged_copy(ctx, src, dst, bytes, false);
 }
 
 }  // namespace engine::vk

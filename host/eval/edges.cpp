@@ -147,12 +147,9 @@ std::vector<EdgeLine> lines_of_edges(const std::vector<Edge>& edges) {
 
 std::string_view lane_class_name(LaneClass cls) {
     switch (cls) {
-        case LaneClass::kWhiteBroken:
-            return "white_broken";
-        case LaneClass::kWhiteSolid:
-            return "white_solid";
-        case LaneClass::kYellow:
-            return "yellow";
+        case LaneClass::kWhiteBroken: return "white_broken";
+        case LaneClass::kWhiteSolid: return "white_solid";
+        case LaneClass::kYellow: return "yellow";
     }
     return "unknown";
 }

@@ -13,11 +13,9 @@ namespace host::geo {
 UtmPoint to_utm(const LatLon& p, int zone) {
     UtmPoint out;
     try {
-        GeographicLib::UTMUPS::Forward(p.lat_deg, p.lon_deg, out.zone, out.northp, out.easting_m,
-                                       out.northing_m, zone < 0 ? GeographicLib::UTMUPS::STANDARD : zone);
-    } catch (const GeographicLib::GeographicErr& e) {
-        throw Error(std::string("UTM forward: ") + e.what());
-    }
+        GeographicLib::UTMUPS::Forward(p.lat_deg, p.lon_deg, out.zone, out.northp, out.easting_m, out.northing_m,
+                                       zone < 0 ? GeographicLib::UTMUPS::STANDARD : zone);
+    } catch (const GeographicLib::GeographicErr& e) { throw Error(std::string("UTM forward: ") + e.what()); }
     return out;
 }
 
@@ -25,16 +23,14 @@ LatLon from_utm(const UtmPoint& p) {
     LatLon out;
     try {
         GeographicLib::UTMUPS::Reverse(p.zone, p.northp, p.easting_m, p.northing_m, out.lat_deg, out.lon_deg);
-    } catch (const GeographicLib::GeographicErr& e) {
-        throw Error(std::string("UTM reverse: ") + e.what());
-    }
+    } catch (const GeographicLib::GeographicErr& e) { throw Error(std::string("UTM reverse: ") + e.what()); }
     return out;
 }
 
 namespace {
 GeographicLib::TransverseMercator make_tm(const TmercParams& t) {
-    return GeographicLib::TransverseMercator(GeographicLib::Constants::WGS84_a(),
-                                             GeographicLib::Constants::WGS84_f(), t.k0);
+    return GeographicLib::TransverseMercator(GeographicLib::Constants::WGS84_a(), GeographicLib::Constants::WGS84_f(),
+                                             t.k0);
 }
 }  // namespace
 
@@ -51,8 +47,7 @@ LatLon tmerc_reverse(const TmercParams& t, const Eigen::Vector2d& xy_m) {
     double x0 = 0, y0 = 0;
     tm.Forward(t.lon0_deg, t.lat0_deg, t.lon0_deg, x0, y0);
     LatLon out;
-    tm.Reverse(t.lon0_deg, xy_m.x() - t.false_easting_m, xy_m.y() - t.false_northing_m + y0, out.lat_deg,
-               out.lon_deg);
+    tm.Reverse(t.lon0_deg, xy_m.x() - t.false_easting_m, xy_m.y() - t.false_northing_m + y0, out.lat_deg, out.lon_deg);
     return out;
 }
 
@@ -63,8 +58,10 @@ TmercParams parse_proj_tmerc(const std::string& proj) {
     while (is >> tok) {
         if (tok.empty() || tok[0] != '+') continue;
         const auto eq = tok.find('=');
-        if (eq == std::string::npos) kv[tok.substr(1)] = "";
-        else kv[tok.substr(1, eq - 1)] = tok.substr(eq + 1);
+        if (eq == std::string::npos)
+            kv[tok.substr(1)] = "";
+        else
+            kv[tok.substr(1, eq - 1)] = tok.substr(eq + 1);
     }
     auto num = [&](const char* key, double dflt) {
         auto it = kv.find(key);

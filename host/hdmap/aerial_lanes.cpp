@@ -25,7 +25,8 @@ public:
         for (std::size_t i = 0; i < segs.size(); ++i) {
             const Eigen::Vector2d lo = segs[i].a.cwiseMin(segs[i].b), hi = segs[i].a.cwiseMax(segs[i].b);
             for (long long cy = cell(lo.y()); cy <= cell(hi.y()); ++cy)
-                for (long long cx = cell(lo.x()); cx <= cell(hi.x()); ++cx) cells_[key(cx, cy)].push_back(static_cast<int>(i));
+                for (long long cx = cell(lo.x()); cx <= cell(hi.x()); ++cx)
+                    cells_[key(cx, cy)].push_back(static_cast<int>(i));
         }
     }
     template <class F>
@@ -90,7 +91,9 @@ std::vector<std::vector<Eigen::Vector2d>> way_chains(const LaneGraph& g) {
         out[static_cast<std::size_t>(g.edges[e].from)].push_back(static_cast<int>(e));
         ++indeg[static_cast<std::size_t>(g.edges[e].to)];
     }
-    auto interior = [&](int v) { return indeg[static_cast<std::size_t>(v)] == 1 && out[static_cast<std::size_t>(v)].size() == 1; };
+    auto interior = [&](int v) {
+        return indeg[static_cast<std::size_t>(v)] == 1 && out[static_cast<std::size_t>(v)].size() == 1;
+    };
     std::vector<bool> used(g.edges.size(), false);
     std::vector<Polyline> chains;
     auto follow = [&](int e) {
@@ -112,7 +115,6 @@ std::vector<std::vector<Eigen::Vector2d>> way_chains(const LaneGraph& g) {
     }
     return chains;
 }
-
 
 std::vector<Boundary> derive_boundaries(const LaneGraph& graph, const BoundaryDerivation& opt) {
     const std::vector<Polyline> chains = way_chains(graph);
@@ -157,8 +159,8 @@ std::vector<Boundary> derive_boundaries(const LaneGraph& graph, const BoundaryDe
                     flush();
                     run_key = key;
                     run.type = type;
-                    run.source_id = "chain " + std::to_string(c) + (side > 0 ? " left " : " right ") +
-                                    std::to_string(out.size());
+                    run.source_id =
+                        "chain " + std::to_string(c) + (side > 0 ? " left " : " right ") + std::to_string(out.size());
                 }
                 if (key != -3) run.points_local.push_back(q);
             }
@@ -207,7 +209,8 @@ AerialLanesTile read_aerial_lanes(const std::string& path) {
         // south-east of the road.
         const double margin = doc.value("annotation_margin_px", kAerialLanesMarginPx);
         for (const auto& p : g.at("nodes_px"))
-            tile.graph.nodes_m.push_back(tile.pixel_to_m(p.at(0).get<double>() - margin, p.at(1).get<double>() - margin));
+            tile.graph.nodes_m.push_back(
+                tile.pixel_to_m(p.at(0).get<double>() - margin, p.at(1).get<double>() - margin));
         const int n = static_cast<int>(tile.graph.nodes_m.size());
         for (const auto& e : g.at("directed_edges")) {
             LaneGraph::Edge edge{e.at(0).get<int>(), e.at(1).get<int>(), e.at(2).get<std::string>() == "link"};
@@ -215,9 +218,7 @@ AerialLanesTile read_aerial_lanes(const std::string& path) {
                 throw Error(path + ": lane_graph edge refers to a missing node");
             tile.graph.edges.push_back(edge);
         }
-    } catch (const nlohmann::json::exception& e) {
-        throw Error(path + ": malformed aerial-lanes JSON: " + e.what());
-    }
+    } catch (const nlohmann::json::exception& e) { throw Error(path + ": malformed aerial-lanes JSON: " + e.what()); }
     return tile;
 }
 

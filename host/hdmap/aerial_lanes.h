@@ -24,11 +24,11 @@ struct LaneGraph {
 };
 
 struct AerialLanesTile {
-    std::string image;            // file name of the JPEG next to the JSON
-    geo::LatLon corner_sw;        // the source's south-west corner
+    std::string image;      // file name of the JPEG next to the JSON
+    geo::LatLon corner_sw;  // the source's south-west corner
     double m_per_px = 0.125;
     int width_px = 0, height_px = 0;
-    LaneGraph graph;              // frame: metres from the tile centre, x east, y north (pixel-exact)
+    LaneGraph graph;  // frame: metres from the tile centre, x east, y north (pixel-exact)
     double lane_graph_length_m = 0.0;
 
     // The WGS84 of the tile centre by the source's own approximation (111111 m per degree).

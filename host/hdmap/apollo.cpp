@@ -77,9 +77,7 @@ Map read_apollo(const std::string& path, const ReadOptions& opt) {
     geo::TmercParams tm;
     try {
         tm = geo::parse_proj_tmerc(wgs.source_crs);
-    } catch (const geo::Error& e) {
-        problems.fail(std::string("unsupported projection: ") + e.what());
-    }
+    } catch (const geo::Error& e) { problems.fail(std::string("unsupported projection: ") + e.what()); }
     auto to_wgs84 = [&](const std::vector<Eigen::Vector2d>& pts) {
         std::vector<geo::LatLon> out;
         for (const Eigen::Vector2d& p : pts) out.push_back(geo::tmerc_reverse(tm, p));
@@ -106,8 +104,10 @@ Map read_apollo(const std::string& path, const ReadOptions& opt) {
             if (auto it = road_of_lane.find(lane.source_id); it != road_of_lane.end()) lane.road_id = it->second;
             lane.is_intersection = ln->child("junction_id") != nullptr;
             lane.kind = ln->text("type");
-            if (const pbtxt::Node* cc = ln->child("central_curve")) wgs.centerlines.push_back(to_wgs84(curve_points(*cc, path)));
-            else wgs.centerlines.emplace_back();
+            if (const pbtxt::Node* cc = ln->child("central_curve"))
+                wgs.centerlines.push_back(to_wgs84(curve_points(*cc, path)));
+            else
+                wgs.centerlines.emplace_back();
             for (const char* side : {"left_boundary", "right_boundary"}) {
                 const pbtxt::Node* bnd = ln->child(side);
                 const pbtxt::Node* curve = bnd ? bnd->child("curve") : nullptr;
@@ -154,15 +154,15 @@ Map read_apollo(const std::string& path, const ReadOptions& opt) {
             successor_ids.push_back(std::move(succ));
             wgs.lanes.push_back(std::move(lane));
         }
-    } catch (const geo::Error& e) {
-        problems.fail(std::string("coordinates out of range: ") + e.what());
-    }
+    } catch (const geo::Error& e) { problems.fail(std::string("coordinates out of range: ") + e.what()); }
     if (wgs.lanes.empty()) problems.fail("no lane messages");
     for (std::size_t i = 0; i < wgs.lanes.size(); ++i) {
         for (const std::string& s : successor_ids[i]) {
             auto it = lane_index.find(s);
-            if (it == lane_index.end()) problems.report("lane " + wgs.lanes[i].source_id + ": unknown successor " + s);
-            else wgs.lanes[i].successors.push_back(it->second);
+            if (it == lane_index.end())
+                problems.report("lane " + wgs.lanes[i].source_id + ": unknown successor " + s);
+            else
+                wgs.lanes[i].successors.push_back(it->second);
         }
     }
     Map map = detail::finish(std::move(wgs), opt, problems);

@@ -114,9 +114,7 @@ Map read_argoverse2(const std::string& path, const std::optional<Av2City>& city_
         }
     } catch (const nlohmann::json::exception& e) {
         problems.fail(std::string("malformed Argoverse map JSON: ") + e.what());
-    } catch (const geo::Error& e) {
-        problems.fail(std::string("coordinates out of range: ") + e.what());
-    }
+    } catch (const geo::Error& e) { problems.fail(std::string("coordinates out of range: ") + e.what()); }
     // Successors outside the log's map crop are normal in AV2 and are dropped silently.
     for (std::size_t i = 0; i < wgs.lanes.size(); ++i) {
         for (const std::string& s : successor_ids[i]) {

@@ -48,9 +48,7 @@ Eigen::Vector2d to_local(const geo::LocalFrame& frame, const geo::LatLon& p, con
                          Problems& problems) {
     try {
         return frame.to_local(p);
-    } catch (const geo::Error& e) {
-        problems.fail(what + ": " + e.what());
-    }
+    } catch (const geo::Error& e) { problems.fail(what + ": " + e.what()); }
 }
 
 }  // namespace
@@ -64,9 +62,7 @@ Map finish(WgsMap&& wgs, const ReadOptions& opt, Problems& problems, bool allow_
     const geo::LocalFrame frame = [&] {
         try {
             return geo::LocalFrame(opt.origin ? *opt.origin : bbox_centre(all));
-        } catch (const geo::Error& e) {
-            problems.fail(std::string("no local frame for the map (") + e.what() + ")");
-        }
+        } catch (const geo::Error& e) { problems.fail(std::string("no local frame for the map (") + e.what() + ")"); }
     }();
 
     Map map;
@@ -81,7 +77,8 @@ Map finish(WgsMap&& wgs, const ReadOptions& opt, Problems& problems, bool allow_
         }
         b.points_local.clear();
         b.points_local.reserve(wgs.points[i].size());
-        for (const geo::LatLon& p : wgs.points[i]) b.points_local.push_back(to_local(frame, p, "boundary " + b.source_id, problems));
+        for (const geo::LatLon& p : wgs.points[i])
+            b.points_local.push_back(to_local(frame, p, "boundary " + b.source_id, problems));
         new_index[i] = static_cast<int>(map.boundaries.size());
         map.boundaries.push_back(std::move(b));
     }

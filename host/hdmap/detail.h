@@ -30,8 +30,8 @@ private:
 // A map whose boundary points are still WGS84 (the readers' common intermediate form).
 struct WgsMap {
     std::string source_crs;
-    std::vector<Boundary> boundaries;                // points_local empty until finish()
-    std::vector<std::vector<geo::LatLon>> points;    // one list per boundary
+    std::vector<Boundary> boundaries;              // points_local empty until finish()
+    std::vector<std::vector<geo::LatLon>> points;  // one list per boundary
     std::vector<Lane> lanes;
     std::vector<std::vector<geo::LatLon>> centerlines;  // one per lane or empty (then no lane has one)
 };

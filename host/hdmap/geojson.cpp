@@ -121,8 +121,8 @@ Map from_geojson(const std::string& text, const std::string& name, const ReadOpt
                 problems.report("feature " + std::to_string(fi) + " is not a LineString (skipped)");
                 continue;
             }
-            const nlohmann::json props = f.contains("properties") && f["properties"].is_object()
-                                             ? f["properties"] : nlohmann::json::object();
+            const nlohmann::json props =
+                f.contains("properties") && f["properties"].is_object() ? f["properties"] : nlohmann::json::object();
             for (const nlohmann::json* part : parts) {
                 Boundary b;
                 b.type = type_of(props);
@@ -175,9 +175,7 @@ Map from_geojson(const std::string& text, const std::string& name, const ReadOpt
                 wgs.lanes.push_back(std::move(lane));
             }
         }
-    } catch (const nlohmann::json::exception& e) {
-        problems.fail(std::string("malformed GeoJSON: ") + e.what());
-    }
+    } catch (const nlohmann::json::exception& e) { problems.fail(std::string("malformed GeoJSON: ") + e.what()); }
     return detail::finish(std::move(wgs), opt, problems, /*allow_empty=*/true);
 }
 

@@ -192,7 +192,9 @@ Map read_lanelet2(const std::string& path, const ReadOptions& opt_in) {
     };
 
     // Oriented end nodes of each lane, its bounds turned into its driving direction as Lanelet2 turns them.
-    struct Ends { long long left0, left1, right0, right1; };
+    struct Ends {
+        long long left0, left1, right0, right1;
+    };
     std::vector<Ends> ends;
     for (const xml::Element* rel : lanelets) {
         Lane lane;
@@ -236,7 +238,8 @@ Map read_lanelet2(const std::string& path, const ReadOptions& opt_in) {
     // Lanelet2 stores no successors (its routing graph derives them): B follows A where both of A's end
     // nodes are B's start nodes.
     std::map<std::pair<long long, long long>, std::vector<int>> by_start;
-    for (std::size_t i = 0; i < ends.size(); ++i) by_start[{ends[i].left0, ends[i].right0}].push_back(static_cast<int>(i));
+    for (std::size_t i = 0; i < ends.size(); ++i)
+        by_start[{ends[i].left0, ends[i].right0}].push_back(static_cast<int>(i));
     for (std::size_t i = 0; i < ends.size(); ++i) {
         auto it = by_start.find({ends[i].left1, ends[i].right1});
         if (it == by_start.end()) continue;
@@ -288,11 +291,26 @@ std::string to_lanelet2(const Map& map) {
         out << "  <way id='" << first_way + static_cast<long long>(i) << "' visible='true' version='1'>\n";
         for (long long n : way_nodes[i]) out << "    <nd ref='" << n << "' />\n";
         switch (b.type) {
-            case BoundaryType::kWhiteBroken: tag_line("type", "line_thin"); tag_line("subtype", "dashed"); break;
-            case BoundaryType::kWhiteSolid: tag_line("type", "line_thin"); tag_line("subtype", "solid"); break;
-            case BoundaryType::kYellowSolid: tag_line("type", "line_thin"); tag_line("subtype", "solid"); break;
-            case BoundaryType::kYellowBroken: tag_line("type", "line_thin"); tag_line("subtype", "dashed"); break;
-            case BoundaryType::kDoubleYellow: tag_line("type", "line_thin"); tag_line("subtype", "solid_solid"); break;
+            case BoundaryType::kWhiteBroken:
+                tag_line("type", "line_thin");
+                tag_line("subtype", "dashed");
+                break;
+            case BoundaryType::kWhiteSolid:
+                tag_line("type", "line_thin");
+                tag_line("subtype", "solid");
+                break;
+            case BoundaryType::kYellowSolid:
+                tag_line("type", "line_thin");
+                tag_line("subtype", "solid");
+                break;
+            case BoundaryType::kYellowBroken:
+                tag_line("type", "line_thin");
+                tag_line("subtype", "dashed");
+                break;
+            case BoundaryType::kDoubleYellow:
+                tag_line("type", "line_thin");
+                tag_line("subtype", "solid_solid");
+                break;
             case BoundaryType::kNone: tag_line("type", "virtual"); break;
             case BoundaryType::kCurb: tag_line("type", "curbstone"); break;
             case BoundaryType::kUnknown: break;

@@ -52,7 +52,7 @@ struct Boundary {
     std::string source_id;  // the id in the source file (way id, lane id + side, ...)
     std::string road_id;    // the road it belongs to where the source says; "" otherwise
     BoundaryType type = BoundaryType::kUnknown;
-    double confidence = 1.0;  // 1 for surveyed maps; the mapper's confidence for its own maps
+    double confidence = 1.0;                    // 1 for surveyed maps; the mapper's confidence for its own maps
     std::vector<Eigen::Vector2d> points_local;  // metres in the map's local frame, in the source's order
 
     double length_m() const;

@@ -34,7 +34,7 @@ struct LaneRec {
     std::string type;
     std::vector<odr::Cubic> widths;  // s0 absolute
     std::vector<Mark> marks;
-    std::vector<int> pred, succ;     // lane/link
+    std::vector<int> pred, succ;  // lane/link
 };
 
 struct Section {
@@ -80,8 +80,8 @@ public:
         double out = 0.0;
         if (v != nullptr && detail::parse_double(*v, out) && std::isfinite(out)) return out;
         if (v == nullptr && fallback) return *fallback;
-        problems_.fail("line " + std::to_string(e.line) + ": <" + e.name + "> has " +
-                       (v ? "a bad" : "no") + " '" + key + "'");
+        problems_.fail("line " + std::to_string(e.line) + ": <" + e.name + "> has " + (v ? "a bad" : "no") + " '" +
+                       key + "'");
     }
     std::string str(const xml::Element& e, const char* key) {
         const std::string* v = e.attribute(key);
@@ -123,7 +123,8 @@ public:
         LaneRec l;
         const double id = num(e, "id");
         // Checked as a double: casting 1e300 to int is undefined.
-        if (!(std::abs(id) <= 1e6)) problems_.fail("line " + std::to_string(e.line) + ": lane id " + fmt(id) + " out of range");
+        if (!(std::abs(id) <= 1e6))
+            problems_.fail("line " + std::to_string(e.line) + ": lane id " + fmt(id) + " out of range");
         l.id = static_cast<int>(id);
         l.type = str(e, "type");
         for (const xml::Element& c : e.children) {
@@ -169,7 +170,8 @@ public:
                 if (g.name == "geometry") out.geometries.push_back(geometry(g));
             }
         }
-        if (out.geometries.empty()) problems_.fail("line " + std::to_string(r.line) + ": road " + out.id + " has no planView geometry");
+        if (out.geometries.empty())
+            problems_.fail("line " + std::to_string(r.line) + ": road " + out.id + " has no planView geometry");
         const xml::Element* lanes = r.child("lanes");
         if (lanes == nullptr) problems_.fail("line " + std::to_string(r.line) + ": road " + out.id + " has no <lanes>");
         for (const xml::Element& c : lanes->children) {
@@ -189,9 +191,12 @@ public:
                     if ((side.name == "left" && l.id <= 0) || (side.name == "right" && l.id >= 0))
                         problems_.fail("line " + std::to_string(ln.line) + ": road " + out.id + ": lane id " +
                                        std::to_string(l.id) + " in <" + side.name + ">");
-                    if (side.name == "center") sec.center = std::move(l);
-                    else if (side.name == "left") sec.left.push_back(std::move(l));
-                    else if (side.name == "right") sec.right.push_back(std::move(l));
+                    if (side.name == "center")
+                        sec.center = std::move(l);
+                    else if (side.name == "left")
+                        sec.left.push_back(std::move(l));
+                    else if (side.name == "right")
+                        sec.right.push_back(std::move(l));
                 }
             }
             std::sort(sec.left.begin(), sec.left.end(), [](auto& x, auto& y) { return x.id < y.id; });
@@ -305,11 +310,14 @@ private:
     // The boundary pieces of one border (split where its roadMark changes), in +s order.
     std::vector<int> border(const Road& road, int si, const LaneRec& rec, const std::vector<double>& t) {
         std::vector<Mark> runs;
-        if (rec.marks.empty() || rec.marks.front().s > s_.front() + 1e-9) runs.push_back({s_.front(), BoundaryType::kNone});
+        if (rec.marks.empty() || rec.marks.front().s > s_.front() + 1e-9)
+            runs.push_back({s_.front(), BoundaryType::kNone});
         for (const Mark& m : rec.marks) {
             if (!runs.empty() && runs.back().type == m.type) continue;
-            if (!runs.empty() && m.s <= runs.back().s + 1e-9) runs.back().type = m.type;
-            else runs.push_back(m);
+            if (!runs.empty() && m.s <= runs.back().s + 1e-9)
+                runs.back().type = m.type;
+            else
+                runs.push_back(m);
         }
         std::vector<int> ids;
         for (std::size_t j = 0; j < runs.size(); ++j) {
@@ -352,7 +360,8 @@ private:
                     t_outer[i] = t_inner[i] + sign * odr::eval_piecewise(rec.widths, s_[i]);
                 std::vector<int> outer = border(road, si, rec, t_outer);
                 Lane lane;
-                lane.source_id = "road " + road.id + " section " + std::to_string(si) + " lane " + std::to_string(rec.id);
+                lane.source_id =
+                    "road " + road.id + " section " + std::to_string(si) + " lane " + std::to_string(rec.id);
                 lane.road_id = road.id;
                 lane.kind = rec.type;
                 lane.is_intersection = !road.junction.empty() && road.junction != "-1";
@@ -361,7 +370,8 @@ private:
                 lane.left = inner;
                 lane.right = outer;
                 std::vector<geo::LatLon> centreline;
-                for (std::size_t i = 0; i < s_.size(); ++i) centreline.push_back(wgs(poses_[i], 0.5 * (t_inner[i] + t_outer[i])));
+                for (std::size_t i = 0; i < s_.size(); ++i)
+                    centreline.push_back(wgs(poses_[i], 0.5 * (t_inner[i] + t_outer[i])));
                 if (!forward) {
                     std::reverse(lane.left.begin(), lane.left.end());
                     std::reverse(lane.right.begin(), lane.right.end());
@@ -407,9 +417,7 @@ Map read_opendrive(const std::string& path, const OpenDriveOptions& opt) {
         wgs.source_crs.erase(wgs.source_crs.find_last_not_of(" \t\r\n") + 1);
         try {
             tm = geo::parse_proj_tmerc(wgs.source_crs);
-        } catch (const geo::Error& e) {
-            problems.fail(std::string("unsupported geoReference: ") + e.what());
-        }
+        } catch (const geo::Error& e) { problems.fail(std::string("unsupported geoReference: ") + e.what()); }
     }
     Parser parser(problems);
     std::vector<Road> roads;
@@ -425,9 +433,7 @@ Map read_opendrive(const std::string& path, const OpenDriveOptions& opt) {
     Builder builder(tm, opt, wgs);
     try {
         for (const Road& r : roads) builder.road(r);
-    } catch (const geo::Error& e) {
-        problems.fail(std::string("coordinates out of range: ") + e.what());
-    }
+    } catch (const geo::Error& e) { problems.fail(std::string("coordinates out of range: ") + e.what()); }
     builder.links(roads);
     return detail::finish(std::move(wgs), opt.read, problems);
 }

@@ -18,13 +18,13 @@ struct Geometry {
     double s0_m = 0.0;  // start along the road's reference line
     Pose start;
     double length_m = 0.0;
-    double curvature = 0.0;                           // arc: 1/m, positive = left turn
-    double curv_start = 0.0, curv_end = 0.0;          // spiral: linear curvature over the length
-    double a = 0.0, b = 0.0, c = 0.0, d = 0.0;        // poly3: v(u) in the local (u, v) frame
-    double aU = 0.0, bU = 0.0, cU = 0.0, dU = 0.0;    // paramPoly3: u(p)
-    double aV = 0.0, bV = 0.0, cV = 0.0, dV = 0.0;    // paramPoly3: v(p)
-    bool normalized_p = false;                        // paramPoly3 pRange: "normalized" p in [0, 1], else
-                                                      // "arcLength" p in [0, length]
+    double curvature = 0.0;                         // arc: 1/m, positive = left turn
+    double curv_start = 0.0, curv_end = 0.0;        // spiral: linear curvature over the length
+    double a = 0.0, b = 0.0, c = 0.0, d = 0.0;      // poly3: v(u) in the local (u, v) frame
+    double aU = 0.0, bU = 0.0, cU = 0.0, dU = 0.0;  // paramPoly3: u(p)
+    double aV = 0.0, bV = 0.0, cV = 0.0, dV = 0.0;  // paramPoly3: v(p)
+    bool normalized_p = false;                      // paramPoly3 pRange: "normalized" p in [0, 1], else
+                                                    // "arcLength" p in [0, length]
 
     // The pose at ds metres from the start (0 <= ds <= length_m).
     Pose at(double ds_m) const;

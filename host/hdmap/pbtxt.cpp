@@ -144,8 +144,10 @@ void parse_field(Lexer& lx, Node& parent, int depth) {
             item.line = lx.line();
             parse_scalar(lx, item);
             parent.children.push_back(std::move(item));
-            if (lx.is(',')) lx.next();
-            else if (!lx.is(']')) lx.fail("expected ',' or ']' in the list of '" + field.name + "'");
+            if (lx.is(','))
+                lx.next();
+            else if (!lx.is(']'))
+                lx.fail("expected ',' or ']' in the list of '" + field.name + "'");
         }
         lx.next();
     } else {

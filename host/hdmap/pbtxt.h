@@ -10,12 +10,12 @@ namespace host::hdmap::pbtxt {
 
 struct Node {
     std::string name;
-    std::string value;        // a scalar's text: string contents unescaped, numbers and enum names verbatim
+    std::string value;  // a scalar's text: string contents unescaped, numbers and enum names verbatim
     bool is_message = false;
     std::vector<Node> children;
     int line = 0;
 
-    const Node* child(std::string_view field) const;            // first; nullptr when absent
+    const Node* child(std::string_view field) const;             // first; nullptr when absent
     std::vector<const Node*> all(std::string_view field) const;  // every repetition, in order
     // A scalar child as a number; fallback when absent, an hdmap::Error (naming file_for_messages) when not a
     // number.

@@ -20,8 +20,10 @@ bool clip(Eigen::Vector2d& a, Eigen::Vector2d& b, double x0, double y0, double x
             continue;
         }
         const double t = q[i] / p[i];
-        if (p[i] < 0.0) t0 = std::max(t0, t);
-        else t1 = std::min(t1, t);
+        if (p[i] < 0.0)
+            t0 = std::max(t0, t);
+        else
+            t1 = std::min(t1, t);
         if (t0 > t1) return false;
     }
     const Eigen::Vector2d a0 = a;
@@ -75,7 +77,8 @@ SegmentIndex::SegmentIndex(const Map& map, double cell_m) : cell_m_(cell_m > 0.0
         cell_range(segments_[i], cx0, cy0, cx1, cy1);
         for (int cy = cy0; cy <= cy1; ++cy)
             for (int cx = cx0; cx <= cx1; ++cx)
-                cell_items_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cy) * nx_ + cx]++)] = static_cast<int>(i);
+                cell_items_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cy) * nx_ + cx]++)] =
+                    static_cast<int>(i);
     }
 }
 

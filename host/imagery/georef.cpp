@@ -30,9 +30,7 @@ QuietGdalErrors::QuietGdalErrors() {
     CPLPushErrorHandler(CPLQuietErrorHandler);
     CPLErrorReset();
 }
-QuietGdalErrors::~QuietGdalErrors() {
-    CPLPopErrorHandler();
-}
+QuietGdalErrors::~QuietGdalErrors() { CPLPopErrorHandler(); }
 std::string QuietGdalErrors::last() {
     const char* msg = CPLGetLastErrorMsg();
     std::string s = msg != nullptr ? msg : "";

@@ -22,22 +22,13 @@ std::vector<int> pick_bands(GDALDataset& ds, const std::string& path) {
     int red = 0, green = 0, blue = 0, grey = 0;
     for (int i = 1; i <= ds.GetRasterCount(); ++i) {
         switch (ds.GetRasterBand(i)->GetColorInterpretation()) {
-            case GCI_RedBand:
-                red = red ? red : i;
-                break;
-            case GCI_GreenBand:
-                green = green ? green : i;
-                break;
-            case GCI_BlueBand:
-                blue = blue ? blue : i;
-                break;
-            case GCI_GrayIndex:
-                grey = grey ? grey : i;
-                break;
+            case GCI_RedBand: red = red ? red : i; break;
+            case GCI_GreenBand: green = green ? green : i; break;
+            case GCI_BlueBand: blue = blue ? blue : i; break;
+            case GCI_GrayIndex: grey = grey ? grey : i; break;
             case GCI_PaletteIndex:
                 throw Error(path + ": paletted rasters are not supported (expand with gdal_translate -expand rgb)");
-            default:
-                break;
+            default: break;
         }
     }
     if (red && green && blue) return {red, green, blue};
@@ -68,9 +59,7 @@ std::pair<double, double> auto_stretch(GDALDataset& ds, std::vector<int> bands, 
     return {lo, hi > lo ? hi : lo + 1.0};
 }
 
-const char* type_name(GDALDataType t) {
-    return GDALGetDataTypeName(t);
-}
+const char* type_name(GDALDataType t) { return GDALGetDataTypeName(t); }
 
 }  // namespace
 
@@ -165,7 +154,8 @@ GeoTiffSource::GeoTiffSource(const std::string& path, const GeoTiffOptions& opti
     {
         int block_w = 0, block_h = 0;
         ds.GetRasterBand(1)->GetBlockSize(&block_w, &block_h);
-        const double block_bytes = double(block_w) * block_h * GDALGetDataTypeSizeBytes(ds.GetRasterBand(1)->GetRasterDataType());
+        const double block_bytes =
+            double(block_w) * block_h * GDALGetDataTypeSizeBytes(ds.GetRasterBand(1)->GetRasterDataType());
         if (block_bytes > kMaxBlock_bytes)
             throw Error(path + ": blocks of " + std::to_string(block_w) + " x " + std::to_string(block_h) +
                         " px, more than 256 MB each (corrupt? re-tile it: gdal_translate -co TILED=YES)");
@@ -208,24 +198,12 @@ std::string GeoTiffSource::describe() const {
     return os.str();
 }
 
-Bounds GeoTiffSource::bounds_wgs84() const {
-    return impl_->bounds;
-}
-int GeoTiffSource::width_px() const {
-    return impl_->ds->GetRasterXSize();
-}
-int GeoTiffSource::height_px() const {
-    return impl_->ds->GetRasterYSize();
-}
-GeoTransform GeoTiffSource::geotransform() const {
-    return impl_->georef->geotransform();
-}
-std::vector<double> GeoTiffSource::overview_factors() const {
-    return impl_->ov_factors;
-}
-std::pair<double, double> GeoTiffSource::stretch_range() const {
-    return impl_->stretch;
-}
+Bounds GeoTiffSource::bounds_wgs84() const { return impl_->bounds; }
+int GeoTiffSource::width_px() const { return impl_->ds->GetRasterXSize(); }
+int GeoTiffSource::height_px() const { return impl_->ds->GetRasterYSize(); }
+GeoTransform GeoTiffSource::geotransform() const { return impl_->georef->geotransform(); }
+std::vector<double> GeoTiffSource::overview_factors() const { return impl_->ov_factors; }
+std::pair<double, double> GeoTiffSource::stretch_range() const { return impl_->stretch; }
 
 cv::Mat GeoTiffSource::source_coords(const OutputGrid& grid) const {
     detail::check_grid(grid);

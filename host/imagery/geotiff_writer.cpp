@@ -51,8 +51,8 @@ void write_geotiff(const std::string& path, const cv::Mat& rgb, const GeoTransfo
     if (options.overviews) {
         std::vector<int> levels;
         for (int f = 2; std::max(rgb.cols, rgb.rows) / f >= 256; f *= 2) levels.push_back(f);
-        if (!levels.empty() &&
-            ds->BuildOverviews("AVERAGE", static_cast<int>(levels.size()), levels.data(), 0, nullptr, nullptr, nullptr) != CE_None)
+        if (!levels.empty() && ds->BuildOverviews("AVERAGE", static_cast<int>(levels.size()), levels.data(), 0, nullptr,
+                                                  nullptr, nullptr) != CE_None)
             throw Error(path + ": building overviews failed (" + detail::QuietGdalErrors::last() + ")");
     }
     CPLErrorReset();

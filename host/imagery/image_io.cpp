@@ -22,9 +22,7 @@ bool decode_image(const std::string& path, Decoded& out) {
     if (raw.depth() == CV_16U) raw.convertTo(raw, CV_8U, 1.0 / 257.0);
     if (raw.depth() != CV_8U) return false;
     switch (raw.channels()) {
-        case 1:
-            cv::cvtColor(raw, out.rgb, cv::COLOR_GRAY2RGB);
-            break;
+        case 1: cv::cvtColor(raw, out.rgb, cv::COLOR_GRAY2RGB); break;
         case 2: {  // grey + alpha (OpenCV decodes it as 2 channels for some codecs)
             std::vector<cv::Mat> ch;
             cv::split(raw, ch);
@@ -32,15 +30,12 @@ bool decode_image(const std::string& path, Decoded& out) {
             out.valid = ch[1];
             break;
         }
-        case 3:
-            cv::cvtColor(raw, out.rgb, cv::COLOR_BGR2RGB);
-            break;
+        case 3: cv::cvtColor(raw, out.rgb, cv::COLOR_BGR2RGB); break;
         case 4:
             cv::cvtColor(raw, out.rgb, cv::COLOR_BGRA2RGB);
             cv::extractChannel(raw, out.valid, 3);
             break;
-        default:
-            return false;
+        default: return false;
     }
     return true;
 }
@@ -54,9 +49,7 @@ void write_rgb(const std::string& path, const cv::Mat& rgb, int jpeg_quality) {
     bool ok = false;
     try {
         ok = cv::imwrite(path, bgr, params);
-    } catch (const cv::Exception& e) {
-        throw Error(path + ": cannot write (" + e.msg + ")");
-    }
+    } catch (const cv::Exception& e) { throw Error(path + ": cannot write (" + e.msg + ")"); }
     if (!ok) throw Error(path + ": cannot write");
 }
 

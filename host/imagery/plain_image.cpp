@@ -35,8 +35,9 @@ void check_claimed_size(const std::string& path) {
     if (!ds) return;
     const int w = ds->GetRasterXSize(), h = ds->GetRasterYSize();
     if (double(w) * h > kMaxPlainImage_px) {
-        throw Error(path + ": the header claims " + std::to_string(w) + " x " + std::to_string(h) +
-                    " px, more than the 268435456 px a plain image may have (corrupt? a large one: make it a tiled GeoTIFF)");
+        throw Error(
+            path + ": the header claims " + std::to_string(w) + " x " + std::to_string(h) +
+            " px, more than the 268435456 px a plain image may have (corrupt? a large one: make it a tiled GeoTIFF)");
     }
 }
 
@@ -81,9 +82,7 @@ GeoTransform read_world_file(const std::string& path) {
         double x = 0.0;
         try {
             x = std::stod(token, &used);
-        } catch (const std::exception&) {
-            used = 0;
-        }
+        } catch (const std::exception&) { used = 0; }
         if (used != token.size() || !std::isfinite(x))
             throw Error(path + ": not a world file (\"" + token + "\" is not a number)");
         v.push_back(x);
@@ -156,15 +155,9 @@ std::string PlainImageSource::describe() const {
     return os.str();
 }
 
-Bounds PlainImageSource::bounds_wgs84() const {
-    return impl_->bounds;
-}
-const cv::Mat& PlainImageSource::image() const {
-    return impl_->rgb;
-}
-GeoTransform PlainImageSource::geotransform() const {
-    return impl_->georef->geotransform();
-}
+Bounds PlainImageSource::bounds_wgs84() const { return impl_->bounds; }
+const cv::Mat& PlainImageSource::image() const { return impl_->rgb; }
+GeoTransform PlainImageSource::geotransform() const { return impl_->georef->geotransform(); }
 
 Eigen::Vector2d PlainImageSource::pixel_of(const geo::LatLon& p) const {
     std::lock_guard lock(impl_->mutex);

@@ -175,9 +175,7 @@ Bounds SlippyTileSource::bounds_wgs84() const {
     return {se.lat_deg, nw.lon_deg, nw.lat_deg, se.lon_deg};
 }
 
-const std::vector<int>& SlippyTileSource::zooms() const {
-    return impl_->zooms;
-}
+const std::vector<int>& SlippyTileSource::zooms() const { return impl_->zooms; }
 
 SlippyTileSource::CacheStats SlippyTileSource::cache_stats() const {
     std::lock_guard lock(impl_->mutex);

@@ -24,7 +24,8 @@ void validate(const LaneletConfig& c) {
     positive(c.u_turn_radius_m, "u_turn_radius_m");
     if (!(c.max_lane_width_m >= c.min_lane_width_m))
         throw hdmap::Error("build_lanelets: max_lane_width_m must be >= min_lane_width_m");
-    if (!(c.max_angle_deg > 0 && c.max_angle_deg < 90)) throw hdmap::Error("build_lanelets: max_angle_deg must be in (0, 90)");
+    if (!(c.max_angle_deg > 0 && c.max_angle_deg < 90))
+        throw hdmap::Error("build_lanelets: max_angle_deg must be in (0, 90)");
     if (!(c.reach_margin_m >= 0 && c.reference_smoothing_m >= 0 && c.max_gap_m >= 0 && c.max_link_gap_m >= 0 &&
           c.min_track_m >= 0 && c.min_piece_m >= 0 && c.junction_margin_m >= 0 && c.simplify_m >= 0 &&
           c.max_unpainted_end_m >= 0))
@@ -92,7 +93,8 @@ Arm arm_of(const Chain& ch, const Piece& p, bool at_end) {
         const Eigen::Vector2d chord = sa.pts[i1] + sb.pts[i1] - sa.pts[i0] - sb.pts[i0];
         const Eigen::Vector2d t = chord.norm() > 1e-9 ? Eigen::Vector2d(chord.normalized())
                                                       : ch.tangent[static_cast<std::size_t>(at_end ? p.k1 : p.k0)];
-        const Eigen::Vector2d pa = at_end ? sa.pts.back() : sa.pts.front(), pb = at_end ? sb.pts.back() : sb.pts.front();
+        const Eigen::Vector2d pa = at_end ? sa.pts.back() : sa.pts.front(),
+                              pb = at_end ? sb.pts.back() : sb.pts.front();
         ArmLane al;
         al.lane = l.id;
         al.left = l.dir > 0 ? pa : pb;
@@ -132,8 +134,10 @@ LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads,
         pieces[c] = build_pieces(net.chains[c], tracks[c], net, cfg, &links);
         for (Piece& p : pieces[c]) emit.piece(p);
         for (const PieceLink& l : links) {
-            const int from = pieces[c][static_cast<std::size_t>(l.from_piece)].lanes[static_cast<std::size_t>(l.from_lane)].id;
-            const int to = pieces[c][static_cast<std::size_t>(l.to_piece)].lanes[static_cast<std::size_t>(l.to_lane)].id;
+            const int from =
+                pieces[c][static_cast<std::size_t>(l.from_piece)].lanes[static_cast<std::size_t>(l.from_lane)].id;
+            const int to =
+                pieces[c][static_cast<std::size_t>(l.to_piece)].lanes[static_cast<std::size_t>(l.to_lane)].id;
             out.lanes[static_cast<std::size_t>(from)].successors.push_back(to);
         }
         st.pieces += static_cast<int>(pieces[c].size());
@@ -155,7 +159,8 @@ LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads,
     // Lines no road took (paint inside junctions, on car parks, far from any OSM way) stay in the map as lines
     // without lanes, as Lanelet2 maps keep painted lines that bound no lanelet.
     for (std::size_t b = 0; b < map.boundaries.size(); ++b)
-        if (!used[b] && map.boundaries[b].type != hdmap::BoundaryType::kNone && map.boundaries[b].points_local.size() >= 2) {
+        if (!used[b] && map.boundaries[b].type != hdmap::BoundaryType::kNone &&
+            map.boundaries[b].points_local.size() >= 2) {
             out.boundaries.push_back(map.boundaries[b]);
             ++st.lines_unused;
         }

@@ -46,7 +46,8 @@ void snap_cut(Piece& p, Piece& q, int pi, int qi, const LaneletConfig& cfg, std:
         std::size_t best = nq;
         for (std::size_t i = 0; i < nq; ++i)
             if (dist(j, i) < reach && (best == nq || dist(j, i) < dist(j, best))) best = i;
-        if (best < nq && node_q[best] >= 0) node_p[j] = node_q[best];
+        if (best < nq && node_q[best] >= 0)
+            node_p[j] = node_q[best];
         else {
             node_p[j] = static_cast<int>(pos.size());
             pos.push_back(p.slots[j].pts.back());
@@ -58,8 +59,10 @@ void snap_cut(Piece& p, Piece& q, int pi, int qi, const LaneletConfig& cfg, std:
         std::size_t best = np;
         for (std::size_t j = 0; j < np; ++j)
             if (dist(j, i) < reach && (best == np || dist(j, i) < dist(best, i))) best = j;
-        if (best < np) node_q[i] = node_p[best];
-        else node_q[i] = static_cast<int>(pos.size()), pos.push_back(q.slots[i].pts.front());
+        if (best < np)
+            node_q[i] = node_p[best];
+        else
+            node_q[i] = static_cast<int>(pos.size()), pos.push_back(q.slots[i].pts.front());
     }
     const int blend = std::max(1, static_cast<int>(std::lround(0.5 * cfg.min_piece_m / cfg.station_step_m)));
     for (std::size_t j = 0; j < np; ++j) move_end(p.slots[j], true, pos[static_cast<std::size_t>(node_p[j])], blend);
@@ -70,9 +73,13 @@ void snap_cut(Piece& p, Piece& q, int pi, int qi, const LaneletConfig& cfg, std:
             const PieceLane& a = p.lanes[x];
             const PieceLane& b = q.lanes[y];
             const int la = node_p[static_cast<std::size_t>(a.a)], ra = node_p[static_cast<std::size_t>(a.b)];
-            if (a.dir != b.dir || la == ra || la != node_q[static_cast<std::size_t>(b.a)] || ra != node_q[static_cast<std::size_t>(b.b)]) continue;
-            if (a.dir > 0) links->push_back({pi, static_cast<int>(x), qi, static_cast<int>(y)});
-            else links->push_back({qi, static_cast<int>(y), pi, static_cast<int>(x)});
+            if (a.dir != b.dir || la == ra || la != node_q[static_cast<std::size_t>(b.a)] ||
+                ra != node_q[static_cast<std::size_t>(b.b)])
+                continue;
+            if (a.dir > 0)
+                links->push_back({pi, static_cast<int>(x), qi, static_cast<int>(y)});
+            else
+                links->push_back({qi, static_cast<int>(y), pi, static_cast<int>(x)});
         }
 }
 

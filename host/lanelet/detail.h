@@ -24,8 +24,8 @@ enum class Travel { kBoth, kAlong, kAgainst };
 
 // The OSM tags of one stretch of a chain, turned into the chain's direction.
 struct Attrs {
-    int road = -1;         // index into the input roads
-    std::string road_id;   // its way id as text (Boundary::road_id, Lane::road_id)
+    int road = -1;        // index into the input roads
+    std::string road_id;  // its way id as text (Boundary::road_id, Lane::road_id)
     Travel travel = Travel::kBoth;
     std::optional<int> lanes, lanes_along, lanes_against;
     double width_m = 0.0;
@@ -44,18 +44,20 @@ struct Part {
 // A road from junction to junction: OSM ways split at junction nodes and joined through degree-2 nodes that
 // turn less than chain_max_deg. Its stations are the cross-sections every station_step_m.
 struct Chain {
-    Polyline osm;                             // the OSM centre line in the chain's direction
-    Polyline ref;                             // the stations: osm resampled and smoothed
-    std::vector<Eigen::Vector2d> tangent;     // unit, at each station
-    std::vector<Eigen::Vector2d> normal;      // unit left normal, at each station
+    Polyline osm;                          // the OSM centre line in the chain's direction
+    Polyline ref;                          // the stations: osm resampled and smoothed
+    std::vector<Eigen::Vector2d> tangent;  // unit, at each station
+    std::vector<Eigen::Vector2d> normal;   // unit left normal, at each station
     std::vector<Part> parts;
-    int v_start = -1, v_end = -1;             // vertices at the two ends
-    Eigen::Vector2d out_start = {1, 0};       // the OSM direction away from v_start into the chain
-    Eigen::Vector2d out_end = {-1, 0};        // the OSM direction away from v_end into the chain
-    std::string turn_at_end, turn_at_start;   // turn:lanes of the traffic arriving at v_end / at v_start
+    int v_start = -1, v_end = -1;            // vertices at the two ends
+    Eigen::Vector2d out_start = {1, 0};      // the OSM direction away from v_start into the chain
+    Eigen::Vector2d out_end = {-1, 0};       // the OSM direction away from v_end into the chain
+    std::string turn_at_end, turn_at_start;  // turn:lanes of the traffic arriving at v_end / at v_start
     int stations() const { return static_cast<int>(ref.size()); }
     const Attrs& attrs_at(int k) const;
-    Eigen::Vector2d at(int k, double d) const { return ref[static_cast<std::size_t>(k)] + d * normal[static_cast<std::size_t>(k)]; }
+    Eigen::Vector2d at(int k, double d) const {
+        return ref[static_cast<std::size_t>(k)] + d * normal[static_cast<std::size_t>(k)];
+    }
 };
 
 struct Vertex {
@@ -73,14 +75,14 @@ Network build_network(std::span<const LaneletRoad> roads, const LaneletConfig& c
 
 // A painted line along a chain: its lateral offset d (left of the chain positive) at the stations it was seen.
 struct Track {
-    std::vector<int> k;       // stations, increasing
-    std::vector<double> d;    // offsets there
+    std::vector<int> k;                      // stations, increasing
+    std::vector<double> d;                   // offsets there
     std::vector<hdmap::BoundaryType> types;  // the line's type seen there
-    std::array<double, 8> votes{};  // metres x confidence per BoundaryType
+    std::array<double, 8> votes{};           // metres x confidence per BoundaryType
     hdmap::BoundaryType type = hdmap::BoundaryType::kUnknown;
     int k0() const { return k.front(); }
     int k1() const { return k.back(); }
-    double support_m = 0.0;   // seen length
+    double support_m = 0.0;  // seen length
     // Interpolated between the stations it was seen at, constant beyond its ends.
     double d_at(int station) const;
 };
@@ -92,9 +94,9 @@ std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map
 
 // One boundary of a piece: a track, or a virtual line placed relative to tracks or to the chain.
 struct Slot {
-    int track = -1;                           // the track, or -1 for a virtual line
+    int track = -1;  // the track, or -1 for a virtual line
     hdmap::BoundaryType type = hdmap::BoundaryType::kNone;
-    std::vector<Eigen::Vector2d> pts;         // at stations k0..k1 of the piece
+    std::vector<Eigen::Vector2d> pts;  // at stations k0..k1 of the piece
 };
 struct PieceLane {
     int a = 0, b = 1;  // slots: a the one with the larger offset (left along the chain), b = a + 1
@@ -127,9 +129,9 @@ double junction_trim_m(const Network& net, int vertex, const LaneletConfig& cfg)
 
 // A lane's end at a junction arm.
 struct ArmLane {
-    int lane = -1;                    // map lane index
-    Eigen::Vector2d left, right;      // its end (incoming) or start (outgoing) points, driving frame
-    Eigen::Vector2d dir;              // driving direction there
+    int lane = -1;                // map lane index
+    Eigen::Vector2d left, right;  // its end (incoming) or start (outgoing) points, driving frame
+    Eigen::Vector2d dir;          // driving direction there
 };
 struct Arm {
     int chain = -1;

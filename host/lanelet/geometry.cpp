@@ -65,8 +65,10 @@ std::vector<Eigen::Vector2d> tangents(const Polyline& line) {
     if (n < 2) return t;
     for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector2d d = line[std::min(i + 1, n - 1)] - line[i > 0 ? i - 1 : 0];
-        if (d.norm() > 1e-12) t[i] = d.normalized();
-        else if (i > 0) t[i] = t[i - 1];
+        if (d.norm() > 1e-12)
+            t[i] = d.normalized();
+        else if (i > 0)
+            t[i] = t[i - 1];
     }
     return t;
 }
@@ -170,19 +172,24 @@ Polyline midline(const Polyline& a, const Polyline& b, int n) {
 }
 
 void BoxGrid::add(int item, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
-    const auto x0 = static_cast<long long>(std::floor(lo.x() / cell_m_)), x1 = static_cast<long long>(std::floor(hi.x() / cell_m_));
-    const auto y0 = static_cast<long long>(std::floor(lo.y() / cell_m_)), y1 = static_cast<long long>(std::floor(hi.y() / cell_m_));
+    const auto x0 = static_cast<long long>(std::floor(lo.x() / cell_m_)),
+               x1 = static_cast<long long>(std::floor(hi.x() / cell_m_));
+    const auto y0 = static_cast<long long>(std::floor(lo.y() / cell_m_)),
+               y1 = static_cast<long long>(std::floor(hi.y() / cell_m_));
     for (long long x = x0; x <= x1; ++x)
         for (long long y = y0; y <= y1; ++y) cells_[key(x, y)].push_back(item);
-    if (static_cast<std::size_t>(item) >= lo_.size()) lo_.resize(static_cast<std::size_t>(item) + 1), hi_.resize(lo_.size());
+    if (static_cast<std::size_t>(item) >= lo_.size())
+        lo_.resize(static_cast<std::size_t>(item) + 1), hi_.resize(lo_.size());
     lo_[static_cast<std::size_t>(item)] = lo;
     hi_[static_cast<std::size_t>(item)] = hi;
 }
 
 void BoxGrid::query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::vector<int>& out) const {
     out.clear();
-    const auto x0 = static_cast<long long>(std::floor(lo.x() / cell_m_)), x1 = static_cast<long long>(std::floor(hi.x() / cell_m_));
-    const auto y0 = static_cast<long long>(std::floor(lo.y() / cell_m_)), y1 = static_cast<long long>(std::floor(hi.y() / cell_m_));
+    const auto x0 = static_cast<long long>(std::floor(lo.x() / cell_m_)),
+               x1 = static_cast<long long>(std::floor(hi.x() / cell_m_));
+    const auto y0 = static_cast<long long>(std::floor(lo.y() / cell_m_)),
+               y1 = static_cast<long long>(std::floor(hi.y() / cell_m_));
     for (long long x = x0; x <= x1; ++x)
         for (long long y = y0; y <= y1; ++y) {
             const auto it = cells_.find(key(x, y));

@@ -38,10 +38,14 @@ std::vector<std::vector<Turn>> parse_turn_lanes(const std::string& value) {
         std::stringstream ls(lane);
         std::string tok;
         while (std::getline(ls, tok, ';')) {
-            if (tok.find("left") != std::string::npos && tok.find("merge") == std::string::npos) turns.push_back(Turn::kLeft);
-            else if (tok.find("right") != std::string::npos && tok.find("merge") == std::string::npos) turns.push_back(Turn::kRight);
-            else if (tok == "reverse") turns.push_back(Turn::kUTurn);
-            else turns.push_back(Turn::kThrough);  // through, none, merge_to_*, empty
+            if (tok.find("left") != std::string::npos && tok.find("merge") == std::string::npos)
+                turns.push_back(Turn::kLeft);
+            else if (tok.find("right") != std::string::npos && tok.find("merge") == std::string::npos)
+                turns.push_back(Turn::kRight);
+            else if (tok == "reverse")
+                turns.push_back(Turn::kUTurn);
+            else
+                turns.push_back(Turn::kThrough);  // through, none, merge_to_*, empty
         }
         if (turns.empty()) turns.push_back(Turn::kThrough);
         lanes.push_back(std::move(turns));
@@ -71,7 +75,8 @@ Pairs connections(const Arm& a, const Arm& b, Turn turn, bool only_exit, const s
     if (!tl.empty()) {  // turn:lanes: the lanes marked for this turn, mapped in lateral order
         std::vector<int> lanes;
         for (int k = 0; k < n_in; ++k)
-            if (std::find(tl[static_cast<std::size_t>(k)].begin(), tl[static_cast<std::size_t>(k)].end(), turn) != tl[static_cast<std::size_t>(k)].end())
+            if (std::find(tl[static_cast<std::size_t>(k)].begin(), tl[static_cast<std::size_t>(k)].end(), turn) !=
+                tl[static_cast<std::size_t>(k)].end())
                 lanes.push_back(k);
         if (lanes.empty()) return {};
         Pairs p;
@@ -120,7 +125,9 @@ void complete(const std::vector<Arm>& arms, std::vector<Link>& links) {
             links.push_back({best->arm_in, k, best->arm_out, std::clamp(best->out + (k - best->in), 0, n_out - 1)});
         }
     std::sort(links.begin(), links.end(), [](const Link& a, const Link& b) { return a.key() < b.key(); });
-    links.erase(std::unique(links.begin(), links.end(), [](const Link& a, const Link& b) { return a.key() == b.key(); }), links.end());
+    links.erase(
+        std::unique(links.begin(), links.end(), [](const Link& a, const Link& b) { return a.key() == b.key(); }),
+        links.end());
 }
 
 class JunctionMaker {
@@ -132,8 +139,8 @@ public:
         hdmap::Lane lane = start(in, out);
         lane.left = {boundary(bezier(in.left, in.dir, out.left, out.dir, cfg_.junction_step_m))};
         lane.right = {boundary(bezier(in.right, in.dir, out.right, out.dir, cfg_.junction_step_m))};
-        lane.centerline_local = bezier(0.5 * (in.left + in.right), in.dir, 0.5 * (out.left + out.right), out.dir,
-                                       cfg_.junction_step_m);
+        lane.centerline_local =
+            bezier(0.5 * (in.left + in.right), in.dir, 0.5 * (out.left + out.right), out.dir, cfg_.junction_step_m);
         finish(std::move(lane), in);
     }
     // A dead end's U-turn: a loop round a turning circle centred 0.75 of its radius beyond the lane ends (the

@@ -72,9 +72,11 @@ std::string lane_graph_geojson(const hdmap::Map& map) {
     std::vector<std::vector<int>> preds(map.lanes.size());
     for (std::size_t l = 0; l < map.lanes.size(); ++l)
         for (int s : map.lanes[l].successors)
-            if (s >= 0 && static_cast<std::size_t>(s) < map.lanes.size()) preds[static_cast<std::size_t>(s)].push_back(static_cast<int>(l));
+            if (s >= 0 && static_cast<std::size_t>(s) < map.lanes.size())
+                preds[static_cast<std::size_t>(s)].push_back(static_cast<int>(l));
     auto side_type = [&](const std::vector<int>& side) {
-        return side.size() == 1 ? hdmap::to_string(map.boundaries[static_cast<std::size_t>(side[0])].type) : std::string_view("unknown");
+        return side.size() == 1 ? hdmap::to_string(map.boundaries[static_cast<std::size_t>(side[0])].type)
+                                : std::string_view("unknown");
     };
     auto broken = [&](const std::vector<int>& side) {
         if (side.size() != 1) return false;

@@ -23,7 +23,7 @@ struct LaneletRoad {
     // Roads meet where they share a node id; a way is split there, as host::osm::build_road_graph splits it.
     std::vector<std::int64_t> node_ids;
     double width_m = 0.0;  // carriageway width (both directions); <= 0: the lane count x default_lane_width_m
-    osm::Oneway oneway = osm::Oneway::kNo;  // kReversible is treated as two-way
+    osm::Oneway oneway = osm::Oneway::kNo;                    // kReversible is treated as two-way
     std::optional<int> lanes, lanes_forward, lanes_backward;  // forward: along the node order
     // turn:lanes values ("left|through;right|right"), the lanes from left to right in the driving direction;
     // turn_lanes is the one-way key. They apply where the way ends in that direction (OSM's convention).
@@ -38,16 +38,16 @@ struct LaneletConfig {
     bool left_hand_traffic = false;  // UK, Japan, ...: traffic keeps left, forward lanes lie left of the centre
     // Lines closer than this are one boundary (copies, fragments, a line beside a just-opening lane).
     double min_lane_width_m = 2.3;
-    double max_lane_width_m = 4.8;      // a wider gap between two lines holds more than one lane
-    double default_lane_width_m = 3.3;  // where neither the paint nor OSM says
-    double station_step_m = 1.0;        // cross-sections along the road every this much
+    double max_lane_width_m = 4.8;        // a wider gap between two lines holds more than one lane
+    double default_lane_width_m = 3.3;    // where neither the paint nor OSM says
+    double station_step_m = 1.0;          // cross-sections along the road every this much
     double reference_smoothing_m = 10.0;  // the OSM centre line is smoothed over this window for the normals
-    double reach_margin_m = 3.5;        // lines up to half the OSM width plus this from the centre line belong to it
-    double max_angle_deg = 30.0;        // a line belongs to a road only where it runs (anti)parallel within this
-    double duplicate_merge_m = 1.0;     // hits of different lines closer than this on one cross-section are one line
-    double track_gate_m = 1.0;          // a line moves at most this far sideways between two stations
-    double max_gap_m = 30.0;            // a line unseen for up to this long continues (gaps of a broken detection)
-    double max_link_gap_m = 120.0;      // line pieces this far apart and in line (within link_gate_m) are one line
+    double reach_margin_m = 3.5;          // lines up to half the OSM width plus this from the centre line belong to it
+    double max_angle_deg = 30.0;          // a line belongs to a road only where it runs (anti)parallel within this
+    double duplicate_merge_m = 1.0;       // hits of different lines closer than this on one cross-section are one line
+    double track_gate_m = 1.0;            // a line moves at most this far sideways between two stations
+    double max_gap_m = 30.0;              // a line unseen for up to this long continues (gaps of a broken detection)
+    double max_link_gap_m = 120.0;        // line pieces this far apart and in line (within link_gate_m) are one line
     double link_gate_m = 0.8;
     double min_track_m = 6.0;           // shorter line pieces are noise
     double min_piece_m = 8.0;           // shorter stretches of one cross-section are merged into a neighbour
@@ -66,9 +66,9 @@ struct LaneletConfig {
 // What build_lanelets did, for reports.
 struct LaneletStats {
     int roads = 0, chains = 0, pieces = 0, road_lanelets = 0, junction_lanelets = 0, u_turns = 0;
-    int tracks = 0;                  // painted lines found along the roads (after joining pieces)
-    int lines_unused = 0;            // input lines no road took a cross-section of (kept as lines without lanes)
-    int virtual_boundaries = 0;      // boundaries made where no paint was seen (junction lanelets' sides included)
+    int tracks = 0;              // painted lines found along the roads (after joining pieces)
+    int lines_unused = 0;        // input lines no road took a cross-section of (kept as lines without lanes)
+    int virtual_boundaries = 0;  // boundaries made where no paint was seen (junction lanelets' sides included)
 };
 
 // Builds lanelets for map from its boundaries (the painted lines; road_id is not needed, lines are assigned to

@@ -22,8 +22,10 @@ std::vector<std::int64_t> node_ids_of(const LaneletRoad& r, std::int64_t& fresh)
     const std::size_t n = r.centre_local.size();
     std::vector<std::int64_t> ids(n);
     for (std::size_t i = 0; i < n; ++i) ids[i] = --fresh;
-    if (r.node_ids.size() == n) ids = r.node_ids;
-    else if (r.node_ids.size() == 2 && n >= 2) ids.front() = r.node_ids.front(), ids.back() = r.node_ids.back();
+    if (r.node_ids.size() == n)
+        ids = r.node_ids;
+    else if (r.node_ids.size() == 2 && n >= 2)
+        ids.front() = r.node_ids.front(), ids.back() = r.node_ids.back();
     return ids;
 }
 
@@ -36,7 +38,9 @@ std::vector<Edge> split_roads(std::span<const LaneletRoad> roads) {
         const std::vector<std::int64_t> all = node_ids_of(roads[r], fresh);
         for (std::size_t i = 0; i < all.size(); ++i) {
             // Consecutive duplicate points (and ids) are one node.
-            if (!pts[r].empty() && ((roads[r].centre_local[i] - pts[r].back()).norm() < 1e-6 || all[i] == ids[r].back())) continue;
+            if (!pts[r].empty() &&
+                ((roads[r].centre_local[i] - pts[r].back()).norm() < 1e-6 || all[i] == ids[r].back()))
+                continue;
             pts[r].push_back(roads[r].centre_local[i]);
             ids[r].push_back(all[i]);
         }
@@ -50,7 +54,8 @@ std::vector<Edge> split_roads(std::span<const LaneletRoad> roads) {
             if (i + 1 != pts[r].size() && uses.at(ids[r][i]) < 2) continue;
             Edge e;
             e.road = static_cast<int>(r);
-            e.pts.assign(pts[r].begin() + static_cast<std::ptrdiff_t>(start), pts[r].begin() + static_cast<std::ptrdiff_t>(i) + 1);
+            e.pts.assign(pts[r].begin() + static_cast<std::ptrdiff_t>(start),
+                         pts[r].begin() + static_cast<std::ptrdiff_t>(i) + 1);
             e.from = ids[r][start];
             e.to = ids[r][i];
             edges.push_back(std::move(e));
@@ -65,19 +70,28 @@ Attrs attrs_of(const LaneletRoad& r, int road, bool reversed, const LaneletConfi
     a.road = road;
     a.road_id = std::to_string(r.way_id);
     const bool fwd = r.oneway == osm::Oneway::kForward, bwd = r.oneway == osm::Oneway::kBackward;
-    a.travel = fwd ? (reversed ? Travel::kAgainst : Travel::kAlong) : bwd ? (reversed ? Travel::kAlong : Travel::kAgainst) : Travel::kBoth;
+    a.travel = fwd   ? (reversed ? Travel::kAgainst : Travel::kAlong)
+               : bwd ? (reversed ? Travel::kAlong : Travel::kAgainst)
+                     : Travel::kBoth;
     a.lanes = r.lanes;
     a.lanes_along = reversed ? r.lanes_backward : r.lanes_forward;
     a.lanes_against = reversed ? r.lanes_forward : r.lanes_backward;
     const int n = r.lanes.value_or(r.lanes_forward.value_or(0) + r.lanes_backward.value_or(0));
-    a.width_m = r.width_m > 0 ? r.width_m : std::max(1, n > 0 ? n : (r.oneway == osm::Oneway::kNo ? 2 : 1)) * cfg.default_lane_width_m;
+    a.width_m = r.width_m > 0
+                    ? r.width_m
+                    : std::max(1, n > 0 ? n : (r.oneway == osm::Oneway::kNo ? 2 : 1)) * cfg.default_lane_width_m;
     return a;
 }
 
 // turn:lanes of the traffic that arrives at the way's end (forward) or at its start (backward).
 std::string turn_lanes_arriving(const LaneletRoad& r, bool forward) {
-    if (forward) return !r.turn_lanes_forward.empty() ? r.turn_lanes_forward : r.oneway == osm::Oneway::kForward ? r.turn_lanes : "";
-    return !r.turn_lanes_backward.empty() ? r.turn_lanes_backward : r.oneway == osm::Oneway::kBackward ? r.turn_lanes : "";
+    if (forward)
+        return !r.turn_lanes_forward.empty()       ? r.turn_lanes_forward
+               : r.oneway == osm::Oneway::kForward ? r.turn_lanes
+                                                   : "";
+    return !r.turn_lanes_backward.empty()       ? r.turn_lanes_backward
+           : r.oneway == osm::Oneway::kBackward ? r.turn_lanes
+                                                : "";
 }
 
 struct EdgeEnd {
@@ -91,7 +105,8 @@ double turn_deg(const Eigen::Vector2d& in, const Eigen::Vector2d& out) {
 
 class ChainBuilder {
 public:
-    ChainBuilder(std::span<const LaneletRoad> roads, const LaneletConfig& cfg) : roads_(roads), cfg_(cfg), edges_(split_roads(roads)) {
+    ChainBuilder(std::span<const LaneletRoad> roads, const LaneletConfig& cfg)
+        : roads_(roads), cfg_(cfg), edges_(split_roads(roads)) {
         for (std::size_t e = 0; e < edges_.size(); ++e) {
             at_[edges_[e].from].push_back({static_cast<int>(e), false});
             at_[edges_[e].to].push_back({static_cast<int>(e), true});
@@ -126,7 +141,8 @@ private:
         if (turn_deg(-away(ends[0]), away(ends[1])) >= cfg_.chain_max_deg) return false;
         auto travel = [&](const EdgeEnd& end, bool arriving) {  // walking into the node on end 0, out on end 1
             const Edge& e = edges_[static_cast<std::size_t>(end.edge)];
-            return attrs_of(roads_[static_cast<std::size_t>(e.road)], e.road, arriving ? !end.at_to : end.at_to, cfg_).travel;
+            return attrs_of(roads_[static_cast<std::size_t>(e.road)], e.road, arriving ? !end.at_to : end.at_to, cfg_)
+                .travel;
         };
         return travel(ends[0], true) == travel(ends[1], false);
     }
@@ -178,15 +194,19 @@ void ChainBuilder::make_chain(const std::vector<std::pair<int, bool>>& seq) {
     }
     c.osm = dedupe(c.osm);
     const double step = cfg_.station_step_m;
-    c.ref = smooth(resample(c.osm, step), std::max(0, static_cast<int>(std::lround(0.5 * cfg_.reference_smoothing_m / step))));
+    c.ref = smooth(resample(c.osm, step),
+                   std::max(0, static_cast<int>(std::lround(0.5 * cfg_.reference_smoothing_m / step))));
     c.tangent = tangents(c.ref);
     for (const auto& t : c.tangent) c.normal.push_back(left_normal(t));
     const int last = c.stations() - 1;
     int k0 = 0;
     for (std::size_t i = 0; i < seq.size(); ++i) {
-        const int k1 = i + 1 == seq.size() ? last : std::clamp(static_cast<int>(std::lround(part_end_m[i] / step)), k0, last);
-        if (k1 > k0 || c.parts.empty()) c.parts.push_back({k0, std::max(k1, k0), part_attrs[i]});
-        else c.parts.back().k1 = k1;
+        const int k1 =
+            i + 1 == seq.size() ? last : std::clamp(static_cast<int>(std::lround(part_end_m[i] / step)), k0, last);
+        if (k1 > k0 || c.parts.empty())
+            c.parts.push_back({k0, std::max(k1, k0), part_attrs[i]});
+        else
+            c.parts.back().k1 = k1;
         k0 = k1;
     }
     // Ends: vertices, directions away from them, and the turn:lanes of the traffic arriving there.

@@ -115,7 +115,8 @@ void score_pairs(const hdmap::Map& truth, const hdmap::Map& built, const Coverag
         const Sample& pa = probe(mt.ts[a], true, cfg.end_probe_m, cfg.sample_m);
         const std::vector<int> from = cov.at(pa.p, pa.dir);
         for (int b : truth.lanes[a].successors) {
-            if (b < 0 || static_cast<std::size_t>(b) >= mt.ts.size() || mt.ts[static_cast<std::size_t>(b)].empty()) continue;
+            if (b < 0 || static_cast<std::size_t>(b) >= mt.ts.size() || mt.ts[static_cast<std::size_t>(b)].empty())
+                continue;
             ++sc.true_pairs;
             const Sample& pb = probe(mt.ts[static_cast<std::size_t>(b)], false, cfg.end_probe_m, cfg.sample_m);
             const std::vector<int> to = cov.at(pb.p, pb.dir);
@@ -148,9 +149,11 @@ void score_routes(const hdmap::Map& truth, const hdmap::Map& built, const Covera
         for (std::size_t b = 0; b < truth.lanes.size(); ++b) {
             if (b == a || !t_reach[b] || ts[b].empty()) continue;
             ++sc.routes;
-            const bool found = std::any_of(mid[b].begin(), mid[b].end(), [&](int x) { return b_reach[static_cast<std::size_t>(x)]; });
+            const bool found =
+                std::any_of(mid[b].begin(), mid[b].end(), [&](int x) { return b_reach[static_cast<std::size_t>(x)]; });
             sc.routes_found += found;
-            if (mt.share[a] >= cfg.min_share && mt.share[b] >= cfg.min_share) ++sc.routes_matched, sc.routes_matched_found += found;
+            if (mt.share[a] >= cfg.min_share && mt.share[b] >= cfg.min_share)
+                ++sc.routes_matched, sc.routes_matched_found += found;
         }
     }
 }
@@ -191,8 +194,8 @@ std::string to_string(const Score& s) {
                   "lanes %d/%d (%.1f %%; junction lanes %d/%d), built lanes matched %d/%d (%.1f %%), successor pairs "
                   "%d/%d (%.1f %%), routes %lld/%lld (%.1f %%; between matched lanes %.1f %%)",
                   s.matched_lanes, s.true_lanes, 100 * s.lane_share(), s.matched_junction_lanes, s.true_junction_lanes,
-                  s.built_matched, s.built_lanes, 100 * s.built_share(), s.pairs_found, s.true_pairs, 100 * s.pair_share(),
-                  s.routes_found, s.routes, 100 * s.route_share(), 100 * s.matched_route_share());
+                  s.built_matched, s.built_lanes, 100 * s.built_share(), s.pairs_found, s.true_pairs,
+                  100 * s.pair_share(), s.routes_found, s.routes, 100 * s.route_share(), 100 * s.matched_route_share());
     return buf;
 }
 

@@ -116,14 +116,16 @@ public:
         if (!e.oneway) {
             double best = 1e300;
             for (std::size_t i = 0; i < active.size(); ++i)
-                if (is_yellow(type(active[i])) && std::abs(dm[i]) < best) best = std::abs(dm[i]), centre_track = static_cast<int>(i);
+                if (is_yellow(type(active[i])) && std::abs(dm[i]) < best)
+                    best = std::abs(dm[i]), centre_track = static_cast<int>(i);
             if (centre_track < 0 && active.size() == 1 && std::abs(dm[0]) < lw_) centre_track = 0;
         }
         if (active.size() == 1 && centre_track < 0) return single_line(active[0], dm[0], e);
         int e_left = 0, e_right = 0;
         if (centre_track >= 0) {
             const auto c = static_cast<std::size_t>(centre_track);
-            const int p_left = std::accumulate(gap_lanes.begin(), gap_lanes.begin() + static_cast<std::ptrdiff_t>(c), 0);
+            const int p_left =
+                std::accumulate(gap_lanes.begin(), gap_lanes.begin() + static_cast<std::ptrdiff_t>(c), 0);
             const int p_right = std::accumulate(gap_lanes.begin() + static_cast<std::ptrdiff_t>(c), gap_lanes.end(), 0);
             e_left = extension(type(active.front()), p_left, e.left, e.tagged);
             e_right = extension(type(active.back()), p_right, e.right, e.tagged);
@@ -134,7 +136,8 @@ public:
             fit_total(e, active, gap_lanes, dm, a.width_m, e_left, e_right);
         }
         Layout l = slots_of(active, gap_lanes, e_left, e_right);
-        if (!e.oneway) l.centre = centre_track >= 0 ? e_left + first_slot_of(gap_lanes, centre_track) : split(l, e, k_mid);
+        if (!e.oneway)
+            l.centre = centre_track >= 0 ? e_left + first_slot_of(gap_lanes, centre_track) : split(l, e, k_mid);
         return l;
     }
 
@@ -143,8 +146,8 @@ private:
 
     // The tagged lane count wins over the paint: missing lanes are added beyond the outer lines, and virtual
     // dividers dropped where the paint shows more lanes than tagged.
-    void fit_total(const Expect& e, const std::vector<int>& active, std::vector<int>& gap_lanes, const std::vector<double>& dm,
-                   double width_m, int& e_left, int& e_right) const {
+    void fit_total(const Expect& e, const std::vector<int>& active, std::vector<int>& gap_lanes,
+                   const std::vector<double>& dm, double width_m, int& e_left, int& e_right) const {
         if (!e.tagged) return;
         auto total = [&] { return std::accumulate(gap_lanes.begin(), gap_lanes.end(), 0) + e_left + e_right; };
         // Missing lanes go beyond a line that is not an edge first, else to the side with more room inside the
@@ -153,12 +156,17 @@ private:
         const double room_left = 0.5 * width_m - dm.front(), room_right = 0.5 * width_m + dm.back();
         const bool kerb_left = cfg_.left_hand_traffic;
         while (total() < e.total) {
-            bool left = left_open != right_open ? left_open : std::abs(room_left - room_right) > 0.5 * lw_ ? room_left > room_right : kerb_left;
-            if (left_open == right_open && e_left + e_right > 0) left = e_left < e_right ? true : e_right < e_left ? false : left;
+            bool left = left_open != right_open                        ? left_open
+                        : std::abs(room_left - room_right) > 0.5 * lw_ ? room_left > room_right
+                                                                       : kerb_left;
+            if (left_open == right_open && e_left + e_right > 0)
+                left = e_left < e_right ? true : e_right < e_left ? false : left;
             (left ? e_left : e_right) += 1;
         }
         for (std::size_t i = 0; i < gap_lanes.size() && total() > e.total; ++i)
-            while (gap_lanes[i] > 1 && total() > e.total && (dm[i] - dm[i + 1]) / (gap_lanes[i] - 1) <= cfg_.max_lane_width_m) --gap_lanes[i];
+            while (gap_lanes[i] > 1 && total() > e.total &&
+                   (dm[i] - dm[i + 1]) / (gap_lanes[i] - 1) <= cfg_.max_lane_width_m)
+                --gap_lanes[i];
     }
 
     Layout single_line(int track, double d0, const Expect& e) const {
@@ -243,8 +251,12 @@ std::vector<int> active_at(const std::vector<Track>& t, int k, double min_w) {
         if (t[i].k0() <= k && k <= t[i].k1()) a.push_back({t[i].d_at(k), static_cast<int>(i)});
     std::sort(a.begin(), a.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
     for (std::size_t j = 0; j + 1 < a.size();) {
-        if (a[j].first - a[j + 1].first >= min_w) { ++j; continue; }
-        const bool drop_first = t[static_cast<std::size_t>(a[j].second)].support_m < t[static_cast<std::size_t>(a[j + 1].second)].support_m;
+        if (a[j].first - a[j + 1].first >= min_w) {
+            ++j;
+            continue;
+        }
+        const bool drop_first =
+            t[static_cast<std::size_t>(a[j].second)].support_m < t[static_cast<std::size_t>(a[j + 1].second)].support_m;
         a.erase(a.begin() + static_cast<std::ptrdiff_t>(drop_first ? j : j + 1));
         if (j > 0) --j;
     }
@@ -257,9 +269,13 @@ std::vector<int> active_at(const std::vector<Track>& t, int k, double min_w) {
 // lane begins, so active_at drops it there. While the gap keeps narrowing towards the lane's end and is at least
 // half a lane width, the line stays: the lane starts where it is half open, as maps draw it. A parallel copy of
 // a line never narrows and so never comes back.
-void extend_openings(std::vector<std::vector<int>>& active, const std::vector<Track>& t, int kA, const LaneletConfig& cfg) {
+void extend_openings(std::vector<std::vector<int>>& active, const std::vector<Track>& t, int kA,
+                     const LaneletConfig& cfg) {
     const int n = static_cast<int>(active.size());
-    auto has = [&](int i, int tr) { return std::find(active[static_cast<std::size_t>(i)].begin(), active[static_cast<std::size_t>(i)].end(), tr) != active[static_cast<std::size_t>(i)].end(); };
+    auto has = [&](int i, int tr) {
+        return std::find(active[static_cast<std::size_t>(i)].begin(), active[static_cast<std::size_t>(i)].end(), tr) !=
+               active[static_cast<std::size_t>(i)].end();
+    };
     // The smallest gap from track tr to the lines active at station index i.
     auto gap = [&](int i, int tr) {
         double g = 1e300;
@@ -277,7 +293,9 @@ void extend_openings(std::vector<std::vector<int>>& active, const std::vector<Tr
             if (g < 0.5 * cfg.min_lane_width_m || g > last_gap - 0.01 * cfg.station_step_m) break;
             auto& a = active[static_cast<std::size_t>(j)];
             a.push_back(tr);
-            std::sort(a.begin(), a.end(), [&](int x, int y) { return t[static_cast<std::size_t>(x)].d_at(k) > t[static_cast<std::size_t>(y)].d_at(k); });
+            std::sort(a.begin(), a.end(), [&](int x, int y) {
+                return t[static_cast<std::size_t>(x)].d_at(k) > t[static_cast<std::size_t>(y)].d_at(k);
+            });
             last_gap = g;
         }
     };
@@ -307,7 +325,8 @@ double lane_width(const Chain& ch, const std::vector<std::vector<int>>& active, 
     for (std::size_t i = 0; i < active.size(); ++i) {
         const int k = kA + static_cast<int>(i);
         for (std::size_t j = 0; j + 1 < active[i].size(); ++j) {
-            const double g = t[static_cast<std::size_t>(active[i][j])].d_at(k) - t[static_cast<std::size_t>(active[i][j + 1])].d_at(k);
+            const double g = t[static_cast<std::size_t>(active[i][j])].d_at(k) -
+                             t[static_cast<std::size_t>(active[i][j + 1])].d_at(k);
             if (g >= cfg.min_lane_width_m && g <= cfg.max_lane_width_m) gaps.push_back(g);
         }
     }
@@ -327,18 +346,23 @@ struct Run {
 
 // Stretches of one cross-section; those shorter than min_n stations join their longer neighbour of the same
 // tag group (a line that stops a few metres early, a fragment's flicker).
-std::vector<Run> runs_of(const std::vector<std::vector<int>>& active, const std::vector<int>& group, int kA, int min_n) {
+std::vector<Run> runs_of(const std::vector<std::vector<int>>& active, const std::vector<int>& group, int kA,
+                         int min_n) {
     std::vector<Run> runs;
     for (std::size_t i = 0; i < active.size(); ++i) {
         const int k = kA + static_cast<int>(i);
-        if (!runs.empty() && runs.back().group == group[i] && runs.back().active == active[i]) runs.back().k1 = k;
-        else runs.push_back({k, k, group[i], active[i]});
+        if (!runs.empty() && runs.back().group == group[i] && runs.back().active == active[i])
+            runs.back().k1 = k;
+        else
+            runs.push_back({k, k, group[i], active[i]});
     }
     while (true) {
         int worst = -1;
         for (std::size_t r = 0; r < runs.size(); ++r) {
-            const bool has_nb = (r > 0 && runs[r - 1].group == runs[r].group) || (r + 1 < runs.size() && runs[r + 1].group == runs[r].group);
-            if (runs[r].size() < min_n && has_nb && (worst < 0 || runs[r].size() < runs[static_cast<std::size_t>(worst)].size()))
+            const bool has_nb = (r > 0 && runs[r - 1].group == runs[r].group) ||
+                                (r + 1 < runs.size() && runs[r + 1].group == runs[r].group);
+            if (runs[r].size() < min_n && has_nb &&
+                (worst < 0 || runs[r].size() < runs[static_cast<std::size_t>(worst)].size()))
                 worst = static_cast<int>(r);
         }
         if (worst < 0) break;
@@ -346,8 +370,10 @@ std::vector<Run> runs_of(const std::vector<std::vector<int>>& active, const std:
         const bool left_ok = w > 0 && runs[w - 1].group == runs[w].group;
         const bool right_ok = w + 1 < runs.size() && runs[w + 1].group == runs[w].group;
         const bool into_left = left_ok && (!right_ok || runs[w - 1].size() >= runs[w + 1].size());
-        if (into_left) runs[w - 1].k1 = runs[w].k1;
-        else runs[w + 1].k0 = runs[w].k0;
+        if (into_left)
+            runs[w - 1].k1 = runs[w].k1;
+        else
+            runs[w + 1].k0 = runs[w].k0;
         runs.erase(runs.begin() + static_cast<std::ptrdiff_t>(w));
         for (std::size_t r = 0; r + 1 < runs.size();) {  // neighbours that became equal are one run
             if (runs[r].group == runs[r + 1].group && runs[r].active == runs[r + 1].active) {
@@ -369,7 +395,8 @@ BoundaryType majority_type(const Track& t, int k0, int k1) {
     return *best > 0 ? static_cast<BoundaryType>(best - n.begin()) : t.type;
 }
 
-Piece make_piece(const Chain& ch, const std::vector<Track>& tracks, const Layout& l, int k0, int k1, const LaneletConfig& cfg) {
+Piece make_piece(const Chain& ch, const std::vector<Track>& tracks, const Layout& l, int k0, int k1,
+                 const LaneletConfig& cfg) {
     Piece p;
     p.k0 = k0, p.k1 = k1;
     const Attrs& a = ch.attrs_at((k0 + k1) / 2);
@@ -386,10 +413,14 @@ Piece make_piece(const Chain& ch, const std::vector<Track>& tracks, const Layout
     for (int i = 0; i < lanes; ++i) {
         PieceLane pl;
         pl.a = i, pl.b = i + 1;
-        if (a.travel == Travel::kAlong) pl.dir = 1;
-        else if (a.travel == Travel::kAgainst) pl.dir = -1;
-        else if (l.centre > 0 && l.centre < static_cast<int>(p.slots.size()) - 1) pl.dir = i < l.centre ? side_left : -side_left;
-        else pl.dir = 1;  // a two-way road with room for one lane only: it runs along
+        if (a.travel == Travel::kAlong)
+            pl.dir = 1;
+        else if (a.travel == Travel::kAgainst)
+            pl.dir = -1;
+        else if (l.centre > 0 && l.centre < static_cast<int>(p.slots.size()) - 1)
+            pl.dir = i < l.centre ? side_left : -side_left;
+        else
+            pl.dir = 1;  // a two-way road with room for one lane only: it runs along
         p.lanes.push_back(pl);
     }
     return p;
@@ -399,7 +430,8 @@ Piece make_piece(const Chain& ch, const std::vector<Track>& tracks, const Layout
 // runs on past a T junction does not take the lanes into the junction), at least to max_unpainted_end_m short of
 // where the junction's widest road ends, and never into a junction: paint that runs on through it (a ring road's
 // inner lines, lines drawn across a junction) is the junction lanelets' business.
-std::pair<int, int> extent(const Chain& ch, const std::vector<Track>& tracks, const Network& net, const LaneletConfig& cfg) {
+std::pair<int, int> extent(const Chain& ch, const std::vector<Track>& tracks, const Network& net,
+                           const LaneletConfig& cfg) {
     const int last = ch.stations() - 1;
     const double step = cfg.station_step_m;
     const int trim0 = static_cast<int>(std::ceil(junction_trim_m(net, ch.v_start, cfg) / step));
@@ -407,11 +439,13 @@ std::pair<int, int> extent(const Chain& ch, const std::vector<Track>& tracks, co
     int kA = trim0, kB = last - trim1;
     if (!tracks.empty()) {
         std::vector<int> count(static_cast<std::size_t>(last) + 1, 0);
-        for (int k = 0; k <= last; ++k) count[static_cast<std::size_t>(k)] = static_cast<int>(active_at(tracks, k, cfg.min_lane_width_m).size());
+        for (int k = 0; k <= last; ++k)
+            count[static_cast<std::size_t>(k)] = static_cast<int>(active_at(tracks, k, cfg.min_lane_width_m).size());
         const int most = *std::max_element(count.begin(), count.end());
         int first_full = last, last_full = 0;
         for (int k = 0; k <= last; ++k)
-            if (2 * count[static_cast<std::size_t>(k)] > most) first_full = std::min(first_full, k), last_full = std::max(last_full, k);
+            if (2 * count[static_cast<std::size_t>(k)] > most)
+                first_full = std::min(first_full, k), last_full = std::max(last_full, k);
         const int slack = static_cast<int>(std::lround(cfg.max_unpainted_end_m / step));
         kA = std::min(first_full, trim0 + slack);
         kB = std::max(last_full, last - trim1 - slack);
@@ -467,7 +501,8 @@ std::vector<Piece> build_pieces(const Chain& ch, const std::vector<Track>& track
         pieces.push_back(make_piece(ch, tracks, l, k0, k1, cfg));
     }
     for (std::size_t i = 0; i + 1 < pieces.size(); ++i)
-        if (pieces[i].k1 == pieces[i + 1].k0) snap_cut(pieces[i], pieces[i + 1], static_cast<int>(i), static_cast<int>(i) + 1, cfg, links);
+        if (pieces[i].k1 == pieces[i + 1].k0)
+            snap_cut(pieces[i], pieces[i + 1], static_cast<int>(i), static_cast<int>(i) + 1, cfg, links);
     return pieces;
 }
 

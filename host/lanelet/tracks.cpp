@@ -97,7 +97,8 @@ std::vector<Cluster> clusters_at(std::vector<const Hit*>& at, const std::vector<
     std::vector<Cluster> out;
     double first = 0;
     for (const Hit* h : at) {
-        const hdmap::Boundary& line = lines.boundaries[static_cast<std::size_t>(segs[static_cast<std::size_t>(h->segment)].boundary)];
+        const hdmap::Boundary& line =
+            lines.boundaries[static_cast<std::size_t>(segs[static_cast<std::size_t>(h->segment)].boundary)];
         const double w = std::max(1e-3, line.confidence);
         if (out.empty() || h->d - first >= cfg.duplicate_merge_m) out.emplace_back(), first = h->d;
         Cluster& c = out.back();
@@ -118,7 +119,10 @@ std::vector<Track> follow(const std::vector<std::vector<Cluster>>& by_station, c
     const int max_gap = static_cast<int>(std::lround(cfg.max_gap_m / cfg.station_step_m));
     for (int k = 0; k < static_cast<int>(by_station.size()); ++k) {
         const auto& cl = by_station[static_cast<std::size_t>(k)];
-        struct Cand { double cost; std::size_t c, t; };
+        struct Cand {
+            double cost;
+            std::size_t c, t;
+        };
         std::vector<Cand> cands;
         for (std::size_t t = 0; t < tracks.size(); ++t) {
             const int gap = k - tracks[t].k1();
@@ -187,7 +191,8 @@ std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map
     const std::vector<Hit> hits = owned(cast_rays(net, segs, cfg), segs.size());
     std::vector<bool> line_used(lines.boundaries.size(), false);
     std::vector<std::vector<std::vector<const Hit*>>> at(net.chains.size());
-    for (std::size_t c = 0; c < net.chains.size(); ++c) at[c].resize(static_cast<std::size_t>(net.chains[c].stations()));
+    for (std::size_t c = 0; c < net.chains.size(); ++c)
+        at[c].resize(static_cast<std::size_t>(net.chains[c].stations()));
     for (const Hit& h : hits) {
         at[static_cast<std::size_t>(h.chain)][static_cast<std::size_t>(h.k)].push_back(&h);
         line_used[static_cast<std::size_t>(segs[static_cast<std::size_t>(h.segment)].boundary)] = true;

@@ -14,7 +14,8 @@ namespace host::mapper {
 namespace detail {
 
 std::vector<int32_t> dense_min_cost_rows(const std::vector<double>& cost, int32_t rows, int32_t cols) {
-    if (rows > cols) throw Error("dense_min_cost_rows: rows " + std::to_string(rows) + " > cols " + std::to_string(cols));
+    if (rows > cols)
+        throw Error("dense_min_cost_rows: rows " + std::to_string(rows) + " > cols " + std::to_string(cols));
     constexpr double kInf = std::numeric_limits<double>::infinity();
     const size_t nr = static_cast<size_t>(rows), nc = static_cast<size_t>(cols);
     std::vector<double> u(nr, 0.0), v(nc, 0.0), dist(nc);
@@ -193,7 +194,8 @@ AssignmentResult max_weight_assignment(int32_t rows, int32_t cols, std::span<con
         std::vector<int32_t> match;
         if (c.n_rows == 1 || c.n_cols == 1) {
             // A star: the heaviest edge.
-            const size_t best = static_cast<size_t>(std::max_element(c.weight.begin(), c.weight.end()) - c.weight.begin());
+            const size_t best =
+                static_cast<size_t>(std::max_element(c.weight.begin(), c.weight.end()) - c.weight.begin());
             match.assign(static_cast<size_t>(c.n_rows), -1);
             int32_t r = 0;
             while (c.row_begin[static_cast<size_t>(r) + 1] <= static_cast<int32_t>(best)) ++r;
@@ -212,7 +214,8 @@ AssignmentResult max_weight_assignment(int32_t rows, int32_t cols, std::span<con
                 }
         }
     }
-    std::sort(out.pairs.begin(), out.pairs.end(), [](const WeightedPair& a, const WeightedPair& b) { return a.row < b.row; });
+    std::sort(out.pairs.begin(), out.pairs.end(),
+              [](const WeightedPair& a, const WeightedPair& b) { return a.row < b.row; });
     for (const WeightedPair& p : out.pairs) out.total_weight += p.weight;
     return out;
 }

@@ -62,7 +62,8 @@ void augmenting_row_reduction(const Component& c, std::vector<double>& u, std::v
             two_best(i, u1, j1, u2, j2);
             int32_t i0 = row4col[j1];
             const bool lowers = u2 < kInf && u1 < u2;
-            if (lowers) v[j1] -= u2 - u1;
+            if (lowers)
+                v[j1] -= u2 - u1;
             else if (i0 >= 0 && j2 != j1) {  // a tie: take the second column if the first is held
                 j1 = j2;
                 i0 = row4col[j2];
@@ -71,8 +72,10 @@ void augmenting_row_reduction(const Component& c, std::vector<double>& u, std::v
             row4col[j1] = static_cast<int32_t>(i);
             col4row[i] = static_cast<int32_t>(j1);
             if (i0 >= 0) {
-                if (lowers) free_rows[--k] = i0;  // its column got dearer by a positive step: try it again now
-                else next.push_back(i0);
+                if (lowers)
+                    free_rows[--k] = i0;  // its column got dearer by a positive step: try it again now
+                else
+                    next.push_back(i0);
             }
         }
         free_rows = std::move(next);

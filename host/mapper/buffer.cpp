@@ -17,10 +17,10 @@ void* allocate_scratch(size_t bytes, size_t& reserved_bytes) {
     }
     if (bytes < kHuge / 2) {
         reserved_bytes = bytes;
-        return ::operator new(bytes, std::align_val_t{kSmallAlign});
+        return ::operator new (bytes, std::align_val_t{kSmallAlign});
     }
     reserved_bytes = (bytes + kHuge - 1) / kHuge * kHuge;
-    void* p = ::operator new(reserved_bytes, std::align_val_t{kHuge});
+    void* p = ::operator new (reserved_bytes, std::align_val_t{kHuge});
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     madvise(p, reserved_bytes, MADV_HUGEPAGE);  // advice only: failure leaves ordinary pages
 #endif
@@ -29,7 +29,7 @@ void* allocate_scratch(size_t bytes, size_t& reserved_bytes) {
 
 void free_scratch(void* p, size_t reserved_bytes) noexcept {
     if (!p) return;
-    ::operator delete(p, std::align_val_t{reserved_bytes < kHuge / 2 ? kSmallAlign : kHuge});
+    ::operator delete (p, std::align_val_t{reserved_bytes < kHuge / 2 ? kSmallAlign : kHuge});
 }
 
 }  // namespace host::mapper::detail

@@ -111,12 +111,14 @@ detail::Buffer<uint8_t> core_flags(const Grid& g, double eps2, int min_pts, int 
             [&](const detail::Neighbourhood& h) {
                 const uint32_t b = g.cell_begin[h.cell], e = g.cell_begin[h.cell + 1];
                 size_t m = 0;
-                for (int k = 0; k < h.count; ++k) m += h.nb[k] == h.cell ? 0 : g.cell_begin[h.nb[k] + 1] - g.cell_begin[h.nb[k]];
+                for (int k = 0; k < h.count; ++k)
+                    m += h.nb[k] == h.cell ? 0 : g.cell_begin[h.nb[k] + 1] - g.cell_begin[h.nb[k]];
                 if (m + (e - b) < need) {  // not enough points around for any core point
                     std::fill(core.begin() + b, core.begin() + e, uint8_t{0});
                     return;
                 }
-                if (nx.size() < m + detail::kGatherPad) nx.resize(m + detail::kGatherPad), ny.resize(m + detail::kGatherPad);
+                if (nx.size() < m + detail::kGatherPad)
+                    nx.resize(m + detail::kGatherPad), ny.resize(m + detail::kGatherPad);
                 // kGatherPad points per cell are copied unconditionally (the surplus is overwritten by the next
                 // cell or lies past m); only bigger cells take the loop.
                 m = 0;
@@ -136,7 +138,8 @@ detail::Buffer<uint8_t> core_flags(const Grid& g, double eps2, int min_pts, int 
                     m += size;
                 }
                 for (uint32_t i = b; i < e; ++i) {
-                    const size_t count = count_within(g.xy[2 * size_t{i}], g.xy[2 * size_t{i} + 1], nx.data(), ny.data(), m, eps2);
+                    const size_t count =
+                        count_within(g.xy[2 * size_t{i}], g.xy[2 * size_t{i} + 1], nx.data(), ny.data(), m, eps2);
                     core[i] = count + (e - b) >= need ? 1 : 0;
                 }
             });
@@ -178,7 +181,7 @@ bool cores_touch(const Grid& g, const detail::Buffer<uint32_t>& n_core, uint32_t
 
 // Phases 3 and 4: the cluster id of every cell (-1 for a cell without core points) and the cluster count.
 detail::Buffer<int32_t> cluster_cells(const Grid& g, const detail::Buffer<uint32_t>& n_core, double eps2, int threads,
-                                   int32_t& n_clusters) {
+                                      int32_t& n_clusters) {
     const size_t n_cells = g.n_cells();
     AtomicUnionFind uf(n_cells);
     detail::parallel_blocks(threads, n_cells, kCellBlock, [&](size_t lo, size_t hi) {
@@ -269,8 +272,7 @@ void write_labels(const Grid& g, const detail::Buffer<uint32_t>& n_core, const d
 }
 
 void check_parameters(size_t n, double eps_m, int min_pts, int threads) {
-    if (!(eps_m > 0.0) || !std::isfinite(eps_m))
-        throw Error("dbscan: eps_m must be finite and > 0");
+    if (!(eps_m > 0.0) || !std::isfinite(eps_m)) throw Error("dbscan: eps_m must be finite and > 0");
     if (min_pts < 1) throw Error("dbscan: min_pts must be >= 1, got " + std::to_string(min_pts));
     if (threads < 1) throw Error("dbscan: threads must be >= 1, got " + std::to_string(threads));
     if (n >= std::numeric_limits<uint32_t>::max() - 1)

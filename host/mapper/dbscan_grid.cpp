@@ -199,11 +199,11 @@ Grid build_grid(const double* xy, size_t n, double eps_m, int threads) {
     } else {
         // A grid too fine for one 64-bit key (tiny eps over a wide extent): a comparison sort, rarely taken.
         std::vector<std::tuple<int64_t, int64_t, uint32_t>> key(n);
-        for (size_t i = 0; i < n; ++i)
-            key[i] = {row_of(xy[2 * i + 1]), col_of(xy[2 * i]), static_cast<uint32_t>(i)};
+        for (size_t i = 0; i < n; ++i) key[i] = {row_of(xy[2 * i + 1]), col_of(xy[2 * i]), static_cast<uint32_t>(i)};
         std::sort(key.begin(), key.end());
         for (size_t i = 0; i < n; ++i) g.perm[i] = std::get<2>(key[i]);
-        build_cells(g, n, [&](size_t i) { return std::pair<int64_t, int64_t>(std::get<0>(key[i]), std::get<1>(key[i])); });
+        build_cells(g, n,
+                    [&](size_t i) { return std::pair<int64_t, int64_t>(std::get<0>(key[i]), std::get<1>(key[i])); });
     }
     // kGatherPad spare points after the last: DBSCAN's gathers copy a fixed number of points per cell.
     g.xy.resize(2 * (n + kGatherPad));

@@ -17,12 +17,12 @@ namespace host::mapper::detail {
 constexpr size_t kGatherPad = 4;
 
 struct Grid {
-    Buffer<double> xy;             // 2 (n + kGatherPad), interleaved, in cell order; the pad is zeros
-    Buffer<uint32_t> perm;         // cell-order position -> input index
-    Buffer<uint32_t> cell_begin;   // n_cells + 1 offsets into xy / perm
-    Buffer<int64_t> cell_col;      // column of each cell
-    Buffer<uint32_t> row_begin;    // n_rows + 1 offsets into the cells
-    Buffer<int64_t> row_index;     // row of each run of cells
+    Buffer<double> xy;            // 2 (n + kGatherPad), interleaved, in cell order; the pad is zeros
+    Buffer<uint32_t> perm;        // cell-order position -> input index
+    Buffer<uint32_t> cell_begin;  // n_cells + 1 offsets into xy / perm
+    Buffer<int64_t> cell_col;     // column of each cell
+    Buffer<uint32_t> row_begin;   // n_rows + 1 offsets into the cells
+    Buffer<int64_t> row_index;    // row of each run of cells
     // A point's cell is floor((p - origin) * inv_side); reach_units2 bounds (eps / side)^2 and slack_units the
     // rounding of that map, both in cell units, for the point-to-cell distance test of cell_out_of_reach().
     double x0 = 0.0, y0 = 0.0, inv_side = 1.0, reach_units2 = 0.0, slack_units = 0.0;
@@ -69,8 +69,9 @@ void for_each_neighbourhood(const Grid& g, uint32_t cell_lo, uint32_t cell_hi, N
     uint32_t ptr[5], end[5];
     int8_t row_off[5];
     int n_nb_rows = 0;
-    size_t row = static_cast<size_t>(std::upper_bound(g.row_begin.begin(), g.row_begin.end(), cell_lo) -
-                                     g.row_begin.begin()) - 1;
+    size_t row =
+        static_cast<size_t>(std::upper_bound(g.row_begin.begin(), g.row_begin.end(), cell_lo) - g.row_begin.begin()) -
+        1;
     bool row_changed = true;
     for (uint32_t c = cell_lo; c < cell_hi; ++c) {
         while (c >= g.row_begin[row + 1]) {

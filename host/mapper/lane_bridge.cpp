@@ -42,7 +42,9 @@ double bridge_cost(const End& x, const End& y, const MapperConfig& cfg) {
     const Eigen::Vector2d g = y.p - x.p;
     const double gap = g.norm();
     if (gap > cfg.bridge_m || x.out.dot(-y.out) < std::cos(cfg.bridge_angle_rad)) return -1.0;
-    const auto lateral = [&](const Eigen::Vector2d& dir, const Eigen::Vector2d& v) { return std::abs(dir.x() * v.y() - dir.y() * v.x()); };
+    const auto lateral = [&](const Eigen::Vector2d& dir, const Eigen::Vector2d& v) {
+        return std::abs(dir.x() * v.y() - dir.y() * v.x());
+    };
     const double limit = cfg.bridge_lateral_m + 0.05 * gap;
     if (gap > 1e-9 && (g.dot(x.out) <= 0.0 || lateral(x.out, g) > limit || lateral(y.out, g) > limit)) return -1.0;
     return gap + lateral(x.out, g) + lateral(y.out, g);
@@ -61,9 +63,12 @@ std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperC
     }
     // Ends hashed in cells of bridge_m: a partner lies in the 3 x 3 cells around.
     const auto cell = [&](const Eigen::Vector2d& p) {
-        return std::make_pair(static_cast<int64_t>(std::floor(p.x() / cfg.bridge_m)), static_cast<int64_t>(std::floor(p.y() / cfg.bridge_m)));
+        return std::make_pair(static_cast<int64_t>(std::floor(p.x() / cfg.bridge_m)),
+                              static_cast<int64_t>(std::floor(p.y() / cfg.bridge_m)));
     };
-    const auto key = [](int64_t cx, int64_t cy) { return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint64_t>(cy & 0xffffffff); };
+    const auto key = [](int64_t cx, int64_t cy) {
+        return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint64_t>(cy & 0xffffffff);
+    };
     std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
     for (uint32_t e = 0; e < ends.size(); ++e) {
         const auto [cx, cy] = cell(ends[e].p);
@@ -78,12 +83,14 @@ std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperC
                 if (it == grid.end()) continue;
                 for (const uint32_t f : it->second) {
                     if (f <= e || ends[f].lane == ends[e].lane) continue;
-                    if (lanes[ends[f].lane].lane_class != lanes[ends[e].lane].lane_class) continue;  // a class change is two lines
+                    if (lanes[ends[f].lane].lane_class != lanes[ends[e].lane].lane_class)
+                        continue;  // a class change is two lines
                     if (const double c = bridge_cost(ends[e], ends[f], cfg); c >= 0.0) bridges.push_back({c, e, f});
                 }
             }
     }
-    std::sort(bridges.begin(), bridges.end(), [](const Bridge& x, const Bridge& y) { return std::tie(x.cost, x.a, x.b) < std::tie(y.cost, y.a, y.b); });
+    std::sort(bridges.begin(), bridges.end(),
+              [](const Bridge& x, const Bridge& y) { return std::tie(x.cost, x.a, x.b) < std::tie(y.cost, y.a, y.b); });
     // Closest first; each end once; a bridge that would close a loop of pieces is skipped.
     std::vector<int64_t> partner(ends.size(), -1);
     UnionFind uf(lanes.size());
@@ -101,7 +108,9 @@ std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperC
     for (uint32_t start = 0; start < lanes.size(); ++start) {
         if (used[start]) continue;
         const auto [head, tail] = end_of[start];
-        if (head >= 0 && partner[static_cast<size_t>(head)] >= 0 && tail >= 0 && partner[static_cast<size_t>(tail)] >= 0) continue;  // inside a chain
+        if (head >= 0 && partner[static_cast<size_t>(head)] >= 0 && tail >= 0 &&
+            partner[static_cast<size_t>(tail)] >= 0)
+            continue;  // inside a chain
         // Walk: leave `start` by the end that has a partner (its tail when it is the chain's head, else reversed).
         const bool reversed = head >= 0 && partner[static_cast<size_t>(head)] >= 0;
         MappedLane chain = lanes[start];
@@ -114,10 +123,14 @@ std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperC
             const End& enter = ends[static_cast<size_t>(partner[static_cast<size_t>(leave)])];
             const MappedLane& next = lanes[enter.lane];
             used[enter.lane] = 1;
-            if (enter.tail) chain.points_local.insert(chain.points_local.end(), next.points_local.rbegin(), next.points_local.rend());
-            else chain.points_local.insert(chain.points_local.end(), next.points_local.begin(), next.points_local.end());
+            if (enter.tail)
+                chain.points_local.insert(chain.points_local.end(), next.points_local.rbegin(),
+                                          next.points_local.rend());
+            else
+                chain.points_local.insert(chain.points_local.end(), next.points_local.begin(), next.points_local.end());
             for (const int64_t r : next.road_ids)
-                if (std::find(chain.road_ids.begin(), chain.road_ids.end(), r) == chain.road_ids.end()) chain.road_ids.push_back(r);
+                if (std::find(chain.road_ids.begin(), chain.road_ids.end(), r) == chain.road_ids.end())
+                    chain.road_ids.push_back(r);
             chain.n_points += next.n_points;
             confidence_sum += next.confidence * static_cast<double>(std::max<size_t>(1, next.n_points));
             weight += std::max<size_t>(1, next.n_points);

@@ -142,9 +142,11 @@ void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Ei
             const bool in = a > 0 && leaves(track, a - 1, -1), out = b < n && leaves(track, b, +1);
             const uint8_t mark = in && out && cfg.fuse_cut_crossings ? 2 : 1;
             if (in)
-                for (std::ptrdiff_t k = a; k < std::min(b, a + steps(cfg.fuse_root_m)); ++k) release[static_cast<size_t>(k)] = mark;
+                for (std::ptrdiff_t k = a; k < std::min(b, a + steps(cfg.fuse_root_m)); ++k)
+                    release[static_cast<size_t>(k)] = mark;
             if (out)
-                for (std::ptrdiff_t k = std::max(a, b - steps(cfg.fuse_root_m)); k < b; ++k) release[static_cast<size_t>(k)] = mark;
+                for (std::ptrdiff_t k = std::max(a, b - steps(cfg.fuse_root_m)); k < b; ++k)
+                    release[static_cast<size_t>(k)] = mark;
         }
         a = b;
     }
@@ -163,7 +165,8 @@ MappedLane finish_track(Track& tr, const MapperConfig& cfg) {
     for (size_t i = 0; i < n; ++i) moved[i] = tr.p[i] + smooth[i] * Eigen::Vector2d(-tr.t[i].y(), tr.t[i].x());
     MappedLane l;
     l.points_local = simplify(moved, cfg.polyline.simplify_tol_m);
-    l.lane_class = static_cast<int>(std::max_element(tr.class_votes.begin(), tr.class_votes.end()) - tr.class_votes.begin());
+    l.lane_class =
+        static_cast<int>(std::max_element(tr.class_votes.begin(), tr.class_votes.end()) - tr.class_votes.begin());
     l.confidence = tr.confidence_weight > 0.0 ? tr.confidence_sum / tr.confidence_weight : 0.0;
     l.road_id = tr.road_id;
     l.road_ids = tr.road_ids;
@@ -178,7 +181,8 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
     // Best-supported first (ties in list order), so the skeleton of a line is its most observed view.
     std::vector<size_t> order(lanes.size());
     std::iota(order.begin(), order.end(), size_t(0));
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return support(lanes[a]) > support(lanes[b]); });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return support(lanes[a]) > support(lanes[b]); });
     std::vector<Track> tracks;
     SegmentGrid grid(std::max(cfg.fuse_m, cfg.fuse_short_radius_m));
     const double step = cfg.fuse_step_m;
@@ -188,8 +192,9 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
         const double w = support(lane);
         // A short piece beside a line is a stray view of it even a little farther out: a real line that close to
         // another runs along it, not for a few metres.
-        const double radius = polyline_length(lane.points_local) < cfg.fuse_short_m ? std::max(cfg.fuse_m, cfg.fuse_short_radius_m)
-                                                                                    : cfg.fuse_m;
+        const double radius = polyline_length(lane.points_local) < cfg.fuse_short_m
+                                  ? std::max(cfg.fuse_m, cfg.fuse_short_radius_m)
+                                  : cfg.fuse_m;
         const std::vector<Eigen::Vector2d> p = resample(lane.points_local, step);
         const std::vector<Eigen::Vector2d> t = tangents(p);
         std::vector<Hit> hits(p.size());

@@ -45,7 +45,7 @@ std::optional<Join> try_join(const std::vector<Eigen::Vector2d>& a, const std::v
     double arc = 0.0;
     const double gap = distance_to_polyline(b, a.back(), &arc);
     if (gap > cfg.join_m || arc > polyline_length(b) - 0.5) return std::nullopt;  // b must go on past a's end
-    if (distance_to_polyline(a, b.front()) > cfg.join_m) return std::nullopt;   // and start at or before it
+    if (distance_to_polyline(a, b.front()) > cfg.join_m) return std::nullopt;     // and start at or before it
     if (end_direction(a).dot(direction_at(b, arc)) < std::cos(cfg.join_angle_rad)) return std::nullopt;
     Join j;
     j.arc_b = arc;
@@ -58,11 +58,10 @@ std::vector<Eigen::Vector2d> reversed(std::vector<Eigen::Vector2d> l) {
     return l;
 }
 
-
 }  // namespace
 
 MappedLane concatenate_lanes(const MappedLane& a, const MappedLane& b, const std::vector<Eigen::Vector2d>& la,
-                       const std::vector<Eigen::Vector2d>& lb, double arc_b) {
+                             const std::vector<Eigen::Vector2d>& lb, double arc_b) {
     MappedLane out;
     out.points_local = la;
     double arc = 0.0;
@@ -102,7 +101,8 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     };
     for (const MappedLane& l : lanes) add(l);
     auto order = [](const Join& x, const Join& y) {
-        return std::tie(x.gap_m, x.a, x.b, x.reverse_a, x.reverse_b) < std::tie(y.gap_m, y.a, y.b, y.reverse_a, y.reverse_b);
+        return std::tie(x.gap_m, x.a, x.b, x.reverse_a, x.reverse_b) <
+               std::tie(y.gap_m, y.a, y.b, y.reverse_a, y.reverse_b);
     };
     std::set<Join, decltype(order)> queue(order);
     auto offer = [&](size_t a, size_t b) {  // every orientation of b continuing a
@@ -133,7 +133,7 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
         const MappedLane& a = lanes[best.a];
         const MappedLane& b = lanes[best.b];
         MappedLane joined = concatenate_lanes(a, b, best.reverse_a ? shape[best.a].rev : shape[best.a].fwd,
-                                        best.reverse_b ? shape[best.b].rev : shape[best.b].fwd, best.arc_b);
+                                              best.reverse_b ? shape[best.b].rev : shape[best.b].fwd, best.arc_b);
         alive[best.a] = alive[best.b] = 0;
         lanes.push_back(std::move(joined));
         add(lanes.back());

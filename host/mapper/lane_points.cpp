@@ -12,8 +12,8 @@ void append_lane_points(const LaneImage& image, int32_t image_index, float thres
         image.height != image.geometry.height_px || image.prob.size() != kLaneClasses * plane)
         throw Error("append_lane_points: lane image " + std::to_string(image_index) + " is " +
                     std::to_string(image.width) + "x" + std::to_string(image.height) + " with " +
-                    std::to_string(image.prob.size()) + " values, geometry " +
-                    std::to_string(image.geometry.width_px) + "x" + std::to_string(image.geometry.height_px) +
+                    std::to_string(image.prob.size()) + " values, geometry " + std::to_string(image.geometry.width_px) +
+                    "x" + std::to_string(image.geometry.height_px) +
                     ": expected 3 x width x height values and matching sizes");
     for (int row = 0; row < image.height; ++row)
         for (int col = 0; col < image.width; ++col) {

@@ -24,9 +24,9 @@ struct LaneImage {
 
 struct LanePoint {
     Eigen::Vector2d p_local;
-    float prob = 0.0f;     // probability of lane_class at this pixel
+    float prob = 0.0f;  // probability of lane_class at this pixel
     int8_t lane_class = 0;
-    int32_t image = 0;     // index of the lane image it came from
+    int32_t image = 0;  // index of the lane image it came from
 };
 
 // One point per pixel whose most probable class reaches threshold, at the pixel centre (TileGeometry::

@@ -27,7 +27,8 @@ std::vector<Edge> image_edges(const std::vector<LanePoint>& pts, size_t lo, size
     const DbscanResult r = dbscan(xy.data(), hi - lo, cfg.graph_eps_m, cfg.graph_min_pts, 1);
     std::vector<Edge> edges(static_cast<size_t>(r.n_clusters));
     for (size_t i = lo; i < hi; ++i)
-        if (const int32_t l = r.labels[i - lo]; l >= 0) edges[static_cast<size_t>(l)].points.push_back(static_cast<uint32_t>(i));
+        if (const int32_t l = r.labels[i - lo]; l >= 0)
+            edges[static_cast<size_t>(l)].points.push_back(static_cast<uint32_t>(i));
     for (Edge& e : edges) {
         // Farthest pair: exact for the small clusters of one image (O(m^2) on at most a few hundred points).
         double best = -1.0;
@@ -128,7 +129,8 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road
     const AssignmentResult match = max_weight_assignment(clusters.n_clusters, static_cast<int32_t>(groups.size()), w);
     // Matched pairs first, heaviest first: their shared points.
     std::vector<WeightedPair> pairs = match.pairs;
-    std::sort(pairs.begin(), pairs.end(), [](const WeightedPair& a, const WeightedPair& b) { return a.weight > b.weight; });
+    std::sort(pairs.begin(), pairs.end(),
+              [](const WeightedPair& a, const WeightedPair& b) { return a.weight > b.weight; });
     std::vector<uint8_t> group_used(groups.size(), 0);
     for (const WeightedPair& m : pairs) {
         group_used[static_cast<size_t>(m.col)] = 1;
@@ -142,7 +144,8 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road
     SegmentGrid cover(cfg.cover_m);
     size_t indexed = 0;
     for (int round = 0; round < cfg.max_branch_rounds; ++round) {
-        for (; indexed < lanes.size(); ++indexed) cover.add(static_cast<uint32_t>(indexed), lanes[indexed].points_local);
+        for (; indexed < lanes.size(); ++indexed)
+            cover.add(static_cast<uint32_t>(indexed), lanes[indexed].points_local);
         std::vector<uint32_t> left;
         for (uint32_t p = 0; p < pts.size(); ++p)
             if (clusters.labels[p] >= 0 && !cover.any_within(pts[p].p_local)) left.push_back(p);

@@ -22,32 +22,32 @@
 namespace host::mapper {
 
 struct MapperConfig {
-    float threshold = 0.5f;         // a pixel is a lane point when its best class probability reaches this
-    double cluster_eps_m = 0.5;     // paper: DB(P, 6, 10), units unstated; docs/design/mapper.md
+    float threshold = 0.5f;      // a pixel is a lane point when its best class probability reaches this
+    double cluster_eps_m = 0.5;  // paper: DB(P, 6, 10), units unstated; docs/design/mapper.md
     int cluster_min_pts = 6;
-    double graph_eps_m = 1.25;      // paper: DB(P_i, 4, 5): read as 5 px of 0.25 m
+    double graph_eps_m = 1.25;  // paper: DB(P_i, 4, 5): read as 5 px of 0.25 m
     int graph_min_pts = 4;
-    double vertex_merge_m = 1.0;    // paper: edges merged when their vertices are within 1 m
-    double cover_m = 0.5;           // a point this close to an existing lane is already mapped
-    int max_branch_rounds = 3;      // rounds of re-clustering the points no lane covers,
-    double branch_eps_m = 0.5;      // with this eps: branches part as soon as they are this far apart
-    int min_lane_points = 20;       // a lane needs this many points ...
-    double min_lane_length_m = 2.0; // ... and this length
-    double join_m = 1.5;            // lanes join when one's end lies this close to the other
-    double join_angle_rad = 0.5;    // and their directions there agree within this
-    double kink_window_m = 1.5;     // a fitted lane is cut where its direction this far before and after a vertex
-    double kink_turn_rad = 0.6;     // differs by more than this (crossings); 0 keeps lanes whole
+    double vertex_merge_m = 1.0;     // paper: edges merged when their vertices are within 1 m
+    double cover_m = 0.5;            // a point this close to an existing lane is already mapped
+    int max_branch_rounds = 3;       // rounds of re-clustering the points no lane covers,
+    double branch_eps_m = 0.5;       // with this eps: branches part as soon as they are this far apart
+    int min_lane_points = 20;        // a lane needs this many points ...
+    double min_lane_length_m = 2.0;  // ... and this length
+    double join_m = 1.5;             // lanes join when one's end lies this close to the other
+    double join_angle_rad = 0.5;     // and their directions there agree within this
+    double kink_window_m = 1.5;      // a fitted lane is cut where its direction this far before and after a vertex
+    double kink_turn_rad = 0.6;      // differs by more than this (crossings); 0 keeps lanes whole
     // Fusion of the copies of one line (lane_fusion.cpp; docs/design/mapper.md "Fusion"): stretches of lines that
     // run beside a better-supported line within fuse_m, parallel within fuse_angle_rad, are views of it and are
     // averaged into it; 0 turns fusion off (the paper's map, copies and all).
     double fuse_m = 0.9;
     double fuse_angle_rad = 0.35;
-    double fuse_step_m = 0.5;        // lines are compared sample by sample this far apart
-    double fuse_min_piece_m = 1.0;   // a stretch beside nothing shorter than this is dropped with its copy
+    double fuse_step_m = 0.5;          // lines are compared sample by sample this far apart
+    double fuse_min_piece_m = 1.0;     // a stretch beside nothing shorter than this is dropped with its copy
     double fuse_short_m = 15.0;        // a line shorter than this is fused
     double fuse_short_radius_m = 1.5;  // within this of a longer line
-    double fuse_depart_m = 3.0;      // a lane that leaves a line sideways for this long is a branch, and
-    double fuse_root_m = 10.0;       // this much of it beside the line is its root, not a view of the line
+    double fuse_depart_m = 3.0;        // a lane that leaves a line sideways for this long is a branch, and
+    double fuse_root_m = 10.0;         // this much of it beside the line is its root, not a view of the line
     // A lane with a root at both ends of its stretch beside a line (it comes in from the side and leaves again) is
     // cut there: the roots are drawn by nobody (1), or kept with the lane as one-sided roots are (0).
     int fuse_cut_crossings = 1;

@@ -47,7 +47,8 @@ public:
         }
         call(ctx, 0);
         for (int spin = 0; spin < kSpins && remaining_.load(std::memory_order_acquire) != 0; ++spin) cpu_relax();
-        for (int r; (r = remaining_.load(std::memory_order_acquire)) != 0;) remaining_.wait(r, std::memory_order_acquire);
+        for (int r; (r = remaining_.load(std::memory_order_acquire)) != 0;)
+            remaining_.wait(r, std::memory_order_acquire);
         return true;
     }
 

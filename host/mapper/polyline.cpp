@@ -18,7 +18,8 @@ Voxels voxelize(std::span<const Eigen::Vector2d> points, double side_m) {
     std::vector<std::pair<std::pair<int64_t, int64_t>, size_t>> key(points.size());
     for (size_t i = 0; i < points.size(); ++i)
         key[i] = {{static_cast<int64_t>(std::floor(points[i].x() / side_m)),
-                   static_cast<int64_t>(std::floor(points[i].y() / side_m))}, i};
+                   static_cast<int64_t>(std::floor(points[i].y() / side_m))},
+                  i};
     std::sort(key.begin(), key.end());
     Voxels v;
     for (size_t i = 0; i < key.size();) {
@@ -135,7 +136,8 @@ std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> point
     dijkstra(v.centre, s, o.link_m, dist, pred);
     const size_t t = static_cast<size_t>(std::max_element(dist.begin(), dist.end()) - dist.begin());
     std::vector<Eigen::Vector2d> spine;
-    for (int32_t k = static_cast<int32_t>(t); k >= 0; k = pred[static_cast<size_t>(k)]) spine.push_back(v.centre[static_cast<size_t>(k)]);
+    for (int32_t k = static_cast<int32_t>(t); k >= 0; k = pred[static_cast<size_t>(k)])
+        spine.push_back(v.centre[static_cast<size_t>(k)]);
     std::reverse(spine.begin(), spine.end());
     if (spine.size() < 2) return {};
 
@@ -156,7 +158,8 @@ std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> point
     for (const double x : w)
         if (x > 0.0) sorted_w.push_back(x);
     if (sorted_w.empty()) return {};
-    std::nth_element(sorted_w.begin(), sorted_w.begin() + static_cast<std::ptrdiff_t>(sorted_w.size() / 2), sorted_w.end());
+    std::nth_element(sorted_w.begin(), sorted_w.begin() + static_cast<std::ptrdiff_t>(sorted_w.size() / 2),
+                     sorted_w.end());
     const double thin = o.end_bin_min_share * sorted_w[sorted_w.size() / 2];
     size_t first = 0, last = n_bins;
     while (first < last && w[first] < thin) ++first;
@@ -205,7 +208,8 @@ std::vector<std::vector<Eigen::Vector2d>> split_at_kinks(const std::vector<Eigen
     std::vector<std::vector<Eigen::Vector2d>> out;
     size_t from = 0;
     for (const size_t c : cuts) {
-        out.emplace_back(line.begin() + static_cast<std::ptrdiff_t>(from), line.begin() + static_cast<std::ptrdiff_t>(c) + 1);
+        out.emplace_back(line.begin() + static_cast<std::ptrdiff_t>(from),
+                         line.begin() + static_cast<std::ptrdiff_t>(c) + 1);
         from = c;
     }
     out.emplace_back(line.begin() + static_cast<std::ptrdiff_t>(from), line.end());

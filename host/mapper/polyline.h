@@ -7,11 +7,11 @@
 namespace host::mapper {
 
 struct PolylineOptions {
-    double voxel_m = 0.25;         // points are first averaged per square of this side (one pixel at 0.25 m/px)
-    double link_m = 0.75;          // voxels closer than this are neighbours along the lane; longer hops cost more
-    double corridor_m = 0.35;      // voxels farther than this from the lane's spine are ignored (stubs of branches)
-    double bin_m = 0.5;            // spine samples: one averaged vertex per this much arc length
-    double simplify_tol_m = 0.03;  // Douglas-Peucker tolerance
+    double voxel_m = 0.25;           // points are first averaged per square of this side (one pixel at 0.25 m/px)
+    double link_m = 0.75;            // voxels closer than this are neighbours along the lane; longer hops cost more
+    double corridor_m = 0.35;        // voxels farther than this from the lane's spine are ignored (stubs of branches)
+    double bin_m = 0.5;              // spine samples: one averaged vertex per this much arc length
+    double simplify_tol_m = 0.03;    // Douglas-Peucker tolerance
     double end_bin_min_share = 0.0;  // end bins with less than this share of the median bin's points are dropped
 };
 
@@ -36,6 +36,7 @@ double polyline_length(const std::vector<Eigen::Vector2d>& line);
 double segment_distance2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p, double& t);
 
 // Distance from p to the polyline, and the arc length of the closest point.
-double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p, double* arc_m = nullptr);
+double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p,
+                            double* arc_m = nullptr);
 
 }  // namespace host::mapper

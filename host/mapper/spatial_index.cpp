@@ -17,9 +17,7 @@ constexpr double kMinSide_m = 0.05;
 }  // namespace
 
 SegmentGrid::SegmentGrid(double radius_m)
-    : radius_m_(radius_m),
-      reach_m_(std::max(0.0, radius_m) + kSlack_m),
-      side_m_(std::max(reach_m_, kMinSide_m)) {}
+    : radius_m_(radius_m), reach_m_(std::max(0.0, radius_m) + kSlack_m), side_m_(std::max(reach_m_, kMinSide_m)) {}
 
 int64_t SegmentGrid::cell(double v) const { return static_cast<int64_t>(std::floor(v / side_m_)); }
 
@@ -45,7 +43,8 @@ void SegmentGrid::insert(uint32_t line, uint32_t segment, const Eigen::Vector2d&
             lo = std::min(p.y() + t0 * dy, p.y() + t1 * dy);
             hi = std::max(p.y() + t0 * dy, p.y() + t1 * dy);
         }
-        for (int64_t cy = cell(lo - r), cy1 = cell(hi + r); cy <= cy1; ++cy) cells_[key(cx, cy)].push_back({line, segment});
+        for (int64_t cy = cell(lo - r), cy1 = cell(hi + r); cy <= cy1; ++cy)
+            cells_[key(cx, cy)].push_back({line, segment});
     }
 }
 
@@ -117,7 +116,8 @@ std::vector<std::vector<uint32_t>> group_edges(std::span<const EdgeEnds> edges, 
         }
     }
     std::map<uint32_t, std::vector<uint32_t>> groups;
-    for (size_t i = 0; i < edges.size(); ++i) groups[uf.find(static_cast<uint32_t>(i))].push_back(static_cast<uint32_t>(i));
+    for (size_t i = 0; i < edges.size(); ++i)
+        groups[uf.find(static_cast<uint32_t>(i))].push_back(static_cast<uint32_t>(i));
     std::vector<std::vector<uint32_t>> out;
     out.reserve(groups.size());
     for (auto& [root, g] : groups) out.push_back(std::move(g));

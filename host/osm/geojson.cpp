@@ -76,7 +76,7 @@ void check_crs(const json& doc, const std::string& path) {
     }
     // EPSG:4326 formally has lat/lon axis order, but every GeoJSON writer that names it writes lon/lat.
     static const std::unordered_set<std::string> kWgs84 = {
-        "urn:ogc:def:crs:OGC:1.3:CRS84", "urn:ogc:def:crs:OGC::CRS84", "CRS84", "OGC:CRS84",
+        "urn:ogc:def:crs:OGC:1.3:CRS84", "urn:ogc:def:crs:OGC::CRS84", "CRS84",    "OGC:CRS84",
         "urn:ogc:def:crs:EPSG::4326",    "urn:ogc:def:crs:EPSG:4326",  "EPSG:4326"};
     if (kWgs84.count(name) == 0) {
         throw Error(path + ": crs " + (name.empty() ? it->dump() : name) +
@@ -151,8 +151,10 @@ struct Reader {
             return it == props.end() ? std::nullopt : tag_value(*it);
         };
         if (const auto rt = value("road_type"); rt && !have.count("highway")) {
-            if (auto cls = spacenet_class(*rt)) tags.push_back({"highway", *cls});
-            else problems.push_back({way_id, "road_type", *rt, "not a SpaceNet road_type (1..7)"});
+            if (auto cls = spacenet_class(*rt))
+                tags.push_back({"highway", *cls});
+            else
+                problems.push_back({way_id, "road_type", *rt, "not a SpaceNet road_type (1..7)"});
         }
         if (const auto ln = value("lane_number"); ln && !have.count("lanes")) {
             // SpaceNet's lane_number is the total over both directions, as OSM's lanes.
@@ -160,10 +162,13 @@ struct Reader {
             renamed["lanes"] = "lane_number";
         }
         if (const auto ow = value("one_way_ty"); ow && !have.count("oneway")) {
-            if (*ow == "1") tags.push_back({"oneway", "yes"});
-            else if (*ow == "2") tags.push_back({"oneway", "no"});
+            if (*ow == "1")
+                tags.push_back({"oneway", "yes"});
+            else if (*ow == "2")
+                tags.push_back({"oneway", "no"});
             else if (*ow != "3")  // 3 = unknown: absent
-                problems.push_back({way_id, "one_way_ty", *ow, "not a SpaceNet one_way_ty (1 one-way, 2 two-way, 3 unknown)"});
+                problems.push_back(
+                    {way_id, "one_way_ty", *ow, "not a SpaceNet one_way_ty (1 one-way, 2 two-way, 3 unknown)"});
         }
         return tags;
     }
@@ -196,7 +201,8 @@ struct Reader {
                 continue;
             }
             const std::int64_t node =
-                node_of.try_emplace({p.lon_deg, p.lat_deg}, static_cast<std::int64_t>(node_of.size()) + 1).first->second;
+                node_of.try_emplace({p.lon_deg, p.lat_deg}, static_cast<std::int64_t>(node_of.size()) + 1)
+                    .first->second;
             if (!part.node_ids.empty() && part.node_ids.back() == node) continue;
             part.node_ids.push_back(node);
             part.geometry.push_back(p);
@@ -225,8 +231,10 @@ struct Reader {
         for (std::size_t k = first_tag_problem; k < problems.size(); ++k)
             if (const auto it = renamed.find(problems[k].key); it != renamed.end()) problems[k].key = it->second;
         // A file of centre lines without classes (hand-drawn, other labelling tools) is all roads.
-        if (road.highway.empty()) road.highway = "road";
-        else if (classes.count(road.highway) == 0) return;
+        if (road.highway.empty())
+            road.highway = "road";
+        else if (classes.count(road.highway) == 0)
+            return;
         for (const Tag& t : tags)
             if (t.key == "area" && t.value == "yes") return;  // a highway area has no centre line
 
@@ -235,8 +243,10 @@ struct Reader {
         std::string why;
         bool ok = true;
         if (type == "LineString") {
-            if (auto l = parse_line(coords, why)) lines.push_back(std::move(*l));
-            else ok = false;
+            if (auto l = parse_line(coords, why))
+                lines.push_back(std::move(*l));
+            else
+                ok = false;
         } else if (!coords.is_array()) {
             ok = false;
             why = "coordinates is not an array of lines";
@@ -304,7 +314,8 @@ RoadSet read_geojson_roads(const std::string& path, const ReadOptions& options) 
 
 RoadSet read_any_roads(const std::string& path, const ReadOptions& options) {
     std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (ext == ".geojson" || ext == ".json") return read_geojson_roads(path, options);
     return read_roads(path, options);
 }

@@ -35,14 +35,14 @@ struct Road {
     std::optional<int> lanes_forward;
     std::optional<int> lanes_backward;
     Oneway oneway = Oneway::kNo;
-    std::optional<double> width_m;            // the `width` tag (carriageway width), metres
-    std::string turn_lanes;                   // `turn:lanes` verbatim ("left|through|through;right"), "" if absent
+    std::optional<double> width_m;  // the `width` tag (carriageway width), metres
+    std::string turn_lanes;         // `turn:lanes` verbatim ("left|through|through;right"), "" if absent
     std::string turn_lanes_forward, turn_lanes_backward;  // `turn:lanes:forward` / `:backward` verbatim
-    bool bridge = false;                      // `bridge` other than "no": still a road (imaged from above)
-    bool tunnel = false;                      // `tunnel` other than "no" (incl. building_passage): not imaged
-    int layer = 0;                            // `layer`, -5..5
-    std::vector<std::int64_t> node_ids;       // in way order, consecutive duplicates removed
-    std::vector<geo::LatLon> geometry;        // one per node id
+    bool bridge = false;                                  // `bridge` other than "no": still a road (imaged from above)
+    bool tunnel = false;                 // `tunnel` other than "no" (incl. building_passage): not imaged
+    int layer = 0;                       // `layer`, -5..5
+    std::vector<std::int64_t> node_ids;  // in way order, consecutive duplicates removed
+    std::vector<geo::LatLon> geometry;   // one per node id
 };
 
 // A tag value that could not be understood, or a data defect, found while reading in lenient mode.
@@ -120,8 +120,8 @@ struct Vertex {
     int degree = 0;  // the number of edge ends at this vertex
 };
 struct Edge {
-    std::size_t road = 0;            // index into RoadGraph::roads
-    std::size_t from = 0, to = 0;    // indices into RoadGraph::vertices, in road node order
+    std::size_t road = 0;          // index into RoadGraph::roads
+    std::size_t from = 0, to = 0;  // indices into RoadGraph::vertices, in road node order
     std::vector<std::int64_t> node_ids;
     std::vector<geo::LatLon> geometry;
 };

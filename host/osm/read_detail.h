@@ -16,7 +16,8 @@ inline std::string one_line(std::string s) {
 }
 
 // Throws Error "<path>: no <what> of the kept highway classes [inside the area filter]" for an empty result.
-inline void require_roads(const RoadSet& out, const std::string& path, const std::string& what, const ReadOptions& options) {
+inline void require_roads(const RoadSet& out, const std::string& path, const std::string& what,
+                          const ReadOptions& options) {
     if (!out.roads.empty()) return;
     std::ostringstream os;
     os << path << ": no " << what << " of the kept highway classes";

@@ -46,7 +46,8 @@ public:
             ++out_.skipped["area"];
             return;
         }
-        if (const char* tunnel = way.tags()["tunnel"]; options_.skip_tunnels && tunnel != nullptr && std::string_view(tunnel) != "no") {
+        if (const char* tunnel = way.tags()["tunnel"];
+            options_.skip_tunnels && tunnel != nullptr && std::string_view(tunnel) != "no") {
             ++out_.skipped["tunnel"];
             return;
         }
@@ -72,8 +73,8 @@ public:
                 continue;  // a missing node is skipped, not a cut: the way continues across it
             }
             const geo::LatLon p{nr.location().lat(), nr.location().lon()};
-            const bool outside = (options_.bbox && !options_.bbox->contains(p)) ||
-                                 (options_.polygon && !options_.polygon->contains(p));
+            const bool outside =
+                (options_.bbox && !options_.bbox->contains(p)) || (options_.polygon && !options_.polygon->contains(p));
             if (outside) {
                 flush();
                 continue;
@@ -89,7 +90,8 @@ public:
             out_.problems.insert(out_.problems.end(), problems.begin(), problems.end());
         }
         if (parts.empty())
-            ++out_.skipped[options_.bbox || options_.polygon ? "outside the area filter" : "fewer than 2 located nodes"];
+            ++out_.skipped[options_.bbox || options_.polygon ? "outside the area filter"
+                                                             : "fewer than 2 located nodes"];
         for (Road& r : parts) out_.roads.push_back(std::move(r));
     }
 
@@ -129,9 +131,7 @@ RoadSet read_roads(const std::string& path, const ReadOptions& options) {
         RoadHandler roads(options, out);
         osmium::apply(ways, locations, roads);
         ways.close();
-    } catch (const Error&) {
-        throw;
-    } catch (const std::exception& e) {
+    } catch (const Error&) { throw; } catch (const std::exception& e) {
         throw Error(path + ": cannot read OSM data (truncated or corrupt file?): " + one_line(e.what()));
     }
     detail::require_roads(out, path, "roads", options);

@@ -86,8 +86,10 @@ void parse_road_tags(const std::vector<Tag>& tags, Road& road, std::vector<Probl
             const std::string_view v = trim(t.value);
             int layer = 0;
             const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), layer);
-            if (ec != std::errc() || end != v.data() + v.size() || layer < -5 || layer > 5) report(t, "not a layer (an integer -5..5)");
-            else road.layer = layer;
+            if (ec != std::errc() || end != v.data() + v.size() || layer < -5 || layer > 5)
+                report(t, "not a layer (an integer -5..5)");
+            else
+                road.layer = layer;
         } else if (t.key == "junction") {
             roundabout = t.value == "roundabout" || t.value == "circular";
         }
@@ -98,9 +100,8 @@ void parse_road_tags(const std::vector<Tag>& tags, Road& road, std::vector<Probl
 }
 
 std::vector<std::string> default_highway_classes() {
-    return {"motorway",      "trunk",      "primary",      "secondary",      "tertiary",
-            "residential",   "unclassified", "motorway_link", "trunk_link", "primary_link",
-            "secondary_link", "tertiary_link"};
+    return {"motorway",     "trunk",         "primary",    "secondary",    "tertiary",       "residential",
+            "unclassified", "motorway_link", "trunk_link", "primary_link", "secondary_link", "tertiary_link"};
 }
 
 std::vector<std::string> paper_highway_classes() {

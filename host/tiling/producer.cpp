@@ -66,9 +66,7 @@ void TileBatchProducer::work() {
                 }
                 prepare_(i, d.batch.tiles[i - d.batch.first_index]);
             }
-        } catch (...) {
-            d.error = std::current_exception();
-        }
+        } catch (...) { d.error = std::current_exception(); }
         {
             const std::lock_guard lock(mutex_);
             done_.emplace(b, std::move(d));

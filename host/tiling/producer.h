@@ -72,7 +72,7 @@ private:
     std::size_t next_claim_ = 0;    // the next batch a worker starts
     std::size_t next_deliver_ = 0;  // the next batch next() returns
     std::map<std::size_t, Done> done_;
-    std::vector<TileBatch> spare_;  // recycled batches, at most max_batches_ahead
+    std::vector<TileBatch> spare_;      // recycled batches, at most max_batches_ahead
     std::vector<std::thread> workers_;  // last: started after every other member exists
 };
 

@@ -27,7 +27,9 @@ void render_road_mask(const RoadNetwork& network, const geo::TileGeometry& tile,
     mask.setTo(0);
     // The tile's axis-aligned box in the local frame (a rotated tile's corners).
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = Eigen::Vector2d::Constant(-1e300);
-    for (const auto& [u, v] : {std::pair{0.0, 0.0}, {1.0 * tile.width_px, 0.0}, {0.0, 1.0 * tile.height_px},
+    for (const auto& [u, v] : {std::pair{0.0, 0.0},
+                               {1.0 * tile.width_px, 0.0},
+                               {0.0, 1.0 * tile.height_px},
                                {1.0 * tile.width_px, 1.0 * tile.height_px}}) {
         const Eigen::Vector2d p = tile.pixel_to_local(u, v);
         lo = lo.cwiseMin(p);
@@ -86,7 +88,9 @@ bool crop_tile(const Mosaic& mosaic, const geo::TileGeometry& tile, cv::Mat& out
                    cv::Size(tile.width_px, tile.height_px), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                    cv::BORDER_CONSTANT, cv::Scalar::all(0));
     // Complete when every tile corner lies inside the mosaic (the footprint is convex, the mosaic a rectangle).
-    for (const auto& [u, v] : {std::pair{0.0, 0.0}, {1.0 * tile.width_px, 0.0}, {0.0, 1.0 * tile.height_px},
+    for (const auto& [u, v] : {std::pair{0.0, 0.0},
+                               {1.0 * tile.width_px, 0.0},
+                               {0.0, 1.0 * tile.height_px},
                                {1.0 * tile.width_px, 1.0 * tile.height_px}}) {
         const Eigen::Vector2d m = mosaic.local_to_pixel(tile.pixel_to_local(u, v));
         if (m.x() < 0.0 || m.y() < 0.0 || m.x() > mosaic.image.cols || m.y() > mosaic.image.rows) return false;

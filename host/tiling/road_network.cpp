@@ -9,9 +9,9 @@ namespace host::tiling {
 std::map<std::string, double> default_class_widths_m() {
     // Typical carriageway widths (both directions) of roads without width or lane tags. A motorway is mapped
     // as one way per carriageway, so its entry is one carriageway of 2 lanes plus a hard shoulder.
-    return {{"motorway", 10.0},     {"trunk", 8.0},         {"primary", 7.5},      {"secondary", 7.0},
-            {"tertiary", 6.5},      {"unclassified", 5.5},  {"residential", 5.5},  {"living_street", 4.5},
-            {"service", 3.5},       {"motorway_link", 5.0}, {"trunk_link", 5.0},   {"primary_link", 4.5},
+    return {{"motorway", 10.0},      {"trunk", 8.0},         {"primary", 7.5},     {"secondary", 7.0},
+            {"tertiary", 6.5},       {"unclassified", 5.5},  {"residential", 5.5}, {"living_street", 4.5},
+            {"service", 3.5},        {"motorway_link", 5.0}, {"trunk_link", 5.0},  {"primary_link", 4.5},
             {"secondary_link", 4.5}, {"tertiary_link", 4.5}};
 }
 
@@ -135,10 +135,9 @@ std::vector<SegmentIndex::SegmentRef> SegmentIndex::query(const Eigen::Vector2d&
     std::sort(out.begin(), out.end(), [](const SegmentRef& a, const SegmentRef& b) {
         return a.road != b.road ? a.road < b.road : a.segment < b.segment;
     });
-    out.erase(std::unique(out.begin(), out.end(),
-                          [](const SegmentRef& a, const SegmentRef& b) {
-                              return a.road == b.road && a.segment == b.segment;
-                          }),
+    out.erase(std::unique(
+                  out.begin(), out.end(),
+                  [](const SegmentRef& a, const SegmentRef& b) { return a.road == b.road && a.segment == b.segment; }),
               out.end());
     return out;
 }

@@ -89,7 +89,7 @@ struct RoadNetwork {
 RoadNetwork make_road_network(const std::vector<osm::Road>& roads, const geo::LocalFrame& frame,
                               const NetworkConfig& config = {}, double max_margin_m = 5.0);
 // The same from roads already in the local frame (tests, synthetic inputs). Samples them and builds the index.
-RoadNetwork make_road_network(std::vector<LocalRoad> roads, const geo::LocalFrame& frame,
-                              double sample_spacing_m = 1.0, double max_margin_m = 5.0);
+RoadNetwork make_road_network(std::vector<LocalRoad> roads, const geo::LocalFrame& frame, double sample_spacing_m = 1.0,
+                              double max_margin_m = 5.0);
 
 }  // namespace host::tiling

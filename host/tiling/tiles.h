@@ -31,8 +31,8 @@ struct TilingConfig {
 };
 
 struct TileSpec {
-    std::size_t road = 0;    // index into RoadNetwork::roads
-    double s_m = 0.0;        // arc length of the centre along that road
+    std::size_t road = 0;           // index into RoadNetwork::roads
+    double s_m = 0.0;               // arc length of the centre along that road
     double road_heading_rad = 0.0;  // the road's heading at the centre (also in north-up tiles)
     geo::TileGeometry geometry;
 };
@@ -49,7 +49,7 @@ double road_heading_rad(const LocalRoad& road, double s_m, double half_window_m)
 // units of the tile half-size (x = 1 at the right edge), so the coefficients are O(1).
 struct RoadFit {
     Eigen::Vector3d coeffs = Eigen::Vector3d::Zero();  // c0, c1, c2
-    int degree = -1;          // 2 normally; 1 or 0 when the points do not determine a quadratic; -1 no points
+    int degree = -1;  // 2 normally; 1 or 0 when the points do not determine a quadratic; -1 no points
     int num_points = 0;
     double rms_residual = 0.0;  // normalized units, as the coefficients
     // The points span less in x than in y: y(x) describes the road badly (a north-up tile of a north-south

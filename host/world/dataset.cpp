@@ -69,14 +69,16 @@ void cut_aerial(const DatasetSource& src, const geo::TileGeometry& g, cv::Mat& r
     cv::Mat m(2, 3, CV_64F);
     const auto to_src = [&](double u, double v) {
         const Eigen::Vector2d l = g.pixel_to_local(u + 0.5, v + 0.5);
-        return Eigen::Vector2d(src.local_to_image.leftCols<2>() * l + src.local_to_image.col(2) - Eigen::Vector2d(0.5, 0.5));
+        return Eigen::Vector2d(src.local_to_image.leftCols<2>() * l + src.local_to_image.col(2) -
+                               Eigen::Vector2d(0.5, 0.5));
     };
     const Eigen::Vector2d o = to_src(0, 0);
     const Eigen::Vector2d du = to_src(1, 0) - o, dv = to_src(0, 1) - o;
     m.at<double>(0, 0) = du.x(), m.at<double>(0, 1) = dv.x(), m.at<double>(0, 2) = o.x();
     m.at<double>(1, 0) = du.y(), m.at<double>(1, 1) = dv.y(), m.at<double>(1, 2) = o.y();
     const cv::Size size(g.width_px, g.height_px);
-    cv::warpAffine(src.image, rgb, m, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    cv::warpAffine(src.image, rgb, m, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                   cv::Scalar::all(0));
     const cv::Mat ones(src.image.size(), CV_8U, cv::Scalar(255));
     cv::warpAffine(ones, inside, m, size, cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, cv::Scalar(0));
 }
@@ -105,7 +107,8 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
     std::optional<hdmap::Map> recoloured, labelled;
     const hdmap::Map* map = &src.map;
     if (cfg.broken_to_yellow_share > 0 && !src.is_aerial() && !src.validation)
-        map = &recoloured.emplace(recolour_broken_lines(src.map, cfg.broken_to_yellow_share, hash_seed(cfg.seed, {404, index})));
+        map = &recoloured.emplace(
+            recolour_broken_lines(src.map, cfg.broken_to_yellow_share, hash_seed(cfg.seed, {404, index})));
     if (!src.is_aerial()) {
         p.scene = std::make_unique<Scene>(build_scene(*map, sc, src.extra_surface));
         p.renderer = std::make_unique<AerialRenderer>(*p.scene, sc.seed);
@@ -135,7 +138,8 @@ Prepared prepare(const DatasetSource& src, std::size_t index, const DatasetConfi
         roads.push_back(std::move(r));
         p.lanes.push_back(lanes);
     }
-    p.network = std::make_unique<tiling::RoadNetwork>(tiling::make_road_network(std::move(roads), src.map.frame(), 1.0, max_margin_m));
+    p.network = std::make_unique<tiling::RoadNetwork>(
+        tiling::make_road_network(std::move(roads), src.map.frame(), 1.0, max_margin_m));
     for (const auto& r : p.network->roads) p.length_m += r.length_m;
     return p;
 }
@@ -158,8 +162,10 @@ cv::Mat grown_lines(const hdmap::SegmentIndex& lines, const geo::TileGeometry& g
 void write_sample(const Prepared& p, const tiling::TileSpec& spec, const DatasetConfig& cfg, std::uint64_t seed,
                   const std::string& stem, nlohmann::json& meta) {
     cv::Mat rgb, inside;
-    if (p.src->is_aerial()) cut_aerial(*p.src, spec.geometry, rgb, inside);
-    else p.renderer->render(spec.geometry, random_variation(seed, cfg.variation), rgb);
+    if (p.src->is_aerial())
+        cut_aerial(*p.src, spec.geometry, rgb, inside);
+    else
+        p.renderer->render(spec.geometry, random_variation(seed, cfg.variation), rgb);
     cv::Mat mask = tiling::render_road_mask(*p.network, spec.geometry, cfg.mask);
     if (!inside.empty()) mask &= inside;
     cv::Mat masked = cv::Mat::zeros(rgb.size(), rgb.type());
@@ -179,7 +185,8 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
         // Every class's pixels of the ignore boundaries, grown by ignore_dilate_px; outside the road mask too
         // (unknown there as well, whatever keep_labels_outside_mask says), not outside the real image (no labels
         // there either: nothing to see).
-        cv::Mat ignore = p.ignore ? grown_lines(*p.ignore, spec.geometry, cfg.ignore_dilate_px) : cv::Mat::zeros(lanes.size(), CV_8UC1);
+        cv::Mat ignore = p.ignore ? grown_lines(*p.ignore, spec.geometry, cfg.ignore_dilate_px)
+                                  : cv::Mat::zeros(lanes.size(), CV_8UC1);
         if (p.unlabelled) {
             // Unlabelled lines: grown like the ignore boundaries, but a pixel of another label stays scored (a
             // vehicle lane's edge a few decimetres from a cycle track's is still that lane's).
@@ -193,24 +200,27 @@ void write_sample(const Prepared& p, const tiling::TileSpec& spec, const Dataset
         if (p.src->unscored_classes) {
             // One channel per class (file R = class 0, as the labels): an unscored class is ignored everywhere.
             std::vector<cv::Mat> c(3);
-            for (int k = 0; k < 3; ++k) c[k] = (p.src->unscored_classes >> k) & 1 ? cv::Mat(ignore.size(), CV_8UC1, cv::Scalar(255)) : ignore.clone();
+            for (int k = 0; k < 3; ++k)
+                c[k] = (p.src->unscored_classes >> k) & 1 ? cv::Mat(ignore.size(), CV_8UC1, cv::Scalar(255))
+                                                          : ignore.clone();
             cv::merge(std::vector<cv::Mat>{c[2], c[1], c[0]}, out);
         }
         if (!inside.empty()) out.setTo(cv::Scalar::all(0), inside == 0);
         if (!cv::imwrite(stem + ".ignore.png", out)) throw Error(stem + ": cannot write " + stem + ".ignore.png");
     }
     const tiling::RoadFit fit = tiling::fit_road_shape(p.network->roads[spec.road], spec);
-    meta = {{"coeffs", {fit.coeffs[0], fit.coeffs[1], fit.coeffs[2]}},
-            {"lanes", p.lanes[spec.road]},
-            {"source", p.src->name},
-            // How the label was made: "exact" (rendered from the map that painted the image) or "derived" (from an
-            // aerial tile's lane centre lines by a convention, docs/design/hdmap.md): a trainer can keep a head per kind.
-            {"label_source", p.src->is_aerial() ? "derived" : "exact"},
-            {"centre_local", {spec.geometry.centre_local.x(), spec.geometry.centre_local.y()}},
-            {"heading_rad", spec.geometry.heading_rad},
-            {"gsd_m_per_px", spec.geometry.gsd_m_per_px},
-            {"fit_degree", fit.degree},
-            {"steep", fit.steep}};
+    meta = {
+        {"coeffs", {fit.coeffs[0], fit.coeffs[1], fit.coeffs[2]}},
+        {"lanes", p.lanes[spec.road]},
+        {"source", p.src->name},
+        // How the label was made: "exact" (rendered from the map that painted the image) or "derived" (from an
+        // aerial tile's lane centre lines by a convention, docs/design/hdmap.md): a trainer can keep a head per kind.
+        {"label_source", p.src->is_aerial() ? "derived" : "exact"},
+        {"centre_local", {spec.geometry.centre_local.x(), spec.geometry.centre_local.y()}},
+        {"heading_rad", spec.geometry.heading_rad},
+        {"gsd_m_per_px", spec.geometry.gsd_m_per_px},
+        {"fit_degree", fit.degree},
+        {"steep", fit.steep}};
     std::ofstream(stem + ".json") << meta.dump() << "\n";
 }
 
@@ -237,11 +247,13 @@ hdmap::Map recolour_broken_lines(const hdmap::Map& map, double share, std::uint6
     hdmap::Map out = map;
     Rng rng(seed);
     for (hdmap::Boundary& b : out.boundaries)
-        if (b.type == hdmap::BoundaryType::kWhiteBroken && rng.chance(share)) b.type = hdmap::BoundaryType::kYellowBroken;
+        if (b.type == hdmap::BoundaryType::kWhiteBroken && rng.chance(share))
+            b.type = hdmap::BoundaryType::kYellowBroken;
     return out;
 }
 
-DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& cfg, const std::string& dir) {
+DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const DatasetConfig& cfg,
+                            const std::string& dir) {
     if (sources.empty()) throw Error("dataset: no sources");
     if (cfg.tiles < 1) throw Error("dataset: --tiles must be at least 1");
     if (!(cfg.broken_to_yellow_share >= 0 && cfg.broken_to_yellow_share <= 1))
@@ -250,15 +262,19 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
     for (std::size_t i = 0; i < sources.size(); ++i) prep.push_back(prepare(sources[i], i, cfg, cfg.mask.margin_m));
     bool any_val = false, any_train = false;
     for (const auto& s : sources) (s.validation ? any_val : any_train) = true;
-    const int n_val = !any_train ? cfg.tiles : any_val ? std::max(1, static_cast<int>(std::lround(cfg.val_share * cfg.tiles))) : 0;
+    const int n_val = !any_train ? cfg.tiles
+                      : any_val  ? std::max(1, static_cast<int>(std::lround(cfg.val_share * cfg.tiles)))
+                                 : 0;
     const int n_train = !any_train ? 0 : std::max(1, cfg.tiles - n_val);
     DatasetReport rep;
     nlohmann::json manifest;
-    manifest["format"] = "<split>/<id>.rgb.png (masked RGB), <id>.lanes.png (0/255: R white broken, G white solid, "
-                         "B yellow), <id>.json {coeffs, lanes, label_source (exact | derived), ...}; <id>.ignore.png where present (8-bit gray 0/255: "
-                         "255 = not scored in any class, neither lane nor background: the aerial tiles' derived outer "
-                         "lane edges, rasterized as the labels and dilated by ignore_dilate_px; RGB like the labels, "
-                         "255 = that class not scored, for sources in unscored_classes)";
+    manifest["format"] =
+        "<split>/<id>.rgb.png (masked RGB), <id>.lanes.png (0/255: R white broken, G white solid, "
+        "B yellow), <id>.json {coeffs, lanes, label_source (exact | derived), ...}; <id>.ignore.png where present "
+        "(8-bit gray 0/255: "
+        "255 = not scored in any class, neither lane nor background: the aerial tiles' derived outer "
+        "lane edges, rasterized as the labels and dilated by ignore_dilate_px; RGB like the labels, "
+        "255 = that class not scored, for sources in unscored_classes)";
     manifest["ignore_dilate_px"] = cfg.ignore_dilate_px;
     for (const auto& src : sources)
         if (src.unscored_classes) {
@@ -291,7 +307,8 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
             }
         if (cfg.aerial_share >= 0 && aerial_m > 0 && rendered_m > 0)
             for (std::size_t i = 0; i < pool.size(); ++i)
-                weight[i] *= pool[i]->src->is_aerial() ? cfg.aerial_share / aerial_m : (1 - cfg.aerial_share) / rendered_m;
+                weight[i] *=
+                    pool[i]->src->is_aerial() ? cfg.aerial_share / aerial_m : (1 - cfg.aerial_share) / rendered_m;
         double total = 0;
         for (const double w : weight) total += w;
         fs::create_directories(fs::path(dir) / split);
@@ -301,11 +318,17 @@ DatasetReport write_dataset(const std::vector<DatasetSource>& sources, const Dat
             double pick = rng.uniform(0, total);
             const Prepared* p = pool.back();
             for (std::size_t i = 0; i < pool.size(); ++i)
-                if ((pick -= weight[i]) <= 0) { p = pool[i]; break; }
+                if ((pick -= weight[i]) <= 0) {
+                    p = pool[i];
+                    break;
+                }
             double rpick = rng.uniform(0, p->length_m);
             std::size_t road = p->network->roads.size() - 1;
             for (std::size_t r = 0; r < p->network->roads.size(); ++r)
-                if ((rpick -= p->network->roads[r].length_m) <= 0) { road = r; break; }
+                if ((rpick -= p->network->roads[r].length_m) <= 0) {
+                    road = r;
+                    break;
+                }
             const tiling::LocalRoad& lr = p->network->roads[road];
             tiling::TileSpec spec;
             spec.road = road;

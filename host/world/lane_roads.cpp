@@ -24,8 +24,8 @@ struct Seg {
 
 struct Hit {
     int chain = -1;
-    double along_m = 0;       // distance along the probe ray
-    Eigen::Vector2d dir;      // the neighbour's direction
+    double along_m = 0;   // distance along the probe ray
+    Eigen::Vector2d dir;  // the neighbour's direction
 };
 
 class Probe {
@@ -52,7 +52,8 @@ public:
             if (s.chain == self) continue;
             const Eigen::Vector2d e = s.b - s.a;
             const double len = e.norm();
-            const double cos_dir = cfg_.same_direction_only ? e.dot(d) / std::max(len, 1e-300) : std::abs(e.dot(d)) / std::max(len, 1e-300);
+            const double cos_dir = cfg_.same_direction_only ? e.dot(d) / std::max(len, 1e-300)
+                                                            : std::abs(e.dot(d)) / std::max(len, 1e-300);
             if (len < 1e-9 || cos_dir < cos_max) continue;
             // p + u n = a + v e
             const double den = n.x() * (-e.y()) - n.y() * (-e.x());
@@ -116,18 +117,25 @@ std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph,
         std::vector<Sample> smooth = samples;
         for (std::size_t i = 0; i < samples.size(); ++i) {
             int owned = 0, votes = 0;
-            for (std::size_t k = i >= 2 ? i - 2 : 0; k < std::min(samples.size(), i + 3); ++k) owned += samples[k].owned, ++votes;
+            for (std::size_t k = i >= 2 ? i - 2 : 0; k < std::min(samples.size(), i + 3); ++k)
+                owned += samples[k].owned, ++votes;
             smooth[i].owned = 2 * owned > votes;
         }
         for (std::size_t i = 0; i < smooth.size();) {
-            if (!smooth[i].owned) { ++i; continue; }
+            if (!smooth[i].owned) {
+                ++i;
+                continue;
+            }
             std::size_t j = i;
-            while (j + 1 < smooth.size() && smooth[j + 1].owned && smooth[j + 1].fwd == smooth[i].fwd && smooth[j + 1].bwd == smooth[i].bwd) ++j;
+            while (j + 1 < smooth.size() && smooth[j + 1].owned && smooth[j + 1].fwd == smooth[i].fwd &&
+                   smooth[j + 1].bwd == smooth[i].bwd)
+                ++j;
             Polyline pts;
             for (std::size_t k = i; k <= j; ++k) pts.push_back(smooth[k].centre);
             if (pts.size() >= 2) {
                 if (i == 0) pts.insert(pts.begin(), pts[0] + cfg.extend_ends_m * (pts[0] - pts[1]).normalized());
-                if (j + 1 == smooth.size()) pts.push_back(pts.back() + cfg.extend_ends_m * (pts.back() - pts[pts.size() - 2]).normalized());
+                if (j + 1 == smooth.size())
+                    pts.push_back(pts.back() + cfg.extend_ends_m * (pts.back() - pts[pts.size() - 2]).normalized());
             }
             if (pts.size() >= 2 && length_m(pts) >= cfg.min_road_m) {
                 CentrelineRoad r;
@@ -163,7 +171,8 @@ hdmap::LaneGraph lane_graph_of(const hdmap::Map& map) {
         for (int s : map.lanes[l].successors) {
             const auto su = static_cast<std::size_t>(s);
             if (first[su] < 0) continue;
-            const bool link = map.lanes[l].is_intersection || map.lanes[su].is_intersection || map.lanes[l].successors.size() > 1;
+            const bool link =
+                map.lanes[l].is_intersection || map.lanes[su].is_intersection || map.lanes[l].successors.size() > 1;
             g.edges.push_back({last[l], first[su], link});
         }
     }
@@ -175,7 +184,8 @@ hdmap::LaneGraph lone_line_graph(const hdmap::Map& map) {
     for (const hdmap::Lane& lane : map.lanes)
         for (const std::vector<int>* side : {&lane.left, &lane.right})
             for (int b : *side)
-                if (b >= 0 && static_cast<std::size_t>(b) < map.boundaries.size()) bounds_a_lane[static_cast<std::size_t>(b)] = true;
+                if (b >= 0 && static_cast<std::size_t>(b) < map.boundaries.size())
+                    bounds_a_lane[static_cast<std::size_t>(b)] = true;
     hdmap::LaneGraph g;
     for (std::size_t b = 0; b < map.boundaries.size(); ++b) {
         const hdmap::Boundary& line = map.boundaries[b];

@@ -11,12 +11,12 @@
 namespace host::world {
 
 struct LaneRoadsConfig {
-    double sample_step_m = 2.0;    // spacing of the cross-section probes along each lane chain
-    double min_gap_m = 1.5;        // neighbours closer than this are the same lane drawn twice
-    double max_gap_m = 5.5;        // farther: no adjacent lane (a median, a kerb)
-    double max_angle_deg = 30.0;   // neighbours run (anti)parallel within this angle
-    double min_road_m = 10.0;      // shorter pieces are dropped
-    double extend_ends_m = 8.0;    // chain ends reach this far on into the intersection (OSM meets there)
+    double sample_step_m = 2.0;   // spacing of the cross-section probes along each lane chain
+    double min_gap_m = 1.5;       // neighbours closer than this are the same lane drawn twice
+    double max_gap_m = 5.5;       // farther: no adjacent lane (a median, a kerb)
+    double max_angle_deg = 30.0;  // neighbours run (anti)parallel within this angle
+    double min_road_m = 10.0;     // shorter pieces are dropped
+    double extend_ends_m = 8.0;   // chain ends reach this far on into the intersection (OSM meets there)
     // Hop only across neighbours running the same way: every carriageway (one direction of travel) becomes a
     // one-way road of its own, centred on its lanes, as OSM maps a road with two one-way ways (osm_offsets.h).
     bool same_direction_only = false;

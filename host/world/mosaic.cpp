@@ -37,7 +37,8 @@ RenderedMosaic render_mosaic(const AerialRenderer& renderer, const Eigen::Vector
             block(cv::Rect(0, 0, dst.width, dst.height)).copyTo(m.rgb(dst));
         }
     };
-    const int n = cfg.num_threads > 0 ? cfg.num_threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    const int n =
+        cfg.num_threads > 0 ? cfg.num_threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
     std::vector<std::thread> pool;
     for (int i = 1; i < n; ++i) pool.emplace_back(work);
     work();
@@ -46,15 +47,14 @@ RenderedMosaic render_mosaic(const AerialRenderer& renderer, const Eigen::Vector
 }
 
 void write_mosaic_geotiff(const RenderedMosaic& m, const geo::Crs& crs, const std::string& path, int jpeg_quality) {
-    const imagery::GeoTransform gt{m.top_left_local.x(), m.gsd_m_per_px, 0.0, m.top_left_local.y(), 0.0, -m.gsd_m_per_px};
+    const imagery::GeoTransform gt{m.top_left_local.x(), m.gsd_m_per_px, 0.0, m.top_left_local.y(), 0.0,
+                                   -m.gsd_m_per_px};
     imagery::GeoTiffWriteOptions opt;
     opt.compression = jpeg_quality > 0 ? "JPEG" : "DEFLATE";
     opt.jpeg_quality = jpeg_quality;
     try {
         imagery::write_geotiff(path, m.rgb, gt, crs.proj_string(), opt);
-    } catch (const imagery::Error& e) {
-        throw Error(e.what());
-    }
+    } catch (const imagery::Error& e) { throw Error(e.what()); }
 }
 
 }  // namespace host::world

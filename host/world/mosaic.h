@@ -18,7 +18,7 @@ struct MosaicConfig {
 };
 
 struct RenderedMosaic {
-    cv::Mat rgb;  // CV_8UC3, R, G, B; row 0 north
+    cv::Mat rgb;                                               // CV_8UC3, R, G, B; row 0 north
     Eigen::Vector2d top_left_local = Eigen::Vector2d::Zero();  // the corner of pixel (0, 0), local metres
     double gsd_m_per_px = 0.25;
 };
@@ -29,6 +29,7 @@ RenderedMosaic render_mosaic(const AerialRenderer& renderer, const Eigen::Vector
 
 // A GeoTIFF in the region's local transverse Mercator (crs.proj_string()), JPEG-compressed like real
 // orthophotos (quality 88), with overviews; GeoTiffSource reads it back.
-void write_mosaic_geotiff(const RenderedMosaic& mosaic, const geo::Crs& crs, const std::string& path, int jpeg_quality = 88);
+void write_mosaic_geotiff(const RenderedMosaic& mosaic, const geo::Crs& crs, const std::string& path,
+                          int jpeg_quality = 88);
 
 }  // namespace host::world

@@ -87,8 +87,9 @@ std::vector<bool> counted_ways(std::size_t n_ways, const std::vector<OffsetSampl
 }
 
 template <class Pick>
-ClassOffsets class_offsets(const std::string& name, const std::vector<MeasuredWay>& ways, const std::vector<bool>& counted,
-                           const std::vector<OffsetSample>& samples, const Eigen::Vector2d& shift, Pick pick) {
+ClassOffsets class_offsets(const std::string& name, const std::vector<MeasuredWay>& ways,
+                           const std::vector<bool>& counted, const std::vector<OffsetSample>& samples,
+                           const Eigen::Vector2d& shift, Pick pick) {
     ClassOffsets c;
     c.highway = name;
     std::vector<bool> left_out(ways.size(), false);
@@ -157,7 +158,8 @@ TrueCentres true_centres(const hdmap::LaneGraph& graph, const LaneRoadsConfig& c
 TrueCentres true_centres(const std::vector<CentrelineRoad>& roads) { return {roads, roads}; }
 
 std::vector<OffsetSample> measure_offsets(const std::vector<MeasuredWay>& ways, const TrueCentres& truth,
-                                          const OffsetConfig& cfg, const std::function<bool(const Eigen::Vector2d&)>& keep) {
+                                          const OffsetConfig& cfg,
+                                          const std::function<bool(const Eigen::Vector2d&)>& keep) {
     if (!(cfg.step_m > 0 && cfg.search_m > 0 && cfg.max_angle_deg > 0 && cfg.max_angle_deg <= 90))
         throw Error("measure_offsets: need step_m > 0, search_m > 0, 0 < max_angle_deg <= 90");
     // Two-way ways against whole roads in either direction; one-way ways against the carriageways running their
@@ -218,7 +220,8 @@ Eigen::Vector2d fit_shift(const std::vector<OffsetSample>& samples) {
         }
         a += 1e-9 * a.trace() * Eigen::Matrix2d::Identity();  // all normals parallel: the shift along the road is 0
         const double det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
-        const Eigen::Vector2d next(( a(1, 1) * b.x() - a(0, 1) * b.y()) / det, (-a(1, 0) * b.x() + a(0, 0) * b.y()) / det);
+        const Eigen::Vector2d next((a(1, 1) * b.x() - a(0, 1) * b.y()) / det,
+                                   (-a(1, 0) * b.x() + a(0, 0) * b.y()) / det);
         const double step = (next - shift).norm();
         shift = next;
         if (step < 1e-5) break;
@@ -237,7 +240,8 @@ OffsetReport report_offsets(const std::vector<MeasuredWay>& ways, const std::vec
     std::set<std::string> names;
     for (const OffsetSample& s : samples) names.insert(ways[static_cast<std::size_t>(s.way)].highway);
     for (const std::string& name : names)
-        rep.classes.push_back(class_offsets(name, ways, counted, samples, rep.shift_m, [&](const MeasuredWay& w) { return w.highway == name; }));
+        rep.classes.push_back(class_offsets(name, ways, counted, samples, rep.shift_m,
+                                            [&](const MeasuredWay& w) { return w.highway == name; }));
     rep.all = class_offsets("all", ways, counted, samples, rep.shift_m, [](const MeasuredWay&) { return true; });
     // Per way: its offset (median signed residual) and the spread of its samples about it.
     std::vector<std::vector<double>> res(ways.size());
@@ -282,7 +286,8 @@ geo::LatLon tile_wgs84(const hdmap::AerialLanesTile& tile, const Eigen::Vector2d
 
 std::vector<MeasuredWay> tile_osm_ways(const std::string& osm_path, const hdmap::AerialLanesTile& tile,
                                        const std::vector<std::string>& highway_classes) {
-    const double half_w = 0.5 * tile.width_px * tile.m_per_px + 200.0, half_h = 0.5 * tile.height_px * tile.m_per_px + 200.0;
+    const double half_w = 0.5 * tile.width_px * tile.m_per_px + 200.0,
+                 half_h = 0.5 * tile.height_px * tile.m_per_px + 200.0;
     const geo::LatLon lo = tile_wgs84(tile, {-half_w, -half_h}), hi = tile_wgs84(tile, {half_w, half_h});
     osm::ReadOptions opt;
     opt.highway_classes = highway_classes;

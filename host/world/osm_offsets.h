@@ -65,19 +65,19 @@ std::vector<OffsetSample> measure_offsets(const std::vector<MeasuredWay>& ways, 
 Eigen::Vector2d fit_shift(const std::vector<OffsetSample>& samples);
 
 struct OffsetStats {
-    int ways = 0;                 // ways measured: with samples, most of them matched (ReportConfig)
+    int ways = 0;  // ways measured: with samples, most of them matched (ReportConfig)
     int samples = 0, matched = 0;
     double median_m = 0.0, p90_m = 0.0, max_m = 0.0;  // |lateral| over the matched samples
     double mean_signed_m = 0.0;                       // signed lateral, mean (to the truth's left positive)
     double median_rotation_deg = 0.0;
 };
 struct LaneAgreement {
-    int ways = 0;      // ways with a matched sample
-    int untagged = 0;  // of those, without a lanes tag
+    int ways = 0;                                // ways with a matched sample
+    int untagged = 0;                            // of those, without a lanes tag
     int agree = 0, osm_more = 0, osm_fewer = 0;  // tagged ways: the tag vs the most frequent true count along it
 };
 struct ClassOffsets {
-    std::string highway;  // "all" for every class together
+    std::string highway;        // "all" for every class together
     int ways_not_in_truth = 0;  // ways with samples but too few matched: the lane graph lacks the road
     OffsetStats raw, residual;  // residual: after removing the fitted shift
     LaneAgreement lanes;

@@ -44,9 +44,11 @@ double drift_at(const std::vector<double>& knots, double s_m, double step_m) {
 void check(const OsmErrorConfig& cfg) {
     if (!(cfg.offset_min_m >= 0 && cfg.offset_max_m >= cfg.offset_min_m))
         throw Error("simulate_osm: need 0 <= offset_min_m <= offset_max_m");
-    if (!(cfg.way_offset_median_m >= 0 && cfg.way_offset_p90_m >= cfg.way_offset_median_m && cfg.drift_sigma_median_m >= 0 &&
-          cfg.drift_sigma_p90_m >= cfg.drift_sigma_median_m))
-        throw Error("simulate_osm: need 0 <= way_offset_median_m <= way_offset_p90_m and 0 <= drift_sigma_median_m <= drift_sigma_p90_m");
+    if (!(cfg.way_offset_median_m >= 0 && cfg.way_offset_p90_m >= cfg.way_offset_median_m &&
+          cfg.drift_sigma_median_m >= 0 && cfg.drift_sigma_p90_m >= cfg.drift_sigma_median_m))
+        throw Error(
+            "simulate_osm: need 0 <= way_offset_median_m <= way_offset_p90_m and 0 <= drift_sigma_median_m <= "
+            "drift_sigma_p90_m");
     if (!(cfg.shift_max_m >= 0 && cfg.drift_correlation_m > 0 && cfg.drift_step_m > 0 && cfg.junction_blend_m > 0))
         throw Error("simulate_osm: need shift_max_m >= 0 and drift_correlation_m, drift_step_m, junction_blend_m > 0");
     if (!(cfg.simplify_min_m >= 0 && cfg.simplify_max_m >= cfg.simplify_min_m && cfg.max_node_spacing_m > 1))
@@ -103,7 +105,8 @@ SimulatedOsm simulate_osm(const std::vector<CentrelineRoad>& roads, const std::v
         const std::vector<Eigen::Vector2d> n = left_normals(truth);
         const double L = s.back();
         const double m0 = log_normal(rng, cfg.way_offset_median_m, cfg.way_offset_p90_m), sign = rng.sign();
-        const std::vector<double> knots = drift_knots(rng, L, log_normal(rng, cfg.drift_sigma_median_m, cfg.drift_sigma_p90_m), cfg);
+        const std::vector<double> knots =
+            drift_knots(rng, L, log_normal(rng, cfg.drift_sigma_median_m, cfg.drift_sigma_p90_m), cfg);
         auto junction = [&](int j) { return j >= 0 && static_cast<std::size_t>(j) < junctions.size(); };
         Polyline moved(truth.size());
         std::vector<double> err(truth.size());
@@ -131,7 +134,8 @@ SimulatedOsm simulate_osm(const std::vector<CentrelineRoad>& roads, const std::v
                 const double gap = s[kept[k]] - s[kept[k - 1]];
                 const int parts = static_cast<int>(std::ceil(gap / cfg.max_node_spacing_m));
                 for (int p = 1; p < parts; ++p)
-                    idx.push_back(kept[k - 1] + static_cast<std::size_t>(std::lround((kept[k] - kept[k - 1]) * p / static_cast<double>(parts))));
+                    idx.push_back(kept[k - 1] + static_cast<std::size_t>(std::lround((kept[k] - kept[k - 1]) * p /
+                                                                                     static_cast<double>(parts))));
             }
             idx.push_back(kept[k]);
         }
@@ -168,11 +172,16 @@ std::string to_osm_xml(const SimulatedOsm& osm, const std::function<geo::LatLon(
     auto escape = [](const std::string& v) {
         std::string out;
         for (char c : v) {
-            if (c == '&') out += "&amp;";
-            else if (c == '<') out += "&lt;";
-            else if (c == '>') out += "&gt;";
-            else if (c == '"') out += "&quot;";
-            else out += c;
+            if (c == '&')
+                out += "&amp;";
+            else if (c == '<')
+                out += "&lt;";
+            else if (c == '>')
+                out += "&gt;";
+            else if (c == '"')
+                out += "&quot;";
+            else
+                out += c;
         }
         return out;
     };

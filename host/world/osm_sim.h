@@ -38,7 +38,7 @@ struct OsmErrorConfig {
     // Every node's displacement is clamped to [offset_min_m, offset_max_m]: above the largest measured way offset
     // plus the largest shift.
     double offset_min_m = 0.0, offset_max_m = 8.0;
-    double junction_blend_m = 25.0;      // near a shared junction node the offset turns into that node's
+    double junction_blend_m = 25.0;  // near a shared junction node the offset turns into that node's
     // Douglas-Peucker tolerance per way: mappers trace with few nodes on straights, more on curves (not measured).
     double simplify_min_m = 0.3, simplify_max_m = 1.2;
     double max_node_spacing_m = 120.0;  // longer straight segments get intermediate nodes (real: p99 125 m)
@@ -60,7 +60,7 @@ struct OsmWay {
 };
 struct SimulatedOsm {
     Eigen::Vector2d shift_m = Eigen::Vector2d::Zero();  // the region's shift (OsmErrorConfig::shift_max_m)
-    std::vector<OsmNode> nodes;  // ids 1..; junction j is node j + 1
+    std::vector<OsmNode> nodes;                         // ids 1..; junction j is node j + 1
     std::vector<OsmWay> ways;
     const OsmNode& node(std::int64_t id) const { return nodes[static_cast<std::size_t>(id - 1)]; }
 };

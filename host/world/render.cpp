@@ -36,7 +36,8 @@ NoiseTexture bake_noise(int size_px, int base_cells, int octaves, double persist
                 double tx = fx - std::floor(fx);
                 tx = tx * tx * (3 - 2 * tx);
                 const auto at = [&](int yy, int xx) { return lattice[static_cast<std::size_t>(yy) * cells + xx]; };
-                const double v = (1 - ty) * ((1 - tx) * at(y0, x0) + tx * at(y0, x1)) + ty * ((1 - tx) * at(y1, x0) + tx * at(y1, x1));
+                const double v = (1 - ty) * ((1 - tx) * at(y0, x0) + tx * at(y0, x1)) +
+                                 ty * ((1 - tx) * at(y1, x0) + tx * at(y1, x1));
                 row[x] += static_cast<float>(amp * v);
             }
         }
@@ -83,7 +84,8 @@ TileVariation random_variation(std::uint64_t seed, const VariationRanges& r) {
     Rng rng(hash_seed(seed, {77}));
     TileVariation v;
     const double g = 1 + rng.uniform(-r.gain, r.gain);
-    for (int k = 0; k < 3; ++k) v.gain_rgb[k] = static_cast<float>(g * (1 + rng.uniform(-r.channel_gain, r.channel_gain)));
+    for (int k = 0; k < 3; ++k)
+        v.gain_rgb[k] = static_cast<float>(g * (1 + rng.uniform(-r.channel_gain, r.channel_gain)));
     v.gamma = 1 + rng.uniform(-r.gamma, r.gamma);
     v.haze = rng.uniform(0, r.haze_max);
     v.blur_sigma_px = rng.uniform(0, r.blur_max_px);
@@ -142,14 +144,16 @@ void draw_stroke(cv::Mat& img, const TileCtx& c, const PaintStroke& st, double v
 void surface_layers(const Scene& sc, const TileCtx& c, cv::Mat& road, cv::Mat& walk, cv::Mat& kerb) {
     const int W = c.g.width_px + 2 * c.pad, H = c.g.height_px + 2 * c.pad;
     cv::Mat canvas(H, W, CV_8U, cv::Scalar(0));
-    for_items(sc.road_index, c, [&](std::size_t i) { detail::fill(canvas, c.pts(sc.road_polygons[i], c.pad), cv::Scalar(255)); });
+    for_items(sc.road_index, c,
+              [&](std::size_t i) { detail::fill(canvas, c.pts(sc.road_polygons[i], c.pad), cv::Scalar(255)); });
     for_items(sc.stroke_index, c, [&](std::size_t i) { draw_stroke(canvas, c, sc.road_strokes[i], 255, c.pad); });
     // Slivers between lane polygons that do not share their boundaries (SceneConfig::surface_gap_close_m): a
     // closing with a disc of that diameter, odd in pixels (0, or under 3 px: none). The canvas is padded, so the
     // tile's edge is not one.
     const int close_px = static_cast<int>(std::lround(c.m_to_px(sc.surface_gap_close_m))) | 1;
     if (close_px >= 3)
-        cv::morphologyEx(canvas, canvas, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {close_px, close_px}));
+        cv::morphologyEx(canvas, canvas, cv::MORPH_CLOSE,
+                         cv::getStructuringElement(cv::MORPH_ELLIPSE, {close_px, close_px}));
     // Distance from the road (px) on the canvas: sidewalks and kerbs are bands around the whole surface.
     cv::Mat off;
     cv::threshold(canvas, off, 127, 255, cv::THRESH_BINARY_INV);
@@ -181,7 +185,8 @@ void AerialRenderer::render(const geo::TileGeometry& tile, const TileVariation& 
     TileCtx c;
     c.g = tile;
     if (var.shift_px.squaredNorm() > 0)
-        c.g.centre_local = tile.pixel_to_local(0.5 * tile.width_px + var.shift_px.x(), 0.5 * tile.height_px + var.shift_px.y());
+        c.g.centre_local =
+            tile.pixel_to_local(0.5 * tile.width_px + var.shift_px.x(), 0.5 * tile.height_px + var.shift_px.y());
     c.pad = static_cast<int>(std::ceil(c.m_to_px(st.sidewalk_width_m + st.kerb_width_m))) + 2;
     hdmap::tile_bounds_local(c.g, c.pad + 2, c.lo, c.hi);
     sample(textures_->fine, c.g, c.fine);
@@ -194,9 +199,11 @@ void AerialRenderer::render(const geo::TileGeometry& tile, const TileVariation& 
     cv::Mat patch(size, CV_8U, cv::Scalar(128)), dark(size, CV_8U, cv::Scalar(0));
     cv::Mat white(size, CV_8U, cv::Scalar(0)), yellow(size, CV_8U, cv::Scalar(0));
     for_items(sc.patch_index, c, [&](std::size_t i) {
-        detail::fill(patch, c.pts(sc.patches[i].points), cv::Scalar(std::clamp(128.0 * sc.patches[i].gain, 0.0, 255.0)));
+        detail::fill(patch, c.pts(sc.patches[i].points),
+                     cv::Scalar(std::clamp(128.0 * sc.patches[i].gain, 0.0, 255.0)));
     });
-    for_items(sc.track_index, c, [&](std::size_t i) { draw_stroke(dark, c, sc.wheel_tracks[i], 255 * sc.wheel_tracks[i].strength); });
+    for_items(sc.track_index, c,
+              [&](std::size_t i) { draw_stroke(dark, c, sc.wheel_tracks[i], 255 * sc.wheel_tracks[i].strength); });
     for_items(sc.crack_index, c, [&](std::size_t i) {
         cv::polylines(dark, c.pts(sc.cracks[i]), false, cv::Scalar(80), 1, cv::LINE_AA, detail::kShift);
     });
@@ -259,7 +266,8 @@ void AerialRenderer::render(const geo::TileGeometry& tile, const TileVariation& 
             if (!s[x]) continue;
             // Shadows are lit by the blue sky only: darker in red than in blue.
             const float k = dark_k * s[x];
-            out[x] = cv::Vec3b(cv::saturate_cast<uchar>(out[x][0] * (1 - 1.08f * k)), cv::saturate_cast<uchar>(out[x][1] * (1 - k)),
+            out[x] = cv::Vec3b(cv::saturate_cast<uchar>(out[x][0] * (1 - 1.08f * k)),
+                               cv::saturate_cast<uchar>(out[x][1] * (1 - k)),
                                cv::saturate_cast<uchar>(out[x][2] * (1 - 0.85f * k)));
         }
     }
@@ -270,7 +278,9 @@ void AerialRenderer::render(const geo::TileGeometry& tile, const TileVariation& 
     for (int k = 0; k < 3; ++k)
         for (int v = 0; v < 256; ++v)
             lut[static_cast<std::size_t>(k)][static_cast<std::size_t>(v)] = cv::saturate_cast<uchar>(
-                255.0 * std::pow(std::clamp(v * var.gain_rgb[k] / 255.0, 0.0, 1.0), var.gamma) * (1 - var.haze / 255.0) + var.haze);
+                255.0 * std::pow(std::clamp(v * var.gain_rgb[k] / 255.0, 0.0, 1.0), var.gamma) *
+                    (1 - var.haze / 255.0) +
+                var.haze);
     for (int y = 0; y < size.height; ++y) {
         const uchar* l = c.low.ptr(y);
         cv::Vec3b* out = rgb.ptr<cv::Vec3b>(y);

@@ -16,10 +16,10 @@ namespace host::world {
 struct TileVariation {
     Eigen::Vector3f gain_rgb{1, 1, 1};  // colour balance / exposure
     double gamma = 1.0;
-    double haze = 0.0;            // added veiling light, 0..255
-    double blur_sigma_px = 0.0;   // optics and resampling
-    double noise_sigma = 0.0;     // sensor noise, 8-bit units
-    int jpeg_quality = 0;         // 0: no compression
+    double haze = 0.0;           // added veiling light, 0..255
+    double blur_sigma_px = 0.0;  // optics and resampling
+    double noise_sigma = 0.0;    // sensor noise, 8-bit units
+    int jpeg_quality = 0;        // 0: no compression
     // Misregistration: the image is rendered this many pixels off (tile axes), the label is not.
     Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
 };

@@ -20,7 +20,7 @@ NoiseTexture bake_noise(int size_px, int base_cells, int octaves, double persist
 // Where a tile lies, and its noise sampled on its pixels.
 struct TileCtx {
     geo::TileGeometry g;
-    int pad = 0;  // the padded canvas extends pad px on every side of the tile (for sidewalks near its edge)
+    int pad = 0;             // the padded canvas extends pad px on every side of the tile (for sidewalks near its edge)
     Eigen::Vector2d lo, hi;  // local box of the padded canvas
     cv::Mat fine, mid, low;  // CV_8U noise on the tile's pixels
 

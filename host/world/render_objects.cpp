@@ -17,7 +17,8 @@ void for_items(const BoxGrid& grid, const TileCtx& c, F&& fn) {
 }
 
 cv::Scalar rgb_of(const Eigen::Vector3f& v, float k = 1.0f) {
-    return cv::Scalar(std::clamp(v.x() * k, 0.f, 255.f), std::clamp(v.y() * k, 0.f, 255.f), std::clamp(v.z() * k, 0.f, 255.f));
+    return cv::Scalar(std::clamp(v.x() * k, 0.f, 255.f), std::clamp(v.y() * k, 0.f, 255.f),
+                      std::clamp(v.z() * k, 0.f, 255.f));
 }
 
 // A point of a vehicle's own frame (x forward, y left, metres) in the local frame.
@@ -58,7 +59,9 @@ Polygon canopy(const Tree& t, double scale, const Eigen::Vector2d& shift) {
     Polygon out;
     for (int i = 0; i < 20; ++i) {
         const double a = 2 * M_PI * i / 20;
-        const double r = t.radius_m * scale * (1 + amp[0] * std::sin(3 * a + ph[0]) + amp[1] * std::sin(5 * a + ph[1]) + amp[2] * std::sin(7 * a + ph[2]));
+        const double r = t.radius_m * scale *
+                         (1 + amp[0] * std::sin(3 * a + ph[0]) + amp[1] * std::sin(5 * a + ph[1]) +
+                          amp[2] * std::sin(7 * a + ph[2]));
         out.push_back(t.centre + shift + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
     }
     return out;
@@ -76,7 +79,9 @@ void draw_shadows(const Scene& sc, const TileCtx& c, cv::Mat& shadow) {
     const cv::Scalar full(255);
     for_items(sc.vehicle_index, c, [&](std::size_t i) {
         const Vehicle& v = sc.vehicles[i];
-        fill(shadow, c.pts(sweep(vehicle_box(v, -0.5 * v.length_m, 0.5 * v.length_m, 0.5 * v.width_m, 0.3), v.height_m * sh)), full);
+        fill(shadow,
+             c.pts(sweep(vehicle_box(v, -0.5 * v.length_m, 0.5 * v.length_m, 0.5 * v.width_m, 0.3), v.height_m * sh)),
+             full);
     });
     for_items(sc.tree_index, c, [&](std::size_t i) {
         const Tree& t = sc.trees[i];
@@ -105,10 +110,11 @@ void draw_vehicles(const Scene& sc, const TileCtx& c, cv::Mat& rgb) {
         }
         fill(rgb, c.pts(vehicle_box(v, -0.5 * L, 0.5 * L, hw, 0.35)), rgb_of(v.rgb, 0.85f));
         const double f0 = v.kind == 0 ? 0.08 : 0.30, f1 = v.kind == 0 ? 0.27 : 0.40;
-        fill(rgb, c.pts(vehicle_box(v, f0 * L, f1 * L, hw * 0.86, 0.15)), glass);                // windscreen
+        fill(rgb, c.pts(vehicle_box(v, f0 * L, f1 * L, hw * 0.86, 0.15)), glass);                         // windscreen
         if (v.kind == 0) fill(rgb, c.pts(vehicle_box(v, -0.40 * L, -0.29 * L, hw * 0.84, 0.15)), glass);  // rear window
         // The roof catches the light.
-        fill(rgb, c.pts(vehicle_box(v, (v.kind == 0 ? -0.29 : -0.48) * L, f0 * L, hw * 0.8, 0.15)), rgb_of(v.rgb, 1.05f));
+        fill(rgb, c.pts(vehicle_box(v, (v.kind == 0 ? -0.29 : -0.48) * L, f0 * L, hw * 0.8, 0.15)),
+             rgb_of(v.rgb, 1.05f));
     });
 }
 
@@ -120,8 +126,8 @@ void draw_above(const Scene& sc, const TileCtx& c, cv::Mat& rgb) {
         const Eigen::Vector2d d = (o.b - o.a).normalized(), n(-d.y(), d.x());
         for (double side : {-1.0, 1.0}) {  // parapets
             const Polyline edge{o.a + side * (0.5 * o.width_m - 0.2) * n, o.b + side * (0.5 * o.width_m - 0.2) * n};
-            cv::polylines(rgb, c.pts(edge), false, cv::Scalar(175, 175, 170), std::max(1, static_cast<int>(c.m_to_px(0.35))),
-                          cv::LINE_AA, kShift);
+            cv::polylines(rgb, c.pts(edge), false, cv::Scalar(175, 175, 170),
+                          std::max(1, static_cast<int>(c.m_to_px(0.35))), cv::LINE_AA, kShift);
         }
     }
     // Canopies: a shaded crown, a lit cap towards the sun, then leaf texture from the noise fields.
@@ -150,13 +156,17 @@ void draw_above(const Scene& sc, const TileCtx& c, cv::Mat& rgb) {
             fill(rgb, c.pts(Polygon{top[0], top[1], e, a}), rgb_of(b.roof_rgb, lit ? 1.1f : 0.78f));
             cv::polylines(rgb, c.pts(Polyline{a, e}), false, rgb_of(b.roof_rgb, 1.25f), 1, cv::LINE_AA, kShift);
         } else {  // parapet and roof fixtures
-            cv::polylines(rgb, tp, true, rgb_of(b.roof_rgb, 1.2f), std::max(1, static_cast<int>(c.m_to_px(0.3))), cv::LINE_AA, kShift);
+            cv::polylines(rgb, tp, true, rgb_of(b.roof_rgb, 1.2f), std::max(1, static_cast<int>(c.m_to_px(0.3))),
+                          cv::LINE_AA, kShift);
             Rng rng(hash_seed(static_cast<std::uint64_t>(i), {91}));
             const Eigen::Vector2d ctr = 0.25 * (top[0] + top[1] + top[2] + top[3]);
             for (int k = rng.uniform_int(0, 3); k > 0; --k) {
-                const Eigen::Vector2d p = ctr + 0.3 * rng.uniform(-1, 1) * (top[1] - top[0]) + 0.3 * rng.uniform(-1, 1) * (top[3] - top[0]);
-                fill(rgb, c.pts(oriented_rect(p, (top[1] - top[0]).normalized(), rng.uniform(0.6, 2), rng.uniform(0.6, 1.5))),
-                     rgb_of(b.roof_rgb, static_cast<float>(rng.uniform(0.7, 1.3))));
+                const Eigen::Vector2d p =
+                    ctr + 0.3 * rng.uniform(-1, 1) * (top[1] - top[0]) + 0.3 * rng.uniform(-1, 1) * (top[3] - top[0]);
+                fill(
+                    rgb,
+                    c.pts(oriented_rect(p, (top[1] - top[0]).normalized(), rng.uniform(0.6, 2), rng.uniform(0.6, 1.5))),
+                    rgb_of(b.roof_rgb, static_cast<float>(rng.uniform(0.7, 1.3))));
             }
         }
     });
@@ -165,8 +175,10 @@ void draw_above(const Scene& sc, const TileCtx& c, cv::Mat& rgb) {
         cv::Vec3b* out = rgb.ptr<cv::Vec3b>(y);
         for (int x = 0; x < size.width; ++x) {
             float k = 1.f;
-            if (lf[x]) k = 1.f + lf[x] * (1.f / 255) * (0.9f * (m[x] + f[x]) * (1.f / 255) - 0.85f);
-            else if (rf[x]) k = 0.84f + 0.3f * f[x] * (1.f / 255) * (0.5f + m[x] * (1.f / 255));
+            if (lf[x])
+                k = 1.f + lf[x] * (1.f / 255) * (0.9f * (m[x] + f[x]) * (1.f / 255) - 0.85f);
+            else if (rf[x])
+                k = 0.84f + 0.3f * f[x] * (1.f / 255) * (0.5f + m[x] * (1.f / 255));
             if (k != 1.f)
                 for (int ch = 0; ch < 3; ++ch) out[x][ch] = cv::saturate_cast<uchar>(out[x][ch] * k);
         }

@@ -54,7 +54,8 @@ void BoxGrid::query(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, std::v
     };
     const CellRange r = keys_.empty() ? CellRange{0, 0, -1, -1} : cells_of(lo, hi);
     // A query box over more cells than are occupied (a whole-region query) scans the items instead.
-    if (static_cast<double>(r.x1 - r.x0 + 1) * static_cast<double>(r.y1 - r.y0 + 1) > static_cast<double>(keys_.size())) {
+    if (static_cast<double>(r.x1 - r.x0 + 1) * static_cast<double>(r.y1 - r.y0 + 1) >
+        static_cast<double>(keys_.size())) {
         for (std::size_t i = 0; i < lo_.size(); ++i)
             if (meets(static_cast<int>(i))) out.push_back(static_cast<int>(i));
         return;
@@ -253,18 +254,17 @@ void paint_boundaries(const hdmap::Map& map, const SceneConfig& cfg, Scene& scen
         switch (b.type) {
             case hdmap::BoundaryType::kWhiteBroken:
             case hdmap::BoundaryType::kYellowBroken:
-                paint_pieces(b.points_local, dash_m, gap_m, rng.uniform(0, dash_m + gap_m), width_m, yellow,
-                             strength, cfg, rng, scene.lane_paint);
+                paint_pieces(b.points_local, dash_m, gap_m, rng.uniform(0, dash_m + gap_m), width_m, yellow, strength,
+                             cfg, rng, scene.lane_paint);
                 break;
             case hdmap::BoundaryType::kDoubleYellow: {
                 const double half_gap_m = 0.5 * width_m + rng.uniform(0.05, 0.1);
                 for (double side : {-1.0, 1.0})
-                    paint_pieces(offset_line(b.points_local, side * half_gap_m), 8.0, 0.0, 0.0, width_m, true,
-                                 strength, cfg, rng, scene.lane_paint);
+                    paint_pieces(offset_line(b.points_local, side * half_gap_m), 8.0, 0.0, 0.0, width_m, true, strength,
+                                 cfg, rng, scene.lane_paint);
                 break;
             }
-            default:
-                paint_pieces(b.points_local, 8.0, 0.0, 0.0, width_m, yellow, strength, cfg, rng, scene.lane_paint);
+            default: paint_pieces(b.points_local, 8.0, 0.0, 0.0, width_m, yellow, strength, cfg, rng, scene.lane_paint);
         }
     }
 }
@@ -288,7 +288,10 @@ void grow(const Polyline& pts, Eigen::Vector2d& mn, Eigen::Vector2d& mx) {
 }
 
 void build_indices(Scene& sc) {
-    auto poly = [](const Polygon& p, Eigen::Vector2d& mn, Eigen::Vector2d& mx) { grow(p, mn, mx); return 0.0; };
+    auto poly = [](const Polygon& p, Eigen::Vector2d& mn, Eigen::Vector2d& mx) {
+        grow(p, mn, mx);
+        return 0.0;
+    };
     auto stroke = [](const PaintStroke& p, Eigen::Vector2d& mn, Eigen::Vector2d& mx) {
         grow(p.points, mn, mx);
         return p.width_m;

@@ -29,7 +29,7 @@ struct SceneConfig {
     double surface_gap_close_m = 1.0;
     // Lane-line paint.
     double paint_width_min_m = 0.10, paint_width_max_m = 0.20;
-    double dash_jitter = 0.12;        // relative variation of each road's dash and gap lengths
+    double dash_jitter = 0.12;         // relative variation of each road's dash and gap lengths
     double paint_strength_min = 0.55;  // faded lines; 1 = fresh paint
     double missing_dash_prob = 0.04;   // dashes (or 8 m solid pieces) left out entirely
     // Distractors (never lane lines; kept >= distractor_clearance_m from every labelled boundary).
@@ -63,7 +63,7 @@ struct Vehicle {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
     double heading_rad = 0.0, length_m = 4.5, width_m = 1.8, height_m = 1.5;
     Eigen::Vector3f rgb = Eigen::Vector3f::Zero();  // body colour, 0..255
-    int kind = 0;  // 0 car, 1 van, 2 truck
+    int kind = 0;                                   // 0 car, 1 van, 2 truck
 };
 struct Tree {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
@@ -93,7 +93,7 @@ struct Style {
     Eigen::Vector3f sidewalk{168, 166, 160}, kerb{190, 188, 182};
     Eigen::Vector3f white{226, 228, 224}, yellow{214, 178, 70};
     double sidewalk_width_m = 2.5, kerb_width_m = 0.3;
-    double sun_azimuth_rad = 2.4, sun_elevation_rad = 0.9;  // shadows fall opposite the sun
+    double sun_azimuth_rad = 2.4, sun_elevation_rad = 0.9;   // shadows fall opposite the sun
     Eigen::Vector2d lean_m_per_m = Eigen::Vector2d::Zero();  // off-nadir view: roof shift per metre of height
     double shadow_darkness = 0.5;
     double grass_share = 0.6;  // how much of the open ground is green
@@ -124,8 +124,8 @@ private:
 
 struct Scene {
     Style style;
-    double surface_gap_close_m = 0;  // SceneConfig's, for the renderer
-    std::vector<Polygon> road_polygons;  // filled asphalt
+    double surface_gap_close_m = 0;         // SceneConfig's, for the renderer
+    std::vector<Polygon> road_polygons;     // filled asphalt
     std::vector<PaintStroke> road_strokes;  // asphalt bands (width in PaintStroke::width_m) around boundaries
     std::vector<PaintStroke> lane_paint;    // lane lines: exactly the labelled boundaries (and their wear)
     std::vector<PaintPolygon> distractors;  // painted marks that are not lane lines

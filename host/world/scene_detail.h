@@ -29,7 +29,7 @@ std::uint64_t fnv1a(const std::string& text);
 class RoadDistance {
 public:
     RoadDistance(const Scene& scene, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
-    double at(const Eigen::Vector2d& p) const;            // metres (0 on the road; large outside the grid)
+    double at(const Eigen::Vector2d& p) const;                 // metres (0 on the road; large outside the grid)
     Eigen::Vector2d gradient(const Eigen::Vector2d& p) const;  // unit vector away from the nearest road
     // Occupancy of placed buildings (so that they do not overlap), same grid.
     bool free(const Polygon& poly) const;
@@ -49,8 +49,8 @@ bool clear_of_labels(const hdmap::SegmentIndex& labels, const Polygon& poly, dou
 // A rectangle centred at c, with half-length hl along unit d and half-width hw across it, counter-clockwise.
 Polygon oriented_rect(const Eigen::Vector2d& c, const Eigen::Vector2d& d, double hl, double hw);
 
-void place_distractors(const std::vector<LaneInfo>& lanes, const hdmap::SegmentIndex& labels,
-                       const SceneConfig& cfg, Scene& scene);
+void place_distractors(const std::vector<LaneInfo>& lanes, const hdmap::SegmentIndex& labels, const SceneConfig& cfg,
+                       Scene& scene);
 void place_vehicles(const std::vector<LaneInfo>& lanes, const SceneConfig& cfg, Scene& scene);
 void place_surface_wear(const std::vector<LaneInfo>& lanes, const SceneConfig& cfg, Scene& scene);
 void place_surroundings(const std::vector<LaneInfo>& lanes, const SceneConfig& cfg, Scene& scene);

@@ -101,7 +101,8 @@ void arrow(Scene& sc, const hdmap::SegmentIndex& labels, const SceneConfig& cfg,
     const int kind = rng.uniform_int(0, 2);  // 0 straight, 1 left, 2 right
     const Eigen::Vector2d tail = f.p - len_m * f.d;
     const Eigen::Vector2d mid = f.p - head_l * f.d;
-    add_mark(sc, labels, cfg, oriented_rect(0.5 * (tail + mid), f.d, 0.5 * (mid - tail).norm(), 0.5 * shaft_w), strength);
+    add_mark(sc, labels, cfg, oriented_rect(0.5 * (tail + mid), f.d, 0.5 * (mid - tail).norm(), 0.5 * shaft_w),
+             strength);
     Eigen::Vector2d dir = f.d, base = mid;
     if (kind != 0) {  // a bent arrow: the head turns 45 degrees off the shaft
         const double sgn = kind == 1 ? 1.0 : -1.0;
@@ -127,7 +128,8 @@ void text(Scene& sc, const hdmap::SegmentIndex& labels, const SceneConfig& cfg, 
             // Strokes along or across the glyph cell, at one of a few slots: blocky letter shapes.
             const bool along = rng.chance(0.5);
             const double slot = rng.uniform_int(-1, 1) * 0.5;
-            const Eigen::Vector2d at = along ? Eigen::Vector2d(c + slot * glyph_w * f.n) : Eigen::Vector2d(c + slot * glyph_l * f.d);
+            const Eigen::Vector2d at =
+                along ? Eigen::Vector2d(c + slot * glyph_w * f.n) : Eigen::Vector2d(c + slot * glyph_l * f.d);
             add_mark(sc, labels, cfg,
                      along ? oriented_rect(at, f.d, 0.5 * glyph_l, 0.5 * stroke)
                            : oriented_rect(at, f.n, 0.5 * glyph_w, 0.5 * stroke),
@@ -149,7 +151,9 @@ void place_distractors(const std::vector<LaneInfo>& lanes, const hdmap::SegmentI
         if (lane.ends_at_junction) {
             // A crossing is a property of the junction arm: lanes ending near the same spot agree on it.
             const Eigen::Vector2d e = lane.centre.back();
-            const auto cell = [](double v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / 30.0)) + (1 << 20)); };
+            const auto cell = [](double v) {
+                return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / 30.0)) + (1 << 20));
+            };
             Rng arm(hash_seed(cfg.seed, {22, cell(e.x()), cell(e.y())}));
             double s = end - rng.uniform(0.5, 1.5);
             if (arm.chance(cfg.crosswalk_prob)) {
@@ -158,15 +162,19 @@ void place_distractors(const std::vector<LaneInfo>& lanes, const hdmap::SegmentI
             }
             if (rng.chance(cfg.stop_line_prob) && s > 2)
                 across(sc, labels, cfg, lane, s, rng.uniform(0.3, 0.6), cfg.distractor_clearance_m + 0.05, strength);
-            if (rng.chance(cfg.arrow_prob) && s > 15) arrow(sc, labels, cfg, lane, s - rng.uniform(5, 12), rng, strength);
-            if (rng.chance(cfg.text_prob) && s > 30) text(sc, labels, cfg, lane, s - rng.uniform(16, 24), rng, strength);
+            if (rng.chance(cfg.arrow_prob) && s > 15)
+                arrow(sc, labels, cfg, lane, s - rng.uniform(5, 12), rng, strength);
+            if (rng.chance(cfg.text_prob) && s > 30)
+                text(sc, labels, cfg, lane, s - rng.uniform(16, 24), rng, strength);
         }
         if (lane.starts_at_junction && rng.chance(0.5 * cfg.crosswalk_prob) && end > 8)
             zebra(sc, labels, cfg, lane, rng.uniform(2.0, 3.0), rng, strength);
         // Marks along long lanes away from junctions too (bus lanes, speed numbers, lane arrows).
         for (double s = rng.uniform(40, 120); s < end - 30; s += rng.uniform(80, 200)) {
-            if (rng.chance(0.5)) arrow(sc, labels, cfg, lane, s, rng, strength);
-            else if (rng.chance(cfg.text_prob * 2)) text(sc, labels, cfg, lane, s, rng, strength);
+            if (rng.chance(0.5))
+                arrow(sc, labels, cfg, lane, s, rng, strength);
+            else if (rng.chance(cfg.text_prob * 2))
+                text(sc, labels, cfg, lane, s, rng, strength);
         }
     }
 }
@@ -218,15 +226,17 @@ void place_vehicles(const std::vector<LaneInfo>& lanes, const SceneConfig& cfg, 
             Vehicle v;
             const double r = rng.uniform();
             v.kind = r < 0.8 ? 0 : (r < 0.93 ? 1 : 2);
-            v.length_m = v.kind == 0 ? rng.uniform(3.9, 4.9) : (v.kind == 1 ? rng.uniform(5.0, 6.2) : rng.uniform(8, 12));
-            v.width_m = v.kind == 0 ? rng.uniform(1.7, 1.9) : (v.kind == 1 ? rng.uniform(1.95, 2.1) : rng.uniform(2.4, 2.55));
+            v.length_m =
+                v.kind == 0 ? rng.uniform(3.9, 4.9) : (v.kind == 1 ? rng.uniform(5.0, 6.2) : rng.uniform(8, 12));
+            v.width_m =
+                v.kind == 0 ? rng.uniform(1.7, 1.9) : (v.kind == 1 ? rng.uniform(1.95, 2.1) : rng.uniform(2.4, 2.55));
             v.height_m = v.kind == 0 ? 1.5 : (v.kind == 1 ? 2.2 : 3.6);
             const Frame f = frame_at(lane, s + 0.5 * v.length_m);
             v.centre = f.p + rng.uniform(-0.25, 0.25) * f.n;
             v.heading_rad = std::atan2(f.d.y(), f.d.x()) + rng.uniform(-0.03, 0.03);
-            static const float kColours[][3] = {{230, 230, 228}, {235, 235, 235}, {25, 25, 28}, {40, 40, 45},
+            static const float kColours[][3] = {{230, 230, 228}, {235, 235, 235}, {25, 25, 28},  {40, 40, 45},
                                                 {150, 152, 155}, {110, 112, 116}, {170, 30, 30}, {30, 60, 140},
-                                                {20, 90, 60},    {200, 200, 205}, {90, 60, 40}, {215, 180, 40}};
+                                                {20, 90, 60},    {200, 200, 205}, {90, 60, 40},  {215, 180, 40}};
             const auto& c = kColours[rng.uniform_int(0, 11)];
             v.rgb = {c[0], c[1], c[2]};
             if (!grid.overlaps(v)) {

@@ -11,7 +11,8 @@ RoadDistance::RoadDistance(const Scene& sc, const Eigen::Vector2d& lo, const Eig
     const Eigen::Vector2d ext = hi - lo;
     // 1 m cells, coarser for regions beyond ~16 km^2 (memory stays below ~100 MB).
     res_m_ = std::max(1.0, std::sqrt(ext.prod() / 16e6));
-    const int w = static_cast<int>(std::ceil(ext.x() / res_m_)) + 1, h = static_cast<int>(std::ceil(ext.y() / res_m_)) + 1;
+    const int w = static_cast<int>(std::ceil(ext.x() / res_m_)) + 1,
+              h = static_cast<int>(std::ceil(ext.y() / res_m_)) + 1;
     cv::Mat road(h, w, CV_8U, cv::Scalar(255));
     auto px = [&](const Eigen::Vector2d& p) {
         const cv::Point2f c = cell(p);
@@ -25,7 +26,8 @@ RoadDistance::RoadDistance(const Scene& sc, const Eigen::Vector2d& lo, const Eig
     for (const PaintStroke& s : sc.road_strokes) {
         std::vector<cv::Point> pts;
         for (const auto& p : s.points) pts.push_back(px(p));
-        cv::polylines(road, pts, false, cv::Scalar(0), std::max(1, static_cast<int>(s.width_m / res_m_)), cv::LINE_8, 4);
+        cv::polylines(road, pts, false, cv::Scalar(0), std::max(1, static_cast<int>(s.width_m / res_m_)), cv::LINE_8,
+                      4);
     }
     cv::distanceTransform(road, dist_, cv::DIST_L2, cv::DIST_MASK_PRECISE);
     dist_ *= res_m_;
@@ -56,7 +58,8 @@ bool RoadDistance::free(const Polygon& poly) const {
     for (const auto& p : poly) mn = mn.cwiseMin(p), mx = mx.cwiseMax(p);
     const cv::Point2f a = cell(mn), b = cell(mx);
     if (a.x < 0 || a.y < 0 || b.x >= used_.cols - 1 || b.y >= used_.rows - 1) return false;
-    const cv::Rect r(static_cast<int>(a.x), static_cast<int>(a.y), static_cast<int>(b.x - a.x) + 2, static_cast<int>(b.y - a.y) + 2);
+    const cv::Rect r(static_cast<int>(a.x), static_cast<int>(a.y), static_cast<int>(b.x - a.x) + 2,
+                     static_cast<int>(b.y - a.y) + 2);
     return cv::countNonZero(used_(r)) == 0;
 }
 
@@ -86,9 +89,10 @@ Eigen::Vector3f roof_colour(Rng& rng) {
         const float g = static_cast<float>(rng.uniform(110, 200));
         return {g, g, g - static_cast<float>(rng.uniform(0, 8))};
     }
-    if (r < 0.65) return {static_cast<float>(rng.uniform(125, 160)), static_cast<float>(rng.uniform(75, 100)),
-                          static_cast<float>(rng.uniform(62, 85))};  // weathered clay tiles
-    if (r < 0.85) {  // dark slate / bitumen
+    if (r < 0.65)
+        return {static_cast<float>(rng.uniform(125, 160)), static_cast<float>(rng.uniform(75, 100)),
+                static_cast<float>(rng.uniform(62, 85))};  // weathered clay tiles
+    if (r < 0.85) {                                        // dark slate / bitumen
         const float g = static_cast<float>(rng.uniform(45, 80));
         return {g, g + 2, g + 6};
     }

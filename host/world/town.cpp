@@ -19,8 +19,9 @@ namespace {
 bool connected(const Layout& l, const std::vector<bool>& removed) {
     std::vector<std::vector<int>> adj(l.nodes.size());
     for (std::size_t e = 0; e < l.edges.size(); ++e)
-        if (!removed[e]) adj[static_cast<std::size_t>(l.edges[e].a)].push_back(l.edges[e].b),
-            adj[static_cast<std::size_t>(l.edges[e].b)].push_back(l.edges[e].a);
+        if (!removed[e])
+            adj[static_cast<std::size_t>(l.edges[e].a)].push_back(l.edges[e].b),
+                adj[static_cast<std::size_t>(l.edges[e].b)].push_back(l.edges[e].a);
     std::vector<bool> seen(l.nodes.size(), false);
     std::vector<int> stack{0};
     seen[0] = true;
@@ -57,7 +58,8 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
     const double cx = 0.5 * xs.back(), cy = 0.5 * ys.back();
     for (int j = 0; j < ny; ++j)
         for (int i = 0; i < nx; ++i)
-            l.nodes.emplace_back(xs[static_cast<std::size_t>(i)] - cx + rng.uniform(-8, 8), ys[static_cast<std::size_t>(j)] - cy + rng.uniform(-8, 8));
+            l.nodes.emplace_back(xs[static_cast<std::size_t>(i)] - cx + rng.uniform(-8, 8),
+                                 ys[static_cast<std::size_t>(j)] - cy + rng.uniform(-8, 8));
     auto id = [&](int i, int j) { return j * nx + i; };
     const int main_row = ny / 2, main_col = nx / 2;
     const bool big = nx * ny >= 9;
@@ -94,8 +96,10 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             // Its own stream, so that the rest of a seed's town is what it was before centre lines varied.
             Rng cl(hash_seed(cfg.seed, {211, l.edges.size()}));
             const double u = cl.uniform();
-            if (u < cfg.broken_yellow_share) e.centre_line = hdmap::BoundaryType::kYellowBroken;
-            else if (u < cfg.broken_yellow_share + cfg.solid_yellow_share) e.centre_line = hdmap::BoundaryType::kYellowSolid;
+            if (u < cfg.broken_yellow_share)
+                e.centre_line = hdmap::BoundaryType::kYellowBroken;
+            else if (u < cfg.broken_yellow_share + cfg.solid_yellow_share)
+                e.centre_line = hdmap::BoundaryType::kYellowSolid;
         }
         {
             Rng el(hash_seed(cfg.seed, {212, l.edges.size()}));  // its own stream, as the centre lines'
@@ -103,7 +107,8 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
         }
         if (one_lane_each_way) {
             Rng um(hash_seed(cfg.seed, {213, l.edges.size()}));  // its own stream, as the edge lines'
-            if (um.chance(cfg.unmarked_share)) e.centre_line = hdmap::BoundaryType::kNone, e.edge_line = hdmap::BoundaryType::kCurb;
+            if (um.chance(cfg.unmarked_share))
+                e.centre_line = hdmap::BoundaryType::kNone, e.edge_line = hdmap::BoundaryType::kCurb;
         }
         if (!e.oneway && e.centre_line != hdmap::BoundaryType::kNone) {
             Rng ct(hash_seed(cfg.seed, {214, l.edges.size()}));  // its own stream, as the unmarked streets'
@@ -129,8 +134,12 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
         removed[e] = true;
         const std::vector<int> deg = degrees(l, removed);
         const int ends = static_cast<int>(std::count(deg.begin(), deg.end(), 1));
-        const bool isolated = deg[static_cast<std::size_t>(l.edges[e].a)] == 0 || deg[static_cast<std::size_t>(l.edges[e].b)] == 0;
-        if (isolated || ends > 2 || !connected(l, removed)) { removed[e] = false; continue; }
+        const bool isolated =
+            deg[static_cast<std::size_t>(l.edges[e].a)] == 0 || deg[static_cast<std::size_t>(l.edges[e].b)] == 0;
+        if (isolated || ends > 2 || !connected(l, removed)) {
+            removed[e] = false;
+            continue;
+        }
         dead_ends = ends;
         ++done;
     }
@@ -168,7 +177,8 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
             const GraphEdge& g = l.edges[e];
             const double len = (l.nodes[static_cast<std::size_t>(g.a)] - l.nodes[static_cast<std::size_t>(g.b)]).norm();
             if (g.oneway || g.a == l.roundabout_node || g.b == l.roundabout_node || len <= best_len) continue;
-            if (g.highway == "primary" || g.highway == "secondary" || best < 0) best = static_cast<int>(e), best_len = len;
+            if (g.highway == "primary" || g.highway == "secondary" || best < 0)
+                best = static_cast<int>(e), best_len = len;
         }
         if (best >= 0) {
             GraphEdge& e = l.edges[static_cast<std::size_t>(best)];
@@ -184,13 +194,17 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
 Town generate_town(const TownConfig& cfg) {
     if (!(cfg.target_road_length_m > 0)) throw Error("town: target_road_length_m must be positive");
     if (cfg.target_road_length_m > 500000) throw Error("town: target_road_length_m above 500 km is not supported");
-    if (!(cfg.broken_yellow_share >= 0 && cfg.solid_yellow_share >= 0 && cfg.broken_yellow_share + cfg.solid_yellow_share <= 1))
+    if (!(cfg.broken_yellow_share >= 0 && cfg.solid_yellow_share >= 0 &&
+          cfg.broken_yellow_share + cfg.solid_yellow_share <= 1))
         throw Error("town: centre-line shares must be >= 0 and sum to at most 1");
     if (!(cfg.edge_line_share >= 0 && cfg.edge_line_share <= 1)) throw Error("town: edge_line_share must be in [0, 1]");
     if (!(cfg.unmarked_share >= 0 && cfg.unmarked_share <= 1)) throw Error("town: unmarked_share must be in [0, 1]");
-    if (!(cfg.cycle_track_share >= 0 && cfg.cycle_track_share <= 1)) throw Error("town: cycle_track_share must be in [0, 1]");
-    if (!(cfg.cycle_lane_width_min_m >= 0.8 && cfg.cycle_lane_width_max_m >= cfg.cycle_lane_width_min_m && cfg.cycle_lane_width_max_m <= 3))
-        throw Error("town: cycle lane widths must satisfy 0.8 <= cycle_lane_width_min_m <= cycle_lane_width_max_m <= 3");
+    if (!(cfg.cycle_track_share >= 0 && cfg.cycle_track_share <= 1))
+        throw Error("town: cycle_track_share must be in [0, 1]");
+    if (!(cfg.cycle_lane_width_min_m >= 0.8 && cfg.cycle_lane_width_max_m >= cfg.cycle_lane_width_min_m &&
+          cfg.cycle_lane_width_max_m <= 3))
+        throw Error(
+            "town: cycle lane widths must satisfy 0.8 <= cycle_lane_width_min_m <= cycle_lane_width_max_m <= 3");
     if (!(cfg.block_min_m >= 40 && cfg.block_max_m >= cfg.block_min_m))
         throw Error("town: block lengths must satisfy 40 <= block_min_m <= block_max_m");
     if (!(cfg.lane_width_min_m >= 2.5 && cfg.lane_width_max_m >= cfg.lane_width_min_m && cfg.lane_width_max_m <= 5))

@@ -51,7 +51,7 @@ struct TownConfig {
 
 struct Town {
     hdmap::Map map;  // boundaries typed; lanes with sides, centre lines and successors (junction lanes: kNone)
-    std::vector<CentrelineRoad> roads;  // the true centre lines, one per OSM way
+    std::vector<CentrelineRoad> roads;       // the true centre lines, one per OSM way
     std::vector<Eigen::Vector2d> junctions;  // shared end points of the roads
     std::vector<Polygon> extra_surface;      // junction pads and turning circles (the renderer's asphalt)
     double road_length_m() const;

@@ -14,8 +14,8 @@ struct GraphEdge {
     bool oneway = false, taper = false;
     std::string highway = "residential";
     double lane_width_m = 3.3;
-    double bend = 0.0;   // lateral amplitude of the curve as a share of the length
-    int bend_kind = 0;   // 0: one arc (sin pi t), 1: an S (sin 2 pi t)
+    double bend = 0.0;  // lateral amplitude of the curve as a share of the length
+    int bend_kind = 0;  // 0: one arc (sin pi t), 1: an S (sin 2 pi t)
     hdmap::BoundaryType centre_line = hdmap::BoundaryType::kDoubleYellow;  // two-way streets
     hdmap::BoundaryType edge_line = hdmap::BoundaryType::kWhiteSolid;      // outer lane edges: kWhiteSolid or kCurb
     // A two-way cycle track beyond the outer edge of one side: 0 none, -1 the forward side (right of the centre
@@ -24,7 +24,9 @@ struct GraphEdge {
     double cycle_lane_width_m = 1.5;
     double cycle_track_width_m() const { return cycle_track_side == 0 ? 0.0 : 2 * cycle_lane_width_m; }
     // A two-way street's half width beside its wider side, cycle track included (the taper not).
-    double two_way_half_width_m() const { return std::max(lanes_forward, lanes_backward) * lane_width_m + cycle_track_width_m(); }
+    double two_way_half_width_m() const {
+        return std::max(lanes_forward, lanes_backward) * lane_width_m + cycle_track_width_m();
+    }
 };
 
 struct Layout {

@@ -24,7 +24,8 @@ Polyline offset_range(const Polyline& c, const std::vector<double>& s, const Off
 }
 
 Eigen::Vector2d end_dir(const Polyline& p, bool at_end) {  // direction of travel at the start or the end
-    return at_end ? Eigen::Vector2d((p.back() - p[p.size() - 2]).normalized()) : Eigen::Vector2d((p[1] - p[0]).normalized());
+    return at_end ? Eigen::Vector2d((p.back() - p[p.size() - 2]).normalized())
+                  : Eigen::Vector2d((p[1] - p[0]).normalized());
 }
 
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -91,7 +92,9 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
     const std::vector<double> s = arc_lengths(c);
     const double L = s.back(), w = e.lane_width_m;
     auto constant = [](double v) { return Offset([v](double) { return v; }); };
-    auto mid = [](const Offset& f, const Offset& g) { return Offset([f, g](double x) { return 0.5 * (f(x) + g(x)); }); };
+    auto mid = [](const Offset& f, const Offset& g) {
+        return Offset([f, g](double x) { return 0.5 * (f(x) + g(x)); });
+    };
     std::vector<int> fwd, bwd;  // leftmost first
     if (e.oneway) {
         const int n = e.lanes_forward;
@@ -100,8 +103,9 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
             lines.push_back(B.boundary(offset_range(c, s, constant(0.5 * n * w - k * w), 0, L),
                                        k == 0 || k == n ? e.edge_line : BoundaryType::kWhiteBroken, road));
         for (int k = 0; k < n; ++k)
-            fwd.push_back(B.lane(offset_range(c, s, constant(0.5 * n * w - (k + 0.5) * w), 0, L), {lines[static_cast<std::size_t>(k)]},
-                                 {lines[static_cast<std::size_t>(k) + 1]}, road, false));
+            fwd.push_back(B.lane(offset_range(c, s, constant(0.5 * n * w - (k + 0.5) * w), 0, L),
+                                 {lines[static_cast<std::size_t>(k)]}, {lines[static_cast<std::size_t>(k) + 1]}, road,
+                                 false));
         at_a.half_width_m = at_b.half_width_m = 0.5 * n * w;
     } else {
         const int centre = B.boundary(offset_range(c, s, constant(0), 0, L), e.centre_line, road);
@@ -120,7 +124,8 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
             std::vector<int> lines{centre};
             for (int k = 1; k <= n; ++k) {
                 off.push_back(constant(sign * k * w));
-                if (k < n) lines.push_back(B.boundary(offset_range(c, s, off.back(), 0, L), BoundaryType::kWhiteBroken, road));
+                if (k < n)
+                    lines.push_back(B.boundary(offset_range(c, s, off.back(), 0, L), BoundaryType::kWhiteBroken, road));
             }
             std::vector<int>& lanes = side == 0 ? fwd : bwd;
             const bool with_taper = taper && side == 0;
@@ -132,32 +137,41 @@ void build_street(Builder& B, const GraphEdge& e, const Polyline& c, const std::
                     outer_pieces.push_back(B.boundary(offset_range(c, s, outer, lo, hi), e.edge_line, road));
             } else {
                 // Beside a cycle track the outer edge is always painted: it parts the car lanes from the bikes'.
-                outer_pieces.push_back(B.boundary(offset_range(c, s, outer, 0, L), cycle ? BoundaryType::kWhiteSolid : e.edge_line, road));
+                outer_pieces.push_back(
+                    B.boundary(offset_range(c, s, outer, 0, L), cycle ? BoundaryType::kWhiteSolid : e.edge_line, road));
             }
             for (int k = 0; k < n; ++k) {
                 const bool last = k == n - 1;
                 std::vector<int> right;
-                if (!last) right = {lines[static_cast<std::size_t>(k) + 1]};
-                else if (!with_taper) right = outer_pieces;
+                if (!last)
+                    right = {lines[static_cast<std::size_t>(k) + 1]};
+                else if (!with_taper)
+                    right = outer_pieces;
                 else {
-                    const int inner = B.boundary(offset_range(c, s, off.back(), pa, pb), BoundaryType::kWhiteBroken, road);
+                    const int inner =
+                        B.boundary(offset_range(c, s, off.back(), pa, pb), BoundaryType::kWhiteBroken, road);
                     right = {outer_pieces[0], inner, outer_pieces[2]};
                     Polyline ec = offset_range(c, s, mid(off.back(), outer), pa, pb);
                     B.lane(std::move(ec), {inner}, {outer_pieces[1]}, road, false);  // the added lane
                 }
-                Polyline lc = offset_range(c, s, mid(off[static_cast<std::size_t>(k)], off[static_cast<std::size_t>(k) + 1]), 0, L);
+                Polyline lc = offset_range(
+                    c, s, mid(off[static_cast<std::size_t>(k)], off[static_cast<std::size_t>(k) + 1]), 0, L);
                 if (side == 1) lc = reversed(std::move(lc));
                 lanes.push_back(B.lane(std::move(lc), {lines[static_cast<std::size_t>(k)]}, right, road, false));
             }
             if (cycle) {
                 // The two-way cycle track: the inner bike lane runs with this side's traffic, the outer against it.
                 const double o = n * w, bw = e.cycle_lane_width_m;
-                const int yellow = B.boundary(offset_range(c, s, constant(sign * (o + bw)), 0, L), BoundaryType::kYellowBroken, road);
-                const int edge = B.boundary(offset_range(c, s, constant(sign * (o + 2 * bw)), 0, L), BoundaryType::kWhiteSolid, road);
+                const int yellow =
+                    B.boundary(offset_range(c, s, constant(sign * (o + bw)), 0, L), BoundaryType::kYellowBroken, road);
+                const int edge = B.boundary(offset_range(c, s, constant(sign * (o + 2 * bw)), 0, L),
+                                            BoundaryType::kWhiteSolid, road);
                 Polyline with = offset_range(c, s, constant(sign * (o + 0.5 * bw)), 0, L);
                 Polyline against = offset_range(c, s, constant(sign * (o + 1.5 * bw)), 0, L);
-                if (side == 1) with = reversed(std::move(with));  // backward traffic runs against the centre line
-                else against = reversed(std::move(against));
+                if (side == 1)
+                    with = reversed(std::move(with));  // backward traffic runs against the centre line
+                else
+                    against = reversed(std::move(against));
                 B.lane(std::move(with), outer_pieces, {yellow}, road, false, "biking");
                 B.lane(std::move(against), {yellow}, {edge}, road, false, "biking");
             }
@@ -187,7 +201,8 @@ void connect_junction(Builder& B, const std::vector<Arm>& arms, const std::strin
             const auto& out = arms[b].out_lanes;
             if (std::abs(turn) > 2.6) continue;
             if (std::abs(turn) < 0.6) {
-                for (std::size_t k = 0; k < in.size(); ++k) B.connector(in[k], out[std::min(k, out.size() - 1)], 3.2, road);
+                for (std::size_t k = 0; k < in.size(); ++k)
+                    B.connector(in[k], out[std::min(k, out.size() - 1)], 3.2, road);
             } else if (turn > 0) {
                 B.connector(in.front(), out.front(), 3.2, road);
             } else {
@@ -252,7 +267,8 @@ void build_roundabout(Builder& B, const Eigen::Vector2d& c, double R, int lanes,
         const double a0 = cut[k], a1 = cut[(k + 1) % cut.size()];
         const bool in_front_of_arm = k % 2 == 0;
         const int inner = B.boundary(arc(c, r_in, a0, a1), BoundaryType::kWhiteSolid, road);
-        const int outer = B.boundary(arc(c, r_out, a0, a1), in_front_of_arm ? BoundaryType::kNone : BoundaryType::kWhiteSolid, road);
+        const int outer =
+            B.boundary(arc(c, r_out, a0, a1), in_front_of_arm ? BoundaryType::kNone : BoundaryType::kWhiteSolid, road);
         if (lanes == 2) {
             const int mid = B.boundary(arc(c, R, a0, a1), BoundaryType::kWhiteBroken, road);
             inner_lane.push_back(B.lane(arc(c, R - 0.5 * w, a0, a1), {inner}, {mid}, road, false));
@@ -280,12 +296,15 @@ void build_roundabout(Builder& B, const Eigen::Vector2d& c, double R, int lanes,
         for (int l : arms[i].in_lanes) {
             const Polyline& p = B.centre(l);
             const Polyline& ring = B.centre(entry);
-            B.connect_along(l, entry, hermite(p.back(), end_dir(p, true), ring.front(), end_dir(ring, false), kStep_m), 3.5, road);
+            B.connect_along(l, entry, hermite(p.back(), end_dir(p, true), ring.front(), end_dir(ring, false), kStep_m),
+                            3.5, road);
         }
         for (int l : arms[i].out_lanes) {
             const Polyline& p = B.centre(l);
             const Polyline& ring = B.centre(exit_from);
-            B.connect_along(exit_from, l, hermite(ring.back(), end_dir(ring, true), p.front(), end_dir(p, false), kStep_m), 3.5, road);
+            B.connect_along(exit_from, l,
+                            hermite(ring.back(), end_dir(ring, true), p.front(), end_dir(p, false), kStep_m), 3.5,
+                            road);
         }
     }
     B.t_.extra_surface.push_back(junction_pad(arms));  // the approaches between the arms and the ring
@@ -298,7 +317,8 @@ void build_turning_circle(Builder& B, const Arm& arm, const std::string& road) {
     const Eigen::Vector2d c = arm.point + (r - arm.half_width_m - 1.0) * away;
     Polygon disc = arc(c, r, 0, 2 * M_PI);
     B.t_.extra_surface.push_back(disc);
-    const double entry = std::atan2(-away.y(), -away.x()), half = std::asin(std::min(0.95, (arm.half_width_m + 0.3) / r));
+    const double entry = std::atan2(-away.y(), -away.x()),
+                 half = std::asin(std::min(0.95, (arm.half_width_m + 0.3) / r));
     B.boundary(arc(c, r, entry + half, entry - half + 2 * M_PI), BoundaryType::kCurb, road);
     if (arm.in_lanes.empty() || arm.out_lanes.empty()) return;
     const Polyline& pin = B.centre(arm.in_lanes.back());
@@ -338,21 +358,25 @@ Town build_town(const Layout& lay, const TownConfig& cfg, Rng& rng) {
     for (const GraphEdge& e : lay.edges)
         for (int v : {e.a, e.b}) {
             ++deg[static_cast<std::size_t>(v)];
-            const double hw = e.oneway ? 0.5 * e.lanes_forward * e.lane_width_m : e.two_way_half_width_m() + (e.taper ? e.lane_width_m : 0);
+            const double hw = e.oneway ? 0.5 * e.lanes_forward * e.lane_width_m
+                                       : e.two_way_half_width_m() + (e.taper ? e.lane_width_m : 0);
             half[static_cast<std::size_t>(v)] = std::max(half[static_cast<std::size_t>(v)], hw);
         }
     const double ring_r = rng.uniform(14, 18);
     const int ring_lanes = rng.chance(0.4) ? 2 : 1;
     std::vector<double> trim(nn, 0.0);
     for (std::size_t v = 0; v < nn; ++v) {
-        if (static_cast<int>(v) == lay.roundabout_node) trim[v] = ring_r + 0.5 * ring_lanes * 4.0 + 9.0;
-        else if (deg[v] >= 2) trim[v] = half[v] + rng.uniform(4, 7);
+        if (static_cast<int>(v) == lay.roundabout_node)
+            trim[v] = ring_r + 0.5 * ring_lanes * 4.0 + 9.0;
+        else if (deg[v] >= 2)
+            trim[v] = half[v] + rng.uniform(4, 7);
     }
     town.junctions = lay.nodes;
     std::vector<std::vector<Arm>> arms(nn);
     for (std::size_t i = 0; i < lay.edges.size(); ++i) {
         const GraphEdge& e = lay.edges[i];
-        const Polyline full = street_curve(lay.nodes[static_cast<std::size_t>(e.a)], lay.nodes[static_cast<std::size_t>(e.b)], e);
+        const Polyline full =
+            street_curve(lay.nodes[static_cast<std::size_t>(e.a)], lay.nodes[static_cast<std::size_t>(e.b)], e);
         const std::vector<double> s = arc_lengths(full);
         const double ta = trim[static_cast<std::size_t>(e.a)], tb = trim[static_cast<std::size_t>(e.b)];
         if (s.back() - ta - tb < 10) throw Error("town: a street is shorter than its junctions (blocks too short)");
@@ -377,7 +401,8 @@ Town build_town(const Layout& lay, const TownConfig& cfg, Rng& rng) {
         const Eigen::Vector2d c = lay.nodes[rn];
         std::vector<std::size_t> arm_roads;
         for (std::size_t r = 0; r < town.roads.size(); ++r)
-            if (town.roads[r].from_junction == lay.roundabout_node || town.roads[r].to_junction == lay.roundabout_node) arm_roads.push_back(r);
+            if (town.roads[r].from_junction == lay.roundabout_node || town.roads[r].to_junction == lay.roundabout_node)
+                arm_roads.push_back(r);
         const int first = static_cast<int>(town.junctions.size());
         // arms[rn] were collected in street order, as arm_roads (roads 0 .. edges - 1 are the streets).
         for (std::size_t k = 0; k < arm_roads.size(); ++k) arms[rn][k].junction = first + static_cast<int>(k);

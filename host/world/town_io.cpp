@@ -38,10 +38,11 @@ TownFiles write_town(const TownWriteConfig& cfg_in, const std::string& dir) {
     f.world_json = dir + "/world.json";
     hdmap::write_geojson(town.map, f.map_geojson);
     const geo::LocalFrame frame(cfg.town.origin);
-    write_osm_xml(osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); },
-                  "simulated OpenStreetMap of a procedural town (sio-world, seed " + std::to_string(cfg.town.seed) +
-                      "): centre lines with simulated mapping error, not real OSM data",
-                  f.roads_osm);
+    write_osm_xml(
+        osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); },
+        "simulated OpenStreetMap of a procedural town (sio-world, seed " + std::to_string(cfg.town.seed) +
+            "): centre lines with simulated mapping error, not real OSM data",
+        f.roads_osm);
     write_mosaic_geotiff(mosaic, town.map.crs, f.imagery_tif, cfg.jpeg_quality);
     f.seconds_write = since(t2);
     f.road_length_m = town.road_length_m();
@@ -56,19 +57,28 @@ TownFiles write_town(const TownWriteConfig& cfg_in, const std::string& dir) {
     j["crs"] = town.map.crs.proj_string();
     j["target_road_length_m"] = cfg.town.target_road_length_m;
     j["road_length_m"] = f.road_length_m;
-    j["counts"] = {{"roads", town.roads.size()}, {"junctions", town.junctions.size()}, {"lanes", town.map.lanes.size()},
-                   {"boundaries", town.map.boundaries.size()}, {"osm_ways", osm.ways.size()}, {"osm_nodes", osm.nodes.size()},
-                   {"vehicles", scene.vehicles.size()}, {"trees", scene.trees.size()}, {"buildings", scene.buildings.size()},
-                   {"distractor_marks", scene.distractors.size()}};
-    j["osm_error"] = {{"offset_min_m", cfg.osm.offset_min_m}, {"offset_max_m", cfg.osm.offset_max_m},
-                      {"shift_max_m", cfg.osm.shift_max_m}, {"shift_m", {osm.shift_m.x(), osm.shift_m.y()}},
-                      {"way_offset_median_m", cfg.osm.way_offset_median_m}, {"way_offset_p90_m", cfg.osm.way_offset_p90_m},
-                      {"drift_sigma_median_m", cfg.osm.drift_sigma_median_m}, {"drift_sigma_p90_m", cfg.osm.drift_sigma_p90_m},
+    j["counts"] = {{"roads", town.roads.size()},          {"junctions", town.junctions.size()},
+                   {"lanes", town.map.lanes.size()},      {"boundaries", town.map.boundaries.size()},
+                   {"osm_ways", osm.ways.size()},         {"osm_nodes", osm.nodes.size()},
+                   {"vehicles", scene.vehicles.size()},   {"trees", scene.trees.size()},
+                   {"buildings", scene.buildings.size()}, {"distractor_marks", scene.distractors.size()}};
+    j["osm_error"] = {{"offset_min_m", cfg.osm.offset_min_m},
+                      {"offset_max_m", cfg.osm.offset_max_m},
+                      {"shift_max_m", cfg.osm.shift_max_m},
+                      {"shift_m", {osm.shift_m.x(), osm.shift_m.y()}},
+                      {"way_offset_median_m", cfg.osm.way_offset_median_m},
+                      {"way_offset_p90_m", cfg.osm.way_offset_p90_m},
+                      {"drift_sigma_median_m", cfg.osm.drift_sigma_median_m},
+                      {"drift_sigma_p90_m", cfg.osm.drift_sigma_p90_m},
                       {"drift_correlation_m", cfg.osm.drift_correlation_m},
-                      {"simplify_min_m", cfg.osm.simplify_min_m}, {"simplify_max_m", cfg.osm.simplify_max_m},
+                      {"simplify_min_m", cfg.osm.simplify_min_m},
+                      {"simplify_max_m", cfg.osm.simplify_max_m},
                       {"max_node_spacing_m", cfg.osm.max_node_spacing_m}};
-    j["imagery"] = {{"file", "imagery.tif"}, {"gsd_m_per_px", mosaic.gsd_m_per_px}, {"width_px", mosaic.rgb.cols},
-                    {"height_px", mosaic.rgb.rows}, {"top_left_local", {mosaic.top_left_local.x(), mosaic.top_left_local.y()}},
+    j["imagery"] = {{"file", "imagery.tif"},
+                    {"gsd_m_per_px", mosaic.gsd_m_per_px},
+                    {"width_px", mosaic.rgb.cols},
+                    {"height_px", mosaic.rgb.rows},
+                    {"top_left_local", {mosaic.top_left_local.x(), mosaic.top_left_local.y()}},
                     {"jpeg_quality", cfg.jpeg_quality}};
     j["files"] = {{"ground_truth", "map.geojson"}, {"osm", "roads.osm"}, {"imagery", "imagery.tif"}};
     j["seconds"] = {{"generate", f.seconds_generate}, {"render", f.seconds_render}, {"write", f.seconds_write}};

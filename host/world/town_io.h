@@ -11,8 +11,8 @@ namespace host::world {
 
 struct TownWriteConfig {
     TownConfig town;
-    SceneConfig scene;     // scene.seed is derived from town.seed unless set explicitly (non-zero)
-    OsmErrorConfig osm;    // osm.seed likewise
+    SceneConfig scene;   // scene.seed is derived from town.seed unless set explicitly (non-zero)
+    OsmErrorConfig osm;  // osm.seed likewise
     MosaicConfig mosaic;
     double margin_m = 40.0;  // imagery beyond the outermost road surface
     int jpeg_quality = 88;

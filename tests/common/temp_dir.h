@@ -30,7 +30,9 @@ public:
     TempDir& operator=(const TempDir&) = delete;
 
     const std::filesystem::path& path() const { return path_; }
-    std::string str(const std::string& name = {}) const { return name.empty() ? path_.string() : (path_ / name).string(); }
+    std::string str(const std::string& name = {}) const {
+        return name.empty() ? path_.string() : (path_ / name).string();
+    }
     // Writes a file of these bytes in the folder; its path.
     std::filesystem::path write(const std::string& name, const std::string& bytes) const {
         const std::filesystem::path p = path_ / name;

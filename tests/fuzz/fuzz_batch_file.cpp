@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         const auto tiles = pipeline::read_batch(path, spec);
         read = true;
         for (const auto& t : tiles)
-            if (t.present && t.probs.size() != pipeline::kTileProbBytes) sio_fuzz::bug("read_batch", "lane image of the wrong size");
+            if (t.present && t.probs.size() != pipeline::kTileProbBytes)
+                sio_fuzz::bug("read_batch", "lane image of the wrong size");
     });
     if (read != problem.empty()) sio_fuzz::bug("batch_problem and read_batch disagree", problem.c_str());
     return 0;

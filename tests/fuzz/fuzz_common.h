@@ -47,8 +47,7 @@ void expect_only(F&& read) {
     try {
         try {
             read();
-        } catch (const Expected&) {
-        }
+        } catch (const Expected&) {}
     } catch (const std::bad_alloc&) {
         bug("std::bad_alloc escaped the reader (an allocation sized by the input?)", "");
     } catch (const std::exception& e) {
@@ -56,9 +55,7 @@ void expect_only(F&& read) {
             if ((... || (dynamic_cast<const Others*>(&e) != nullptr))) return;
         }
         bug(typeid(e).name(), e.what());
-    } catch (...) {
-        bug("a non-std exception escaped the reader", "");
-    }
+    } catch (...) { bug("a non-std exception escaped the reader", ""); }
 }
 
 }  // namespace sio_fuzz

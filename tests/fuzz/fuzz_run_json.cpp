@@ -30,7 +30,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     put();  // open_run_folder rewrites an accepted manifest
     sio_fuzz::expect_only<pipeline::InputError>([&] {
         const std::vector<std::string> dirs{dir.string()};
-        (void)pipeline::merge_config(pipeline::read_shard_set(dirs), dirs, (sio_fuzz::scratch_dir() / "merged").string());
+        (void)pipeline::merge_config(pipeline::read_shard_set(dirs), dirs,
+                                     (sio_fuzz::scratch_dir() / "merged").string());
     });
     return 0;
 }

@@ -56,14 +56,16 @@ std::string parse_batch(const std::string& b, const BatchSpec& spec, std::vector
             return "tile " + std::to_string(i) + " has index " + std::to_string(index) + ", expected " +
                    std::to_string(spec.first + i) + " (corrupt?)";
         const uint8_t flag = static_cast<uint8_t>(b[at++]);
-        if (flag > 1) return "tile " + std::to_string(i) + " has a has-imagery flag of " + std::to_string(flag) + " (corrupt?)";
+        if (flag > 1)
+            return "tile " + std::to_string(i) + " has a has-imagery flag of " + std::to_string(flag) + " (corrupt?)";
         if (flag && at + kTileProbBytes > b.size()) return truncated;
         if (tiles) {
             BatchTile& t = (*tiles)[i];
             t.index = index;
             t.present = flag != 0;
-            if (flag) t.probs.assign(b.begin() + static_cast<std::ptrdiff_t>(at),
-                                     b.begin() + static_cast<std::ptrdiff_t>(at + kTileProbBytes));
+            if (flag)
+                t.probs.assign(b.begin() + static_cast<std::ptrdiff_t>(at),
+                               b.begin() + static_cast<std::ptrdiff_t>(at + kTileProbBytes));
         }
         if (flag) at += kTileProbBytes;
     }
@@ -132,9 +134,7 @@ std::string batch_problem(const fs::path& path, const BatchSpec& spec) {
     if (!fs::is_regular_file(path, ec)) return "not a regular file";
     try {
         return parse_batch(read_file(path), spec, nullptr);
-    } catch (const InputError&) {
-        return "cannot be read";
-    }
+    } catch (const InputError&) { return "cannot be read"; }
 }
 
 }  // namespace pipeline

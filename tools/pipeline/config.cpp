@@ -21,16 +21,28 @@ double peak_rss_mb() {
 using nlohmann::json;
 
 void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& m) {
-    const std::map<std::string, double*> reals = {
-        {"cluster_eps_m", &m.cluster_eps_m}, {"graph_eps_m", &m.graph_eps_m},   {"vertex_merge_m", &m.vertex_merge_m},
-        {"cover_m", &m.cover_m},             {"branch_eps_m", &m.branch_eps_m}, {"min_lane_length_m", &m.min_lane_length_m},
-        {"join_m", &m.join_m},               {"join_angle_rad", &m.join_angle_rad}, {"kink_window_m", &m.kink_window_m},
-        {"kink_turn_rad", &m.kink_turn_rad}, {"fuse_m", &m.fuse_m}, {"fuse_angle_rad", &m.fuse_angle_rad},
-        {"fuse_step_m", &m.fuse_step_m}, {"fuse_min_piece_m", &m.fuse_min_piece_m},
-        {"fuse_depart_m", &m.fuse_depart_m}, {"fuse_short_m", &m.fuse_short_m},
-        {"fuse_short_radius_m", &m.fuse_short_radius_m}, {"fuse_root_m", &m.fuse_root_m},
-        {"min_line_length_m", &m.min_line_length_m}, {"bridge_m", &m.bridge_m},
-        {"bridge_angle_rad", &m.bridge_angle_rad}, {"bridge_lateral_m", &m.bridge_lateral_m}};
+    const std::map<std::string, double*> reals = {{"cluster_eps_m", &m.cluster_eps_m},
+                                                  {"graph_eps_m", &m.graph_eps_m},
+                                                  {"vertex_merge_m", &m.vertex_merge_m},
+                                                  {"cover_m", &m.cover_m},
+                                                  {"branch_eps_m", &m.branch_eps_m},
+                                                  {"min_lane_length_m", &m.min_lane_length_m},
+                                                  {"join_m", &m.join_m},
+                                                  {"join_angle_rad", &m.join_angle_rad},
+                                                  {"kink_window_m", &m.kink_window_m},
+                                                  {"kink_turn_rad", &m.kink_turn_rad},
+                                                  {"fuse_m", &m.fuse_m},
+                                                  {"fuse_angle_rad", &m.fuse_angle_rad},
+                                                  {"fuse_step_m", &m.fuse_step_m},
+                                                  {"fuse_min_piece_m", &m.fuse_min_piece_m},
+                                                  {"fuse_depart_m", &m.fuse_depart_m},
+                                                  {"fuse_short_m", &m.fuse_short_m},
+                                                  {"fuse_short_radius_m", &m.fuse_short_radius_m},
+                                                  {"fuse_root_m", &m.fuse_root_m},
+                                                  {"min_line_length_m", &m.min_line_length_m},
+                                                  {"bridge_m", &m.bridge_m},
+                                                  {"bridge_angle_rad", &m.bridge_angle_rad},
+                                                  {"bridge_lateral_m", &m.bridge_lateral_m}};
     const std::map<std::string, int*> ints = {{"cluster_min_pts", &m.cluster_min_pts},
                                               {"graph_min_pts", &m.graph_min_pts},
                                               {"max_branch_rounds", &m.max_branch_rounds},
@@ -43,8 +55,10 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
         const double v = std::strtod(value.c_str(), &end);
         if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0)
             throw InputError("--mapper " + kv + ": expected key=value with a number >= 0");
-        if (auto r = reals.find(key); r != reals.end()) *r->second = v;
-        else if (auto i = ints.find(key); i != ints.end() && v == std::floor(v)) *i->second = static_cast<int>(v);
+        if (auto r = reals.find(key); r != reals.end())
+            *r->second = v;
+        else if (auto i = ints.find(key); i != ints.end() && v == std::floor(v))
+            *i->second = static_cast<int>(v);
         else {
             std::string known;
             for (const auto& [k, _] : reals) known += " " + k;
@@ -66,7 +80,9 @@ namespace {
 // merge_config without the translation of a manifest's json::exception.
 RunConfig merge_config_of(const ShardSet& set, const std::vector<std::string>& dirs, const std::string& out) {
     const json& fp = set.fingerprint;
-    const auto path = [&](const char* key) { return fp.value(key, json()).is_object() ? fp[key].value("path", "") : std::string(); };
+    const auto path = [&](const char* key) {
+        return fp.value(key, json()).is_object() ? fp[key].value("path", "") : std::string();
+    };
     RunConfig c;
     c.osm = path("osm");
     c.imagery = path("imagery");
@@ -96,7 +112,8 @@ RunConfig merge_config(const ShardSet& set, const std::vector<std::string>& dirs
         return merge_config_of(set, dirs, out);
     } catch (const json::exception& e) {
         // A setting of the wrong type in the manifests ("batch": "8"): found by tests/fuzz (fuzz_run_json).
-        const std::string where = dirs.empty() ? std::string("merge") : (std::filesystem::path(dirs.front()) / "run.json").string();
+        const std::string where =
+            dirs.empty() ? std::string("merge") : (std::filesystem::path(dirs.front()) / "run.json").string();
         throw InputError(where + ": a run setting of the wrong type (" + e.what() + ")");
     }
 }

@@ -12,18 +12,18 @@
 namespace pipeline {
 
 struct RunConfig {
-    std::string osm;                 // .osm, .osm.pbf, .osm.bz2, or GeoJSON roads (.geojson)
-    std::string imagery;             // GeoTIFF, slippy-tile folder, or an image with a world file
-    std::string imagery_crs = "EPSG:4326";  // CRS of a world file
-    bool aerial_lanes = false;       // imagery is an aerial-lanes tile, georeferenced by its *_lanes.json
+    std::string osm;                            // .osm, .osm.pbf, .osm.bz2, or GeoJSON roads (.geojson)
+    std::string imagery;                        // GeoTIFF, slippy-tile folder, or an image with a world file
+    std::string imagery_crs = "EPSG:4326";      // CRS of a world file
+    bool aerial_lanes = false;                  // imagery is an aerial-lanes tile, georeferenced by its *_lanes.json
     std::optional<std::array<double, 4>> bbox;  // min_lon, min_lat, max_lon, max_lat
     std::vector<std::string> highway_classes;   // OSM highway values mapped; empty: host::osm::default_highway_classes
-    std::string out;                 // output folder
-    std::string weights;             // SIO-Net safetensors ("" with oracle)
-    std::string ground_truth;        // an HD map (GeoJSON, Lanelet2 .osm, Argoverse .json, Apollo .txt, .xodr)
-    bool oracle = false;             // lane images from the ground truth instead of the network
+    std::string out;                            // output folder
+    std::string weights;                        // SIO-Net safetensors ("" with oracle)
+    std::string ground_truth;  // an HD map (GeoJSON, Lanelet2 .osm, Argoverse .json, Apollo .txt, .xodr)
+    bool oracle = false;       // lane images from the ground truth instead of the network
     uint32_t batch = 8;
-    bool fp16_weights = false;       // the network's weights stored as fp16 (GPU devices only)
+    bool fp16_weights = false;  // the network's weights stored as fp16 (GPU devices only)
     double stride_m = 8.0;
     bool north_up = false;
     float threshold = 0.5f;
@@ -31,10 +31,10 @@ struct RunConfig {
     // threshold they act on the lane images only, so they are no part of the run's fingerprint: a finished run
     // folder re-maps its saved lane images with new settings.
     std::vector<std::string> mapper_settings;
-    bool left_hand_traffic = false;  // lanelets' driving directions (acts on the lines: not in the fingerprint)
+    bool left_hand_traffic = false;         // lanelets' driving directions (acts on the lines: not in the fingerprint)
     ShardSpec shard;                        // --shard K/N: only the tiles of this shard's roads (shards.h)
     std::vector<std::string> merge_shards;  // `sio-mapper merge`: map from these shard folders, no inference
-    std::string device;              // Vulkan device choice
+    std::string device;                     // Vulkan device choice
     bool validation = false;
     bool verbose = false;
 };

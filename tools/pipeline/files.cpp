@@ -29,7 +29,9 @@ void write_file_atomic(const fs::path& path, const void* data, size_t size) {
     }
 }
 
-void write_file_atomic(const fs::path& path, const std::string& bytes) { write_file_atomic(path, bytes.data(), bytes.size()); }
+void write_file_atomic(const fs::path& path, const std::string& bytes) {
+    write_file_atomic(path, bytes.data(), bytes.size());
+}
 
 std::string read_file(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
@@ -40,7 +42,8 @@ std::string read_file(const fs::path& path) {
 void ensure_writable_dir(const fs::path& dir) {
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (ec || !fs::is_directory(dir)) throw InputError(dir.string() + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
+    if (ec || !fs::is_directory(dir))
+        throw InputError(dir.string() + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
     if (::access(dir.c_str(), W_OK) != 0) throw InputError(dir.string() + ": the output folder is not writable");
 }
 

@@ -38,7 +38,8 @@ host::hdmap::Map read_aerial_lanes_map(const std::string& path, const std::optio
     const auto gt = host::imagery::aerial_lanes_geotransform(tile.corner_sw, tile.height_px, 1.0 / tile.m_per_px);
     const host::geo::LocalFrame frame(origin ? *origin : tile.centre_wgs84());
     auto convert = [&](Eigen::Vector2d& p) {
-        const double col = p.x() / tile.m_per_px + 0.5 * tile.width_px, row = 0.5 * tile.height_px - p.y() / tile.m_per_px;
+        const double col = p.x() / tile.m_per_px + 0.5 * tile.width_px,
+                     row = 0.5 * tile.height_px - p.y() / tile.m_per_px;
         const host::geo::LatLon ll{gt[3] + col * gt[4] + row * gt[5], gt[0] + col * gt[1] + row * gt[2]};
         p = frame.to_local(ll);
     };
@@ -58,7 +59,8 @@ host::hdmap::Map read_any_map(const std::string& path, const std::optional<host:
     opt.origin = origin;
     const std::string ext = lower_ext(path), name = fs::path(path).filename().string();
     try {
-        if (name.size() > 11 && name.compare(name.size() - 11, 11, "_lanes.json") == 0) return read_aerial_lanes_map(path, origin, aerial_outer_edges);
+        if (name.size() > 11 && name.compare(name.size() - 11, 11, "_lanes.json") == 0)
+            return read_aerial_lanes_map(path, origin, aerial_outer_edges);
         if (ext == ".geojson") return hd::read_geojson(path, opt);
         if (ext == ".json") {
             if (name.rfind("log_map_archive", 0) == 0) return hd::read_argoverse2(path, std::nullopt, opt);
@@ -71,10 +73,9 @@ host::hdmap::Map read_any_map(const std::string& path, const std::optional<host:
             o.read = opt;
             return hd::read_opendrive(path, o);
         }
-    } catch (const hd::Error& e) {
-        throw InputError(e.what());
-    }
-    throw InputError(path + ": unknown HD map format (expected .geojson, Argoverse .json, Lanelet2 .osm, Apollo .txt or .xodr)");
+    } catch (const hd::Error& e) { throw InputError(e.what()); }
+    throw InputError(
+        path + ": unknown HD map format (expected .geojson, Argoverse .json, Lanelet2 .osm, Apollo .txt or .xodr)");
 }
 
 std::unique_ptr<host::imagery::ImagerySource> open_imagery(const std::string& path, const std::string& world_crs,
@@ -89,12 +90,11 @@ std::unique_ptr<host::imagery::ImagerySource> open_imagery(const std::string& pa
             fs::path json = path;
             json.replace_filename(fs::path(path).stem().string() + "_lanes.json");
             if (!fs::exists(json)) throw InputError(path + ": --aerial-lanes needs " + json.string() + " beside it");
-            return std::make_unique<im::PlainImageSource>(im::PlainImageSource::from_aerial_lanes(path, im::aerial_lanes_corner(json.string())));
+            return std::make_unique<im::PlainImageSource>(
+                im::PlainImageSource::from_aerial_lanes(path, im::aerial_lanes_corner(json.string())));
         }
         return std::make_unique<im::PlainImageSource>(im::PlainImageSource::from_world_file(path, world_crs));
-    } catch (const im::Error& e) {
-        throw InputError(e.what());
-    }
+    } catch (const im::Error& e) { throw InputError(e.what()); }
 }
 
 }  // namespace pipeline

@@ -17,20 +17,20 @@ namespace {
 
 class NetworkSource final : public LaneSource {
 public:
-    NetworkSource(const std::string& weights_path, uint32_t batch, const std::string& device, bool validation, bool fp16) {
+    NetworkSource(const std::string& weights_path, uint32_t batch, const std::string& device, bool validation,
+                  bool fp16) {
         const engine::vk::ContextOptions o = context_options(device, validation);
         try {
             weights_ = engine::model::load_weights(weights_path);
-        } catch (const std::exception& e) {
-            throw InputError(e.what());
-        }
+        } catch (const std::exception& e) { throw InputError(e.what()); }
         // Any preset runs in the engine, but the pipeline cuts 256 x 256 RGB tiles with 3 road coefficients and
         // reads 3 lane classes.
         const auto& cfg = weights_.config;
         if (cfg.image_size != 256 || cfg.in_channels != 3 || cfg.out_channels() != 3 || cfg.road_coefficients != 3)
-            throw InputError(weights_path + ": weights of preset '" + cfg.name + "' take " + std::to_string(cfg.image_size) +
-                             " px tiles with " + std::to_string(cfg.in_channels) + " channels and give " +
-                             std::to_string(cfg.out_channels()) + " classes; the pipeline needs 256 px RGB tiles and 3 classes");
+            throw InputError(weights_path + ": weights of preset '" + cfg.name + "' take " +
+                             std::to_string(cfg.image_size) + " px tiles with " + std::to_string(cfg.in_channels) +
+                             " channels and give " + std::to_string(cfg.out_channels()) +
+                             " classes; the pipeline needs 256 px RGB tiles and 3 classes");
         ctx_ = std::make_unique<engine::vk::Context>(o);
         if (fp16 && engine::ops::resolve(engine::ops::Variant::Auto, ctx_->info()) == engine::ops::Variant::Cpu)
             throw InputError("--fp16-weights is for GPU devices; '" + ctx_->info().name +

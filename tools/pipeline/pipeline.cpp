@@ -66,7 +66,8 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
     // each shard against the whole truth cost as much as scoring the region, 16 times over).
     const host::hdmap::Map* truth = inputs.ground_truth && !c.shard.active() ? &*inputs.ground_truth : nullptr;
     host::eval::EdgeMatching matching;
-    const ReportInputs ri{&c, &result, &map, truth, inputs.imagery.get(), lane_source, &region.account, &lanelets, &matching};
+    const ReportInputs ri{&c,          &result,         &map,      truth,    inputs.imagery.get(),
+                          lane_source, &region.account, &lanelets, &matching};
     const json metrics = write_report(c.out, ri);
     result.stages.push_back({"export + report", t_exp.seconds(), result.lanes});
     Timer t_viewer;
@@ -74,7 +75,9 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
                               inputs.imagery.get(), metrics, lane_source});
     result.stages.push_back({"viewer", t_viewer.seconds(), result.lanes});
     json timings = json::array();
-    for (const auto& s : result.stages) timings.push_back({{"stage", s.stage}, {"seconds", s.seconds}, {"items", s.items}, {"peak_rss_mb", s.peak_rss_mb}});
+    for (const auto& s : result.stages)
+        timings.push_back(
+            {{"stage", s.stage}, {"seconds", s.seconds}, {"items", s.items}, {"peak_rss_mb", s.peak_rss_mb}});
     write_file_atomic(folder.dir / "timings.json", timings.dump(2));
     folder.manifest["roads"] = roads_json(region.account);
     finish_run_folder(folder, c, result, lane_source, metrics);

@@ -51,7 +51,8 @@ std::string command_output(const std::string& command, int& status) {
 std::string sbatch(const std::string& args) {
     int status = 0;
     std::string out = command_output("sbatch --parsable " + args + " 2>&1", status);
-    if (status != 0 || out.empty() || out.find_first_not_of("0123456789;_abcdefghijklmnopqrstuvwxyz-") != std::string::npos) {
+    if (status != 0 || out.empty() ||
+        out.find_first_not_of("0123456789;_abcdefghijklmnopqrstuvwxyz-") != std::string::npos) {
         const size_t nl = out.rfind('\n');
         std::string msg = "sbatch failed (exit ";
         msg.append(std::to_string(status)).append("): ").append(nl == std::string::npos ? out : out.substr(nl + 1));
@@ -76,7 +77,8 @@ std::string shell_quote(const std::string& word) {
 }
 
 void check_plan_options(const PlanOptions& o) {
-    if (o.shards < 1 || o.shards > 4096) throw InputError("--shards " + std::to_string(o.shards) + ": expected 1 .. 4096");
+    if (o.shards < 1 || o.shards > 4096)
+        throw InputError("--shards " + std::to_string(o.shards) + ": expected 1 .. 4096");
     if (o.dir.empty()) throw InputError("plan: no plan folder given (--out)");
     static const std::regex partition("[A-Za-z0-9_.-]+"), time_limit("([0-9]+-)?[0-9]+(:[0-9]+){0,2}");
     if (!o.partition.empty() && !std::regex_match(o.partition, partition))
@@ -84,20 +86,24 @@ void check_plan_options(const PlanOptions& o) {
     if (!o.time_limit.empty() && !std::regex_match(o.time_limit, time_limit))
         throw InputError("--time " + o.time_limit + ": expected minutes or [D-]HH:MM[:SS] (e.g. 90, 1:30:00, 2-00)");
     if (o.cpus_per_task < 0 || o.cpus_per_task > 4096)
-        throw InputError("--cpus-per-task " + std::to_string(o.cpus_per_task) + ": expected 1 .. 4096 (0: the cluster's default)");
+        throw InputError("--cpus-per-task " + std::to_string(o.cpus_per_task) +
+                         ": expected 1 .. 4096 (0: the cluster's default)");
     if (o.gpus_per_task < 0 || o.gpus_per_task > 64)
         throw InputError("--gpus-per-task " + std::to_string(o.gpus_per_task) + ": expected 0 .. 64");
     if (o.throttle < 0 || o.throttle > o.shards)
         throw InputError("--throttle " + std::to_string(o.throttle) + ": expected 1 .. --shards (0: no limit)");
-    if (o.retries < 0 || o.retries > 100) throw InputError("--retries " + std::to_string(o.retries) + ": expected 0 .. 100");
+    if (o.retries < 0 || o.retries > 100)
+        throw InputError("--retries " + std::to_string(o.retries) + ": expected 0 .. 100");
     if (o.local_jobs < 1 || o.local_jobs > 4096)
         throw InputError("--local-jobs " + std::to_string(o.local_jobs) + ": expected 1 .. 4096");
     static const std::regex job_name("[a-z0-9]([-a-z0-9]{0,40}[a-z0-9])?");
     if (!std::regex_match(o.job_name, job_name))
-        throw InputError("--job-name " + o.job_name + ": expected lower-case letters, digits and - (a Kubernetes name), at most 42");
+        throw InputError("--job-name " + o.job_name +
+                         ": expected lower-case letters, digits and - (a Kubernetes name), at most 42");
     static const std::regex k8s_claim_name("[a-z0-9]([-a-z0-9.]*[a-z0-9])?");
     if (!std::regex_match(o.k8s_claim, k8s_claim_name))
-        throw InputError("--k8s-claim " + o.k8s_claim + ": expected a Kubernetes name (lower-case letters, digits, - .)");
+        throw InputError("--k8s-claim " + o.k8s_claim +
+                         ": expected a Kubernetes name (lower-case letters, digits, - .)");
     if (o.k8s_image.empty() || o.k8s_image.find_first_of(" \t\n\"'") != std::string::npos)
         throw InputError("--k8s-image " + o.k8s_image + ": expected an image reference without spaces or quotes");
 }
@@ -154,8 +160,9 @@ std::vector<ShardSummary> summarize_shards(const Region& region, int count, Shar
     for (const auto& t : region.tiles) ++out[shard[t.road]].tiles;
     for (int k = 0; k < count; ++k)
         if (out[k].tiles == 0)
-            throw InputError("--shards " + std::to_string(count) + ": shard " + std::to_string(k + 1) + " would hold no roads (" +
-                             std::to_string(region.net.roads.size()) + " roads in the region); use fewer shards");
+            throw InputError("--shards " + std::to_string(count) + ": shard " + std::to_string(k + 1) +
+                             " would hold no roads (" + std::to_string(region.net.roads.size()) +
+                             " roads in the region); use fewer shards");
     return out;
 }
 
@@ -165,8 +172,9 @@ void write_plan(const RunConfig& c, const PlanOptions& o, const std::vector<Shar
     if (dir.string().find_first_of(" \t\n'\"\\$`") != std::string::npos)
         throw InputError("--out " + o.dir + ": the plan folder's path must not hold spaces, quotes, $ or backslashes");
     const std::vector<std::string> args = run_arguments(c);
-    json plan = {{"tool", "sio-mapper plan"}, {"shards", o.shards}, {"shard_layout", shard_layout_name(c.shard.layout)},
-                 {"sio_mapper", o.sio_mapper}, {"run_arguments", args}, {"global_arguments", o.global_args}};
+    json plan = {
+        {"tool", "sio-mapper plan"},  {"shards", o.shards},    {"shard_layout", shard_layout_name(c.shard.layout)},
+        {"sio_mapper", o.sio_mapper}, {"run_arguments", args}, {"global_arguments", o.global_args}};
     const fs::path plan_path = dir / "plan.json";
     if (fs::exists(plan_path)) {
         json old;
@@ -177,13 +185,18 @@ void write_plan(const RunConfig& c, const PlanOptions& o, const std::vector<Shar
         }
         for (const char* key : {"shards", "shard_layout", "run_arguments", "global_arguments"})
             if (old.value(key, json()) != plan[key])
-                throw InputError(dir.string() + ": holds the plan of another run (" + key + " differs); use another --out folder");
+                throw InputError(dir.string() + ": holds the plan of another run (" + key +
+                                 " differs); use another --out folder");
     }
     json list = json::array();
     for (size_t k = 0; k < shards.size(); ++k) {
         const ShardSummary& s = shards[k];
-        list.push_back({{"shard", k + 1}, {"roads", s.roads}, {"tiles", s.tiles}, {"road_length_m", s.road_length_m},
-                        {"extent_local_m", {s.min_x_m, s.min_y_m, s.max_x_m, s.max_y_m}}, {"aspect", s.aspect()}});
+        list.push_back({{"shard", k + 1},
+                        {"roads", s.roads},
+                        {"tiles", s.tiles},
+                        {"road_length_m", s.road_length_m},
+                        {"extent_local_m", {s.min_x_m, s.min_y_m, s.max_x_m, s.max_y_m}},
+                        {"aspect", s.aspect()}});
     }
     plan["shard_list"] = list;
     for (const char* sub : {"", "shards", "done", "logs"}) ensure_writable_dir(dir / sub);

@@ -26,18 +26,18 @@
 namespace pipeline {
 
 struct PlanOptions {
-    int shards = 0;              // N: 1 .. 4096
-    std::string dir;             // the plan folder
-    std::string sio_mapper;      // the binary the jobs run (an absolute path seen by every node)
+    int shards = 0;                        // N: 1 .. 4096
+    std::string dir;                       // the plan folder
+    std::string sio_mapper;                // the binary the jobs run (an absolute path seen by every node)
     std::vector<std::string> global_args;  // sio-mapper's own options before the command (--device, --validation)
     std::string job_name = "sio-mapper";   // Slurm job names NAME-shards, NAME-merge; Kubernetes Job names too
-    std::string partition;       // Slurm partition ("": the cluster's default)
-    std::string time_limit;      // Slurm time limit per task: minutes, [D-]HH:MM[:SS] ("": the partition's)
-    int cpus_per_task = 0;       // 0: the cluster's default
+    std::string partition;                 // Slurm partition ("": the cluster's default)
+    std::string time_limit;                // Slurm time limit per task: minutes, [D-]HH:MM[:SS] ("": the partition's)
+    int cpus_per_task = 0;                 // 0: the cluster's default
     int gpus_per_task = 0;
-    int throttle = 0;            // at most this many array tasks at once (%K); 0: no limit
-    int retries = 2;             // requeues of a failed task (Slurm) or attempts after the first (local runner)
-    int local_jobs = 2;          // run-local.sh's default number of processes
+    int throttle = 0;    // at most this many array tasks at once (%K); 0: no limit
+    int retries = 2;     // requeues of a failed task (Slurm) or attempts after the first (local runner)
+    int local_jobs = 2;  // run-local.sh's default number of processes
     std::string k8s_image = "sio-mapper:latest";  // the container image with sio-mapper on its PATH
     std::string k8s_claim = "sio-data";           // the PersistentVolumeClaim holding the inputs and the plan
 };
@@ -53,7 +53,7 @@ struct ShardSummary {
     size_t roads = 0, tiles = 0;
     double road_length_m = 0;
     double min_x_m = 0, min_y_m = 0, max_x_m = 0, max_y_m = 0;  // the extent of its roads in the local frame
-    double aspect() const;  // the extent's longer side over its shorter (1: square)
+    double aspect() const;                                      // the extent's longer side over its shorter (1: square)
 };
 
 // The shards of a region as `run --shard K/N` with config's layout will cut them. InputError when a shard

@@ -141,7 +141,8 @@ bash "$plan/merge.sh" 2> >(tee -a "$plan/logs/merge.log" >&2) | tee -a "$plan/lo
 exit "${PIPESTATUS[0]}"
 )SH";
 
-const char* const kKubernetes = R"SH(# The shards of the plan in @PLAN@ as a Kubernetes Indexed Job (written by sio-mapper plan; docs/DESIGN.md
+const char* const kKubernetes =
+    R"SH(# The shards of the plan in @PLAN@ as a Kubernetes Indexed Job (written by sio-mapper plan; docs/DESIGN.md
 # "Shards on a cluster"). Pod K (JOB_COMPLETION_INDEX = K - 1) runs shard.sh, which maps shard K of @N@.
 # The PersistentVolumeClaim @CLAIM@ is mounted at @MOUNT@ and must hold the plan folder and the run's inputs at the
 # paths this machine gave them; the image @IMAGE@ needs bash and sio-mapper on its PATH.
@@ -169,7 +170,8 @@ spec:
           values: [2, 3]
 @K8S_SHARD_POD@)SH";
 
-const char* const kKubernetesMerge = R"SH(# The merge of the plan in @PLAN@ as a Kubernetes Job: apply it once job/@JOB@-shards has ended
+const char* const kKubernetesMerge =
+    R"SH(# The merge of the plan in @PLAN@ as a Kubernetes Job: apply it once job/@JOB@-shards has ended
 # (kubernetes.yaml). It merges every shard that ran and names those that failed.
 apiVersion: batch/v1
 kind: Job
@@ -232,13 +234,18 @@ PlanScripts plan_scripts(const PlanOptions& o, const std::vector<std::string>& r
     if (!o.time_limit.empty()) sbatch_resources.append("#SBATCH --time=").append(o.time_limit).append("\n");
     if (o.cpus_per_task > 0)
         sbatch_resources.append("#SBATCH --cpus-per-task=").append(std::to_string(o.cpus_per_task)).append("\n");
-    if (o.gpus_per_task > 0) sbatch_gpus.append("#SBATCH --gpus-per-task=").append(std::to_string(o.gpus_per_task)).append("\n");
+    if (o.gpus_per_task > 0)
+        sbatch_gpus.append("#SBATCH --gpus-per-task=").append(std::to_string(o.gpus_per_task)).append("\n");
     if (o.cpus_per_task > 0 || o.gpus_per_task > 0) {
         k8s_resources = "          resources:\n";
         if (o.cpus_per_task > 0)
-            k8s_resources.append("            requests:\n              cpu: \"").append(std::to_string(o.cpus_per_task)).append("\"\n");
+            k8s_resources.append("            requests:\n              cpu: \"")
+                .append(std::to_string(o.cpus_per_task))
+                .append("\"\n");
         if (o.gpus_per_task > 0)
-            k8s_resources.append("            limits:\n              nvidia.com/gpu: \"").append(std::to_string(o.gpus_per_task)).append("\"\n");
+            k8s_resources.append("            limits:\n              nvidia.com/gpu: \"")
+                .append(std::to_string(o.gpus_per_task))
+                .append("\"\n");
     }
     std::map<std::string, std::string> fields = {
         {"PLAN", o.dir},

@@ -18,8 +18,10 @@ std::string hms(double s) {
     if (s < 0 || s > 1e7) return "--:--";
     const long t = static_cast<long>(s + 0.5);
     char buf[32];
-    if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-    else std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+    if (t >= 3600)
+        std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
     return buf;
 }
 }  // namespace
@@ -31,8 +33,11 @@ void install_interrupt_handler() {
 bool interrupted() { return g_interrupted.load(); }
 
 Progress::Progress(std::string name, size_t total)
-    : name_(std::move(name)), total_(total), tty_(isatty(STDERR_FILENO) == 1),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : name_(std::move(name)),
+      total_(total),
+      tty_(isatty(STDERR_FILENO) == 1),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 Progress::~Progress() { finish(); }
 
@@ -66,7 +71,10 @@ void Progress::draw(bool final) {
         last_decile_ = decile;
         last_ = now;
         std::fprintf(stderr, "%s: %zu/%zu (%.1f/s, %s elapsed, ETA %s)%s\n", name_.c_str(), done_, total_, rate,
-                     hms(elapsed).c_str(), hms(eta).c_str(), !final ? "" : done_ >= total_ ? " done" : " stopped");
+                     hms(elapsed).c_str(), hms(eta).c_str(),
+                     !final            ? ""
+                     : done_ >= total_ ? " done"
+                                       : " stopped");
     }
     std::fflush(stderr);
 }

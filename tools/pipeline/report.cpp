@@ -42,11 +42,13 @@ void overview(const fs::path& path, const ReportInputs& in) {
     lo -= Eigen::Vector2d(20, 20);
     hi += Eigen::Vector2d(20, 20);
     const double gsd = std::max(0.25, std::max(hi.x() - lo.x(), hi.y() - lo.y()) / 2000.0);
-    const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / gsd)), h = static_cast<int>(std::ceil((hi.y() - lo.y()) / gsd));
+    const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / gsd)),
+              h = static_cast<int>(std::ceil((hi.y() - lo.y()) / gsd));
     cv::Mat img(h, w, CV_8UC3, kNoImagery);
     if (in.imagery) {
         const host::geo::LocalFrame frame(in.map->crs.origin);
-        auto r = read_imagery_rgb(*in.imagery, host::imagery::OutputGrid::local_rect(frame, {lo.x(), hi.y()}, gsd, w, h));
+        auto r =
+            read_imagery_rgb(*in.imagery, host::imagery::OutputGrid::local_rect(frame, {lo.x(), hi.y()}, gsd, w, h));
         if (r) img = *r;
     }
     auto px = [&](const Eigen::Vector2d& p) {
@@ -57,7 +59,8 @@ void overview(const fs::path& path, const ReportInputs& in) {
             if (!b.lane_class()) continue;
             std::vector<cv::Point> pts;
             for (const auto& p : b.points_local) pts.push_back(px(p));
-            cv::polylines(img, pts, false, gt ? cv::Scalar(0, 220, 255) : class_colour(b.type), gt ? 1 : 2, cv::LINE_AA, 4);
+            cv::polylines(img, pts, false, gt ? cv::Scalar(0, 220, 255) : class_colour(b.type), gt ? 1 : 2, cv::LINE_AA,
+                          4);
         }
     };
     if (in.ground_truth) draw(*in.ground_truth, true);
@@ -77,19 +80,22 @@ json accuracy_curve(const fs::path& path, const host::eval::EdgeMatching& matchi
         const double a = host::eval::map_accuracy_pct(matching, theta);
         pts.push_back({{"theta_m", theta}, {"accuracy_pct", std::isnan(a) ? json(nullptr) : json(a)}});
         if (!std::isnan(a))
-            curve.emplace_back(L + static_cast<int>((W - L - R) * theta / 2.0), H - B - static_cast<int>((H - T - B) * a / 100.0));
+            curve.emplace_back(L + static_cast<int>((W - L - R) * theta / 2.0),
+                               H - B - static_cast<int>((H - T - B) * a / 100.0));
     }
     for (int g = 0; g <= 4; ++g) {
         const int y = H - B - (H - T - B) * g / 4;
         cv::line(img, {L, y}, {W - R, y}, {225, 225, 225}, 1);
-        cv::putText(img, std::to_string(25 * g), {L - 35, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+        cv::putText(img, std::to_string(25 * g), {L - 35, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1,
+                    cv::LINE_AA);
         const int x = L + (W - L - R) * g / 4;
         std::ostringstream os;
         os << 0.5 * g;
         cv::putText(img, os.str(), {x - 10, H - B + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
     }
     cv::polylines(img, curve, false, {200, 40, 40}, 2, cv::LINE_AA);
-    cv::putText(img, "threshold theta (m)", {W / 2 - 80, H - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::putText(img, "threshold theta (m)", {W / 2 - 80, H - 12}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
+                cv::LINE_AA);
     cv::putText(img, "A_m(theta) %", {5, 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
     write_image_atomic(path, img);
     return pts;
@@ -102,14 +108,19 @@ json lanelet_score(const host::hdmap::Map& truth, const host::hdmap::Map& lanele
     const auto share = [](double v) { return std::round(v * 1000.0) / 10.0; };
     std::ostringstream os;
     os << "\n### Lanelets against the true lanes\n\n| | |\n|---|---|\n";
-    os << "| true lanes matched by a lanelet | " << sc.matched_lanes << " / " << sc.true_lanes << " (" << share(sc.lane_share()) << " %) |\n";
-    os << "| true successor pairs reproduced | " << sc.pairs_found << " / " << sc.true_pairs << " (" << share(sc.pair_share()) << " %) |\n";
-    os << "| true routes also routable | " << sc.routes_found << " / " << sc.routes << " (" << share(sc.route_share()) << " %) |\n";
-    os << "| lanelets on a true lane | " << sc.built_matched << " / " << sc.built_lanes << " (" << share(sc.built_share()) << " %) |\n";
+    os << "| true lanes matched by a lanelet | " << sc.matched_lanes << " / " << sc.true_lanes << " ("
+       << share(sc.lane_share()) << " %) |\n";
+    os << "| true successor pairs reproduced | " << sc.pairs_found << " / " << sc.true_pairs << " ("
+       << share(sc.pair_share()) << " %) |\n";
+    os << "| true routes also routable | " << sc.routes_found << " / " << sc.routes << " (" << share(sc.route_share())
+       << " %) |\n";
+    os << "| lanelets on a true lane | " << sc.built_matched << " / " << sc.built_lanes << " ("
+       << share(sc.built_share()) << " %) |\n";
     md += os.str();
-    return {{"true_lanes", sc.true_lanes},       {"matched_lanes", sc.matched_lanes}, {"true_pairs", sc.true_pairs},
-            {"pairs_found", sc.pairs_found},     {"routes", sc.routes},               {"routes_found", sc.routes_found},
-            {"built_lanes", sc.built_lanes},     {"built_matched", sc.built_matched}};
+    return {{"true_lanes", sc.true_lanes},   {"matched_lanes", sc.matched_lanes},
+            {"true_pairs", sc.true_pairs},   {"pairs_found", sc.pairs_found},
+            {"routes", sc.routes},           {"routes_found", sc.routes_found},
+            {"built_lanes", sc.built_lanes}, {"built_matched", sc.built_matched}};
 }
 
 // Which roads were mapped and which not (and why), and where the lane count behind the road mask was guessed.
@@ -123,7 +134,8 @@ void roads_section(std::ostringstream& md, const RoadAccount& a) {
     if (!a.lanes_from_class.empty()) {
         size_t total = 0;
         for (const auto& [cls, n] : a.lanes_from_class) total += n;
-        md << total << " mapped road pieces have no `lanes` tag; their width (the road mask) comes from the highway "
+        md << total
+           << " mapped road pieces have no `lanes` tag; their width (the road mask) comes from the highway "
               "class: ";
         bool first = true;
         for (const auto& [cls, n] : a.lanes_from_class) md << (first ? "" : ", ") << cls << " " << n, first = false;
@@ -161,7 +173,9 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
         auto report = host::eval::evaluate_maps(*in.map, *in.ground_truth, eo);
         // The lines are scored as lines; the lanelets' centre lines against the truth's lanes (GEO/TOPO, routes).
         const bool lanes = in.lanelets && !in.lanelets->lanes.empty() && !in.ground_truth->lanes.empty();
-        if (lanes) report.lane_graph = host::eval::lane_graph_metrics(*in.lanelets, *in.ground_truth, report.lane_graph_options);
+        if (lanes)
+            report.lane_graph =
+                host::eval::lane_graph_metrics(*in.lanelets, *in.ground_truth, report.lane_graph_options);
         metrics = host::eval::to_json(report);
         const auto cons = host::eval::lane_polylines(*in.map), gt = host::eval::lane_polylines(*in.ground_truth);
         host::eval::EdgeMatching matching = host::eval::match_edges(cons, gt, eo);
@@ -178,7 +192,8 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
     md << "Lane lines: white solid in white, white broken in pink, yellow in yellow";
     if (in.ground_truth) md << "; the ground truth thin in cyan";
     md << ".\n\n## Result\n\n| | |\n|---|---|\n";
-    md << "| roads | " << r.roads << " |\n| tiles | " << r.tiles << " (" << r.tiles_without_imagery << " without imagery) |\n";
+    md << "| roads | " << r.roads << " |\n| tiles | " << r.tiles << " (" << r.tiles_without_imagery
+       << " without imagery) |\n";
     md << "| lane lines | " << r.lanes << " (" << std::round(r.lane_length_m) << " m) |\n";
     md << "| lanelets | " << r.lanelets << " (map.osm, lane graph in lanes.geojson) |\n";
     md << "| lane images | " << in.lane_source << " |\n\n";
@@ -187,7 +202,8 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
         md << "## Metrics against the ground truth\n\nDefinitions: docs/METRICS.md of sio-mapper.\n\n" << metrics_md;
         md << "\n![A_m versus threshold](am_curve.png)\n\n";
     } else if (!c.ground_truth.empty() && c.shard.active()) {
-        md << "## Metrics\n\nA shard is scored in the merge (`sio-mapper merge`): the ground truth covers the whole region.\n\n";
+        md << "## Metrics\n\nA shard is scored in the merge (`sio-mapper merge`): the ground truth covers the whole "
+              "region.\n\n";
     }
     md << "## Stages\n\n| stage | seconds | items | items/s |\n|---|---|---|---|\n";
     for (const auto& s : r.stages)
@@ -198,7 +214,8 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
     if (!c.weights.empty()) md << "| weights | " << c.weights << " |\n";
     if (!c.ground_truth.empty()) md << "| ground truth | " << c.ground_truth << " |\n";
     md << "| local frame | " << in.map->crs.proj_string() << " |\n";
-    md << "| tiles | stride " << c.stride_m << " m, " << (c.north_up ? "north-up" : "road-aligned") << ", batch " << c.batch << " |\n";
+    md << "| tiles | stride " << c.stride_m << " m, " << (c.north_up ? "north-up" : "road-aligned") << ", batch "
+       << c.batch << " |\n";
     write_file_atomic(out / "report.md", md.str());
     return metrics;
 }

@@ -21,12 +21,12 @@ struct ReportInputs {
     const RunConfig* config = nullptr;
     const RunResult* result = nullptr;
     const host::hdmap::Map* map = nullptr;
-    const host::hdmap::Map* ground_truth = nullptr;  // may be null
+    const host::hdmap::Map* ground_truth = nullptr;   // may be null
     host::imagery::ImagerySource* imagery = nullptr;  // may be null
     std::string lane_source;
-    const RoadAccount* roads = nullptr;  // what became of the input's roads (may be null)
-    const host::hdmap::Map* lanelets = nullptr;  // the lanelet map (may be null): lane-graph metrics when the
-                                                 // ground truth has lanes
+    const RoadAccount* roads = nullptr;            // what became of the input's roads (may be null)
+    const host::hdmap::Map* lanelets = nullptr;    // the lanelet map (may be null): lane-graph metrics when the
+                                                   // ground truth has lanes
     host::eval::EdgeMatching* matching = nullptr;  // when given (and a ground truth is): receives the edge matching
                                                    // the metrics were scored on (the viewer's unmatched edges)
 };

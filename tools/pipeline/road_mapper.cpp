@@ -75,9 +75,7 @@ void RoadMapper::work() {
             }
             points = pts.size();
             lanes = host::mapper::map_road(pts, job.road_id, config_);
-        } catch (...) {
-            error = std::current_exception();
-        }
+        } catch (...) { error = std::current_exception(); }
         {
             std::lock_guard lock(mutex_);
             queued_images_ -= job.tiles.size();
@@ -109,7 +107,8 @@ std::vector<host::mapper::MappedLane> RoadMapper::finish() {
     worker_.join();
     if (error_) std::rethrow_exception(error_);
     std::vector<host::mapper::MappedLane> out;
-    for (auto& [road, lanes] : lanes_) out.insert(out.end(), std::make_move_iterator(lanes.begin()), std::make_move_iterator(lanes.end()));
+    for (auto& [road, lanes] : lanes_)
+        out.insert(out.end(), std::make_move_iterator(lanes.begin()), std::make_move_iterator(lanes.end()));
     return out;
 }
 

@@ -38,8 +38,8 @@ private:
     struct Job {
         int64_t road_id;
         std::vector<const host::tiling::TileSpec*> tiles;  // the road's tiles with imagery
-        std::vector<std::vector<uint8_t>> probs;            // their lane images as stored (a quarter of floats)
-        std::vector<int32_t> image_index;  // each image's position among all tiles with imagery
+        std::vector<std::vector<uint8_t>> probs;           // their lane images as stored (a quarter of floats)
+        std::vector<int32_t> image_index;                  // each image's position among all tiles with imagery
     };
     // Queued lane images beyond which add() waits for the worker (re-mapping a finished folder reads batches
     // faster than they are mapped): 512 x 192 KB.

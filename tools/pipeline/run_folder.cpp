@@ -32,10 +32,17 @@ json fingerprint(const RunConfig& c) {
     };
     json bbox = nullptr;
     if (c.bbox) bbox = {(*c.bbox)[0], (*c.bbox)[1], (*c.bbox)[2], (*c.bbox)[3]};
-    return {{"osm", file_id(c.osm)},          {"imagery", file_id(c.imagery)}, {"imagery_crs", c.imagery_crs},
-            {"aerial_lanes", c.aerial_lanes}, {"bbox", bbox},                  {"weights", file_id(c.weights)},
-            {"ground_truth", file_id(c.ground_truth)}, {"oracle", c.oracle},  {"batch", c.batch},
-            {"stride_m", c.stride_m},         {"north_up", c.north_up}};
+    return {{"osm", file_id(c.osm)},
+            {"imagery", file_id(c.imagery)},
+            {"imagery_crs", c.imagery_crs},
+            {"aerial_lanes", c.aerial_lanes},
+            {"bbox", bbox},
+            {"weights", file_id(c.weights)},
+            {"ground_truth", file_id(c.ground_truth)},
+            {"oracle", c.oracle},
+            {"batch", c.batch},
+            {"stride_m", c.stride_m},
+            {"north_up", c.north_up}};
 }
 
 // The holder's "pid N on HOST" from the lock file. A holder writes it just after taking the lock, so an empty file
@@ -56,7 +63,8 @@ std::string lock_holder(int fd) {
 // locked, so no live writer owns them; in dir only a run folder's own outputs are touched.
 void remove_stale_temporaries(const fs::path& dir, const fs::path& lanes_dir) {
     static const std::regex lanes_tmp(R"(b[0-9]{6}\.bin\.tmp\.[0-9]+)");
-    static const std::regex dir_tmp(R"((run\.json|road_lanes\.json|map\.geojson|map\.osm|lanes\.geojson|timings\.json|metrics\.json|report\.md|index\.html|[a-z_]+\.png)\.tmp\.[0-9]+)");
+    static const std::regex dir_tmp(
+        R"((run\.json|road_lanes\.json|map\.geojson|map\.osm|lanes\.geojson|timings\.json|metrics\.json|report\.md|index\.html|[a-z_]+\.png)\.tmp\.[0-9]+)");
     static const std::regex viewer_tmp(R"([A-Za-z0-9_.-]+\.(js|css|png|jpg)\.tmp\.[0-9]+)");
     auto sweep = [](const fs::path& d, const std::regex& re) {
         std::error_code ec;
@@ -101,8 +109,8 @@ RunLock::RunLock(const fs::path& dir) {
                          "); wait for it to end or use another --out folder");
     }
     // A file system without flock (some network mounts): the run goes on unguarded rather than not at all.
-    std::fprintf(stderr, "note: %s: cannot lock (%s); two runs on this folder would not be kept apart\n",
-                 path.c_str(), std::strerror(err));
+    std::fprintf(stderr, "note: %s: cannot lock (%s); two runs on this folder would not be kept apart\n", path.c_str(),
+                 std::strerror(err));
     ::close(fd_);
     fd_ = -1;
 }
@@ -128,7 +136,8 @@ namespace {
 bool repaired_imagery(const json& old_manifest, const json& fp) {
     if (!old_manifest.contains("imagery_read_failed")) return false;
     json a = old_manifest.value("fingerprint", json()), b = fp;
-    if (!a.is_object() || !a.contains("imagery") || !a["imagery"].is_object() || !b["imagery"].is_object()) return false;
+    if (!a.is_object() || !a.contains("imagery") || !a["imagery"].is_object() || !b["imagery"].is_object())
+        return false;
     a["imagery"].erase("bytes");
     b["imagery"].erase("bytes");
     return a == b;
@@ -179,14 +188,17 @@ RunFolder open_run_folder(const RunConfig& c, const json& region_key) {
         }
         // Valid JSON but not an object ([], 3, "x"): found by tests/fuzz (fuzz_run_json); value() would throw.
         if (!old.is_object())
-            throw InputError(f.manifest_path.string() + ": not a run manifest (not a JSON object); use an empty output folder");
+            throw InputError(f.manifest_path.string() +
+                             ": not a run manifest (not a JSON object); use an empty output folder");
         // A member of the wrong type ("imagery_read_failed": "x") would be a json::exception.
         try {
             const json old_fp = old.value("fingerprint", json());
             if (old_fp != fp && !repaired_imagery(old, fp))
-                throw InputError(f.dir.string() + ": holds a run with other inputs or settings; use another --out folder");
+                throw InputError(f.dir.string() +
+                                 ": holds a run with other inputs or settings; use another --out folder");
             if (old_fp != fp) {
-                std::fprintf(stderr, "note: %s: resuming after the imagery failed to read (%s); its size is now %s bytes\n",
+                std::fprintf(stderr,
+                             "note: %s: resuming after the imagery failed to read (%s); its size is now %s bytes\n",
                              f.dir.c_str(), old["imagery_read_failed"].value("message", "").c_str(),
                              fp["imagery"]["bytes"].dump().c_str());
                 old["fingerprint"] = fp;
@@ -206,11 +218,16 @@ RunFolder open_run_folder(const RunConfig& c, const json& region_key) {
 void finish_run_folder(RunFolder& f, const RunConfig& c, const RunResult& r, const std::string& lane_source,
                        const json& metrics) {
     f.manifest["stages"] = {{"lanes", "done"}, {"map", "done"}};
-    f.manifest["result"] = {{"roads", r.roads}, {"tiles", r.tiles}, {"tiles_without_imagery", r.tiles_without_imagery},
-                            {"lanes", r.lanes}, {"lane_length_m", r.lane_length_m}, {"lanelets", r.lanelets},
+    f.manifest["result"] = {{"roads", r.roads},
+                            {"tiles", r.tiles},
+                            {"tiles_without_imagery", r.tiles_without_imagery},
+                            {"lanes", r.lanes},
+                            {"lane_length_m", r.lane_length_m},
+                            {"lanelets", r.lanelets},
                             {"lane_source", lane_source}};
     f.manifest["mapping"] = {{"threshold", c.threshold}, {"mapper_settings", c.mapper_settings}};
-    if (c.left_hand_traffic) f.manifest["mapping"]["left_hand_traffic"] = true;  // only when set: shard sets stay comparable
+    if (c.left_hand_traffic)
+        f.manifest["mapping"]["left_hand_traffic"] = true;  // only when set: shard sets stay comparable
     if (!metrics.is_null()) f.manifest["metrics"] = metrics;
     write_file_atomic(f.manifest_path, f.manifest.dump(2));
 }

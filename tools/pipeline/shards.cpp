@@ -19,8 +19,8 @@ ShardSpec parse_shard(const std::string& text) {
         const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
         return ec == std::errc() && end == s.data() + s.size();
     };
-    if (slash == std::string::npos || !number(text.substr(0, slash), k) || !number(text.substr(slash + 1), n) || n < 1 ||
-        n > 4096 || k < 1 || k > n)
+    if (slash == std::string::npos || !number(text.substr(0, slash), k) || !number(text.substr(slash + 1), n) ||
+        n < 1 || n > 4096 || k < 1 || k > n)
         throw InputError("--shard " + text + ": expected K/N with 1 <= K <= N <= 4096 (e.g. 2/4)");
     return {k - 1, n};
 }
@@ -169,8 +169,12 @@ json lanes_to_json(const std::vector<host::mapper::MappedLane>& lanes) {
     for (const auto& l : lanes) {
         json pts = json::array();
         for (const auto& p : l.points_local) pts.push_back({p.x(), p.y()});
-        a.push_back({{"points_local", pts}, {"lane_class", l.lane_class}, {"confidence", l.confidence},
-                     {"road_id", l.road_id}, {"road_ids", l.road_ids}, {"n_points", l.n_points}});
+        a.push_back({{"points_local", pts},
+                     {"lane_class", l.lane_class},
+                     {"confidence", l.confidence},
+                     {"road_id", l.road_id},
+                     {"road_ids", l.road_ids},
+                     {"n_points", l.n_points}});
     }
     return a;
 }
@@ -180,7 +184,8 @@ std::vector<host::mapper::MappedLane> lanes_from_json(const json& j, const std::
     try {
         for (const auto& e : j) {
             host::mapper::MappedLane l;
-            for (const auto& p : e.at("points_local")) l.points_local.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+            for (const auto& p : e.at("points_local"))
+                l.points_local.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
             l.lane_class = e.at("lane_class").get<int>();
             l.confidence = e.at("confidence").get<double>();
             l.road_id = e.at("road_id").get<int64_t>();
@@ -205,9 +210,7 @@ ShardSet read_shard_set(const std::vector<std::string>& dirs) {
         json m;
         try {
             m = json::parse(read_file(manifest_path));
-        } catch (const json::exception&) {
-            throw InputError(manifest_path.string() + ": unreadable run manifest");
-        }
+        } catch (const json::exception&) { throw InputError(manifest_path.string() + ": unreadable run manifest"); }
         // A member of the wrong type ("stages": [], "shard": "x") is a json::exception: found by tests/fuzz
         // (fuzz_run_json). The InputErrors thrown inside pass through.
         try {
@@ -229,8 +232,9 @@ ShardSet read_shard_set(const std::vector<std::string>& dirs) {
                 set.lane_source = m.value("result", json::object()).value("lane_source", "");
                 count = n;
             } else if (fp.value("shard_layout", "strips") != set.fingerprint.value("shard_layout", "strips")) {
-                throw InputError(d + ": cut with --shard-layout " + fp.value("shard_layout", "strips") + ", " + dirs.front() +
-                                 " with " + set.fingerprint.value("shard_layout", "strips") + "; run every shard with one layout");
+                throw InputError(d + ": cut with --shard-layout " + fp.value("shard_layout", "strips") + ", " +
+                                 dirs.front() + " with " + set.fingerprint.value("shard_layout", "strips") +
+                                 "; run every shard with one layout");
             } else if (fp != set.fingerprint || n != count) {
                 throw InputError(d + ": a shard of another run (inputs or settings differ from " + dirs.front() + ")");
             } else if (mapping != set.mapping) {
@@ -238,7 +242,9 @@ ShardSet read_shard_set(const std::vector<std::string>& dirs) {
                                  "; run the shards with the same settings");
             }
             for (const auto& [k2, p] : found)
-                if (k2 == k) throw InputError(d + ": shard " + std::to_string(k + 1) + "/" + std::to_string(n) + " given twice (also " + p.string() + ")");
+                if (k2 == k)
+                    throw InputError(d + ": shard " + std::to_string(k + 1) + "/" + std::to_string(n) +
+                                     " given twice (also " + p.string() + ")");
             found.emplace_back(k, dir);
             const json r = m.value("result", json::object());
             set.tiles += r.value("tiles", size_t(0));

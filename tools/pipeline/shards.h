@@ -59,9 +59,9 @@ std::vector<host::mapper::MappedLane> lanes_from_json(const nlohmann::json& j, c
 // road_lanes.json), one fingerprint apart from the shard, every shard 1..N exactly once. InputError naming the
 // folder otherwise.
 struct ShardSet {
-    nlohmann::json fingerprint;  // the shards' common fingerprint, shard member removed
-    nlohmann::json mapping;      // the first shard's mapping settings (threshold, mapper settings)
-    std::string lane_source;     // the first shard's lane source description
+    nlohmann::json fingerprint;               // the shards' common fingerprint, shard member removed
+    nlohmann::json mapping;                   // the first shard's mapping settings (threshold, mapper settings)
+    std::string lane_source;                  // the first shard's lane source description
     std::vector<std::filesystem::path> dirs;  // ordered by shard index
     size_t tiles = 0, tiles_without_imagery = 0;
 };

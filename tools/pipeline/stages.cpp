@@ -45,9 +45,7 @@ host::osm::RoadSet read_region_roads(const RunConfig& c) {
     if (c.bbox) ro.bbox = host::osm::BBox{(*c.bbox)[1], (*c.bbox)[0], (*c.bbox)[3], (*c.bbox)[2]};
     try {
         return host::osm::read_any_roads(c.osm, ro);
-    } catch (const host::osm::Error& e) {
-        throw InputError(e.what());
-    }
+    } catch (const host::osm::Error& e) { throw InputError(e.what()); }
 }
 
 struct Bounds {
@@ -74,8 +72,8 @@ void keep_imaged_roads(host::osm::RoadSet& roads, const host::imagery::ImagerySo
     const double dlat = kImageryMarginM / 111000.0, dlon = dlat / std::max(0.05, std::cos(mid_lat * M_PI / 180.0));
     const auto imaged = [&](const host::osm::Road& r) {
         return std::any_of(r.geometry.begin(), r.geometry.end(), [&](const host::geo::LatLon& p) {
-            return p.lat_deg >= b.min_lat_deg - dlat && p.lat_deg <= b.max_lat_deg + dlat && p.lon_deg >= b.min_lon_deg - dlon &&
-                   p.lon_deg <= b.max_lon_deg + dlon;
+            return p.lat_deg >= b.min_lat_deg - dlat && p.lat_deg <= b.max_lat_deg + dlat &&
+                   p.lon_deg >= b.min_lon_deg - dlon && p.lon_deg <= b.max_lon_deg + dlon;
         });
     };
     const Bounds all = bounds_of(roads);
@@ -111,8 +109,18 @@ Region prepare_region(const RunConfig& c, const host::imagery::ImagerySource* im
     const Bounds b = bounds_of(roads);
     const host::geo::LatLon origin{(b.min_lat + b.max_lat) / 2, (b.min_lon + b.max_lon) / 2};
     const host::geo::LocalFrame frame(origin);
-    Region region{origin, frame, host::tiling::make_road_network(roads.roads, frame, {}), {},
-                  b.min_lat,  b.max_lat, b.min_lon, b.max_lon, 0, 0, std::move(account), std::move(roads.roads)};
+    Region region{origin,
+                  frame,
+                  host::tiling::make_road_network(roads.roads, frame, {}),
+                  {},
+                  b.min_lat,
+                  b.max_lat,
+                  b.min_lon,
+                  b.max_lon,
+                  0,
+                  0,
+                  std::move(account),
+                  std::move(roads.roads)};
     host::tiling::TilingConfig tc;
     tc.stride_m = c.stride_m;
     tc.orientation = c.north_up ? host::tiling::Orientation::kNorthUp : host::tiling::Orientation::kRoadAligned;
@@ -139,8 +147,8 @@ RunInputs open_inputs(const RunConfig& c, const Region& region, std::unique_ptr<
     return in;
 }
 
-void prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery,
-                        const host::tiling::TileSpec& spec, host::tiling::PreparedTile& out) {
+void prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery, const host::tiling::TileSpec& spec,
+                        host::tiling::PreparedTile& out) {
     out.image.release();
     out.imagery_complete = true;
     if (imagery) {
@@ -171,7 +179,8 @@ std::optional<size_t> batch_count_hook(const char* name) {
     if (!v || !*v) return std::nullopt;
     char* end = nullptr;
     const unsigned long long k = std::strtoull(v, &end, 10);
-    if (*end != '\0' || *v == '-') throw InputError(std::string(name) + "=" + v + ": expected a number of batches (a test hook)");
+    if (*end != '\0' || *v == '-')
+        throw InputError(std::string(name) + "=" + v + ": expected a number of batches (a test hook)");
     std::fprintf(stderr, "note: test hook %s=%llu is set\n", name, k);
     return static_cast<size_t>(k);
 }
@@ -247,7 +256,8 @@ std::vector<BatchTile> batch_tiles(const std::vector<uint32_t>& index, const std
         tiles[i].index = index[i];
         tiles[i].present = present[i] != 0;
         if (!tiles[i].present) continue;
-        tiles[i].probs.assign(probs.begin() + std::ptrdiff_t(k * kTileProbBytes), probs.begin() + std::ptrdiff_t((k + 1) * kTileProbBytes));
+        tiles[i].probs.assign(probs.begin() + std::ptrdiff_t(k * kTileProbBytes),
+                              probs.begin() + std::ptrdiff_t((k + 1) * kTileProbBytes));
         ++k;
     }
     return tiles;
@@ -275,9 +285,7 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
         [&](size_t j, host::tiling::PreparedTile& out) {
             try {
                 prepare_tile_input(region, imagery, region.tiles[tiles[j]], out);
-            } catch (const host::imagery::Error& e) {
-                throw TileReadError(e.what(), tiles[j]);
-            }
+            } catch (const host::imagery::Error& e) { throw TileReadError(e.what(), tiles[j]); }
             out.index = tiles[j];
         },
         host::tiling::ProducerConfig{batch, 1, 2});
@@ -333,9 +341,9 @@ std::vector<host::mapper::MappedLane> read_shard_lanes(const ShardSet& shards) {
         }
         for (auto& l : lanes_from_json(j, p.string())) lanes.push_back(std::move(l));
     }
-    std::stable_sort(lanes.begin(), lanes.end(), [](const host::mapper::MappedLane& a, const host::mapper::MappedLane& b) {
-        return a.road_id < b.road_id;
-    });
+    std::stable_sort(
+        lanes.begin(), lanes.end(),
+        [](const host::mapper::MappedLane& a, const host::mapper::MappedLane& b) { return a.road_id < b.road_id; });
     return lanes;
 }
 

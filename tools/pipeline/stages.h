@@ -36,22 +36,22 @@ namespace pipeline {
 
 // What became of the input's roads: the report and run.json state it.
 struct RoadAccount {
-    size_t ways_used = 0;                  // OSM ways (or GeoJSON lines) mapped
+    size_t ways_used = 0;                   // OSM ways (or GeoJSON lines) mapped
     std::map<std::string, size_t> skipped;  // ways not mapped, by reason (host::osm::RoadSet::skipped + imagery)
     std::map<std::string, size_t> lanes_from_class;  // used ways without lanes tags, by highway class: their
                                                      // width (the road mask) comes from the class table
 };
 
 struct Region {
-    host::geo::LatLon origin;   // the centre of the roads' WGS84 bounds: the local frame's origin
+    host::geo::LatLon origin;  // the centre of the roads' WGS84 bounds: the local frame's origin
     host::geo::LocalFrame frame;
-    host::tiling::RoadNetwork net;             // every road of the region (masks see other shards' roads)
+    host::tiling::RoadNetwork net;              // every road of the region (masks see other shards' roads)
     std::vector<host::tiling::TileSpec> tiles;  // this run's tiles: the shard's roads only
     double min_lat_deg = 0, max_lat_deg = 0, min_lon_deg = 0, max_lon_deg = 0;  // the roads' bounds
-    size_t roads = 0;                          // roads in this run's scope
-    size_t region_tiles = 0;                   // tiles of the whole region
+    size_t roads = 0;                                                           // roads in this run's scope
+    size_t region_tiles = 0;                                                    // tiles of the whole region
     RoadAccount account;
-    std::vector<host::osm::Road> osm_roads;    // the mapped OSM ways (pieces), for the lanelets' topology
+    std::vector<host::osm::Road> osm_roads;  // the mapped OSM ways (pieces), for the lanelets' topology
 };
 
 // The imagery of a run (null without --imagery: oracle runs). InputError for an unreadable source.
@@ -75,8 +75,8 @@ RunInputs open_inputs(const RunConfig& config, const Region& region,
 // One tile's network input: the imagery cropped along the tile and masked to the roads (out.image, CV_8UC3 RGB,
 // empty without imagery), and the road-shape fit (out.coeffs). out.imagery_complete is false where the imagery
 // does not cover the tile; a run without imagery (oracle) has none and counts every tile as covered.
-void prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery,
-                        const host::tiling::TileSpec& spec, host::tiling::PreparedTile& out);
+void prepare_tile_input(const Region& region, host::imagery::ImagerySource* imagery, const host::tiling::TileSpec& spec,
+                        host::tiling::PreparedTile& out);
 
 // Writes the batch files of the tiles that have none (a batch whose file exists is done) with lane images from
 // source; `batch` tiles per file. Tiles are prepared on a worker thread (host::tiling::TileBatchProducer) while

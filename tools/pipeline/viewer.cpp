@@ -59,7 +59,8 @@ class LayerWriter {
 public:
     LayerWriter(std::string& out, const host::geo::LocalFrame& frame) : out_(out), frame_(frame) {}
     void feature(const std::vector<Eigen::Vector2d>& line_local, const json& props, bool simplify = true) {
-        const std::vector<Eigen::Vector2d> points_local = simplify ? simplified(line_local, kDrawTolerance_m) : line_local;
+        const std::vector<Eigen::Vector2d> points_local =
+            simplify ? simplified(line_local, kDrawTolerance_m) : line_local;
         out_ += count_++ ? ",\n{\"c\":[" : "\n{\"c\":[";
         char buf[64];
         long long lat_prev = 0, lon_prev = 0;
@@ -126,10 +127,9 @@ void unmatched_layer(LayerWriter& w, const host::eval::EdgeMatching& m, bool gro
     for (size_t i = 0; i < edges.size(); ++i) {
         if (matched[i]) continue;
         const auto& e = edges[i];
-        w.feature({e.start_local, e.end_local},
-                  {{"edge", i},
-                   {"class", std::string(host::eval::lane_class_name(e.lane_class))},
-                   {"length_m", rounded((e.end_local - e.start_local).norm(), 0.01)}});
+        w.feature({e.start_local, e.end_local}, {{"edge", i},
+                                                 {"class", std::string(host::eval::lane_class_name(e.lane_class))},
+                                                 {"length_m", rounded((e.end_local - e.start_local).norm(), 0.01)}});
     }
 }
 
@@ -145,9 +145,10 @@ void tiles_layer(LayerWriter& w, const Region& r) {
     for (size_t i = 0; i < r.tiles.size(); ++i) {
         const auto& g = r.tiles[i].geometry;
         const double W = g.width_px, H = g.height_px;
-        w.feature({g.pixel_to_local(0, 0), g.pixel_to_local(W, 0), g.pixel_to_local(W, H), g.pixel_to_local(0, H)},
-                  {{"tile", i}, {"way_id", r.net.roads[r.tiles[i].road].way_id}, {"s_m", rounded(r.tiles[i].s_m, 0.01)}},
-                  false);
+        w.feature(
+            {g.pixel_to_local(0, 0), g.pixel_to_local(W, 0), g.pixel_to_local(W, H), g.pixel_to_local(0, H)},
+            {{"tile", i}, {"way_id", r.net.roads[r.tiles[i].road].way_id}, {"s_m", rounded(r.tiles[i].s_m, 0.01)}},
+            false);
     }
 }
 
@@ -214,8 +215,12 @@ host::imagery::Bounds intersection(const host::imagery::Bounds& a, const host::i
 
 json summary_json(const ViewerInputs& in) {
     const RunResult& r = *in.result;
-    return {{"roads", r.roads},     {"tiles", r.tiles},         {"tiles_without_imagery", r.tiles_without_imagery},
-            {"lanes", r.lanes},     {"lane_length_m", rounded(r.lane_length_m, 0.1)}, {"lanelets", r.lanelets},
+    return {{"roads", r.roads},
+            {"tiles", r.tiles},
+            {"tiles_without_imagery", r.tiles_without_imagery},
+            {"lanes", r.lanes},
+            {"lane_length_m", rounded(r.lane_length_m, 0.1)},
+            {"lanelets", r.lanelets},
             {"lane_source", in.lane_source}};
 }
 
@@ -229,7 +234,8 @@ std::string data_js(const ViewerInputs& in, const host::imagery::Bounds& box, co
                  {"base_note", base_note},
                  {"metrics", in.metrics},
                  {"am_curve", in.metrics.is_null() ? json(nullptr) : json("am_curve.png")}};
-    std::string out = "// Written by sio-mapper: the data of index.html (a script, since a file:// page may not fetch JSON).\n";
+    std::string out =
+        "// Written by sio-mapper: the data of index.html (a script, since a file:// page may not fetch JSON).\n";
     out += "window.SIO_VIEWER_DATA = ";
     std::string h = head.dump();
     h.pop_back();  // the closing brace: the layers follow
@@ -275,7 +281,8 @@ void write_viewer(const fs::path& dir, const ViewerInputs& in) {
     } else {
         const double gsd_m = in.region->tiles.empty() ? 0.25 : in.region->tiles.front().geometry.gsd_m_per_px;
         const host::imagery::Bounds b = intersection(box, in.imagery->bounds_wgs84());
-        if (b.min_lat_deg < b.max_lat_deg && b.min_lon_deg < b.max_lon_deg) base = write_base_tiles(dir, *in.imagery, b, gsd_m);
+        if (b.min_lat_deg < b.max_lat_deg && b.min_lon_deg < b.max_lon_deg)
+            base = write_base_tiles(dir, *in.imagery, b, gsd_m);
         if (base.is_null()) note = "The imagery covers none of the run's tiles: no base layer.";
     }
     write_file_atomic(dir / "viewer" / "data.js", data_js(in, box, base, note));

@@ -20,14 +20,14 @@
 namespace pipeline {
 
 struct ViewerInputs {
-    const Region* region = nullptr;               // the roads, the tiles and the bounds
-    const RunResult* result = nullptr;            // the summary figures
-    const host::hdmap::Map* map = nullptr;        // the lines (map.geojson)
-    const host::hdmap::Map* lanelets = nullptr;   // the lanelets (map.osm, lanes.geojson); may be null
+    const Region* region = nullptr;                      // the roads, the tiles and the bounds
+    const RunResult* result = nullptr;                   // the summary figures
+    const host::hdmap::Map* map = nullptr;               // the lines (map.geojson)
+    const host::hdmap::Map* lanelets = nullptr;          // the lanelets (map.osm, lanes.geojson); may be null
     const host::hdmap::Map* ground_truth = nullptr;      // may be null
     const host::eval::EdgeMatching* matching = nullptr;  // the metrics' edge matching; null without ground truth
     host::imagery::ImagerySource* imagery = nullptr;     // null in runs without imagery (no base layer)
-    nlohmann::json metrics;  // metrics.json's content; null without ground truth
+    nlohmann::json metrics;                              // metrics.json's content; null without ground truth
     std::string lane_source;
 };
 

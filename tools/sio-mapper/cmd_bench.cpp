@@ -29,18 +29,18 @@ int run_bench(const BenchArgs& a, const Global& g) {
     const engine::vk::ContextOptions o = context_options(g.device, g.validation);
     engine::model::Weights w;
     try {
-        w = a.weights.empty() ? engine::model::random_weights(engine::model::preset(a.preset), 1) : engine::model::load_weights(a.weights);
-    } catch (const std::exception& e) {
-        throw InputError(e.what());
-    }
+        w = a.weights.empty() ? engine::model::random_weights(engine::model::preset(a.preset), 1)
+                              : engine::model::load_weights(a.weights);
+    } catch (const std::exception& e) { throw InputError(e.what()); }
     engine::vk::Context ctx(o);
-    const engine::ops::Variant variant = engine::ops::parse_variant(a.kernels).value_or(engine::ops::Variant::Auto);  // checked by CLI11
+    const engine::ops::Variant variant =
+        engine::ops::parse_variant(a.kernels).value_or(engine::ops::Variant::Auto);  // checked by CLI11
     if (a.fp16_weights && engine::ops::resolve(variant, ctx.info()) == engine::ops::Variant::Cpu)
         throw InputError("--fp16-weights needs the gpu kernel family, and device '" + ctx.info().name +
                          "' runs the cpu one (add --kernels gpu to run it there anyway)");
     const double gflop = engine::model::total(engine::model::count_flops(w.config)) * 1e-9;
-    std::printf("device %s, network %s (%.3f GFLOP per tile), %s kernels%s\n", ctx.info().name.c_str(), w.config.name.c_str(), gflop,
-                a.kernels.c_str(), a.fp16_weights ? ", fp16 weights" : "");
+    std::printf("device %s, network %s (%.3f GFLOP per tile), %s kernels%s\n", ctx.info().name.c_str(),
+                w.config.name.c_str(), gflop, a.kernels.c_str(), a.fp16_weights ? ", fp16 weights" : "");
     std::printf("| batch | ms per batch | tiles/s | GFLOP/s | device MiB per tile |\n|---|---|---|---|---|\n");
     nlohmann::json out = {{"device", ctx.info().name}, {"network", w.config.name}, {"gflop_per_tile", gflop}};
     const int64_t s = w.config.image_size;
@@ -69,7 +69,11 @@ int run_bench(const BenchArgs& a, const Global& g) {
         const double m = ms[ms.size() / 2], tps = b * 1e3 / m;
         const double mib = double(session.activation_bytes()) / b / (1 << 20);
         std::printf("| %u | %.1f | %.2f | %.1f | %.1f |\n", b, m, tps, gflop * tps, mib);
-        out["batches"].push_back({{"batch", b}, {"ms", m}, {"tiles_per_s", tps}, {"gflops", gflop * tps}, {"device_mib_per_tile", mib},
+        out["batches"].push_back({{"batch", b},
+                                  {"ms", m},
+                                  {"tiles_per_s", tps},
+                                  {"gflops", gflop * tps},
+                                  {"device_mib_per_tile", mib},
                                   {"weights_mib", double(session.weight_bytes()) / (1 << 20)}});
     }
     if (!a.json_out.empty()) write_file_atomic(a.json_out, out.dump(2) + "\n");
@@ -85,7 +89,8 @@ Runner add_bench(CLI::App& app, const Global& global) {
     app.add_option("--batches", a->batches, "Batch sizes")->delimiter(',');
     app.add_option("--reps", a->reps, "Timed runs per batch size (the median is reported)")->check(CLI::Range(1, 100));
     app.add_option("--json", a->json_out, "Also write the figures as JSON here");
-    app.add_option("--kernels", a->kernels, "Kernel family: auto (by device class), cpu (lavapipe-tuned) or gpu (shared-memory tiles)")
+    app.add_option("--kernels", a->kernels,
+                   "Kernel family: auto (by device class), cpu (lavapipe-tuned) or gpu (shared-memory tiles)")
         ->check(CLI::IsMember({"auto", "cpu", "gpu"}));
     app.add_flag("--fp16-weights", a->fp16_weights, "Store the weights as fp16 (the gpu kernel family only)");
     return [a, &global] { return run_bench(*a, global); };

@@ -31,7 +31,7 @@ struct DebugArgs {
     std::string osm, imagery, imagery_crs = "EPSG:4326", out = "debug.png";
     bool aerial_lanes = false, north_up = false;
     std::vector<double> bbox;
-    std::vector<double> view;  // the picture's area only (roads are not cut), for zooming in
+    std::vector<double> view;                // the picture's area only (roads are not cut), for zooming in
     double stride_m = RunConfig{}.stride_m;  // the run's default, so the picture shows the tiles a run makes
     double margin_m = host::tiling::MaskConfig{}.margin_m;
     int max_px = 2000;
@@ -68,9 +68,7 @@ host::osm::RoadSet load_roads(const DebugArgs& a) {
     }
     try {
         return host::osm::read_any_roads(a.osm, ro);
-    } catch (const host::osm::Error& e) {
-        throw InputError(e.what());
-    }
+    } catch (const host::osm::Error& e) { throw InputError(e.what()); }
 }
 
 // The region: --view, else --bbox, else the roads' extent plus a quarter tile, at a gsd that keeps the longer
@@ -102,8 +100,8 @@ Picture make_picture(const DebugArgs& a, const host::geo::LocalFrame& frame, con
 
 // The imagery where there is some (read_partial: a chip that covers part of the region still shows).
 void draw_imagery(Picture& pic, host::imagery::ImagerySource& source, const host::geo::LocalFrame& frame) {
-    const auto grid = host::imagery::OutputGrid::local_rect(frame, pic.top_left_local, pic.gsd_m_per_px, pic.rgb.cols,
-                                                            pic.rgb.rows);
+    const auto grid =
+        host::imagery::OutputGrid::local_rect(frame, pic.top_left_local, pic.gsd_m_per_px, pic.rgb.cols, pic.rgb.rows);
     auto r = source.read_partial(grid);
     if (!r.image) {
         std::fprintf(stderr, "debug: no imagery over the region (%s)\n", r.reason.c_str());
@@ -139,7 +137,9 @@ void draw_mask(Picture& pic, const host::tiling::RoadNetwork& net, const host::t
 bool covered(const host::geo::TileGeometry& t, const host::geo::LocalFrame& frame,
              const std::optional<host::imagery::Bounds>& bounds) {
     if (!bounds) return true;
-    for (const auto& [u, v] : {std::pair{0.0, 0.0}, {1.0 * t.width_px, 0.0}, {0.0, 1.0 * t.height_px},
+    for (const auto& [u, v] : {std::pair{0.0, 0.0},
+                               {1.0 * t.width_px, 0.0},
+                               {0.0, 1.0 * t.height_px},
                                {1.0 * t.width_px, 1.0 * t.height_px}})
         if (!bounds->contains(frame.to_wgs84(t.pixel_to_local(u, v)))) return false;
     return true;
@@ -159,13 +159,14 @@ size_t draw_tiles(Picture& pic, const std::vector<host::tiling::TileSpec>& tiles
         centres.emplace_back(pic.fixed(t.geometry.centre_local), ok);
         if (along % static_cast<size_t>(every) != 0) continue;
         const auto& g = t.geometry;
-        const std::vector<cv::Point> square = {pic.fixed(g.pixel_to_local(0, 0)), pic.fixed(g.pixel_to_local(g.width_px, 0)),
-                                               pic.fixed(g.pixel_to_local(g.width_px, g.height_px)),
-                                               pic.fixed(g.pixel_to_local(0, g.height_px))};
+        const std::vector<cv::Point> square = {
+            pic.fixed(g.pixel_to_local(0, 0)), pic.fixed(g.pixel_to_local(g.width_px, 0)),
+            pic.fixed(g.pixel_to_local(g.width_px, g.height_px)), pic.fixed(g.pixel_to_local(0, g.height_px))};
         cv::polylines(lines, square, true, ok ? kTile : kTileUncovered, 1, cv::LINE_AA, 4);
     }
     cv::addWeighted(pic.rgb, 0.55, lines, 0.45, 0.0, pic.rgb);
-    for (const auto& [c, ok] : centres) cv::circle(pic.rgb, c, 2 * 16, ok ? kTile : kTileUncovered, cv::FILLED, cv::LINE_AA, 4);
+    for (const auto& [c, ok] : centres)
+        cv::circle(pic.rgb, c, 2 * 16, ok ? kTile : kTileUncovered, cv::FILLED, cv::LINE_AA, 4);
     return uncovered;
 }
 
@@ -182,7 +183,8 @@ void draw_legend(Picture& pic, const std::vector<std::pair<std::string, cv::Scal
     const double scale = 0.45;
     const int line_h = 18, pad = 6;
     int width = 0;
-    for (const auto& row : rows) width = std::max(width, cv::getTextSize(row.first, cv::FONT_HERSHEY_SIMPLEX, scale, 1, nullptr).width);
+    for (const auto& row : rows)
+        width = std::max(width, cv::getTextSize(row.first, cv::FONT_HERSHEY_SIMPLEX, scale, 1, nullptr).width);
     const int bar_m = pic.gsd_m_per_px * pic.rgb.cols > 400 ? 100 : 50;
     const int bar_px = static_cast<int>(std::lround(bar_m / pic.gsd_m_per_px));
     const cv::Rect box(0, 0, std::min(pic.rgb.cols, std::max(width, bar_px + 60) + 2 * pad),
@@ -190,8 +192,8 @@ void draw_legend(Picture& pic, const std::vector<std::pair<std::string, cv::Scal
     cv::Mat roi = pic.rgb(box);
     roi.convertTo(roi, -1, 0.35);  // darken in place, so the text reads on any imagery
     for (size_t i = 0; i < rows.size(); ++i)
-        cv::putText(pic.rgb, rows[i].first, {pad, pad + line_h * static_cast<int>(i + 1) - 4}, cv::FONT_HERSHEY_SIMPLEX, scale,
-                    rows[i].second, 1, cv::LINE_AA);
+        cv::putText(pic.rgb, rows[i].first, {pad, pad + line_h * static_cast<int>(i + 1) - 4}, cv::FONT_HERSHEY_SIMPLEX,
+                    scale, rows[i].second, 1, cv::LINE_AA);
     const int y = pad + line_h * static_cast<int>(rows.size()) + 8;
     cv::line(pic.rgb, {pad, y}, {pad + bar_px, y}, {255, 255, 255}, 3);
     cv::putText(pic.rgb, std::to_string(bar_m) + " m", {pad + bar_px + 6, y + 5}, cv::FONT_HERSHEY_SIMPLEX, scale,
@@ -200,12 +202,15 @@ void draw_legend(Picture& pic, const std::vector<std::pair<std::string, cv::Scal
 
 void write_picture(const fs::path& path, const cv::Mat& rgb) {
     std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     cv::Mat bgr;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
     std::vector<uint8_t> bytes;
-    if (ext == ".png") cv::imencode(".png", bgr, bytes, {cv::IMWRITE_PNG_COMPRESSION, 9});
-    else cv::imencode(".jpg", bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
+    if (ext == ".png")
+        cv::imencode(".png", bgr, bytes, {cv::IMWRITE_PNG_COMPRESSION, 9});
+    else
+        cv::imencode(".jpg", bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
     write_file_atomic(path, bytes.data(), bytes.size());
 }
 
@@ -218,28 +223,32 @@ std::string fmt(const char* f, double v) {
 int run_debug(const DebugArgs& a) {
     const fs::path out(a.out);
     std::string ext = out.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (ext != ".png" && ext != ".jpg" && ext != ".jpeg") throw InputError(a.out + ": --out must end in .png or .jpg");
     const host::osm::RoadSet roads = load_roads(a);
     // The local frame exactly as `run` makes it (the centre of the roads' WGS84 box), so tiles land where a run's do.
     double lat0 = 1e9, lat1 = -1e9, lon0 = 1e9, lon1 = -1e9;
     for (const auto& r : roads.roads)
         for (const auto& p : r.geometry)
-            lat0 = std::min(lat0, p.lat_deg), lat1 = std::max(lat1, p.lat_deg), lon0 = std::min(lon0, p.lon_deg), lon1 = std::max(lon1, p.lon_deg);
+            lat0 = std::min(lat0, p.lat_deg), lat1 = std::max(lat1, p.lat_deg), lon0 = std::min(lon0, p.lon_deg),
+            lon1 = std::max(lon1, p.lon_deg);
     const host::geo::LocalFrame frame({(lat0 + lat1) / 2, (lon0 + lon1) / 2});
     const host::tiling::RoadNetwork net = host::tiling::make_road_network(roads.roads, frame, {});
     host::tiling::TilingConfig tc;
     tc.stride_m = a.stride_m;
     tc.orientation = a.north_up ? host::tiling::Orientation::kNorthUp : host::tiling::Orientation::kRoadAligned;
     const auto tiles = host::tiling::place_tiles(net, tc);
-    const int every = a.every > 0 ? a.every : std::max(1, static_cast<int>(std::lround(tc.tile_px * tc.gsd_m_per_px / a.stride_m)));
+    const int every =
+        a.every > 0 ? a.every : std::max(1, static_cast<int>(std::lround(tc.tile_px * tc.gsd_m_per_px / a.stride_m)));
 
     std::unique_ptr<host::imagery::ImagerySource> imagery;
     std::optional<host::imagery::Bounds> bounds;
     if (!a.imagery.empty()) {
         imagery = open_imagery(a.imagery, a.imagery_crs, a.aerial_lanes);
         bounds = imagery->bounds_wgs84();
-        if (bounds->max_lat_deg < lat0 || bounds->min_lat_deg > lat1 || bounds->max_lon_deg < lon0 || bounds->min_lon_deg > lon1)
+        if (bounds->max_lat_deg < lat0 || bounds->min_lat_deg > lat1 || bounds->max_lon_deg < lon0 ||
+            bounds->min_lon_deg > lon1)
             throw InputError(a.imagery + ": the imagery does not cover the roads of " + a.osm);
     }
     Picture pic = make_picture(a, frame, net);
@@ -252,18 +261,22 @@ int run_debug(const DebugArgs& a) {
     double length_m = 0.0;
     for (const auto& r : net.roads) length_m += r.length_m;
     std::ostringstream tiles_row;
-    tiles_row << tiles.size() << " tiles, stride " << a.stride_m << " m, " << (a.north_up ? "north-up" : "road-aligned");
+    tiles_row << tiles.size() << " tiles, stride " << a.stride_m << " m, "
+              << (a.north_up ? "north-up" : "road-aligned");
     if (every > 1) tiles_row << " (squares of every " << every << "th)";
     if (uncovered) tiles_row << "; " << uncovered << " not covered";
     draw_legend(pic, {{fs::path(a.osm).filename().string() + ": " + std::to_string(net.roads.size()) + " roads, " +
-                           fmt("%.2f km", length_m / 1000.0), kRoad},
+                           fmt("%.2f km", length_m / 1000.0),
+                       kRoad},
                       {"road mask (width + 2 x " + fmt("%.1f", a.margin_m) + " m)", kMask},
                       {tiles_row.str(), kTile}});
     ensure_writable_dir(out.has_parent_path() ? out.parent_path() : fs::path("."));
     write_picture(out, pic.rgb);
-    std::printf("roads %zu (%.2f km), tiles %zu at stride %g m (%zu not covered by the imagery), picture %dx%d at %.3f m/px: %s\n",
-                net.roads.size(), length_m / 1000.0, tiles.size(), a.stride_m, uncovered, pic.rgb.cols, pic.rgb.rows,
-                pic.gsd_m_per_px, a.out.c_str());
+    std::printf(
+        "roads %zu (%.2f km), tiles %zu at stride %g m (%zu not covered by the imagery), picture %dx%d at %.3f m/px: "
+        "%s\n",
+        net.roads.size(), length_m / 1000.0, tiles.size(), a.stride_m, uncovered, pic.rgb.cols, pic.rgb.rows,
+        pic.gsd_m_per_px, a.out.c_str());
     return kOk;
 }
 
@@ -271,22 +284,34 @@ int run_debug(const DebugArgs& a) {
 
 Runner add_debug(CLI::App& app, const Global&) {
     auto a = std::make_shared<DebugArgs>();
-    app.add_option("--osm", a->osm, "Roads: OpenStreetMap (.osm, .osm.pbf, .osm.bz2) or GeoJSON centre lines (.geojson)")->required();
-    app.add_option("--imagery", a->imagery, "GeoTIFF, slippy-tile folder z/x/y, or an image with a world file (optional)");
+    app.add_option("--osm", a->osm,
+                   "Roads: OpenStreetMap (.osm, .osm.pbf, .osm.bz2) or GeoJSON centre lines (.geojson)")
+        ->required();
+    app.add_option("--imagery", a->imagery,
+                   "GeoTIFF, slippy-tile folder z/x/y, or an image with a world file (optional)");
     app.add_option("--imagery-crs", a->imagery_crs, "CRS of a world file (EPSG code or PROJ string)");
-    app.add_flag("--aerial-lanes", a->aerial_lanes, "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
-    app.add_option("--bbox", a->bbox, "Only roads inside min_lon,min_lat,max_lon,max_lat (and the picture shows that box)")
-        ->delimiter(',')->expected(4);
-    app.add_option("--view", a->view, "Picture only min_lon,min_lat,max_lon,max_lat (roads are not cut: zooming in keeps "
-                                      "roads that cross the edge, which --bbox drops like run --bbox)")
-        ->delimiter(',')->expected(4);
+    app.add_flag("--aerial-lanes", a->aerial_lanes,
+                 "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
+    app.add_option("--bbox", a->bbox,
+                   "Only roads inside min_lon,min_lat,max_lon,max_lat (and the picture shows that box)")
+        ->delimiter(',')
+        ->expected(4);
+    app.add_option("--view", a->view,
+                   "Picture only min_lon,min_lat,max_lon,max_lat (roads are not cut: zooming in keeps "
+                   "roads that cross the edge, which --bbox drops like run --bbox)")
+        ->delimiter(',')
+        ->expected(4);
     app.add_option("--out", a->out, "The picture (.png or .jpg)");
-    app.add_option("--stride", a->stride_m, "Metres between tile centres along a road (as run --stride)")->check(CLI::Range(0.5, 64.0));
+    app.add_option("--stride", a->stride_m, "Metres between tile centres along a road (as run --stride)")
+        ->check(CLI::Range(0.5, 64.0));
     app.add_flag("--north-up", a->north_up, "North-up tiles instead of road-aligned ones (as run --north-up)");
-    app.add_option("--mask-margin", a->margin_m, "Road mask margin on each side of the carriageway, metres")->check(CLI::Range(0.0, 10.0));
+    app.add_option("--mask-margin", a->margin_m, "Road mask margin on each side of the carriageway, metres")
+        ->check(CLI::Range(0.0, 10.0));
     app.add_option("--max-px", a->max_px, "Longest side of the picture in pixels")->check(CLI::Range(64, 8000));
-    app.add_option("--every", a->every, "Draw the square of every N-th tile along a road (all centres are drawn); "
-                                         "default: one per tile length")->check(CLI::Range(1, 1000));
+    app.add_option("--every", a->every,
+                   "Draw the square of every N-th tile along a road (all centres are drawn); "
+                   "default: one per tile length")
+        ->check(CLI::Range(1, 1000));
     return [a] { return run_debug(*a); };
 }
 

@@ -37,8 +37,8 @@ int run_demo(const DemoArgs& a, const Global& g) {
         tc.town.seed = a.seed;
         tc.town.target_road_length_m = a.length_km * 1000.0;
         const auto f = host::world::write_town(tc, world.string());
-        std::fprintf(stderr, "demo: %.0f m of road, %d OSM ways; imagery rendered in %.1f s\n", f.road_length_m, f.osm_ways,
-                     f.seconds_render);
+        std::fprintf(stderr, "demo: %.0f m of road, %d OSM ways; imagery rendered in %.1f s\n", f.road_length_m,
+                     f.osm_ways, f.seconds_render);
     }
     RunConfig c;
     c.osm = (world / "roads.osm").string();
@@ -50,27 +50,37 @@ int run_demo(const DemoArgs& a, const Global& g) {
     c.weights = a.weights.empty() ? shipped_weights() : a.weights;
     c.oracle = a.oracle || c.weights.empty();
     if (c.oracle && !a.oracle)
-        std::fprintf(stderr, "demo: no trained model is shipped in this build (models/sio-lite.safetensors): lane images "
-                             "come from the ground truth, so the figures judge the mapper alone\n");
+        std::fprintf(stderr,
+                     "demo: no trained model is shipped in this build (models/sio-lite.safetensors): lane images "
+                     "come from the ground truth, so the figures judge the mapper alone\n");
     const RunResult r = run_pipeline(c);
     if (r.interrupted) return kInterrupted;
     const nlohmann::json manifest = nlohmann::json::parse(read_file(out / "run" / "run.json"));
     const auto& m = manifest.at("metrics").at("map");
-    auto pct = [&](const nlohmann::json& v) { return v.is_null() ? std::string("n/a") : std::to_string(v.get<double>()).substr(0, 6) + " %"; };
-    std::printf("sio-mapper demo: %zu lane lines (%.2f km) from %zu tiles (%s)\n", r.lanes, r.lane_length_m / 1000.0, r.tiles,
-                c.oracle ? "ground-truth lane images" : "SIO-Net");
+    auto pct = [&](const nlohmann::json& v) {
+        return v.is_null() ? std::string("n/a") : std::to_string(v.get<double>()).substr(0, 6) + " %";
+    };
+    std::printf("sio-mapper demo: %zu lane lines (%.2f km) from %zu tiles (%s)\n", r.lanes, r.lane_length_m / 1000.0,
+                r.tiles, c.oracle ? "ground-truth lane images" : "SIO-Net");
     std::printf("  C_m        %s\n", pct(m.at("coverage_pct")).c_str());
     for (const auto& acc : m.at("accuracy"))
         std::printf("  A_m(%.2f)  %s\n", acc.at("theta_m").get<double>(), pct(acc.at("accuracy_pct")).c_str());
     // Precision beside recall: a map that draws every line twice scores C_m as well as a clean one.
     if (m.contains("precision") && m["precision"].contains("total")) {
         const auto& p = m["precision"]["total"];
-        auto num = [](const nlohmann::json& v) { return v.is_null() ? std::string("n/a") : std::to_string(v.get<double>()).substr(0, 5); };
+        auto num = [](const nlohmann::json& v) {
+            return v.is_null() ? std::string("n/a") : std::to_string(v.get<double>()).substr(0, 5);
+        };
         std::printf("  edge precision %s, length ratio %s, fragmentation %s\n", pct(p.at("edge_precision_pct")).c_str(),
                     num(p.at("length_ratio")).c_str(), num(p.at("fragmentation")).c_str());
     }
-    std::printf("  D_v        %s m\n", m.at("mean_vertex_distance_m").is_null() ? "n/a" : std::to_string(m.at("mean_vertex_distance_m").get<double>()).substr(0, 6).c_str());
-    if (manifest.contains("result")) std::printf("  lanelets   %zu (map.osm), lane graph lanes.geojson\n", manifest["result"].value("lanelets", size_t(0)));
+    std::printf("  D_v        %s m\n",
+                m.at("mean_vertex_distance_m").is_null()
+                    ? "n/a"
+                    : std::to_string(m.at("mean_vertex_distance_m").get<double>()).substr(0, 6).c_str());
+    if (manifest.contains("result"))
+        std::printf("  lanelets   %zu (map.osm), lane graph lanes.geojson\n",
+                    manifest["result"].value("lanelets", size_t(0)));
     std::printf("report: %s\n", (out / "run" / "report.md").string().c_str());
     return kOk;
 }

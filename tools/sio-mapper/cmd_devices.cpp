@@ -32,14 +32,17 @@ int run_devices(const Global& g) {
                 d.subgroup_arithmetic ? "yes" : "no", d.subgroup_shuffle ? "yes" : "no");
     std::printf("  shared memory / workgroup  %u KiB, %u invocations\n", d.max_shared_memory_bytes / 1024,
                 d.max_workgroup_invocations);
-    std::printf("  storage buffer range       %llu MiB\n", static_cast<unsigned long long>(d.max_storage_buffer_range >> 20));
+    std::printf("  storage buffer range       %llu MiB\n",
+                static_cast<unsigned long long>(d.max_storage_buffer_range >> 20));
     std::printf("  uniform buffer range       %u KiB\n", d.max_uniform_buffer_range / 1024);
     std::printf("  texel buffer elements      %u Mi\n", d.max_texel_buffer_elements >> 20);
     std::printf("  push constants             %u B\n", d.max_push_constants_bytes);
     std::printf("  device-local memory        %.1f GiB%s\n", static_cast<double>(d.device_local_bytes) / (1ull << 30),
                 d.unified_memory ? " (unified with host)" : "");
-    std::printf("  fp16 arithmetic / storage  %s / %s\n", d.shader_float16 ? "yes" : "no", d.storage_16bit ? "yes" : "no");
-    std::printf("  timestamps                 %s (period %.3g ns)\n", d.timestamps ? "yes" : "no", d.timestamp_period_ns);
+    std::printf("  fp16 arithmetic / storage  %s / %s\n", d.shader_float16 ? "yes" : "no",
+                d.storage_16bit ? "yes" : "no");
+    std::printf("  timestamps                 %s (period %.3g ns)\n", d.timestamps ? "yes" : "no",
+                d.timestamp_period_ns);
     // Creating the context proves the device works (and runs validation when asked).
     engine::vk::Context ctx(options);
     std::printf("  status                     ready\n");

@@ -26,9 +26,7 @@ int run_eval(const EvalArgs& a) {
     o.class_aware = a.class_aware;
     try {
         host::eval::validate(o);
-    } catch (const std::exception& e) {
-        throw InputError(e.what());
-    }
+    } catch (const std::exception& e) { throw InputError(e.what()); }
     const auto report = host::eval::evaluate_maps(m, gt, o);
     std::printf("%s", host::eval::to_markdown(report).c_str());
     if (!a.json_out.empty()) write_file_atomic(a.json_out, host::eval::to_json(report).dump(2) + "\n");
@@ -45,8 +43,9 @@ Runner add_eval(CLI::App& app, const Global&) {
     app.add_option("--edge-length", a->edge_m, "Edge length for C_m / A_m / D_v, metres")->check(CLI::PositiveNumber);
     app.add_option("--gate", a->gate_m, "Pairs farther than this never match, metres")->check(CLI::PositiveNumber);
     app.add_flag("--class-aware", a->class_aware, "Only lines of the same class may match");
-    app.add_option("--aerial-outer-edges", a->aerial_edges,
-                   "An aerial-lanes ground truth's derived outer lane edges: solid (white solid lines) or none (left out)")
+    app.add_option(
+           "--aerial-outer-edges", a->aerial_edges,
+           "An aerial-lanes ground truth's derived outer lane edges: solid (white solid lines) or none (left out)")
         ->check(CLI::IsMember({"solid", "none"}));
     return [a] { return run_eval(*a); };
 }

@@ -48,9 +48,10 @@ int plan(const RunConfig& c, const std::vector<double>& bbox, const std::string&
         std::printf("map: %s/merged/map.geojson once job %s has finished; logs in %s/logs\n", dir.c_str(),
                     jobs.merge_job.c_str(), dir.c_str());
     } else {
-        std::printf("slurm: sio-mapper plan ... --submit, or sbatch %s/array.sbatch, then %s/merge.sbatch with "
-                    "--dependency=afterany:<the array job>\n",
-                    dir.c_str(), dir.c_str());
+        std::printf(
+            "slurm: sio-mapper plan ... --submit, or sbatch %s/array.sbatch, then %s/merge.sbatch with "
+            "--dependency=afterany:<the array job>\n",
+            dir.c_str(), dir.c_str());
         std::printf("here: %s/run-local.sh [JOBS]; kubernetes: %s/kubernetes.yaml\n", dir.c_str(), dir.c_str());
     }
     return kOk;
@@ -66,22 +67,29 @@ Runner add_plan(CLI::App& app, const Global& global) {
     auto submit = std::make_shared<bool>(false);
     add_run_options(app, *cfg, *bbox, *layout);
     app.add_option("--shards", o->shards, "N: how many shards (1 .. 4096)")->required();
-    app.add_option("--out", o->dir, "The plan folder: scripts, the shards' run folders, logs, the merged map")->required();
+    app.add_option("--out", o->dir, "The plan folder: scripts, the shards' run folders, logs, the merged map")
+        ->required();
     app.add_option("--partition", o->partition, "Slurm partition (default: the cluster's)");
     app.add_option("--time", o->time_limit, "Slurm time limit of one task: minutes or [D-]HH:MM[:SS]");
     app.add_option("--cpus-per-task", o->cpus_per_task, "CPUs of one task (Slurm, Kubernetes requests)");
-    app.add_option("--gpus-per-task", o->gpus_per_task, "GPUs of one task (Slurm --gpus-per-task, Kubernetes nvidia.com/gpu)");
+    app.add_option("--gpus-per-task", o->gpus_per_task,
+                   "GPUs of one task (Slurm --gpus-per-task, Kubernetes nvidia.com/gpu)");
     app.add_option("--throttle", o->throttle, "At most K tasks at once (Slurm --array=1-N%K, Kubernetes parallelism)");
-    app.add_option("--retries", o->retries, "Retries of a failed shard: Slurm requeues, local re-runs, Kubernetes backoffLimitPerIndex (default 2)");
+    app.add_option(
+        "--retries", o->retries,
+        "Retries of a failed shard: Slurm requeues, local re-runs, Kubernetes backoffLimitPerIndex (default 2)");
     app.add_option("--job-name", o->job_name, "Name of the jobs: NAME-shards, NAME-merge (default sio-mapper)");
     app.add_option("--local-jobs", o->local_jobs, "Default processes of run-local.sh (default 2)");
-    app.add_option("--sio-mapper", o->sio_mapper, "The sio-mapper the jobs run (default: this one; every node must see it)");
+    app.add_option("--sio-mapper", o->sio_mapper,
+                   "The sio-mapper the jobs run (default: this one; every node must see it)");
     app.add_option("--k8s-image", o->k8s_image, "Container image of the Kubernetes jobs (default sio-mapper:latest)");
-    app.add_option("--k8s-claim", o->k8s_claim, "PersistentVolumeClaim holding the inputs and the plan (default sio-data)");
+    app.add_option("--k8s-claim", o->k8s_claim,
+                   "PersistentVolumeClaim holding the inputs and the plan (default sio-data)");
     app.add_flag("--submit", *submit, "Submit the plan with sbatch: the array, then the merge depending on it");
     app.footer(
         "Writes shard.sh (one shard by index: idempotent, resuming, requeued on failure), array.sbatch, merge.sbatch,\n"
-        "run-local.sh (no scheduler), kubernetes.yaml (an Indexed Job) and plan.json; docs/DESIGN.md \"Shards on a cluster\".");
+        "run-local.sh (no scheduler), kubernetes.yaml (an Indexed Job) and plan.json; docs/DESIGN.md \"Shards on a "
+        "cluster\".");
     return [cfg, bbox, layout, o, submit, &global] { return plan(*cfg, *bbox, *layout, *o, *submit, global); };
 }
 

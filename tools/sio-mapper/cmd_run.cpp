@@ -23,7 +23,8 @@ int run(const RunConfig& c, const std::vector<double>& bbox, const std::string& 
     const RunResult r = run_pipeline(cfg);
     print_stages(r);
     if (r.interrupted) {
-        std::fprintf(stderr, "interrupted: finished batches are kept in %s; run the same command to resume\n", cfg.out.c_str());
+        std::fprintf(stderr, "interrupted: finished batches are kept in %s; run the same command to resume\n",
+                     cfg.out.c_str());
         return kInterrupted;
     }
     std::printf("roads %zu, tiles %zu (%zu without imagery), lanes %zu, %.1f km of lane lines\n", r.roads, r.tiles,
@@ -56,31 +57,40 @@ Runner add_merge(CLI::App& app, const Global&) {
 }
 
 void add_run_options(CLI::App& app, RunConfig& cfg, std::vector<double>& bbox, std::string& layout) {
-    app.add_option("--osm", cfg.osm, "roads: OpenStreetMap (.osm, .osm.pbf, .osm.bz2) or GeoJSON (.geojson, e.g. SpaceNet road labels)")->required();
+    app.add_option("--osm", cfg.osm,
+                   "roads: OpenStreetMap (.osm, .osm.pbf, .osm.bz2) or GeoJSON (.geojson, e.g. SpaceNet road labels)")
+        ->required();
     app.add_option("--imagery", cfg.imagery, "GeoTIFF, slippy-tile folder z/x/y, or an image with a world file");
     app.add_option("--imagery-crs", cfg.imagery_crs, "CRS of a world file (EPSG code or PROJ string)");
-    app.add_flag("--aerial-lanes", cfg.aerial_lanes, "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
+    app.add_flag("--aerial-lanes", cfg.aerial_lanes,
+                 "The imagery is an aerial-lanes tile (georeferenced by *_lanes.json)");
     app.add_option("--bbox", bbox, "Only roads inside min_lon,min_lat,max_lon,max_lat")->delimiter(',')->expected(4);
-    app.add_option("--highways", cfg.highway_classes,
-                   "OSM highway values to map, comma-separated (default: motorway, trunk, primary, secondary, tertiary, "
-                   "residential, unclassified and their _link ramps)")
+    app.add_option(
+           "--highways", cfg.highway_classes,
+           "OSM highway values to map, comma-separated (default: motorway, trunk, primary, secondary, tertiary, "
+           "residential, unclassified and their _link ramps)")
         ->delimiter(',');
-    app.add_option("--weights", cfg.weights, "SIO-Net weights (safetensors); default: the shipped models/sio-lite.safetensors");
+    app.add_option("--weights", cfg.weights,
+                   "SIO-Net weights (safetensors); default: the shipped models/sio-lite.safetensors");
     app.add_option("--ground-truth", cfg.ground_truth, "An HD map to score against (and for --oracle)");
-    app.add_flag("--oracle", cfg.oracle, "Lane images from the ground truth instead of the network (judges the mapper)");
+    app.add_flag("--oracle", cfg.oracle,
+                 "Lane images from the ground truth instead of the network (judges the mapper)");
     app.add_option("--batch", cfg.batch, "Tiles per batch")->check(CLI::Range(1, 256));
-    app.add_flag("--fp16-weights", cfg.fp16_weights, "Store the network's weights as fp16 (GPU devices: half the weight memory)");
+    app.add_flag("--fp16-weights", cfg.fp16_weights,
+                 "Store the network's weights as fp16 (GPU devices: half the weight memory)");
     app.add_option("--stride", cfg.stride_m, "Metres between tile centres along a road")->check(CLI::Range(0.5, 64.0));
     app.add_flag("--north-up", cfg.north_up, "North-up tiles instead of road-aligned ones");
     app.add_option("--threshold", cfg.threshold, "Lane probability threshold")->check(CLI::Range(0.0, 1.0));
-    app.add_option("--mapper", cfg.mapper_settings,
-                   "Mapper setting key=value, repeatable (cluster_eps_m, graph_eps_m, join_m, ...: docs/design/mapper.md); "
-                   "re-running a finished --out folder re-maps its lane images");
+    app.add_option(
+        "--mapper", cfg.mapper_settings,
+        "Mapper setting key=value, repeatable (cluster_eps_m, graph_eps_m, join_m, ...: docs/design/mapper.md); "
+        "re-running a finished --out folder re-maps its lane images");
     app.add_flag("--left-hand-traffic", cfg.left_hand_traffic,
                  "Lanelets drive on the left (UK, Japan, ...); re-running a finished --out folder rebuilds them");
-    app.add_option("--shard-layout", layout,
-                   "How the roads are cut into shards of equal road length: bisect (cut across the wider side, again "
-                   "and again: about square shards; the default), hilbert (along a Hilbert curve) or strips (west to east)");
+    app.add_option(
+        "--shard-layout", layout,
+        "How the roads are cut into shards of equal road length: bisect (cut across the wider side, again "
+        "and again: about square shards; the default), hilbert (along a Hilbert curve) or strips (west to east)");
 }
 
 RunConfig checked_run_config(const RunConfig& c, const std::vector<double>& bbox, const std::string& shard,

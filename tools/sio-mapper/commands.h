@@ -18,8 +18,8 @@ using namespace ::pipeline;
 
 // Options every subcommand shares.
 struct Global {
-    std::string device;      // index or name substring; "" = automatic (or SIO_VK_DEVICE)
-    bool validation = false; // Vulkan validation layer
+    std::string device;       // index or name substring; "" = automatic (or SIO_VK_DEVICE)
+    bool validation = false;  // Vulkan validation layer
 };
 
 using Runner = std::function<int()>;

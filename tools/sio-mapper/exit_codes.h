@@ -32,18 +32,12 @@ inline Failure failure_of(const std::exception_ptr& e) {
         std::rethrow_exception(e);
     } catch (const pipeline::InputError& x) {
         return {kBadInput, x.what()};
-    } catch (const engine::vk::NoDeviceError& x) {
-        return {kNoDevice, x.what()};
-    } catch (const engine::vk::Error& x) {
+    } catch (const engine::vk::NoDeviceError& x) { return {kNoDevice, x.what()}; } catch (const engine::vk::Error& x) {
         // Any other engine error is a broken contract (an op's shape, a buffer's size): a bug, not the device.
         return {kFailure, std::string("internal error: ") + x.what()};
-    } catch (const std::bad_alloc&) {
-        return {kFailure, "out of memory"};
-    } catch (const std::exception& x) {
+    } catch (const std::bad_alloc&) { return {kFailure, "out of memory"}; } catch (const std::exception& x) {
         return {kFailure, x.what()};
-    } catch (...) {
-        return {kFailure, "internal error: an exception that is not a std::exception"};
-    }
+    } catch (...) { return {kFailure, "internal error: an exception that is not a std::exception"}; }
 }
 
 }  // namespace sio_cli

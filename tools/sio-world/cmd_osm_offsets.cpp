@@ -25,9 +25,14 @@ struct OffsetsArgs {
 };
 
 nlohmann::json stats_json(const hw::OffsetStats& s) {
-    return {{"ways", s.ways},         {"samples", s.samples},   {"matched", s.matched},
-            {"median_m", s.median_m}, {"p90_m", s.p90_m},       {"max_m", s.max_m},
-            {"mean_signed_m", s.mean_signed_m}, {"median_rotation_deg", s.median_rotation_deg}};
+    return {{"ways", s.ways},
+            {"samples", s.samples},
+            {"matched", s.matched},
+            {"median_m", s.median_m},
+            {"p90_m", s.p90_m},
+            {"max_m", s.max_m},
+            {"mean_signed_m", s.mean_signed_m},
+            {"median_rotation_deg", s.median_rotation_deg}};
 }
 
 nlohmann::json class_json(const hw::ClassOffsets& c) {
@@ -36,15 +41,21 @@ nlohmann::json class_json(const hw::ClassOffsets& c) {
             {"ways_not_in_truth", c.ways_not_in_truth},
             {"lateral_m", stats_json(c.raw)},
             {"residual_m", stats_json(c.residual)},
-            {"lanes", {{"ways", l.ways}, {"untagged", l.untagged}, {"agree", l.agree}, {"osm_more", l.osm_more}, {"osm_fewer", l.osm_fewer}}}};
+            {"lanes",
+             {{"ways", l.ways},
+              {"untagged", l.untagged},
+              {"agree", l.agree},
+              {"osm_more", l.osm_more},
+              {"osm_fewer", l.osm_fewer}}}};
 }
 
 void print_row(const hw::ClassOffsets& c) {
     const hw::OffsetStats &r = c.raw, &q = c.residual;
     const hw::LaneAgreement& l = c.lanes;
-    std::printf("%-14s %4d %4d %6d %5.1f%% | %5.2f %5.2f %6.2f | %5.2f %5.2f %6.2f | %4.1f | %4d %4d %4d %4d %4d\n", c.highway.c_str(),
-                r.ways, c.ways_not_in_truth, r.samples, r.samples ? 100.0 * r.matched / r.samples : 0.0, r.median_m, r.p90_m, r.max_m, q.median_m,
-                q.p90_m, q.max_m, r.median_rotation_deg, l.ways - l.untagged, l.agree, l.osm_more, l.osm_fewer, l.untagged);
+    std::printf("%-14s %4d %4d %6d %5.1f%% | %5.2f %5.2f %6.2f | %5.2f %5.2f %6.2f | %4.1f | %4d %4d %4d %4d %4d\n",
+                c.highway.c_str(), r.ways, c.ways_not_in_truth, r.samples,
+                r.samples ? 100.0 * r.matched / r.samples : 0.0, r.median_m, r.p90_m, r.max_m, q.median_m, q.p90_m,
+                q.max_m, r.median_rotation_deg, l.ways - l.untagged, l.agree, l.osm_more, l.osm_fewer, l.untagged);
 }
 
 nlohmann::json report_json(const hw::OffsetReport& rep) {
@@ -72,34 +83,40 @@ void print_table(const hw::OffsetReport& rep) {
     for (const hw::ClassOffsets& c : rep.classes) print_row(c);
     print_row(rep.all);
     const hw::WayOffsetStats& pw = rep.per_way;
-    std::printf("per way (%d ways with >= 5 matched samples), residual: |way offset| median %.2f, p90 %.2f, max %.2f m; "
-                "samples about their way's offset: median %.2f, p90 %.2f m (where the truth keeps the way's usual lane count: "
-                "median %.2f, p90 %.2f m)\n",
-                pw.ways, pw.offset_median_m, pw.offset_p90_m, pw.offset_max_m, pw.deviation_median_m, pw.deviation_p90_m,
-                pw.steady_deviation_median_m, pw.steady_deviation_p90_m);
+    std::printf(
+        "per way (%d ways with >= 5 matched samples), residual: |way offset| median %.2f, p90 %.2f, max %.2f m; "
+        "samples about their way's offset: median %.2f, p90 %.2f m (where the truth keeps the way's usual lane count: "
+        "median %.2f, p90 %.2f m)\n",
+        pw.ways, pw.offset_median_m, pw.offset_p90_m, pw.offset_max_m, pw.deviation_median_m, pw.deviation_p90_m,
+        pw.steady_deviation_median_m, pw.steady_deviation_p90_m);
 }
 
 void write_samples(std::ofstream& f, const std::string& tile, const std::vector<hw::MeasuredWay>& ways,
                    const std::vector<hw::OffsetSample>& samples, const Eigen::Vector2d& shift) {
     for (const hw::OffsetSample& s : samples) {
         const hw::MeasuredWay& w = ways[static_cast<std::size_t>(s.way)];
-        f << tile << ',' << w.way_id << ',' << w.highway << ',' << w.oneway << ',' << (w.lanes ? std::to_string(*w.lanes) : "")
-          << ',' << s.p_local.x() << ',' << s.p_local.y() << ',' << s.matched << ',' << s.lateral_m << ','
-          << (s.matched ? s.lateral_m - s.normal.dot(shift) : 0.0) << ',' << s.normal.x() << ',' << s.normal.y() << ','
-          << s.rotation_deg << ',' << s.true_lanes << '\n';
+        f << tile << ',' << w.way_id << ',' << w.highway << ',' << w.oneway << ','
+          << (w.lanes ? std::to_string(*w.lanes) : "") << ',' << s.p_local.x() << ',' << s.p_local.y() << ','
+          << s.matched << ',' << s.lateral_m << ',' << (s.matched ? s.lateral_m - s.normal.dot(shift) : 0.0) << ','
+          << s.normal.x() << ',' << s.normal.y() << ',' << s.rotation_deg << ',' << s.true_lanes << '\n';
     }
 }
 
 void run(const OffsetsArgs& a) {
     nlohmann::json out;
     out["osm"] = a.osm;
-    out["config"] = {{"step_m", a.cfg.step_m}, {"search_m", a.cfg.search_m}, {"max_angle_deg", a.cfg.max_angle_deg},
-                     {"end_slack_m", a.cfg.end_slack_m}, {"min_way_match_share", a.report.min_way_match_share},
-                     {"edge_margin_m", a.edge_margin_m}, {"highway_classes", a.classes}};
+    out["config"] = {{"step_m", a.cfg.step_m},
+                     {"search_m", a.cfg.search_m},
+                     {"max_angle_deg", a.cfg.max_angle_deg},
+                     {"end_slack_m", a.cfg.end_slack_m},
+                     {"min_way_match_share", a.report.min_way_match_share},
+                     {"edge_margin_m", a.edge_margin_m},
+                     {"highway_classes", a.classes}};
     std::ofstream csv;
     if (!a.samples_csv.empty()) {
         csv.open(a.samples_csv);
-        csv << "tile,way_id,highway,oneway,osm_lanes,x_m,y_m,matched,lateral_m,residual_m,normal_x,normal_y,rotation_deg,true_lanes\n";
+        csv << "tile,way_id,highway,oneway,osm_lanes,x_m,y_m,matched,lateral_m,residual_m,normal_x,normal_y,rotation_"
+               "deg,true_lanes\n";
     }
     // Pooled over the tiles: each tile's samples less its own shift, so the pool holds residuals only.
     std::vector<hw::MeasuredWay> pool_ways;
@@ -108,17 +125,23 @@ void run(const OffsetsArgs& a) {
         const host::hdmap::AerialLanesTile tile = host::hdmap::read_aerial_lanes(lanes);
         const std::vector<hw::MeasuredWay> ways = hw::tile_osm_ways(a.osm, tile, a.classes);
         const hw::TrueCentres truth = hw::true_centres(tile.graph);
-        const double hx = 0.5 * tile.width_px * tile.m_per_px - a.edge_margin_m, hy = 0.5 * tile.height_px * tile.m_per_px - a.edge_margin_m;
+        const double hx = 0.5 * tile.width_px * tile.m_per_px - a.edge_margin_m,
+                     hy = 0.5 * tile.height_px * tile.m_per_px - a.edge_margin_m;
         const auto inside = [&](const Eigen::Vector2d& p) { return std::abs(p.x()) <= hx && std::abs(p.y()) <= hy; };
         const std::vector<hw::OffsetSample> samples = hw::measure_offsets(ways, truth, a.cfg, inside);
         const hw::OffsetReport rep = hw::report_offsets(ways, samples, a.report);
-        std::printf("%s over %s: %d OSM ways measured, %d left out (under %.0f %% of their samples matched: not in the lane "
-                    "graph); samples every %.1f m inside the image less %.0f m at the edges, matched within %.0f m and %.0f deg; "
-                    "true centres: %zu roads, %zu carriageways\n",
-                    a.osm.c_str(), lanes.c_str(), rep.all.raw.ways, rep.all.ways_not_in_truth, 100 * a.report.min_way_match_share,
-                    a.cfg.step_m, a.edge_margin_m, a.cfg.search_m, a.cfg.max_angle_deg, truth.roads.size(), truth.carriageways.size());
-        std::printf("constant shift of OSM against the tile (fitted; the georeference's part): (%+.2f, %+.2f) m east/north, "
-                    "|s| = %.2f m\n", rep.shift_m.x(), rep.shift_m.y(), rep.shift_m.norm());
+        std::printf(
+            "%s over %s: %d OSM ways measured, %d left out (under %.0f %% of their samples matched: not in the lane "
+            "graph); samples every %.1f m inside the image less %.0f m at the edges, matched within %.0f m and %.0f "
+            "deg; "
+            "true centres: %zu roads, %zu carriageways\n",
+            a.osm.c_str(), lanes.c_str(), rep.all.raw.ways, rep.all.ways_not_in_truth,
+            100 * a.report.min_way_match_share, a.cfg.step_m, a.edge_margin_m, a.cfg.search_m, a.cfg.max_angle_deg,
+            truth.roads.size(), truth.carriageways.size());
+        std::printf(
+            "constant shift of OSM against the tile (fitted; the georeference's part): (%+.2f, %+.2f) m east/north, "
+            "|s| = %.2f m\n",
+            rep.shift_m.x(), rep.shift_m.y(), rep.shift_m.norm());
         print_table(rep);
         nlohmann::json t = report_json(rep);
         t["lanes"] = lanes;
@@ -153,18 +176,24 @@ void run(const OffsetsArgs& a) {
 
 void add_osm_offsets(CLI::App& app) {
     auto a = std::make_shared<OffsetsArgs>();
-    CLI::App* c = app.add_subcommand("osm-offsets",
-                                     "Measure how far real OSM ways lie from the true road centres of an aerial-lanes tile");
+    CLI::App* c = app.add_subcommand(
+        "osm-offsets", "Measure how far real OSM ways lie from the true road centres of an aerial-lanes tile");
     c->add_option("--osm", a->osm, "OSM file (.osm, .osm.pbf, .osm.bz2) covering the tile")->required();
-    c->add_option("--lanes", a->lanes, "sat_N_lanes.json of ../shared/data/aerial-lanes; several: each, then pooled")->required()->delimiter(',');
+    c->add_option("--lanes", a->lanes, "sat_N_lanes.json of ../shared/data/aerial-lanes; several: each, then pooled")
+        ->required()
+        ->delimiter(',');
     c->add_option("--json", a->json, "write the figures as JSON");
     c->add_option("--samples", a->samples_csv, "write every sample as CSV");
-    c->add_option("--classes", a->classes, "highway classes measured (default: host/osm's drivable classes)")->delimiter(',');
+    c->add_option("--classes", a->classes, "highway classes measured (default: host/osm's drivable classes)")
+        ->delimiter(',');
     c->add_option("--step", a->cfg.step_m, "sample spacing along each way (m)")->check(CLI::PositiveNumber);
     c->add_option("--search", a->cfg.search_m, "farthest true centre line matched (m)")->check(CLI::PositiveNumber);
-    c->add_option("--angle", a->cfg.max_angle_deg, "largest angle between way and true line (deg)")->check(CLI::Range(1.0, 90.0));
-    c->add_option("--min-match", a->report.min_way_match_share, "a way counts when this share of its samples matched")->check(CLI::Range(0.0, 1.0));
-    c->add_option("--edge-margin", a->edge_margin_m, "samples this close to the image edge are left out (m)")->check(CLI::NonNegativeNumber);
+    c->add_option("--angle", a->cfg.max_angle_deg, "largest angle between way and true line (deg)")
+        ->check(CLI::Range(1.0, 90.0));
+    c->add_option("--min-match", a->report.min_way_match_share, "a way counts when this share of its samples matched")
+        ->check(CLI::Range(0.0, 1.0));
+    c->add_option("--edge-margin", a->edge_margin_m, "samples this close to the image edge are left out (m)")
+        ->check(CLI::NonNegativeNumber);
     c->callback([a] { run(*a); });
 }
 

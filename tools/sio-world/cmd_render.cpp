@@ -84,7 +84,8 @@ void run(const RenderArgs& a) {
     cv::cvtColor(both, both, cv::COLOR_RGB2BGR);
     if (!cv::imwrite(a.out, both)) throw std::runtime_error(a.out + ": cannot write");
     std::cout << a.out << ": " << scene.vehicles.size() << " vehicles, " << scene.trees.size() << " trees, "
-              << scene.buildings.size() << " buildings, " << scene.distractors.size() << " distractor marks in the scene\n";
+              << scene.buildings.size() << " buildings, " << scene.distractors.size()
+              << " distractor marks in the scene\n";
 }
 
 }  // namespace
@@ -100,7 +101,8 @@ void add_render(CLI::App& app) {
     c->add_option("--heading-deg", a->heading_deg, "tile heading (0 = north-up)");
     c->add_option("--size", a->size, "tile size (px)");
     c->add_option("--gsd", a->gsd, "ground sampling distance (m/px)");
-    c->add_option("--surface-gap-close-m", a->gap_close_m, "gaps in the road surface narrower than this (m) are asphalt (0: off)")
+    c->add_option("--surface-gap-close-m", a->gap_close_m,
+                  "gaps in the road surface narrower than this (m) are asphalt (0: off)")
         ->check(CLI::NonNegativeNumber);
     c->add_option("--seed", a->seed, "scene seed");
     c->add_option("--zoom", a->zoom, "enlarge the picture this many times (nearest neighbour, for viewing)");

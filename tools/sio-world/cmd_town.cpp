@@ -47,7 +47,8 @@ void run_map_prior(const PriorArgs& a) {
     auto roads = host::world::roads_from_lane_graph(host::world::lane_graph_of(map));
     const std::size_t from_lanes = roads.size();
     if (a.lone_lines) {
-        for (auto& r : host::world::roads_from_lane_graph(host::world::lone_line_graph(map))) roads.push_back(std::move(r));
+        for (auto& r : host::world::roads_from_lane_graph(host::world::lone_line_graph(map)))
+            roads.push_back(std::move(r));
     }
     host::world::OsmErrorConfig cfg = a.osm;
     cfg.seed = a.seed;
@@ -55,11 +56,13 @@ void run_map_prior(const PriorArgs& a) {
     const host::geo::LocalFrame frame = map.frame();
     host::world::write_osm_xml(
         osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); },
-        "SIMULATED OpenStreetMap for " + a.map + ": road centre lines derived from the map's lane centre lines with "
-        "simulated mapping error (sio-world osm-prior); not real OSM data",
+        "SIMULATED OpenStreetMap for " + a.map +
+            ": road centre lines derived from the map's lane centre lines with "
+            "simulated mapping error (sio-world osm-prior); not real OSM data",
         a.out);
     std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads (" << from_lanes
-              << " from lane centre lines, " << roads.size() - from_lanes << " from painted lines that bound no lane)\n";
+              << " from lane centre lines, " << roads.size() - from_lanes
+              << " from painted lines that bound no lane)\n";
 }
 
 void run_prior(const PriorArgs& a) {
@@ -74,9 +77,13 @@ void run_prior(const PriorArgs& a) {
     const host::geo::LatLon c = tile.centre_wgs84();
     const double cos_lat = std::cos(tile.corner_sw.lat_deg * M_PI / 180.0);
     host::world::write_osm_xml(
-        osm, [&](const Eigen::Vector2d& p) { return host::geo::LatLon{c.lat_deg + p.y() / 111111.0, c.lon_deg + p.x() / 111111.0 / cos_lat}; },
-        "SIMULATED OpenStreetMap for " + a.lanes + ": road centre lines derived from the tile's lane graph with simulated "
-        "mapping error (sio-world osm-prior); not real OSM data",
+        osm,
+        [&](const Eigen::Vector2d& p) {
+            return host::geo::LatLon{c.lat_deg + p.y() / 111111.0, c.lon_deg + p.x() / 111111.0 / cos_lat};
+        },
+        "SIMULATED OpenStreetMap for " + a.lanes +
+            ": road centre lines derived from the tile's lane graph with simulated "
+            "mapping error (sio-world osm-prior); not real OSM data",
         a.out);
     std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads\n";
 }
@@ -85,9 +92,12 @@ void run_prior(const PriorArgs& a) {
 
 void add_town(CLI::App& app) {
     auto a = std::make_shared<TownArgs>();
-    CLI::App* c = app.add_subcommand("town", "Generate a procedural town: map.geojson, roads.osm, imagery.tif, world.json");
+    CLI::App* c =
+        app.add_subcommand("town", "Generate a procedural town: map.geojson, roads.osm, imagery.tif, world.json");
     c->add_option("--seed", a->seed, "seed (the whole town follows from it)");
-    c->add_option("--length-km", a->length_km, "target road length (km); 0.4 is one block; up to 500 (a county: ~6 GB of memory to render)")->check(CLI::Range(0.05, 500.0));
+    c->add_option("--length-km", a->length_km,
+                  "target road length (km); 0.4 is one block; up to 500 (a county: ~6 GB of memory to render)")
+        ->check(CLI::Range(0.05, 500.0));
     c->add_option("--lat", a->lat, "origin latitude (deg)");
     c->add_option("--lon", a->lon, "origin longitude (deg)");
     c->add_option("--out", a->out, "output folder")->required();
@@ -96,13 +106,15 @@ void add_town(CLI::App& app) {
 
 void add_osm_prior(CLI::App& app) {
     auto a = std::make_shared<PriorArgs>();
-    CLI::App* c = app.add_subcommand("osm-prior", "Simulated OSM road centre lines for a real aerial-lanes tile or HD map (from its lanes)");
+    CLI::App* c = app.add_subcommand(
+        "osm-prior", "Simulated OSM road centre lines for a real aerial-lanes tile or HD map (from its lanes)");
     c->add_option("--lanes", a->lanes, "sat_N_lanes.json of ../shared/data/aerial-lanes");
     c->add_option("--map", a->map, "or an HD map of any supported format (roads from its lane centre lines)");
     c->add_option("--seed", a->seed, "seed of the simulated error");
     add_osm_error_options(c, a->osm);
-    c->add_flag("!--lanes-only", a->lone_lines,
-                "with --map: roads from lane centre lines only (by default painted lines that bound no lane add roads too)");
+    c->add_flag(
+        "!--lanes-only", a->lone_lines,
+        "with --map: roads from lane centre lines only (by default painted lines that bound no lane add roads too)");
     c->add_option("--out", a->out, "output .osm")->required();
     c->callback([a] { run_prior(*a); });
 }

@@ -14,9 +14,7 @@ int main(int argc, char** argv) {
     sio_world::add_dataset(app);
     try {
         app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        return app.exit(e);
-    } catch (const std::exception& e) {
+    } catch (const CLI::ParseError& e) { return app.exit(e); } catch (const std::exception& e) {
         std::cerr << "sio-world: " << e.what() << "\n";
         return 1;
     }

@@ -45,7 +45,8 @@ void zoom(Sample& s, double factor, double label_threshold) {
     }
     if (!s.ignore.empty()) {
         // Any overlap with an ignored pixel stays ignored (bilinear > 0).
-        cv::Mat ignore(static_cast<int>(s.size), static_cast<int>(s.size), CV_8UC(s.ignore_channels), s.ignore.data()), warped;
+        cv::Mat ignore(static_cast<int>(s.size), static_cast<int>(s.size), CV_8UC(s.ignore_channels), s.ignore.data()),
+            warped;
         cv::warpAffine(ignore * 255, warped, m, sz, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
         cv::threshold(warped, ignore, 0, 1, cv::THRESH_BINARY);
     }
@@ -123,7 +124,8 @@ void augment(Sample& s, const AugmentOptions& o, std::mt19937_64& rng) {
             cv::flip(lanes.clone(), lanes, code);
         }
         if (!s.ignore.empty()) {
-            cv::Mat ignore(static_cast<int>(s.size), static_cast<int>(s.size), CV_8UC(s.ignore_channels), s.ignore.data());
+            cv::Mat ignore(static_cast<int>(s.size), static_cast<int>(s.size), CV_8UC(s.ignore_channels),
+                           s.ignore.data());
             cv::flip(ignore.clone(), ignore, code);
         }
         if (hflip) flip_coeffs_horizontal(s.coeffs.data());

@@ -15,8 +15,8 @@ struct AugmentOptions {
     double brightness = 0.2;    // colour jitter amplitudes (factors 1 +- amplitude), road pixels only
     double contrast = 0.2;
     double saturation = 0.2;
-    double blur_prob = 0.3;       // probability of a Gaussian blur
-    double blur_sigma_max = 1.2;  // px; sigma uniform in [0.3, max]
+    double blur_prob = 0.3;         // probability of a Gaussian blur
+    double blur_sigma_max = 1.2;    // px; sigma uniform in [0.3, max]
     double label_threshold = 0.25;  // a zoomed label pixel is a lane when its bilinear value is >= this
 };
 

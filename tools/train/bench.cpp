@@ -25,14 +25,16 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 BenchResult run_bench(const BenchOptions& o) {
     torch::manual_seed(1);
-    SioNet model = o.weights.empty() ? SioNet(o.config, o.model) : model_from_weights(engine::model::load_weights(o.weights), o.model);
+    SioNet model = o.weights.empty() ? SioNet(o.config, o.model)
+                                     : model_from_weights(engine::model::load_weights(o.weights), o.model);
     const SioNetConfig c = model->config();
     torch::optim::AdamW optimizer(model->parameters(), torch::optim::AdamWOptions(1e-3));
-    const torch::Tensor rgb = torch::randint(0, 256, {o.batch, c.image_size, c.image_size, c.in_channels}, torch::kUInt8);
+    const torch::Tensor rgb =
+        torch::randint(0, 256, {o.batch, c.image_size, c.image_size, c.in_channels}, torch::kUInt8);
     const torch::Tensor coeffs = torch::randn({o.batch, c.road_coefficients}) * 0.3;
-    const torch::Tensor target =
-        (torch::rand({o.batch, c.out_channels(), c.image_size, c.image_size}) < 0.01).to(torch::kFloat)
-            .contiguous(torch::MemoryFormat::ChannelsLast);
+    const torch::Tensor target = (torch::rand({o.batch, c.out_channels(), c.image_size, c.image_size}) < 0.01)
+                                     .to(torch::kFloat)
+                                     .contiguous(torch::MemoryFormat::ChannelsLast);
     std::vector<double> train_s, forward_s;
     model->train();
     for (int64_t i = 0; !o.forward_only && i < o.warmup + o.steps; ++i) {
@@ -48,7 +50,8 @@ BenchResult run_bench(const BenchOptions& o) {
         // One more step under the autograd profiler: a Chrome trace (chrome://tracing) of every op.
         torch::autograd::profiler::RecordProfile guard(o.profile_path);
         optimizer.zero_grad();
-        const torch::Tensor loss = torch::binary_cross_entropy_with_logits(model->forward(model->normalize(rgb), coeffs), target);
+        const torch::Tensor loss =
+            torch::binary_cross_entropy_with_logits(model->forward(model->normalize(rgb), coeffs), target);
         loss.backward();
         optimizer.step();
     }

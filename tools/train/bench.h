@@ -14,9 +14,9 @@ struct BenchOptions {
     int64_t batch = 16;
     int64_t warmup = 2;
     int64_t steps = 5;
-    std::string profile_path;  // when set, one extra training step is traced to this Chrome trace file
-    std::string weights;       // engine .safetensors: time these weights (their config wins over `config`)
-    bool forward_only = false; // skip the training steps (the peer comparison with the engine's inference)
+    std::string profile_path;   // when set, one extra training step is traced to this Chrome trace file
+    std::string weights;        // engine .safetensors: time these weights (their config wins over `config`)
+    bool forward_only = false;  // skip the training steps (the peer comparison with the engine's inference)
 };
 
 struct BenchResult {

@@ -25,7 +25,8 @@ torch::serialize::InputArchive open(const std::string& path) {
         in.load_from(path);
     } catch (const std::exception& e) {
         const std::string why = e.what();
-        throw Error(path + ": not a readable sio-train checkpoint (" + why.substr(0, std::min(why.find('\n'), size_t{120})) + ")");
+        throw Error(path + ": not a readable sio-train checkpoint (" +
+                    why.substr(0, std::min(why.find('\n'), size_t{120})) + ")");
     }
     return in;
 }

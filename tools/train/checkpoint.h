@@ -12,9 +12,9 @@
 namespace sio_train {
 
 struct TrainState {
-    int64_t epoch = 0;  // the epoch in progress (0-based)
-    int64_t batch = 0;  // the next batch of that epoch
-    int64_t step = 0;   // optimizer steps so far
+    int64_t epoch = 0;         // the epoch in progress (0-based)
+    int64_t batch = 0;         // the next batch of that epoch
+    int64_t step = 0;          // optimizer steps so far
     double best_score = -1.0;  // best validation tolerant mIoU so far
     std::string options_json;  // the training options the run started with (informational)
 };

@@ -58,9 +58,11 @@ void add_loss_options(CLI::App& sub, LossOptions& l, std::string& recon) {
     sub.add_option("--focal-gamma", l.focal_gamma, "focal: gamma");
     sub.add_option("--focal-alpha", l.focal_alpha, "focal: weight of lane pixels (background 1 - alpha)");
     sub.add_option("--semantic-weight", l.semantic_weight, "Weight of the semantic (cluster count) loss; 0 disables");
-    sub.add_option("--dice-weight", l.dice_weight, "Weight of a soft Dice term per class; 0 disables")->check(CLI::NonNegativeNumber);
+    sub.add_option("--dice-weight", l.dice_weight, "Weight of a soft Dice term per class; 0 disables")
+        ->check(CLI::NonNegativeNumber);
     sub.add_option("--connectivity", l.connectivity, "Cluster connectivity of the semantic loss: 4 or 8");
-    sub.add_option("--label-dilate", l.label_dilate_px, "Train on labels dilated by this many pixels (metrics use the 1 px labels)");
+    sub.add_option("--label-dilate", l.label_dilate_px,
+                   "Train on labels dilated by this many pixels (metrics use the 1 px labels)");
 }
 
 SioNet load_model(const std::string& weights, const std::string& checkpoint, const ModelOptions& m) {
@@ -104,11 +106,13 @@ void add_train_command(CLI::App& app, Commands& out) {
     sub->add_option("--blur-prob", o->augment_options.blur_prob, "Probability of a Gaussian blur");
     sub->add_flag("--no-augment", *no_augment, "Train without augmentation");
     sub->add_flag("--no-resume", *no_resume, "Start afresh even when <out>/last.ckpt exists");
-    sub->add_option("--init-weights", o->init_weights,
-                    "Engine .safetensors to start a fresh run from (fine-tuning; same config); a resumed run ignores it")
+    sub->add_option(
+           "--init-weights", o->init_weights,
+           "Engine .safetensors to start a fresh run from (fine-tuning; same config); a resumed run ignores it")
         ->check(CLI::ExistingFile);
-    sub->add_flag("--derived-head", o->model.derived_head,
-                  "A second output head for samples whose labels are derived (label_source), trainer-only; export picks one");
+    sub->add_flag(
+        "--derived-head", o->model.derived_head,
+        "A second output head for samples whose labels are derived (label_source), trainer-only; export picks one");
     out.emplace_back(sub, [=] {
         TrainOptions t = *o;
         t.config = config->get();
@@ -133,7 +137,8 @@ void add_export_command(CLI::App& app, Commands& out) {
     out.emplace_back(sub, [=] {
         SioNet model = model_from_checkpoint(*checkpoint);
         if (*head == "derived" && !model->options().derived_head)
-            throw Error(*checkpoint + ": --head derived, but the checkpoint has no derived_head (train --derived-head)");
+            throw Error(*checkpoint +
+                        ": --head derived, but the checkpoint has no derived_head (train --derived-head)");
         if (*head == "derived") model->adopt_derived_head();
         engine::model::save_weights(*path, to_engine_weights(*model));
         std::printf("wrote %s (config \"%s\", head %s)\n", path->c_str(), model->config().name.c_str(), head->c_str());
@@ -144,8 +149,11 @@ void add_export_command(CLI::App& app, Commands& out) {
 void add_average_command(CLI::App& app, Commands& out) {
     auto inputs = std::make_shared<std::vector<std::string>>();
     auto path = std::make_shared<std::string>();
-    CLI::App* sub = app.add_subcommand("average", "Average engine .safetensors weights of one config (a model soup of fine-tunes)");
-    sub->add_option("--weights", *inputs, "Two or more .safetensors files of the same config")->required()->delimiter(',');
+    CLI::App* sub =
+        app.add_subcommand("average", "Average engine .safetensors weights of one config (a model soup of fine-tunes)");
+    sub->add_option("--weights", *inputs, "Two or more .safetensors files of the same config")
+        ->required()
+        ->delimiter(',');
     sub->add_option("--out", *path, "Output .safetensors")->required();
     out.emplace_back(sub, [=] {
         if (inputs->size() < 2) throw Error("average: give two or more --weights files");
@@ -153,12 +161,14 @@ void add_average_command(CLI::App& app, Commands& out) {
         for (const std::string& p : *inputs) models.push_back(engine::model::load_weights(p));
         for (std::size_t i = 1; i < models.size(); ++i)
             if (!(models[i].config == models[0].config))
-                throw Error((*inputs)[i] + ": another network config than " + inputs->front() + " (average needs one config)");
+                throw Error((*inputs)[i] + ": another network config than " + inputs->front() +
+                            " (average needs one config)");
         const engine::model::Weights mean = engine::model::average_weights(models);
         const std::string tmp = *path + ".tmp";
         engine::model::save_weights(tmp, mean);
         std::filesystem::rename(tmp, *path);
-        std::printf("wrote %s: the mean of %zu models (config \"%s\")\n", path->c_str(), models.size(), mean.config.name.c_str());
+        std::printf("wrote %s: the mean of %zu models (config \"%s\")\n", path->c_str(), models.size(),
+                    mean.config.name.c_str());
         return 0;
     });
 }
@@ -189,14 +199,18 @@ void add_forward_command(CLI::App& app, Commands& out) {
         nlohmann::json ids = nlohmann::json::array();
         torch::NoGradGuard no_grad;
         while (auto b = loader.next()) {
-            const torch::Tensor probs = torch::sigmoid(model->forward(model->normalize(b->rgb), b->coeffs, b->derived)).contiguous();
+            const torch::Tensor probs =
+                torch::sigmoid(model->forward(model->normalize(b->rgb), b->coeffs, b->derived)).contiguous();
             bin.write(reinterpret_cast<const char*>(probs.data_ptr<float>()),
                       static_cast<std::streamsize>(sizeof(float) * static_cast<size_t>(probs.numel())));
             for (const std::string& id : b->ids) ids.push_back(id);
         }
         if (!bin) throw Error(*path + ": cannot write");
-        const nlohmann::json meta{{"ids", ids}, {"shape", {data.size(), c.out_channels(), c.image_size, c.image_size}},
-                                  {"dtype", "float32"}, {"layout", "NCHW"}, {"values", "sigmoid probabilities"}};
+        const nlohmann::json meta{{"ids", ids},
+                                  {"shape", {data.size(), c.out_channels(), c.image_size, c.image_size}},
+                                  {"dtype", "float32"},
+                                  {"layout", "NCHW"},
+                                  {"values", "sigmoid probabilities"}};
         std::ofstream(*path + ".json") << meta.dump(1) << "\n";
         std::printf("wrote %s: %lld tiles\n", path->c_str(), static_cast<long long>(data.size()));
         return 0;
@@ -217,7 +231,8 @@ void add_eval_command(CLI::App& app, Commands& out) {
     sub->add_option("--split", *split, "Split folder");
     sub->add_option("--batch", *batch, "Tiles per forward");
     sub->add_option("--tolerance-px", *tolerance, "Tolerance band of the tolerant IoU");
-    sub->add_option("--threshold", *threshold, "Probability above which a pixel is predicted")->check(CLI::Range(0.01, 0.99));
+    sub->add_option("--threshold", *threshold, "Probability above which a pixel is predicted")
+        ->check(CLI::Range(0.01, 0.99));
     add_loss_options(*sub, *loss, *recon);
     out.emplace_back(sub, [=] {
         SioNet model = load_model(*weights, *checkpoint, ModelOptions{});
@@ -251,7 +266,8 @@ void add_show_command(CLI::App& app, Commands& out) {
 
 void add_synth_command(CLI::App& app, Commands& out) {
     auto dir = std::make_shared<std::string>();
-    auto train_n = std::make_shared<int64_t>(64), val_n = std::make_shared<int64_t>(16), size = std::make_shared<int64_t>(256);
+    auto train_n = std::make_shared<int64_t>(64), val_n = std::make_shared<int64_t>(16),
+         size = std::make_shared<int64_t>(256);
     auto seed = std::make_shared<uint64_t>(1);
     CLI::App* sub = app.add_subcommand("synth", "Write a small synthetic dataset (smoke tests)");
     sub->add_option("--out", *dir, "Dataset root")->required();
@@ -286,11 +302,12 @@ void add_bench_command(CLI::App& app, Commands& out) {
         if (!b.weights.empty()) b.config = engine::model::load_weights(b.weights).config;
         b.model = model->get();
         const BenchResult r = run_bench(b);
-        std::printf("config %s batch %lld threads %d attention %s linear %s: train %.2f ms/tile, forward %.2f ms/tile "
-                    "(%.2f tiles/s)\n",
-                    b.config.name.c_str(), static_cast<long long>(b.batch), at::get_num_threads(),
-                    attention_name(b.model.attention).c_str(), linear_name(b.model.linear).c_str(),
-                    r.train_ms_per_tile, r.forward_ms_per_tile, 1e3 / r.forward_ms_per_tile);
+        std::printf(
+            "config %s batch %lld threads %d attention %s linear %s: train %.2f ms/tile, forward %.2f ms/tile "
+            "(%.2f tiles/s)\n",
+            b.config.name.c_str(), static_cast<long long>(b.batch), at::get_num_threads(),
+            attention_name(b.model.attention).c_str(), linear_name(b.model.linear).c_str(), r.train_ms_per_tile,
+            r.forward_ms_per_tile, 1e3 / r.forward_ms_per_tile);
         return 0;
     });
 }

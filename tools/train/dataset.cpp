@@ -43,7 +43,8 @@ Dataset::Dataset(const std::string& root, const std::string& split, int64_t imag
         const std::string id = name.substr(0, name.size() - 5);
         for (const char* suffix : {".rgb.png", ".lanes.png"}) {
             if (!labels && std::string(suffix) == ".lanes.png") continue;
-            if (!fs::exists(fs::path(dir_) / (id + suffix))) throw Error((fs::path(dir_) / (id + suffix)).string() + ": missing");
+            if (!fs::exists(fs::path(dir_) / (id + suffix)))
+                throw Error((fs::path(dir_) / (id + suffix)).string() + ": missing");
         }
         ids_.push_back(id);
     }

@@ -17,14 +17,14 @@ namespace sio_train {
 // One decoded sample: HWC uint8 image and label planes, road coefficients, lane count (-1 when absent).
 struct Sample {
     std::string id;
-    int64_t size = 0;                // image_size
-    std::vector<uint8_t> rgb;        // size x size x 3, RGB
-    std::vector<uint8_t> lanes;      // size x size x 3, 0 or 1 per class
-    std::vector<uint8_t> ignore;     // size x size x ignore_channels, 1 = not scored; empty when the sample has none
-    int ignore_channels = 0;         // 1: one plane for all classes; 3: one per class (HWC)
-    std::vector<float> coeffs;       // road_coefficients
+    int64_t size = 0;             // image_size
+    std::vector<uint8_t> rgb;     // size x size x 3, RGB
+    std::vector<uint8_t> lanes;   // size x size x 3, 0 or 1 per class
+    std::vector<uint8_t> ignore;  // size x size x ignore_channels, 1 = not scored; empty when the sample has none
+    int ignore_channels = 0;      // 1: one plane for all classes; 3: one per class (HWC)
+    std::vector<float> coeffs;    // road_coefficients
     int64_t lane_count = -1;
-    bool derived_labels = false;     // the sidecar's label_source is "derived" (absent or "exact": false)
+    bool derived_labels = false;  // the sidecar's label_source is "derived" (absent or "exact": false)
 };
 
 class Dataset {

@@ -72,10 +72,12 @@ Batch BatchLoader::make(int64_t b) const {
         if (o_.labels) std::memcpy(lanes.data_ptr<uint8_t>() + static_cast<size_t>(k) * plane, s.lanes.data(), plane);
         if (!s.ignore.empty()) {
             uint8_t* dst = ignore.data_ptr<uint8_t>() + static_cast<size_t>(k) * pixels * static_cast<size_t>(ic);
-            if (s.ignore_channels == ic) std::memcpy(dst, s.ignore.data(), pixels * static_cast<size_t>(ic));
+            if (s.ignore_channels == ic)
+                std::memcpy(dst, s.ignore.data(), pixels * static_cast<size_t>(ic));
             else
                 for (size_t q = 0; q < pixels; ++q)
-                    for (int64_t c = 0; c < ic; ++c) dst[q * static_cast<size_t>(ic) + static_cast<size_t>(c)] = s.ignore[q];
+                    for (int64_t c = 0; c < ic; ++c)
+                        dst[q * static_cast<size_t>(ic) + static_cast<size_t>(c)] = s.ignore[q];
         }
         batch.ids.push_back(s.id);
     }
@@ -90,7 +92,9 @@ void BatchLoader::work() {
         int64_t b;
         {
             std::unique_lock lock(mutex_);
-            changed_.wait(lock, [&] { return stop_ || next_claim_ >= batches_ || next_claim_ < next_deliver_ + o_.max_batches_ahead; });
+            changed_.wait(lock, [&] {
+                return stop_ || next_claim_ >= batches_ || next_claim_ < next_deliver_ + o_.max_batches_ahead;
+            });
             if (stop_ || next_claim_ >= batches_) return;
             b = next_claim_++;
         }

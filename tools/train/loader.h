@@ -20,9 +20,9 @@ namespace sio_train {
 
 struct LoaderOptions {
     int64_t batch_size = 16;
-    int64_t threads = 1;             // decoding + augmentation workers (LibTorch keeps the cores busy with the step)
-    int64_t max_batches_ahead = 4;   // bounds memory however slow the consumer is
-    bool shuffle = true;             // permutation of the epoch from (seed, epoch)
+    int64_t threads = 1;            // decoding + augmentation workers (LibTorch keeps the cores busy with the step)
+    int64_t max_batches_ahead = 4;  // bounds memory however slow the consumer is
+    bool shuffle = true;            // permutation of the epoch from (seed, epoch)
     bool augment = false;
     AugmentOptions augment_options;
     bool labels = true;
@@ -34,9 +34,10 @@ struct LoaderOptions {
 
 struct Batch {
     int64_t index = 0;
-    torch::Tensor rgb;         // uint8 [B, H, W, 3]
-    torch::Tensor lanes;       // float [B, 3, H, W] (channels_last), 0/1; undefined without labels
-    torch::Tensor ignore;      // float [B, 1 or 3, H, W] (channels_last), 1 = not scored (3: per class); undefined when no sample has a mask
+    torch::Tensor rgb;    // uint8 [B, H, W, 3]
+    torch::Tensor lanes;  // float [B, 3, H, W] (channels_last), 0/1; undefined without labels
+    torch::Tensor
+        ignore;  // float [B, 1 or 3, H, W] (channels_last), 1 = not scored (3: per class); undefined when no sample has a mask
     torch::Tensor coeffs;      // float [B, R]
     torch::Tensor lane_count;  // int64 [B], -1 when the sidecar has none
     torch::Tensor derived;     // float [B], 1 where the label is "derived" (the sidecar's label_source), else 0

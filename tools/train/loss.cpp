@@ -54,8 +54,9 @@ torch::Tensor dice_loss(const torch::Tensor& logits, const torch::Tensor& target
 }
 
 void check_ignore_mask(const torch::Tensor& ignore, const torch::Tensor& logits, const std::string& who) {
-    if (ignore.dim() != 4 || ignore.size(0) != logits.size(0) || (ignore.size(1) != 1 && ignore.size(1) != logits.size(1)) ||
-        ignore.size(2) != logits.size(2) || ignore.size(3) != logits.size(3))
+    if (ignore.dim() != 4 || ignore.size(0) != logits.size(0) ||
+        (ignore.size(1) != 1 && ignore.size(1) != logits.size(1)) || ignore.size(2) != logits.size(2) ||
+        ignore.size(3) != logits.size(3))
         throw Error(who + ": the ignore mask must be [N, 1 or C, H, W] like the logits");
 }
 
@@ -77,14 +78,16 @@ LossTerms compute_loss(const torch::Tensor& logits, const torch::Tensor& label, 
     if (o.recon == ReconKind::bce) {
         const torch::Tensor pos_weight = torch::full({1}, o.pos_weight);
         if (keep.defined())
-            t.recon = torch::binary_cross_entropy_with_logits(logits, target, keep, pos_weight, at::Reduction::Sum) / kept;
+            t.recon =
+                torch::binary_cross_entropy_with_logits(logits, target, keep, pos_weight, at::Reduction::Sum) / kept;
         else
             t.recon = torch::binary_cross_entropy_with_logits(logits, target, {}, pos_weight);
     } else {
         // -alpha y (1 - p)^g log p - (1 - alpha) (1 - y) p^g log(1 - p), with log p = logsigmoid(z).
         const torch::Tensor p = torch::sigmoid(logits);
         const torch::Tensor pos = o.focal_alpha * target * (1 - p).pow(o.focal_gamma) * torch::log_sigmoid(logits);
-        const torch::Tensor neg = (1 - o.focal_alpha) * (1 - target) * p.pow(o.focal_gamma) * torch::log_sigmoid(-logits);
+        const torch::Tensor neg =
+            (1 - o.focal_alpha) * (1 - target) * p.pow(o.focal_gamma) * torch::log_sigmoid(-logits);
         t.recon = keep.defined() ? -((pos + neg) * keep).sum() / kept : -(pos + neg).mean();
     }
     t.semantic = o.semantic_weight > 0 ? semantic_loss(logits, target, o.connectivity, keep) : torch::zeros({});

@@ -16,15 +16,15 @@ ReconKind parse_recon(const std::string& name);  // "bce" / "focal"; throws Erro
 
 struct LossOptions {
     ReconKind recon = ReconKind::bce;
-    double pos_weight = 5.0;     // bce: weight of the positive (lane) term
-    double focal_gamma = 2.0;    // focal
-    double focal_alpha = 0.75;   // focal: weight of the positive term (1 - alpha on the background)
+    double pos_weight = 5.0;       // bce: weight of the positive (lane) term
+    double focal_gamma = 2.0;      // focal
+    double focal_alpha = 0.75;     // focal: weight of the positive term (1 - alpha on the background)
     double semantic_weight = 0.0;  // weight of L_S; 0 disables it (and skips its cost)
     // Weight of a soft Dice term (1 - soft Dice per class over the whole batch, against the dilated targets,
     // averaged over the classes): BCE scores every pixel alike, while IoU, the validation figure, is a ratio
     // over the few lane pixels; 0 disables it.
     double dice_weight = 0.0;
-    int connectivity = 8;          // 8 or 4: which pixels form one cluster in the soft count
+    int connectivity = 8;  // 8 or 4: which pixels form one cluster in the soft count
     // Training targets are the labels dilated by this many pixels (Chebyshev; a 1 px line becomes 2 r + 1 wide).
     // Labels are 1 px lines and imagery sits a pixel or two off them (misregistration, paint width, derived
     // aerial labels), so an exact 1 px target is not learnable; metrics always use the undilated labels.

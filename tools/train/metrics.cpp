@@ -49,7 +49,8 @@ void Metrics::add(const torch::Tensor& logits, const torch::Tensor& target, cons
     const auto per_class = [](const torch::Tensor& x) { return x.sum({0, 2, 3}).to(torch::kLong).contiguous(); };
     // Adds the counts of planes pr / lb (and their dilations) to out[c], plane c.
     const auto count = [&](const torch::Tensor& pr, const torch::Tensor& lb, const torch::Tensor& near_pr,
-                           const torch::Tensor& near_lb, const std::vector<int64_t>& sc, const std::vector<ClassCounts*>& out) {
+                           const torch::Tensor& near_lb, const std::vector<int64_t>& sc,
+                           const std::vector<ClassCounts*>& out) {
         const torch::Tensor tp = per_class(pr * lb), p = per_class(pr), l = per_class(lb);
         const torch::Tensor tol_tp = per_class(pr * near_lb), tol_fn = per_class(lb * (1 - near_pr));
         for (size_t c = 0; c < out.size(); ++c) {
@@ -109,7 +110,9 @@ double Metrics::class_mean(double (Metrics::*f)(int64_t) const) const {
 double Metrics::pixel_accuracy_mean() const { return class_mean(&Metrics::pixel_accuracy); }
 double Metrics::miou() const { return class_mean(&Metrics::iou); }
 double Metrics::tolerant_miou() const { return class_mean(&Metrics::tolerant_iou); }
-double Metrics::ignored_fraction() const { return pixels_ == 0 ? 0.0 : static_cast<double>(ignored_) / static_cast<double>(pixels_); }
+double Metrics::ignored_fraction() const {
+    return pixels_ == 0 ? 0.0 : static_cast<double>(ignored_) / static_cast<double>(pixels_);
+}
 double Metrics::positive_fraction() const {
     int64_t pos = 0, all = 0;
     for (const ClassCounts& k : counts_) {

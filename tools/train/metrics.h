@@ -40,7 +40,9 @@ public:
     double tolerant_miou() const;
     double positive_fraction() const;  // label pixels / all pixels (the paper's "~1%")
     double ignored_fraction() const;   // ignored (pixel, class) elements / all of them
-    int64_t ignored_pixels() const { return ignored_; }  // (pixel, class) elements not scored: a one-plane mask counts once per class
+    int64_t ignored_pixels() const {
+        return ignored_;
+    }  // (pixel, class) elements not scored: a one-plane mask counts once per class
     int64_t tolerance_px() const { return tolerance_px_; }
     double threshold() const { return threshold_; }
     const std::vector<ClassCounts>& counts() const { return counts_; }

@@ -13,9 +13,7 @@ namespace {
 using engine::model::Activation;
 using engine::model::NormKind;
 
-torch::Tensor uniform(torch::IntArrayRef shape, double bound) {
-    return torch::empty(shape).uniform_(-bound, bound);
-}
+torch::Tensor uniform(torch::IntArrayRef shape, double bound) { return torch::empty(shape).uniform_(-bound, bound); }
 
 // PyTorch's Conv2d / Linear default (kaiming_uniform a = sqrt 5): weight and bias U(+-1 / sqrt(fan_in)).
 Tensors make_affine(torch::IntArrayRef weight_shape, int64_t bias_size, int64_t fan_in) {
@@ -127,8 +125,8 @@ SioNetImpl::SioNetImpl(const SioNetConfig& config, ModelOptions options) : confi
         s = (s - 1) / r.stride + 1;
     }
     const int64_t bs = c.bottleneck_size();
-    reducer_->fc = reducer_->register_module("fc", make_affine({c.fusion_channels * bs * bs, ch * s * s},
-                                                               c.fusion_channels * bs * bs, ch * s * s));
+    reducer_->fc = reducer_->register_module(
+        "fc", make_affine({c.fusion_channels * bs * bs, ch * s * s}, c.fusion_channels * bs * bs, ch * s * s));
 
     cnn_enc_ = register_module("cnn_enc", torch::nn::ModuleList());
     ch = c.in_channels;
@@ -145,8 +143,8 @@ SioNetImpl::SioNetImpl(const SioNetConfig& config, ModelOptions options) : confi
         const int64_t ic = engine::model::decoder_in_channels(c, j), oc = c.decoder_channels[j];
         UpBlock b;
         if (c.up_kind == engine::model::UpKind::conv_pixel_shuffle) {
-            b->up = b->register_module("up", make_affine({4 * oc, ic, c.up_kernel, c.up_kernel}, 4 * oc,
-                                                         ic * c.up_kernel * c.up_kernel));
+            b->up = b->register_module(
+                "up", make_affine({4 * oc, ic, c.up_kernel, c.up_kernel}, 4 * oc, ic * c.up_kernel * c.up_kernel));
         } else {
             // ConvTranspose2d's default: fan_in computed from weight.size(1) * k * k = oc * 4.
             b->up = b->register_module("up", make_affine({ic, oc, 2, 2}, oc, oc * 4));
@@ -242,12 +240,14 @@ torch::Tensor SioNetImpl::attention(const torch::Tensor& qkv, int64_t real_token
     // with N H groups gives scores [1, N H Tk, Tq, 1] whose memory is [Tq][N H][Tk], so the softmax runs
     // over contiguous rows; P times V (weights [N H dh, Tk, 1, 1]) gives [Tq][N][H][dh] in memory.
     const torch::Tensor q_image = q.transpose(0, 1).contiguous().view({1, t, 1, n * d}).permute({0, 3, 1, 2});
-    const torch::Tensor k_weight = k.reshape({n, t, h, dh}).permute({0, 2, 1, 3}).contiguous().view({n * h * t, dh, 1, 1});
+    const torch::Tensor k_weight =
+        k.reshape({n, t, h, dh}).permute({0, 2, 1, 3}).contiguous().view({n * h * t, dh, 1, 1});
     torch::Tensor scores = torch::conv2d(q_image, k_weight, torch::Tensor(), kOnes, kZeros, kOnes, n * h);
     scores = scores.permute({0, 2, 3, 1}).reshape({t, n * h, t});
     if (mask.defined()) scores = scores + mask;
     const torch::Tensor p_image = torch::softmax(scores, -1).view({1, t, 1, n * h * t}).permute({0, 3, 1, 2});
-    const torch::Tensor v_weight = v.reshape({n, t, h, dh}).permute({0, 2, 3, 1}).contiguous().view({n * h * dh, t, 1, 1});
+    const torch::Tensor v_weight =
+        v.reshape({n, t, h, dh}).permute({0, 2, 3, 1}).contiguous().view({n * h * dh, t, 1, 1});
     const torch::Tensor out = torch::conv2d(p_image, v_weight, torch::Tensor(), kOnes, kZeros, kOnes, n * h);
     return out.permute({0, 2, 3, 1}).reshape({t, n, d}).transpose(0, 1).contiguous();
 }
@@ -261,7 +261,8 @@ torch::Tensor SioNetImpl::transformer_forward(const torch::Tensor& images, const
     patches = patches.permute({0, 2, 3, 1}).reshape({n, g * g, d});
     if (tr.pos_embed.defined()) patches = patches + tr.pos_embed;
     const torch::Tensor scale = torch::tensor(std::vector<double>(c.road_coeff_scale), torch::kFloat);
-    const torch::Tensor road = (coeffs * scale).unsqueeze(2) * tr.road_embed->weight + tr.road_embed->bias;  // [N, R, D]
+    const torch::Tensor road =
+        (coeffs * scale).unsqueeze(2) * tr.road_embed->weight + tr.road_embed->bias;  // [N, R, D]
     const int64_t real = c.tokens();
     int64_t padded = real;
     if (options_.attention == AttentionKind::grouped_conv && options_.token_multiple > 1) {
@@ -293,13 +294,15 @@ torch::Tensor SioNetImpl::reducer_forward(const torch::Tensor& tokens) {
     // [N, P, D] -> [N, g, g, D] contiguous, i.e. [N, D, g, g] in channels_last (tokens_to_image).
     torch::Tensor x = tokens.slice(1, 0, g * g).contiguous().view({n, g, g, d}).permute({0, 3, 1, 2});
     for (size_t i = 0; i < c.reducer_convs.size(); ++i) {
-        x = conv_block(x, ConvBlock(reducer_->convs->ptr<ConvBlockImpl>(i)), c.reducer_convs[i].stride, c.reducer_kernel, c.reducer_norm, c.reducer_activation);
+        x = conv_block(x, ConvBlock(reducer_->convs->ptr<ConvBlockImpl>(i)), c.reducer_convs[i].stride,
+                       c.reducer_kernel, c.reducer_norm, c.reducer_activation);
     }
     // flatten (C, H, W) + Linear == a valid convolution with the [out, C H W] weight viewed as [out, C, H, W]
     // (oneDNN; measured fastest with this small input in NCHW).
     const torch::Tensor& w = reducer_->fc->weight;
     const torch::Tensor fc_w = w.view({w.size(0), x.size(1), x.size(2), x.size(3)});
-    torch::Tensor y = act(torch::conv2d(x.contiguous(), fc_w, reducer_->fc->bias), c.reducer_fc_activation);  // [N, F bs bs, 1, 1]
+    torch::Tensor y =
+        act(torch::conv2d(x.contiguous(), fc_w, reducer_->fc->bias), c.reducer_fc_activation);  // [N, F bs bs, 1, 1]
     return channels_last(y.reshape({n, c.fusion_channels, bs, bs}));
 }
 
@@ -321,7 +324,8 @@ torch::Tensor SioNetImpl::up_block(const torch::Tensor& x, const UpBlock& b, boo
     return act(norm(y, b->norm, c.norm), c.activation);
 }
 
-torch::Tensor SioNetImpl::forward(const torch::Tensor& images, const torch::Tensor& coeffs, const torch::Tensor& derived) {
+torch::Tensor SioNetImpl::forward(const torch::Tensor& images, const torch::Tensor& coeffs,
+                                  const torch::Tensor& derived) {
     const SioNetConfig& c = config_;
     if (c.output_activation != Activation::sigmoid) {
         throw Error("sio-train: config \"" + c.name + "\" has output_activation " +
@@ -341,7 +345,8 @@ torch::Tensor SioNetImpl::forward(const torch::Tensor& images, const torch::Tens
     for (int64_t j = 0; j < blocks; ++j) {
         const torch::Tensor in = torch::cat({y, skips[static_cast<size_t>(blocks - 1 - j)]}, 1);
         const bool last = j + 1 == blocks;
-        const torch::Tensor pick = last && derived_head_ && derived.defined() ? derived.gt(0.5).view({-1, 1, 1, 1}) : torch::Tensor();
+        const torch::Tensor pick =
+            last && derived_head_ && derived.defined() ? derived.gt(0.5).view({-1, 1, 1, 1}) : torch::Tensor();
         if (pick.defined() && pick.any().item<bool>()) {
             // Both heads over the whole batch, then each sample's own: one more last-layer convolution per batch
             // (~9 % of a lite forward's FLOPs); splitting the batch by head was not tried.

@@ -47,16 +47,20 @@ void make_synthetic(const std::string& root, const std::string& split, int64_t c
         };
         const double road_half = lanes * lane_px / 2 + 3.0;
         for (int col = 0; col < n; ++col) {
-            const int top = static_cast<int>(std::floor(v_at(col, road_half))), bottom = static_cast<int>(std::ceil(v_at(col, -road_half)));
+            const int top = static_cast<int>(std::floor(v_at(col, road_half))),
+                      bottom = static_cast<int>(std::ceil(v_at(col, -road_half)));
             for (int row = std::max(0, top); row <= std::min(n - 1, bottom); ++row) {
                 road_mask.at<uint8_t>(row, col) = 255;
                 const int g = 90 + static_cast<int>(u(rng) * 30);
-                image.at<cv::Vec3b>(row, col) = cv::Vec3b(static_cast<uint8_t>(g), static_cast<uint8_t>(g), static_cast<uint8_t>(g + 5));
+                image.at<cv::Vec3b>(row, col) =
+                    cv::Vec3b(static_cast<uint8_t>(g), static_cast<uint8_t>(g), static_cast<uint8_t>(g + 5));
             }
         }
         for (const Line& line : lines) {
             const cv::Scalar paint = line.cls == 2 ? cv::Scalar(40, 190, 220) : cv::Scalar(235, 235, 235);  // BGR
-            const cv::Scalar tag = line.cls == 0 ? cv::Scalar(0, 0, 255) : line.cls == 1 ? cv::Scalar(0, 255, 0) : cv::Scalar(255, 0, 0);
+            const cv::Scalar tag = line.cls == 0   ? cv::Scalar(0, 0, 255)
+                                   : line.cls == 1 ? cv::Scalar(0, 255, 0)
+                                                   : cv::Scalar(255, 0, 0);
             for (int col = 0; col + 1 < n; ++col) {
                 if (line.cls == 0 && std::fmod(col + dash_phase, 48.0) >= 24.0) continue;  // dashes 24 px on, 24 off
                 const cv::Point a(col, static_cast<int>(std::lround(v_at(col, line.offset_px))));
@@ -72,7 +76,8 @@ void make_synthetic(const std::string& root, const std::string& split, int64_t c
         if (!cv::imwrite(base + ".rgb.png", image) || !cv::imwrite(base + ".lanes.png", label)) {
             throw Error(base + ".*.png: cannot write");
         }
-        std::ofstream(base + ".json") << nlohmann::json{{"coeffs", {c0, c1, c2}}, {"lanes", lines.size()}}.dump() << "\n";
+        std::ofstream(base + ".json") << nlohmann::json{{"coeffs", {c0, c1, c2}}, {"lanes", lines.size()}}.dump()
+                                      << "\n";
     }
 }
 

@@ -60,23 +60,25 @@ std::vector<torch::optim::OptimizerParamGroup> param_groups(SioNetImpl& model, d
         (item.value().dim() >= 2 && !embed ? decay : no_decay).push_back(item.value());
     }
     std::vector<torch::optim::OptimizerParamGroup> groups;
-    groups.emplace_back(decay, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions().weight_decay(weight_decay)));
-    groups.emplace_back(no_decay, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions().weight_decay(0.0)));
+    groups.emplace_back(
+        decay, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions().weight_decay(weight_decay)));
+    groups.emplace_back(no_decay,
+                        std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions().weight_decay(0.0)));
     return groups;
 }
 
 double learning_rate(const TrainOptions& o, int64_t step, int64_t total_steps) {
     if (step < o.warmup_steps) return o.lr * static_cast<double>(step + 1) / static_cast<double>(o.warmup_steps);
-    const double t = total_steps > o.warmup_steps
-                         ? static_cast<double>(step - o.warmup_steps) / static_cast<double>(total_steps - o.warmup_steps)
-                         : 1.0;
+    const double t = total_steps > o.warmup_steps ? static_cast<double>(step - o.warmup_steps) /
+                                                        static_cast<double>(total_steps - o.warmup_steps)
+                                                  : 1.0;
     const double cosine = 0.5 * (1.0 + std::cos(std::numbers::pi * std::min(1.0, t)));
     return o.lr * (o.min_lr_ratio + (1.0 - o.min_lr_ratio) * cosine);
 }
 
 // Raw confusion counts (where the errors are: FP or FN), with the tolerant confusion where there is one.
 nlohmann::json counts_json(const ClassCounts& k) {
-    nlohmann::json j = {{"tp", k.tp}, {"fp", k.fp}, {"fn", k.fn}, {"tn", k.tn},
+    nlohmann::json j = {{"tp", k.tp},         {"fp", k.fp},         {"fn", k.fn},        {"tn", k.tn},
                         {"tol_tp", k.tol_tp}, {"tol_fp", k.tol_fp}, {"tol_fn", k.tol_fn}};
     if (!k.found_by.empty()) j["found_by"] = k.found_by;
     return j;
@@ -96,10 +98,18 @@ nlohmann::json metrics_json(const Metrics& m) {
         tol.push_back(m.tolerant_iou(static_cast<int64_t>(c)));
         counts.push_back(counts_json(m.counts()[c]));
     }
-    return {{"pixel_accuracy", acc}, {"pixel_accuracy_mean", m.pixel_accuracy_mean()}, {"iou", iou},
-            {"miou", m.miou()}, {"tolerant_iou", tol}, {"tolerant_miou", m.tolerant_miou()},
-            {"tolerance_px", m.tolerance_px()}, {"threshold", m.threshold()}, {"positive_fraction", m.positive_fraction()},
-            {"ignored_fraction", m.ignored_fraction()}, {"counts", counts}, {"any_lane", any_lane}};
+    return {{"pixel_accuracy", acc},
+            {"pixel_accuracy_mean", m.pixel_accuracy_mean()},
+            {"iou", iou},
+            {"miou", m.miou()},
+            {"tolerant_iou", tol},
+            {"tolerant_miou", m.tolerant_miou()},
+            {"tolerance_px", m.tolerance_px()},
+            {"threshold", m.threshold()},
+            {"positive_fraction", m.positive_fraction()},
+            {"ignored_fraction", m.ignored_fraction()},
+            {"counts", counts},
+            {"any_lane", any_lane}};
 }
 
 nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOptions& loss, int64_t batch_size,
@@ -137,14 +147,29 @@ nlohmann::json evaluate(SioNetImpl& model, const Dataset& data, const LossOption
 }  // namespace
 
 std::string options_to_json(const TrainOptions& o) {
-    return nlohmann::json{{"data_dir", o.data_dir}, {"train_split", o.train_split}, {"val_split", o.val_split},
-                          {"attention", attention_name(o.model.attention)}, {"linear", linear_name(o.model.linear)}, {"derived_head", o.model.derived_head},
-                          {"recon", recon_name(o.loss.recon)}, {"pos_weight", o.loss.pos_weight},
-                          {"focal_gamma", o.loss.focal_gamma}, {"focal_alpha", o.loss.focal_alpha},
-                          {"semantic_weight", o.loss.semantic_weight}, {"dice_weight", o.loss.dice_weight}, {"connectivity", o.loss.connectivity}, {"label_dilate_px", o.loss.label_dilate_px},
-                          {"augment", o.augment}, {"epochs", o.epochs}, {"batch_size", o.batch_size},
-                          {"lr", o.lr}, {"min_lr_ratio", o.min_lr_ratio}, {"warmup_steps", o.warmup_steps},
-                          {"weight_decay", o.weight_decay}, {"grad_clip", o.grad_clip}, {"seed", o.seed},
+    return nlohmann::json{{"data_dir", o.data_dir},
+                          {"train_split", o.train_split},
+                          {"val_split", o.val_split},
+                          {"attention", attention_name(o.model.attention)},
+                          {"linear", linear_name(o.model.linear)},
+                          {"derived_head", o.model.derived_head},
+                          {"recon", recon_name(o.loss.recon)},
+                          {"pos_weight", o.loss.pos_weight},
+                          {"focal_gamma", o.loss.focal_gamma},
+                          {"focal_alpha", o.loss.focal_alpha},
+                          {"semantic_weight", o.loss.semantic_weight},
+                          {"dice_weight", o.loss.dice_weight},
+                          {"connectivity", o.loss.connectivity},
+                          {"label_dilate_px", o.loss.label_dilate_px},
+                          {"augment", o.augment},
+                          {"epochs", o.epochs},
+                          {"batch_size", o.batch_size},
+                          {"lr", o.lr},
+                          {"min_lr_ratio", o.min_lr_ratio},
+                          {"warmup_steps", o.warmup_steps},
+                          {"weight_decay", o.weight_decay},
+                          {"grad_clip", o.grad_clip},
+                          {"seed", o.seed},
                           {"init_weights", o.init_weights}}
         .dump();
 }
@@ -175,8 +200,9 @@ TrainResult train(const TrainOptions& o) {
     state.options_json = options_to_json(o);
     if (o.resume && fs::exists(last)) {
         state = load_checkpoint(last, *model, optimizer);
-        std::printf("resumed %s: epoch %lld, batch %lld, step %lld\n", last.c_str(), static_cast<long long>(state.epoch + 1),
-                    static_cast<long long>(state.batch), static_cast<long long>(state.step));
+        std::printf("resumed %s: epoch %lld, batch %lld, step %lld\n", last.c_str(),
+                    static_cast<long long>(state.epoch + 1), static_cast<long long>(state.batch),
+                    static_cast<long long>(state.step));
     } else if (!o.init_weights.empty()) {
         load_engine_weights(*model, engine::model::load_weights(o.init_weights));
         std::printf("initialised from %s\n", o.init_weights.c_str());
@@ -219,7 +245,8 @@ TrainResult train(const TrainOptions& o) {
                 return result;
             }
             const double lr = learning_rate(o, state.step, total_steps);
-            for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+            for (auto& group : optimizer.param_groups())
+                static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
             optimizer.zero_grad();
             const torch::Tensor logits = model->forward(model->normalize(b->rgb), b->coeffs, b->derived);
             const LossTerms t = compute_loss(logits, b->lanes, o.loss, b->ignore);
@@ -249,13 +276,16 @@ TrainResult train(const TrainOptions& o) {
         const double train_s = std::chrono::duration<double>(Clock::now() - epoch_start).count();
         nlohmann::json val = evaluate(*model, val_data, o.loss, o.batch_size, o.tolerance_px, o.val_max_batches);
         const double score = val["tolerant_miou"].get<double>();
-        nlohmann::json record{{"epoch", state.epoch + 1}, {"step", state.step},
+        nlohmann::json record{{"epoch", state.epoch + 1},
+                              {"step", state.step},
                               {"lr", learning_rate(o, std::max<int64_t>(0, state.step - 1), total_steps)},
-                              {"train", {{"loss", batches ? loss_sum / static_cast<double>(batches) : 0.0},
-                                         {"recon_loss", batches ? recon_sum / static_cast<double>(batches) : 0.0},
-                                         {"semantic_loss", batches ? semantic_sum / static_cast<double>(batches) : 0.0},
-                                         {"batches", batches}, {"seconds", train_s},
-                                         {"ms_per_tile", tiles ? 1e3 * train_s / static_cast<double>(tiles) : 0.0}}},
+                              {"train",
+                               {{"loss", batches ? loss_sum / static_cast<double>(batches) : 0.0},
+                                {"recon_loss", batches ? recon_sum / static_cast<double>(batches) : 0.0},
+                                {"semantic_loss", batches ? semantic_sum / static_cast<double>(batches) : 0.0},
+                                {"batches", batches},
+                                {"seconds", train_s},
+                                {"ms_per_tile", tiles ? 1e3 * train_s / static_cast<double>(tiles) : 0.0}}},
                               {"val", val}};
         std::ofstream(fs::path(o.out_dir) / "metrics.jsonl", std::ios::app) << record.dump() << "\n";
         std::printf("epoch %lld done: val pixel accuracy %.5f, mIoU %.4f, tolerant mIoU %.4f\n",

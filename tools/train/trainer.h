@@ -12,8 +12,8 @@
 namespace sio_train {
 
 struct TrainOptions {
-    std::string data_dir;             // <data_dir>/<train_split>, <data_dir>/<val_split>
-    std::string out_dir;              // last.ckpt, best.ckpt, metrics.jsonl
+    std::string data_dir;  // <data_dir>/<train_split>, <data_dir>/<val_split>
+    std::string out_dir;   // last.ckpt, best.ckpt, metrics.jsonl
     std::string train_split = "train";
     std::string val_split = "val";
     SioNetConfig config;
@@ -30,7 +30,7 @@ struct TrainOptions {
     double weight_decay = 0.05;  // AdamW, on conv / linear weights only
     double grad_clip = 1.0;      // global L2 norm; 0 disables
     uint64_t seed = 1;
-    double max_minutes = 0;         // stop (after a checkpoint) once this much wall time is spent; 0: no limit
+    double max_minutes = 0;          // stop (after a checkpoint) once this much wall time is spent; 0: no limit
     double checkpoint_minutes = 10;  // also checkpoint this often inside an epoch
     int64_t max_steps = 0;           // stop after this many optimizer steps in total; 0: no limit (tests)
     int64_t val_max_batches = 0;     // 0: the whole validation split

@@ -77,9 +77,11 @@ engine::reference::Tensor libtorch_forward(SioNetImpl& model, const engine::mode
         std::memcpy(rgb.data_ptr<uint8_t>(), tiles.rgb_hwc.data() + first * s * s * ch,
                     static_cast<size_t>(count * s * s * ch));
         torch::Tensor coeffs = torch::empty({count, r}, torch::kFloat);
-        std::memcpy(coeffs.data_ptr<float>(), tiles.road_coeffs.data() + first * r, sizeof(float) * static_cast<size_t>(count * r));
+        std::memcpy(coeffs.data_ptr<float>(), tiles.road_coeffs.data() + first * r,
+                    sizeof(float) * static_cast<size_t>(count * r));
         const torch::Tensor probs = torch::sigmoid(model.forward(model.normalize(rgb), coeffs)).contiguous();
-        std::memcpy(out.ptr() + first * plane, probs.data_ptr<float>(), sizeof(float) * static_cast<size_t>(count * plane));
+        std::memcpy(out.ptr() + first * plane, probs.data_ptr<float>(),
+                    sizeof(float) * static_cast<size_t>(count * plane));
     }
     model.train(was_training);
     return out;

@@ -27,7 +27,6 @@ engine::reference::Tensor to_reference(const torch::Tensor& t);
 
 // LibTorch's forward of engine weights on engine tiles: [N, out_channels, H, W] probabilities (sigmoid),
 // computed in eval() mode (batch norm from running statistics), in batches of at most `batch` tiles.
-engine::reference::Tensor libtorch_forward(SioNetImpl& model, const engine::model::TileBatch& tiles,
-                                           int64_t batch = 8);
+engine::reference::Tensor libtorch_forward(SioNetImpl& model, const engine::model::TileBatch& tiles, int64_t batch = 8);
 
 }  // namespace sio_train

@@ -76,11 +76,12 @@ TEST(ParameterList, NamesAreUniqueAndConventional) {
     for (const SioNetConfig& c : {lite_config(), paper_config()}) {
         std::set<std::string> names;
         for (const ParamSpec& p : parameter_list(c)) EXPECT_TRUE(names.insert(p.name).second) << p.name;
-        for (const char* n : {"transformer.patch_embed.weight", "transformer.pos_embed", "transformer.road_embed.weight",
-                              "transformer.blocks.2.attn.in_proj.weight", "transformer.blocks.3.mlp.fc2.bias",
-                              "transformer.norm.weight", "reducer.convs.3.norm.running_var", "reducer.fc.weight",
-                              "cnn_enc.0.conv.weight", "cnn_enc.5.norm.running_mean", "decoder.0.up.weight",
-                              "decoder.4.norm.bias", "decoder.5.up.bias"}) {
+        for (const char* n :
+             {"transformer.patch_embed.weight", "transformer.pos_embed", "transformer.road_embed.weight",
+              "transformer.blocks.2.attn.in_proj.weight", "transformer.blocks.3.mlp.fc2.bias",
+              "transformer.norm.weight", "reducer.convs.3.norm.running_var", "reducer.fc.weight",
+              "cnn_enc.0.conv.weight", "cnn_enc.5.norm.running_mean", "decoder.0.up.weight", "decoder.4.norm.bias",
+              "decoder.5.up.bias"}) {
             EXPECT_TRUE(names.count(n)) << c.name << ": " << n;
         }
         EXPECT_FALSE(names.count("decoder.5.norm.weight"));  // the output block has no norm

@@ -123,14 +123,14 @@ TEST(NormalizeInput, MapsBytesWithMeanAndStdAndChecksSizes) {
     c.input_mean = {0.5, 0.0, 1.0};
     c.input_std = {0.5, 1.0, 0.25};
     std::vector<uint8_t> rgb(32 * 32 * 3, 0);
-    rgb[0] = 255;  // pixel (0, 0), red
+    rgb[0] = 255;                    // pixel (0, 0), red
     rgb[3 * (32 * 1 + 2) + 1] = 51;  // pixel (row 1, col 2), green
     const std::vector<float> coeffs(3, 0.0f);
     const Tensor x = normalize_input(c, {1, rgb, coeffs});
-    EXPECT_FLOAT_EQ(x.data[0], 1.0f);                    // (1 - 0.5) / 0.5
-    EXPECT_FLOAT_EQ(x.data[1], -1.0f);                   // (0 - 0.5) / 0.5
-    EXPECT_FLOAT_EQ(x.data[32 * 32 + 32 + 2], 0.2f);     // 51 / 255
-    EXPECT_FLOAT_EQ(x.data[2 * 32 * 32], -4.0f);         // (0 - 1) / 0.25
+    EXPECT_FLOAT_EQ(x.data[0], 1.0f);                 // (1 - 0.5) / 0.5
+    EXPECT_FLOAT_EQ(x.data[1], -1.0f);                // (0 - 0.5) / 0.5
+    EXPECT_FLOAT_EQ(x.data[32 * 32 + 32 + 2], 0.2f);  // 51 / 255
+    EXPECT_FLOAT_EQ(x.data[2 * 32 * 32], -4.0f);      // (0 - 1) / 0.25
     EXPECT_THROW(normalize_input(c, {2, rgb, coeffs}), Error);
 }
 

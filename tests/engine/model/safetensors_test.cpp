@@ -38,7 +38,8 @@ protected:
         return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     }
     static void write_bytes(const std::string& p, const std::vector<unsigned char>& bytes) {
-        std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+        std::ofstream(p, std::ios::binary)
+            .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     }
     // Splits a file into its JSON header and data bytes, and joins them back.
     static void split(const std::vector<unsigned char>& bytes, Json& header, std::vector<unsigned char>& data) {
@@ -153,14 +154,18 @@ TEST_F(SafetensorsTest, BatchNormCounterIsIgnoredButOtherIntegersAreNot) {
     const auto add_counter = [](Json& h, std::vector<unsigned char>& d) {
         const uint64_t b = d.size();
         d.resize(d.size() + 8, 0);
-        h["cnn_enc.0.norm.num_batches_tracked"] = {{"dtype", "I64"}, {"shape", Json::array()}, {"data_offsets", {b, b + 8}}};
+        h["cnn_enc.0.norm.num_batches_tracked"] = {
+            {"dtype", "I64"}, {"shape", Json::array()}, {"data_offsets", {b, b + 8}}};
     };
     const Weights w = load_weights(edited_file("counter", add_counter));
     EXPECT_EQ(w.tensors.count("cnn_enc.0.norm.num_batches_tracked"), 0u);
-    expect_load_error("integer", [&](Json& h, std::vector<unsigned char>& d) {
-        add_counter(h, d);
-        h["cnn_enc.0.norm.running_mean"]["dtype"] = "I32";  // same size as F32
-    }, "tensor \"cnn_enc.0.norm.running_mean\" has dtype I32");
+    expect_load_error(
+        "integer",
+        [&](Json& h, std::vector<unsigned char>& d) {
+            add_counter(h, d);
+            h["cnn_enc.0.norm.running_mean"]["dtype"] = "I32";  // same size as F32
+        },
+        "tensor \"cnn_enc.0.norm.running_mean\" has dtype I32");
 }
 
 TEST_F(SafetensorsTest, MissingTensorIsNamed) {
@@ -175,51 +180,84 @@ TEST_F(SafetensorsTest, MissingTensorIsNamed) {
 }
 
 TEST_F(SafetensorsTest, EachCorruptionGivesItsError) {
-    expect_load_error("gap", [](Json& h, auto&) { h.erase("decoder.1.up.bias"); }, "gap in the data");
-    expect_load_error("extra", [](Json& h, std::vector<unsigned char>& d) {
-        const uint64_t b = d.size();
-        d.resize(d.size() + 4, 0);
-        h["decoder.9.up.bias"] = {{"dtype", "F32"}, {"shape", {1}}, {"data_offsets", {b, b + 4}}};
-    }, "unexpected tensor \"decoder.9.up.bias\"");
-    expect_load_error("shape", [](Json& h, auto&) { h["reducer.fc.weight"]["shape"] = {6 * 16 * 2, 8 * 16 / 2}; },
-                      "tensor \"reducer.fc.weight\" has shape [192, 64] but config \"tiny\" needs [96, 128]");
-    expect_load_error("size", [](Json& h, auto&) { h["reducer.fc.weight"]["shape"] = {96, 127}; },
-                      "tensor \"reducer.fc.weight\": data_offsets hold 49152 bytes but F32 [96, 127] needs 48768");
-    expect_load_error("past_end", [](Json& h, auto& d) {
-        h["transformer.norm.bias"]["data_offsets"][1] = d.size() + 4;
-    }, "tensor \"transformer.norm.bias\": data_offsets");
-    expect_load_error("overlap", [](Json& h, auto&) {
-        h["cnn_enc.1.conv.bias"]["data_offsets"] = h["cnn_enc.0.conv.bias"]["data_offsets"];
-        h["cnn_enc.1.conv.bias"]["shape"] = h["cnn_enc.0.conv.bias"]["shape"];
-    }, "overlaps another tensor");
-    expect_load_error("trailing", [](Json&, std::vector<unsigned char>& d) { d.resize(d.size() + 4, 0); },
-                      "4 bytes after the last tensor");
-    expect_load_error("dtype", [](Json& h, auto&) { h["cnn_enc.0.conv.bias"]["dtype"] = "F31"; },
-                      "tensor \"cnn_enc.0.conv.bias\": unknown dtype \"F31\"");
-    expect_load_error("nan", [](Json& h, std::vector<unsigned char>& d) {
-        const float nan = std::numeric_limits<float>::quiet_NaN();
-        std::memcpy(d.data() + h["decoder.2.up.weight"]["data_offsets"][0].get<size_t>() + 8, &nan, 4);
-    }, "tensor \"decoder.2.up.weight\" has a non-finite value (nan) at flat index 2");
-    expect_load_error("inf", [](Json& h, std::vector<unsigned char>& d) {
-        const float inf = -std::numeric_limits<float>::infinity();
-        std::memcpy(d.data() + h["transformer.pos_embed"]["data_offsets"][0].get<size_t>(), &inf, 4);
-    }, "tensor \"transformer.pos_embed\" has a non-finite value (-inf) at flat index 0");
-    expect_load_error("no_config", [](Json& h, auto&) { h["__metadata__"].erase("sio_config"); },
-                      "no \"sio_config\" in __metadata__");
-    expect_load_error("bad_config", [](Json& h, auto&) {
-        Json c = Json::parse(h["__metadata__"]["sio_config"].get<std::string>());
-        c["width"] = 17;
-        h["__metadata__"]["sio_config"] = c.dump();
-    }, "heads must divide width");
-    expect_load_error("config_mismatch", [](Json& h, auto&) {
-        Json c = Json::parse(h["__metadata__"]["sio_config"].get<std::string>());
-        c["mlp_hidden"] = 32;
-        h["__metadata__"]["sio_config"] = c.dump();
-    }, "tensor \"transformer.blocks.0.mlp.fc1.weight\" has shape [24, 16] but config \"tiny\" needs [32, 16]");
-    expect_load_error("bad_var", [](Json& h, std::vector<unsigned char>& d) {
-        const float v = -1.0f;
-        std::memcpy(d.data() + h["cnn_enc.2.norm.running_var"]["data_offsets"][0].get<size_t>(), &v, 4);
-    }, "tensor \"cnn_enc.2.norm.running_var\" has a negative variance");
+    expect_load_error(
+        "gap", [](Json& h, auto&) { h.erase("decoder.1.up.bias"); }, "gap in the data");
+    expect_load_error(
+        "extra",
+        [](Json& h, std::vector<unsigned char>& d) {
+            const uint64_t b = d.size();
+            d.resize(d.size() + 4, 0);
+            h["decoder.9.up.bias"] = {{"dtype", "F32"}, {"shape", {1}}, {"data_offsets", {b, b + 4}}};
+        },
+        "unexpected tensor \"decoder.9.up.bias\"");
+    expect_load_error(
+        "shape",
+        [](Json& h, auto&) {
+            h["reducer.fc.weight"]["shape"] = {6 * 16 * 2, 8 * 16 / 2};
+        },
+        "tensor \"reducer.fc.weight\" has shape [192, 64] but config \"tiny\" needs [96, 128]");
+    expect_load_error(
+        "size",
+        [](Json& h, auto&) {
+            h["reducer.fc.weight"]["shape"] = {96, 127};
+        },
+        "tensor \"reducer.fc.weight\": data_offsets hold 49152 bytes but F32 [96, 127] needs 48768");
+    expect_load_error(
+        "past_end", [](Json& h, auto& d) { h["transformer.norm.bias"]["data_offsets"][1] = d.size() + 4; },
+        "tensor \"transformer.norm.bias\": data_offsets");
+    expect_load_error(
+        "overlap",
+        [](Json& h, auto&) {
+            h["cnn_enc.1.conv.bias"]["data_offsets"] = h["cnn_enc.0.conv.bias"]["data_offsets"];
+            h["cnn_enc.1.conv.bias"]["shape"] = h["cnn_enc.0.conv.bias"]["shape"];
+        },
+        "overlaps another tensor");
+    expect_load_error(
+        "trailing", [](Json&, std::vector<unsigned char>& d) { d.resize(d.size() + 4, 0); },
+        "4 bytes after the last tensor");
+    expect_load_error(
+        "dtype", [](Json& h, auto&) { h["cnn_enc.0.conv.bias"]["dtype"] = "F31"; },
+        "tensor \"cnn_enc.0.conv.bias\": unknown dtype \"F31\"");
+    expect_load_error(
+        "nan",
+        [](Json& h, std::vector<unsigned char>& d) {
+            const float nan = std::numeric_limits<float>::quiet_NaN();
+            std::memcpy(d.data() + h["decoder.2.up.weight"]["data_offsets"][0].get<size_t>() + 8, &nan, 4);
+        },
+        "tensor \"decoder.2.up.weight\" has a non-finite value (nan) at flat index 2");
+    expect_load_error(
+        "inf",
+        [](Json& h, std::vector<unsigned char>& d) {
+            const float inf = -std::numeric_limits<float>::infinity();
+            std::memcpy(d.data() + h["transformer.pos_embed"]["data_offsets"][0].get<size_t>(), &inf, 4);
+        },
+        "tensor \"transformer.pos_embed\" has a non-finite value (-inf) at flat index 0");
+    expect_load_error(
+        "no_config", [](Json& h, auto&) { h["__metadata__"].erase("sio_config"); },
+        "no \"sio_config\" in __metadata__");
+    expect_load_error(
+        "bad_config",
+        [](Json& h, auto&) {
+            Json c = Json::parse(h["__metadata__"]["sio_config"].get<std::string>());
+            c["width"] = 17;
+            h["__metadata__"]["sio_config"] = c.dump();
+        },
+        "heads must divide width");
+    expect_load_error(
+        "config_mismatch",
+        [](Json& h, auto&) {
+            Json c = Json::parse(h["__metadata__"]["sio_config"].get<std::string>());
+            c["mlp_hidden"] = 32;
+            h["__metadata__"]["sio_config"] = c.dump();
+        },
+        "tensor \"transformer.blocks.0.mlp.fc1.weight\" has shape [24, 16] but config \"tiny\" needs [32, 16]");
+    expect_load_error(
+        "bad_var",
+        [](Json& h, std::vector<unsigned char>& d) {
+            const float v = -1.0f;
+            std::memcpy(d.data() + h["cnn_enc.2.norm.running_var"]["data_offsets"][0].get<size_t>(), &v, 4);
+        },
+        "tensor \"cnn_enc.2.norm.running_var\" has a negative variance");
 }
 
 TEST_F(SafetensorsTest, BrokenContainersGiveTheirError) {
@@ -277,7 +315,8 @@ TEST_F(SafetensorsTest, SaveRefusesWeightsThatDoNotMatchTheConfig) {
 }
 
 TEST(AverageWeights, IsTheElementwiseMeanOfModelsOfOneConfig) {
-    const Weights a = random_weights(tiny_config(), 11), b = random_weights(tiny_config(), 12), c = random_weights(tiny_config(), 13);
+    const Weights a = random_weights(tiny_config(), 11), b = random_weights(tiny_config(), 12),
+                  c = random_weights(tiny_config(), 13);
     const Weights m = average_weights({a, b, c});
     EXPECT_EQ(m.config, a.config);
     ASSERT_EQ(m.tensors.size(), a.tensors.size());

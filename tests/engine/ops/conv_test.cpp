@@ -55,7 +55,7 @@ struct ConvCase {
     bool ps;
     ops::Activation act;
     ref::Activation ref_act;
-    uint32_t out_extra_channels;  // the output is one part of a wider (concatenated) buffer
+    uint32_t out_extra_channels;               // the output is one part of a wider (concatenated) buffer
     ops::ConvPath path = ops::ConvPath::Auto;  // asked for; on CPU devices `expect` must be what runs
     ops::ConvPath expect = ops::ConvPath::Im2col;
     uint32_t in_extra = 3;  // the input also sits inside a wider buffer: this many more channels (4: aligned NHWC)
@@ -88,22 +88,26 @@ void run(const ConvCase& c, ops::Variant variant) {
     const uint32_t ctot = oc_out + c.out_extra_channels;
     s.out.layout = c.out_layout;
     if (c.out_layout == FeatureLayout::Nchw) {
-        s.out.cpitch = ops::pad4(oh * ow), s.out.base = c.out_extra_channels * s.out.cpitch, s.out.tile_stride = ctot * s.out.cpitch;
+        s.out.cpitch = ops::pad4(oh * ow), s.out.base = c.out_extra_channels * s.out.cpitch,
+        s.out.tile_stride = ctot * s.out.cpitch;
     } else {
         s.out.cpitch = ops::pad4(ctot), s.out.base = c.out_extra_channels, s.out.tile_stride = oh * ow * s.out.cpitch;
     }
     const ops::Conv2d conv(ctx, s, variant);
-    EXPECT_EQ(static_cast<int>(conv.path()), static_cast<int>(variant == ops::Variant::Cpu ? c.expect : ops::ConvPath::Im2col))
+    EXPECT_EQ(static_cast<int>(conv.path()),
+              static_cast<int>(variant == ops::Variant::Cpu ? c.expect : ops::ConvPath::Im2col))
         << c.name << ": not the path expected (0 auto, 1 im2col, 2 implicit, 3 direct)";
     ASSERT_EQ(conv.out_height(), oh);
     ASSERT_EQ(conv.out_width(), ow);
 
-    const size_t in_floats = size_t(c.tiles) * s.in.tile_stride + 16, out_floats = size_t(c.tiles) * s.out.tile_stride + 16;
+    const size_t in_floats = size_t(c.tiles) * s.in.tile_stride + 16,
+                 out_floats = size_t(c.tiles) * s.out.tile_stride + 16;
     const std::vector<float> hx = place(x, s.in, in_floats, 7.0f);  // garbage outside the view must not leak in
     const std::vector<float> hw = conv.pack_weights(w.data), hb = conv.pack_bias(b.data);
     vk::Arena arena(ctx);
-    const auto dx = arena.allocate(hx.size() * 4), dw = arena.allocate(hw.size() * 4), db = arena.allocate(hb.size() * 4),
-               ds = arena.allocate(conv.scratch_bytes(c.tiles)), dy = arena.allocate(out_floats * 4);
+    const auto dx = arena.allocate(hx.size() * 4), dw = arena.allocate(hw.size() * 4),
+               db = arena.allocate(hb.size() * 4), ds = arena.allocate(conv.scratch_bytes(c.tiles)),
+               dy = arena.allocate(out_floats * 4);
     vk::upload(ctx, dx, hx.data(), hx.size() * 4);
     vk::upload(ctx, dw, hw.data(), hw.size() * 4);
     vk::upload(ctx, db, hb.data(), hb.size() * 4);
@@ -117,7 +121,8 @@ void run(const ConvCase& c, ops::Variant variant) {
     vk::download(ctx, dy, hy.data(), hy.size() * 4);
     const ref::Tensor got = extract(hy, s.out, want.shape);
     double max_diff = 0.0;
-    for (int64_t i = 0; i < want.numel(); ++i) max_diff = std::max(max_diff, double(std::abs(got.data[i] - want.data[i])));
+    for (int64_t i = 0; i < want.numel(); ++i)
+        max_diff = std::max(max_diff, double(std::abs(got.data[i] - want.data[i])));
     EXPECT_LE(max_diff, 1e-4) << c.name << " (" << ops::variant_name(variant) << ")";
     // The other channels of the shared output buffer are untouched.
     if (c.out_extra_channels > 0) {
@@ -128,42 +133,70 @@ void run(const ConvCase& c, ops::Variant variant) {
 
 using P = ops::ConvPath;
 const ConvCase kCases[] = {
-    {"nchw s1 odd", 2, 5, 7, 13, 17, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0},
-    {"nchw s2 encoder", 2, 3, 16, 32, 32, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 0, P::Im2col, P::Im2col},
-    {"nchw->nhwc", 3, 6, 20, 8, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::Relu, ref::Activation::relu, 4},
-    {"nhwc->nchw s2", 2, 12, 9, 16, 16, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 5},
-    {"nhwc->nhwc", 2, 8, 12, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::Gelu, ref::Activation::gelu, 0},
-    {"pixel shuffle nchw", 2, 8, 12, 16, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 2, P::Im2col, P::Im2col},
-    {"pixel shuffle nhwc->nchw", 2, 12, 16, 6, 6, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, true, ops::Activation::Relu, ref::Activation::relu, 3},
-    {"pixel shuffle nhwc", 3, 16, 32, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, true, ops::Activation::Relu, ref::Activation::relu, 8},
-    {"patch embed", 2, 3, 24, 32, 32, 4, 4, 0, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::None, ref::Activation::none, 0},
-    {"implicit 3x3", 2, 5, 7, 12, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 3, P::Auto, P::Implicit},
-    {"implicit 3x3 + shuffle", 3, 9, 20, 8, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 1, P::Implicit, P::Implicit},
-    {"1x1", 1, 7, 5, 9, 12, 1, 1, 0, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0},
+    {"nchw s1 odd", 2, 5, 7, 13, 17, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None,
+     ref::Activation::none, 0},
+    {"nchw s2 encoder", 2, 3, 16, 32, 32, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false,
+     ops::Activation::Relu, ref::Activation::relu, 0, P::Im2col, P::Im2col},
+    {"nchw->nhwc", 3, 6, 20, 8, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::Relu,
+     ref::Activation::relu, 4},
+    {"nhwc->nchw s2", 2, 12, 9, 16, 16, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, false, ops::Activation::None,
+     ref::Activation::none, 5},
+    {"nhwc->nhwc", 2, 8, 12, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::Gelu,
+     ref::Activation::gelu, 0},
+    {"pixel shuffle nchw", 2, 8, 12, 16, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true,
+     ops::Activation::Sigmoid, ref::Activation::sigmoid, 2, P::Im2col, P::Im2col},
+    {"pixel shuffle nhwc->nchw", 2, 12, 16, 6, 6, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, true,
+     ops::Activation::Relu, ref::Activation::relu, 3},
+    {"pixel shuffle nhwc", 3, 16, 32, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, true,
+     ops::Activation::Relu, ref::Activation::relu, 8},
+    {"patch embed", 2, 3, 24, 32, 32, 4, 4, 0, FeatureLayout::Nchw, FeatureLayout::Nhwc, false, ops::Activation::None,
+     ref::Activation::none, 0},
+    {"implicit 3x3", 2, 5, 7, 12, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu,
+     ref::Activation::relu, 3, P::Auto, P::Implicit},
+    {"implicit 3x3 + shuffle", 3, 9, 20, 8, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true,
+     ops::Activation::Sigmoid, ref::Activation::sigmoid, 1, P::Implicit, P::Implicit},
+    {"1x1", 1, 7, 5, 9, 12, 1, 1, 0, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None,
+     ref::Activation::none, 0},
     // The direct kernel: stride 1 and 2, subgroups whose end lanes sit inside a row (their neighbours are fetched), rows not a multiple of its 8-row blocks, maps narrower than a
     // subgroup's 32 pixels (tasks wrap rows inside a subgroup), 4- and 8-channel blocks, several
     // uniform-buffer chunks (200 x 9 x 4 floats fill a window at 8 channels: oc 24 needs 3 dispatches; stride 2
     // takes 16-channel blocks: 100 input channels fit 18 per window, so oc 48 is 3 dispatches of 16; 232 input
     // channels fit only 7, so the blocks fall back to 4 channels).
-    {"direct s1", 2, 5, 24, 13, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 3, P::Auto, P::Direct},
-    {"direct s1 wide", 2, 4, 8, 9, 44, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
-    {"direct s1 narrow", 3, 6, 8, 5, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Gelu, ref::Activation::gelu, 0, P::Direct, P::Direct},
-    {"direct s2", 2, 3, 16, 32, 40, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 2, P::Auto, P::Direct},
-    {"direct s2 16-channel chunks", 2, 100, 48, 16, 16, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 1, P::Auto, P::Direct},
-    {"direct s2 wide input", 1, 232, 16, 8, 8, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
-    {"direct s2 odd rows", 2, 7, 12, 23, 8, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
-    {"direct + shuffle", 3, 9, 20, 10, 12, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 1, P::Auto, P::Direct},
-    {"direct chunks", 2, 200, 24, 9, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 1, P::Auto, P::Direct},
-    {"direct chunks + shuffle", 2, 150, 36, 6, 20, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
+    {"direct s1", 2, 5, 24, 13, 16, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu,
+     ref::Activation::relu, 3, P::Auto, P::Direct},
+    {"direct s1 wide", 2, 4, 8, 9, 44, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::None,
+     ref::Activation::none, 0, P::Auto, P::Direct},
+    {"direct s1 narrow", 3, 6, 8, 5, 4, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Gelu,
+     ref::Activation::gelu, 0, P::Direct, P::Direct},
+    {"direct s2", 2, 3, 16, 32, 40, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu,
+     ref::Activation::relu, 2, P::Auto, P::Direct},
+    {"direct s2 16-channel chunks", 2, 100, 48, 16, 16, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false,
+     ops::Activation::Relu, ref::Activation::relu, 1, P::Auto, P::Direct},
+    {"direct s2 wide input", 1, 232, 16, 8, 8, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false,
+     ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
+    {"direct s2 odd rows", 2, 7, 12, 23, 8, 3, 2, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false,
+     ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
+    {"direct + shuffle", 3, 9, 20, 10, 12, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true,
+     ops::Activation::Sigmoid, ref::Activation::sigmoid, 1, P::Auto, P::Direct},
+    {"direct chunks", 2, 200, 24, 9, 8, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, false, ops::Activation::Relu,
+     ref::Activation::relu, 1, P::Auto, P::Direct},
+    {"direct chunks + shuffle", 2, 150, 36, 6, 20, 3, 1, 1, FeatureLayout::Nchw, FeatureLayout::Nchw, true,
+     ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Direct},
     // The implicit GEMM over NHWC maps (pixel rows read straight from the map): stride 1 and 2, odd maps whose
     // rows end inside a subgroup, to NHWC and NCHW, through PixelShuffle to both, the input one part of a wider
     // buffer. ("nhwc->nchw s2" above, with an unaligned input, is im2col's pixel rows stored NCHW.)
-    {"implicit nhwc s1", 2, 8, 12, 5, 7, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::Relu, ref::Activation::relu, 4, P::Auto, P::Implicit, 4},
-    {"implicit nhwc s2", 3, 16, 20, 9, 6, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Implicit, 4},
-    {"implicit nhwc + shuffle", 2, 12, 16, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, true, ops::Activation::Relu, ref::Activation::relu, 8, P::Auto, P::Implicit, 4},
-    {"implicit nhwc + shuffle -> nchw", 2, 8, 16, 6, 6, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, true, ops::Activation::Sigmoid, ref::Activation::sigmoid, 3, P::Implicit, P::Implicit, 4},
-    {"implicit nhwc s2 -> nchw", 2, 8, 12, 8, 8, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, false, ops::Activation::Relu, ref::Activation::relu, 5, P::Auto, P::Implicit, 4},
-    {"implicit nhwc forced im2col", 2, 8, 12, 5, 7, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false, ops::Activation::Relu, ref::Activation::relu, 4, P::Im2col, P::Im2col, 4},
+    {"implicit nhwc s1", 2, 8, 12, 5, 7, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false,
+     ops::Activation::Relu, ref::Activation::relu, 4, P::Auto, P::Implicit, 4},
+    {"implicit nhwc s2", 3, 16, 20, 9, 6, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false,
+     ops::Activation::None, ref::Activation::none, 0, P::Auto, P::Implicit, 4},
+    {"implicit nhwc + shuffle", 2, 12, 16, 4, 4, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, true,
+     ops::Activation::Relu, ref::Activation::relu, 8, P::Auto, P::Implicit, 4},
+    {"implicit nhwc + shuffle -> nchw", 2, 8, 16, 6, 6, 3, 1, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, true,
+     ops::Activation::Sigmoid, ref::Activation::sigmoid, 3, P::Implicit, P::Implicit, 4},
+    {"implicit nhwc s2 -> nchw", 2, 8, 12, 8, 8, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nchw, false,
+     ops::Activation::Relu, ref::Activation::relu, 5, P::Auto, P::Implicit, 4},
+    {"implicit nhwc forced im2col", 2, 8, 12, 5, 7, 3, 2, 1, FeatureLayout::Nhwc, FeatureLayout::Nhwc, false,
+     ops::Activation::Relu, ref::Activation::relu, 4, P::Im2col, P::Im2col, 4},
 };
 
 }  // namespace
@@ -183,7 +216,8 @@ TEST(PatchGemm, EqualsAStridedConvolutionPlusPositions) {
     vk::Context& ctx = sio_test::context();
     if (ops::resolve(ops::Variant::Auto, ctx.info()) != ops::Variant::Cpu) GTEST_SKIP() << "CPU-device kernel";
     for (const uint32_t P : {4u, 8u}) {
-        const uint32_t tiles = 3, C = 3, H = 3 * P, W = 5 * P, N = 20, K = C * P * P, gh = H / P, gw = W / P, M = gh * gw;
+        const uint32_t tiles = 3, C = 3, H = 3 * P, W = 5 * P, N = 20, K = C * P * P, gh = H / P, gw = W / P,
+                       M = gh * gw;
         std::mt19937 rng(P);
         const ref::Tensor x = random_tensor({tiles, C, H, W}, rng), w = random_tensor({N, C, P, P}, rng),
                           b = random_tensor({N}, rng), pos = random_tensor({M, N}, rng);
@@ -221,7 +255,8 @@ TEST(PatchGemm, EqualsAStridedConvolutionPlusPositions) {
         for (uint32_t t = 0; t < tiles; ++t)
             for (uint32_t m = 0; m < M; ++m)
                 for (uint32_t n = 0; n < N; ++n) {
-                    const double want = conv.data[((size_t(t) * N + n) * gh + m / gw) * gw + m % gw] + pos.data[size_t(m) * N + n];
+                    const double want =
+                        conv.data[((size_t(t) * N + n) * gh + m / gw) * gw + m % gw] + pos.data[size_t(m) * N + n];
                     max_diff = std::max(max_diff, std::abs(double(hy[size_t(t) * stride_c + m * ldc + n]) - want));
                 }
         EXPECT_LE(max_diff, 1e-4) << "P = " << P;

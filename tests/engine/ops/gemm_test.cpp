@@ -75,7 +75,8 @@ void run_case(const Case& c, ops::Variant variant, ops::Activation act, ref::Act
     std::vector<float> hbias(ops::pad4(c.N), 0.0f);
     std::copy(bias.data.begin(), bias.data.end(), hbias.begin());
     const vk::BufferSlice da = arena.allocate(ha.size() * 4), db = arena.allocate(hb.size() * 4),
-                          dbias = arena.allocate(hbias.size() * 4), dc = arena.allocate(size_t(c.M) * ops::pad4(c.N) * 4);
+                          dbias = arena.allocate(hbias.size() * 4),
+                          dc = arena.allocate(size_t(c.M) * ops::pad4(c.N) * 4);
     vk::upload(ctx, da, ha.data(), ha.size() * 4);
     vk::upload(ctx, db, hb.data(), hb.size() * 4);
     vk::upload(ctx, dbias, hbias.data(), hbias.size() * 4);
@@ -87,12 +88,23 @@ void run_case(const Case& c, ops::Variant variant, ops::Activation act, ref::Act
         << ops::variant_name(variant) << " M=" << c.M << " N=" << c.N << " K=" << c.K;
 }
 
-const Case kOddCases[] = {{1, 1, 1},   {7, 7, 7},     {63, 65, 64},  {64, 64, 64}, {65, 63, 65},
-                          {1, 1000, 7}, {1000, 1, 13}, {129, 257, 3}, {17, 130, 1000},
-                          // column tails of the CPU variant: 64 and 33 past a multiple of 128 (two dispatches)
-                          {33, 192, 20}, {40, 161, 9},
-                          // workgroups of 2, 1 and 8 subgroups ({129, 257, 3}: 4; the CPU variant narrows them for small M x N)
-                          {100, 40, 9}, {128, 128, 37}, {300, 512, 16}};
+const Case kOddCases[] = {
+    {1, 1, 1},
+    {7, 7, 7},
+    {63, 65, 64},
+    {64, 64, 64},
+    {65, 63, 65},
+    {1, 1000, 7},
+    {1000, 1, 13},
+    {129, 257, 3},
+    {17, 130, 1000},
+    // column tails of the CPU variant: 64 and 33 past a multiple of 128 (two dispatches)
+    {33, 192, 20},
+    {40, 161, 9},
+    // workgroups of 2, 1 and 8 subgroups ({129, 257, 3}: 4; the CPU variant narrows them for small M x N)
+    {100, 40, 9},
+    {128, 128, 37},
+    {300, 512, 16}};
 
 }  // namespace
 
@@ -175,7 +187,8 @@ TEST(Gemm, HalfWeightsOnTheGpuVariant) {
         const std::vector<uint16_t> hw = ops::to_half(half == ops::HalfOperand::A ? ha : hb);
         const vk::BufferSlice da = arena.allocate(half == ops::HalfOperand::A ? hw.size() * 2 : ha.size() * 4),
                               db = arena.allocate(half == ops::HalfOperand::B ? hw.size() * 2 : hb.size() * 4),
-                              dbias = arena.allocate(hbias.size() * 4), dc = arena.allocate(size_t(c.M) * ops::pad4(c.N) * 4);
+                              dbias = arena.allocate(hbias.size() * 4),
+                              dc = arena.allocate(size_t(c.M) * ops::pad4(c.N) * 4);
         if (half == ops::HalfOperand::A) {
             vk::upload(ctx, da, hw.data(), hw.size() * 2);
             vk::upload(ctx, db, hb.data(), hb.size() * 4);

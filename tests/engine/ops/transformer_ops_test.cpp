@@ -44,13 +44,15 @@ TEST(LayerNorm, MatchesReference) {
     vk::Context& ctx = sio_test::context();
     std::mt19937 rng(1);
     for (auto [rows, d] : {std::pair{1u, 4u}, {7u, 128u}, {259u, 132u}, {65u, 784u}}) {
-        const ref::Tensor x = random_tensor({rows, d}, rng, 3.0f), g = random_tensor({d}, rng), b = random_tensor({d}, rng);
+        const ref::Tensor x = random_tensor({rows, d}, rng, 3.0f), g = random_tensor({d}, rng),
+                          b = random_tensor({d}, rng);
         // A large common offset: the two-pass variance must not cancel.
         ref::Tensor xo = x;
         for (auto& v : xo.data) v += 100.0f;
         const ref::Tensor want = ref::layer_norm(xo, g, b, 1e-5);
         Dev dev;
-        const auto dx = dev.put(xo.data), dg = dev.put(g.data), db = dev.put(b.data), dy = dev.put(std::vector<float>(xo.numel()));
+        const auto dx = dev.put(xo.data), dg = dev.put(g.data), db = dev.put(b.data),
+                   dy = dev.put(std::vector<float>(xo.numel()));
         const ops::LayerNorm ln(ctx, 1e-5f);
         vk::Recorder rec(ctx);
         rec.begin();
@@ -68,8 +70,10 @@ TEST_P(AttentionVariants, MatchesReferenceWithoutTheScoreMatrix) {
     struct Case {
         uint32_t tiles, tokens, width, heads;
     };
-    for (const Case c : {Case{1, 1, 8, 2}, Case{2, 7, 32, 1}, Case{2, 259, 128, 4}, Case{1, 65, 96, 3}, Case{3, 17, 24, 2}}) {
-        const ref::Tensor q = random_tensor({c.tiles, c.tokens, c.width}, rng), k = random_tensor({c.tiles, c.tokens, c.width}, rng),
+    for (const Case c :
+         {Case{1, 1, 8, 2}, Case{2, 7, 32, 1}, Case{2, 259, 128, 4}, Case{1, 65, 96, 3}, Case{3, 17, 24, 2}}) {
+        const ref::Tensor q = random_tensor({c.tiles, c.tokens, c.width}, rng),
+                          k = random_tensor({c.tiles, c.tokens, c.width}, rng),
                           v = random_tensor({c.tiles, c.tokens, c.width}, rng);
         const ref::Tensor want = ref::scaled_dot_product_attention(q, k, v, c.heads);
         std::vector<float> qkv(size_t(c.tiles) * c.tokens * 3 * c.width);
@@ -101,7 +105,8 @@ TEST(RoadTokens, WritesTheLastTokensOfEachTile) {
     std::vector<float> coeffs{1.0f, -2.0f, 0.5f, 3.0f, 0.0f, 1.0f}, w(3 * d), b(3 * d);
     for (uint32_t i = 0; i < 3 * d; ++i) w[i] = 0.1f * i, b[i] = -0.01f * i;
     Dev dev;
-    const auto dc = dev.put(coeffs), dw = dev.put(w), db = dev.put(b), dh = dev.put(std::vector<float>(tiles * tokens * d, 5.0f));
+    const auto dc = dev.put(coeffs), dw = dev.put(w), db = dev.put(b),
+               dh = dev.put(std::vector<float>(tiles * tokens * d, 5.0f));
     const ops::RoadTokens road(ctx, {1.0f, 2.0f, 4.0f});
     vk::Recorder rec(ctx);
     rec.begin();
@@ -143,7 +148,8 @@ TEST(InputPrep, NormalizesBytesIntoPlanes) {
         for (uint32_t t = 0; t < tiles; ++t)
             for (uint32_t c = 0; c < 3; ++c)
                 for (uint32_t p = 0; p < pixels; ++p)
-                    EXPECT_NEAR(x[(t * 3 + c) * pixels + p], (bytes[(t * pixels + p) * 3 + c] / 255.0f - mean[c]) / sd[c], 1e-6)
+                    EXPECT_NEAR(x[(t * 3 + c) * pixels + p],
+                                (bytes[(t * pixels + p) * 3 + c] / 255.0f - mean[c]) / sd[c], 1e-6)
                         << pixels << " pixels, tile " << t << " channel " << c << " pixel " << p;
     }
 }

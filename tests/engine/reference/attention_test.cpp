@@ -23,7 +23,8 @@ Matrix project(const Tensor& x, int64_t sample, const Tensor& w, int64_t row0, c
     for (int64_t i = 0; i < t; ++i)
         for (int64_t o = 0; o < d; ++o) {
             double s = b.data[row0 + o];
-            for (int64_t c = 0; c < in; ++c) s += static_cast<double>(x.data[(sample * t + i) * in + c]) * w.data[(row0 + o) * in + c];
+            for (int64_t c = 0; c < in; ++c)
+                s += static_cast<double>(x.data[(sample * t + i) * in + c]) * w.data[(row0 + o) * in + c];
             out[i][o] = s;
         }
     return out;
@@ -64,8 +65,11 @@ Tensor explicit_mha(const Tensor& x, const Tensor& w_in, const Tensor& b_in, con
 
 TEST(MultiHeadSelfAttention, MatchesExplicitDoubleComputation) {
     std::mt19937 rng(20);
-    struct Case { int64_t n, t, d, heads; };
-    for (const Case c : {Case{1, 1, 4, 1}, Case{2, 7, 12, 3}, Case{1, 13, 16, 4}, Case{1, 65, 8, 2}, Case{1, 19, 10, 5}}) {
+    struct Case {
+        int64_t n, t, d, heads;
+    };
+    for (const Case c :
+         {Case{1, 1, 4, 1}, Case{2, 7, 12, 3}, Case{1, 13, 16, 4}, Case{1, 65, 8, 2}, Case{1, 19, 10, 5}}) {
         const Tensor x = random_tensor({c.n, c.t, c.d}, rng);
         const Tensor w_in = random_tensor({3 * c.d, c.d}, rng), b_in = random_tensor({3 * c.d}, rng);
         const Tensor w_out = random_tensor({c.d, c.d}, rng), b_out = random_tensor({c.d}, rng);
@@ -79,7 +83,8 @@ TEST(MultiHeadSelfAttention, SingleTokenAttendsToItself) {
     // With one token the softmax is exactly 1: the result is out_proj(v_proj(x)).
     std::mt19937 rng(21);
     const int64_t d = 6;
-    const Tensor x = random_tensor({1, 1, d}, rng), w_in = random_tensor({3 * d, d}, rng), b_in = random_tensor({3 * d}, rng);
+    const Tensor x = random_tensor({1, 1, d}, rng), w_in = random_tensor({3 * d, d}, rng),
+                 b_in = random_tensor({3 * d}, rng);
     const Tensor w_out = random_tensor({d, d}, rng), b_out = random_tensor({d}, rng);
     Tensor w_v({d, d}), b_v({d});
     std::copy(w_in.data.begin() + 2 * d * d, w_in.data.end(), w_v.data.begin());

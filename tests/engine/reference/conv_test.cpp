@@ -75,10 +75,12 @@ TEST(Conv2d, HandComputedOnesKernelCountsNeighbours) {
 
 TEST(Conv2d, MatchesDirectSumOnOddShapes) {
     std::mt19937 rng(7);
-    struct Case { int64_t n, c, o, h, w, k, s, p; };
-    const Case cases[] = {{1, 1, 1, 1, 1, 1, 1, 0},  {1, 3, 5, 7, 7, 3, 1, 1},  {2, 7, 13, 13, 11, 3, 2, 1},
+    struct Case {
+        int64_t n, c, o, h, w, k, s, p;
+    };
+    const Case cases[] = {{1, 1, 1, 1, 1, 1, 1, 0},   {1, 3, 5, 7, 7, 3, 1, 1},   {2, 7, 13, 13, 11, 3, 2, 1},
                           {1, 5, 3, 13, 13, 5, 2, 2}, {1, 2, 3, 63, 65, 3, 2, 1}, {1, 1, 2, 65, 63, 3, 1, 1},
-                          {2, 3, 4, 16, 16, 4, 4, 0}, {1, 4, 6, 9, 9, 2, 1, 0},  {1, 2, 3, 7, 9, 3, 2, 2},
+                          {2, 3, 4, 16, 16, 4, 4, 0}, {1, 4, 6, 9, 9, 2, 1, 0},   {1, 2, 3, 7, 9, 3, 2, 2},
                           {1, 1, 1, 2, 3, 1, 3, 1}};
     for (const Case& c : cases) {
         const Tensor x = random_tensor({c.n, c.c, c.h, c.w}, rng);
@@ -92,7 +94,8 @@ TEST(Conv2d, MatchesDirectSumOnOddShapes) {
 
 TEST(Conv2d, FusedActivationEqualsSeparateActivation) {
     std::mt19937 rng(8);
-    const Tensor x = random_tensor({1, 3, 7, 7}, rng), w = random_tensor({5, 3, 3, 3}, rng), b = random_tensor({5}, rng);
+    const Tensor x = random_tensor({1, 3, 7, 7}, rng), w = random_tensor({5, 3, 3, 3}, rng),
+                 b = random_tensor({5}, rng);
     Tensor plain = conv2d(x, w, &b, 1, 1);
     activate_inplace(plain, {Activation::relu});
     EXPECT_EQ(conv2d(x, w, &b, 1, 1, {Activation::relu}).data, plain.data);
@@ -115,8 +118,13 @@ TEST(ConvTranspose2d, HandComputedTwoByTwoStrideTwo) {
 
 TEST(ConvTranspose2d, MatchesGatherFormOnOddShapes) {
     std::mt19937 rng(9);
-    struct Case { int64_t c, o, h, w, k, s, p; };
-    const Case cases[] = {{1, 1, 1, 1, 2, 2, 0}, {3, 5, 7, 13, 2, 2, 0}, {7, 3, 5, 5, 3, 2, 1}, {2, 4, 9, 7, 4, 2, 1},
+    struct Case {
+        int64_t c, o, h, w, k, s, p;
+    };
+    const Case cases[] = {{1, 1, 1, 1, 2, 2, 0},
+                          {3, 5, 7, 13, 2, 2, 0},
+                          {7, 3, 5, 5, 3, 2, 1},
+                          {2, 4, 9, 7, 4, 2, 1},
                           {1, 2, 13, 13, 3, 1, 1}};
     for (const Case& c : cases) {
         const Tensor x = random_tensor({2, c.c, c.h, c.w}, rng);
@@ -164,7 +172,8 @@ TEST(FoldBatchNorm, FoldedConvEqualsConvThenBatchNorm) {
     std::mt19937 rng(11);
     const Tensor x = random_tensor({2, 5, 9, 7}, rng), w = random_tensor({13, 5, 3, 3}, rng);
     const Tensor b = random_tensor({13}, rng), gamma = random_tensor({13}, rng, 0.5f, 1.5f);
-    const Tensor beta = random_tensor({13}, rng), mean = random_tensor({13}, rng), var = random_tensor({13}, rng, 0.1f, 2.0f);
+    const Tensor beta = random_tensor({13}, rng), mean = random_tensor({13}, rng),
+                 var = random_tensor({13}, rng, 0.1f, 2.0f);
     const Tensor two_step = batch_norm_inference(conv2d(x, w, &b, 2, 1), gamma, beta, mean, var, 1e-5);
     const ConvWeights f = fold_batch_norm(w, &b, gamma, beta, mean, var, 1e-5);
     EXPECT_LE(max_abs_diff(conv2d(x, f.weight, &f.bias, 2, 1), two_step), 2e-5);
@@ -173,7 +182,8 @@ TEST(FoldBatchNorm, FoldedConvEqualsConvThenBatchNorm) {
 TEST(PatchEmbed, EachTokenIsTheDotProductOfItsPatch) {
     std::mt19937 rng(12);
     const int64_t p = 4, c = 3, d = 5, h = 8, w = 12;
-    const Tensor x = random_tensor({1, c, h, w}, rng), wt = random_tensor({d, c, p, p}, rng), b = random_tensor({d}, rng);
+    const Tensor x = random_tensor({1, c, h, w}, rng), wt = random_tensor({d, c, p, p}, rng),
+                 b = random_tensor({d}, rng);
     const Tensor tok = patch_embed(x, wt, &b);
     ASSERT_EQ(tok.shape, (Shape{1, (h / p) * (w / p), d}));
     for (int64_t gy = 0; gy < h / p; ++gy)

@@ -14,7 +14,7 @@ using testing::max_abs_diff;
 using testing::random_tensor;
 
 TEST(Activation, KnownValues) {
-    EXPECT_NEAR(activate(1.0, {Activation::gelu}), 0.8413447460685429, 1e-15);   // Phi(1)
+    EXPECT_NEAR(activate(1.0, {Activation::gelu}), 0.8413447460685429, 1e-15);  // Phi(1)
     EXPECT_NEAR(activate(-1.0, {Activation::gelu}), -0.15865525393145707, 1e-15);
     EXPECT_NEAR(activate(1.0, {Activation::gelu_tanh}), 0.8411919906082768, 1e-15);
     EXPECT_NEAR(activate(0.0, {Activation::sigmoid}), 0.5, 0.0);
@@ -52,13 +52,15 @@ TEST(Gemm, MatchesTripleLoopOnOddSizes) {
     for (const int64_t m : {1, 7, 65})
         for (const int64_t k : {1, 13, 63})
             for (const int64_t n : {1, 7, 65}) {
-                const Tensor a = random_tensor({m, k}, rng), b = random_tensor({k, n}, rng), bias = random_tensor({n}, rng);
+                const Tensor a = random_tensor({m, k}, rng), b = random_tensor({k, n}, rng),
+                             bias = random_tensor({n}, rng);
                 const Tensor c = gemm(a, b, &bias, {Activation::gelu});
                 for (int64_t i = 0; i < m; ++i)
                     for (int64_t j = 0; j < n; ++j) {
                         double s = bias.data[j];
                         for (int64_t p = 0; p < k; ++p) s += static_cast<double>(a.data[i * k + p]) * b.data[p * n + j];
-                        ASSERT_NEAR(c.data[i * n + j], activate(s, {Activation::gelu}), 1e-6) << m << "x" << k << "x" << n;
+                        ASSERT_NEAR(c.data[i * n + j], activate(s, {Activation::gelu}), 1e-6)
+                            << m << "x" << k << "x" << n;
                     }
             }
 }

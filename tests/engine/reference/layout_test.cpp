@@ -33,7 +33,8 @@ TEST(Layout, RoundTripsOnOddShapes) {
 }
 
 TEST(Layout, ConcatChannelsInterleavesPerSample) {
-    const Tensor a({2, 1, 1, 2}, std::vector<float>{1, 2, 3, 4}), b({2, 2, 1, 2}, std::vector<float>{5, 6, 7, 8, 9, 10, 11, 12});
+    const Tensor a({2, 1, 1, 2}, std::vector<float>{1, 2, 3, 4}),
+        b({2, 2, 1, 2}, std::vector<float>{5, 6, 7, 8, 9, 10, 11, 12});
     const Tensor c = concat_channels({&a, &b});
     EXPECT_EQ(c.shape, (Shape{2, 3, 1, 2}));
     EXPECT_EQ(c.data, (std::vector<float>{1, 2, 5, 6, 7, 8, 3, 4, 9, 10, 11, 12}));

@@ -24,9 +24,7 @@ TEST(LayerNorm, RowsHaveZeroMeanAndUnitVariance) {
             mean /= static_cast<double>(c);
             for (int64_t i = 0; i < c; ++i) sq += (y.data[r * c + i] - mean) * (y.data[r * c + i] - mean);
             EXPECT_NEAR(mean, 0.0, 1e-6);
-            if (c > 1) {
-                EXPECT_NEAR(sq / static_cast<double>(c), 1.0, 1e-4) << "c=" << c;
-            }
+            if (c > 1) { EXPECT_NEAR(sq / static_cast<double>(c), 1.0, 1e-4) << "c=" << c; }
         }
     }
 }
@@ -82,7 +80,8 @@ TEST(InstanceNorm, EachChannelIsNormalisedThenScaled) {
 
 TEST(BatchNorm, HandComputed) {
     const Tensor x({1, 1, 1, 2}, std::vector<float>{1, 5});
-    const Tensor y = batch_norm_inference(x, Tensor({1}, 2.0f), Tensor({1}, 1.0f), Tensor({1}, 3.0f), Tensor({1}, 4.0f), 0.0);
+    const Tensor y =
+        batch_norm_inference(x, Tensor({1}, 2.0f), Tensor({1}, 1.0f), Tensor({1}, 3.0f), Tensor({1}, 4.0f), 0.0);
     EXPECT_EQ(y.data, (std::vector<float>{-1.0f, 3.0f}));  // (x - 3) / sqrt(4) * 2 + 1
 }
 

@@ -35,9 +35,11 @@ TEST(Parallel, ChunksCoverTheRangeOnce) {
 
 TEST(Parallel, ThreadedOpsAreBitIdentical) {
     std::mt19937 rng(40);
-    const Tensor x = random_tensor({2, 5, 13, 11}, rng), w = random_tensor({7, 5, 3, 3}, rng), b = random_tensor({7}, rng);
+    const Tensor x = random_tensor({2, 5, 13, 11}, rng), w = random_tensor({7, 5, 3, 3}, rng),
+                 b = random_tensor({7}, rng);
     const Tensor wt = random_tensor({5, 3, 2, 2}, rng), bt = random_tensor({3}, rng);
-    const Tensor tok = random_tensor({2, 17, 12}, rng), lw = random_tensor({36, 12}, rng), lb = random_tensor({36}, rng);
+    const Tensor tok = random_tensor({2, 17, 12}, rng), lw = random_tensor({36, 12}, rng),
+                 lb = random_tensor({36}, rng);
     const Tensor ow = random_tensor({12, 12}, rng), a = random_tensor({9, 13}, rng), m = random_tensor({13, 5}, rng);
     const auto run = [&] {
         return std::vector<Tensor>{conv2d(x, w, &b, 2, 1, {Activation::silu}), conv_transpose2d(x, wt, &bt, 2, 0),

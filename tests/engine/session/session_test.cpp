@@ -18,7 +18,8 @@ struct Tiles {
     std::vector<float> coeffs;
     model::TileBatch batch(int64_t n, int64_t first = 0, int64_t size = 256) const {
         const size_t px = size_t(size) * size * 3;
-        return {n, std::span<const uint8_t>(rgb.data() + first * px, n * px), std::span<const float>(coeffs.data() + first * 3, n * 3)};
+        return {n, std::span<const uint8_t>(rgb.data() + first * px, n * px),
+                std::span<const float>(coeffs.data() + first * 3, n * 3)};
     }
 };
 
@@ -68,9 +69,10 @@ void compare(const model::Weights& w, uint32_t batch, uint32_t max_batch, double
     ASSERT_EQ(got.size(), want.data.size());
     const double diff = max_abs_diff(got, want.data);
     EXPECT_LE(diff, tol) << w.config.name << " batch " << batch;
-    std::printf("[ info ] %s batch %u: max |vulkan - reference| = %.3g (reference %.1f s, session incl. setup %.1f s)\n",
-                w.config.name.c_str(), batch, diff, std::chrono::duration<double>(t1 - t0).count(),
-                std::chrono::duration<double>(t2 - t1).count());
+    std::printf(
+        "[ info ] %s batch %u: max |vulkan - reference| = %.3g (reference %.1f s, session incl. setup %.1f s)\n",
+        w.config.name.c_str(), batch, diff, std::chrono::duration<double>(t1 - t0).count(),
+        std::chrono::duration<double>(t2 - t1).count());
 }
 
 }  // namespace

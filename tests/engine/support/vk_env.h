@@ -8,4 +8,4 @@ namespace sio_test {
 engine::vk::Context& context();
 // A test that provokes validation errors on purpose declares how many, so the final check still holds.
 void expect_validation_errors(uint64_t n);
-}
+}  // namespace sio_test

@@ -84,7 +84,8 @@ TEST(KernelCache, ReturnsOnePipelinePerKeyAndPersistsToDisk) {
     wider.local_size = {128, 1, 1};
     EXPECT_NE(&ctx.kernels().get(wider), &a);
 
-    const auto path = std::filesystem::temp_directory_path() / ("sio_pipeline_cache_" + std::to_string(::getpid()) + ".bin");
+    const auto path =
+        std::filesystem::temp_directory_path() / ("sio_pipeline_cache_" + std::to_string(::getpid()) + ".bin");
     ctx.kernels().save(path.string());
     EXPECT_TRUE(std::filesystem::exists(path));
     EXPECT_GT(std::filesystem::file_size(path), 16u);  // at least the Vulkan cache header

@@ -22,8 +22,10 @@ TEST(Memory, UploadDownloadRoundTrip) {
 TEST(Memory, UnifiedDevicesMapDeviceBuffers) {
     Context& ctx = sio_test::context();
     Buffer buf(ctx, 256);
-    if (ctx.info().unified_memory) EXPECT_NE(buf.mapped(), nullptr);
-    else GTEST_SKIP() << ctx.info().name << " has no host-visible device-local memory";
+    if (ctx.info().unified_memory)
+        EXPECT_NE(buf.mapped(), nullptr);
+    else
+        GTEST_SKIP() << ctx.info().name << " has no host-visible device-local memory";
 }
 
 TEST(Arena, SubAllocatesAlignedNonOverlappingSlices) {

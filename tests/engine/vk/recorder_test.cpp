@@ -52,8 +52,12 @@ TEST(Recorder, RejectsBindingAndPushMismatches) {
     const vk::BufferSlice s{&buf, 0, 256};
     vk::Recorder rec(ctx);
     rec.begin();
-    struct P12 { uint32_t a, b, c; } p12{};
-    struct P8 { uint32_t a, b; } p8{};
+    struct P12 {
+        uint32_t a, b, c;
+    } p12{};
+    struct P8 {
+        uint32_t a, b;
+    } p8{};
     EXPECT_THROW(rec.dispatch(k, {s, s}, p12, {1, 1, 1}), vk::Error);
     EXPECT_THROW(rec.dispatch(k, {s, s, s}, p8, {1, 1, 1}), vk::Error);
     rec.end();

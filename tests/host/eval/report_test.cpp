@@ -44,10 +44,10 @@ TEST(Report, Json) {
     EXPECT_NEAR(j["map"]["edge_precision_pct"].get<double>(), 200.0 / 3.0, 1e-12);
     EXPECT_EQ(j["map"]["edge_precision_pct"], j["map"]["matched_constructed_pct"]);
     const nlohmann::json& prec = j["map"]["precision"];
-    for (const char* key : {"constructed_edges", "matched_constructed_edges", "edge_precision_pct", "edge_f_score_pct",
-                            "constructed_lines", "ground_truth_lines", "constructed_length_m", "ground_truth_length_m",
-                            "length_ratio", "matched_ground_truth_lines", "fragmentation",
-                            "median_constructed_length_m"}) {
+    for (const char* key :
+         {"constructed_edges", "matched_constructed_edges", "edge_precision_pct", "edge_f_score_pct",
+          "constructed_lines", "ground_truth_lines", "constructed_length_m", "ground_truth_length_m", "length_ratio",
+          "matched_ground_truth_lines", "fragmentation", "median_constructed_length_m"}) {
         EXPECT_TRUE(prec["total"].contains(key)) << key;
         for (const char* cls : {"white_broken", "white_solid", "yellow"})
             EXPECT_TRUE(prec["per_class"][cls].contains(key)) << cls << " " << key;
@@ -84,8 +84,7 @@ TEST(Report, Markdown) {
     EXPECT_NE(md.find("| white_solid | 0 | 0 | 2 |"), std::string::npos) << md;
     EXPECT_NE(md.find("| edge precision | 66.67 % | |"), std::string::npos) << md;
     EXPECT_NE(md.find("| total | 66.67 % | 66.67 % | 66.67 % | 1.0000 | 1.00 | 10.00 m |"), std::string::npos) << md;
-    EXPECT_NE(md.find("| white_broken | 100.00 % | 50.00 % | 66.67 % | 2.0000 | 1.00 | 10.00 m |"),
-              std::string::npos)
+    EXPECT_NE(md.find("| white_broken | 100.00 % | 50.00 % | 66.67 % | 2.0000 | 1.00 | 10.00 m |"), std::string::npos)
         << md;
     EXPECT_NE(md.find("| white_solid | 100.00 % | n/a | 0.00 % | 0.0000 | 1.00 | n/a |"), std::string::npos) << md;
     EXPECT_NE(md.find("| yellow | 0.00 % | 100.00 % | 0.00 % | 1.0000 | n/a | 10.00 m |"), std::string::npos) << md;

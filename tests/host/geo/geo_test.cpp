@@ -77,7 +77,8 @@ TEST(Tmerc, ParsesUtmAndTmercStrings) {
         EXPECT_THROW(host::geo::parse_proj_tmerc(std::string("+proj=utm +zone=") + zone), host::geo::Error) << zone;
     EXPECT_NEAR(host::geo::parse_proj_tmerc("+proj=utm +zone=60").lon0_deg, 177.0, 1e-12);
     // GeographicLib's own exception for these escaped the OpenDRIVE reader (found by tests/fuzz, fuzz_opendrive).
-    for (const char* bad : {"+proj=tmerc +k=0", "+proj=tmerc +k_0=-1", "+proj=tmerc +lat_0=95", "+proj=tmerc +lon_0=nan"})
+    for (const char* bad :
+         {"+proj=tmerc +k=0", "+proj=tmerc +k_0=-1", "+proj=tmerc +lat_0=95", "+proj=tmerc +lon_0=nan"})
         EXPECT_THROW(host::geo::parse_proj_tmerc(bad), host::geo::Error) << bad;
 }
 

@@ -90,7 +90,8 @@ TEST(AerialLanes, OnlyTheOuterEdgesAreWhatLeavingThemOutDrops) {
     only.only_outer_edges = true;
     hm::BoundaryDerivation none;
     none.outer_edges = false;
-    const auto all = hm::derive_boundaries(g), edges = hm::derive_boundaries(g, only), rest = hm::derive_boundaries(g, none);
+    const auto all = hm::derive_boundaries(g), edges = hm::derive_boundaries(g, only),
+               rest = hm::derive_boundaries(g, none);
     ASSERT_FALSE(edges.empty());
     ASSERT_FALSE(rest.empty());
     for (const auto& b : edges) EXPECT_EQ(b.type, BT::kWhiteSolid);
@@ -189,7 +190,9 @@ TEST(AerialLanes, RealTileDerivesAllThreeClasses) {
     // The graph's total edge length is the source's lane_graph_length_m.
     double len_m = 0.0;
     for (const auto& e : tile.graph.edges)
-        len_m += (tile.graph.nodes_m[static_cast<std::size_t>(e.to)] - tile.graph.nodes_m[static_cast<std::size_t>(e.from)]).norm();
+        len_m +=
+            (tile.graph.nodes_m[static_cast<std::size_t>(e.to)] - tile.graph.nodes_m[static_cast<std::size_t>(e.from)])
+                .norm();
     EXPECT_NEAR(len_m, tile.lane_graph_length_m, 1.0);
     const hm::Map map = hm::aerial_lanes_map(tile);
     const Summary s = summarize(map.boundaries);
@@ -209,12 +212,14 @@ TEST(AerialLanes, NodesLieOnTheImageOnceTheAnnotationMarginIsRemoved) {
     // The source annotates on a canvas 128 px wider than the image on each side; its nodes span ~[124, 4226]
     // in canvas pixels. In image pixels every node of every real tile must lie on (or just at) the image.
     const std::string dir = std::string(SIO_SHARED_DIR) + "/data/aerial-lanes";
-    if (!std::filesystem::exists(dir + "/sat_1_lanes.json")) GTEST_SKIP() << "needs ../shared/data/aerial-lanes: absent";
+    if (!std::filesystem::exists(dir + "/sat_1_lanes.json"))
+        GTEST_SKIP() << "needs ../shared/data/aerial-lanes: absent";
     for (const char* name : {"sat_1", "sat_7", "sat_13", "sat_20"}) {
         const hm::AerialLanesTile tile = hm::read_aerial_lanes(dir + "/" + name + "_lanes.json");
         double lo = 1e9, hi = -1e9;
         for (const Eigen::Vector2d& p : tile.graph.nodes_m) {
-            const Eigen::Vector2d px(p.x() / tile.m_per_px + 0.5 * tile.width_px, 0.5 * tile.height_px - p.y() / tile.m_per_px);
+            const Eigen::Vector2d px(p.x() / tile.m_per_px + 0.5 * tile.width_px,
+                                     0.5 * tile.height_px - p.y() / tile.m_per_px);
             lo = std::min({lo, px.x(), px.y()}), hi = std::max({hi, px.x(), px.y()});
         }
         EXPECT_GT(lo, -60.0) << name;
@@ -244,8 +249,6 @@ TEST(AerialLanes, BadFileThrowsNamingIt) {
     try {
         hm::read_aerial_lanes(path);
         FAIL() << "no error";
-    } catch (const hm::Error& e) {
-        EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
-    }
+    } catch (const hm::Error& e) { EXPECT_NE(std::string(e.what()).find(path), std::string::npos); }
     std::filesystem::remove(path);
 }

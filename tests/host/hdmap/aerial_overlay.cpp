@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
         if (schematic) {
             image = cv::Mat(tile.height_px, tile.width_px, CV_8UC3, cv::Scalar(40, 40, 40));
             const auto px = [&](const Eigen::Vector2d& m) {  // metres -> pixel (inverse of pixel_to_m)
-                return cv::Point2d(m.x() / tile.m_per_px + 0.5 * tile.width_px, 0.5 * tile.height_px - m.y() / tile.m_per_px);
+                return cv::Point2d(m.x() / tile.m_per_px + 0.5 * tile.width_px,
+                                   0.5 * tile.height_px - m.y() / tile.m_per_px);
             };
             for (const auto& e : tile.graph.edges) {
                 const cv::Point2d a = px(tile.graph.nodes_m[static_cast<size_t>(e.from)]);
@@ -51,7 +52,10 @@ int main(int argc, char** argv) {
         host::hdmap::RasterOptions opt;
         opt.line_width_px = 3;
         const cv::Mat labels = host::hdmap::rasterize_lanes(
-            map, host::hdmap::aerial_tile_geometry(tile, 0.5 * tile.width_px, 0.5 * tile.height_px, tile.width_px, tile.m_per_px), opt);
+            map,
+            host::hdmap::aerial_tile_geometry(tile, 0.5 * tile.width_px, 0.5 * tile.height_px, tile.width_px,
+                                              tile.m_per_px),
+            opt);
         const cv::Vec3b colours[3] = {{255, 255, 0}, {255, 255, 255}, {0, 220, 255}};  // BGR
         for (int r = 0; r < image.rows; ++r)
             for (int c = 0; c < image.cols; ++c)

@@ -123,7 +123,8 @@ TEST(Pbtxt, ErrorsNameTheFileAndLine) {
 
 TEST(Xml, ParsesElementsAttributesTextAndComments) {
     const auto doc = hm::xml::parse(
-        "<?xml version='1.0'?>\n<!-- origin lat=1 -->\n<a k='v &amp; w'>\n <b x=\"1\"/><c><![CDATA[+proj=tmerc]]></c></a>",
+        "<?xml version='1.0'?>\n<!-- origin lat=1 -->\n<a k='v &amp; w'>\n <b "
+        "x=\"1\"/><c><![CDATA[+proj=tmerc]]></c></a>",
         "mem.xml");
     EXPECT_EQ(doc.root.name, "a");
     EXPECT_EQ(*doc.root.attribute("k"), "v & w");
@@ -138,9 +139,7 @@ TEST(Xml, TruncatedAndMalformedDocumentsThrowWithLine) {
     try {
         hm::xml::parse("<osm>\n<node id='1'>\n", "map.osm");
         FAIL() << "no error";
-    } catch (const hm::Error& e) {
-        EXPECT_EQ(std::string(e.what()).rfind("map.osm:", 0), 0u) << e.what();
-    }
+    } catch (const hm::Error& e) { EXPECT_EQ(std::string(e.what()).rfind("map.osm:", 0), 0u) << e.what(); }
     EXPECT_THROW(hm::xml::parse("<a><b></a>", "x"), hm::Error);
     EXPECT_THROW(hm::xml::parse("", "x"), hm::Error);
 }

@@ -39,8 +39,10 @@ void fresnel(double z, double& C, double& S) {
         const double term = std::pow(a, n) * std::pow(z, 2 * n + 1) / (fact * (2 * n + 1));
         const int k = n / 2;
         const double sign = (k % 2 == 0) ? 1.0 : -1.0;
-        if (n % 2 == 0) C += sign * term;
-        else S += sign * term;
+        if (n % 2 == 0)
+            C += sign * term;
+        else
+            S += sign * term;
     }
 }
 
@@ -91,14 +93,17 @@ TEST(OdrGeometry, ClothoidMatchesFresnelClosedForm) {
 }
 
 TEST(OdrGeometry, ClothoidMatchesHighResolutionIntegral) {
-    struct Case { double k0, k1, L, hdg; };
+    struct Case {
+        double k0, k1, L, hdg;
+    };
     for (const Case& cs : {Case{-0.02, 0.05, 80.0, 0.3}, Case{0.1, -0.1, 60.0, -2.0}, Case{0.0, 0.3, 40.0, 1.0}}) {
         G g = make(G::Kind::kSpiral, {100, 200}, cs.hdg, cs.L);
         g.curv_start = cs.k0;
         g.curv_end = cs.k1;
         const double rate = (cs.k1 - cs.k0) / cs.L;
         for (double s : {cs.L * 0.37, cs.L}) {
-            const Eigen::Vector2d ref = Eigen::Vector2d(100, 200) +
+            const Eigen::Vector2d ref =
+                Eigen::Vector2d(100, 200) +
                 simpson_position([&](double t) { return cs.hdg + cs.k0 * t + 0.5 * rate * t * t; }, s);
             EXPECT_NEAR((g.at(s).p - ref).norm(), 0.0, 1e-9) << "k0=" << cs.k0 << " s=" << s;
         }
@@ -233,9 +238,7 @@ TEST(OpenDriveReader, HandWrittenRoadsGiveTheExpectedBordersTypesAndLinks) {
     for (const auto& l : map.lanes) {
         if (l.source_id == "road A section 0 lane -1") a1 = &l;
         if (l.source_id == "road B section 0 lane -1") b1 = &l;
-        if (l.source_id == "road A section 0 lane 1") {
-            EXPECT_NEAR(l.centerline_local.front().x(), 100.0, 1e-6);
-        }
+        if (l.source_id == "road A section 0 lane 1") { EXPECT_NEAR(l.centerline_local.front().x(), 100.0, 1e-6); }
     }
     ASSERT_TRUE(a1 && b1);
     EXPECT_EQ(a1->left.size(), 1u);

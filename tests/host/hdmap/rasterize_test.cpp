@@ -108,8 +108,8 @@ TEST(Rasterize, LineWidthAndAntiAliasing) {
     }
     hm::RasterOptions aa;
     aa.anti_alias = true;
-    const cv::Mat img = hm::rasterize_lanes(one_line(hm::BoundaryType::kWhiteSolid, {-10, 1.0}, {10, 1.3}),
-                                            tile_at({0, 0}, 0.0), aa);
+    const cv::Mat img =
+        hm::rasterize_lanes(one_line(hm::BoundaryType::kWhiteSolid, {-10, 1.0}, {10, 1.3}), tile_at({0, 0}, 0.0), aa);
     std::set<int> levels;
     for (int r = 0; r < 256; ++r) levels.insert(img.at<cv::Vec3b>(r, 128)[1]);
     EXPECT_GT(levels.size(), 2u);  // coverage values, not just 0/1
@@ -117,9 +117,10 @@ TEST(Rasterize, LineWidthAndAntiAliasing) {
 
 TEST(Rasterize, ClassesGoToTheirChannelsAndUnpaintedTypesNowhere) {
     hm::Map map;
-    const hm::BoundaryType types[] = {hm::BoundaryType::kWhiteBroken, hm::BoundaryType::kWhiteSolid,
+    const hm::BoundaryType types[] = {hm::BoundaryType::kWhiteBroken,  hm::BoundaryType::kWhiteSolid,
                                       hm::BoundaryType::kDoubleYellow, hm::BoundaryType::kYellowBroken,
-                                      hm::BoundaryType::kCurb, hm::BoundaryType::kNone, hm::BoundaryType::kUnknown};
+                                      hm::BoundaryType::kCurb,         hm::BoundaryType::kNone,
+                                      hm::BoundaryType::kUnknown};
     for (int i = 0; i < 7; ++i) {
         hm::Boundary b;
         b.type = types[i];
@@ -176,7 +177,8 @@ TEST(SegmentIndex, QueriesMatchBruteForceAndTouchOnlyNearbySegmentsOnARealMap) {
         // The indexed raster equals drawing every segment of the map.
         std::vector<cv::Mat> ch(3);
         for (auto& c : ch) c = cv::Mat::zeros(256, 256, CV_8UC1);
-        for (const auto& s : index.segments()) hm::draw_segment(ch[static_cast<std::size_t>(s.cls)], t, s.a_local, s.b_local, {});
+        for (const auto& s : index.segments())
+            hm::draw_segment(ch[static_cast<std::size_t>(s.cls)], t, s.a_local, s.b_local, {});
         cv::Mat brute;
         cv::merge(ch, brute);
         const cv::Mat img = hm::rasterize_lanes(index, t);

@@ -20,9 +20,8 @@ const std::string kKarlsruhe = "/lanelet2-karlsruhe/mapping_example.osm";
 const std::string kBorregas = "/apollo-borregas/base_map.txt";
 const std::string kMunich = "/opendrive-munich-mona/MONAEast.xodr";
 
-#define SKIP_IF_ABSENT(rel)                                                              \
-    if (!std::filesystem::exists(hdmaps_dir() + rel))                                    \
-    GTEST_SKIP() << "needs ../shared/data/hdmaps" << rel << ": absent"
+#define SKIP_IF_ABSENT(rel) \
+    if (!std::filesystem::exists(hdmaps_dir() + rel)) GTEST_SKIP() << "needs ../shared/data/hdmaps" << rel << ": absent"
 
 std::map<hm::BoundaryType, int> type_counts(const hm::Map& map) {
     std::map<hm::BoundaryType, int> c;
@@ -57,12 +56,7 @@ void geojson_round_trip(const hm::Map& map, const std::string& name) {
     std::filesystem::remove(path);
 }
 
-
-
-double geo_utm_easting(const hm::Map& map) {
-    return host::geo::to_utm(map.crs.origin).easting_m;
-}
-
+double geo_utm_easting(const hm::Map& map) { return host::geo::to_utm(map.crs.origin).easting_m; }
 
 // The WGS84 box of every boundary point.
 struct Box {
@@ -174,11 +168,11 @@ TEST(Lanelet2, KarlsruheCountsAndLengths) {
     EXPECT_EQ(types[hm::BoundaryType::kWhiteSolid], 64);
     EXPECT_EQ(types[hm::BoundaryType::kNone], 101);
     EXPECT_EQ(types[hm::BoundaryType::kCurb], 351);
-    const double painted_m = class_length_m(map, hm::LaneClass::kWhiteBroken) +
-                             class_length_m(map, hm::LaneClass::kWhiteSolid);
+    const double painted_m =
+        class_length_m(map, hm::LaneClass::kWhiteBroken) + class_length_m(map, hm::LaneClass::kWhiteSolid);
     std::printf("  painted %.1f m\n", painted_m);
     EXPECT_NEAR(painted_m, 4110.8, 2.0);  // Python: 4138 m minus the 5 untyped lines (unknown)
-    const Box box = wgs84_box(map);  // SOURCE.txt bbox of all nodes: lat 49.00179..49.01115
+    const Box box = wgs84_box(map);       // SOURCE.txt bbox of all nodes: lat 49.00179..49.01115
     EXPECT_GE(box.lat0, 49.00178);
     EXPECT_LE(box.lat1, 49.01116);
     int with_successor = 0;

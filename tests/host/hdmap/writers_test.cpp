@@ -21,8 +21,8 @@ hm::Map hand_map() {
     hm::Map map;
     map.crs = host::geo::LocalFrame({37.4154, -122.0163}).crs();
     map.source_crs = "hand-made";
-    const BT types[] = {BT::kWhiteSolid, BT::kWhiteBroken, BT::kDoubleYellow, BT::kYellowBroken,
-                        BT::kYellowSolid, BT::kNone, BT::kCurb, BT::kUnknown};
+    const BT types[] = {BT::kWhiteSolid,  BT::kWhiteBroken, BT::kDoubleYellow, BT::kYellowBroken,
+                        BT::kYellowSolid, BT::kNone,        BT::kCurb,         BT::kUnknown};
     for (int i = 0; i < 8; ++i) {
         hm::Boundary b;
         b.source_id = "b";
@@ -47,9 +47,7 @@ hm::Map hand_map() {
     return map;
 }
 
-void write_file(const std::string& path, const std::string& text) {
-    std::ofstream(path, std::ios::binary) << text;
-}
+void write_file(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
 // The one-line, file-naming message of every reader failure.
 template <class F>
@@ -119,8 +117,10 @@ TEST(GeoJson, OutputFollowsRfc7946AndTheSchema) {
         const auto& p = f.at("properties");
         EXPECT_EQ(p.at("type"), hm::to_string(map.boundaries[i].type));
         const auto cls = map.boundaries[i].lane_class();
-        if (cls) EXPECT_EQ(p.at("class"), static_cast<int>(*cls));
-        else EXPECT_TRUE(p.at("class").is_null());
+        if (cls)
+            EXPECT_EQ(p.at("class"), static_cast<int>(*cls));
+        else
+            EXPECT_TRUE(p.at("class").is_null());
         EXPECT_NEAR(p.at("length_m").get<double>(), 100.0, 0.1);
         EXPECT_EQ(p.at("road_id"), map.boundaries[i].road_id);
         EXPECT_DOUBLE_EQ(p.at("confidence").get<double>(), map.boundaries[i].confidence);
@@ -208,7 +208,7 @@ TEST(Lanelet2Writer, CentreLineSharedByOppositeLanesKeepsBothDirectionsConnected
         const int north = line(x0, x0 + 50, 3.3, BT::kWhiteSolid), centre = line(x0, x0 + 50, 0, BT::kDoubleYellow);
         const int south = line(x0, x0 + 50, -3.3, BT::kWhiteSolid);
         lane(centre, south, x0 == 0.0);  // eastbound (the east piece marked as a junction lanelet)
-        lane(centre, north, false);   // westbound: its left bound runs against it
+        lane(centre, north, false);      // westbound: its left bound runs against it
     }
     const std::string path = hdmap_test::temp_path("two_way.osm");
     hm::write_lanelet2(map, path);
@@ -311,11 +311,13 @@ TEST(BadInput, FuzzFindingsAreErrorsNamingTheFile) {
   <relation id='20'><member type='way' ref='10' role='left'/><member type='way' ref='11' role='right'/>
     <tag k='type' v='lanelet'/></relation>
 </osm>)");
-    expect_error(polar, [&] { (void)hm::read_lanelet2(polar); }, "no local frame");
+    expect_error(
+        polar, [&] { (void)hm::read_lanelet2(polar); }, "no local frame");
     // fuzz_apollo: a UTM zone of 1.7e83 (its cast to int was undefined behaviour).
     const std::string apollo = hdmap_test::temp_path("zone.txt");
     write_file(apollo, "header { projection { proj: \"+proj=utm +zone=1.7e83\" } }\nlane { id { id: \"a\" } }\n");
-    expect_error(apollo, [&] { (void)hm::read_apollo(apollo); }, "zone");
+    expect_error(
+        apollo, [&] { (void)hm::read_apollo(apollo); }, "zone");
     // fuzz_opendrive: a road 1333 km long (2.7 million samples per border at 0.5 m) and a section far beyond it.
     const std::string xodr = hdmap_test::temp_path("long.xodr");
     const std::string road = R"(<?xml version="1.0"?>
@@ -333,9 +335,11 @@ TEST(BadInput, FuzzFindingsAreErrorsNamingTheFile) {
         write_file(xodr, text);
     };
     with("1333300", "0");
-    expect_error(xodr, [&] { (void)hm::read_opendrive(xodr); }, "has length 1.3333e+06 m");
+    expect_error(
+        xodr, [&] { (void)hm::read_opendrive(xodr); }, "has length 1.3333e+06 m");
     with("100", "1e300");
-    expect_error(xodr, [&] { (void)hm::read_opendrive(xodr); }, "laneSection at s = 1e+300 m");
+    expect_error(
+        xodr, [&] { (void)hm::read_opendrive(xodr); }, "laneSection at s = 1e+300 m");
     with("100", "0");
     EXPECT_NO_THROW((void)hm::read_opendrive(xodr));
     // A lane on the wrong side for its id was looked up past its side's end (ASan), and an id beyond int.
@@ -347,7 +351,8 @@ TEST(BadInput, FuzzFindingsAreErrorsNamingTheFile) {
         std::string text = wrong_side;
         text.replace(text.find(good_lane), good_lane.size(), bad);
         write_file(xodr, text);
-        expect_error(xodr, [&] { (void)hm::read_opendrive(xodr); }, "lane id");
+        expect_error(
+            xodr, [&] { (void)hm::read_opendrive(xodr); }, "lane id");
     }
     for (const std::string& p : {polar, apollo, xodr}) std::filesystem::remove(p);
 }
@@ -369,7 +374,7 @@ TEST(BadInput, MalformedContentThrowsInStrictModeAndIsCollectedInLenientMode) {
     const hm::Map map = hm::read_lanelet2(path, lenient);
     EXPECT_EQ(map.boundaries.size(), 1u);  // way 11 keeps one valid node only: dropped
     EXPECT_EQ(map.lanes.size(), 1u);
-    EXPECT_GE(map.problems.size(), 3u);    // bad node, missing way, lanelet side, short way
+    EXPECT_GE(map.problems.size(), 3u);  // bad node, missing way, lanelet side, short way
     for (const auto& p : map.problems) EXPECT_EQ(p.rfind(path + ": ", 0), 0u) << p;
     std::filesystem::remove(path);
 

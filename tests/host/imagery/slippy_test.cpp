@@ -175,15 +175,9 @@ void check_vienna_round_trip(TileFormat format, int zoom, double max_mean_abs) {
                 format == TileFormat::kPng ? "PNG" : "JPEG q95", zoom, report.written, mad);
 }
 
-TEST(Slippy, ViennaPngTilesReproduceTheGeoTiffTile) {
-    check_vienna_round_trip(TileFormat::kPng, 20, 3.0);
-}
-TEST(Slippy, ViennaJpegTilesReproduceTheGeoTiffTile) {
-    check_vienna_round_trip(TileFormat::kJpeg, 20, 3.0);
-}
-TEST(Slippy, ViennaZoom19TilesReproduceTheGeoTiffTile) {
-    check_vienna_round_trip(TileFormat::kJpeg, 19, 3.0);
-}
+TEST(Slippy, ViennaPngTilesReproduceTheGeoTiffTile) { check_vienna_round_trip(TileFormat::kPng, 20, 3.0); }
+TEST(Slippy, ViennaJpegTilesReproduceTheGeoTiffTile) { check_vienna_round_trip(TileFormat::kJpeg, 20, 3.0); }
+TEST(Slippy, ViennaZoom19TilesReproduceTheGeoTiffTile) { check_vienna_round_trip(TileFormat::kJpeg, 19, 3.0); }
 
 TEST(Slippy, EdgeTilesOfAGeoTiffAreSkippedAndListed) {
     if (!have(kVienna)) GTEST_SKIP() << "needs ../shared/data/" << kVienna << ": absent";

@@ -24,12 +24,8 @@
 
 namespace imagery_test {
 
-inline std::string data(const std::string& rel) {
-    return std::string(SIO_SHARED_DIR) + "/data/" + rel;
-}
-inline bool have(const std::string& rel) {
-    return std::filesystem::exists(data(rel));
-}
+inline std::string data(const std::string& rel) { return std::string(SIO_SHARED_DIR) + "/data/" + rel; }
+inline bool have(const std::string& rel) { return std::filesystem::exists(data(rel)); }
 
 using sio_test::TempDir;
 

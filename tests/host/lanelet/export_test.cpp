@@ -28,7 +28,9 @@ Map built_t_junction() {
         a += ta * u, b -= tb * u;
         for (int k = -n; k <= n; ++k)
             add_line(m, straight(a + 3.3 * k * nl, b + 3.3 * k * nl, 2.0),
-                     k == 0 ? BoundaryType::kDoubleYellow : std::abs(k) == n ? BoundaryType::kWhiteSolid : BoundaryType::kWhiteBroken);
+                     k == 0             ? BoundaryType::kDoubleYellow
+                     : std::abs(k) == n ? BoundaryType::kWhiteSolid
+                                        : BoundaryType::kWhiteBroken);
     };
     paint({-150, 0}, {0, 0}, 2, 0, 12);
     paint({0, 0}, {150, 0}, 2, 12, 0);
@@ -100,7 +102,8 @@ TEST(LaneletExport, BreakingOneSharedNodeBreaksTheRoute) {
     const int to = road_lane_near(m, {30, -1.65});     // eastbound inner lane, east arm
     ASSERT_GE(from, 0);
     ASSERT_GE(to, 0);
-    const std::string from_id = m.lanes[static_cast<std::size_t>(from)].source_id, to_id = m.lanes[static_cast<std::size_t>(to)].source_id;
+    const std::string from_id = m.lanes[static_cast<std::size_t>(from)].source_id,
+                      to_id = m.lanes[static_cast<std::size_t>(to)].source_id;
     auto routes = [&](const Map& x) -> bool {
         const auto ids = by_id(x);
         return host::lanelet::reachable(x, ids.at(from_id))[static_cast<std::size_t>(ids.at(to_id))];
@@ -113,7 +116,8 @@ TEST(LaneletExport, BreakingOneSharedNodeBreaksTheRoute) {
         for (int s : m.lanes[static_cast<std::size_t>(j)].successors)
             if (s == to) through = j;
     ASSERT_GE(through, 0);
-    auto& left = m.boundaries[static_cast<std::size_t>(m.lanes[static_cast<std::size_t>(through)].left.at(0))].points_local;
+    auto& left =
+        m.boundaries[static_cast<std::size_t>(m.lanes[static_cast<std::size_t>(through)].left.at(0))].points_local;
     left.front().x() += 1e-3;
     EXPECT_FALSE(routes(round_trip(m, "broken")));
 }
@@ -130,7 +134,7 @@ TEST(LaneletExport, LaneChangesFollowTheLineTags) {
     const int outer = road_lane_near(m, {-30, -4.95}), inner = road_lane_near(m, {-30, -1.65});
     const auto& fo = g["features"][static_cast<std::size_t>(outer)]["properties"];
     const auto& fi = g["features"][static_cast<std::size_t>(inner)]["properties"];
-    EXPECT_TRUE(fo["lane_change_left"].get<bool>());   // the broken line between the two eastbound lanes
+    EXPECT_TRUE(fo["lane_change_left"].get<bool>());    // the broken line between the two eastbound lanes
     EXPECT_FALSE(fo["lane_change_right"].get<bool>());  // the solid edge
     EXPECT_FALSE(fi["lane_change_left"].get<bool>());   // the double yellow centre line
     EXPECT_TRUE(fi["lane_change_right"].get<bool>());
@@ -147,7 +151,8 @@ TEST(LaneletExport, LaneGraphGeoJsonListsCentreLinesWithSuccessors) {
         EXPECT_EQ(f["properties"]["id"].get<std::size_t>(), l);
         EXPECT_EQ(f["properties"]["successors"].get<std::vector<int>>(), m.lanes[l].successors);
         for (int s : m.lanes[l].successors) {
-            const auto preds = g["features"][static_cast<std::size_t>(s)]["properties"]["predecessors"].get<std::vector<int>>();
+            const auto preds =
+                g["features"][static_cast<std::size_t>(s)]["properties"]["predecessors"].get<std::vector<int>>();
             EXPECT_NE(std::find(preds.begin(), preds.end(), static_cast<int>(l)), preds.end());
         }
         for (const auto& p : f["geometry"]["coordinates"]) {

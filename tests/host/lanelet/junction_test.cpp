@@ -22,7 +22,9 @@ void paint_road(Map& m, Eigen::Vector2d a, Eigen::Vector2d b, int n, double trim
     const Eigen::Vector2d u = (b - a).normalized(), nl(-u.y(), u.x());
     a += trim_a * u, b -= trim_b * u;
     for (int k = -n; k <= n; ++k) {
-        const BoundaryType t = k == 0 ? BoundaryType::kDoubleYellow : std::abs(k) == n ? BoundaryType::kWhiteSolid : BoundaryType::kWhiteBroken;
+        const BoundaryType t = k == 0             ? BoundaryType::kDoubleYellow
+                               : std::abs(k) == n ? BoundaryType::kWhiteSolid
+                                                  : BoundaryType::kWhiteBroken;
         add_line(m, straight(a + 3.3 * k * nl, b + 3.3 * k * nl, 2.0), t);
     }
 }
@@ -101,7 +103,7 @@ TEST(Junction, TJunctionConnectsEveryArmToTheOthers) {
     const int east_in = lane_at(m, {20, 1.65}, W), east_out = lane_at(m, {20, -1.65}, E);
     const int south_in = lane_at(m, {1.65, -20}, N), south_out = lane_at(m, {-1.65, -20}, S);
     for (int l : {west_in, west_out, east_in, east_out, south_in, south_out}) ASSERT_GE(l, 0);
-    const std::set<std::pair<int, int>> expected{{west_in, east_out}, {west_in, south_out}, {east_in, west_out},
+    const std::set<std::pair<int, int>> expected{{west_in, east_out},  {west_in, south_out}, {east_in, west_out},
                                                  {east_in, south_out}, {south_in, west_out}, {south_in, east_out}};
     EXPECT_EQ(pairs_through_junctions(m), expected);
     EXPECT_EQ(st.junction_lanelets - st.u_turns, 6);
@@ -130,13 +132,23 @@ TEST(Junction, XJunctionConnectsLaneByLaneStraightAndTurnsFromTheOuterLanes) {
         ASSERT_GE(l, 0);
     const std::set<std::pair<int, int>> expected{
         // from the west: through lane by lane, left (north) from the inner lane, right (south) from the outer
-        {wi_in, e_in_out}, {wi_out, e_outer_out}, {wi_in, n_out}, {wi_out, s_out},
+        {wi_in, e_in_out},
+        {wi_out, e_outer_out},
+        {wi_in, n_out},
+        {wi_out, s_out},
         // from the east
-        {ei_in, w_in_out}, {eo_in, w_outer_out}, {ei_in, s_out}, {eo_in, n_out},
+        {ei_in, w_in_out},
+        {eo_in, w_outer_out},
+        {ei_in, s_out},
+        {eo_in, n_out},
         // from the south: through, left into the west arm's inner lane, right into the east arm's outer lane
-        {s_in, n_out}, {s_in, w_in_out}, {s_in, e_outer_out},
+        {s_in, n_out},
+        {s_in, w_in_out},
+        {s_in, e_outer_out},
         // from the north
-        {n_in, s_out}, {n_in, e_in_out}, {n_in, w_outer_out}};
+        {n_in, s_out},
+        {n_in, e_in_out},
+        {n_in, w_outer_out}};
     EXPECT_EQ(pairs_through_junctions(m), expected);
 }
 
@@ -181,7 +193,8 @@ TEST(Junction, RoadsChainThroughADegreeTwoNodeWithoutAJunction) {
     // Two ways meeting end to end in line (a tag change): one road, its lanes continue without junction lanelets.
     Map m = empty_map();
     paint_road(m, {-100, 0}, {100, 0}, 1, 0, 0);
-    const std::vector<LaneletRoad> roads{two_way(10, {{-100, 0}, {0, 0}}, {1, 2}, 1), two_way(11, {{0, 0}, {100, 0}}, {2, 3}, 1)};
+    const std::vector<LaneletRoad> roads{two_way(10, {{-100, 0}, {0, 0}}, {1, 2}, 1),
+                                         two_way(11, {{0, 0}, {100, 0}}, {2, 3}, 1)};
     const auto st = build_lanelets(m, roads);
     EXPECT_EQ(st.chains, 1);
     EXPECT_EQ(st.junction_lanelets - st.u_turns, 0);

@@ -25,7 +25,9 @@ std::vector<LaneAlongX> road_lanes(const Map& m) {
     return out;
 }
 
-BoundaryType type_of(const Map& m, const std::vector<int>& side) { return m.boundaries[static_cast<std::size_t>(side.at(0))].type; }
+BoundaryType type_of(const Map& m, const std::vector<int>& side) {
+    return m.boundaries[static_cast<std::size_t>(side.at(0))].type;
+}
 
 // A two-way street along x, 2 + 2 lanes of 3.3 m, lines at y = 6.6, 3.3, 0, -3.3, -6.6 where painted.
 LaneletRoad two_way_road(int lanes = 4) {
@@ -68,7 +70,10 @@ TEST(Lanelet, TwoWayRoadWithFivePaintedLinesHasTwoLanesEachWay) {
 TEST(Lanelet, LeftHandTrafficPutsTheForwardLanesLeftOfTheCentre) {
     Map m = empty_map();
     for (double y : {6.6, 3.3, 0.0, -3.3, -6.6})
-        paint(m, y, y == 0 ? BoundaryType::kWhiteSolid : std::abs(y) > 5 ? BoundaryType::kWhiteSolid : BoundaryType::kWhiteBroken);
+        paint(m, y,
+              y == 0            ? BoundaryType::kWhiteSolid
+              : std::abs(y) > 5 ? BoundaryType::kWhiteSolid
+                                : BoundaryType::kWhiteBroken);
     host::lanelet::LaneletConfig cfg;
     cfg.left_hand_traffic = true;
     const std::vector<LaneletRoad> roads{two_way_road()};
@@ -154,7 +159,8 @@ TEST(Lanelet, OsmLaneCountFillsALaneWhereTheOuterLineIsMissing) {
     paint(m, 4.95, BoundaryType::kWhiteSolid);
     paint(m, 1.65, BoundaryType::kWhiteBroken);
     paint(m, -1.65, BoundaryType::kWhiteBroken);
-    const std::vector<LaneletRoad> roads{road(7, straight({-100, 0}, {100, 0}, 50), {1, 2, 3, 4, 5}, Oneway::kForward, 3, 9.9)};
+    const std::vector<LaneletRoad> roads{
+        road(7, straight({-100, 0}, {100, 0}, 50), {1, 2, 3, 4, 5}, Oneway::kForward, 3, 9.9)};
     build_lanelets(m, roads);
     const auto lanes = road_lanes(m);
     ASSERT_EQ(lanes.size(), 3u);
@@ -186,7 +192,8 @@ TEST(Lanelet, DuplicatedAndFragmentedLinesGiveTheSameLanelets) {
         }
     }
     for (int k = 0; k < 6; ++k)  // stray fragments along the road
-        add_line(noisy, straight({-80 + 30 * k, 2.0 - 1.1 * k}, {-78 + 30 * k, 2.0 - 1.1 * k}, 1.0), BoundaryType::kWhiteSolid);
+        add_line(noisy, straight({-80 + 30 * k, 2.0 - 1.1 * k}, {-78 + 30 * k, 2.0 - 1.1 * k}, 1.0),
+                 BoundaryType::kWhiteSolid);
     const std::vector<LaneletRoad> roads{two_way_road()};
     build_lanelets(clean, roads);
     const auto st = build_lanelets(noisy, roads);
@@ -208,7 +215,8 @@ TEST(Lanelet, LinesNoRoadTakesStayAsLinesWithoutLanes) {
     paint(m, 1.65, BoundaryType::kWhiteSolid);
     paint(m, -1.65, BoundaryType::kWhiteSolid);
     add_line(m, straight({0, 80}, {40, 80}), BoundaryType::kWhiteBroken);  // 80 m off the road: a car park
-    const std::vector<LaneletRoad> roads{road(7, straight({-100, 0}, {100, 0}, 50), {1, 2, 3, 4, 5}, Oneway::kForward, 1, 3.3)};
+    const std::vector<LaneletRoad> roads{
+        road(7, straight({-100, 0}, {100, 0}, 50), {1, 2, 3, 4, 5}, Oneway::kForward, 1, 3.3)};
     const auto st = build_lanelets(m, roads);
     EXPECT_EQ(st.lines_unused, 1);
     EXPECT_EQ(road_lanes(m).size(), 1u);

@@ -29,10 +29,15 @@ std::vector<LaneletRoad> derived_roads(const Map& truth, double join_m = 12.0) {
     for (const auto& r : roads) ends.push_back(r.centre_local.front()), ends.push_back(r.centre_local.back());
     std::vector<int> parent(ends.size());
     for (std::size_t i = 0; i < ends.size(); ++i) parent[i] = static_cast<int>(i);
-    std::function<int(int)> find = [&](int x) { return parent[static_cast<std::size_t>(x)] == x ? x : parent[static_cast<std::size_t>(x)] = find(parent[static_cast<std::size_t>(x)]); };
+    std::function<int(int)> find = [&](int x) {
+        return parent[static_cast<std::size_t>(x)] == x
+                   ? x
+                   : parent[static_cast<std::size_t>(x)] = find(parent[static_cast<std::size_t>(x)]);
+    };
     for (std::size_t i = 0; i < ends.size(); ++i)
         for (std::size_t j = i + 1; j < ends.size(); ++j)
-            if ((ends[i] - ends[j]).norm() < join_m) parent[static_cast<std::size_t>(find(static_cast<int>(i)))] = find(static_cast<int>(j));
+            if ((ends[i] - ends[j]).norm() < join_m)
+                parent[static_cast<std::size_t>(find(static_cast<int>(i)))] = find(static_cast<int>(j));
     std::map<int, std::pair<Eigen::Vector2d, int>> mean;
     for (std::size_t i = 0; i < ends.size(); ++i) {
         auto [it, fresh] = mean.try_emplace(find(static_cast<int>(i)), Eigen::Vector2d::Zero(), 0);
@@ -70,9 +75,8 @@ host::lanelet::Score rebuild(const Map& truth, const std::vector<std::string>& k
     host::lanelet::ScoreConfig sc;
     sc.kinds = kinds;
     const auto score = host::lanelet::score_lanelets(truth, built, sc);
-    std::printf("%s: %zu painted lines, %zu derived roads -> %d road + %d junction lanelets\n  %s\n", name,
-                painted, roads.size(), st.road_lanelets, st.junction_lanelets,
-                host::lanelet::to_string(score).c_str());
+    std::printf("%s: %zu painted lines, %zu derived roads -> %d road + %d junction lanelets\n  %s\n", name, painted,
+                roads.size(), st.road_lanelets, st.junction_lanelets, host::lanelet::to_string(score).c_str());
     return score;
 }
 
@@ -85,7 +89,8 @@ TEST(LaneletRealMaps, Karlsruhe) {
 }
 
 TEST(LaneletRealMaps, ArgoversePittsburgh) {
-    const std::string path = hdmaps_dir() + "/argoverse2/log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json";
+    const std::string path =
+        hdmaps_dir() + "/argoverse2/log_map_archive_7fab2350-7eaf-3b7e-a39d-6937a4c1bede____PIT_city_47896.json";
     if (!std::filesystem::exists(path)) GTEST_SKIP() << "needs " << path;
     const auto s = rebuild(host::hdmap::read_argoverse2(path), {"VEHICLE", "BUS"}, "Pittsburgh (Argoverse 2)");
     EXPECT_GE(s.lane_share(), 0.65);

@@ -13,7 +13,8 @@ using host::hdmap::Map;
 
 Map two_pieces() {
     Map m = empty_map();
-    for (double y : {3.3, 0.0, -3.3}) add_line(m, straight({-100, y}, {100, y}), y == 0 ? BoundaryType::kDoubleYellow : BoundaryType::kWhiteSolid);
+    for (double y : {3.3, 0.0, -3.3})
+        add_line(m, straight({-100, y}, {100, y}), y == 0 ? BoundaryType::kDoubleYellow : BoundaryType::kWhiteSolid);
     auto r = road(7, straight({-100, 0}, {100, 0}, 50), {1, 2, 3, 4, 5}, host::osm::Oneway::kNo, 2, 6.6);
     host::lanelet::build_lanelets(m, std::vector<host::lanelet::LaneletRoad>{r});
     return m;

@@ -37,7 +37,8 @@ std::vector<LaneletRoad> true_roads(const host::world::Town& town) {
         LaneletRoad lr;
         lr.way_id = static_cast<std::int64_t>(i) + 1;
         lr.centre_local = r.centre_local;
-        lr.node_ids = {r.from_junction >= 0 ? r.from_junction + 1 : ++fresh, r.to_junction >= 0 ? r.to_junction + 1 : ++fresh};
+        lr.node_ids = {r.from_junction >= 0 ? r.from_junction + 1 : ++fresh,
+                       r.to_junction >= 0 ? r.to_junction + 1 : ++fresh};
         lr.oneway = r.oneway ? host::osm::Oneway::kForward : host::osm::Oneway::kNo;
         lr.lanes = r.lanes();
         if (!r.oneway && r.lanes() > 2) lr.lanes_forward = r.lanes_forward, lr.lanes_backward = r.lanes_backward;
@@ -54,12 +55,15 @@ std::vector<LaneletRoad> simulated_roads(const host::world::Town& town, std::uin
     oc.seed = seed;
     const auto osm = host::world::simulate_osm(town.roads, town.junctions, oc);
     const host::geo::LocalFrame frame(town.map.crs.origin);
-    const std::string path = (std::filesystem::temp_directory_path() / ("sio_lanelet_town_roads_" + std::to_string(seed) + ".osm")).string();
-    host::world::write_osm_xml(osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "lanelet test", path);
+    const std::string path =
+        (std::filesystem::temp_directory_path() / ("sio_lanelet_town_roads_" + std::to_string(seed) + ".osm")).string();
+    host::world::write_osm_xml(
+        osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "lanelet test", path);
     const auto set = host::osm::read_roads(path);
     std::filesystem::remove(path);
     std::vector<LaneletRoad> roads;
-    for (const auto& r : set.roads) roads.push_back(host::lanelet::lanelet_road(r, frame, host::tiling::road_width_m(r, {})));
+    for (const auto& r : set.roads)
+        roads.push_back(host::lanelet::lanelet_road(r, frame, host::tiling::road_width_m(r, {})));
     return roads;
 }
 
@@ -119,8 +123,9 @@ TEST(LaneletTown, RebuildsTheTownsLanesFromPaintAndSimulatedOsm) {
         tc.seed = seed;
         const auto town = host::world::generate_town(tc);
         const Rebuilt r = rebuild(town, simulated_roads(town, seed), "sim_" + std::to_string(seed));
-        std::printf("town seed %llu, simulated OSM: %s\n  export read back: %s\n", static_cast<unsigned long long>(seed),
-                    host::lanelet::to_string(r.score).c_str(), host::lanelet::to_string(r.exported).c_str());
+        std::printf("town seed %llu, simulated OSM: %s\n  export read back: %s\n",
+                    static_cast<unsigned long long>(seed), host::lanelet::to_string(r.score).c_str(),
+                    host::lanelet::to_string(r.exported).c_str());
         expect_targets(r, seed);
     }
 }

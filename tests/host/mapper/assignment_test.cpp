@@ -72,19 +72,24 @@ TEST(Assignment, MatchesAllPermutationsUpToSeven) {
             for (int rep = 0; rep < 6; ++rep) {
                 const Eigen::MatrixXd w = random_weights(rows, cols, rep % 3 == 0 ? 1.0 : 0.4, rep % 2 == 0, rng);
                 const double best = brute_force_best(w);
-                for (AssignmentSolver s : {AssignmentSolver::automatic, AssignmentSolver::dense, AssignmentSolver::sparse}) {
+                for (AssignmentSolver s :
+                     {AssignmentSolver::automatic, AssignmentSolver::dense, AssignmentSolver::sparse}) {
                     const AssignmentResult r = max_weight_assignment(w, with(s));
                     expect_valid(w, r);
-                    EXPECT_NEAR(r.total_weight, best, 1e-9) << rows << "x" << cols << " rep " << rep
-                                                            << " solver " << static_cast<int>(s);
+                    EXPECT_NEAR(r.total_weight, best, 1e-9)
+                        << rows << "x" << cols << " rep " << rep << " solver " << static_cast<int>(s);
                 }
             }
 }
 
 TEST(Assignment, SparseAgreesWithDenseOnMidSizes) {
     std::mt19937 rng(7);
-    for (auto [rows, cols, density] : {std::tuple{40, 60, 0.1}, {120, 80, 0.05}, {200, 200, 0.02},
-                                       {300, 250, 0.2}, {97, 13, 0.5}, {500, 500, 0.01}}) {
+    for (auto [rows, cols, density] : {std::tuple{40, 60, 0.1},
+                                       {120, 80, 0.05},
+                                       {200, 200, 0.02},
+                                       {300, 250, 0.2},
+                                       {97, 13, 0.5},
+                                       {500, 500, 0.01}}) {
         for (bool integer : {false, true}) {
             const Eigen::MatrixXd w = random_weights(rows, cols, density, integer, rng);
             const AssignmentResult dense = max_weight_assignment(w, with(AssignmentSolver::dense));

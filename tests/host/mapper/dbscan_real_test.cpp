@@ -42,7 +42,8 @@ std::vector<double> karlsruhe_lane_points() {
             for (int r = 0; r < label.rows; ++r)
                 for (int c = 0; c < label.cols; ++c)
                     for (int ch = 0; ch < 3; ++ch)
-                        if (label.at<cv::Vec3b>(r, c)[ch]) im.prob[static_cast<size_t>(ch) * plane + static_cast<size_t>(r * label.cols + c)] = 1.0f;
+                        if (label.at<cv::Vec3b>(r, c)[ch])
+                            im.prob[static_cast<size_t>(ch) * plane + static_cast<size_t>(r * label.cols + c)] = 1.0f;
             host::mapper::append_lane_points(im, k, 0.5f, pts);
         }
     std::vector<double> xy;

@@ -20,8 +20,8 @@ void compare_with_sklearn(size_t n) {
     const std::string labels = (dir.path() / "labels.i32").string();
     // gen_lanes.py's command line writes all three sizes; importing it makes just the one needed.
     const std::string gen = "/usr/bin/python3 -c \"import sys; sys.path.insert(0, '" + kBaselines +
-                            "'); import gen_lanes; gen_lanes.gen_lanes(" + std::to_string(n) + ").tofile('" +
-                            points + "')\"";
+                            "'); import gen_lanes; gen_lanes.gen_lanes(" + std::to_string(n) + ").tofile('" + points +
+                            "')\"";
     ASSERT_EQ(mapper_test::run_command(gen), 0) << gen;
     const std::string ref = "/usr/bin/python3 " + kBaselines + "/sklearn_dbscan.py " + points + " 0.5 6 1 " + labels;
     std::string json;

@@ -51,7 +51,7 @@ TEST(LaneFusion, CopiesOfOneLineBecomeOneAtTheirSupportWeightedMean) {
 TEST(LaneFusion, DistinctLinesStaySeparate) {
     // Two lines 3.5 m apart with two views each, and a pair of real lines 1.2 m apart (Pittsburgh paints white
     // lines 1 m apart): four lines.
-    const std::vector<MappedLane> lanes = {line(0, 40, 0.0, 200), line(0, 40, 0.4, 100), line(0, 40, 3.5, 200),
+    const std::vector<MappedLane> lanes = {line(0, 40, 0.0, 200), line(0, 40, 0.4, 100),  line(0, 40, 3.5, 200),
                                            line(0, 40, 3.1, 100), line(0, 40, 10.0, 100), line(0, 40, 11.2, 100)};
     const auto fused = host::mapper::finish_lanes(lanes, MapperConfig{});
     ASSERT_EQ(fused.size(), 4u);
@@ -129,9 +129,7 @@ TEST(LaneFusion, ALaneThatRunsBesideALineAndLeavesAgainIsCutThere) {
     const auto cut = host::mapper::finish_lanes({line(0, 60, 0.0, 300), b}, MapperConfig{});
     EXPECT_NEAR(total(cut), 60.0 + 2 * side, 2.0);
     for (const auto& l : cut) {
-        if (host::mapper::polyline_length(l.points_local) > 55.0) {
-            EXPECT_LT(max_offset(l, 0.0), 0.05);
-        }
+        if (host::mapper::polyline_length(l.points_local) > 55.0) { EXPECT_LT(max_offset(l, 0.0), 0.05); }
     }
     MapperConfig keep;
     keep.fuse_cut_crossings = 0;  // roots kept with the lane, as one-sided ones are: the stretch drawn twice

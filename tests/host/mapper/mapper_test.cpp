@@ -51,7 +51,8 @@ std::vector<LaneImage> rasterize(const std::vector<Truth>& truth, double x0, dou
                 const Eigen::Vector2d p = im.geometry.pixel_centre_to_local(col, row);
                 for (const Truth& t : truth)
                     if (host::mapper::distance_to_polyline(t.line, p) <= 0.125 + 1e-9)
-                        im.prob[static_cast<size_t>(t.lane_class) * plane + static_cast<size_t>(row * size_px + col)] = 1.0f;
+                        im.prob[static_cast<size_t>(t.lane_class) * plane + static_cast<size_t>(row * size_px + col)] =
+                            1.0f;
             }
         images.push_back(std::move(im));
     }
@@ -98,7 +99,8 @@ void expect_lanes_match(const std::vector<MappedLane>& lanes, const std::vector<
             }
             if (ambiguous) continue;
             double best = 1e300;
-            for (const MappedLane& l : lanes) best = std::min(best, host::mapper::distance_to_polyline(l.points_local, t[i]));
+            for (const MappedLane& l : lanes)
+                best = std::min(best, host::mapper::distance_to_polyline(l.points_local, t[i]));
             EXPECT_LE(best, 0.15) << "truth line " << k << " not covered at arc " << arc;
         }
     }
@@ -129,12 +131,14 @@ TEST(Mapper, CurvedRoadWithRotatedTiles) {
     std::vector<Truth> truth;
     for (double off : {-1.75, 1.75}) {
         Polyline l;
-        for (double a = -0.45; a <= 0.45; a += 0.005) l.push_back({(R + off) * std::sin(a), R - (R + off) * std::cos(a)});
+        for (double a = -0.45; a <= 0.45; a += 0.005)
+            l.push_back({(R + off) * std::sin(a), R - (R + off) * std::cos(a)});
         truth.push_back({l, 1});
     }
     std::vector<LaneImage> images;
     for (double a = -0.3; a <= 0.3; a += 0.5 / R) {
-        std::vector<LaneImage> one = rasterize(truth, 0.0, 0.0, 1.0, 0.0, 3, a, 48, Eigen::Vector2d(R * std::sin(a), R - R * std::cos(a)));
+        std::vector<LaneImage> one =
+            rasterize(truth, 0.0, 0.0, 1.0, 0.0, 3, a, 48, Eigen::Vector2d(R * std::sin(a), R - R * std::cos(a)));
         images.push_back(std::move(one[0]));
     }
     const std::vector<MappedLane> lanes = host::mapper::build_map(images);
@@ -204,7 +208,8 @@ TEST(Mapper, CrossingLinesAreMappedStraightThrough) {
             return d0 < d1 ? 0 : 1;
         };
         EXPECT_EQ(line_of(l.points_local.front()), line_of(l.points_local.back()))
-            << "a lane runs from (" << l.points_local.front().transpose() << ") to (" << l.points_local.back().transpose() << ")";
+            << "a lane runs from (" << l.points_local.front().transpose() << ") to ("
+            << l.points_local.back().transpose() << ")";
     }
 }
 
@@ -241,8 +246,9 @@ TEST(Polyline, FitOrdersSmoothsAndSimplifies) {
     EXPECT_NEAR(host::mapper::polyline_length(l), 39.5, 0.5);
     for (const Eigen::Vector2d& p : l) EXPECT_NEAR((p - Eigen::Vector2d(0, 30)).norm(), 30.0, 0.03);
     // Monotone along the arc.
-    for (size_t i = 1; i < l.size(); ++i) EXPECT_GT(std::atan2(l[i].x(), 30 - l[i].y()) * (l.back().x() > l.front().x() ? 1 : -1),
-                                                     std::atan2(l[i - 1].x(), 30 - l[i - 1].y()) * (l.back().x() > l.front().x() ? 1 : -1));
+    for (size_t i = 1; i < l.size(); ++i)
+        EXPECT_GT(std::atan2(l[i].x(), 30 - l[i].y()) * (l.back().x() > l.front().x() ? 1 : -1),
+                  std::atan2(l[i - 1].x(), 30 - l[i - 1].y()) * (l.back().x() > l.front().x() ? 1 : -1));
 }
 
 TEST(Polyline, SplitAtKinksCutsTurnsNotCurves) {

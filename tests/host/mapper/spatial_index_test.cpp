@@ -15,8 +15,8 @@
 #include "host/mapper/polyline.h"
 #include "host/mapper/union_find.h"
 
-using host::mapper::MappedLane;
 using host::mapper::concatenate_lanes;
+using host::mapper::MappedLane;
 using host::mapper::MapperConfig;
 using host::mapper::SegmentGrid;
 using Polyline = std::vector<Eigen::Vector2d>;
@@ -107,7 +107,8 @@ TEST(SegmentGrid, NearListsEverySegmentWithinTheRadius) {
 namespace {
 
 // The brute-force edge merging the mapper used before the grid.
-std::vector<std::vector<uint32_t>> brute_group_edges(const std::vector<host::mapper::detail::EdgeEnds>& edges, double merge_m) {
+std::vector<std::vector<uint32_t>> brute_group_edges(const std::vector<host::mapper::detail::EdgeEnds>& edges,
+                                                     double merge_m) {
     host::mapper::UnionFind uf(edges.size());
     const double m2 = merge_m * merge_m;
     for (size_t i = 0; i < edges.size(); ++i)
@@ -120,7 +121,8 @@ std::vector<std::vector<uint32_t>> brute_group_edges(const std::vector<host::map
             if (same) uf.unite(static_cast<uint32_t>(i), static_cast<uint32_t>(j));
         }
     std::map<uint32_t, std::vector<uint32_t>> groups;
-    for (size_t i = 0; i < edges.size(); ++i) groups[uf.find(static_cast<uint32_t>(i))].push_back(static_cast<uint32_t>(i));
+    for (size_t i = 0; i < edges.size(); ++i)
+        groups[uf.find(static_cast<uint32_t>(i))].push_back(static_cast<uint32_t>(i));
     std::vector<std::vector<uint32_t>> out;
     for (auto& [root, g] : groups) out.push_back(std::move(g));
     return out;
@@ -141,7 +143,8 @@ TEST(GroupEdges, SameGroupsInTheSameOrderAsAllPairs) {
                 Eigen::Vector2d a(s, lane * 3.5 + (u(rng) - 0.5) * 0.4), b(s + 60.0, lane * 3.5 + (u(rng) - 0.5) * 0.4);
                 if (u(rng) < 0.5) std::swap(a, b);
                 edges.push_back({a, b, tile});
-                if (u(rng) < 0.1) edges.push_back({a + Eigen::Vector2d(merge_m, 0.0), b - Eigen::Vector2d(0.0, merge_m), tile + 1});
+                if (u(rng) < 0.1)
+                    edges.push_back({a + Eigen::Vector2d(merge_m, 0.0), b - Eigen::Vector2d(0.0, merge_m), tile + 1});
             }
         std::shuffle(edges.begin(), edges.end(), rng);
         const auto grid = host::mapper::detail::group_edges(edges, merge_m);

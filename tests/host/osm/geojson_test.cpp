@@ -17,8 +17,8 @@
 
 namespace fs = std::filesystem;
 using host::osm::Oneway;
-using host::osm::ReadOptions;
 using host::osm::read_geojson_roads;
+using host::osm::ReadOptions;
 
 namespace {
 
@@ -29,16 +29,14 @@ struct TempDir : osm_test::TempDir {
     TempDir() : osm_test::TempDir("sio_geojson_test_") {}
 };
 
-#define SKIP_WITHOUT(path)                                                               \
+#define SKIP_WITHOUT(path) \
     if (!fs::exists(path)) GTEST_SKIP() << "needs ../shared/data/imagery/spacenet-vegas: absent"
 
 // The message of the Error that reading `path` throws ("" when it does not throw).
 std::string error_of(const std::string& path, const ReadOptions& options = {}) {
     try {
         read_geojson_roads(path, options);
-    } catch (const host::osm::Error& e) {
-        return e.what();
-    }
+    } catch (const host::osm::Error& e) { return e.what(); }
     return "";
 }
 
@@ -99,7 +97,7 @@ TEST(GeojsonRoads, OsmExportKeepsTheKeptClassesAndReadsOsmIds) {
     const std::string path = kVegasDir + "/osm/AOI_2_Vegas_img991.geojson";
     SKIP_WITHOUT(path);
     const auto set = read_geojson_roads(path);
-    ASSERT_EQ(set.roads.size(), 14u);  // 11 residential + 3 secondary; stopline and track are not kept
+    ASSERT_EQ(set.roads.size(), 14u);          // 11 residential + 3 secondary; stopline and track are not kept
     EXPECT_EQ(set.roads[0].way_id, 14296998);  // "way/14296998"
     EXPECT_EQ(set.roads[0].name, "Harvard Street");
     EXPECT_EQ(set.roads[0].highway, "residential");
@@ -120,13 +118,13 @@ TEST(GeojsonRoads, PropertiesOfEveryJsonTypeAndSharedVertices) {
     TempDir dir;
     const std::string path = dir.write(
         "small.geojson",
-        collection(line_feature(R"({"highway": "primary", "lanes": 4, "width": 7.5, "oneway": true, "name": "A"})",
-                                "[[10.0, 50.0], [10.0, 50.0], [10.001, 50.0], [10.002, 50.0]]") +
-                   "," + R"({"type": "Feature", "id": "way/77", "properties": null, "geometry": )" +
-                   R"({"type": "LineString", "coordinates": [[10.001, 50.0], [10.001, 50.001]]}},)" +
-                   R"({"type": "Feature", "properties": {"name": "a point"}, "geometry": {"type": "Point", "coordinates": [10, 50]}},)" +
-                   R"({"type": "Feature", "properties": {}, "geometry": null},)" +
-                   line_feature(R"({"highway": "footway"})")));
+        collection(
+            line_feature(R"({"highway": "primary", "lanes": 4, "width": 7.5, "oneway": true, "name": "A"})",
+                         "[[10.0, 50.0], [10.0, 50.0], [10.001, 50.0], [10.002, 50.0]]") +
+            "," + R"({"type": "Feature", "id": "way/77", "properties": null, "geometry": )" +
+            R"({"type": "LineString", "coordinates": [[10.001, 50.0], [10.001, 50.001]]}},)" +
+            R"({"type": "Feature", "properties": {"name": "a point"}, "geometry": {"type": "Point", "coordinates": [10, 50]}},)" +
+            R"({"type": "Feature", "properties": {}, "geometry": null},)" + line_feature(R"({"highway": "footway"})")));
     const auto set = read_geojson_roads(path);
     ASSERT_EQ(set.roads.size(), 2u);
     const auto& a = set.roads[0];
@@ -176,7 +174,8 @@ TEST(GeojsonRoads, BadInputsGiveOneLineErrorsNamingTheFile) {
     expect_error(dir.write("empty.geojson", ""), "not valid JSON");
     expect_error(dir.write("text.geojson", "roads: 1\n"), "not valid JSON");
     expect_error(dir.write("array.geojson", "[1, 2]"), "not a GeoJSON object");
-    expect_error(dir.write("point.geojson", R"({"type": "Point", "coordinates": [1, 2]})"), "is not a FeatureCollection");
+    expect_error(dir.write("point.geojson", R"({"type": "Point", "coordinates": [1, 2]})"),
+                 "is not a FeatureCollection");
     expect_error(dir.write("nofeatures.geojson", R"({"type": "FeatureCollection", "features": 5})"),
                  "without a features array");
     expect_error(dir.write("utm.geojson", R"({"type": "FeatureCollection", "crs": {"type": "name", "properties": )"
@@ -187,9 +186,9 @@ TEST(GeojsonRoads, BadInputsGiveOneLineErrorsNamingTheFile) {
                  "feature 1 (id 1): LineString: position [660000.0,4010000.0] is outside WGS84");
     expect_error(dir.write("strings.geojson", collection(line_feature("{}", R"([["10", "50"], [10, 50]])"))),
                  "is not [lon, lat] numbers");
-    expect_error(dir.write("badtype.geojson",
-                           collection(R"({"type": "Feature", "properties": {}, "geometry": {"type": 5}})")),
-                 "malformed GeoJSON");
+    expect_error(
+        dir.write("badtype.geojson", collection(R"({"type": "Feature", "properties": {}, "geometry": {"type": 5}})")),
+        "malformed GeoJSON");
     expect_error(dir.write("nolines.geojson", collection(R"({"type": "Feature", "properties": {}, "geometry": )"
                                                          R"({"type": "Point", "coordinates": [10, 50]}})")),
                  "no road lines");

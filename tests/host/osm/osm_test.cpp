@@ -36,9 +36,9 @@ std::string slurp(const std::string& path) {
 std::string bzip2(const std::string& s) {
     std::string out(s.size() + s.size() / 100 + 600, '\0');
     auto n = static_cast<unsigned>(out.size());
-    EXPECT_EQ(BZ2_bzBuffToBuffCompress(out.data(), &n, const_cast<char*>(s.data()), static_cast<unsigned>(s.size()),
-                                       9, 0, 0),
-              BZ_OK);
+    EXPECT_EQ(
+        BZ2_bzBuffToBuffCompress(out.data(), &n, const_cast<char*>(s.data()), static_cast<unsigned>(s.size()), 9, 0, 0),
+        BZ_OK);
     out.resize(n);
     return out;
 }
@@ -199,9 +199,9 @@ TEST(OsmRead, MunichXmlFilesLoad) {
         std::size_t roads, edges;
         double length_m;
     };
-    for (const Expected& e : {Expected{"munich.osm", 72, 93, 9233.504}, Expected{"haimhausen.osm", 93, 170, 18437.457},
-                              Expected{"garching_kreuzung.osm", 7, 7, 700.548},
-                              Expected{"moosacher_lerchenauer.osm", 12, 12, 1347.685}}) {
+    for (const Expected& e :
+         {Expected{"munich.osm", 72, 93, 9233.504}, Expected{"haimhausen.osm", 93, 170, 18437.457},
+          Expected{"garching_kreuzung.osm", 7, 7, 700.548}, Expected{"moosacher_lerchenauer.osm", 12, 12, 1347.685}}) {
         const auto set = host::osm::read_roads(kMunichDir + "/" + e.file);  // strict: no bad tags in these
         const auto g = host::osm::build_road_graph(set.roads);
         std::cout << e.file << ": " << set.roads.size() << " roads, " << g.edges.size() << " edges, "
@@ -215,7 +215,8 @@ TEST(OsmRead, MunichXmlFilesLoad) {
 TEST(OsmRead, SmallNetworkTagsAndJunctionSplitting) {
     const TempDir tmp;
     const std::string xml = small_network_xml();
-    for (const std::string& path : {tmp.write("net.osm", xml).string(), tmp.write("net.osm.bz2", bzip2(xml)).string()}) {
+    for (const std::string& path :
+         {tmp.write("net.osm", xml).string(), tmp.write("net.osm.bz2", bzip2(xml)).string()}) {
         SCOPED_TRACE(path);
         const auto set = host::osm::read_roads(path);
         ASSERT_EQ(set.roads.size(), 4u);  // the footway is dropped
@@ -265,8 +266,10 @@ std::string reorder_elements(const std::string& xml, const std::function<void(st
     std::string head, tail;
     std::istringstream in(xml);
     for (std::string line; std::getline(in, line);) {
-        if (line.rfind("<node", 0) == 0 || line.rfind("<way", 0) == 0) lines.push_back(line);
-        else (lines.empty() ? head : tail).append(line).push_back('\n');
+        if (line.rfind("<node", 0) == 0 || line.rfind("<way", 0) == 0)
+            lines.push_back(line);
+        else
+            (lines.empty() ? head : tail).append(line).push_back('\n');
     }
     order(lines);
     std::string out = head;
@@ -275,7 +278,8 @@ std::string reorder_elements(const std::string& xml, const std::function<void(st
 }
 
 void replace_all(std::string& s, const std::string& from, const std::string& to) {
-    for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+    for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+        s.replace(at, from.size(), to);
 }
 
 // The same roads, in way id order (roads come in the file's way order, which a reordering may change).
@@ -481,9 +485,11 @@ TEST(OsmFilter, PolygonContains) {
 // What is not mapped is counted by reason; bridges, tunnels, layers and turn lanes are read.
 TEST(OsmRead, SkippedWaysAreCountedAndStructureTagsRead) {
     const TempDir tmp;
-    std::string xml = small_network_xml("<tag k='turn:lanes' v='left|through|through;right'/><tag k='bridge' v='yes'/>"
-                                        "<tag k='layer' v='1'/>");
-    xml.replace(xml.find("<tag k='oneway' v='-1'/>"), 24, "<tag k='oneway' v='-1'/><tag k='tunnel' v='building_passage'/>");
+    std::string xml = small_network_xml(
+        "<tag k='turn:lanes' v='left|through|through;right'/><tag k='bridge' v='yes'/>"
+        "<tag k='layer' v='1'/>");
+    xml.replace(xml.find("<tag k='oneway' v='-1'/>"), 24,
+                "<tag k='oneway' v='-1'/><tag k='tunnel' v='building_passage'/>");
     const std::string path = tmp.write("net.osm", xml);
     const auto all = host::osm::read_roads(path);
     ASSERT_EQ(all.roads.size(), 4u);

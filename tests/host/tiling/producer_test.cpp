@@ -49,15 +49,14 @@ TEST(Producer, NeverRunsMoreThanTheWindowAhead) {
     const std::size_t n = 200;
     std::atomic<std::size_t> delivered_batches{0};
     std::atomic<bool> overrun{false};
-    TileBatchProducer p(
-        n,
-        [&](std::size_t i, PreparedTile& t) {
-            // Batch b starts only when b < (batches handed out) + 3; the consumer counts a batch after next()
-            // hands it out, so its count may lag by one.
-            if (i / 4 >= delivered_batches.load() + 1 + 3) overrun = true;
-            t.index = i;
-        },
-        {.batch_size = 4, .num_threads = 2, .max_batches_ahead = 3});
+    TileBatchProducer p(n,
+                        [&](std::size_t i, PreparedTile& t) {
+                            // Batch b starts only when b < (batches handed out) + 3; the consumer counts a batch after next()
+                            // hands it out, so its count may lag by one.
+                            if (i / 4 >= delivered_batches.load() + 1 + 3) overrun = true;
+                            t.index = i;
+                        },
+                        {.batch_size = 4, .num_threads = 2, .max_batches_ahead = 3});
     std::size_t count = 0;
     while (auto b = p.next()) {
         std::this_thread::sleep_for(std::chrono::microseconds(300));  // a slow consumer
@@ -70,8 +69,9 @@ TEST(Producer, NeverRunsMoreThanTheWindowAhead) {
 
 TEST(Producer, StopsCleanlyMidStream) {
     Recorder rec(1000);
-    auto p = std::make_unique<TileBatchProducer>(1000, [&](std::size_t i, PreparedTile& t) { rec(i, t); },
-                                                 host::tiling::ProducerConfig{.batch_size = 10, .num_threads = 2});
+    auto p = std::make_unique<TileBatchProducer>(
+        1000, [&](std::size_t i, PreparedTile& t) { rec(i, t); },
+        host::tiling::ProducerConfig{.batch_size = 10, .num_threads = 2});
     for (int k = 0; k < 3; ++k) ASSERT_TRUE(p->next().has_value());
     p->stop();
     EXPECT_FALSE(p->next().has_value());
@@ -85,13 +85,12 @@ TEST(Producer, StopsCleanlyMidStream) {
 }
 
 TEST(Producer, RethrowsAWorkersErrorForItsBatchOnly) {
-    TileBatchProducer p(
-        30,
-        [](std::size_t i, PreparedTile& t) {
-            if (i == 13) throw std::runtime_error("tile 13: no imagery");
-            t.index = i;
-        },
-        {.batch_size = 5, .num_threads = 2});
+    TileBatchProducer p(30,
+                        [](std::size_t i, PreparedTile& t) {
+                            if (i == 13) throw std::runtime_error("tile 13: no imagery");
+                            t.index = i;
+                        },
+                        {.batch_size = 5, .num_threads = 2});
     std::vector<std::size_t> firsts;
     for (;;) {
         try {

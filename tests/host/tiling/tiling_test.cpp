@@ -100,9 +100,9 @@ TEST(TilePlacement, CentresAreStrideApartAndCentredOnTheRoad) {
 TEST(RoadFit, StraightRoadsGiveTheirLineInBothOrientations) {
     // A straight road at 30 degrees through (5, 3).
     const double a = std::numbers::pi / 6;
-    auto net = host::tiling::make_road_network({road_of({{5 - 80 * std::cos(a), 3 - 80 * std::sin(a)},
-                                                         {5 + 80 * std::cos(a), 3 + 80 * std::sin(a)}})},
-                                               kFrame);
+    auto net = host::tiling::make_road_network(
+        {road_of({{5 - 80 * std::cos(a), 3 - 80 * std::sin(a)}, {5 + 80 * std::cos(a), 3 + 80 * std::sin(a)}})},
+        kFrame);
     const LocalRoad& r = net.roads[0];
     // Road-aligned at the midpoint: the road is the x axis.
     const auto fa = host::tiling::fit_road_shape(r, tile_at(r, 80.3, a));
@@ -238,8 +238,7 @@ TEST(RealRoads, LiechtensteinTilesSitOnTheirRoads) {
         expected += static_cast<std::size_t>(std::floor(r.length_m / 8.0)) + 1;
         length_m += r.length_m;
     }
-    std::cout << "Vaduz: " << net.roads.size() << " roads, " << length_m << " m, " << tiles.size()
-              << " tiles at 8 m\n";
+    std::cout << "Vaduz: " << net.roads.size() << " roads, " << length_m << " m, " << tiles.size() << " tiles at 8 m\n";
     EXPECT_EQ(tiles.size(), expected);
     // Local lengths agree with the geodesic ones within the frame's scale error (< 1e-5 here).
     double geodesic_m = 0.0;
@@ -257,7 +256,7 @@ TEST(RealRoads, LiechtensteinTilesSitOnTheirRoads) {
         // The centre is on the road, so y(0) = c0 misses it by no more than a few residuals.
         EXPECT_LE(std::abs(fit.coeffs[0]), 3.0 * fit.rms_residual + 0.005) << "tile " << i;
         bad_fit += fit.rms_residual > 0.1;  // 3.2 m: sharp bends or hairpins inside the tile
-        steep += fit.steep;                  // the road turns by ~90 degrees or more inside the tile
+        steep += fit.steep;                 // the road turns by ~90 degrees or more inside the tile
         ++checked;
     }
     std::cout << "fits with rms > 3.2 m: " << bad_fit << ", steep: " << steep << ", of " << checked << "\n";

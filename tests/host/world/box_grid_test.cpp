@@ -17,7 +17,8 @@ TEST(BoxGrid, EqualsBruteForce) {
     for (int i = 0; i < 3000; ++i) {
         // Most items in a few clusters far apart (a long sparse region), some anywhere, a few huge.
         const Eigen::Vector2d c = i % 10 == 0 ? Eigen::Vector2d(pos(rng), pos(rng))
-                                              : Eigen::Vector2d(100000.0 * (i % 7), -80000.0 * (i % 3)) + Eigen::Vector2d(cluster(rng), cluster(rng));
+                                              : Eigen::Vector2d(100000.0 * (i % 7), -80000.0 * (i % 3)) +
+                                                    Eigen::Vector2d(cluster(rng), cluster(rng));
         const double size_m = i % 97 == 0 ? 40000.0 * u(rng) : 30.0 * u(rng);
         lo.push_back(c);
         hi.push_back(c + Eigen::Vector2d(size_m * u(rng), size_m * u(rng)));
@@ -32,7 +33,8 @@ TEST(BoxGrid, EqualsBruteForce) {
         grid.query(a, b, got);
         std::vector<int> want;
         for (std::size_t i = 0; i < lo.size(); ++i)
-            if (lo[i].x() <= b.x() && hi[i].x() >= a.x() && lo[i].y() <= b.y() && hi[i].y() >= a.y()) want.push_back(static_cast<int>(i));
+            if (lo[i].x() <= b.x() && hi[i].x() >= a.x() && lo[i].y() <= b.y() && hi[i].y() >= a.y())
+                want.push_back(static_cast<int>(i));
         ASSERT_EQ(got, want) << "query " << q;
     }
 }

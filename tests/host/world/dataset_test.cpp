@@ -81,7 +81,8 @@ TEST(Dataset, WritesSamplesInTheTrainerFormatWithHeldOutMaps) {
         }
     EXPECT_GE(labelled, 10);
     // The renderer's gap closing (on by default) is recorded in the manifest.
-    EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir + "/manifest.json")).at("surface_gap_close_m").get<double>(), 1.0);
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir + "/manifest.json")).at("surface_gap_close_m").get<double>(),
+              1.0);
     std::filesystem::remove_all(dir);
     // Every source held out: a validation-only dataset (e.g. the held-out aerial tiles).
     cfg.tiles = 2;
@@ -130,7 +131,8 @@ TEST(Dataset, AerialLanesSamplesPutTheLabelsOnThePaint) {
     // thing on a road, so label pixels are brighter than the rest of the masked road, and clearly more so than
     // with the source's 128 px annotation margin left in (labels 16 m off the paint).
     const std::string shared = std::string(SIO_SHARED_DIR) + "/data/aerial-lanes";
-    if (!std::filesystem::exists(shared + "/sat_1_lanes.json")) GTEST_SKIP() << "needs ../shared/data/aerial-lanes: absent";
+    if (!std::filesystem::exists(shared + "/sat_1_lanes.json"))
+        GTEST_SKIP() << "needs ../shared/data/aerial-lanes: absent";
     const auto tmp = std::filesystem::temp_directory_path() / "sio_world_dataset_aerial_test";
     std::filesystem::remove_all(tmp);
     std::filesystem::create_directories(tmp / "shifted");
@@ -162,14 +164,12 @@ std::string write_synthetic_aerial_tile(const std::filesystem::path& dir) {
     };
     chain(0, 526, 1023, 526);  // eastbound (rows grow southward)
     chain(1023, 498, 0, 498);  // westbound
-    chain(300, 0, 300, 400);  // two southbound lanes 3.5 m (28 px) apart, ending 10 m north of the other road
+    chain(300, 0, 300, 400);   // two southbound lanes 3.5 m (28 px) apart, ending 10 m north of the other road
     chain(328, 0, 328, 400);
-    nlohmann::json doc = {{"tile", "sat_t.jpg"},
-                          {"meters_per_pixel", 0.125},
-                          {"image_size_px", {size, size}},
-                          {"corner_lat_lon", {42.35, -71.06}},
-                          {"annotation_margin_px", 0},
-                          {"lane_graph", {{"nodes_px", nodes}, {"directed_edges", edges}}}};
+    nlohmann::json doc = {
+        {"tile", "sat_t.jpg"},           {"meters_per_pixel", 0.125},
+        {"image_size_px", {size, size}}, {"corner_lat_lon", {42.35, -71.06}},
+        {"annotation_margin_px", 0},     {"lane_graph", {{"nodes_px", nodes}, {"directed_edges", edges}}}};
     const std::string json = (dir / "sat_t_lanes.json").string();
     std::ofstream(json) << doc.dump();
     return json;
@@ -194,7 +194,8 @@ TEST(Dataset, AerialOuterEdgesCanBeIgnoredInsteadOfLabelled) {
         EXPECT_EQ(write_dataset({src}, cfg, (tmp / name).string()).val, cfg.tiles);
         return (tmp / name / "val").string();
     };
-    const std::string solid = write("solid", true, false), none = write("none", false, false), ign = write("ignore", true, true);
+    const std::string solid = write("solid", true, false), none = write("none", false, false),
+                      ign = write("ignore", true, true);
     const nlohmann::json manifest = nlohmann::json::parse(std::ifstream(tmp / "ignore" / "manifest.json"));
     EXPECT_NE(manifest.at("format").get<std::string>().find("<id>.ignore.png"), std::string::npos);
     EXPECT_EQ(manifest.at("ignore_dilate_px").get<int>(), 2);
@@ -212,7 +213,8 @@ TEST(Dataset, AerialOuterEdgesCanBeIgnoredInsteadOfLabelled) {
         const cv::Mat li = cv::imread(ign + stem + ".lanes.png");
         const cv::Mat ignore = cv::imread(ign + stem + ".ignore.png", cv::IMREAD_UNCHANGED);
         // Labels of real imagery are derived from its lane graph by a convention, not exact.
-        EXPECT_EQ(nlohmann::json::parse(std::ifstream(solid + stem + ".json")).at("label_source").get<std::string>(), "derived");
+        EXPECT_EQ(nlohmann::json::parse(std::ifstream(solid + stem + ".json")).at("label_source").get<std::string>(),
+                  "derived");
         ASSERT_EQ(ignore.type(), CV_8UC1);
         ASSERT_EQ(ignore.size(), ls.size());
         EXPECT_EQ(cv::countNonZero((ignore != 0) & (ignore != 255)), 0);  // 0 / 255 only
@@ -307,8 +309,9 @@ TEST(Dataset, AerialUnscoredClassesGetTheirOwnIgnorePlane) {
 
 TEST(Dataset, RecolourBrokenLinesTurnsAShareOfTheWhiteBrokenYellow) {
     host::hdmap::Map map;
-    const host::hdmap::BoundaryType kinds[] = {host::hdmap::BoundaryType::kWhiteBroken, host::hdmap::BoundaryType::kWhiteSolid,
-                                               host::hdmap::BoundaryType::kDoubleYellow, host::hdmap::BoundaryType::kCurb};
+    const host::hdmap::BoundaryType kinds[] = {
+        host::hdmap::BoundaryType::kWhiteBroken, host::hdmap::BoundaryType::kWhiteSolid,
+        host::hdmap::BoundaryType::kDoubleYellow, host::hdmap::BoundaryType::kCurb};
     for (int i = 0; i < 4000; ++i) {
         host::hdmap::Boundary b;
         b.type = kinds[i % 4];
@@ -320,15 +323,19 @@ TEST(Dataset, RecolourBrokenLinesTurnsAShareOfTheWhiteBrokenYellow) {
     int yellow = 0;
     for (std::size_t i = 0; i < map.boundaries.size(); ++i) {
         const auto was = map.boundaries[i].type, now = out.boundaries[i].type;
-        if (was != host::hdmap::BoundaryType::kWhiteBroken) EXPECT_EQ(now, was) << i;
-        else if (now == host::hdmap::BoundaryType::kYellowBroken) ++yellow;
-        else EXPECT_EQ(now, was) << i;
+        if (was != host::hdmap::BoundaryType::kWhiteBroken)
+            EXPECT_EQ(now, was) << i;
+        else if (now == host::hdmap::BoundaryType::kYellowBroken)
+            ++yellow;
+        else
+            EXPECT_EQ(now, was) << i;
         EXPECT_EQ(out.boundaries[i].points_local, map.boundaries[i].points_local);
     }
     EXPECT_GT(yellow, 260);  // 1000 lines at 0.3: 300 +- 14.5 (1 sigma)
     EXPECT_LT(yellow, 340);
     int again = 0;
-    for (const auto& b : recolour_broken_lines(map, 0.3, 9).boundaries) again += b.type == host::hdmap::BoundaryType::kYellowBroken;
+    for (const auto& b : recolour_broken_lines(map, 0.3, 9).boundaries)
+        again += b.type == host::hdmap::BoundaryType::kYellowBroken;
     EXPECT_EQ(again, yellow) << "the same seed draws the same lines";
 }
 
@@ -346,7 +353,9 @@ TEST(Dataset, BrokenToYellowShareRepaintsAndRelabelsTrainingMapsOnly) {
     write_dataset(sources, cfg, plain);
     cfg.broken_to_yellow_share = 1.0;
     write_dataset(sources, cfg, recoloured);
-    EXPECT_EQ(nlohmann::json::parse(std::ifstream(recoloured + "/manifest.json")).at("broken_to_yellow_share").get<double>(), 1.0);
+    EXPECT_EQ(
+        nlohmann::json::parse(std::ifstream(recoloured + "/manifest.json")).at("broken_to_yellow_share").get<double>(),
+        1.0);
     EXPECT_FALSE(nlohmann::json::parse(std::ifstream(plain + "/manifest.json")).contains("broken_to_yellow_share"));
     const auto read = [](const std::string& path, int flags) {
         const cv::Mat m = cv::imread(path, flags);
@@ -367,7 +376,8 @@ TEST(Dataset, BrokenToYellowShareRepaintsAndRelabelsTrainingMapsOnly) {
                 for (const std::string ext : {".lanes.png", ".rgb.png"}) {
                     cv::Mat diff;
                     cv::absdiff(read(a + ext, cv::IMREAD_COLOR), read(b + ext, cv::IMREAD_COLOR), diff);
-                    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << b << ext << ": a held-out map is never recoloured";
+                    EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0)
+                        << b << ext << ": a held-out map is never recoloured";
                 }
                 continue;
             }
@@ -438,7 +448,10 @@ TEST(Dataset, UnlabelledBoundariesKeepTheirPaintAndLeaveLabelsAndScoring) {
     write_dataset({src}, cfg, plain);
     ASSERT_GT(unscore_lane_kinds(src, {"bike"}), 10);
     write_dataset({src}, cfg, unscored);
-    EXPECT_EQ(nlohmann::json::parse(std::ifstream(unscored + "/manifest.json")).at("unlabelled_boundaries").at(src.name).get<std::size_t>(),
+    EXPECT_EQ(nlohmann::json::parse(std::ifstream(unscored + "/manifest.json"))
+                  .at("unlabelled_boundaries")
+                  .at(src.name)
+                  .get<std::size_t>(),
               src.unlabelled_boundaries.size());
     int64_t lost_px = 0, kept_px = 0, ignored_px = 0;
     for (int k = 0; k < cfg.tiles; ++k) {

@@ -14,7 +14,8 @@ using namespace host::world;
 
 // Lanes 3.5 m apart along a straight line from `from` to `to`; offsets to the left of that direction, each lane
 // running with it (true) or against it (false).
-void add_road(host::hdmap::LaneGraph& g, Eigen::Vector2d from, Eigen::Vector2d to, const std::vector<std::pair<double, bool>>& lanes) {
+void add_road(host::hdmap::LaneGraph& g, Eigen::Vector2d from, Eigen::Vector2d to,
+              const std::vector<std::pair<double, bool>>& lanes) {
     const Eigen::Vector2d d = (to - from).normalized(), n(-d.y(), d.x());
     for (auto [off, forward] : lanes) {
         const int base = static_cast<int>(g.nodes_m.size());
@@ -49,7 +50,8 @@ TEST(OsmOffsets, WaysTwoMetresOffTheirRoadsMeasureTwoMetres) {
     ASSERT_EQ(truth.roads.size(), 3u);
     ASSERT_EQ(truth.carriageways.size(), 5u);  // 2 + 2 directions of the two-way roads and the one-way road
     // Each way 2 m to the left of its road's centre (the centres: y = 0, x = -100, y = 200).
-    std::vector<MeasuredWay> ways{way({{20, 2}, {280, 2}}, false, 4), way({{-102, 70}, {-102, 330}}, false, 2, "residential"),
+    std::vector<MeasuredWay> ways{way({{20, 2}, {280, 2}}, false, 4),
+                                  way({{-102, 70}, {-102, 330}}, false, 2, "residential"),
                                   way({{20, 202}, {280, 202}}, true, 3, "primary")};
     const auto samples = measure_offsets(ways, truth);
     OffsetReport rep = report_offsets(ways, samples, {.fit_shift = false});
@@ -78,9 +80,10 @@ TEST(OsmOffsets, WaysTwoMetresOffTheirRoadsMeasureTwoMetres) {
 TEST(OsmOffsets, AConstantShiftIsFittedAndLeavesNoResidual) {
     const TrueCentres truth = true_centres(three_roads());
     const Eigen::Vector2d shift(1.5, -1.0);
-    std::vector<MeasuredWay> ways{way({Eigen::Vector2d(20, 0) + shift, Eigen::Vector2d(280, 0) + shift}, false, 4),
-                                  way({Eigen::Vector2d(-100, 70) + shift, Eigen::Vector2d(-100, 330) + shift}, false, 2),
-                                  way({Eigen::Vector2d(20, 200) + shift, Eigen::Vector2d(280, 200) + shift}, true, 3)};
+    std::vector<MeasuredWay> ways{
+        way({Eigen::Vector2d(20, 0) + shift, Eigen::Vector2d(280, 0) + shift}, false, 4),
+        way({Eigen::Vector2d(-100, 70) + shift, Eigen::Vector2d(-100, 330) + shift}, false, 2),
+        way({Eigen::Vector2d(20, 200) + shift, Eigen::Vector2d(280, 200) + shift}, true, 3)};
     const OffsetReport rep = report_offsets(ways, measure_offsets(ways, truth));
     EXPECT_NEAR(rep.shift_m.x(), 1.5, 0.01);
     EXPECT_NEAR(rep.shift_m.y(), -1.0, 0.01);
@@ -104,11 +107,13 @@ TEST(OsmOffsets, OneWayWaysOfADualRoadMatchTheirOwnCarriageway) {
 
 TEST(OsmOffsets, RealMiamiExportOverSat19) {
     const std::string data = std::string(SIO_SHARED_DIR) + "/data";
-    const std::string osm = data + "/osm/miami/miami-downtown-2024.osm", lanes = data + "/aerial-lanes/sat_19_lanes.json";
+    const std::string osm = data + "/osm/miami/miami-downtown-2024.osm",
+                      lanes = data + "/aerial-lanes/sat_19_lanes.json";
     if (!std::filesystem::exists(osm) || !std::filesystem::exists(lanes))
         GTEST_SKIP() << "needs " << osm << " and " << lanes << ": absent";
     const host::hdmap::AerialLanesTile tile = host::hdmap::read_aerial_lanes(lanes);
-    const std::vector<MeasuredWay> ways = tile_osm_ways(osm, tile, {"primary", "secondary", "tertiary", "residential", "unclassified"});
+    const std::vector<MeasuredWay> ways =
+        tile_osm_ways(osm, tile, {"primary", "secondary", "tertiary", "residential", "unclassified"});
     const auto inside = [](const Eigen::Vector2d& p) { return std::abs(p.x()) <= 246 && std::abs(p.y()) <= 246; };
     const OffsetReport rep = report_offsets(ways, measure_offsets(ways, true_centres(tile.graph), {}, inside));
     // docs/benchmarks/osm-offsets.md: 44 ways, shift (+0.08, +1.29) m, residual median 0.59 m, p90 1.87 m.

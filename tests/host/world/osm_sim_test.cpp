@@ -56,7 +56,8 @@ TEST(OsmSim, XmlParsesWithHostOsmAndLiesNearTheLaneCentres) {
     const SimulatedOsm osm = simulate_osm(town.roads, town.junctions, {});
     const std::string path = (std::filesystem::temp_directory_path() / "sio_world_osm_test.osm").string();
     const host::geo::LocalFrame frame = town.map.frame();
-    write_osm_xml(osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "test -- simulated", path);
+    write_osm_xml(
+        osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "test -- simulated", path);
     const host::osm::RoadSet set = host::osm::read_roads(path);
     ASSERT_EQ(set.roads.size(), osm.ways.size());
     const auto centres = lane_centrelines(town.map);
@@ -69,7 +70,8 @@ TEST(OsmSim, XmlParsesWithHostOsmAndLiesNearTheLaneCentres) {
         for (const auto& ll : r.geometry) {
             const Eigen::Vector2d p = frame.to_local(ll);
             // The cap, plus a roundabout junction's sagitta (above).
-            EXPECT_LE(distance_to(truth.centre_local, p), OsmErrorConfig{}.offset_max_m + 0.05) << "within the error's cap of the road's true centre";
+            EXPECT_LE(distance_to(truth.centre_local, p), OsmErrorConfig{}.offset_max_m + 0.05)
+                << "within the error's cap of the road's true centre";
             double best = 1e9;
             for (const auto& c : centres) best = std::min(best, distance_to(c, p));
             // The road centre is up to half a lane (1.8 m) from the nearest lane centre (a two-way road's centre
@@ -179,13 +181,16 @@ TEST(LaneRoads, OsmPriorForARealAerialLanesTile) {
     const SimulatedOsm osm = simulate_osm(roads, {}, {});
     const host::geo::LocalFrame frame(tile.centre_wgs84());
     const std::string out = (std::filesystem::temp_directory_path() / "sio_world_prior_test.osm").string();
-    write_osm_xml(osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "simulated", out);
+    write_osm_xml(
+        osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); }, "simulated", out);
     const host::osm::RoadSet set = host::osm::read_roads(out);
     EXPECT_EQ(set.roads.size(), osm.ways.size());
     // Every simulated node lies near the lane graph: within the OSM error plus half a carriageway.
     std::vector<Polyline> ways;
     for (const auto& e : tile.graph.edges)
-        if (!e.is_link) ways.push_back({tile.graph.nodes_m[static_cast<std::size_t>(e.from)], tile.graph.nodes_m[static_cast<std::size_t>(e.to)]});
+        if (!e.is_link)
+            ways.push_back({tile.graph.nodes_m[static_cast<std::size_t>(e.from)],
+                            tile.graph.nodes_m[static_cast<std::size_t>(e.to)]});
     for (const OsmNode& n : osm.nodes) {
         double best = 1e9;
         for (const auto& w : ways) best = std::min(best, distance_to(w, n.p_local));

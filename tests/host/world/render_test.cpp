@@ -63,7 +63,9 @@ TEST(Render, LabelsLieOnPaintedLines) {
     for (const TileGeometry& t : tiles_on_lanes(town.map, 24)) {
         cv::Mat rgb;
         RenderLayers layers;
-        r.render(t, random_variation(static_cast<std::uint64_t>(std::abs(t.centre_local.x()) * 1000), {.shift_max_px = 0.0}), rgb, &layers);
+        r.render(
+            t, random_variation(static_cast<std::uint64_t>(std::abs(t.centre_local.x()) * 1000), {.shift_max_px = 0.0}),
+            rgb, &layers);
         const cv::Mat lanes = host::hdmap::rasterize_lanes(index, t);
         cv::Mat grey, any, near;
         cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
@@ -74,7 +76,8 @@ TEST(Render, LabelsLieOnPaintedLines) {
                 const cv::Vec3b l = lanes.at<cv::Vec3b>(y, x);
                 for (int k = 0; k < 3; ++k)
                     if (l[k]) sum[k] += grey.at<uchar>(y, x), ++n[k];
-                if (!near.at<uchar>(y, x) && layers.road.at<uchar>(y, x) == 255 && !layers.distractor_paint.at<uchar>(y, x))
+                if (!near.at<uchar>(y, x) && layers.road.at<uchar>(y, x) == 255 &&
+                    !layers.distractor_paint.at<uchar>(y, x))
                     asphalt += grey.at<uchar>(y, x), ++na;
             }
     }
@@ -118,8 +121,10 @@ TEST(Render, DistractorsNeverOnLabels) {
                     // Report how far the pixel is from the nearest labelled segment: the clearance to tune.
                     const Eigen::Vector2d p = t.pixel_centre_to_local(x, y);
                     double best = 1e9;
-                    for (const auto& s : index.segments()) best = std::min(best, distance_to_segment(s.a_local, s.b_local, p));
-                    FAIL() << "distractor on a label at pixel " << x << "," << y << ", " << best << " m from the segment";
+                    for (const auto& s : index.segments())
+                        best = std::min(best, distance_to_segment(s.a_local, s.b_local, p));
+                    FAIL() << "distractor on a label at pixel " << x << "," << y << ", " << best
+                           << " m from the segment";
                 }
             }
     }
@@ -205,7 +210,8 @@ TEST(Render, BikeLanesGetNoVehicles) {
         const Scene scene = build_scene(town.map, cfg, town.extra_surface);
         int n = 0;
         for (const Vehicle& v : scene.vehicles) {
-            n += std::any_of(bike.begin(), bike.end(), [&](const Polyline* c) { return distance_to(*c, v.centre) < 0.6; });
+            n += std::any_of(bike.begin(), bike.end(),
+                             [&](const Polyline* c) { return distance_to(*c, v.centre) < 0.6; });
         }
         EXPECT_GT(scene.vehicles.size(), 50u);
         return n;

@@ -116,7 +116,9 @@ TEST(Town, CycleTrackShareAddsTwoWayCycleTracksInsideTheKerb) {
         return host::world::distance_to(bs[static_cast<std::size_t>(boundary)].points_local, p);
     };
     auto mid = [](const host::hdmap::Lane& l) { return l.centerline_local[l.centerline_local.size() / 2]; };
-    auto dir = [](const host::hdmap::Lane& l) { return Eigen::Vector2d(l.centerline_local.back() - l.centerline_local.front()); };
+    auto dir = [](const host::hdmap::Lane& l) {
+        return Eigen::Vector2d(l.centerline_local.back() - l.centerline_local.front());
+    };
     // Bike lanes come in pairs sharing a broken yellow line: the inner one between the street's white solid edge
     // and the yellow, the outer one between the yellow and a white solid edge; each 1.3-1.8 m wide; the pair
     // runs in opposite directions.
@@ -130,7 +132,8 @@ TEST(Town, CycleTrackShareAddsTwoWayCycleTracksInsideTheKerb) {
         EXPECT_FALSE(l.is_intersection);
         EXPECT_EQ(bs[static_cast<std::size_t>(l.left[0])].type == BoundaryType::kYellowBroken,
                   bs[static_cast<std::size_t>(l.right[0])].type == BoundaryType::kWhiteSolid);
-        const int yellow = bs[static_cast<std::size_t>(l.left[0])].type == BoundaryType::kYellowBroken ? l.left[0] : l.right[0];
+        const int yellow =
+            bs[static_cast<std::size_t>(l.left[0])].type == BoundaryType::kYellowBroken ? l.left[0] : l.right[0];
         EXPECT_EQ(bs[static_cast<std::size_t>(yellow)].type, BoundaryType::kYellowBroken);
         const int other = yellow == l.left[0] ? l.right[0] : l.left[0];
         EXPECT_EQ(bs[static_cast<std::size_t>(other)].type, BoundaryType::kWhiteSolid);
@@ -224,7 +227,8 @@ TEST(Town, HasTheRequiredRoadFeatures) {
     std::map<BoundaryType, int> types;
     for (const auto& b : town.map.boundaries) ++types[b.type];
     EXPECT_GT(types[BoundaryType::kDoubleYellow], 0);
-    EXPECT_EQ(types[BoundaryType::kYellowBroken] + types[BoundaryType::kYellowSolid], 0) << "default: double yellow only";
+    EXPECT_EQ(types[BoundaryType::kYellowBroken] + types[BoundaryType::kYellowSolid], 0)
+        << "default: double yellow only";
     EXPECT_GT(types[BoundaryType::kWhiteBroken], 0);
     EXPECT_GT(types[BoundaryType::kWhiteSolid], 0);
     EXPECT_GT(types[BoundaryType::kNone], 0);
@@ -251,7 +255,9 @@ TEST(Town, HasTheRequiredRoadFeatures) {
     // Successors connect: the next lane starts where this one ends.
     for (const auto& l : town.map.lanes)
         for (int s : l.successors)
-            EXPECT_LT((town.map.lanes[static_cast<std::size_t>(s)].centerline_local.front() - l.centerline_local.back()).norm(), 0.5);
+            EXPECT_LT((town.map.lanes[static_cast<std::size_t>(s)].centerline_local.front() - l.centerline_local.back())
+                          .norm(),
+                      0.5);
 }
 
 TEST(Town, IsDeterministicForASeed) {

@@ -108,8 +108,12 @@ TEST(RunManifest, ShardManifestOfTheWrongShapeIsAnInputError) {
         [](json& m) { m["mapping"] = json::array(); },
         [](json& m) { m["mapping"]["threshold"] = "high"; },
         [](json& m) { m["fingerprint"]["batch"] = "8"; },
-        [](json& m) { m["fingerprint"]["bbox"] = {1, 2}; },
-        [](json& m) { m["fingerprint"]["osm"] = {{"path", 7}}; },
+        [](json& m) {
+            m["fingerprint"]["bbox"] = {1, 2};
+        },
+        [](json& m) {
+            m["fingerprint"]["osm"] = {{"path", 7}};
+        },
     };
     for (size_t i = 0; i < config_errors.size(); ++i) {
         SCOPED_TRACE(i);

@@ -61,9 +61,11 @@ TEST(Plan, ShellQuoting) {
 TEST(Plan, BadOptionsAreRefused) {
     auto o = options();
     EXPECT_NO_THROW(pipeline::check_plan_options(o));
-    for (auto bad : {+[](pipeline::PlanOptions& p) { p.shards = 0; }, +[](pipeline::PlanOptions& p) { p.throttle = 13; },
-                     +[](pipeline::PlanOptions& p) { p.time_limit = "1h"; }, +[](pipeline::PlanOptions& p) { p.partition = "a b"; },
-                     +[](pipeline::PlanOptions& p) { p.retries = -1; }, +[](pipeline::PlanOptions& p) { p.job_name = "Big"; }}) {
+    for (auto bad :
+         {+[](pipeline::PlanOptions& p) { p.shards = 0; }, +[](pipeline::PlanOptions& p) { p.throttle = 13; },
+          +[](pipeline::PlanOptions& p) { p.time_limit = "1h"; },
+          +[](pipeline::PlanOptions& p) { p.partition = "a b"; }, +[](pipeline::PlanOptions& p) { p.retries = -1; },
+          +[](pipeline::PlanOptions& p) { p.job_name = "Big"; }}) {
         auto p = options();
         bad(p);
         EXPECT_THROW(pipeline::check_plan_options(p), pipeline::InputError);
@@ -78,9 +80,17 @@ TEST(Plan, RunArgumentsRepeatTheRun) {
     c.stride_m = 0.1 + 0.2;  // not a short decimal: printed so that it reads back exactly
     c.mapper_settings = {"join_m=3"};
     const auto a = pipeline::run_arguments(c);
-    const std::vector<std::string> want = {"--osm",    "/data/in/roads.osm", "--ground-truth", "/data/in/map.geojson",
-                                           "--oracle", "--stride",           "0.30000000000000004", "--mapper",
-                                           "join_m=3", "--shard-layout",     "bisect"};
+    const std::vector<std::string> want = {"--osm",
+                                           "/data/in/roads.osm",
+                                           "--ground-truth",
+                                           "/data/in/map.geojson",
+                                           "--oracle",
+                                           "--stride",
+                                           "0.30000000000000004",
+                                           "--mapper",
+                                           "join_m=3",
+                                           "--shard-layout",
+                                           "bisect"};
     EXPECT_EQ(a, want);
 }
 

@@ -28,7 +28,8 @@ TEST(RunLock, ASecondHolderIsRefusedWithTheHolderNamed) {
         FAIL() << "the second lock was granted";
     } catch (const InputError& e) {
         const std::string what = e.what();
-        EXPECT_NE(what.find(tmp.path().string() + ": another sio-mapper run is using this folder"), std::string::npos) << what;
+        EXPECT_NE(what.find(tmp.path().string() + ": another sio-mapper run is using this folder"), std::string::npos)
+            << what;
         EXPECT_NE(what.find("pid " + std::to_string(::getpid()) + " on " + hostname()), std::string::npos) << what;
         EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
     }

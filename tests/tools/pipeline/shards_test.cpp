@@ -106,7 +106,8 @@ TEST(ShardLayout, BisectionKeepsShardsRoundForOddCounts) {
 
 TEST(ShardLayout, EveryWayStaysWholeInOneShard) {
     const auto net = street_grid(2000, 2000, 100);
-    for (const auto layout : {pipeline::ShardLayout::bisect, pipeline::ShardLayout::hilbert, pipeline::ShardLayout::strips}) {
+    for (const auto layout :
+         {pipeline::ShardLayout::bisect, pipeline::ShardLayout::hilbert, pipeline::ShardLayout::strips}) {
         const std::vector<int> shard = pipeline::shard_of_roads(net, 7, layout);
         std::map<int64_t, std::set<int>> of_way;
         for (size_t r = 0; r < net.roads.size(); ++r) of_way[net.roads[r].way_id].insert(shard[r]);

@@ -61,7 +61,8 @@ TEST(Augment, FlipsAndZoomsKeepTheRoadCoefficientsTrue) {
         augment(s, o, rng);
         changed += s.coeffs != c;
         // Bilinear zoom of a 1 px line plus the threshold widens it by up to a pixel on each side.
-        EXPECT_LT(worst_residual_px(s), 1.6) << "sample " << i << " coeffs " << s.coeffs[0] << " " << s.coeffs[1] << " " << s.coeffs[2];
+        EXPECT_LT(worst_residual_px(s), 1.6)
+            << "sample " << i << " coeffs " << s.coeffs[0] << " " << s.coeffs[1] << " " << s.coeffs[2];
     }
     EXPECT_GT(changed, 12);
 }
@@ -79,7 +80,8 @@ TEST(Augment, ColourAndBlurLeaveMaskedPixelsZeroAndLabelsAlone) {
     EXPECT_EQ(s.lanes, lanes);
     for (size_t i = 0; i < s.rgb.size() / 2; ++i) ASSERT_EQ(s.rgb[i], 0) << i;
     int nonzero = 0;
-    for (size_t i = s.rgb.size() / 2; i < s.rgb.size(); i += 3) nonzero += (s.rgb[i] | s.rgb[i + 1] | s.rgb[i + 2]) != 0;
+    for (size_t i = s.rgb.size() / 2; i < s.rgb.size(); i += 3)
+        nonzero += (s.rgb[i] | s.rgb[i + 1] | s.rgb[i + 2]) != 0;
     EXPECT_EQ(nonzero, 32 * 16);
 }
 
@@ -123,9 +125,7 @@ TEST(Dataset, NamesTheBadFile) {
     try {
         Dataset(dir.str(), "train", 32, 3).load(1);
         FAIL() << "no error";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("syn00001.json"), std::string::npos) << e.what();
-    }
+    } catch (const Error& e) { EXPECT_NE(std::string(e.what()).find("syn00001.json"), std::string::npos) << e.what(); }
     std::filesystem::remove(dir.path() / "train" / "syn00000.lanes.png");
     EXPECT_THROW(Dataset(dir.str(), "train", 32, 3), Error);
     EXPECT_NO_THROW(Dataset(dir.str(), "train", 32, 3, false));
@@ -162,9 +162,7 @@ TEST(Dataset, ReadsAnIgnoreMaskWherePresent) {
         for (int64_t k = 0; k < 32 * 32; ++k) {
             const bool lane = a.lanes[static_cast<size_t>(3 * k + 1)] != 0;
             label_px += lane;
-            if (lane) {
-                ASSERT_EQ(a.ignore[static_cast<size_t>(k)], 1) << "seed " << seed << " pixel " << k;
-            }
+            if (lane) { ASSERT_EQ(a.ignore[static_cast<size_t>(k)], 1) << "seed " << seed << " pixel " << k; }
             ASSERT_LE(a.ignore[static_cast<size_t>(k)], 1);
         }
         EXPECT_GT(label_px, 0);
@@ -215,7 +213,8 @@ TEST(Dataset, ReadsAPerClassIgnoreMask) {
         augment(a, ao, rng);
         ASSERT_EQ(a.ignore.size(), 32u * 32u * 3u);
         int64_t yellow = 0, solid = 0;
-        for (int64_t k = 0; k < 32 * 32; ++k) yellow += a.ignore[static_cast<size_t>(3 * k + 2)], solid += a.ignore[static_cast<size_t>(3 * k + 1)];
+        for (int64_t k = 0; k < 32 * 32; ++k)
+            yellow += a.ignore[static_cast<size_t>(3 * k + 2)], solid += a.ignore[static_cast<size_t>(3 * k + 1)];
         EXPECT_EQ(yellow, 0) << "seed " << seed;
         EXPECT_GT(solid, 32 * 32 / 2) << "seed " << seed;
     }

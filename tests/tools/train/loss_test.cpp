@@ -111,7 +111,8 @@ TEST(Loss, BceFocalAndSemanticTermsBehave) {
     for (const ReconKind k : {ReconKind::bce, ReconKind::focal}) {
         LossOptions o;
         o.recon = k;
-        EXPECT_LT(compute_loss(good, target, o).recon.item<double>(), compute_loss(bad, target, o).recon.item<double>());
+        EXPECT_LT(compute_loss(good, target, o).recon.item<double>(),
+                  compute_loss(bad, target, o).recon.item<double>());
     }
     LossOptions o;
     o.semantic_weight = 0;
@@ -126,7 +127,8 @@ TEST(Loss, BceFocalAndSemanticTermsBehave) {
     w1.pos_weight = 1;
     w5.pos_weight = 5;
     const torch::Tensor ones = torch::ones({1, 1, 4, 4}), zero_logits = torch::zeros({1, 1, 4, 4});
-    EXPECT_NEAR(compute_loss(zero_logits, ones, w5).recon.item<double>(), 5 * compute_loss(zero_logits, ones, w1).recon.item<double>(), 1e-6);
+    EXPECT_NEAR(compute_loss(zero_logits, ones, w5).recon.item<double>(),
+                5 * compute_loss(zero_logits, ones, w1).recon.item<double>(), 1e-6);
 }
 
 TEST(Loss, DiceTermIsOneMinusThePerClassSoftDiceOfPlainLoops) {
@@ -180,7 +182,8 @@ TEST(Loss, LabelDilationTrainsOnLinesWidenedByPlainLoops) {
         for (int64_t x = 0; x < w; ++x)
             for (int64_t dy = -r; dy <= r; ++dy)
                 for (int64_t dx = -r; dx <= r; ++dx)
-                    if (y + dy >= 0 && y + dy < h && x + dx >= 0 && x + dx < w && label[0][0][y + dy][x + dx].item<float>() > 0)
+                    if (y + dy >= 0 && y + dy < h && x + dx >= 0 && x + dx < w &&
+                        label[0][0][y + dy][x + dx].item<float>() > 0)
                         wide[0][0][y][x] = 1.0;
     torch::manual_seed(3);
     const torch::Tensor logits = torch::randn({1, 1, h, w});
@@ -216,10 +219,12 @@ TEST(Loss, IgnoredPixelsAreLeftOutOfTheSumAndTheNormalization) {
             const LossTerms other = compute_loss(elsewhere, target, o, ignore);
             EXPECT_NEAR(same.recon.item<double>(), base.recon.item<double>(), 1e-6) << recon_name(k) << dilate;
             EXPECT_NEAR(same.semantic.item<double>(), base.semantic.item<double>(), 1e-6) << recon_name(k) << dilate;
-            EXPECT_GT(std::abs(other.recon.item<double>() - base.recon.item<double>()), 1e-3) << recon_name(k) << dilate;
+            EXPECT_GT(std::abs(other.recon.item<double>() - base.recon.item<double>()), 1e-3)
+                << recon_name(k) << dilate;
             // Without the mask the same change matters.
             EXPECT_GT(std::abs(compute_loss(on_ignored, target, o).recon.item<double>() -
-                               compute_loss(logits, target, o).recon.item<double>()), 1e-3);
+                               compute_loss(logits, target, o).recon.item<double>()),
+                      1e-3);
             // An empty mask is no mask.
             EXPECT_NEAR(compute_loss(logits, target, o, torch::zeros({n, 1, h, w})).recon.item<double>(),
                         compute_loss(logits, target, o).recon.item<double>(), 1e-6);
@@ -234,21 +239,25 @@ TEST(Loss, IgnoredPixelsAreLeftOutOfTheSumAndTheNormalization) {
     LossOptions o;
     o.pos_weight = 3;
     const torch::Tensor keep = (ignore < 0.5).expand_as(logits);
-    const double expected = torch::binary_cross_entropy_with_logits(logits.masked_select(keep), target.masked_select(keep),
-                                                                    {}, torch::full({1}, 3.0)).item<double>();
+    const double expected = torch::binary_cross_entropy_with_logits(
+                                logits.masked_select(keep), target.masked_select(keep), {}, torch::full({1}, 3.0))
+                                .item<double>();
     EXPECT_NEAR(compute_loss(logits, target, o, ignore).recon.item<double>(), expected, 1e-6);
     o.recon = ReconKind::focal;
     const torch::Tensor p = torch::sigmoid(logits.masked_select(keep)), y = target.masked_select(keep);
     const double focal = -(o.focal_alpha * y * (1 - p).pow(2) * torch::log(p) +
-                           (1 - o.focal_alpha) * (1 - y) * p.pow(2) * torch::log(1 - p)).mean().item<double>();
+                           (1 - o.focal_alpha) * (1 - y) * p.pow(2) * torch::log(1 - p))
+                              .mean()
+                              .item<double>();
     EXPECT_NEAR(compute_loss(logits, target, o, ignore).recon.item<double>(), focal, 1e-6);
     EXPECT_THROW(compute_loss(logits, target, o, torch::zeros({n, 2, h, w})), Error);
     // A per-class mask: each class plane keeps its own pixels, the mean is over the kept (pixel, class) elements.
     const torch::Tensor per_class = (torch::rand({n, c, h, w}) < 0.3).to(torch::kFloat);
     const torch::Tensor keep3 = per_class < 0.5;
     o.recon = ReconKind::bce;
-    const double expected3 = torch::binary_cross_entropy_with_logits(logits.masked_select(keep3), target.masked_select(keep3),
-                                                                     {}, torch::full({1}, 3.0)).item<double>();
+    const double expected3 = torch::binary_cross_entropy_with_logits(
+                                 logits.masked_select(keep3), target.masked_select(keep3), {}, torch::full({1}, 3.0))
+                                 .item<double>();
     EXPECT_NEAR(compute_loss(logits, target, o, per_class).recon.item<double>(), expected3, 1e-6);
 }
 
@@ -263,8 +272,12 @@ PlainCounts plain_counts(const torch::Tensor& logits, const torch::Tensor& targe
     const auto ign = [&](int64_t b, int64_t y, int64_t x) {
         return ignore.defined() && ignore[b][ignore.size(1) == 1 ? 0 : k][y][x].item<float>() > 0.5;
     };
-    const auto pred = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && logits[b][k][y][x].item<float>() > 0; };
-    const auto lab = [&](int64_t b, int64_t y, int64_t x) { return !ign(b, y, x) && target[b][k][y][x].item<float>() > 0.5; };
+    const auto pred = [&](int64_t b, int64_t y, int64_t x) {
+        return !ign(b, y, x) && logits[b][k][y][x].item<float>() > 0;
+    };
+    const auto lab = [&](int64_t b, int64_t y, int64_t x) {
+        return !ign(b, y, x) && target[b][k][y][x].item<float>() > 0.5;
+    };
     PlainCounts c;
     for (int64_t b = 0; b < n; ++b)
         for (int64_t y = 0; y < h; ++y)
@@ -307,7 +320,8 @@ TEST(Metrics, IgnoredPixelsAreNotCounted) {
     const torch::Tensor logits = torch::randn({n, c, h, w}) - 1.0;
     // One plane for every class, and one plane per class (the aerial tiles' unscored classes).
     const torch::Tensor one_plane = (torch::rand({n, 1, h, w}) < 0.25).to(torch::kFloat);
-    const torch::Tensor per_class = (torch::rand({n, c, h, w}) < torch::tensor({0.1f, 1.0f, 0.3f}).view({1, c, 1, 1})).to(torch::kFloat);
+    const torch::Tensor per_class =
+        (torch::rand({n, c, h, w}) < torch::tensor({0.1f, 1.0f, 0.3f}).view({1, c, 1, 1})).to(torch::kFloat);
     for (const torch::Tensor& ignore : {one_plane, per_class}) {
         Metrics m(c, r), changed(c, r), plain(c, r);
         m.add(logits, target, ignore);
@@ -324,9 +338,7 @@ TEST(Metrics, IgnoredPixelsAreNotCounted) {
             expect_counts(got, plain_counts(logits, target, ignore, k, r));
             EXPECT_NEAR(changed.pixel_accuracy(k), m.pixel_accuracy(k), 1e-12);
             EXPECT_NEAR(changed.tolerant_iou(k), m.tolerant_iou(k), 1e-12);
-            if (ignored_k < n * h * w) {
-                EXPECT_NE(plain.counts()[static_cast<size_t>(k)].tn, got.tn);
-            }
+            if (ignored_k < n * h * w) { EXPECT_NE(plain.counts()[static_cast<size_t>(k)].tn, got.tn); }
         }
         if (ignore.size(1) == c) {  // the fully ignored class scores nothing at all, and is left out of the means
             const ClassCounts& solid = m.counts()[1];
@@ -372,7 +384,8 @@ TEST(Metrics, MatchPlainLoopCounts) {
                                 near |= logits[b][p][yy][xx].item<float>() > 0;
                         found += near;
                     }
-            EXPECT_EQ(m.counts()[static_cast<size_t>(k)].found_by.at(static_cast<size_t>(p)), found) << k << " by " << p;
+            EXPECT_EQ(m.counts()[static_cast<size_t>(k)].found_by.at(static_cast<size_t>(p)), found)
+                << k << " by " << p;
         }
 }
 

@@ -44,7 +44,8 @@ void expect_same_names_and_shapes(const SioNetConfig& c) {
     std::map<std::string, std::pair<std::vector<int64_t>, bool>> torch_side, engine_side;
     for (const auto& p : model->named_parameters()) torch_side[p.key()] = {p.value().sizes().vec(), true};
     for (const auto& b : model->named_buffers()) torch_side[b.key()] = {b.value().sizes().vec(), false};
-    for (const engine::model::ParamSpec& p : engine::model::parameter_list(c)) engine_side[p.name] = {p.shape, p.trainable};
+    for (const engine::model::ParamSpec& p : engine::model::parameter_list(c))
+        engine_side[p.name] = {p.shape, p.trainable};
     EXPECT_EQ(torch_side, engine_side) << "config " << c.name;
     int64_t trainable = 0;
     for (const auto& p : model->parameters()) trainable += p.numel();
@@ -61,7 +62,8 @@ TEST(TrainModel, NamesShapesAndTrainabilityMatchParameterList) {
 double max_abs_diff(const engine::reference::Tensor& a, const engine::reference::Tensor& b) {
     EXPECT_EQ(a.shape, b.shape);
     double m = 0;
-    for (size_t i = 0; i < a.data.size() && i < b.data.size(); ++i) m = std::max(m, std::abs(double(a.data[i]) - b.data[i]));
+    for (size_t i = 0; i < a.data.size() && i < b.data.size(); ++i)
+        m = std::max(m, std::abs(double(a.data[i]) - b.data[i]));
     return m;
 }
 
@@ -115,12 +117,15 @@ TEST(TrainModel, DerivedHeadServesTheSamplesMarkedDerived) {
     for (const auto& [name, t] : p) EXPECT_TRUE(torch::equal(t, m.at(name))) << name;
     ASSERT_TRUE(m.count("derived_head.weight"));
     const testing::Tiles tiles = testing::random_tiles(c, 4, 3);
-    const torch::Tensor rgb = torch::from_blob(const_cast<uint8_t*>(tiles.rgb.data()), {4, c.image_size, c.image_size, 3},
-                                               torch::kUInt8).clone();
-    const torch::Tensor coeffs = torch::from_blob(const_cast<float*>(tiles.coeffs.data()), {4, c.road_coefficients}).clone();
+    const torch::Tensor rgb =
+        torch::from_blob(const_cast<uint8_t*>(tiles.rgb.data()), {4, c.image_size, c.image_size, 3}, torch::kUInt8)
+            .clone();
+    const torch::Tensor coeffs =
+        torch::from_blob(const_cast<float*>(tiles.coeffs.data()), {4, c.road_coefficients}).clone();
     torch::NoGradGuard no_grad;
     const torch::Tensor x = model->normalize(rgb);
-    const torch::Tensor own = model->forward(x, coeffs), mixed = model->forward(x, coeffs, torch::tensor({0.f, 1.f, 0.f, 1.f}));
+    const torch::Tensor own = model->forward(x, coeffs),
+                        mixed = model->forward(x, coeffs, torch::tensor({0.f, 1.f, 0.f, 1.f}));
     EXPECT_TRUE(torch::equal(model->forward(x, coeffs, torch::zeros({4})), own));
     model->adopt_derived_head();  // what export --head derived writes
     const torch::Tensor derived = model->forward(x, coeffs);
@@ -143,13 +148,15 @@ TEST(TrainModel, GradientsMatchThePlainFormulations) {
         const engine::model::Weights w = engine::model::random_weights(c, 13);
         const torch::Tensor rgb = torch::randint(0, 256, {3, c.image_size, c.image_size, 3}, torch::kUInt8);
         const torch::Tensor coeffs = torch::randn({3, 3});
-        const torch::Tensor target = (torch::rand({3, c.out_channels(), c.image_size, c.image_size}) < 0.1).to(torch::kFloat);
+        const torch::Tensor target =
+            (torch::rand({3, c.out_channels(), c.image_size, c.image_size}) < 0.1).to(torch::kFloat);
         std::map<std::string, torch::Tensor> reference;
         for (const AttentionKind a : {AttentionKind::matmul, AttentionKind::grouped_conv}) {
             for (const LinearKind l : {LinearKind::matmul, LinearKind::conv1x1}) {
                 SioNet model = model_from_weights(w, ModelOptions{a, l, 16});
                 model->train();
-                torch::binary_cross_entropy_with_logits(model->forward(model->normalize(rgb), coeffs), target).backward();
+                torch::binary_cross_entropy_with_logits(model->forward(model->normalize(rgb), coeffs), target)
+                    .backward();
                 for (const auto& p : model->named_parameters()) {
                     const torch::Tensor g = p.value().grad();
                     ASSERT_TRUE(g.defined()) << p.key();
@@ -159,7 +166,8 @@ TEST(TrainModel, GradientsMatchThePlainFormulations) {
                     }
                     const double scale = reference[p.key()].abs().max().item<double>() + 1e-6;
                     EXPECT_LT((g - reference[p.key()]).abs().max().item<double>() / scale, 1e-3)
-                        << c.name << " " << p.key() << " attention " << attention_name(a) << " linear " << linear_name(l);
+                        << c.name << " " << p.key() << " attention " << attention_name(a) << " linear "
+                        << linear_name(l);
                 }
             }
         }

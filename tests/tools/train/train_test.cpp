@@ -133,7 +133,8 @@ TEST_F(TrainLoop, DerivedHeadLearnsFromTheDerivedSamplesOnlyAndIsKeptInTheCheckp
         torch::manual_seed(o.seed);
         SioNet initial(o.config, m);
         const auto a = named_tensors(*trained), b = named_tensors(*initial);
-        EXPECT_EQ(torch::equal(a.at("derived_head.weight"), b.at("derived_head.weight")), !mark) << (mark ? "marked" : "unmarked");
+        EXPECT_EQ(torch::equal(a.at("derived_head.weight"), b.at("derived_head.weight")), !mark)
+            << (mark ? "marked" : "unmarked");
         EXPECT_FALSE(torch::equal(a.at("decoder.1.up.weight"), b.at("decoder.1.up.weight")));
         // A model without the head cannot take this checkpoint (nor resume it).
         SioNet headless(checkpoint_config(ckpt));
