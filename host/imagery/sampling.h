@@ -66,12 +66,13 @@ int decimation(double rest_factor);
 cv::Rect decimation_window(const cv::Rect& window, int decimation, const cv::Size& raster_px);
 cv::Size decimated_size(const cv::Size& window, int decimation);
 
-// The buffer a read samples from is bounded: at most kMaxBufferSide_px on a side (cv::remap asserts below
-// SHRT_MAX) and kMaxBuffer_px pixels or four times the output's, whichever is larger. A sheared or hostile
+// The buffer a read samples from is bounded: at most kMaxBufferSide_px on a side (cv::remap needs sides below
+// SHRT_MAX, 32767; output grids reach 32768 px, whose full-resolution reads are then averaged by 2) and
+// kMaxBuffer_px pixels or four times the output's, whichever is larger. A sheared or hostile
 // georeference can make the source window of a 16 x 16 px request span the whole raster at a decimation chosen
 // by its smallest scale (found by tests/fuzz, fuzz_geotiff: a 1.46 GB buffer, and remap's assertion). Such a
 // read is averaged coarser instead: the smallest decimation >= `decimation` whose grown window fits.
-constexpr int kMaxBufferSide_px = 16384;
+constexpr int kMaxBufferSide_px = 32000;
 constexpr double kMaxBuffer_px = 32e6;
 int bounded_decimation(const cv::Rect& needed, int decimation, const cv::Size& raster_px, const cv::Size& output_px);
 
