@@ -203,14 +203,29 @@ AerialLanesTile read_aerial_lanes(const std::string& path) {
         tile.lane_graph_length_m = doc.value("lane_graph_length_m", 0.0);
         if (!(tile.m_per_px > 0.0) || tile.width_px <= 0 || tile.height_px <= 0)
             throw Error(path + ": bad meters_per_pixel or image_size_px");
+        // Bounds before any geometry is derived (found by tests/fuzz, fuzz_aerial_lanes: a node 70,000 px out at
+        // 5 m/px made one 350 km edge, sampled every 0.5 m: 45 s). Real tiles: 512 m a side, nodes within the
+        // 128 px annotation border, lane graphs of 7-16 km.
+        constexpr double kMaxSide_m = 20000.0, kMaxGraph_m = 2.0e6;
+        if (tile.m_per_px * std::max(tile.width_px, tile.height_px) > kMaxSide_m)
+            throw Error(path + ": the tile would be " +
+                        std::to_string(std::lround(tile.m_per_px * std::max(tile.width_px, tile.height_px))) +
+                        " m a side, more than 20 km (bad meters_per_pixel or image_size_px?)");
         const auto& g = doc.at("lane_graph");
         // The source annotated on a canvas with a 128 px border around the image (its create_dataset_for_training
         // subtracts `margin = 128` from every node): image pixel = node - 128. Without it the lanes lie 16 m
         // south-east of the road.
         const double margin = doc.value("annotation_margin_px", kAerialLanesMarginPx);
-        for (const auto& p : g.at("nodes_px"))
-            tile.graph.nodes_m.push_back(
-                tile.pixel_to_m(p.at(0).get<double>() - margin, p.at(1).get<double>() - margin));
+        for (const auto& p : g.at("nodes_px")) {
+            const double col = p.at(0).get<double>() - margin, row = p.at(1).get<double>() - margin;
+            // Within one image size around the image: annotations reach a little past its border, not further.
+            if (!(col >= -tile.width_px && col <= 2.0 * tile.width_px && row >= -tile.height_px &&
+                  row <= 2.0 * tile.height_px))
+                throw Error(path + ": lane_graph node " + std::to_string(tile.graph.nodes_m.size()) + " at (" +
+                            std::to_string(col) + ", " + std::to_string(row) + ") px lies far outside the " +
+                            std::to_string(tile.width_px) + " x " + std::to_string(tile.height_px) + " px image");
+            tile.graph.nodes_m.push_back(tile.pixel_to_m(col, row));
+        }
         const int n = static_cast<int>(tile.graph.nodes_m.size());
         for (const auto& e : g.at("directed_edges")) {
             LaneGraph::Edge edge{e.at(0).get<int>(), e.at(1).get<int>(), e.at(2).get<std::string>() == "link"};
@@ -218,6 +233,12 @@ AerialLanesTile read_aerial_lanes(const std::string& path) {
                 throw Error(path + ": lane_graph edge refers to a missing node");
             tile.graph.edges.push_back(edge);
         }
+        double graph_m = 0.0;
+        for (const auto& e : tile.graph.edges)
+            graph_m += (tile.graph.nodes_m[e.to] - tile.graph.nodes_m[e.from]).norm();
+        if (graph_m > kMaxGraph_m)
+            throw Error(path + ": a lane graph of " + std::to_string(std::lround(graph_m / 1000.0)) +
+                        " km, more than 2,000 km (corrupt?)");
     } catch (const nlohmann::json::exception& e) { throw Error(path + ": malformed aerial-lanes JSON: " + e.what()); }
     return tile;
 }

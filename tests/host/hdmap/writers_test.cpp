@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "host/hdmap/aerial_lanes.h"
 #include "host/hdmap/io.h"
 #include "test_util.h"
 
@@ -354,7 +355,26 @@ TEST(BadInput, FuzzFindingsAreErrorsNamingTheFile) {
         expect_error(
             xodr, [&] { (void)hm::read_opendrive(xodr); }, "lane id");
     }
-    for (const std::string& p : {polar, apollo, xodr}) std::filesystem::remove(p);
+    // fuzz_aerial_lanes: a node 70,000 px outside a 5 m/px image (one 350 km edge: 45 s of sampling), a tile 21 km
+    // a side, and a lane graph of thousands of km inside it.
+    const std::string lanes = hdmap_test::temp_path("sat_0_lanes.json");
+    const auto aerial = [](const std::string& m_per_px, const std::string& nodes, const std::string& edges) {
+        return R"({"meters_per_pixel": )" + m_per_px + R"(, "image_size_px": [4096, 4096], "corner_lat_lon": [1, 2],
+            "lane_graph": {"nodes_px": )" +
+               nodes + R"(, "directed_edges": )" + edges + "}}";
+    };
+    write_file(lanes, aerial("0.125", "[[2048, 2048], [71017, 2048]]", R"([[0, 1, "way"]])"));
+    expect_error(
+        lanes, [&] { (void)hm::read_aerial_lanes(lanes); }, "lies far outside");
+    write_file(lanes, aerial("5.125", "[[2048, 2048], [4000, 2048]]", R"([[0, 1, "way"]])"));
+    expect_error(
+        lanes, [&] { (void)hm::read_aerial_lanes(lanes); }, "more than 20 km");
+    std::string many = "[";
+    for (int k = 0; k < 200; ++k) many += std::string(k ? ", " : "") + R"([0, 1, "way"])";
+    write_file(lanes, aerial("4.0", "[[-3000, -3000], [7000, 7000]]", many + "]"));
+    expect_error(
+        lanes, [&] { (void)hm::read_aerial_lanes(lanes); }, "more than 2,000 km");
+    for (const std::string& p : {polar, apollo, xodr, lanes}) std::filesystem::remove(p);
 }
 
 TEST(BadInput, MalformedContentThrowsInStrictModeAndIsCollectedInLenientMode) {
