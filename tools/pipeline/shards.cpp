@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 
@@ -179,6 +180,26 @@ json lanes_to_json(const std::vector<host::mapper::MappedLane>& lanes) {
     return a;
 }
 
+namespace {
+
+// An integer, refused when it is a float or out of T's range: nlohmann's get<T> casts a float such as 1e53 to an
+// integer, which is undefined behaviour (found by tests/fuzz, fuzz_road_lanes, UBSan).
+template <class T>
+T integer(const json& v, const std::string& what, const std::string& where) {
+    bool fits = false;
+    if (v.is_number_unsigned()) {
+        fits = v.get<uint64_t>() <= uint64_t(std::numeric_limits<T>::max());
+    } else if (v.is_number_integer()) {
+        const int64_t x = v.get<int64_t>();
+        fits = x >= int64_t(std::numeric_limits<T>::min()) &&
+               (x < 0 || uint64_t(x) <= uint64_t(std::numeric_limits<T>::max()));
+    }
+    if (!fits) throw InputError(where + ": " + what + " is " + v.dump() + ", not an integer in range");
+    return v.is_number_unsigned() ? static_cast<T>(v.get<uint64_t>()) : static_cast<T>(v.get<int64_t>());
+}
+
+}  // namespace
+
 std::vector<host::mapper::MappedLane> lanes_from_json(const json& j, const std::string& where) {
     std::vector<host::mapper::MappedLane> lanes;
     try {
@@ -186,11 +207,16 @@ std::vector<host::mapper::MappedLane> lanes_from_json(const json& j, const std::
             host::mapper::MappedLane l;
             for (const auto& p : e.at("points_local"))
                 l.points_local.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
-            l.lane_class = e.at("lane_class").get<int>();
+            l.lane_class = integer<int>(e.at("lane_class"), "lane_class", where);
+            // The class indexes the mapper's per-class tables (fusion's votes).
+            if (l.lane_class < 0 || l.lane_class >= host::mapper::kLaneClasses)
+                throw InputError(where + ": lane_class " + std::to_string(l.lane_class) + " is not 0.." +
+                                 std::to_string(host::mapper::kLaneClasses - 1));
             l.confidence = e.at("confidence").get<double>();
-            l.road_id = e.at("road_id").get<int64_t>();
-            l.road_ids = e.at("road_ids").get<std::vector<int64_t>>();
-            l.n_points = e.at("n_points").get<size_t>();
+            l.road_id = integer<int64_t>(e.at("road_id"), "road_id", where);
+            if (!e.at("road_ids").is_array()) throw InputError(where + ": road_ids is not a list");
+            for (const auto& r : e.at("road_ids")) l.road_ids.push_back(integer<int64_t>(r, "a road id", where));
+            l.n_points = integer<size_t>(e.at("n_points"), "n_points", where);
             lanes.push_back(std::move(l));
         }
     } catch (const json::exception& e) {

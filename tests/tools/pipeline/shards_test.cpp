@@ -138,4 +138,40 @@ TEST(ShardLayout, NamesParseAndBadOnesAreRefused) {
     EXPECT_THROW(pipeline::parse_shard_layout("grid"), pipeline::InputError);
 }
 
+// A shard's road_lanes.json round-trips; integers that are floats or out of range, a lane class the mapper has no
+// table row for and road ids that are not a list are input errors naming the file (found by tests/fuzz,
+// fuzz_road_lanes: "n_points": 1e53 was cast to size_t, undefined behaviour).
+TEST(ShardLanes, RoundTripAndBadIntegersAreInputErrors) {
+    host::mapper::MappedLane l;
+    l.points_local = {{0.0, 0.0}, {10.5, 0.25}};
+    l.lane_class = 1;
+    l.confidence = 0.93;
+    l.road_id = 18;
+    l.road_ids = {18, 19};
+    l.n_points = 4000000000ull;
+    const auto back = pipeline::lanes_from_json(pipeline::lanes_to_json({l}), "x.json");
+    ASSERT_EQ(back.size(), 1u);
+    EXPECT_EQ(back[0].n_points, l.n_points);
+    EXPECT_EQ(back[0].road_ids, l.road_ids);
+    EXPECT_EQ(back[0].points_local, l.points_local);
+    for (const auto& [key, value] :
+         std::vector<std::pair<std::string, nlohmann::json>>{{"n_points", 1e53},
+                                                             {"n_points", -1},
+                                                             {"n_points", 2.5},
+                                                             {"lane_class", 7},
+                                                             {"lane_class", 1e53},
+                                                             {"road_id", 1e300},
+                                                             {"road_ids", 5},
+                                                             {"road_ids", nlohmann::json::array({1.5})}}) {
+        nlohmann::json j = pipeline::lanes_to_json({l});
+        j[0][key] = value;
+        try {
+            (void)pipeline::lanes_from_json(j, "shard/road_lanes.json");
+            ADD_FAILURE() << key << " = " << value.dump() << ": no error";
+        } catch (const pipeline::InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("shard/road_lanes.json"), std::string::npos) << e.what();
+        }
+    }
+}
+
 }  // namespace
