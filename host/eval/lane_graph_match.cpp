@@ -29,48 +29,73 @@ double ratio(int64_t num, int64_t den) { return den > 0 ? static_cast<double>(nu
 
 // The sub-graph comparison of one TOPO seed: the greedy matching restricted to two node sets. The candidate
 // pairs are the global ones (their ranks in the global order), so no spatial query is repeated per seed.
+// Instead of sorting every candidate of the seed, each constructed node offers its best (lowest-rank) pair whose
+// ground-truth node is in the set and free; taking the lowest offer first is the global greedy order, and a node
+// whose offer went to another moves on to its next pair. A seed's cost is its candidates, not their sort.
 class SubgraphMatcher {
 public:
     SubgraphMatcher(std::span<const NodePair> pairs, size_t constructed_nodes, size_t ground_truth_nodes)
-        : pairs_(pairs),
-          begin_(constructed_nodes + 1, 0),
-          in_gt_(ground_truth_nodes, -1),
-          used_c_(constructed_nodes, -1),
-          used_g_(ground_truth_nodes, -1) {
+        : begin_(constructed_nodes + 1, 0), in_gt_(ground_truth_nodes, -1), used_g_(ground_truth_nodes, -1) {
         for (const NodePair& p : pairs) ++begin_[static_cast<size_t>(p.a) + 1];
         for (size_t v = 0; v < constructed_nodes; ++v) begin_[v + 1] += begin_[v];
-        rank_.resize(pairs.size());
+        candidates_.resize(pairs.size());
         std::vector<int32_t> fill(begin_.begin(), begin_.end() - 1);
+        // Filled in rank order, so each node's candidates are sorted by rank.
         for (size_t r = 0; r < pairs.size(); ++r)
-            rank_[static_cast<size_t>(fill[static_cast<size_t>(pairs[r].a)]++)] = static_cast<int32_t>(r);
+            candidates_[static_cast<size_t>(fill[static_cast<size_t>(pairs[r].a)]++)] = {static_cast<int32_t>(r),
+                                                                                         pairs[r].b};
     }
 
     // How many pairs the greedy matching takes between the two sets; `stamp` must differ between calls.
     int64_t matched(const std::vector<int32_t>& constructed, const std::vector<int32_t>& ground_truth, int32_t stamp) {
         for (const int32_t g : ground_truth) in_gt_[static_cast<size_t>(g)] = stamp;
-        ranks_.clear();
-        for (const int32_t c : constructed)
-            for (int32_t k = begin_[static_cast<size_t>(c)]; k < begin_[static_cast<size_t>(c) + 1]; ++k) {
-                const int32_t r = rank_[static_cast<size_t>(k)];
-                if (in_gt_[static_cast<size_t>(pairs_[static_cast<size_t>(r)].b)] == stamp) ranks_.push_back(r);
-            }
-        std::sort(ranks_.begin(), ranks_.end());
+        offers_.clear();
+        for (const int32_t c : constructed) {
+            const int32_t k = next_free(begin_[static_cast<size_t>(c)], c, stamp);
+            if (k >= 0) offers_.push_back({candidates_[static_cast<size_t>(k)].rank, k, c});
+        }
+        std::make_heap(offers_.begin(), offers_.end(), later);
         int64_t m = 0;
-        for (const int32_t r : ranks_) {
-            const NodePair& p = pairs_[static_cast<size_t>(r)];
-            if (used_c_[static_cast<size_t>(p.a)] == stamp || used_g_[static_cast<size_t>(p.b)] == stamp) continue;
-            used_c_[static_cast<size_t>(p.a)] = used_g_[static_cast<size_t>(p.b)] = stamp;
-            ++m;
+        while (!offers_.empty()) {
+            std::pop_heap(offers_.begin(), offers_.end(), later);
+            const Offer o = offers_.back();
+            offers_.pop_back();
+            int32_t& g_used = used_g_[static_cast<size_t>(candidates_[static_cast<size_t>(o.k)].b)];
+            if (g_used != stamp) {
+                g_used = stamp;
+                ++m;
+                continue;
+            }
+            const int32_t k = next_free(o.k + 1, o.c, stamp);
+            if (k < 0) continue;
+            offers_.push_back({candidates_[static_cast<size_t>(k)].rank, k, o.c});
+            std::push_heap(offers_.begin(), offers_.end(), later);
         }
         return m;
     }
 
 private:
-    std::span<const NodePair> pairs_;
-    std::vector<int32_t> begin_;  // CSR over constructed nodes of their pairs' global ranks
-    std::vector<int32_t> rank_;
-    std::vector<int32_t> in_gt_, used_c_, used_g_;  // stamps of the current seed
-    std::vector<int32_t> ranks_;
+    struct Candidate {
+        int32_t rank, b;
+    };
+    struct Offer {
+        int32_t rank, k, c;
+    };
+    static bool later(const Offer& x, const Offer& y) { return x.rank > y.rank; }
+
+    // The first candidate of c from index k on whose ground-truth node is in the set and not yet taken; -1: none.
+    int32_t next_free(int32_t k, int32_t c, int32_t stamp) const {
+        for (const int32_t end = begin_[static_cast<size_t>(c) + 1]; k < end; ++k) {
+            const auto b = static_cast<size_t>(candidates_[static_cast<size_t>(k)].b);
+            if (in_gt_[b] == stamp && used_g_[b] != stamp) return k;
+        }
+        return -1;
+    }
+
+    std::vector<int32_t> begin_;  // CSR over constructed nodes of their candidate pairs, by rank
+    std::vector<Candidate> candidates_;
+    std::vector<int32_t> in_gt_, used_g_;  // stamps of the current seed
+    std::vector<Offer> offers_;            // a min-heap on rank
 };
 
 }  // namespace

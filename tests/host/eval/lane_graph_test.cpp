@@ -190,6 +190,63 @@ TEST(LaneGraph, PathBallsFollowTheLanesOneWayOrBoth) {
     EXPECT_EQ(ball.size(), expected);
 }
 
+// TOPO's per-seed matching against brute force: for every seed, the global pairs filtered to the two balls and
+// matched greedily in order. Random chains of nodes 0.5 m apart, crossing each other, so balls share many pairs.
+TEST(LaneGraph, TopoSubgraphMatchingEqualsBruteForce) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> coord(-15.0, 15.0), turn(-0.4, 0.4), jitter(-0.4, 0.4);
+    const auto random_graph = [&](int chains, bool noisy) {
+        LaneNodeGraph g;
+        for (int c = 0; c < chains; ++c) {
+            Eigen::Vector2d p(coord(rng), coord(rng));
+            double heading = coord(rng);
+            for (int i = 0; i < 40; ++i) {
+                const Eigen::Vector2d q = noisy ? Eigen::Vector2d(p + Eigen::Vector2d(jitter(rng), jitter(rng))) : p;
+                g.points_local.push_back(q);
+                if (i > 0) {
+                    const auto to = static_cast<int32_t>(g.points_local.size() - 1);
+                    g.edges.push_back({to - 1, to, (g.points_local[to] - g.points_local[to - 1]).norm()});
+                }
+                heading += turn(rng);
+                p += 0.5 * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+            }
+        }
+        return g;
+    };
+    for (const bool directed : {true, false}) {
+        const LaneNodeGraph c = random_graph(12, true), g = random_graph(10, false);
+        LaneGraphOptions o;
+        o.match_radius_m = 1.5;
+        o.topo_budget_m = 6.0;
+        o.topo_seed_stride = 3;
+        o.topo_directed = directed;
+        const detail::GeoTopo got = detail::geo_topo(c, g, o);
+        ASSERT_GT(got.matches.size(), 100u);
+        detail::PathBall ball_c(c, directed), ball_g(g, directed);
+        double sum_p = 0.0, sum_r = 0.0;
+        int64_t seeds = 0;
+        for (size_t k = 0; k < got.matches.size(); k += 3) {
+            const std::vector<int32_t> cs = ball_c.within(got.matches[k].a, o.topo_budget_m);
+            const std::vector<int32_t> gs = ball_g.within(got.matches[k].b, o.topo_budget_m);
+            std::vector<bool> in_c(c.points_local.size(), false), in_g(g.points_local.size(), false);
+            for (const int32_t v : cs) in_c[static_cast<size_t>(v)] = true;
+            for (const int32_t v : gs) in_g[static_cast<size_t>(v)] = true;
+            std::vector<NodePair> sub;
+            for (const NodePair& p : got.pairs)
+                if (in_c[static_cast<size_t>(p.a)] && in_g[static_cast<size_t>(p.b)]) sub.push_back(p);
+            const auto matched =
+                static_cast<double>(greedy_match(sub, c.points_local.size(), g.points_local.size()).size());
+            sum_p += matched / static_cast<double>(cs.size());
+            sum_r += matched / static_cast<double>(gs.size());
+            ++seeds;
+        }
+        ASSERT_EQ(got.metrics.topo_seeds, seeds);
+        EXPECT_DOUBLE_EQ(got.metrics.topo_mean.precision, sum_p / static_cast<double>(seeds));
+        EXPECT_DOUBLE_EQ(got.metrics.topo_mean.recall, sum_r / static_cast<double>(seeds));
+        EXPECT_LT(got.metrics.topo_mean.precision, 0.99);  // the noise and the crossings leave nodes unmatched
+    }
+}
+
 TEST(LaneGraph, IdenticalGraphsScoreOne) {
     const LaneGraphMetrics m = lane_graph_metrics(tee(), tee(), hand());
     EXPECT_EQ(m.constructed_nodes, 31);
