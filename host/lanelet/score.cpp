@@ -138,8 +138,17 @@ void score_routes(const hdmap::Map& truth, const hdmap::Map& built, const Covera
     std::vector<std::vector<int>> mid(truth.lanes.size());
     for (std::size_t l = 0; l < truth.lanes.size(); ++l)
         if (!ts[l].empty()) mid[l] = cov.at(ts[l][ts[l].size() / 2].p, ts[l][ts[l].size() / 2].dir);
-    for (std::size_t a = 0; a < truth.lanes.size(); ++a) {
-        if (ts[a].empty()) continue;
+    std::vector<std::size_t> sources;
+    for (std::size_t l = 0; l < truth.lanes.size(); ++l)
+        if (!ts[l].empty()) sources.push_back(l);
+    if (cfg.max_route_sources > 0 && sources.size() > static_cast<std::size_t>(cfg.max_route_sources)) {
+        std::vector<std::size_t> spaced;
+        const auto k = static_cast<std::size_t>(cfg.max_route_sources);
+        for (std::size_t i = 0; i < k; ++i) spaced.push_back(sources[i * sources.size() / k]);
+        sources = std::move(spaced);
+    }
+    sc.route_sources = static_cast<int>(sources.size());
+    for (const std::size_t a : sources) {
         const std::vector<bool> t_reach = reachable(truth, static_cast<int>(a));
         std::vector<bool> b_reach(built.lanes.size(), false);
         for (int f : mid[a]) {

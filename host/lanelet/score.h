@@ -18,6 +18,9 @@ struct ScoreConfig {
     int max_hops = 3;                // a reproduced pair: the built lane at A's end reaches the one at B's start
                                      // in at most this many successor steps (pieces may be cut elsewhere)
     std::vector<std::string> kinds;  // true lanes of these kinds only (Lane::kind); empty: all
+    // Routes start at this many scored true lanes at most, evenly spaced in lane order (0: all). Routes from every
+    // lane are quadratic in the map (28 M of them in a 100 km town); real maps and the demo have fewer lanes.
+    int max_route_sources = 1000;
 };
 
 struct Score {
@@ -25,6 +28,7 @@ struct Score {
     int true_junction_lanes = 0, matched_junction_lanes = 0;
     int built_lanes = 0, built_matched = 0;  // built lanes covering >= min_share of their length by a true lane
     int true_pairs = 0, pairs_found = 0;     // successor pairs of true lanes
+    int route_sources = 0;                   // the true lanes A that routes start at (max_route_sources)
     long long routes = 0, routes_found = 0;  // (A, B) with B reachable from A in the truth, A != B
     long long routes_matched = 0, routes_matched_found = 0;  // ... of those whose A and B are both matched
     std::vector<int> unmatched;                              // true lanes not matched (indices into truth.lanes)

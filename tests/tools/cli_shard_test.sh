@@ -19,6 +19,13 @@ check "merged metrics" grep -q coverage_pct "$tmp/merged/metrics.json"
 # A shard is not scored against the whole region's truth: the merge is.
 check "shards not scored" test ! -e "$tmp/s1/metrics.json"
 check "a shard's report says where it is scored" grep -q "A shard is scored in the merge" "$tmp/s1/report.md"
+# --no-score: the same map, no metrics (an oracle merge needs its truth for nothing else).
+out=$("$bin" merge "$tmp/s1" "$tmp/s2" "$tmp/s3" --no-score --out "$tmp/merged-ns" 2>&1); rc=$?
+check "merge --no-score exit 0" test $rc -eq 0
+check "merge --no-score: the same map" cmp "$tmp/merged/map.geojson" "$tmp/merged-ns/map.geojson"
+check "merge --no-score: no metrics" test ! -e "$tmp/merged-ns/metrics.json"
+check "merge --no-score: no score stage" bash -c "! grep -q '\"score\"' '$tmp/merged-ns/timings.json'"
+check "merge: a score stage" grep -q '"score"' "$tmp/merged/timings.json"
 # The shards' lanes before joining outnumber the map's lanes: lanes were joined across shard borders.
 n_shard=$(cat "$tmp"/s?/road_lanes.json | grep -o '"road_ids"' | wc -l)
 n_map=$(grep -o '"type": *"Feature"' "$tmp/merged/map.geojson" | wc -l)

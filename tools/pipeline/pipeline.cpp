@@ -40,7 +40,8 @@ json roads_json(const RoadAccount& a) {
 void check_inputs(const RunConfig& c) {
     if (c.osm.empty()) throw InputError("no OSM file given (--osm)");
     if (c.imagery.empty() && !c.oracle) throw InputError("no imagery given (--imagery)");
-    if (c.oracle && c.ground_truth.empty()) throw InputError("--oracle needs --ground-truth");
+    // A merge joins lanes its shards made: oracle shards needed the truth, the merge only to score.
+    if (c.oracle && c.ground_truth.empty() && c.merge_shards.empty()) throw InputError("--oracle needs --ground-truth");
     if (c.batch == 0) throw InputError("--batch must be at least 1");
 }
 
@@ -62,14 +63,20 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
 
     Timer t_exp;
     export_map(folder.dir, map, lanelets);
+    result.stages.push_back({"export", t_exp.seconds(), result.lanes});
     // A shard maps part of the region but the ground truth covers all of it: the merge scores the map (scoring
     // each shard against the whole truth cost as much as scoring the region, 16 times over).
+    Timer t_score;
     const host::hdmap::Map* truth = inputs.ground_truth && !c.shard.active() ? &*inputs.ground_truth : nullptr;
     host::eval::EdgeMatching matching;
     const ReportInputs ri{&c,          &result,         &map,      truth,    inputs.imagery.get(),
                           lane_source, &region.account, &lanelets, &matching};
-    const json metrics = write_report(c.out, ri);
-    result.stages.push_back({"export + report", t_exp.seconds(), result.lanes});
+    const Scores scores = score_run(c.out, ri);
+    if (truth) result.stages.push_back({"score", t_score.seconds(), result.lanes});
+    Timer t_report;
+    write_report(c.out, ri, scores);
+    result.stages.push_back({"report", t_report.seconds(), result.lanes});
+    const json& metrics = scores.metrics;
     Timer t_viewer;
     write_viewer(folder.dir, {&region, &result, &map, &lanelets, truth, truth ? &matching : nullptr,
                               inputs.imagery.get(), metrics, lane_source});

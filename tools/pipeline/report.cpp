@@ -113,14 +113,20 @@ json lanelet_score(const host::hdmap::Map& truth, const host::hdmap::Map& lanele
     os << "| true successor pairs reproduced | " << sc.pairs_found << " / " << sc.true_pairs << " ("
        << share(sc.pair_share()) << " %) |\n";
     os << "| true routes also routable | " << sc.routes_found << " / " << sc.routes << " (" << share(sc.route_share())
-       << " %) |\n";
+       << " %" << (sc.route_sources < sc.true_lanes ? ", from " + std::to_string(sc.route_sources) + " lanes" : "")
+       << ") |\n";
     os << "| lanelets on a true lane | " << sc.built_matched << " / " << sc.built_lanes << " ("
        << share(sc.built_share()) << " %) |\n";
     md += os.str();
-    return {{"true_lanes", sc.true_lanes},   {"matched_lanes", sc.matched_lanes},
-            {"true_pairs", sc.true_pairs},   {"pairs_found", sc.pairs_found},
-            {"routes", sc.routes},           {"routes_found", sc.routes_found},
-            {"built_lanes", sc.built_lanes}, {"built_matched", sc.built_matched}};
+    return {{"true_lanes", sc.true_lanes},
+            {"matched_lanes", sc.matched_lanes},
+            {"true_pairs", sc.true_pairs},
+            {"pairs_found", sc.pairs_found},
+            {"routes", sc.routes},
+            {"routes_found", sc.routes_found},
+            {"route_sources", sc.route_sources},
+            {"built_lanes", sc.built_lanes},
+            {"built_matched", sc.built_matched}};
 }
 
 // Which roads were mapped and which not (and why), and where the lane count behind the road mask was guessed.
@@ -162,29 +168,37 @@ void write_image_atomic(const fs::path& path, const cv::Mat& rgb) {
     write_file_atomic(path, bytes.data(), bytes.size());
 }
 
-json write_report(const std::string& out_dir, const ReportInputs& in) {
+Scores score_run(const std::string& out_dir, const ReportInputs& in) {
+    Scores out;
+    if (!in.ground_truth) return out;
+    const fs::path dir(out_dir);
+    const host::eval::EvalOptions eo;
+    host::eval::validate(eo);
+    const auto cons = host::eval::lane_polylines(*in.map), gt = host::eval::lane_polylines(*in.ground_truth);
+    // One edge matching serves the map metrics, the accuracy curve and the viewer (evaluate_maps would make its own).
+    host::eval::EdgeMatching matching = host::eval::match_edges(cons, gt, eo);
+    host::eval::Report report;
+    report.options = eo;
+    report.map = host::eval::map_metrics(matching, eo.accuracy_thresholds_m);
+    report.chamfer = host::eval::chamfer_scores(cons, gt, eo.chamfer_thresholds_m, eo.chamfer_step_m);
+    // The lines are scored as lines; the lanelets' centre lines against the truth's lanes (GEO/TOPO, routes).
+    const bool lanes = in.lanelets && !in.lanelets->lanes.empty() && !in.ground_truth->lanes.empty();
+    if (lanes)
+        report.lane_graph = host::eval::lane_graph_metrics(*in.lanelets, *in.ground_truth, report.lane_graph_options);
+    out.metrics = host::eval::to_json(report);
+    out.metrics["accuracy_curve"] = accuracy_curve(dir / "am_curve.png", matching);
+    if (in.matching) *in.matching = std::move(matching);
+    out.markdown = host::eval::to_markdown(report);
+    if (lanes) out.metrics["lanelets"] = lanelet_score(*in.ground_truth, *in.lanelets, out.markdown);
+    write_file_atomic(dir / "metrics.json", out.metrics.dump(2));
+    return out;
+}
+
+void write_report(const std::string& out_dir, const ReportInputs& in, const Scores& scores) {
     const fs::path out(out_dir);
     const RunConfig& c = *in.config;
     const RunResult& r = *in.result;
-    json metrics = nullptr;
-    std::string metrics_md;
-    if (in.ground_truth) {
-        const host::eval::EvalOptions eo;
-        auto report = host::eval::evaluate_maps(*in.map, *in.ground_truth, eo);
-        // The lines are scored as lines; the lanelets' centre lines against the truth's lanes (GEO/TOPO, routes).
-        const bool lanes = in.lanelets && !in.lanelets->lanes.empty() && !in.ground_truth->lanes.empty();
-        if (lanes)
-            report.lane_graph =
-                host::eval::lane_graph_metrics(*in.lanelets, *in.ground_truth, report.lane_graph_options);
-        metrics = host::eval::to_json(report);
-        const auto cons = host::eval::lane_polylines(*in.map), gt = host::eval::lane_polylines(*in.ground_truth);
-        host::eval::EdgeMatching matching = host::eval::match_edges(cons, gt, eo);
-        metrics["accuracy_curve"] = accuracy_curve(out / "am_curve.png", matching);
-        if (in.matching) *in.matching = std::move(matching);
-        metrics_md = host::eval::to_markdown(report);
-        if (lanes) metrics["lanelets"] = lanelet_score(*in.ground_truth, *in.lanelets, metrics_md);
-        write_file_atomic(out / "metrics.json", metrics.dump(2));
-    }
+    const std::string& metrics_md = scores.markdown;
     overview(out / "overview.png", in);
 
     std::ostringstream md;
@@ -217,7 +231,6 @@ json write_report(const std::string& out_dir, const ReportInputs& in) {
     md << "| tiles | stride " << c.stride_m << " m, " << (c.north_up ? "north-up" : "road-aligned") << ", batch "
        << c.batch << " |\n";
     write_file_atomic(out / "report.md", md.str());
-    return metrics;
 }
 
 }  // namespace pipeline

@@ -1,7 +1,7 @@
 #pragma once
 // The report of a run: the map over the imagery (overview.png), the A_m-versus-threshold curve (am_curve.png,
 // like the paper's figure), the metrics table when a ground truth is given, per-stage timings and throughput,
-// and the inputs' provenance, as report.md beside the map.
+// and the inputs' provenance, as report.md beside the map. Scoring and writing are two stages.
 #include "pipeline.h"
 #include "stages.h"
 
@@ -31,9 +31,16 @@ struct ReportInputs {
                                                    // the metrics were scored on (the viewer's unmatched edges)
 };
 
-// Writes metrics.json (when a ground truth is given), overview.png, am_curve.png and report.md; returns the
-// metrics JSON (null without ground truth).
-nlohmann::json write_report(const std::string& out_dir, const ReportInputs& in);
+// The map scored against the ground truth (when given): writes metrics.json and am_curve.png and returns the
+// metrics JSON (null without ground truth) and their markdown.
+struct Scores {
+    nlohmann::json metrics = nullptr;
+    std::string markdown;
+};
+Scores score_run(const std::string& out_dir, const ReportInputs& in);
+
+// Writes overview.png and report.md (the scores' tables in it).
+void write_report(const std::string& out_dir, const ReportInputs& in, const Scores& scores);
 
 // The imagery sampled on grid, dark grey where it has none: the overview's background and the viewer's base
 // layer. nullopt when no pixel of the grid has imagery.

@@ -34,8 +34,9 @@ int run(const RunConfig& c, const std::vector<double>& bbox, const std::string& 
     return kOk;
 }
 
-int merge(const std::vector<std::string>& dirs, const std::string& out) {
-    const RunConfig cfg = merge_config(read_shard_set(dirs), dirs, out);
+int merge(const std::vector<std::string>& dirs, const std::string& out, bool no_score) {
+    RunConfig cfg = merge_config(read_shard_set(dirs), dirs, out);
+    if (no_score) cfg.ground_truth.clear();
     install_interrupt_handler();
     const RunResult r = run_pipeline(cfg);
     print_stages(r);
@@ -52,8 +53,12 @@ Runner add_merge(CLI::App& app, const Global&) {
     auto out = std::make_shared<std::string>();
     app.add_option("shards", *dirs, "The folders of every shard of one run (run --shard K/N, K = 1..N)")->required();
     app.add_option("--out", *out, "Output folder of the merged map, report and metrics")->required();
+    auto no_score = std::make_shared<bool>(false);
+    app.add_flag("--no-score", *no_score,
+                 "Do not score the merged map against the shards' ground truth (on a large region scoring costs more "
+                 "than the merge itself)");
     app.footer("The shards' inputs (OSM, imagery, ground truth) are read again from the paths in their run.json.");
-    return [dirs, out] { return merge(*dirs, *out); };
+    return [dirs, out, no_score] { return merge(*dirs, *out, *no_score); };
 }
 
 void add_run_options(CLI::App& app, RunConfig& cfg, std::vector<double>& bbox, std::string& layout) {

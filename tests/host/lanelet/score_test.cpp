@@ -44,4 +44,31 @@ TEST(LaneletScore, LanesMovedSidewaysOrUnlinkedAreMisses) {
     EXPECT_EQ(s.routes_found, 0);
 }
 
+// Routes start at max_route_sources evenly spaced true lanes; with the cap at the lane count, they are all of them.
+TEST(LaneletScore, RoutesStartAtEvenlySpacedLanesWhenCapped) {
+    const Map m = two_pieces();
+    host::lanelet::ScoreConfig all;
+    all.max_route_sources = 0;
+    const auto full = host::lanelet::score_lanelets(m, m, all);
+    ASSERT_GE(full.true_lanes, 4);
+    EXPECT_EQ(full.route_sources, full.true_lanes);
+    host::lanelet::ScoreConfig at_count = all;
+    at_count.max_route_sources = full.true_lanes;
+    EXPECT_EQ(host::lanelet::score_lanelets(m, m, at_count).routes, full.routes);
+    host::lanelet::ScoreConfig two = all;
+    two.max_route_sources = 2;
+    const auto capped = host::lanelet::score_lanelets(m, m, two);
+    EXPECT_EQ(capped.route_sources, 2);
+    EXPECT_GT(capped.routes, 0);
+    EXPECT_LT(capped.routes, full.routes);
+    EXPECT_EQ(capped.routes_found, capped.routes);
+    // Lanes 0 and n/2 (the two evenly spaced ones): their routes counted by hand from the truth's reachability.
+    long long expected = 0;
+    for (const int a : {0, full.true_lanes / 2}) {
+        const std::vector<bool> r = host::lanelet::reachable(m, a);
+        for (std::size_t b = 0; b < r.size(); ++b) expected += r[b] && static_cast<int>(b) != a;
+    }
+    EXPECT_EQ(capped.routes, expected);
+}
+
 }  // namespace
