@@ -23,6 +23,8 @@ struct LaneGraphOptions {
     double topo_budget_m = 50.0;  // a TOPO sub-graph: the nodes within this path length of its seed
     int topo_seed_stride = 10;    // every stride-th matched pair (in matching order) seeds a sub-graph
     bool topo_directed = false;   // false as the reference: sub-graphs grow both ways along the lanes
+    int threads = 0;              // TOPO's seeds on up to this many threads (0: the machine's, at most 8); the
+                                  // figures do not depend on it
     double joint_merge_m = 0.05;  // a lane end this close to its successor's start is one node with it
     // A ground-truth lane has a constructed counterpart when at least this share of its nodes has a
     // constructed node within match_radius_m running the same way.

@@ -1,6 +1,7 @@
 #pragma once
 // The pieces of lane_graph_metrics shared between its source files (not part of the public API).
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -9,7 +10,8 @@
 namespace host::eval::detail {
 
 // Shortest-path balls around seed nodes, for many seeds of one graph: the adjacency is built once and the
-// Dijkstra buffers are reused (reset through the list of touched nodes, not the whole graph).
+// Dijkstra buffers are reused (reset through the list of touched nodes, not the whole graph). A copy shares the
+// adjacency and has its own buffers (one per thread).
 class PathBall {
 public:
     PathBall(const LaneNodeGraph& graph, bool directed);
@@ -17,9 +19,12 @@ public:
     const std::vector<int32_t>& within(int32_t seed, double budget_m);
 
 private:
-    std::vector<int32_t> begin_;  // CSR: neighbours of node v are to_[begin_[v] .. begin_[v + 1])
-    std::vector<int32_t> to_;
-    std::vector<double> length_m_;
+    struct Adjacency {
+        std::vector<int32_t> begin;  // CSR: neighbours of node v are to[begin[v] .. begin[v + 1])
+        std::vector<int32_t> to;
+        std::vector<double> length_m;
+    };
+    std::shared_ptr<const Adjacency> adj_;
     std::vector<double> dist_m_;  // +inf where untouched
     std::vector<int32_t> settled_;
     std::vector<int32_t> touched_;

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <queue>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <utility>
 
@@ -21,6 +23,15 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 int64_t cell_of(double v_m, double cell_m) { return static_cast<int64_t>(std::floor(v_m / cell_m)); }
 
+// Below this many TOPO seeds per thread a thread costs more than it saves (when the count is the machine's).
+constexpr size_t kSeedsPerThread = 2000;
+
+size_t topo_threads(int requested, size_t seeds) {
+    if (requested > 0) return std::max<size_t>(1, std::min(static_cast<size_t>(requested), seeds));
+    const size_t machine = std::min<size_t>(8, std::max(1u, std::thread::hardware_concurrency()));
+    return std::max<size_t>(1, std::min(machine, seeds / kSeedsPerThread));
+}
+
 bool pair_order(const NodePair& x, const NodePair& y) {
     return std::tie(x.distance2_m2, x.a, x.b) < std::tie(y.distance2_m2, y.a, y.b);
 }
@@ -35,15 +46,18 @@ double ratio(int64_t num, int64_t den) { return den > 0 ? static_cast<double>(nu
 class SubgraphMatcher {
 public:
     SubgraphMatcher(std::span<const NodePair> pairs, size_t constructed_nodes, size_t ground_truth_nodes)
-        : begin_(constructed_nodes + 1, 0), in_gt_(ground_truth_nodes, -1), used_g_(ground_truth_nodes, -1) {
-        for (const NodePair& p : pairs) ++begin_[static_cast<size_t>(p.a) + 1];
-        for (size_t v = 0; v < constructed_nodes; ++v) begin_[v + 1] += begin_[v];
-        candidates_.resize(pairs.size());
-        std::vector<int32_t> fill(begin_.begin(), begin_.end() - 1);
+        : in_gt_(ground_truth_nodes, -1), used_g_(ground_truth_nodes, -1) {
+        auto csr = std::make_shared<Csr>();
+        csr->begin.assign(constructed_nodes + 1, 0);
+        for (const NodePair& p : pairs) ++csr->begin[static_cast<size_t>(p.a) + 1];
+        for (size_t v = 0; v < constructed_nodes; ++v) csr->begin[v + 1] += csr->begin[v];
+        csr->candidates.resize(pairs.size());
+        std::vector<int32_t> fill(csr->begin.begin(), csr->begin.end() - 1);
         // Filled in rank order, so each node's candidates are sorted by rank.
         for (size_t r = 0; r < pairs.size(); ++r)
-            candidates_[static_cast<size_t>(fill[static_cast<size_t>(pairs[r].a)]++)] = {static_cast<int32_t>(r),
-                                                                                         pairs[r].b};
+            csr->candidates[static_cast<size_t>(fill[static_cast<size_t>(pairs[r].a)]++)] = {static_cast<int32_t>(r),
+                                                                                             pairs[r].b};
+        csr_ = std::move(csr);
     }
 
     // How many pairs the greedy matching takes between the two sets; `stamp` must differ between calls.
@@ -51,8 +65,8 @@ public:
         for (const int32_t g : ground_truth) in_gt_[static_cast<size_t>(g)] = stamp;
         offers_.clear();
         for (const int32_t c : constructed) {
-            const int32_t k = next_free(begin_[static_cast<size_t>(c)], c, stamp);
-            if (k >= 0) offers_.push_back({candidates_[static_cast<size_t>(k)].rank, k, c});
+            const int32_t k = next_free(csr_->begin[static_cast<size_t>(c)], c, stamp);
+            if (k >= 0) offers_.push_back({csr_->candidates[static_cast<size_t>(k)].rank, k, c});
         }
         std::make_heap(offers_.begin(), offers_.end(), later);
         int64_t m = 0;
@@ -60,7 +74,7 @@ public:
             std::pop_heap(offers_.begin(), offers_.end(), later);
             const Offer o = offers_.back();
             offers_.pop_back();
-            int32_t& g_used = used_g_[static_cast<size_t>(candidates_[static_cast<size_t>(o.k)].b)];
+            int32_t& g_used = used_g_[static_cast<size_t>(csr_->candidates[static_cast<size_t>(o.k)].b)];
             if (g_used != stamp) {
                 g_used = stamp;
                 ++m;
@@ -68,7 +82,7 @@ public:
             }
             const int32_t k = next_free(o.k + 1, o.c, stamp);
             if (k < 0) continue;
-            offers_.push_back({candidates_[static_cast<size_t>(k)].rank, k, o.c});
+            offers_.push_back({csr_->candidates[static_cast<size_t>(k)].rank, k, o.c});
             std::push_heap(offers_.begin(), offers_.end(), later);
         }
         return m;
@@ -85,15 +99,18 @@ private:
 
     // The first candidate of c from index k on whose ground-truth node is in the set and not yet taken; -1: none.
     int32_t next_free(int32_t k, int32_t c, int32_t stamp) const {
-        for (const int32_t end = begin_[static_cast<size_t>(c) + 1]; k < end; ++k) {
-            const auto b = static_cast<size_t>(candidates_[static_cast<size_t>(k)].b);
+        for (const int32_t end = csr_->begin[static_cast<size_t>(c) + 1]; k < end; ++k) {
+            const auto b = static_cast<size_t>(csr_->candidates[static_cast<size_t>(k)].b);
             if (in_gt_[b] == stamp && used_g_[b] != stamp) return k;
         }
         return -1;
     }
 
-    std::vector<int32_t> begin_;  // CSR over constructed nodes of their candidate pairs, by rank
-    std::vector<Candidate> candidates_;
+    struct Csr {
+        std::vector<int32_t> begin;  // over constructed nodes: their candidate pairs, by rank
+        std::vector<Candidate> candidates;
+    };
+    std::shared_ptr<const Csr> csr_;
     std::vector<int32_t> in_gt_, used_g_;  // stamps of the current seed
     std::vector<Offer> offers_;            // a min-heap on rank
 };
@@ -153,25 +170,27 @@ std::vector<NodePair> greedy_match(std::span<const NodePair> sorted_pairs, size_
 
 namespace detail {
 
-PathBall::PathBall(const LaneNodeGraph& graph, bool directed)
-    : begin_(graph.points_local.size() + 1, 0), dist_m_(graph.points_local.size(), kInf) {
+PathBall::PathBall(const LaneNodeGraph& graph, bool directed) : dist_m_(graph.points_local.size(), kInf) {
+    auto adj = std::make_shared<Adjacency>();
+    adj->begin.assign(graph.points_local.size() + 1, 0);
     for (const LaneNodeGraph::Edge& e : graph.edges) {
-        ++begin_[static_cast<size_t>(e.from) + 1];
-        if (!directed) ++begin_[static_cast<size_t>(e.to) + 1];
+        ++adj->begin[static_cast<size_t>(e.from) + 1];
+        if (!directed) ++adj->begin[static_cast<size_t>(e.to) + 1];
     }
-    for (size_t v = 0; v + 1 < begin_.size(); ++v) begin_[v + 1] += begin_[v];
-    to_.resize(static_cast<size_t>(begin_.back()));
-    length_m_.resize(to_.size());
-    std::vector<int32_t> fill(begin_.begin(), begin_.end() - 1);
+    for (size_t v = 0; v + 1 < adj->begin.size(); ++v) adj->begin[v + 1] += adj->begin[v];
+    adj->to.resize(static_cast<size_t>(adj->begin.back()));
+    adj->length_m.resize(adj->to.size());
+    std::vector<int32_t> fill(adj->begin.begin(), adj->begin.end() - 1);
     const auto add = [&](int32_t from, int32_t to, double length_m) {
         const auto k = static_cast<size_t>(fill[static_cast<size_t>(from)]++);
-        to_[k] = to;
-        length_m_[k] = length_m;
+        adj->to[k] = to;
+        adj->length_m[k] = length_m;
     };
     for (const LaneNodeGraph::Edge& e : graph.edges) {
         add(e.from, e.to, e.length_m);
         if (!directed) add(e.to, e.from, e.length_m);
     }
+    adj_ = std::move(adj);
 }
 
 const std::vector<int32_t>& PathBall::within(int32_t seed, double budget_m) {
@@ -190,9 +209,10 @@ const std::vector<int32_t>& PathBall::within(int32_t seed, double budget_m) {
         heap.pop();
         if (d > dist_m_[static_cast<size_t>(v)]) continue;  // a stale entry
         settled_.push_back(v);
-        for (int32_t k = begin_[static_cast<size_t>(v)]; k < begin_[static_cast<size_t>(v) + 1]; ++k) {
-            const int32_t u = to_[static_cast<size_t>(k)];
-            const double du = d + length_m_[static_cast<size_t>(k)];
+        const Adjacency& adj = *adj_;
+        for (int32_t k = adj.begin[static_cast<size_t>(v)]; k < adj.begin[static_cast<size_t>(v) + 1]; ++k) {
+            const int32_t u = adj.to[static_cast<size_t>(k)];
+            const double du = d + adj.length_m[static_cast<size_t>(k)];
             if (du > limit_m || du >= dist_m_[static_cast<size_t>(u)]) continue;
             if (dist_m_[static_cast<size_t>(u)] == kInf) touched_.push_back(u);
             dist_m_[static_cast<size_t>(u)] = du;
@@ -213,25 +233,41 @@ GeoTopo geo_topo(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_t
     m.matched_nodes = static_cast<int64_t>(out.matches.size());
     m.geo = {ratio(m.matched_nodes, m.constructed_nodes), ratio(m.matched_nodes, m.ground_truth_nodes)};
 
-    SubgraphMatcher sub(pairs, constructed.points_local.size(), ground_truth.points_local.size());
-    PathBall ball_c(constructed, options.topo_directed), ball_g(ground_truth, options.topo_directed);
+    // The seeds run on several threads, each with its own balls and stamps; the sums are taken in seed order, so
+    // the figures do not depend on the thread count.
+    const auto stride = static_cast<size_t>(options.topo_seed_stride);
+    const size_t seeds = (out.matches.size() + stride - 1) / stride;
+    std::vector<double> seed_p(seeds), seed_r(seeds);
+    const SubgraphMatcher sub(pairs, constructed.points_local.size(), ground_truth.points_local.size());
+    const PathBall ball_c(constructed, options.topo_directed), ball_g(ground_truth, options.topo_directed);
+    const auto run = [&](size_t first, size_t step) {
+        SubgraphMatcher my_sub = sub;
+        PathBall my_c = ball_c, my_g = ball_g;
+        for (size_t s = first; s < seeds; s += step) {
+            const NodePair& seed = out.matches[s * stride];
+            const std::vector<int32_t>& cs = my_c.within(seed.a, options.topo_budget_m);
+            const std::vector<int32_t>& gs = my_g.within(seed.b, options.topo_budget_m);
+            const auto matched = static_cast<double>(my_sub.matched(cs, gs, static_cast<int32_t>(s)));
+            seed_p[s] = matched / static_cast<double>(cs.size());  // never empty: the seed is in it
+            seed_r[s] = matched / static_cast<double>(gs.size());
+        }
+    };
+    const size_t threads = topo_threads(options.threads, seeds);
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < threads; ++t) pool.emplace_back(run, t, threads);
+    run(0, threads);
+    for (std::thread& th : pool) th.join();
     double sum_p = 0.0, sum_r = 0.0;
-    for (size_t k = 0; k < out.matches.size(); k += static_cast<size_t>(options.topo_seed_stride)) {
-        const std::vector<int32_t>& cs = ball_c.within(out.matches[k].a, options.topo_budget_m);
-        const std::vector<int32_t>& gs = ball_g.within(out.matches[k].b, options.topo_budget_m);
-        const auto matched = static_cast<double>(sub.matched(cs, gs, static_cast<int32_t>(k)));
-        sum_p += matched / static_cast<double>(cs.size());  // never empty: the seed is in it
-        sum_r += matched / static_cast<double>(gs.size());
-        ++m.topo_seeds;
-    }
+    for (size_t s = 0; s < seeds; ++s) sum_p += seed_p[s], sum_r += seed_r[s];
+    m.topo_seeds = static_cast<int64_t>(seeds);
     if (m.topo_seeds == 0) {
         // No match at all: TOPO is as bad as GEO (0, or undefined where a map has no node).
         m.topo_mean = {kNaN, kNaN};
         m.topo = m.geo;
         return out;
     }
-    const auto seeds = static_cast<double>(m.topo_seeds);
-    m.topo_mean = {sum_p / seeds, sum_r / seeds};
+    const auto n = static_cast<double>(m.topo_seeds);
+    m.topo_mean = {sum_p / n, sum_r / n};
     m.topo = {m.geo.precision * m.topo_mean.precision, m.geo.recall * m.topo_mean.recall};
     return out;
 }

@@ -244,6 +244,13 @@ TEST(LaneGraph, TopoSubgraphMatchingEqualsBruteForce) {
         EXPECT_DOUBLE_EQ(got.metrics.topo_mean.precision, sum_p / static_cast<double>(seeds));
         EXPECT_DOUBLE_EQ(got.metrics.topo_mean.recall, sum_r / static_cast<double>(seeds));
         EXPECT_LT(got.metrics.topo_mean.precision, 0.99);  // the noise and the crossings leave nodes unmatched
+        // On several threads: the same figures to the bit.
+        LaneGraphOptions threaded = o;
+        threaded.threads = 3;
+        const detail::GeoTopo t = detail::geo_topo(c, g, threaded);
+        EXPECT_EQ(t.metrics.topo_seeds, got.metrics.topo_seeds);
+        EXPECT_EQ(t.metrics.topo_mean.precision, got.metrics.topo_mean.precision);
+        EXPECT_EQ(t.metrics.topo_mean.recall, got.metrics.topo_mean.recall);
     }
 }
 
