@@ -2,7 +2,7 @@
 // GFLOP/s from device timestamps after a warm-up. Run: build/bench/engine/bench_layers
 #include "engine/ops/conv2d.h"
 #include "engine/ops/gemm.h"
-#include "engine/ops/transformer_ops.h"
+#include "engine/ops/attention.h"
 
 #include <benchmark/benchmark.h>
 

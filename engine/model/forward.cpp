@@ -6,8 +6,10 @@
 #include "engine/reference/attention.h"
 #include "engine/reference/conv.h"
 #include "engine/reference/embed.h"
+#include "engine/reference/road_tokens.h"
 #include "engine/reference/gemm.h"
 #include "engine/reference/layout.h"
+#include "engine/reference/layernorm.h"
 #include "engine/reference/norm.h"
 
 namespace engine::model {

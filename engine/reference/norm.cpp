@@ -4,47 +4,14 @@
 #include <string>
 
 namespace engine::reference {
-namespace {
-
-void check_param(const Tensor& t, int64_t c, const char* what) {
-    if (t.rank() != 1 || t.dim(0) != c) {
-        throw Error(std::string(what) + ": shape " + to_string(t.shape) + ", expected [" + std::to_string(c) + "]");
-    }
-}
-
-}  // namespace
-
-Tensor layer_norm(const Tensor& x, const Tensor& gamma, const Tensor& beta, double eps) {
-    if (x.rank() < 1) throw Error("layer_norm: input has rank 0");
-    const int64_t c = x.dim(-1);
-    check_param(gamma, c, "layer_norm gamma");
-    check_param(beta, c, "layer_norm beta");
-    Tensor y(x.shape);
-    const int64_t rows = c == 0 ? 0 : x.numel() / c;
-    for (int64_t r = 0; r < rows; ++r) {
-        const float* xr = x.ptr() + r * c;
-        double mean = 0.0;
-        for (int64_t i = 0; i < c; ++i) mean += xr[i];
-        mean /= static_cast<double>(c);
-        // Two passes: the variance of centred values does not cancel catastrophically.
-        double var = 0.0;
-        for (int64_t i = 0; i < c; ++i) var += (xr[i] - mean) * (xr[i] - mean);
-        var /= static_cast<double>(c);
-        const double inv = 1.0 / std::sqrt(var + eps);
-        float* yr = y.ptr() + r * c;
-        for (int64_t i = 0; i < c; ++i) yr[i] = static_cast<float>((xr[i] - mean) * inv * gamma.data[i] + beta.data[i]);
-    }
-    return y;
-}
-
 Tensor group_norm(const Tensor& x, int64_t groups, const Tensor& gamma, const Tensor& beta, double eps) {
     expect_rank(x, 4, "group_norm input");
     const int64_t n = x.dim(0), c = x.dim(1), hw = x.dim(2) * x.dim(3);
     if (groups < 1 || c % groups != 0) {
         throw Error("group_norm: " + std::to_string(groups) + " groups for input " + to_string(x.shape));
     }
-    check_param(gamma, c, "group_norm gamma");
-    check_param(beta, c, "group_norm beta");
+    expect_vector(gamma, c, "group_norm gamma");
+    expect_vector(beta, c, "group_norm beta");
     Tensor y(x.shape);
     const int64_t per = c / groups, count = per * hw;
     for (int64_t b = 0; b < n; ++b)
@@ -74,10 +41,10 @@ Tensor batch_norm_inference(const Tensor& x, const Tensor& gamma, const Tensor& 
                             const Tensor& var, double eps) {
     expect_rank(x, 4, "batch_norm input");
     const int64_t n = x.dim(0), c = x.dim(1), hw = x.dim(2) * x.dim(3);
-    check_param(gamma, c, "batch_norm gamma");
-    check_param(beta, c, "batch_norm beta");
-    check_param(mean, c, "batch_norm running_mean");
-    check_param(var, c, "batch_norm running_var");
+    expect_vector(gamma, c, "batch_norm gamma");
+    expect_vector(beta, c, "batch_norm beta");
+    expect_vector(mean, c, "batch_norm running_mean");
+    expect_vector(var, c, "batch_norm running_var");
     Tensor y(x.shape);
     for (int64_t b = 0; b < n; ++b)
         for (int64_t ch = 0; ch < c; ++ch) {

@@ -1,13 +1,11 @@
 #pragma once
-// Normalisations; statistics in double, biased variance (as PyTorch normalises).
+// Normalisations of images; statistics in double, biased variance (as PyTorch normalises). Layer norm:
+// layernorm.h.
 #include <cstdint>
 
 #include "engine/reference/tensor.h"
 
 namespace engine::reference {
-
-// torch.nn.LayerNorm(C) over the last dimension: (x - mean) / sqrt(var + eps) * gamma + beta; gamma, beta [C].
-Tensor layer_norm(const Tensor& x, const Tensor& gamma, const Tensor& beta, double eps);
 
 // torch.nn.GroupNorm(groups, C, affine=True) on [N, C, H, W]: statistics over (C / groups, H, W) per sample.
 Tensor group_norm(const Tensor& x, int64_t groups, const Tensor& gamma, const Tensor& beta, double eps);

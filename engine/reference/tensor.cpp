@@ -43,4 +43,10 @@ void expect_rank(const Tensor& t, int64_t rank, const char* what) {
     }
 }
 
+void expect_vector(const Tensor& t, int64_t n, const char* what) {
+    if (t.rank() != 1 || t.dim(0) != n) {
+        throw Error(std::string(what) + ": shape " + to_string(t.shape) + ", expected [" + std::to_string(n) + "]");
+    }
+}
+
 }  // namespace engine::reference

@@ -41,5 +41,7 @@ int64_t numel_of(const Shape& shape);
 std::string to_string(const Shape& shape);
 // Throws Error("<what>: expected rank <rank>, got <shape>") when t's rank differs.
 void expect_rank(const Tensor& t, int64_t rank, const char* what);
+// Throws unless t has shape [n] (a per-channel parameter).
+void expect_vector(const Tensor& t, int64_t n, const char* what);
 
 }  // namespace engine::reference

@@ -11,7 +11,10 @@
 #include "engine/ops/conv2d.h"
 #include "engine/ops/gemm.h"
 #include "engine/ops/im2col.h"
-#include "engine/ops/transformer_ops.h"
+#include "engine/ops/attention.h"
+#include "engine/ops/input_prep.h"
+#include "engine/ops/layernorm.h"
+#include "engine/ops/road_tokens.h"
 
 #include <memory>
 #include <string>

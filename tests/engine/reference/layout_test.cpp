@@ -55,6 +55,7 @@ TEST(Layout, FlattenKeepsBatchAndOrder) {
 }  // namespace engine::reference
 
 #include "engine/reference/embed.h"
+#include "engine/reference/road_tokens.h"
 
 namespace engine::reference {
 namespace {

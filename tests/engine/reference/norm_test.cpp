@@ -1,4 +1,5 @@
 // Normalisation references: statistical properties and agreement between equivalent forms.
+#include "engine/reference/layernorm.h"
 #include "engine/reference/norm.h"
 
 #include <gtest/gtest.h>
