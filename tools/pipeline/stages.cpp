@@ -18,6 +18,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <optional>
 #include <set>
 
@@ -143,7 +144,12 @@ Region prepare_region(const RunConfig& c, const host::imagery::ImagerySource* im
 RunInputs open_inputs(const RunConfig& c, const Region& region, std::unique_ptr<host::imagery::ImagerySource> imagery) {
     RunInputs in;
     in.imagery = std::move(imagery);
-    if (!c.ground_truth.empty()) in.ground_truth = read_any_map(c.ground_truth, region.origin);
+    if (c.ground_truth.empty()) return in;
+    if (c.shard.active() && !c.oracle) {
+        if (!std::ifstream(c.ground_truth, std::ios::binary)) throw InputError(c.ground_truth + ": cannot be read");
+        return in;
+    }
+    in.ground_truth = read_any_map(c.ground_truth, region.origin);
     return in;
 }
 

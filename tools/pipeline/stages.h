@@ -68,7 +68,9 @@ struct RunInputs {
     std::unique_ptr<host::imagery::ImagerySource> imagery;  // null without --imagery (oracle runs)
 };
 
-// The ground truth (if any) read into the region's frame, with the imagery already opened.
+// The ground truth (if any) read into the region's frame, with the imagery already opened. A shard whose lane
+// images come from the network does not read it (the merge scores; a city's truth is hundreds of MB of GeoJSON
+// that every shard would parse): it only checks that the file can be opened.
 RunInputs open_inputs(const RunConfig& config, const Region& region,
                       std::unique_ptr<host::imagery::ImagerySource> imagery);
 

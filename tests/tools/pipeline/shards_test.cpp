@@ -3,6 +3,8 @@
 #include "tools/pipeline/shards.h"
 
 #include "tools/pipeline/files.h"
+#include "tools/pipeline/stages.h"
+#include "temp_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -172,6 +174,29 @@ TEST(ShardLanes, RoundTripAndBadIntegersAreInputErrors) {
             EXPECT_NE(std::string(e.what()).find("shard/road_lanes.json"), std::string::npos) << e.what();
         }
     }
+}
+
+// A network shard does not parse the ground truth (the merge scores): a file that is not a map passes, a missing
+// one is refused; an oracle shard and a whole run read it.
+TEST(ShardInputs, OnlyOracleShardsAndWholeRunsReadTheTruth) {
+    pipeline_test::TempDir tmp;
+    const std::string truth = tmp.write("truth.geojson", "not a map").string();
+    const host::geo::LatLon origin{48.0, 11.0};
+    const host::geo::LocalFrame frame(origin);
+    const pipeline::Region region{origin, frame,
+                                  host::tiling::make_road_network(std::vector<host::tiling::LocalRoad>{}, frame)};
+    pipeline::RunConfig c;
+    c.ground_truth = truth;
+    c.shard = pipeline::parse_shard("2/4");
+    EXPECT_FALSE(pipeline::open_inputs(c, region, nullptr).ground_truth);
+    c.ground_truth = tmp.str("missing.geojson");
+    EXPECT_THROW(pipeline::open_inputs(c, region, nullptr), pipeline::InputError);
+    c.ground_truth = truth;
+    c.oracle = true;
+    EXPECT_ANY_THROW(pipeline::open_inputs(c, region, nullptr));
+    c.oracle = false;
+    c.shard = {};
+    EXPECT_ANY_THROW(pipeline::open_inputs(c, region, nullptr));
 }
 
 }  // namespace
