@@ -4,7 +4,8 @@
 # stage (timings.json's peak_rss_mb: the process's peak so far at each stage's end) and per process.
 #   bash bench/scale/cost_curve.sh BUILD OUT [--network] [KM ...]      (default KM: 10 100 300; oracle lane images)
 # --network: lane images from the shipped model on the Vulkan device instead of the ground truth (--oracle).
-# Writes OUT/cost_curve.md (a table) and OUT/<km>/{single,s1..s16,merged}/timings.json.
+# Writes OUT/cost_curve.md (a table) and OUT/<km>/{single,s1..s16,merged,merged-ns}/timings.json (merged-ns: the
+# merge without scoring, `merge --no-score`).
 set -euo pipefail
 build=$1 out=$2; shift 2
 source_mode=(--oracle)
@@ -29,6 +30,8 @@ for km in "${kms[@]}"; do
     [[ -f $d/s$k/timings.json ]] || timed "$d/s$k.log" "$bin" "${args[@]}" --shard "$k/16" --out "$d/s$k"
   done
   [[ -f $d/merged/timings.json ]] || timed "$d/merged.log" "$bin" merge "$d"/s{1..16} --out "$d/merged"
+  # The merge alone: scoring the merged map against the truth is evaluation, and costs more than the merge.
+  [[ -f $d/merged-ns/timings.json ]] || timed "$d/merged-ns.log" "$bin" merge "$d"/s{1..16} --no-score --out "$d/merged-ns"
   cmp -s "$d/single/map.geojson" "$d/merged/map.geojson" && echo "$km km: merged map == single run" || echo "$km km: merged map DIFFERS from the single run"
 done
 /usr/bin/python3 - "$out" "${kms[@]}" <<'PY'
@@ -47,12 +50,14 @@ for km in kms:
     tiles = next(s['items'] for s in st if s['stage'] == 'prepare')
     shards = [t(os.path.join(d, f's{k}.log')) for k in range(1, 17)]
     mw, mcpu, mmb = t(os.path.join(d, 'merged.log'))
-    total_cpu = sum(s[1] for s in shards) + mcpu
+    nw, ncpu, nmb = t(os.path.join(d, 'merged-ns.log'))
+    shard_cpu, shard_mb = sum(s[1] for s in shards), max(s[2] for s in shards)
     rows.append(f"| {road_km:.1f} | {tiles} | {w:.1f} | {cpu:.1f} | {road_km / (w / 60):.1f} | {mb:.0f} | "
-                f"{sum(s[1] for s in shards):.1f} | {max(s[2] for s in shards):.0f} | {mcpu:.1f} ({100 * mcpu / total_cpu:.1f} %) | {mmb:.0f} ({mmb / max(s[2] for s in shards):.2f}x) |")
+                f"{shard_cpu:.1f} | {shard_mb:.0f} | {ncpu:.1f} ({100 * ncpu / (shard_cpu + ncpu):.1f} %) | {nmb:.0f} ({nmb / shard_mb:.2f}x) | "
+                f"{mcpu:.1f} ({100 * mcpu / (shard_cpu + mcpu):.1f} %) | {mmb:.0f} ({mmb / shard_mb:.2f}x) |")
     stage_rows.append(f"| {road_km:.1f} | " + " | ".join(f"{s['stage']} {s['seconds']:.1f} s / {s.get('peak_rss_mb', 0):.0f} MB" for s in st) + " |")
-md = ["| road km | tiles | single: wall s | CPU s | km/min | peak MB | 16 shards: CPU s | max shard peak MB | merge CPU s (share of all) | merge peak MB (vs a shard) |",
-      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"] + rows + ["", "Per stage of the single run (seconds / process peak MB at the stage's end):", "", "| road km | stages |", "| --- | --- |"] + stage_rows
+md = ["| road km | tiles | single: wall s | CPU s | km/min | peak MB | 16 shards: CPU s | max shard peak MB | merge CPU s (share of all) | merge peak MB (vs a shard) | merge + scoring: CPU s (share) | peak MB (vs a shard) |",
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"] + rows + ["", "Per stage of the single run (seconds / process peak MB at the stage's end):", "", "| road km | stages |", "| --- | --- |"] + stage_rows
 open(os.path.join(out, 'cost_curve.md'), 'w').write("\n".join(md) + "\n")
 print("\n".join(md))
 PY
