@@ -9,3 +9,9 @@ sio_library(NAME sio_osm
   PUBLIC_LINKS sio_geo
   PRIVATE_LINKS ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads nlohmann_json::nlohmann_json)
 target_include_directories(sio_osm SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR} ${PROTOZERO_INCLUDE_DIR})
+if(SIO_FUZZ)
+  # libosmium 2.19's PBF parser calls strncmp(type, nullptr, 0) on a blob header without a type (pbf_input_format.hpp:
+  # 196): undefined on paper (strncmp's arguments are declared non-null), harmless (nothing is read), not ours to
+  # change. Found by fuzz_osm_pbf; the check stays on everywhere else.
+  set_source_files_properties(reader.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=nonnull-attribute")
+endif()

@@ -12,8 +12,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <unordered_set>
+
+#include <unistd.h>
 
 namespace host::osm {
 namespace {
@@ -22,6 +25,42 @@ using detail::one_line;
 
 using LocationIndex = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
 using LocationHandler = osmium::handler::NodeLocationsForWays<LocationIndex, LocationIndex>;
+
+// libosmium 2.19's PBF parser closes its file only when it has read to the end: every corrupt PBF left a descriptor
+// open (found by tests/fuzz, fuzz_osm_pbf: "Too many open files" after ~12,000 inputs; a service reading many
+// files would run out too). After a failed read, the descriptors of the file that the read opened are closed;
+// the readers are gone by then (their threads joined), so nothing uses them.
+class OpenedDescriptors {
+public:
+    explicit OpenedDescriptors(const std::string& path) : target_(absolute_path(path)), before_(on_target()) {}
+
+    void close_leaked() const {
+        for (const int fd : on_target())
+            if (!before_.count(fd)) ::close(fd);
+    }
+
+private:
+    static std::filesystem::path absolute_path(const std::string& path) {
+        std::error_code ec;
+        const auto p = std::filesystem::canonical(path, ec);
+        return ec ? std::filesystem::path(path) : p;
+    }
+    // The descriptors open on the file (the listing's own descriptor points at /proc, never at the file).
+    std::set<int> on_target() const {
+        std::set<int> fds;
+        std::error_code ec;
+        for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd", ec)) {
+            const std::string name = e.path().filename().string();
+            if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
+            std::error_code link_ec;
+            if (std::filesystem::read_symlink(e.path(), link_ec) == target_ && !link_ec) fds.insert(std::stoi(name));
+        }
+        return fds;
+    }
+
+    std::filesystem::path target_;
+    std::set<int> before_;  // open on the file before the read (the caller's own)
+};
 
 std::string describe(const Problem& p) {
     std::ostringstream os;
@@ -110,6 +149,7 @@ RoadSet read_roads(const std::string& path, const ReadOptions& options) {
     if (!std::filesystem::exists(path, ec)) throw Error(path + ": cannot open: no such file");
     if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": cannot open: not a regular file");
     if (!std::ifstream(path).good()) throw Error(path + ": cannot open: not readable");
+    const OpenedDescriptors descriptors(path);
     try {
         const osmium::io::File file(path);
         if (file.format() == osmium::io::file_format::unknown) {
@@ -124,16 +164,24 @@ RoadSet read_roads(const std::string& path, const ReadOptions& options) {
         locations.ignore_errors();  // nodes absent from the file become invalid locations, reported per way
         {
             osmium::io::Reader nodes(file, osmium::osm_entity_bits::node);
+            // A PBF whose header block is corrupt reads as an empty file; its error waits in the header.
+            (void)nodes.header();
             osmium::apply(nodes, locations);
             nodes.close();
         }
         osmium::io::Reader ways(file, osmium::osm_entity_bits::way);
+        (void)ways.header();
         RoadHandler roads(options, out);
         osmium::apply(ways, locations, roads);
         ways.close();
-    } catch (const Error&) { throw; } catch (const std::exception& e) {
+    } catch (const Error&) {
+        descriptors.close_leaked();
+        throw;
+    } catch (const std::exception& e) {
+        descriptors.close_leaked();
         throw Error(path + ": cannot read OSM data (truncated or corrupt file?): " + one_line(e.what()));
     }
+    descriptors.close_leaked();
     detail::require_roads(out, path, "roads", options);
     return out;
 }

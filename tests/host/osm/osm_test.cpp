@@ -137,6 +137,32 @@ TEST(OsmRead, TruncatedPbfGivesOneLineErrorNamingTheFile) {
     }
 }
 
+// libosmium's PBF parser left a corrupt file's descriptor open (found by fuzz_osm_pbf: "Too many open files" after
+// ~12,000 inputs): after 50 failed reads no descriptor of the file is open.
+TEST(OsmRead, CorruptPbfLeavesNoDescriptorOpen) {
+    const TempDir tmp;
+    // A blob header length of 10, then bytes that are no BlobHeader.
+    const std::string path = tmp.write("corrupt.osm.pbf", std::string("\0\0\0\x0a", 4) + std::string(60, '\x7f'));
+    const auto open_on_file = [&] {
+        int n = 0;
+        for (const auto& e : fs::directory_iterator("/proc/self/fd")) {
+            std::error_code ec;
+            n += fs::read_symlink(e.path(), ec) == fs::canonical(path);
+        }
+        return n;
+    };
+    for (int i = 0; i < 50; ++i) {
+        try {
+            host::osm::read_roads(path);
+            ADD_FAILURE() << "no error";
+        } catch (const host::osm::Error& e) {
+            // The parser's own error, not "no roads".
+            EXPECT_NE(std::string(e.what()).find("cannot read OSM data"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_EQ(open_on_file(), 0);
+}
+
 // Issue 28: a way of 10^6 nodes (OSM's API caps ways at 2000; a file can hold any count) reads, in bounded memory:
 // one road with every node, and the process's peak resident memory stays under 1 GB (the file is ~50 MB).
 TEST(OsmRead, WayOfAMillionNodesReadsInBoundedMemory) {
