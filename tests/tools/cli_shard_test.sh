@@ -26,6 +26,13 @@ check "merge --no-score: the same map" cmp "$tmp/merged/map.geojson" "$tmp/merge
 check "merge --no-score: no metrics" test ! -e "$tmp/merged-ns/metrics.json"
 check "merge --no-score: no score stage" bash -c "! grep -q '\"score\"' '$tmp/merged-ns/timings.json'"
 check "merge: a score stage" grep -q '"score"' "$tmp/merged/timings.json"
+# A shard folder that a run holds (its run.lock flocked: here by flock(1)) is refused until the run ends.
+flock -o "$tmp/s2/run.lock" sleep 60 &
+holder=$!
+for _ in $(seq 1 200); do flock -n "$tmp/s2/run.lock" true || break; sleep 0.05; done
+expect3 "shard still running" "another sio-mapper run is using this folder" -- "$bin" merge "$tmp/s1" "$tmp/s2" "$tmp/s3" --out "$tmp/m-locked"
+pkill -P $holder sleep 2>/dev/null; kill $holder 2>/dev/null; wait $holder 2>/dev/null
+check "merge after the shard's run ended" "$bin" merge "$tmp/s1" "$tmp/s2" "$tmp/s3" --no-score --out "$tmp/m-unlocked"
 # The shards' lanes before joining outnumber the map's lanes: lanes were joined across shard borders.
 n_shard=$(cat "$tmp"/s?/road_lanes.json | grep -o '"road_ids"' | wc -l)
 n_map=$(grep -o '"type": *"Feature"' "$tmp/merged/map.geojson" | wc -l)

@@ -139,6 +139,11 @@ RunResult run_region(const RunConfig& c) {
 RunResult merge_region(const RunConfig& c) {
     check_inputs(c);
     const host::mapper::MapperConfig mc = mapper_config(c);
+    // A shard folder that a run is still writing (a retry, a resume) is refused, not read half-done.
+    std::vector<RunLock> shard_locks;
+    for (const std::string& d : c.merge_shards)
+        if (std::filesystem::exists(std::filesystem::path(d) / "run.json"))
+            shard_locks.emplace_back(d, "wait for the shard's run to end, then merge");
     const ShardSet shards = read_shard_set(c.merge_shards);
     RunResult result;
     Timer t_prep;

@@ -86,7 +86,7 @@ void remove_stale_temporaries(const fs::path& dir, const fs::path& lanes_dir) {
 
 }  // namespace
 
-RunLock::RunLock(const fs::path& dir) {
+RunLock::RunLock(const fs::path& dir, const std::string& advice) {
     const fs::path path = dir / "run.lock";
     fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);  // another user's lock file: lock, name nobody
@@ -105,8 +105,7 @@ RunLock::RunLock(const fs::path& dir) {
         const std::string holder = lock_holder(fd_);
         ::close(fd_);
         fd_ = -1;
-        throw InputError(dir.string() + ": another sio-mapper run is using this folder (" + holder +
-                         "); wait for it to end or use another --out folder");
+        throw InputError(dir.string() + ": another sio-mapper run is using this folder (" + holder + "); " + advice);
     }
     // A file system without flock (some network mounts): the run goes on unguarded rather than not at all.
     std::fprintf(stderr, "note: %s: cannot lock (%s); two runs on this folder would not be kept apart\n", path.c_str(),

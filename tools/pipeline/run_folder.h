@@ -20,8 +20,10 @@ nlohmann::json fingerprint_of(const RunConfig& config);
 class RunLock {
 public:
     RunLock() = default;
-    // InputError naming the holder when another process holds the folder, or when the lock file cannot be made.
-    explicit RunLock(const std::filesystem::path& dir);
+    // InputError naming the holder when another process holds the folder (ending with `advice`), or when the lock
+    // file cannot be made.
+    explicit RunLock(const std::filesystem::path& dir,
+                     const std::string& advice = "wait for it to end or use another --out folder");
     ~RunLock();
     RunLock(RunLock&& other) noexcept;
     RunLock& operator=(RunLock&& other) noexcept;
