@@ -180,6 +180,7 @@ void validate(const LaneGraphOptions& o) {
     if (!(o.route_min_coverage >= 0.0 && o.route_min_coverage <= 1.0))
         throw Error("host::eval::LaneGraphOptions: route_min_coverage must be in [0, 1]");
     if (o.max_route_pairs < 0) throw Error("host::eval::LaneGraphOptions: max_route_pairs must be >= 0");
+    if (o.max_route_sources < 0) throw Error("host::eval::LaneGraphOptions: max_route_sources must be >= 0");
 }
 
 std::vector<Eigen::Vector2d> mid_line(const std::vector<Eigen::Vector2d>& left_in,

@@ -30,6 +30,7 @@ struct LaneGraphOptions {
     // constructed node within match_radius_m running the same way.
     double route_min_coverage = 0.5;
     int64_t max_route_pairs = 10000;  // ground-truth route pairs checked; a larger set is sampled
+    int max_route_sources = 1000;     // pairs start at this many ground-truth lanes at most, evenly spaced (0: all)
     uint64_t route_seed = 1;          // the sampling's seed (deterministic, portable)
 
     // The reference's pixel parameters (2, 8, 400 px) at m_per_px metres per pixel; the rest as above.

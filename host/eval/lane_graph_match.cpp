@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <numeric>
 #include <queue>
 #include <string>
 #include <thread>
@@ -240,10 +241,19 @@ GeoTopo geo_topo(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_t
     std::vector<double> seed_p(seeds), seed_r(seeds);
     const SubgraphMatcher sub(pairs, constructed.points_local.size(), ground_truth.points_local.size());
     const PathBall ball_c(constructed, options.topo_directed), ball_g(ground_truth, options.topo_directed);
-    const auto run = [&](size_t first, size_t step) {
+    // Seeds are taken in the order of their constructed node (lane by lane), not in matching order (by distance,
+    // scattered over the map): consecutive seeds then share most of their sub-graphs in the caches.
+    std::vector<uint32_t> order(seeds);
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
+        return std::pair(out.matches[x * stride].a, x) < std::pair(out.matches[y * stride].a, y);
+    });
+    const size_t threads = topo_threads(options.threads, seeds);
+    const auto run = [&](size_t t) {
         SubgraphMatcher my_sub = sub;
         PathBall my_c = ball_c, my_g = ball_g;
-        for (size_t s = first; s < seeds; s += step) {
+        for (size_t i = t * seeds / threads; i < (t + 1) * seeds / threads; ++i) {
+            const size_t s = order[i];
             const NodePair& seed = out.matches[s * stride];
             const std::vector<int32_t>& cs = my_c.within(seed.a, options.topo_budget_m);
             const std::vector<int32_t>& gs = my_g.within(seed.b, options.topo_budget_m);
@@ -252,10 +262,9 @@ GeoTopo geo_topo(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_t
             seed_r[s] = matched / static_cast<double>(gs.size());
         }
     };
-    const size_t threads = topo_threads(options.threads, seeds);
     std::vector<std::thread> pool;
-    for (size_t t = 1; t < threads; ++t) pool.emplace_back(run, t, threads);
-    run(0, threads);
+    for (size_t t = 1; t < threads; ++t) pool.emplace_back(run, t);
+    run(0);
     for (std::thread& th : pool) th.join();
     double sum_p = 0.0, sum_r = 0.0;
     for (size_t s = 0; s < seeds; ++s) sum_p += seed_p[s], sum_r += seed_r[s];

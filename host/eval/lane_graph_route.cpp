@@ -46,9 +46,9 @@ void reachable(const LaneNodeGraph& g, int32_t from, std::vector<char>& reached,
     }
 }
 
-// Every ordered pair (a, b) of ground-truth lanes with geometry, a != b, b reachable from a, in order of (a, b);
-// when there are more than max_pairs, a uniform sample of max_pairs of them (reservoir sampling over that
-// order, so the sample depends only on the graph and the seed).
+// Every ordered pair (a, b) of ground-truth lanes with geometry, a != b, b reachable from a, in order of (a, b),
+// a among at most max_route_sources lanes; when there are more than max_pairs, a uniform sample of max_pairs of
+// them (reservoir sampling over that order, so the sample depends only on the graph and the seed).
 std::vector<std::pair<int32_t, int32_t>> route_pairs(const LaneNodeGraph& g, const LaneGraphOptions& options,
                                                      int64_t& total) {
     const size_t lanes = g.lane_nodes.size();
@@ -58,8 +58,18 @@ std::vector<std::pair<int32_t, int32_t>> route_pairs(const LaneNodeGraph& g, con
     std::vector<int32_t> stack;
     SplitMix64 rng(options.route_seed);
     uint64_t seen = 0;
-    for (size_t a = 0; a < lanes; ++a) {
-        if (g.lane_nodes[a].empty()) continue;
+    std::vector<size_t> sources;
+    for (size_t a = 0; a < lanes; ++a)
+        if (!g.lane_nodes[a].empty()) sources.push_back(a);
+    // Pairs from every lane are quadratic in the map (a BFS over the whole graph per lane): a large map's pairs
+    // start at max_route_sources lanes, evenly spaced in lane order.
+    if (options.max_route_sources > 0 && sources.size() > static_cast<size_t>(options.max_route_sources)) {
+        std::vector<size_t> spaced;
+        const auto k = static_cast<size_t>(options.max_route_sources);
+        for (size_t i = 0; i < k; ++i) spaced.push_back(sources[i * sources.size() / k]);
+        sources = std::move(spaced);
+    }
+    for (const size_t a : sources) {
         reachable(g, static_cast<int32_t>(a), reached, stack);
         for (size_t b = 0; b < lanes; ++b) {
             if (!reached[b] || b == a || g.lane_nodes[b].empty()) continue;

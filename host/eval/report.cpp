@@ -233,6 +233,7 @@ json lane_graph_json(const LaneGraphOptions& o, const LaneGraphMetrics& m) {
               {"joint_merge_m", o.joint_merge_m},
               {"route_min_coverage", o.route_min_coverage},
               {"max_route_pairs", o.max_route_pairs},
+              {"max_route_sources", o.max_route_sources},
               {"route_seed", o.route_seed}}},
             {"constructed_nodes", m.constructed_nodes},
             {"ground_truth_nodes", m.ground_truth_nodes},

@@ -420,6 +420,16 @@ TEST(LaneGraph, RoutePairsAreSampledDeterministically) {
     EXPECT_NEAR(a.routing.connected_share(), 380.0 / 780.0, 0.15);
     o.route_seed = 2;
     EXPECT_EQ(lane_graph_metrics(cut, chain, o).routing.checked_pairs, 100);
+    // Pairs from 4 evenly spaced lanes (0, 10, 20, 30): 39 + 29 + 19 + 9 = 96 pairs, of which the cut breaks
+    // 20 from lane 0 and 20 from lane 10.
+    o = hand();
+    o.max_route_sources = 4;
+    const LaneGraphMetrics few = lane_graph_metrics(cut, chain, o);
+    EXPECT_EQ(few.routing.ground_truth_pairs, 96);
+    EXPECT_EQ(few.routing.checked_pairs, 96);
+    EXPECT_EQ(few.routing.connected_pairs, 56);
+    o.max_route_sources = 40;
+    EXPECT_EQ(lane_graph_metrics(cut, chain, o).routing.connected_pairs, 380);
 }
 
 TEST(LaneGraph, EmptyMapsAreUndefinedNotPerfect) {
