@@ -23,8 +23,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // Refuses an image whose header claims more than kMaxPlainImage_px before OpenCV decodes (allocates) it. GDAL reads
-// the header only (PNG IHDR, JPEG SOF, TIFF IFD); a format GDAL does not know is left to OpenCV, whose own limit
-// (CV_IO_MAX_IMAGE_PIXELS, 2^30 px) makes it return nothing rather than allocate.
+// the header only (PNG IHDR, JPEG SOF, TIFF IFD). A file whose header GDAL cannot read is refused too: OpenCV's
+// readers trust more (a TIFF with a negative strip offset got 2.7 GB allocated for the 906 Mpx it claimed, under
+// OpenCV's own 2^30 px limit; found by fuzz_image), and GDAL reads every format a plain image comes in (PNG, JPEG,
+// TIFF, GIF, BMP, WebP, JPEG 2000, PNM).
 void check_claimed_size(const std::string& path) {
     detail::gdal_init();
     detail::QuietGdalErrors quiet;
@@ -32,7 +34,7 @@ void check_claimed_size(const std::string& path) {
         void operator()(GDALDataset* d) const { GDALClose(d); }
     };
     const std::unique_ptr<GDALDataset, Close> ds(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
-    if (!ds) return;
+    if (!ds) throw Error(path + ": not an image: its header does not read (corrupt, or not PNG, JPEG, TIFF, ...)");
     const int w = ds->GetRasterXSize(), h = ds->GetRasterYSize();
     if (double(w) * h > kMaxPlainImage_px) {
         throw Error(
