@@ -7,9 +7,7 @@
 // One invocation per QPL query rows and a head: in each group of 8 invocations (a subgroup on lavapipe) lane l
 // takes queries base + 8 r + l, r < QPL, so every K/V fetch is the same texel for the whole subgroup and is used
 // by QPL queries (fetches, not FMAs, bound this kernel on llvmpipe: half the samples sit in the texel-fetch
-// function). CPU devices use 12, GPUs 1: QPL 4 ran 1.7x QPL 1 (session 5); once the accumulators took their
-// products in a row (session 14) more rows paid: lite / paper shapes at QPL 4, 6, 8, 12, 16: 43 / 51, 46 / 55,
-// 43 / 57, 50 / 60, 35 / 60 GFLOP/s (lite's 259 tokens waste a part of the last subgroup: 8 QPL queries each).
+// function). CPU devices use 12, GPUs 1: the fastest of 4..16 on both presets (docs/design/engine-network.md).
 layout(local_size_x_id = 0) in;
 #ifdef DH4
 layout(constant_id = 3) const uint DH4_SPEC = 0;  // unused: the head width is compiled in (see shaders.cmake)

@@ -101,9 +101,8 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
         Direct& d = direct_;
         // 8 output channels x 8 rows per invocation: 64 vec4 accumulators, 9 x 8 x 8 FMAs per 2-3 texel fetches
         // per input row, 9 x 2 weight texels per channel; best of 4/8/16 rows x 4/8 channels (engine-network.md).
-        // Stride 2 reads 3 texels per input row for 1.5 output rows: 16 channels x 8 rows, twice the FMAs per
-        // fetch, measured 4-7 % faster on the encoder shapes with 16 input channels on a quiet machine (session 13;
-        // within noise in session 6's noisy one); 16 rows x 16 channels took 5 s to build and was no faster.
+        // Stride 2 reads 3 texels per input row for 1.5 output rows, so it takes 16 channels: twice the FMAs per
+        // fetch (4-7 % faster on the encoder shapes, docs/BENCHMARKS.md).
         d.ocb = s.geometry.stride == 2 && s.out_channels % 16 == 0 ? 16 : s.out_channels % 8 == 0 ? 8 : 4;
         d.ry = std::min<uint32_t>(8, oh_);
         const uint32_t per_window = kWeightWindow / (s.in.channels * 9 * 4);  // >= 4 (direct_applies)

@@ -9,11 +9,9 @@
 #define ACT_SILU 4
 
 // erf as a rational function of x on [-4, 4] (outside it erf is +-1 in fp32): x P(x^2) / Q(x^2), the
-// coefficients of Eigen's generic_fast_erf_float. |error| < 5e-7 in fp32 (as Abramowitz & Stegun 7.1.26, used
-// before), but 11 FMAs and one divide instead of an exp, a divide and sign handling: GELU's epilogue cost 11 %
-// of mlp.fc1 with the exp. GLSL has no erf. Q < 0 on the whole range, so 1 / Q = -inversesqrt(Q^2) (session 13:
-// mlp.fc1 + GELU 42.1 -> 43.6 GFLOP/s, medians of 4 alternations). The JIT code (session 14) is a square root and
-// a divide, not rsqrt: a plain x P / Q measured the same (43.4 vs 44.4, 4 alternations), so this form stays.
+// coefficients of Eigen's generic_fast_erf_float, |error| < 5e-7 in fp32: 11 FMAs and one divide, cheaper than the
+// exp-based forms (GLSL has no erf). Q < 0 on the whole range, so 1 / Q = -inversesqrt(Q^2), at least as fast as a
+// plain divide on llvmpipe (docs/design/engine-network.md).
 vec4 sio_erf4(vec4 xin) {
     const vec4 x = clamp(xin, vec4(-4.0), vec4(4.0)), x2 = x * x;
     vec4 p = fma(x2, vec4(-2.72614225801306e-10), vec4(2.77068142495902e-08));
