@@ -10,20 +10,37 @@ struct AttnPush {
     uint32_t T, d4, ld4, ldo4;
     float scale;
 };
+constexpr uint32_t kMaxHeadDim4 = 32;  // head widths 4..128: the attention_dh<N> variants of shaders.cmake
+
+// CPU devices: one variant per head width (attention_dh<width / 4>); every one of them exists, checked here.
+constexpr bool every_head_width_has_a_variant() {
+    for (uint32_t dh4 = 1; dh4 <= kMaxHeadDim4; ++dh4) {
+        char name[24] = "attention_dh";
+        size_t n = 12;
+        if (dh4 >= 10) name[n++] = static_cast<char>('0' + dh4 / 10);
+        name[n++] = static_cast<char>('0' + dh4 % 10);
+        if (!shaders::has_variant(std::string_view(name, n))) return false;
+    }
+    return true;
+}
+static_assert(every_head_width_has_a_variant(), "an attention_dh<N> variant is missing from shaders/shaders.cmake");
+
+// The variant for a head width, after checking the width (the kernel is built in the constructor's initializers).
+std::string shader(uint32_t head_dim, Variant v) {
+    if (head_dim % 4 || head_dim == 0 || head_dim > 4 * kMaxHeadDim4)
+        throw vk::Error("Attention: head width " + std::to_string(head_dim) + " must be a multiple of 4 in 4..128");
+    return v == Variant::Cpu ? "attention_dh" + std::to_string(head_dim / 4)
+                             : std::string(detail::variant("attention"));
+}
 }  // namespace
 
 Attention::Attention(vk::Context& ctx, uint32_t head_dim, uint32_t logical_head_dim, Variant variant)
     : head_dim_(head_dim),
       scale_(1.0f / std::sqrt(static_cast<float>(logical_head_dim ? logical_head_dim : head_dim))),
       qpl_(resolve(variant, ctx.info()) == Variant::Cpu ? 12 : 1),  // 12: shaders/attention.comp
-      kernel_(&detail::compute_kernel(
-          ctx,
-          resolve(variant, ctx.info()) == Variant::Cpu ? "attention_dh" + std::to_string(head_dim / 4)
-                                                       : std::string("attention"),
-          {vk::Binding::TexelF32x4, vk::Binding::Storage}, sizeof(AttnPush), {head_dim / 4, qpl_})) {
-    if (head_dim % 4 || head_dim == 0 || head_dim > 128)
-        throw vk::Error("Attention: head width " + std::to_string(head_dim) + " must be a multiple of 4 in 4..128");
-}
+      kernel_(&detail::compute_kernel(ctx, shader(head_dim, resolve(variant, ctx.info())),
+                                      {vk::Binding::TexelF32x4, vk::Binding::Storage}, sizeof(AttnPush),
+                                      {head_dim / 4, qpl_})) {}
 
 void Attention::record(vk::Recorder& rec, const vk::BufferSlice& qkv, const vk::BufferSlice& out, uint32_t tokens,
                        uint32_t width, uint32_t heads, uint32_t tiles, const char* label) const {

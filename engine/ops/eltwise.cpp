@@ -1,5 +1,7 @@
 #include "engine/ops/eltwise.h"
 
+#include "engine/ops/op_util.h"
+
 namespace engine::ops {
 namespace {
 struct Push {
@@ -11,7 +13,7 @@ constexpr uint32_t kLocal = 256;
 
 Eltwise::Eltwise(vk::Context& ctx, EltwiseOp op, Activation act) : op_(op) {
     vk::KernelDesc d;
-    d.shader = "eltwise";
+    d.shader = std::string(detail::variant("eltwise"));
     d.bindings = {vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage};
     d.push_bytes = sizeof(Push);
     d.local_size = {kLocal, 1, 1};

@@ -1,5 +1,9 @@
 #include "engine/ops/gemm.h"
 
+#include "shaders/variants.h"
+
+#include <string_view>
+
 namespace engine::ops {
 namespace {
 struct Push {
@@ -9,19 +13,66 @@ struct Push {
     uint32_t a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow;  // nhwc3 (pixels per tile: ps_p)
 };
 
-std::string shader_name(Variant v, GemmOut out, bool conv3, bool patch_a, bool nhwc3, HalfOperand half) {
-    std::string s = v == Variant::Cpu ? "gemm_lvp" : "gemm_tiled";
-    if (half == HalfOperand::A) s += "_a16";
-    if (half == HalfOperand::B) s += "_b16";
-    if (conv3) s += "_conv3";
-    if (patch_a) s += "_patch";
-    if (nhwc3) s += "_nhwc3";
-    if (out == GemmOut::PixelShuffleNchw) s += "_ps_nchw";
-    if (out == GemmOut::PixelShuffleNhwc) s += "_ps_nhwc";
-    if (out == GemmOut::PixelShuffleRowsNchw) s += "_ps_rows_nchw";
-    if (out == GemmOut::RowsNchw) s += "_rows_nchw";
+// A variant's registry name, composed in a fixed buffer so that it can be composed at compile time too.
+struct ShaderName {
+    char text[40] = {};
+    size_t size = 0;
+    constexpr void add(std::string_view part) {
+        for (const char c : part) text[size++] = c;
+    }
+    constexpr std::string_view view() const { return {text, size}; }
+};
+
+constexpr ShaderName shader_name(Variant v, const GemmOptions& o) {
+    ShaderName s;
+    s.add(v == Variant::Cpu ? "gemm_lvp" : "gemm_tiled");
+    if (o.half == HalfOperand::A) s.add("_a16");
+    if (o.half == HalfOperand::B) s.add("_b16");
+    if (o.conv3) s.add("_conv3");
+    if (o.patch_a) s.add("_patch");
+    if (o.nhwc3) s.add("_nhwc3");
+    if (o.out == GemmOut::PixelShuffleNchw) s.add("_ps_nchw");
+    if (o.out == GemmOut::PixelShuffleNhwc) s.add("_ps_nhwc");
+    if (o.out == GemmOut::PixelShuffleRowsNchw) s.add("_ps_rows_nchw");
+    if (o.out == GemmOut::RowsNchw) s.add("_rows_nchw");
     return s;
 }
+
+// Why these options cannot run on this variant (nullptr: they can); the device's own limits are checked apart.
+constexpr const char* unsupported(Variant v, const GemmOptions& o) {
+    if (o.residual && o.out != GemmOut::RowMajor) return "Gemm: a residual needs the row-major output";
+    if (o.conv3 &&
+        (v != Variant::Cpu || (o.out != GemmOut::RowMajor && o.out != GemmOut::PixelShuffleNchw) || o.residual))
+        return "Gemm: the implicit 3x3 convolution exists for the CPU variant with NCHW output only";
+    if (o.patch_a && (v != Variant::Cpu || o.out != GemmOut::RowMajor || o.conv3))
+        return "Gemm: the implicit patch operand exists for the CPU variant with row-major output only";
+    if (o.nhwc3 && (v != Variant::Cpu || o.out == GemmOut::PixelShuffleNchw || o.conv3 || o.patch_a || o.residual))
+        return "Gemm: the implicit NHWC 3x3 operand exists for the CPU variant with pixel-row outputs only";
+    if (o.half != HalfOperand::None && v == Variant::Cpu)
+        return "Gemm: fp16 weights exist for the GPU variant only (lavapipe has no fp16 arithmetic: fp32 is faster "
+               "there)";
+    return nullptr;
+}
+
+// Every option set the constructor accepts has its shader variant in shaders.cmake: checked when this compiles.
+constexpr bool every_supported_variant_exists() {
+    for (const Variant v : {Variant::Cpu, Variant::Gpu})
+        for (const GemmOut out : {GemmOut::RowMajor, GemmOut::PixelShuffleNchw, GemmOut::PixelShuffleNhwc,
+                                  GemmOut::PixelShuffleRowsNchw, GemmOut::RowsNchw})
+            for (const HalfOperand half : {HalfOperand::None, HalfOperand::A, HalfOperand::B})
+                for (int flags = 0; flags < 16; ++flags) {
+                    GemmOptions o;
+                    o.out = out;
+                    o.half = half;
+                    o.conv3 = flags & 1;
+                    o.patch_a = flags & 2;
+                    o.nhwc3 = flags & 4;
+                    o.residual = flags & 8;
+                    if (!unsupported(v, o) && !shaders::has_variant(shader_name(v, o).view())) return false;
+                }
+    return true;
+}
+static_assert(every_supported_variant_exists(), "a Gemm option set has no shader variant in shaders/shaders.cmake");
 
 void require(bool ok, const char* what, const GemmArgs& g) {
     if (!ok)
@@ -32,24 +83,12 @@ void require(bool ok, const char* what, const GemmArgs& g) {
 
 Gemm::Gemm(vk::Context& ctx, const GemmOptions& o, Variant variant)
     : variant_(resolve(variant, ctx.info())), options_(o) {
-    if (o.residual && o.out != GemmOut::RowMajor) throw vk::Error("Gemm: a residual needs the row-major output");
-    if (o.conv3 &&
-        (variant_ != Variant::Cpu || (o.out != GemmOut::RowMajor && o.out != GemmOut::PixelShuffleNchw) || o.residual))
-        throw vk::Error("Gemm: the implicit 3x3 convolution exists for the CPU variant with NCHW output only");
-    if (o.patch_a && (variant_ != Variant::Cpu || o.out != GemmOut::RowMajor || o.conv3))
-        throw vk::Error("Gemm: the implicit patch operand exists for the CPU variant with row-major output only");
+    if (const char* why = unsupported(variant_, o)) throw vk::Error(why);
     vk::KernelDesc d;
-    if (o.nhwc3 &&
-        (variant_ != Variant::Cpu || o.out == GemmOut::PixelShuffleNchw || o.conv3 || o.patch_a || o.residual))
-        throw vk::Error("Gemm: the implicit NHWC 3x3 operand exists for the CPU variant with pixel-row outputs only");
-    if (o.half != HalfOperand::None && variant_ == Variant::Cpu)
-        throw vk::Error(
-            "Gemm: fp16 weights exist for the GPU variant only (lavapipe has no fp16 arithmetic: fp32 is faster "
-            "there)");
     if (o.half != HalfOperand::None && !ctx.info().storage_16bit)
         throw vk::Error("Gemm: fp16 weights need 16-bit storage buffers, which Vulkan device '" + ctx.info().name +
                         "' lacks");
-    d.shader = shader_name(variant_, o.out, o.conv3, o.patch_a, o.nhwc3, o.half);
+    d.shader = std::string(shader_name(variant_, o).view());
     d.push_bytes = sizeof(Push);
     d.spec = {static_cast<uint32_t>(o.act), o.bias ? 1u : 0u, o.bias_per_row ? 1u : 0u, o.residual ? 1u : 0u};
     if (variant_ == Variant::Cpu) {

@@ -1,5 +1,7 @@
 #include "engine/ops/im2col.h"
 
+#include "engine/ops/op_util.h"
+
 namespace engine::ops {
 namespace {
 struct Push {
@@ -12,7 +14,7 @@ Im2col::Im2col(vk::Context& ctx, FeatureLayout input, bool p_major, uint32_t ker
                uint32_t out_w)
     : input_(input), p_major_(p_major), kernel_size_(kernel_size), out_h_(out_h), out_w_(out_w) {
     vk::KernelDesc d;
-    d.shader = "im2col";
+    d.shader = std::string(detail::variant("im2col"));
     d.bindings = {vk::Binding::Storage, vk::Binding::Storage};
     d.push_bytes = sizeof(Push);
     d.local_size = {kLocal, 1, 1};

@@ -12,8 +12,8 @@ struct InputPush {
 
 InputPrep::InputPrep(vk::Context& ctx, std::array<float, 3> mean, std::array<float, 3> std)
     : mean_(mean),
-      kernel_(
-          &detail::compute_kernel(ctx, "input_prep", {vk::Binding::Storage, vk::Binding::Storage}, sizeof(InputPush))) {
+      kernel_(&detail::compute_kernel(ctx, std::string(detail::variant("input_prep")),
+                                      {vk::Binding::Storage, vk::Binding::Storage}, sizeof(InputPush))) {
     for (int c = 0; c < 3; ++c) inv_std_[c] = 1.0f / std[c];
 }
 

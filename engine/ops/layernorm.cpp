@@ -13,7 +13,7 @@ struct LnPush {
 LayerNorm::LayerNorm(vk::Context& ctx, float eps)
     : eps_(eps),
       kernel_(&detail::compute_kernel(
-          ctx, "layernorm",
+          ctx, std::string(detail::variant("layernorm")),
           {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::Storage},
           sizeof(LnPush))) {}
 

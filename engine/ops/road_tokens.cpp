@@ -13,8 +13,9 @@ struct RoadPush {
 RoadTokens::RoadTokens(vk::Context& ctx, std::array<float, 3> scale)
     : scale_(scale),
       kernel_(&detail::compute_kernel(
-          ctx, "road_tokens", {vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage},
-          sizeof(RoadPush))) {}
+          ctx, std::string(detail::variant("road_tokens")),
+          {vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage, vk::Binding::Storage}, sizeof(RoadPush))) {
+}
 
 void RoadTokens::record(vk::Recorder& rec, const vk::BufferSlice& coeffs, const vk::BufferSlice& w,
                         const vk::BufferSlice& b, const vk::BufferSlice& h, uint32_t width, uint32_t first,
