@@ -13,5 +13,9 @@ if(SIO_FUZZ)
   # libosmium 2.19's PBF parser calls strncmp(type, nullptr, 0) on a blob header without a type (pbf_input_format.hpp:
   # 196): undefined on paper (strncmp's arguments are declared non-null), harmless (nothing is read), not ours to
   # change. Found by fuzz_osm_pbf; the check stays on everywhere else.
-  set_source_files_properties(reader.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=nonnull-attribute")
+  # Its coordinate parser (osmium/osm/location.hpp: string_to_location_coordinate) multiplies by 10 once per unit of
+  # a decimal exponent up to 99999 and only then checks the range: a signed overflow for "1.1654e99" (found by
+  # fuzz_osm_xml); the wrapped value is refused by that range check or taken as a wrong coordinate, never a crash.
+  set_source_files_properties(reader.cpp PROPERTIES COMPILE_OPTIONS
+                              "-fno-sanitize=nonnull-attribute;-fno-sanitize=signed-integer-overflow")
 endif()

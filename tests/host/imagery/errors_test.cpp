@@ -179,6 +179,23 @@ TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
     expect_error([&] { host::imagery::PlainImageSource::from_world_file(bad_tiff_path); },
                  {bad_tiff_path, "header does not read"});
 
+    // 151 bytes that GDAL's CTable2 driver (a PROJ grid format) took for a raster and allocated 1.8 GB for while
+    // only probing the header (found by fuzz_image): plain images open with the image drivers only.
+    const std::string ctable(
+        "\x43\x54\x41\x42\x4c\x45\x20\x56\x32\x76\x2f\x49\x73\x49\x73\x69\x73\x43\x75\x62\x65\xdc\x5c\xdc"
+        "\xdc\xdc\xdc\xdc\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\x36\xff\xff\xff\xff\xff\xff"
+        "\xff\xff\xff\xff\xff\x00\xb1\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff"
+        "\xff\xff\xdc\xdc\xdd\xdc\xdc\x0d\x49\x48\x54\x52\x00\x00\x00\x04\x00\x00\x73\x43\x3c\x56\x52\x54"
+        "\x44\x61\x74\x61\x73\x65\x74\x00\x04\x00\x00\x00\x04\x42\xb1\xc1\x15\xa3\xdb\xda\xc1\x04\x3a\x52"
+        "\x47\x6c\x2d\x8e\xe8\xc3\x7f\x1f\xae\x7d\x73\x0d\x49\x48\x44\x48\x44\x52\x00\x00\x00\x04\x00\x00"
+        "\x08\x00\x00\x00\x00\x60\x82",
+        151);
+    const std::string ctable_path = tmp.str("ctable.png");
+    std::ofstream(ctable_path, std::ios::binary) << ctable;
+    write_text(tmp.str("ctable.pgw"), "1e-5\n0\n0\n-1e-5\n16.3\n48.2\n");
+    expect_error([&] { host::imagery::PlainImageSource::from_world_file(ctable_path); },
+                 {ctable_path, "header does not read"});
+
     // A GeoTIFF of 10^6 x 10^6 px, its tiles never written (sparse, about 1 MB on disk).
     const std::string huge_tif = tmp.str("huge.tif");
     ASSERT_TRUE(create_utm_tif(
