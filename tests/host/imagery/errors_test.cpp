@@ -173,11 +173,14 @@ TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
         "\x0c\x00\x06\x00\x00\x00\xc8\x00\x00\x00\xaf\x87\x03\x00\x10\x00\x00\x00\xf8\x00\x00\x00\x00\x00"
         "\x00\x00\x08\x00\x08\x00\x08\x00\xfa\x4a\x9a\x18\x68\xb8",
         182);
-    const std::string bad_tiff_path = tmp.str("claims.png");
-    std::ofstream(bad_tiff_path, std::ios::binary) << bad_tiff;
-    write_text(tmp.str("claims.pgw"), "1e-5\n0\n0\n-1e-5\n16.3\n48.2\n");
-    expect_error([&] { host::imagery::PlainImageSource::from_world_file(bad_tiff_path); },
-                 {bad_tiff_path, "header does not read"});
+    // Such bytes as a plain image with its world file: refused before anything is decoded.
+    const auto expect_header_refused = [&](const std::string& stem, const std::string& bytes) {
+        const std::string path = tmp.str(stem + ".png");
+        std::ofstream(path, std::ios::binary) << bytes;
+        write_text(tmp.str(stem + ".pgw"), "1e-5\n0\n0\n-1e-5\n16.3\n48.2\n");
+        expect_error([&] { host::imagery::PlainImageSource::from_world_file(path); }, {path, "header does not read"});
+    };
+    expect_header_refused("claims", bad_tiff);
 
     // 151 bytes that GDAL's CTable2 driver (a PROJ grid format) took for a raster and allocated 1.8 GB for while
     // only probing the header (found by fuzz_image): plain images open with the image drivers only.
@@ -190,11 +193,7 @@ TEST(ImageryErrors, HugeClaimedSizesAreRefusedBeforeAllocating) {
         "\x47\x6c\x2d\x8e\xe8\xc3\x7f\x1f\xae\x7d\x73\x0d\x49\x48\x44\x48\x44\x52\x00\x00\x00\x04\x00\x00"
         "\x08\x00\x00\x00\x00\x60\x82",
         151);
-    const std::string ctable_path = tmp.str("ctable.png");
-    std::ofstream(ctable_path, std::ios::binary) << ctable;
-    write_text(tmp.str("ctable.pgw"), "1e-5\n0\n0\n-1e-5\n16.3\n48.2\n");
-    expect_error([&] { host::imagery::PlainImageSource::from_world_file(ctable_path); },
-                 {ctable_path, "header does not read"});
+    expect_header_refused("ctable", ctable);
 
     // A GeoTIFF of 10^6 x 10^6 px, its tiles never written (sparse, about 1 MB on disk).
     const std::string huge_tif = tmp.str("huge.tif");
