@@ -1,5 +1,5 @@
-// Roads from a lane graph (host/world/lane_roads: what `sio-world osm-prior --map` and the real datasets' priors
-// run) against the size of the map: the cost must grow linearly with the km of lanes (issue 27: a 1.5 MB
+// Roads from a lane graph joined at junctions (host/world/lane_roads derive_road_network: what `sio-world
+// osm-prior` runs) against the size of the map: the cost must grow linearly with the km of lanes (issue 27: a 1.5 MB
 // OpenDRIVE motorway took minutes). Two families, each at 1x to 32x: a generated motorway (3 + 3 lanes,
 // meandering, heading 45 degrees so its bounding box grows with the square of its length), and a real map
 // (MONAEast.xodr from ../shared/data) repeated on a grid. Counter `lane_km_per_s`: flat when linear.
@@ -51,7 +51,7 @@ double lane_km(const LaneGraph& g) {
 
 void run(benchmark::State& state, const LaneGraph& g) {
     size_t roads = 0;
-    for (auto _ : state) roads = host::world::roads_from_lane_graph(g).size();
+    for (auto _ : state) roads = host::world::derive_road_network(g, {}).roads.size();
     const double km = lane_km(g);
     state.counters["lane_km"] = km;
     state.counters["roads"] = static_cast<double>(roads);

@@ -7,6 +7,7 @@
 
 #include "host/eval/lane_graph.h"
 #include "host/eval/lane_graph_detail.h"
+#include "host/hdmap/map.h"
 
 namespace host::eval::detail {
 
@@ -63,12 +64,7 @@ std::vector<std::pair<int32_t, int32_t>> route_pairs(const LaneNodeGraph& g, con
         if (!g.lane_nodes[a].empty()) sources.push_back(a);
     // Pairs from every lane are quadratic in the map (a BFS over the whole graph per lane): a large map's pairs
     // start at max_route_sources lanes, evenly spaced in lane order.
-    if (options.max_route_sources > 0 && sources.size() > static_cast<size_t>(options.max_route_sources)) {
-        std::vector<size_t> spaced;
-        const auto k = static_cast<size_t>(options.max_route_sources);
-        for (size_t i = 0; i < k; ++i) spaced.push_back(sources[i * sources.size() / k]);
-        sources = std::move(spaced);
-    }
+    sources = hdmap::evenly_spaced_lanes(std::move(sources), options.max_route_sources);
     for (const size_t a : sources) {
         reachable(g, static_cast<int32_t>(a), reached, stack);
         for (size_t b = 0; b < lanes; ++b) {

@@ -142,4 +142,13 @@ geo::LatLon bbox_centre(const std::vector<geo::LatLon>& points) {
     return {0.5 * (lat0 + lat1), 0.5 * (lon0 + lon1)};
 }
 
+std::vector<std::size_t> evenly_spaced_lanes(std::vector<std::size_t> lanes, int max) {
+    if (max <= 0 || lanes.size() <= static_cast<std::size_t>(max)) return lanes;
+    const auto k = static_cast<std::size_t>(max);
+    std::vector<std::size_t> spaced;
+    spaced.reserve(k);
+    for (std::size_t i = 0; i < k; ++i) spaced.push_back(lanes[i * lanes.size() / k]);
+    return spaced;
+}
+
 }  // namespace host::hdmap

@@ -103,4 +103,8 @@ void reproject(Map& map, const geo::LatLon& new_origin);
 // The WGS84 centre of the bounding box of the given points (a reader's default frame origin).
 geo::LatLon bbox_centre(const std::vector<geo::LatLon>& points);
 
+// At most `max` of the lanes (all when max <= 0 or there are no more), evenly spaced in their order: where route
+// checks start on a large map (host/lanelet's score, host/eval's routing check), as a BFS per lane is quadratic.
+std::vector<std::size_t> evenly_spaced_lanes(std::vector<std::size_t> lanes, int max);
+
 }  // namespace host::hdmap

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "host/hdmap/map.h"
 #include "host/lanelet/geometry.h"
 #include "host/lanelet/lanelet.h"
 
@@ -141,12 +142,7 @@ void score_routes(const hdmap::Map& truth, const hdmap::Map& built, const Covera
     std::vector<std::size_t> sources;
     for (std::size_t l = 0; l < truth.lanes.size(); ++l)
         if (!ts[l].empty()) sources.push_back(l);
-    if (cfg.max_route_sources > 0 && sources.size() > static_cast<std::size_t>(cfg.max_route_sources)) {
-        std::vector<std::size_t> spaced;
-        const auto k = static_cast<std::size_t>(cfg.max_route_sources);
-        for (std::size_t i = 0; i < k; ++i) spaced.push_back(sources[i * sources.size() / k]);
-        sources = std::move(spaced);
-    }
+    sources = hdmap::evenly_spaced_lanes(std::move(sources), cfg.max_route_sources);
     sc.route_sources = static_cast<int>(sources.size());
     for (const std::size_t a : sources) {
         const std::vector<bool> t_reach = reachable(truth, static_cast<int>(a));

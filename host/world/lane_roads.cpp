@@ -1,7 +1,10 @@
 #include "host/world/lane_roads.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+
+#include <Eigen/Dense>
 
 #include "host/world/scene.h"
 
@@ -80,12 +83,12 @@ struct Sample {
     bool owned = false;
 };
 
-}  // namespace
-
-std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph, const LaneRoadsConfig& cfg) {
+// roads_from_lane_graph, appending to `roads`, and to `extended` whether each road's start and end were reached on
+// into the intersection by extend_ends_m.
+void derive_roads(const hdmap::LaneGraph& graph, const LaneRoadsConfig& cfg, std::vector<CentrelineRoad>& roads,
+                  std::vector<std::array<bool, 2>>& extended) {
     const std::vector<Polyline> chains = road_chains(graph);
     const Probe probe(chains, cfg);
-    std::vector<CentrelineRoad> roads;
     for (std::size_t c = 0; c < chains.size(); ++c) {
         const Polyline line = resample(chains[c], cfg.sample_step_m);
         const std::vector<double> s = arc_lengths(line);
@@ -132,11 +135,9 @@ std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph,
                 ++j;
             Polyline pts;
             for (std::size_t k = i; k <= j; ++k) pts.push_back(smooth[k].centre);
-            if (pts.size() >= 2) {
-                if (i == 0) pts.insert(pts.begin(), pts[0] + cfg.extend_ends_m * (pts[0] - pts[1]).normalized());
-                if (j + 1 == smooth.size())
-                    pts.push_back(pts.back() + cfg.extend_ends_m * (pts.back() - pts[pts.size() - 2]).normalized());
-            }
+            const std::array<bool, 2> ext = {pts.size() >= 2 && i == 0, pts.size() >= 2 && j + 1 == smooth.size()};
+            if (ext[0]) pts.insert(pts.begin(), pts[0] + cfg.extend_ends_m * (pts[0] - pts[1]).normalized());
+            if (ext[1]) pts.push_back(pts.back() + cfg.extend_ends_m * (pts.back() - pts[pts.size() - 2]).normalized());
             if (pts.size() >= 2 && length_m(pts) >= cfg.min_road_m) {
                 CentrelineRoad r;
                 r.centre_local = std::move(pts);
@@ -146,11 +147,189 @@ std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph,
                 const int lanes = r.lanes();
                 r.highway = lanes >= 6 ? "primary" : lanes >= 4 ? "secondary" : lanes >= 3 ? "tertiary" : "residential";
                 roads.push_back(std::move(r));
+                extended.push_back(ext);
             }
             i = j + 1;
         }
     }
+}
+
+// One end of a derived road: where it is and which way it leaves the road.
+struct RoadEnd {
+    int road = 0, side = 0;  // side 0: the start, 1: the end
+    Eigen::Vector2d p, out;
+    std::vector<int> links;  // the link components (lanes inside one intersection) with a node near the end
+};
+
+int find(std::vector<int>& parent, int i) {
+    while (parent[static_cast<std::size_t>(i)] != i)
+        i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    return i;
+}
+
+// Road ends grouped into junctions (union-find): ends near one link component and near each other, and ends that
+// continue one another (through a grid, so the cost grows with the ends).
+std::vector<int> group_ends(const std::vector<RoadEnd>& ends, int components, const RoadJunctionConfig& cfg) {
+    std::vector<int> parent(ends.size());
+    for (std::size_t i = 0; i < ends.size(); ++i) parent[i] = static_cast<int>(i);
+    const auto join = [&](int a, int b) { parent[static_cast<std::size_t>(find(parent, b))] = find(parent, a); };
+    // Within one intersection's links, single linkage over junction_m (an intersection is a few dozen ends at most).
+    std::vector<std::vector<int>> at(static_cast<std::size_t>(components));
+    for (std::size_t i = 0; i < ends.size(); ++i)
+        for (int c : ends[i].links) at[static_cast<std::size_t>(c)].push_back(static_cast<int>(i));
+    for (const std::vector<int>& m : at)
+        for (std::size_t x = 0; x < m.size(); ++x)
+            for (std::size_t y = x + 1; y < m.size(); ++y) {
+                const RoadEnd& a = ends[static_cast<std::size_t>(m[x])];
+                const RoadEnd& b = ends[static_cast<std::size_t>(m[y])];
+                if (a.road != b.road && (a.p - b.p).norm() <= cfg.junction_m) join(m[x], m[y]);
+            }
+    std::vector<Eigen::Vector2d> pts;
+    for (const RoadEnd& e : ends) pts.push_back(e.p);
+    const double reach = cfg.continuation_m;
+    const BoxGrid grid(pts, pts, std::max(reach, 1.0));
+    const double cos_cont = std::cos(cfg.continuation_deg * M_PI / 180.0);
+    std::vector<int> near;
+    for (std::size_t i = 0; i < ends.size(); ++i) {
+        const RoadEnd& a = ends[i];
+        grid.query(a.p - Eigen::Vector2d::Constant(reach), a.p + Eigen::Vector2d::Constant(reach), near);
+        for (int k : near) {
+            const RoadEnd& b = ends[static_cast<std::size_t>(k)];
+            if (k <= static_cast<int>(i) || b.road == a.road) continue;
+            const Eigen::Vector2d d = b.p - a.p;
+            const double lateral = std::abs(a.out.x() * d.y() - a.out.y() * d.x());
+            if (d.norm() <= reach && lateral <= cfg.continuation_lateral_m && a.out.dot(b.out) <= -cos_cont)
+                join(static_cast<int>(i), k);
+        }
+    }
+    for (std::size_t i = 0; i < ends.size(); ++i) parent[i] = find(parent, static_cast<int>(i));
+    return parent;
+}
+
+// The link lanes' connected pieces: component of every node (-1: on no link edge) and their number.
+int link_components(const hdmap::LaneGraph& g, std::vector<int>& component) {
+    std::vector<int> parent(g.nodes_m.size());
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+    std::vector<bool> on_link(g.nodes_m.size(), false);
+    for (const auto& e : g.edges)
+        if (e.is_link) {
+            on_link[static_cast<std::size_t>(e.from)] = on_link[static_cast<std::size_t>(e.to)] = true;
+            parent[static_cast<std::size_t>(find(parent, e.to))] = find(parent, e.from);
+        }
+    component.assign(g.nodes_m.size(), -1);
+    std::vector<int> id(g.nodes_m.size(), -1);
+    int n = 0;
+    for (std::size_t i = 0; i < parent.size(); ++i) {
+        if (!on_link[i]) continue;
+        int& c = id[static_cast<std::size_t>(find(parent, static_cast<int>(i)))];
+        if (c < 0) c = n++;
+        component[i] = c;
+    }
+    return n;
+}
+
+// Where the ends' roads would meet if each ran on straight: the point nearest (least squares) to every end's
+// line, so that straight roads crossing meet where they cross without a bend. Parallel ends (a road continuing)
+// leave that ill-posed along them: a slight pull to the ends' centroid decides there. Nearly parallel roads side
+// by side would meet far off: a point more than `slack` beyond the ends' spread gives way to the centroid.
+Eigen::Vector2d meeting_point(const std::vector<RoadEnd>& ends, const std::vector<int>& members, double slack) {
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (int i : members) centroid += ends[static_cast<std::size_t>(i)].p;
+    centroid /= static_cast<double>(members.size());
+    double spread = 0;
+    for (int i : members) spread = std::max(spread, (ends[static_cast<std::size_t>(i)].p - centroid).norm());
+    constexpr double kPull = 1e-3;
+    Eigen::Matrix2d a = kPull * static_cast<double>(members.size()) * Eigen::Matrix2d::Identity();
+    Eigen::Vector2d b = a * centroid;
+    for (int i : members) {
+        const RoadEnd& e = ends[static_cast<std::size_t>(i)];
+        const Eigen::Matrix2d across = Eigen::Matrix2d::Identity() - e.out * e.out.transpose();
+        a += across;
+        b += across * e.p;
+    }
+    const Eigen::Vector2d p = a.ldlt().solve(b);
+    return p.allFinite() && (p - centroid).norm() <= spread + slack ? p : centroid;
+}
+
+}  // namespace
+
+std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph, const LaneRoadsConfig& cfg) {
+    std::vector<CentrelineRoad> roads;
+    std::vector<std::array<bool, 2>> extended;
+    derive_roads(graph, cfg, roads, extended);
     return roads;
+}
+
+DerivedRoads derive_road_network(const hdmap::LaneGraph& lanes, const hdmap::LaneGraph& extra,
+                                 const LaneRoadsConfig& cfg, const RoadJunctionConfig& jcfg) {
+    DerivedRoads net;
+    std::vector<std::array<bool, 2>> extended;
+    derive_roads(lanes, cfg, net.roads, extended);
+    net.from_lanes = net.roads.size();
+    if (!extra.edges.empty()) derive_roads(extra, cfg, net.roads, extended);
+    std::vector<int> component;
+    const int components = link_components(lanes, component);
+    std::vector<Eigen::Vector2d> link_nodes;
+    std::vector<int> link_component;
+    for (std::size_t v = 0; v < lanes.nodes_m.size(); ++v)
+        if (component[v] >= 0) link_nodes.push_back(lanes.nodes_m[v]), link_component.push_back(component[v]);
+    const BoxGrid links(link_nodes, link_nodes, std::max(jcfg.link_m, 1.0));
+    std::vector<RoadEnd> ends;
+    std::vector<int> near;
+    for (std::size_t r = 0; r < net.roads.size(); ++r) {
+        const Polyline& c = net.roads[r].centre_local;
+        for (int side : {0, 1}) {
+            RoadEnd e;
+            e.road = static_cast<int>(r), e.side = side;
+            e.p = side ? c.back() : c.front();
+            e.out = (e.p - (side ? c[c.size() - 2] : c[1])).normalized();
+            links.query(e.p - Eigen::Vector2d::Constant(jcfg.link_m), e.p + Eigen::Vector2d::Constant(jcfg.link_m),
+                        near);
+            for (int k : near)
+                if ((link_nodes[static_cast<std::size_t>(k)] - e.p).norm() <= jcfg.link_m)
+                    e.links.push_back(link_component[static_cast<std::size_t>(k)]);
+            std::sort(e.links.begin(), e.links.end());
+            e.links.erase(std::unique(e.links.begin(), e.links.end()), e.links.end());
+            ends.push_back(e);
+        }
+    }
+    const std::vector<int> group = group_ends(ends, components, jcfg);
+    // Members of each group (in end order, so the result does not depend on the grid).
+    std::vector<std::vector<int>> members(ends.size());
+    for (std::size_t i = 0; i < ends.size(); ++i)
+        members[static_cast<std::size_t>(group[i])].push_back(static_cast<int>(i));
+    for (const std::vector<int>& m : members) {
+        if (m.size() < 2) continue;
+        // One end per road: a road whose two ends fall in one group keeps its first (no way from a node to itself).
+        std::vector<int> joined;
+        for (int i : m) {
+            const int road = ends[static_cast<std::size_t>(i)].road;
+            bool seen = false;
+            for (int k : joined) seen = seen || ends[static_cast<std::size_t>(k)].road == road;
+            if (!seen) joined.push_back(i);
+        }
+        if (joined.size() < 2) continue;
+        const Eigen::Vector2d centre = meeting_point(ends, joined, jcfg.continuation_m);
+        const int j = static_cast<int>(net.junctions.size());
+        net.junctions.push_back(centre);
+        for (int i : joined) {
+            const RoadEnd& e = ends[static_cast<std::size_t>(i)];
+            CentrelineRoad& road = net.roads[static_cast<std::size_t>(e.road)];
+            Polyline& c = road.centre_local;
+            // The reach into the intersection stood in for the way to the junction: replace it.
+            const bool ext = extended[static_cast<std::size_t>(e.road)][static_cast<std::size_t>(e.side)];
+            if (e.side) {
+                road.to_junction = j;
+                if (ext && c.size() > 2) c.pop_back();
+                if ((c.back() - centre).norm() > 1e-6) c.push_back(centre);
+            } else {
+                road.from_junction = j;
+                if (ext && c.size() > 2) c.erase(c.begin());
+                if ((c.front() - centre).norm() > 1e-6) c.insert(c.begin(), centre);
+            }
+        }
+    }
+    return net;
 }
 
 hdmap::LaneGraph lane_graph_of(const hdmap::Map& map) {

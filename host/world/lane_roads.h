@@ -27,6 +27,29 @@ struct LaneRoadsConfig {
 // point: the middle between the outermost lane centres, with the lane counts in its direction and against it.
 std::vector<CentrelineRoad> roads_from_lane_graph(const hdmap::LaneGraph& graph, const LaneRoadsConfig& config = {});
 
+// Where derived roads meet, as OSM joins its ways at shared nodes (docs/design/world.md "Junctions of derived
+// roads"): without them a lane-level prior has no junctions, so no junction lanelets and no routes across one.
+struct RoadJunctionConfig {
+    double link_m = 12.0;          // ends with a node of one set of connected link lanes this close share a junction,
+    double junction_m = 25.0;      // if this close to each other (single linkage)
+    double continuation_m = 5.0;   // ends this close that run on from each other continue one road (lane count
+    double continuation_deg = 30;  // changes): within this angle of opposite directions, and no more than
+    double continuation_lateral_m = 2.0;  // this beside each other (an added lane moves the centre half a lane)
+};
+
+struct DerivedRoads {
+    std::vector<CentrelineRoad> roads;
+    std::vector<Eigen::Vector2d> junctions;  // the roads' from_junction / to_junction index these
+    std::size_t from_lanes = 0;              // roads[0, from_lanes) come from `lanes`, the rest from `extra`
+};
+
+// roads_from_lane_graph of `lanes` and then of `extra` (e.g. lone_line_graph; may be empty), joined at junctions:
+// ends near one set of connected link lanes of `lanes` (one intersection's lanes) meet where their roads would
+// cross (the end's 8 m reach into the intersection is replaced by the way there), and pieces of one road split
+// where the lane count changes meet where they split. A road never joins one junction with both ends.
+DerivedRoads derive_road_network(const hdmap::LaneGraph& lanes, const hdmap::LaneGraph& extra,
+                                 const LaneRoadsConfig& config = {}, const RoadJunctionConfig& junctions = {});
+
 // The lane graph of an HD map (lane centre lines; successors joined; junction lanes as links).
 hdmap::LaneGraph lane_graph_of(const hdmap::Map& map);
 

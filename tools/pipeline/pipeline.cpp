@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <optional>
+#include <set>
 
 namespace pipeline {
 namespace fs = std::filesystem;
@@ -136,15 +137,26 @@ RunResult run_region(const RunConfig& c) {
     return result;
 }
 
-RunResult merge_region(const RunConfig& c) {
+namespace {
+
+// A shard folder that a run is still writing (a retry, a resume) is refused, not read half-done: every shard's run
+// lock is held while the merge reads it.
+// A folder given twice is locked once (read_shard_set then names the repeat).
+std::vector<RunLock> lock_shards(const std::vector<std::string>& dirs) {
+    std::vector<RunLock> locks;
+    std::set<fs::path> locked;
+    for (const std::string& d : dirs) {
+        std::error_code ec;
+        const fs::path key = fs::weakly_canonical(d, ec);
+        if (!fs::exists(fs::path(d) / "run.json") || !locked.insert(ec ? fs::path(d) : key).second) continue;
+        locks.emplace_back(d, "wait for the shard's run to end, then merge");
+    }
+    return locks;
+}
+
+RunResult merge_locked(const RunConfig& c, const ShardSet& shards) {
     check_inputs(c);
     const host::mapper::MapperConfig mc = mapper_config(c);
-    // A shard folder that a run is still writing (a retry, a resume) is refused, not read half-done.
-    std::vector<RunLock> shard_locks;
-    for (const std::string& d : c.merge_shards)
-        if (std::filesystem::exists(std::filesystem::path(d) / "run.json"))
-            shard_locks.emplace_back(d, "wait for the shard's run to end, then merge");
-    const ShardSet shards = read_shard_set(c.merge_shards);
     RunResult result;
     Timer t_prep;
     auto imagery = open_run_imagery(c);
@@ -162,6 +174,21 @@ RunResult merge_region(const RunConfig& c) {
     result.tiles_without_imagery = shards.tiles_without_imagery;
     finish(c, mc, folder, region, inputs, std::move(road_lanes), lane_source, std::nullopt, t_map, result);
     return result;
+}
+
+}  // namespace
+
+RunResult merge_region(const RunConfig& c) {
+    const std::vector<RunLock> locks = lock_shards(c.merge_shards);
+    return merge_locked(c, read_shard_set(c.merge_shards));
+}
+
+RunResult merge_shards(const std::vector<std::string>& dirs, const std::string& out, bool score) {
+    const std::vector<RunLock> locks = lock_shards(dirs);
+    const ShardSet shards = read_shard_set(dirs);
+    RunConfig c = merge_config(shards, dirs, out);
+    if (!score) c.ground_truth.clear();
+    return merge_locked(c, shards);
 }
 
 RunResult run_pipeline(const RunConfig& c) { return c.merge_shards.empty() ? run_region(c) : merge_region(c); }

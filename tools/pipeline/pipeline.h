@@ -17,8 +17,13 @@ namespace pipeline {
 // exports and the report. Throws std::runtime_error for other failures.
 RunResult run_region(const RunConfig& config);
 
-// The map of a region from its finished shards (config.merge_shards; merge_config() builds the config).
+// The map of a region from its finished shards (config.merge_shards; merge_config() builds the config). Every
+// shard's run lock is held while its folder is read.
 RunResult merge_region(const RunConfig& config);
+
+// `sio-mapper merge`: under the shards' locks, reads the shard set once, takes the region's config from it
+// (merge_config; without `score` the ground truth is left out) and merges.
+RunResult merge_shards(const std::vector<std::string>& dirs, const std::string& out, bool score);
 
 // run_region, or merge_region when config.merge_shards is set.
 RunResult run_pipeline(const RunConfig& config);

@@ -35,10 +35,8 @@ int run(const RunConfig& c, const std::vector<double>& bbox, const std::string& 
 }
 
 int merge(const std::vector<std::string>& dirs, const std::string& out, bool no_score) {
-    RunConfig cfg = merge_config(read_shard_set(dirs), dirs, out);
-    if (no_score) cfg.ground_truth.clear();
     install_interrupt_handler();
-    const RunResult r = run_pipeline(cfg);
+    const RunResult r = merge_shards(dirs, out, !no_score);
     print_stages(r);
     std::printf("merged %zu shards: roads %zu, tiles %zu (%zu without imagery), lanes %zu, %.1f km of lane lines\n",
                 dirs.size(), r.roads, r.tiles, r.tiles_without_imagery, r.lanes, r.lane_length_m / 1000.0);

@@ -39,20 +39,30 @@ struct PriorArgs {
     std::uint64_t seed = 1;
     host::world::OsmErrorConfig osm;  // the measured error unless flags say otherwise
     bool lone_lines = true;
+    bool junctions = true;  // derived roads share nodes where they meet (host/world derive_road_network)
 };
+
+// The derived roads, joined at junctions unless asked not to.
+host::world::DerivedRoads derived_roads(const PriorArgs& a, const host::hdmap::LaneGraph& lanes,
+                                        const host::hdmap::LaneGraph& extra) {
+    if (a.junctions) return host::world::derive_road_network(lanes, extra);
+    host::world::DerivedRoads net;
+    net.roads = host::world::roads_from_lane_graph(lanes);
+    net.from_lanes = net.roads.size();
+    for (auto& r : host::world::roads_from_lane_graph(extra)) net.roads.push_back(std::move(r));
+    return net;
+}
 
 // An HD map of any format: roads from its lanes' centre lines, written through the map's own frame.
 void run_map_prior(const PriorArgs& a) {
     const host::hdmap::Map map = host::world::load_hd_map(a.map);
-    auto roads = host::world::roads_from_lane_graph(host::world::lane_graph_of(map));
-    const std::size_t from_lanes = roads.size();
-    if (a.lone_lines) {
-        for (auto& r : host::world::roads_from_lane_graph(host::world::lone_line_graph(map)))
-            roads.push_back(std::move(r));
-    }
+    const host::hdmap::LaneGraph lanes = host::world::lane_graph_of(map);
+    const host::world::DerivedRoads net =
+        derived_roads(a, lanes, a.lone_lines ? host::world::lone_line_graph(map) : host::hdmap::LaneGraph{});
+    const auto& roads = net.roads;
     host::world::OsmErrorConfig cfg = a.osm;
     cfg.seed = a.seed;
-    const host::world::SimulatedOsm osm = host::world::simulate_osm(roads, {}, cfg);
+    const host::world::SimulatedOsm osm = host::world::simulate_osm(roads, net.junctions, cfg);
     const host::geo::LocalFrame frame = map.frame();
     host::world::write_osm_xml(
         osm, [&](const Eigen::Vector2d& p) { return frame.to_wgs84(p); },
@@ -60,8 +70,8 @@ void run_map_prior(const PriorArgs& a) {
             ": road centre lines derived from the map's lane centre lines with "
             "simulated mapping error (sio-world osm-prior); not real OSM data",
         a.out);
-    std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads (" << from_lanes
-              << " from lane centre lines, " << roads.size() - from_lanes
+    std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads ("
+              << net.from_lanes << " from lane centre lines, " << roads.size() - net.from_lanes
               << " from painted lines that bound no lane)\n";
 }
 
@@ -69,10 +79,11 @@ void run_prior(const PriorArgs& a) {
     if (!a.map.empty()) return run_map_prior(a);
     if (a.lanes.empty()) throw std::runtime_error("osm-prior needs --lanes or --map");
     const host::hdmap::AerialLanesTile tile = host::hdmap::read_aerial_lanes(a.lanes);
-    const auto roads = host::world::roads_from_lane_graph(tile.graph);
+    const host::world::DerivedRoads net = derived_roads(a, tile.graph, {});
+    const auto& roads = net.roads;
     host::world::OsmErrorConfig cfg = a.osm;
     cfg.seed = a.seed;
-    const host::world::SimulatedOsm osm = host::world::simulate_osm(roads, {}, cfg);
+    const host::world::SimulatedOsm osm = host::world::simulate_osm(roads, net.junctions, cfg);
     // The tile's own (approximate) georeference, so the ways line up with the JPEG as the imagery reads it.
     const host::geo::LatLon c = tile.centre_wgs84();
     const double cos_lat = std::cos(tile.corner_sw.lat_deg * M_PI / 180.0);
@@ -85,7 +96,8 @@ void run_prior(const PriorArgs& a) {
             ": road centre lines derived from the tile's lane graph with simulated "
             "mapping error (sio-world osm-prior); not real OSM data",
         a.out);
-    std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads\n";
+    std::cout << a.out << ": " << osm.ways.size() << " ways from " << roads.size() << " derived roads, "
+              << net.junctions.size() << " junctions\n";
 }
 
 }  // namespace
@@ -115,6 +127,9 @@ void add_osm_prior(CLI::App& app) {
     c->add_flag(
         "!--lanes-only", a->lone_lines,
         "with --map: roads from lane centre lines only (by default painted lines that bound no lane add roads too)");
+    c->add_flag("!--no-junctions", a->junctions,
+                "leave the derived roads unjoined (by default roads that meet at an intersection share a node there, "
+                "as OSM ways do)");
     c->add_option("--out", a->out, "output .osm")->required();
     c->callback([a] { run_prior(*a); });
 }

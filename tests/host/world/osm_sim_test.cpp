@@ -122,6 +122,72 @@ TEST(LaneRoads, TwoWayAndOneWayRoadsFromLaneGraphs) {
     }
 }
 
+// A crossroads of two two-way roads (one lane each way, 3.5 m apart) whose lanes stop 12 to 20 m from the centre
+// (east, north, west, south), with link lanes inside the intersection; the arms run out to 72 m, where the tile
+// ends.
+host::hdmap::LaneGraph crossroads() {
+    host::hdmap::LaneGraph g;
+    const auto chain = [&](Eigen::Vector2d a, Eigen::Vector2d b, bool link) {
+        const int base = static_cast<int>(g.nodes_m.size()), n = static_cast<int>(std::ceil((b - a).norm() / 4));
+        for (int k = 0; k <= n; ++k) g.nodes_m.push_back(a + (b - a) * k / n);
+        for (int k = 0; k < n; ++k) g.edges.push_back({base + k, base + k + 1, link});
+    };
+    const double stop[4] = {12, 20, 16, 12};
+    for (int arm = 0; arm < 4; ++arm) {
+        const double h = arm * M_PI / 2, s = stop[arm], t = stop[(arm + 2) % 4];
+        const Eigen::Vector2d u(std::cos(h), std::sin(h)), n(-u.y(), u.x());
+        chain(72 * u - 1.75 * n, s * u - 1.75 * n, false);  // inbound, on the right of the way in
+        chain(s * u + 1.75 * n, 72 * u + 1.75 * n, false);  // outbound
+        const Eigen::Vector2d v(-u.x(), -u.y()), m(-v.y(), v.x());
+        chain(s * u - 1.75 * n, t * v + 1.75 * m, true);  // straight on, through the intersection
+    }
+    return g;
+}
+
+TEST(LaneRoads, DerivedRoadsMeetAtJunctionsAsOsmWays) {
+    const DerivedRoads net = derive_road_network(crossroads(), {});
+    ASSERT_EQ(net.roads.size(), 4u);
+    ASSERT_EQ(net.junctions.size(), 1u);
+    // Straight roads meet where they cross: the centre, not a bend towards the ends' centroid (-1, 2).
+    EXPECT_LT(net.junctions[0].norm(), 0.01);
+    for (const CentrelineRoad& r : net.roads) {
+        EXPECT_EQ(r.lanes(), 2);
+        const bool starts_inside = r.from_junction == 0;
+        EXPECT_NE(starts_inside, r.to_junction == 0) << "one end at the junction, the other free";
+        const Eigen::Vector2d inner = starts_inside ? r.centre_local.front() : r.centre_local.back();
+        const Eigen::Vector2d outer = starts_inside ? r.centre_local.back() : r.centre_local.front();
+        EXPECT_LT(inner.norm(), 0.01);
+        // The free end stays where the lanes end at the tile's edge (no link there), within the reach on.
+        EXPECT_NEAR(outer.norm(), 72, LaneRoadsConfig{}.extend_ends_m + 0.5);
+        EXPECT_LT(distance_to(r.centre_local, 0.5 * (inner + outer)), 0.01) << "no bend: the way runs straight";
+    }
+    // The simulated OSM shares the junction node, so host/osm sees one vertex of degree 4.
+    const SimulatedOsm osm = simulate_osm(net.roads, net.junctions, {});
+    int shared = 0;
+    for (const OsmWay& w : osm.ways) shared += (w.node_ids.front() == 1) + (w.node_ids.back() == 1);
+    EXPECT_EQ(shared, 4);
+    // Without its links the same lanes are four roads that stop short: no junction.
+    host::hdmap::LaneGraph no_links = crossroads();
+    std::erase_if(no_links.edges, [](const auto& e) { return e.is_link; });
+    EXPECT_TRUE(derive_road_network(no_links, {}).junctions.empty());
+}
+
+TEST(LaneRoads, PiecesOfOneRoadMeetWhereTheLaneCountChanges) {
+    // Two lanes one way for 50 m, then a third lane opens on the left for 50 m: two roads that continue each other.
+    host::hdmap::LaneGraph g = parallel_lanes({{0, true}, {3.5, true}}, 0);
+    const int base = static_cast<int>(g.nodes_m.size());
+    for (int k = 0; k <= 5; ++k) g.nodes_m.emplace_back(50.0 + 10.0 * k, 7.0);
+    for (int k = 0; k < 5; ++k) g.edges.push_back({base + k, base + k + 1, false});
+    const DerivedRoads net = derive_road_network(g, {});
+    ASSERT_EQ(net.roads.size(), 2u);
+    ASSERT_EQ(net.junctions.size(), 1u);
+    EXPECT_EQ(net.roads[0].lanes() + net.roads[1].lanes(), 5);
+    EXPECT_EQ((net.roads[0].to_junction == 0) + (net.roads[0].from_junction == 0) + (net.roads[1].to_junction == 0) +
+                  (net.roads[1].from_junction == 0),
+              2);
+    EXPECT_NEAR(net.junctions[0].x(), 50.0, 3.0);
+}
+
 TEST(LaneRoads, PaintedLinesThatBoundNoLaneGiveARoad) {
     // One lane between two solid lines, plus three lines of a junction drawn without lanes (Lanelet2 style):
     // two painted lines 3.5 m apart and a kerb beside them.
