@@ -22,6 +22,7 @@ void validate(const LaneletConfig& c) {
     positive(c.snap_m, "snap_m");
     positive(c.junction_step_m, "junction_step_m");
     positive(c.u_turn_radius_m, "u_turn_radius_m");
+    if (!(c.data_edge_margin_m >= 0)) throw hdmap::Error("build_lanelets: data_edge_margin_m must be >= 0");
     if (!(c.max_lane_width_m >= c.min_lane_width_m))
         throw hdmap::Error("build_lanelets: max_lane_width_m must be >= min_lane_width_m");
     if (!(c.max_angle_deg > 0 && c.max_angle_deg < 90))
@@ -79,6 +80,14 @@ private:
 };
 
 // The lanes of a chain's end piece that arrive at (in) or leave (out) the vertex there, leftmost first.
+// A road end where the data stops (LaneletConfig::data_box): outside the box or within its margin of the edge.
+bool at_data_edge(const Eigen::Vector2d& p, const LaneletConfig& cfg) {
+    if (!cfg.data_box) return false;
+    const auto& [lo, hi] = *cfg.data_box;
+    const double inside = std::min({p.x() - lo.x(), hi.x() - p.x(), p.y() - lo.y(), hi.y() - p.y()});
+    return inside < cfg.data_edge_margin_m;
+}
+
 Arm arm_of(const Chain& ch, const Piece& p, bool at_end) {
     Arm arm;
     arm.at_end = at_end;
@@ -151,6 +160,10 @@ LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads,
             Arm arm = arm_of(net.chains[static_cast<std::size_t>(c)], at_end ? ps.back() : ps.front(), at_end);
             arm.chain = c;
             arms.push_back(std::move(arm));
+        }
+        if (arms.size() == 1 && at_data_edge(net.vertices[v].p, cfg)) {
+            ++st.data_edge_ends;
+            continue;
         }
         const std::string road_id = numbered("node:", net.vertices[v].node);
         st.junction_lanelets += connect_vertex(arms, cfg, out, &st.u_turns, road_id);

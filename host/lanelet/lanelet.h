@@ -3,6 +3,7 @@
 // directions, pieces that meet end to end, and junction lanelets that join the arms, so that a Lanelet2 routing
 // graph connects the map. Pure (no I/O). See docs/design/lanelet.md.
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -57,15 +58,20 @@ struct LaneletConfig {
     double chain_max_deg = 35.0;        // a degree-2 node turning less is a continuation, not a junction
     double straight_max_deg = 35.0;     // turns up to this are "through"
     double u_turn_min_deg = 150.0;      // turns beyond this are U-turns (only made at dead ends)
-    bool dead_end_u_turns = true;       // a two-way road that ends gets a U-turn lanelet
-    double u_turn_radius_m = 7.5;       // its loop: a turning circle of 10 m kerb radius driven 2.5 m inside
-    double junction_step_m = 1.0;       // point spacing of junction lanelets' boundaries
-    double simplify_m = 0.02;           // Douglas-Peucker tolerance of the written boundaries (ends kept)
+    bool dead_end_u_turns = true;       // a two-way road that ends gets a U-turn lanelet, except where the data ends:
+    // a road end outside data_box (lo, hi corners in the local frame: the imagery's footprint, a --bbox) or less
+    // than data_edge_margin_m inside it is where the ways were cut, not a dead end. No box: every end is one.
+    std::optional<std::array<Eigen::Vector2d, 2>> data_box;
+    double data_edge_margin_m = 20.0;
+    double u_turn_radius_m = 7.5;  // its loop: a turning circle of 10 m kerb radius driven 2.5 m inside
+    double junction_step_m = 1.0;  // point spacing of junction lanelets' boundaries
+    double simplify_m = 0.02;      // Douglas-Peucker tolerance of the written boundaries (ends kept)
 };
 
 // What build_lanelets did, for reports.
 struct LaneletStats {
     int roads = 0, chains = 0, pieces = 0, road_lanelets = 0, junction_lanelets = 0, u_turns = 0;
+    int data_edge_ends = 0;      // road ends where the data stops (LaneletConfig::data_box): no U-turn
     int tracks = 0;              // painted lines found along the roads (after joining pieces)
     int lines_unused = 0;        // input lines no road took a cross-section of (kept as lines without lanes)
     int virtual_boundaries = 0;  // boundaries made where no paint was seen (junction lanelets' sides included)

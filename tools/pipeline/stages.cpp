@@ -97,6 +97,36 @@ std::unique_ptr<host::imagery::ImagerySource> open_run_imagery(const RunConfig& 
     return open_imagery(c.imagery, c.imagery_crs, c.aerial_lanes);
 }
 
+namespace {
+
+// The box, in the region's frame, where the imagery and the --bbox both reach (Region::data_box).
+std::optional<std::array<Eigen::Vector2d, 2>> data_box(const RunConfig& c, const host::imagery::ImagerySource* imagery,
+                                                       const host::geo::LocalFrame& frame) {
+    std::optional<Bounds> b;
+    if (imagery) {
+        const host::imagery::Bounds f = imagery->bounds_wgs84();
+        b = Bounds{f.min_lat_deg, f.max_lat_deg, f.min_lon_deg, f.max_lon_deg};
+    }
+    if (c.bbox) {
+        const auto& [min_lon, min_lat, max_lon, max_lat] = *c.bbox;
+        const Bounds x{min_lat, max_lat, min_lon, max_lon};
+        b = b ? Bounds{std::max(b->min_lat, x.min_lat), std::min(b->max_lat, x.max_lat),
+                       std::max(b->min_lon, x.min_lon), std::min(b->max_lon, x.max_lon)}
+              : x;
+    }
+    if (!b) return std::nullopt;
+    // The corners' local coordinates; the box around them (the frame's grid turns slightly against the meridians).
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
+    for (const double lat : {b->min_lat, b->max_lat})
+        for (const double lon : {b->min_lon, b->max_lon}) {
+            const Eigen::Vector2d p = frame.to_local({lat, lon});
+            lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+        }
+    return std::array<Eigen::Vector2d, 2>{lo, hi};
+}
+
+}  // namespace
+
 Region prepare_region(const RunConfig& c, const host::imagery::ImagerySource* imagery) {
     host::osm::RoadSet roads = read_region_roads(c);
     RoadAccount account;
@@ -121,7 +151,8 @@ Region prepare_region(const RunConfig& c, const host::imagery::ImagerySource* im
                   0,
                   0,
                   std::move(account),
-                  std::move(roads.roads)};
+                  std::move(roads.roads),
+                  data_box(c, imagery, frame)};
     host::tiling::TilingConfig tc;
     tc.stride_m = c.stride_m;
     tc.orientation = c.north_up ? host::tiling::Orientation::kNorthUp : host::tiling::Orientation::kRoadAligned;
@@ -386,6 +417,7 @@ host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& 
     host::hdmap::Map map = lines;
     host::lanelet::LaneletConfig cfg;
     cfg.left_hand_traffic = left_hand_traffic;
+    cfg.data_box = region.data_box;
     host::lanelet::build_lanelets(map, roads, cfg);
     return map;
 }

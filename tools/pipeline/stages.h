@@ -52,6 +52,9 @@ struct Region {
     size_t region_tiles = 0;                                                    // tiles of the whole region
     RoadAccount account;
     std::vector<host::osm::Road> osm_roads;  // the mapped OSM ways (pieces), for the lanelets' topology
+    // Where the data ends, local frame (lo, hi): the imagery's footprint and the --bbox; ways cut there get no
+    // dead-end U-turns (host::lanelet::LaneletConfig::data_box). None for an oracle run without --bbox.
+    std::optional<std::array<Eigen::Vector2d, 2>> data_box;
 };
 
 // The imagery of a run (null without --imagery: oracle runs). InputError for an unreadable source.

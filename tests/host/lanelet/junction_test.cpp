@@ -1,5 +1,6 @@
 // Junctions: T and X junctions of roads with known lanes give the expected successor pairs through junction
-// lanelets that share the arms' end points; turn:lanes restrict them; a dead end gets a U-turn.
+// lanelets that share the arms' end points; turn:lanes restrict them; a dead end gets a U-turn, a road cut where
+// the data ends does not.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -187,6 +188,29 @@ TEST(Junction, DeadEndGetsAUTurnSharingTheLaneEnds) {
     ASSERT_GE(west, 0);
     EXPECT_TRUE(host::lanelet::reachable(m, east)[static_cast<std::size_t>(west)]);
     EXPECT_TRUE(host::lanelet::reachable(m, west)[static_cast<std::size_t>(east)]);
+}
+
+TEST(Junction, NoUTurnWhereTheDataEnds) {
+    // The same road with the imagery (data_box) ending 5 m past its east end: that end is where the ways were cut,
+    // the west end (50 m inside the box) is still a dead end.
+    Map m = empty_map();
+    paint_road(m, {0, 0}, {100, 0}, 1, 0, 0);
+    const std::vector<LaneletRoad> roads{two_way(10, {{0, 0}, {100, 0}}, {1, 2}, 1)};
+    host::lanelet::LaneletConfig cfg;
+    cfg.data_box = std::array<Eigen::Vector2d, 2>{Eigen::Vector2d(-50, -50), Eigen::Vector2d(105, 50)};
+    const auto st = build_lanelets(m, roads, cfg);
+    EXPECT_EQ(st.u_turns, 1);
+    EXPECT_EQ(st.data_edge_ends, 1);
+    const int east = lane_at(m, {50, -1.65}, E), west = lane_at(m, {50, 1.65}, W);
+    ASSERT_GE(east, 0);
+    ASSERT_GE(west, 0);
+    EXPECT_FALSE(host::lanelet::reachable(m, east)[static_cast<std::size_t>(west)]) << "no U-turn at the cut end";
+    EXPECT_TRUE(host::lanelet::reachable(m, west)[static_cast<std::size_t>(east)]) << "the west dead end turns";
+    // A box whose margin is 0 keeps both.
+    Map m2 = empty_map();
+    paint_road(m2, {0, 0}, {100, 0}, 1, 0, 0);
+    cfg.data_edge_margin_m = 0;
+    EXPECT_EQ(build_lanelets(m2, roads, cfg).u_turns, 2);
 }
 
 TEST(Junction, RoadsChainThroughADegreeTwoNodeWithoutAJunction) {
