@@ -284,6 +284,11 @@ LaneGraphMetrics lane_graph_metrics(const hdmap::Map& constructed, const hdmap::
     const LaneNodeGraph g = lane_node_graph(ground_truth, options);
     detail::GeoTopo gt = detail::geo_topo(c, g, options);
     gt.metrics.routing = detail::routing(c, g, gt, options);
+    // The reverse check reads the same node pairs with the roles swapped (the order by distance is kept).
+    detail::GeoTopo swapped;
+    swapped.pairs = gt.pairs;
+    for (NodePair& p : swapped.pairs) std::swap(p.a, p.b);
+    gt.metrics.routing_reverse = detail::routing(g, c, swapped, options);
     return gt.metrics;
 }
 

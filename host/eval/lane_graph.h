@@ -118,6 +118,10 @@ struct LaneGraphMetrics {
     PrecisionRecall topo_mean;  // the mean sub-graph precision and recall over the seeds (NaN without seeds)
     PrecisionRecall topo;       // geo x topo_mean, as the reference
     RoutingMetrics routing;
+    // The same check the other way round: constructed lane pairs joined by a route, and whether their ground-truth
+    // counterparts are joined too. Its connected_share is the routes' precision (false connections lower it;
+    // routing's share is the recall, which they raise). "ground_truth" fields there count constructed lanes.
+    RoutingMetrics routing_reverse;
 };
 
 // Both maps in the same local frame. Throws host::eval::Error on bad options or a non-finite point.

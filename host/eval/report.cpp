@@ -248,7 +248,11 @@ json lane_graph_json(const LaneGraphOptions& o, const LaneGraphMetrics& m) {
               {"connected_share", num(r.connected_share())},
               {"connected_of_mapped_share", num(r.connected_of_mapped_share())},
               {"ground_truth_lanes", r.ground_truth_lanes},
-              {"mapped_lanes", r.mapped_lanes}}}};
+              {"mapped_lanes", r.mapped_lanes},
+              // The other way round (LaneGraphMetrics::routing_reverse): the routes' precision.
+              {"precision", num(m.routing_reverse.connected_share())},
+              {"precision_checked_pairs", m.routing_reverse.checked_pairs},
+              {"precision_connected_pairs", m.routing_reverse.connected_pairs}}}};
 }
 
 void lane_graph_markdown(std::ostringstream& md, const LaneGraphOptions& o, const LaneGraphMetrics& m) {
@@ -266,7 +270,10 @@ void lane_graph_markdown(std::ostringstream& md, const LaneGraphOptions& o, cons
        << pct(100.0 * r.connected_of_mapped_share()) << " of the " << r.mapped_pairs
        << " whose lanes both have a counterpart); " << r.checked_pairs << " of " << r.ground_truth_pairs
        << " pairs checked; " << r.mapped_lanes << " of " << r.ground_truth_lanes
-       << " ground-truth lanes have a counterpart.\n\n";
+       << " ground-truth lanes have a counterpart. The other way round (precision): "
+       << m.routing_reverse.connected_pairs << " of " << m.routing_reverse.checked_pairs
+       << " constructed lane pairs joined by a route are joined in the ground truth too ("
+       << pct(100.0 * m.routing_reverse.connected_share()) << ").\n\n";
 }
 
 }  // namespace

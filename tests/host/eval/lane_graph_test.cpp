@@ -292,6 +292,24 @@ TEST(LaneGraph, RemovedLaneLowersRecallByHand) {
     EXPECT_EQ(m.routing.mapped_lanes, 2);
 }
 
+TEST(LaneGraph, AFalseConnectionLowersTheRoutesPrecisionNotTheirRecall) {
+    // The truth turns left nowhere (lane 2 is there, but lane 0 does not lead into it); the map does.
+    Map truth = tee();
+    truth.lanes[0].successors = {1};
+    const LaneGraphMetrics m = lane_graph_metrics(tee(), truth, hand());
+    // Recall: the truth's one pair (0, 1) is joined in the map.
+    EXPECT_EQ(m.routing.checked_pairs, 1);
+    EXPECT_DOUBLE_EQ(m.routing.connected_share(), 1.0);
+    // Precision: of the map's pairs (0, 1) and (0, 2), only the first is joined in the truth.
+    EXPECT_EQ(m.routing_reverse.checked_pairs, 2);
+    EXPECT_EQ(m.routing_reverse.connected_pairs, 1);
+    EXPECT_DOUBLE_EQ(m.routing_reverse.connected_share(), 0.5);
+    // The same maps the other way round swap the two.
+    const LaneGraphMetrics back = lane_graph_metrics(truth, tee(), hand());
+    EXPECT_DOUBLE_EQ(back.routing.connected_share(), 0.5);
+    EXPECT_DOUBLE_EQ(back.routing_reverse.connected_share(), 1.0);
+}
+
 TEST(LaneGraph, LaneShiftedBeyondTheRadiusLowersBothByHand) {
     Map c = tee();
     c.lanes[1].centerline_local = {{10, -1}, {20, -1}};  // 1 m > 0.5 m away; joined to lane 0 by a 1 m gap
