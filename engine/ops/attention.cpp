@@ -15,11 +15,7 @@ constexpr uint32_t kMaxHeadDim4 = 32;  // head widths 4..128: the attention_dh<N
 // CPU devices: one variant per head width (attention_dh<width / 4>); every one of them exists, checked here.
 constexpr bool every_head_width_has_a_variant() {
     for (uint32_t dh4 = 1; dh4 <= kMaxHeadDim4; ++dh4) {
-        char name[24] = "attention_dh";
-        size_t n = 12;
-        if (dh4 >= 10) name[n++] = static_cast<char>('0' + dh4 / 10);
-        name[n++] = static_cast<char>('0' + dh4 % 10);
-        if (!shaders::has_variant(std::string_view(name, n))) return false;
+        if (!shaders::has_variant(detail::ShaderName{}.add("attention_dh").add(dh4).view())) return false;
     }
     return true;
 }
@@ -29,7 +25,7 @@ static_assert(every_head_width_has_a_variant(), "an attention_dh<N> variant is m
 std::string shader(uint32_t head_dim, Variant v) {
     if (head_dim % 4 || head_dim == 0 || head_dim > 4 * kMaxHeadDim4)
         throw vk::Error("Attention: head width " + std::to_string(head_dim) + " must be a multiple of 4 in 4..128");
-    return v == Variant::Cpu ? "attention_dh" + std::to_string(head_dim / 4)
+    return v == Variant::Cpu ? std::string(detail::ShaderName{}.add("attention_dh").add(head_dim / 4).view())
                              : std::string(detail::variant("attention"));
 }
 }  // namespace

@@ -1,26 +1,19 @@
 #include "engine/ops/gemm.h"
 
+#include "engine/ops/op_util.h"
 #include "shaders/variants.h"
 
 #include <string_view>
 
 namespace engine::ops {
 namespace {
+using detail::ShaderName;
+
 struct Push {
     uint32_t M, N, K4, lda4, ldb4, ldc4, stride_a4, stride_b4, stride_c4, c_base4, r_base4, ldr4, stride_r4, ps_w, ps_p;
     uint32_t conv_h, conv_w4, conv_cpitch4;
     uint32_t n_base4;                                    // gemm_lvp: first output column of the dispatch / 4
     uint32_t a_h, a_w, a_pitch4, a_ic4, a_stride, a_ow;  // nhwc3 (pixels per tile: ps_p)
-};
-
-// A variant's registry name, composed in a fixed buffer so that it can be composed at compile time too.
-struct ShaderName {
-    char text[40] = {};
-    size_t size = 0;
-    constexpr void add(std::string_view part) {
-        for (const char c : part) text[size++] = c;
-    }
-    constexpr std::string_view view() const { return {text, size}; }
 };
 
 constexpr ShaderName shader_name(Variant v, const GemmOptions& o) {

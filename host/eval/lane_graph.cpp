@@ -284,11 +284,10 @@ LaneGraphMetrics lane_graph_metrics(const hdmap::Map& constructed, const hdmap::
     const LaneNodeGraph g = lane_node_graph(ground_truth, options);
     detail::GeoTopo gt = detail::geo_topo(c, g, options);
     gt.metrics.routing = detail::routing(c, g, gt, options);
-    // The reverse check reads the same node pairs with the roles swapped (the order by distance is kept).
-    detail::GeoTopo swapped;
-    swapped.pairs = gt.pairs;
-    for (NodePair& p : swapped.pairs) std::swap(p.a, p.b);
-    gt.metrics.routing_reverse = detail::routing(g, c, swapped, options);
+    // The reverse check reads the same node pairs with the roles swapped in place (the order by distance is
+    // kept; the matching is no longer needed, and the pairs are not returned).
+    for (NodePair& p : gt.pairs) std::swap(p.a, p.b);
+    gt.metrics.routing_reverse = detail::routing(g, c, gt, options);
     return gt.metrics;
 }
 
