@@ -29,7 +29,7 @@ void validate(const LaneletConfig& c) {
         throw hdmap::Error("build_lanelets: max_angle_deg must be in (0, 90)");
     if (!(c.reach_margin_m >= 0 && c.reference_smoothing_m >= 0 && c.max_gap_m >= 0 && c.max_link_gap_m >= 0 &&
           c.min_track_m >= 0 && c.min_piece_m >= 0 && c.junction_margin_m >= 0 && c.simplify_m >= 0 &&
-          c.max_unpainted_end_m >= 0))
+          c.max_unpainted_end_m >= 0 && c.recentre_max_m >= 0 && c.recentre_inside_m >= 0 && c.recentre_window_m >= 0))
         throw hdmap::Error("build_lanelets: margins, gaps and lengths must be >= 0");
 }
 
@@ -127,8 +127,9 @@ LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads,
     validate(cfg);
     LaneletStats st;
     st.roads = static_cast<int>(roads.size());
-    const Network net = build_network(roads, cfg);
+    Network net = build_network(roads, cfg);
     st.chains = static_cast<int>(net.chains.size());
+    st.recentred_chains = recentre_chains(net, map, cfg);
     std::vector<bool> used;
     const std::vector<std::vector<Track>> tracks = find_tracks(net, map, cfg, &used);
     hdmap::Map out;

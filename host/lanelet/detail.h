@@ -87,6 +87,11 @@ struct Track {
     double d_at(int station) const;
 };
 
+// Where a chain's paint lies off its OSM line (more of the lines fit within the carriageway shifted sideways, up
+// to recentre_max_m), its stations move onto the paint: a shift per station, a moving median over
+// recentre_window_m, then smoothed as the reference line is. Returns the number of chains moved.
+int recentre_chains(Network& net, const hdmap::Map& lines, const LaneletConfig& cfg);
+
 // The tracks of every chain (index = chain); (*used)[b] says whether any chain took a cross-section of
 // input boundary b.
 std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map& lines, const LaneletConfig& cfg,

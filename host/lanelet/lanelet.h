@@ -44,11 +44,18 @@ struct LaneletConfig {
     double station_step_m = 1.0;          // cross-sections along the road every this much
     double reference_smoothing_m = 10.0;  // the OSM centre line is smoothed over this window for the normals
     double reach_margin_m = 3.5;          // lines up to half the OSM width plus this from the centre line belong to it
-    double max_angle_deg = 30.0;          // a line belongs to a road only where it runs (anti)parallel within this
-    double duplicate_merge_m = 1.0;       // hits of different lines closer than this on one cross-section are one line
-    double track_gate_m = 1.0;            // a line moves at most this far sideways between two stations
-    double max_gap_m = 30.0;              // a line unseen for up to this long continues (gaps of a broken detection)
-    double max_link_gap_m = 120.0;        // line pieces this far apart and in line (within link_gate_m) are one line
+    // An OSM line off its paint: the stations move sideways, up to recentre_max_m (0: never), where more lines lie
+    // within half the OSM width plus recentre_inside_m of the moved line (a moving median over recentre_window_m).
+    // Off by default: on the aerial tiles and Miami's real OSM it moved the figures both ways by noise-sized
+    // amounts (docs/design/lanelet.md "Re-centring").
+    double recentre_max_m = 0.0;
+    double recentre_inside_m = 0.5;
+    double recentre_window_m = 20.0;
+    double max_angle_deg = 30.0;     // a line belongs to a road only where it runs (anti)parallel within this
+    double duplicate_merge_m = 1.0;  // hits of different lines closer than this on one cross-section are one line
+    double track_gate_m = 1.0;       // a line moves at most this far sideways between two stations
+    double max_gap_m = 30.0;         // a line unseen for up to this long continues (gaps of a broken detection)
+    double max_link_gap_m = 120.0;   // line pieces this far apart and in line (within link_gate_m) are one line
     double link_gate_m = 0.8;
     double min_track_m = 6.0;           // shorter line pieces are noise
     double min_piece_m = 8.0;           // shorter stretches of one cross-section are merged into a neighbour
@@ -72,6 +79,7 @@ struct LaneletConfig {
 struct LaneletStats {
     int roads = 0, chains = 0, pieces = 0, road_lanelets = 0, junction_lanelets = 0, u_turns = 0;
     int data_edge_ends = 0;      // road ends where the data stops (LaneletConfig::data_box): no U-turn
+    int recentred_chains = 0;    // chains moved onto their paint (LaneletConfig::recentre_max_m)
     int tracks = 0;              // painted lines found along the roads (after joining pieces)
     int lines_unused = 0;        // input lines no road took a cross-section of (kept as lines without lanes)
     int virtual_boundaries = 0;  // boundaries made where no paint was seen (junction lanelets' sides included)

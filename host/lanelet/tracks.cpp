@@ -51,7 +51,9 @@ std::vector<Segment> segments_of(const hdmap::Map& lines) {
     return segs;
 }
 
-std::vector<Hit> cast_rays(const Network& net, const std::vector<Segment>& segs, const LaneletConfig& cfg) {
+// extra_m widens every ray beyond half the OSM width plus reach_margin_m (the re-centring's search).
+std::vector<Hit> cast_rays(const Network& net, const std::vector<Segment>& segs, const LaneletConfig& cfg,
+                           double extra_m = 0.0) {
     BoxGrid grid(16.0);
     for (std::size_t i = 0; i < segs.size(); ++i)
         grid.add(static_cast<int>(i), segs[i].a.cwiseMin(segs[i].b), segs[i].a.cwiseMax(segs[i].b));
@@ -61,7 +63,7 @@ std::vector<Hit> cast_rays(const Network& net, const std::vector<Segment>& segs,
     for (std::size_t c = 0; c < net.chains.size(); ++c) {
         const Chain& ch = net.chains[c];
         for (int k = 0; k < ch.stations(); ++k) {
-            const double half = 0.5 * ch.attrs_at(k).width_m, reach = half + cfg.reach_margin_m;
+            const double half = 0.5 * ch.attrs_at(k).width_m, reach = half + cfg.reach_margin_m + extra_m;
             const Eigen::Vector2d o = ch.ref[static_cast<std::size_t>(k)], n = ch.normal[static_cast<std::size_t>(k)];
             const Eigen::Vector2d p0 = o - reach * n, p1 = o + reach * n;
             grid.query(p0.cwiseMin(p1), p0.cwiseMax(p1), ids);
@@ -183,7 +185,77 @@ void link_pieces(std::vector<Track>& tracks, const LaneletConfig& cfg) {
     }
 }
 
+// The shift s (left positive, |s| <= max_m) that puts the most of a cross-section's lines within `inside` of the
+// shifted centre; of the shifts that do, the smallest: a road whose paint lies within its carriageway stays put.
+double best_shift(const std::vector<Cluster>& lines, double inside, double max_m) {
+    constexpr double kStep = 0.25;
+    const int n = static_cast<int>(std::floor(max_m / kStep));
+    int best = -1;
+    double shift = 0.0;
+    for (int i = 0; i <= 2 * n; ++i) {
+        const double s = (i % 2 ? 1.0 : -1.0) * ((i + 1) / 2) * kStep;  // 0, +step, -step, +2 step, ...
+        int count = 0;
+        for (const Cluster& c : lines) count += std::abs(c.d - s) <= inside;
+        if (count > best) best = count, shift = s;
+    }
+    return shift;
+}
+
+// Moving median over 2 * half + 1 values (the window shrinks at the ends).
+std::vector<double> moving_median(const std::vector<double>& v, int half) {
+    std::vector<double> out(v.size()), w;
+    const int n = static_cast<int>(v.size());
+    for (int i = 0; i < n; ++i) {
+        w.assign(v.begin() + std::max(0, i - half), v.begin() + std::min(n, i + half + 1));
+        std::nth_element(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(w.size() / 2), w.end());
+        out[static_cast<std::size_t>(i)] = w[w.size() / 2];
+    }
+    return out;
+}
+
 }  // namespace
+
+int recentre_chains(Network& net, const hdmap::Map& lines, const LaneletConfig& cfg) {
+    if (cfg.recentre_max_m <= 0) return 0;
+    const std::vector<Segment> segs = segments_of(lines);
+    const std::vector<Hit> hits = owned(cast_rays(net, segs, cfg, cfg.recentre_max_m), segs.size());
+    std::vector<std::vector<std::vector<const Hit*>>> at(net.chains.size());
+    for (std::size_t c = 0; c < net.chains.size(); ++c)
+        at[c].resize(static_cast<std::size_t>(net.chains[c].stations()));
+    for (const Hit& h : hits) at[static_cast<std::size_t>(h.chain)][static_cast<std::size_t>(h.k)].push_back(&h);
+    const int half_window = static_cast<int>(std::lround(0.5 * cfg.recentre_window_m / cfg.station_step_m));
+    const int half_smooth = static_cast<int>(std::lround(0.5 * cfg.reference_smoothing_m / cfg.station_step_m));
+    int moved = 0;
+    for (std::size_t c = 0; c < net.chains.size(); ++c) {
+        Chain& ch = net.chains[c];
+        std::vector<double> shift(static_cast<std::size_t>(ch.stations()), 0.0);
+        for (int k = 0; k < ch.stations(); ++k) {
+            const double inside = 0.5 * ch.attrs_at(k).width_m + cfg.recentre_inside_m;
+            shift[static_cast<std::size_t>(k)] = best_shift(
+                clusters_at(at[c][static_cast<std::size_t>(k)], segs, lines, cfg), inside, cfg.recentre_max_m);
+        }
+        // A median first, so that a stray line over a few stations moves nothing; then the moving average of the
+        // reference line, so that the shift turns as smoothly as the stations' normals.
+        shift = moving_median(shift, half_window);
+        const std::vector<double> raw = shift;
+        for (int k = 0; k < ch.stations(); ++k) {
+            const int a = std::max(0, k - half_smooth), b = std::min(ch.stations() - 1, k + half_smooth);
+            const int r = std::min(k - a, b - k);  // symmetric, so that the ends keep their own value
+            double sum = 0;
+            for (int j = k - r; j <= k + r; ++j) sum += raw[static_cast<std::size_t>(j)];
+            shift[static_cast<std::size_t>(k)] = sum / (2 * r + 1);
+        }
+        bool any = false;
+        for (int k = 0; k < ch.stations(); ++k) {
+            const double s = shift[static_cast<std::size_t>(k)];
+            if (s == 0.0) continue;
+            ch.ref[static_cast<std::size_t>(k)] += s * ch.normal[static_cast<std::size_t>(k)];
+            any = true;
+        }
+        moved += any;
+    }
+    return moved;
+}
 
 std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map& lines, const LaneletConfig& cfg,
                                             std::vector<bool>* used) {

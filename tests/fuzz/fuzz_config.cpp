@@ -1,7 +1,8 @@
 // Fuzz harness: the --config TOML/INI file. sio-mapper reads it with CLI11 (main.cpp: app.set_config("--config"));
 // this app has the same global options and `run`'s options with their types and checks (cmd_run.cpp, kept in step
 // by hand: that file links the whole pipeline), then what `run` does with them before any input is opened:
-// --shard parsed, --bbox checked, --mapper settings applied. Fine: CLI::Error (exit 2), pipeline::InputError (3).
+// --shard parsed, --bbox checked, --mapper and --lanelet settings applied. Fine: CLI::Error (exit 2),
+// pipeline::InputError (3).
 #include "fuzz_common.h"
 
 #include "tools/pipeline/config.h"
@@ -41,6 +42,7 @@ void parse_config(const std::string& path) {
     sub->add_option("--threshold", cfg.threshold)->check(CLI::Range(0.0, 1.0));
     sub->add_option("--mapper", cfg.mapper_settings);
     sub->add_flag("--left-hand-traffic", cfg.left_hand_traffic);
+    sub->add_option("--lanelet", cfg.lanelet_settings);
     sub->add_option("--shard", shard);
     std::vector<std::string> args{"sio-mapper", "--config", path, "run"};
     std::vector<char*> argv;
@@ -50,6 +52,7 @@ void parse_config(const std::string& path) {
     if (!bbox.empty() && (bbox.size() != 4 || bbox[0] >= bbox[2] || bbox[1] >= bbox[3]))
         throw pipeline::InputError("--bbox needs min_lon,min_lat,max_lon,max_lat with min < max");
     (void)pipeline::mapper_config(cfg);
+    (void)pipeline::lanelet_config(cfg);
 }
 
 }  // namespace

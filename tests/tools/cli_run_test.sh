@@ -42,6 +42,10 @@ expect "unknown mapper key" 3 "--mapper nonsense=1: unknown key" -- "$bin" run -
 gone "unknown mapper key" "$tmp/o11"
 expect "bad mapper value" 3 "--mapper cluster_eps_m=abc: expected key=value" -- "$bin" run --osm "$osm" --oracle --ground-truth "$gt" --mapper cluster_eps_m=abc --out "$tmp/o12"
 expect "non-integer minPts" 3 "cluster_min_pts=2.5: unknown key or not an integer" -- "$bin" run --osm "$osm" --oracle --ground-truth "$gt" --mapper cluster_min_pts=2.5 --out "$tmp/o13"
+expect "unknown lanelet key" 3 "--lanelet nonsense=1: unknown key" -- "$bin" run --osm "$osm" --oracle --ground-truth "$gt" --lanelet nonsense=1 --out "$tmp/o14"
+gone "unknown lanelet key" "$tmp/o14"
+expect "lanelet config refused" 3 "--lanelet: build_lanelets: max_lane_width_m must be >= min_lane_width_m" -- "$bin" run --osm "$osm" --oracle --ground-truth "$gt" --lanelet max_lane_width_m=1 --out "$tmp/o15"
+gone "lanelet config refused" "$tmp/o15"
 expect "eval missing truth" 3 "/nonexistent.geojson" -- "$bin" eval "$gt" /nonexistent.geojson
 expect "eval unknown format" 3 "unknown HD map format" -- "$bin" eval "$gt" "$tmp/bad.safetensors"
 lines=$("$bin" run --osm /nonexistent.osm --imagery "$tif" --weights w --out "$tmp/o10" 2>&1 | wc -l)

@@ -6,8 +6,8 @@ sio_library(NAME sio_pipeline
           device_options.cpp progress.cpp files.cpp report.cpp viewer.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/viewer_assets.cpp
           plan.cpp plan_scripts.cpp
-  PUBLIC_LINKS sio_mapper sio_tiling sio_imagery sio_hdmap sio_geo sio_osm sio_vk nlohmann_json::nlohmann_json ${OpenCV_LIBS}
-  PRIVATE_LINKS sio_ops sio_session sio_model_spec sio_eval sio_lanelet)
+  PUBLIC_LINKS sio_mapper sio_lanelet sio_tiling sio_imagery sio_hdmap sio_geo sio_osm sio_vk nlohmann_json::nlohmann_json ${OpenCV_LIBS}
+  PRIVATE_LINKS sio_ops sio_session sio_model_spec sio_eval)
 target_compile_definitions(sio_pipeline PRIVATE SIO_MODEL_DIR="${CMAKE_SOURCE_DIR}/models")
 
 # The viewer's web files, embedded at build time (viewer_assets.h): Leaflet from Debian's libjs-leaflet (never

@@ -20,52 +20,115 @@ double peak_rss_mb() {
 }
 using nlohmann::json;
 
-void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& m) {
-    const std::map<std::string, double*> reals = {{"cluster_eps_m", &m.cluster_eps_m},
-                                                  {"graph_eps_m", &m.graph_eps_m},
-                                                  {"vertex_merge_m", &m.vertex_merge_m},
-                                                  {"cover_m", &m.cover_m},
-                                                  {"branch_eps_m", &m.branch_eps_m},
-                                                  {"min_lane_length_m", &m.min_lane_length_m},
-                                                  {"join_m", &m.join_m},
-                                                  {"join_angle_rad", &m.join_angle_rad},
-                                                  {"kink_window_m", &m.kink_window_m},
-                                                  {"kink_turn_rad", &m.kink_turn_rad},
-                                                  {"fuse_m", &m.fuse_m},
-                                                  {"fuse_angle_rad", &m.fuse_angle_rad},
-                                                  {"fuse_step_m", &m.fuse_step_m},
-                                                  {"fuse_min_piece_m", &m.fuse_min_piece_m},
-                                                  {"fuse_depart_m", &m.fuse_depart_m},
-                                                  {"fuse_short_m", &m.fuse_short_m},
-                                                  {"fuse_short_radius_m", &m.fuse_short_radius_m},
-                                                  {"fuse_root_m", &m.fuse_root_m},
-                                                  {"min_line_length_m", &m.min_line_length_m},
-                                                  {"bridge_m", &m.bridge_m},
-                                                  {"bridge_angle_rad", &m.bridge_angle_rad},
-                                                  {"bridge_lateral_m", &m.bridge_lateral_m}};
-    const std::map<std::string, int*> ints = {{"cluster_min_pts", &m.cluster_min_pts},
-                                              {"graph_min_pts", &m.graph_min_pts},
-                                              {"max_branch_rounds", &m.max_branch_rounds},
-                                              {"min_lane_points", &m.min_lane_points},
-                                              {"fuse_cut_crossings", &m.fuse_cut_crossings}};
+namespace {
+
+// "key=value" settings onto the named fields of a config; flag names the option in errors.
+struct Fields {
+    std::map<std::string, double*> reals;
+    std::map<std::string, int*> ints;
+    std::map<std::string, bool*> flags;
+};
+
+void apply_settings(const char* flag, const std::vector<std::string>& settings, const Fields& f) {
     for (const std::string& kv : settings) {
         const size_t eq = kv.find('=');
         const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
         char* end = nullptr;
         const double v = std::strtod(value.c_str(), &end);
         if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0)
-            throw InputError("--mapper " + kv + ": expected key=value with a number >= 0");
-        if (auto r = reals.find(key); r != reals.end())
+            throw InputError(std::string(flag) + " " + kv + ": expected key=value with a number >= 0");
+        if (auto r = f.reals.find(key); r != f.reals.end())
             *r->second = v;
-        else if (auto i = ints.find(key); i != ints.end() && v == std::floor(v))
+        else if (auto i = f.ints.find(key); i != f.ints.end() && v == std::floor(v))
             *i->second = static_cast<int>(v);
+        else if (auto b = f.flags.find(key); b != f.flags.end() && (v == 0 || v == 1))
+            *b->second = v == 1;
         else {
             std::string known;
-            for (const auto& [k, _] : reals) known += " " + k;
-            for (const auto& [k, _] : ints) known += " " + k;
-            throw InputError("--mapper " + kv + ": unknown key or not an integer (keys:" + known + ")");
+            for (const auto& [k, _] : f.reals) known += " " + k;
+            for (const auto& [k, _] : f.ints) known += " " + k;
+            for (const auto& [k, _] : f.flags) known += " " + k;
+            throw InputError(std::string(flag) + " " + kv + ": unknown key or not an integer (keys:" + known + ")");
         }
     }
+}
+
+}  // namespace
+
+void apply_mapper_settings(const std::vector<std::string>& settings, host::mapper::MapperConfig& m) {
+    Fields f;
+    f.reals = {{"cluster_eps_m", &m.cluster_eps_m},
+               {"graph_eps_m", &m.graph_eps_m},
+               {"vertex_merge_m", &m.vertex_merge_m},
+               {"cover_m", &m.cover_m},
+               {"branch_eps_m", &m.branch_eps_m},
+               {"min_lane_length_m", &m.min_lane_length_m},
+               {"join_m", &m.join_m},
+               {"join_angle_rad", &m.join_angle_rad},
+               {"kink_window_m", &m.kink_window_m},
+               {"kink_turn_rad", &m.kink_turn_rad},
+               {"fuse_m", &m.fuse_m},
+               {"fuse_angle_rad", &m.fuse_angle_rad},
+               {"fuse_step_m", &m.fuse_step_m},
+               {"fuse_min_piece_m", &m.fuse_min_piece_m},
+               {"fuse_depart_m", &m.fuse_depart_m},
+               {"fuse_short_m", &m.fuse_short_m},
+               {"fuse_short_radius_m", &m.fuse_short_radius_m},
+               {"fuse_root_m", &m.fuse_root_m},
+               {"min_line_length_m", &m.min_line_length_m},
+               {"bridge_m", &m.bridge_m},
+               {"bridge_angle_rad", &m.bridge_angle_rad},
+               {"bridge_lateral_m", &m.bridge_lateral_m}};
+    f.ints = {{"cluster_min_pts", &m.cluster_min_pts},
+              {"graph_min_pts", &m.graph_min_pts},
+              {"max_branch_rounds", &m.max_branch_rounds},
+              {"min_lane_points", &m.min_lane_points},
+              {"fuse_cut_crossings", &m.fuse_cut_crossings}};
+    apply_settings("--mapper", settings, f);
+}
+
+void apply_lanelet_settings(const std::vector<std::string>& settings, host::lanelet::LaneletConfig& l) {
+    Fields f;
+    f.reals = {{"min_lane_width_m", &l.min_lane_width_m},
+               {"max_lane_width_m", &l.max_lane_width_m},
+               {"default_lane_width_m", &l.default_lane_width_m},
+               {"station_step_m", &l.station_step_m},
+               {"reference_smoothing_m", &l.reference_smoothing_m},
+               {"reach_margin_m", &l.reach_margin_m},
+               {"recentre_max_m", &l.recentre_max_m},
+               {"recentre_inside_m", &l.recentre_inside_m},
+               {"recentre_window_m", &l.recentre_window_m},
+               {"max_angle_deg", &l.max_angle_deg},
+               {"duplicate_merge_m", &l.duplicate_merge_m},
+               {"track_gate_m", &l.track_gate_m},
+               {"max_gap_m", &l.max_gap_m},
+               {"max_link_gap_m", &l.max_link_gap_m},
+               {"link_gate_m", &l.link_gate_m},
+               {"min_track_m", &l.min_track_m},
+               {"min_piece_m", &l.min_piece_m},
+               {"snap_m", &l.snap_m},
+               {"junction_margin_m", &l.junction_margin_m},
+               {"max_unpainted_end_m", &l.max_unpainted_end_m},
+               {"chain_max_deg", &l.chain_max_deg},
+               {"straight_max_deg", &l.straight_max_deg},
+               {"u_turn_min_deg", &l.u_turn_min_deg},
+               {"data_edge_margin_m", &l.data_edge_margin_m},
+               {"u_turn_radius_m", &l.u_turn_radius_m},
+               {"junction_step_m", &l.junction_step_m},
+               {"simplify_m", &l.simplify_m}};
+    f.flags = {{"dead_end_u_turns", &l.dead_end_u_turns}};
+    apply_settings("--lanelet", settings, f);
+}
+
+host::lanelet::LaneletConfig lanelet_config(const RunConfig& c) {
+    host::lanelet::LaneletConfig lc;
+    lc.left_hand_traffic = c.left_hand_traffic;
+    apply_lanelet_settings(c.lanelet_settings, lc);
+    try {  // build_lanelets checks its configuration first: nothing else runs on an empty input
+        host::hdmap::Map empty;
+        host::lanelet::build_lanelets(empty, {}, lc);
+    } catch (const host::hdmap::Error& e) { throw InputError(std::string("--lanelet: ") + e.what()); }
+    return lc;
 }
 
 host::mapper::MapperConfig mapper_config(const RunConfig& c) {
@@ -100,6 +163,7 @@ RunConfig merge_config_of(const ShardSet& set, const std::vector<std::string>& d
     c.threshold = set.mapping.value("threshold", c.threshold);
     c.mapper_settings = set.mapping.value("mapper_settings", std::vector<std::string>{});
     c.left_hand_traffic = set.mapping.value("left_hand_traffic", false);
+    c.lanelet_settings = set.mapping.value("lanelet_settings", std::vector<std::string>{});
     c.merge_shards = dirs;
     c.out = out;
     return c;

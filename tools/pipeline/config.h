@@ -1,5 +1,6 @@
 #pragma once
 // What a run is asked to do (RunConfig) and what it did (RunResult): the values every pipeline stage reads.
+#include "host/lanelet/lanelet.h"
 #include "host/mapper/mapper.h"
 #include "shards.h"
 
@@ -31,7 +32,10 @@ struct RunConfig {
     // threshold they act on the lane images only, so they are no part of the run's fingerprint: a finished run
     // folder re-maps its saved lane images with new settings.
     std::vector<std::string> mapper_settings;
-    bool left_hand_traffic = false;         // lanelets' driving directions (acts on the lines: not in the fingerprint)
+    bool left_hand_traffic = false;  // lanelets' driving directions (acts on the lines: not in the fingerprint)
+    // Lanelet settings as "key=value" (host::lanelet::LaneletConfig field names, e.g. recentre_max_m=8): they act
+    // on the lines, so a finished run folder rebuilds its lanelets with new ones.
+    std::vector<std::string> lanelet_settings;
     ShardSpec shard;                        // --shard K/N: only the tiles of this shard's roads (shards.h)
     std::vector<std::string> merge_shards;  // `sio-mapper merge`: map from these shard folders, no inference
     std::string device;                     // Vulkan device choice
@@ -61,6 +65,13 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
 
 // The mapper config of a run: its threshold and --mapper settings over the defaults.
 host::mapper::MapperConfig mapper_config(const RunConfig& config);
+
+// Applies "key=value" settings to a lanelet config, as apply_mapper_settings does (dead_end_u_turns takes 0 or 1).
+void apply_lanelet_settings(const std::vector<std::string>& settings, host::lanelet::LaneletConfig& config);
+
+// The lanelet config of a run: --left-hand-traffic and the --lanelet settings over the defaults; InputError for
+// an unknown key or a configuration build_lanelets refuses (checked before any work).
+host::lanelet::LaneletConfig lanelet_config(const RunConfig& config);
 
 // The run configuration of a merge: the shards' inputs and settings (from their manifests), this output.
 RunConfig merge_config(const ShardSet& shards, const std::vector<std::string>& dirs, const std::string& out);

@@ -58,7 +58,7 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
     result.stages.push_back({"mapper", t_map.seconds(), lane_points.value_or(result.lanes)});
 
     Timer t_lanelets;
-    const host::hdmap::Map lanelets = build_lanelet_map(map, region, c.left_hand_traffic, c.shard.active());
+    const host::hdmap::Map lanelets = build_lanelet_map(map, region, lanelet_config(c), c.shard.active());
     result.lanelets = lanelets.lanes.size();
     result.stages.push_back({"lanelets", t_lanelets.seconds(), result.lanelets});
 
@@ -96,6 +96,7 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
 RunResult run_region(const RunConfig& c) {
     check_inputs(c);
     const host::mapper::MapperConfig mc = mapper_config(c);  // bad --mapper settings are refused before any work
+    lanelet_config(c);                                       // and bad --lanelet ones
     if (!c.oracle && c.weights.empty())
         throw InputError("no weights given (--weights) and no shipped model (models/sio-lite.safetensors)");
     RunResult result;
@@ -157,6 +158,7 @@ std::vector<RunLock> lock_shards(const std::vector<std::string>& dirs) {
 RunResult merge_locked(const RunConfig& c, const ShardSet& shards) {
     check_inputs(c);
     const host::mapper::MapperConfig mc = mapper_config(c);
+    lanelet_config(c);
     RunResult result;
     Timer t_prep;
     auto imagery = open_run_imagery(c);

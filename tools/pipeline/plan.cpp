@@ -135,6 +135,7 @@ std::vector<std::string> run_arguments(const RunConfig& c) {
     if (c.threshold != d.threshold) add("--threshold", number(c.threshold, 9));
     for (const auto& s : c.mapper_settings) add("--mapper", s);
     if (c.left_hand_traffic) a.emplace_back("--left-hand-traffic");
+    for (const auto& s : c.lanelet_settings) add("--lanelet", s);
     add("--shard-layout", shard_layout_name(c.shard.layout));
     return a;
 }

@@ -227,6 +227,7 @@ void finish_run_folder(RunFolder& f, const RunConfig& c, const RunResult& r, con
     f.manifest["mapping"] = {{"threshold", c.threshold}, {"mapper_settings", c.mapper_settings}};
     if (c.left_hand_traffic)
         f.manifest["mapping"]["left_hand_traffic"] = true;  // only when set: shard sets stay comparable
+    if (!c.lanelet_settings.empty()) f.manifest["mapping"]["lanelet_settings"] = c.lanelet_settings;
     if (!metrics.is_null()) f.manifest["metrics"] = metrics;
     write_file_atomic(f.manifest_path, f.manifest.dump(2));
 }

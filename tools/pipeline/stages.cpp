@@ -402,8 +402,8 @@ host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes
     return map;
 }
 
-host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& region, bool left_hand_traffic,
-                                   bool shard) {
+host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& region,
+                                   host::lanelet::LaneletConfig cfg, bool shard) {
     // A shard's lanelets are its own roads' (the merge builds the region's from the merged lines): the region's
     // every road gave each of 16 shards of a 10 km town 641 of the region's 657 lanelets, most without lines.
     std::set<int64_t> own;
@@ -415,8 +415,6 @@ host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& 
         if (!shard || own.count(r.way_id))
             roads.push_back(host::lanelet::lanelet_road(r, region.frame, host::tiling::road_width_m(r, {})));
     host::hdmap::Map map = lines;
-    host::lanelet::LaneletConfig cfg;
-    cfg.left_hand_traffic = left_hand_traffic;
     cfg.data_box = region.data_box;
     host::lanelet::build_lanelets(map, roads, cfg);
     return map;

@@ -88,6 +88,9 @@ void add_run_options(CLI::App& app, RunConfig& cfg, std::vector<double>& bbox, s
         "--mapper", cfg.mapper_settings,
         "Mapper setting key=value, repeatable (cluster_eps_m, graph_eps_m, join_m, ...: docs/design/mapper.md); "
         "re-running a finished --out folder re-maps its lane images");
+    app.add_option("--lanelet", cfg.lanelet_settings,
+                   "Lanelet setting key=value, repeatable (reach_margin_m, recentre_max_m, u_turn_radius_m, ...: "
+                   "docs/design/lanelet.md); re-running a finished --out folder rebuilds the lanelets");
     app.add_flag("--left-hand-traffic", cfg.left_hand_traffic,
                  "Lanelets drive on the left (UK, Japan, ...); re-running a finished --out folder rebuilds them");
     app.add_option(

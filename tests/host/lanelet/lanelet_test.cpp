@@ -225,6 +225,66 @@ TEST(Lanelet, LinesNoRoadTakesStayAsLinesWithoutLanes) {
     EXPECT_EQ(kept, 1);
 }
 
+// A way drawn 7 m south of its street (real OSM is metres off in places; the towns' simulated error is too): the
+// two northern lines lie beyond the road's reach from the way. The stations move onto the paint.
+TEST(Lanelet, AWayOffItsPaintIsMovedOntoIt) {
+    auto build = [](double recentre_max_m, host::lanelet::LaneletStats* st) {
+        Map m = empty_map();
+        paint(m, 13.6, BoundaryType::kWhiteSolid);
+        paint(m, 10.3, BoundaryType::kWhiteBroken);
+        paint(m, 7.0, BoundaryType::kDoubleYellow);
+        paint(m, 3.7, BoundaryType::kWhiteBroken);
+        paint(m, 0.4, BoundaryType::kWhiteSolid);
+        host::lanelet::LaneletConfig cfg;
+        cfg.recentre_max_m = recentre_max_m;
+        *st = build_lanelets(m, std::vector<LaneletRoad>{two_way_road()}, cfg);
+        return m;
+    };
+    // Sides of road lanelets that are not paint (virtual lines or guessed kerbs).
+    auto unpainted_sides = [](const Map& m) {
+        int n = 0;
+        for (const auto& l : m.lanes)
+            if (!l.is_intersection)
+                for (const BoundaryType t : {type_of(m, l.left), type_of(m, l.right)})
+                    n += t == BoundaryType::kNone || t == BoundaryType::kCurb;
+        return n;
+    };
+    host::lanelet::LaneletStats st;
+    const Map moved = build(8.0, &st);  // on (the default is off)
+    EXPECT_EQ(st.recentred_chains, 1);
+    const auto lanes = road_lanes(moved);
+    ASSERT_EQ(lanes.size(), 4u) << "pieces " << st.pieces;
+    const double y[4] = {11.95, 8.65, 5.35, 2.05};
+    const int dir[4] = {-1, -1, 1, 1};  // split at the yellow line, not at the way
+    for (int i = 0; i < 4; ++i) {
+        EXPECT_NEAR(lanes[static_cast<std::size_t>(i)].y, y[i], 0.05) << i;
+        EXPECT_EQ(lanes[static_cast<std::size_t>(i)].dir, dir[i]) << i;
+    }
+    EXPECT_EQ(unpainted_sides(moved), 0) << "every side is a painted line";
+    // Without the move the two northern lines are out of reach: the lanes beside them get guessed sides.
+    const Map unmoved = build(0.0, &st);
+    EXPECT_EQ(st.recentred_chains, 0);
+    EXPECT_GE(unpainted_sides(unmoved), 2);
+}
+
+// Paint within the carriageway keeps the road where OSM has it, whatever lies beyond: a line 12 m out (a car
+// park's, a service road's) would fit only by leaving the road's own lines out.
+TEST(Lanelet, ARoadOnItsPaintStaysPutBesideAStrayLine) {
+    Map m = empty_map();
+    paint(m, 6.6, BoundaryType::kWhiteSolid);
+    paint(m, 3.3, BoundaryType::kWhiteBroken);
+    paint(m, 0.0, BoundaryType::kDoubleYellow);
+    paint(m, -3.3, BoundaryType::kWhiteBroken);
+    paint(m, -6.6, BoundaryType::kWhiteSolid);
+    paint(m, 12.0, BoundaryType::kWhiteSolid);
+    const auto st = build_lanelets(m, std::vector<LaneletRoad>{two_way_road()});
+    EXPECT_EQ(st.recentred_chains, 0);
+    const auto lanes = road_lanes(m);
+    ASSERT_EQ(lanes.size(), 4u);
+    EXPECT_NEAR(lanes[0].y, 4.95, 0.05);
+    EXPECT_NEAR(lanes[3].y, -4.95, 0.05);
+}
+
 TEST(Lanelet, InvalidConfigurationThrows) {
     Map m = empty_map();
     host::lanelet::LaneletConfig cfg;

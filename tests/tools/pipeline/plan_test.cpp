@@ -79,18 +79,13 @@ TEST(Plan, RunArgumentsRepeatTheRun) {
     c.ground_truth = "/data/in/map.geojson";
     c.stride_m = 0.1 + 0.2;  // not a short decimal: printed so that it reads back exactly
     c.mapper_settings = {"join_m=3"};
+    c.lanelet_settings = {"recentre_max_m=8"};
     const auto a = pipeline::run_arguments(c);
-    const std::vector<std::string> want = {"--osm",
-                                           "/data/in/roads.osm",
-                                           "--ground-truth",
-                                           "/data/in/map.geojson",
-                                           "--oracle",
-                                           "--stride",
-                                           "0.30000000000000004",
-                                           "--mapper",
-                                           "join_m=3",
-                                           "--shard-layout",
-                                           "bisect"};
+    const std::vector<std::string> want = {
+        "--osm",    "/data/in/roads.osm", "--ground-truth",      "/data/in/map.geojson",
+        "--oracle", "--stride",           "0.30000000000000004", "--mapper",
+        "join_m=3", "--lanelet",          "recentre_max_m=8",    "--shard-layout",
+        "bisect"};
     EXPECT_EQ(a, want);
 }
 
