@@ -40,5 +40,5 @@ foreach(dh4 RANGE 1 32)
 endforeach()
 # Direct 3x3 convolutions (stride 1 / 2, weights read as lane-uniform texels) for CPU devices, plain and through
 # PixelShuffle(2).
-sio_shader(conv3_lvp conv3_lvp.comp)
-sio_shader(conv3_lvp_ps conv3_lvp.comp DEFINES PS=1)
+sio_shader(conv2d_lvp conv2d_lvp.comp)
+sio_shader(conv2d_lvp_ps conv2d_lvp.comp DEFINES PS=1)

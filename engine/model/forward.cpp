@@ -4,7 +4,7 @@
 #include "engine/model/forward.h"
 
 #include "engine/reference/attention.h"
-#include "engine/reference/conv.h"
+#include "engine/reference/conv2d.h"
 #include "engine/reference/embed.h"
 #include "engine/reference/road_tokens.h"
 #include "engine/reference/gemm.h"

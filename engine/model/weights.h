@@ -7,7 +7,7 @@
 
 #include "engine/model/config.h"
 #include "engine/model/params.h"
-#include "engine/reference/conv.h"
+#include "engine/reference/conv2d.h"
 #include "engine/reference/tensor.h"
 
 namespace engine::model {

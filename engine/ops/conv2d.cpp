@@ -115,7 +115,7 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
         d.tasks = (oh_ + d.ry - 1) / d.ry * (ow_ / 4);
         d.local = d.tasks >= 32 ? 32 : 8;
         vk::KernelDesc k;
-        k.shader = std::string(s.pixel_shuffle ? detail::variant("conv3_lvp_ps") : detail::variant("conv3_lvp"));
+        k.shader = std::string(s.pixel_shuffle ? detail::variant("conv2d_lvp_ps") : detail::variant("conv2d_lvp"));
         k.bindings = {vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::TexelF32x4, vk::Binding::Storage};
         k.push_bytes = 13 * 4;
         k.local_size = {d.local, 1, 1};

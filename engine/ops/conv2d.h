@@ -1,6 +1,6 @@
 #pragma once
 // A 2-D convolution (padding, stride, fused bias and activation, optional PixelShuffle(2) on the way out).
-// On CPU devices a 3x3 NCHW -> NCHW convolution (stride 1 or 2) runs as a direct kernel (shaders/conv3_lvp.comp)
+// On CPU devices a 3x3 NCHW -> NCHW convolution (stride 1 or 2) runs as a direct kernel (shaders/conv2d_lvp.comp)
 // or an implicit GEMM, and a 3x3 convolution over an NHWC map (stride 1 or 2, channels % 4 == 0) as an implicit
 // GEMM whose A rows are read from the map (gemm_lvp.comp NHWC3_A); none of these unfolds the input (ConvPath,
 // picked by `path` below). Everything else is im2col + one GEMM. The GEMM takes one of two forms:

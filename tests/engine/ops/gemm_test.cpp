@@ -1,10 +1,12 @@
 #include "engine/ops/gemm.h"
 #include "engine/ops/half.h"
 #include "engine/reference/gemm.h"
+#include "op_harness.h"
 #include "vk_env.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -34,58 +36,47 @@ ref::Tensor random_tensor(ref::Shape shape, std::mt19937& rng) {
     return t;
 }
 
-// Max |gpu - ref| relative to the largest reference magnitude: fp32 accumulation over K terms against a double
-// reference stays below ~K * 2^-24 in the worst case; we allow 4e-6 * sqrt(K) + 1e-6 (declared tolerance).
-double rel_error(const std::vector<float>& got, uint32_t ldc, const ref::Tensor& want) {
-    const uint32_t rows = static_cast<uint32_t>(want.dim(0)), cols = static_cast<uint32_t>(want.dim(1));
-    double max_diff = 0.0, max_ref = 1e-30;
-    for (uint32_t r = 0; r < rows; ++r)
-        for (uint32_t c = 0; c < cols; ++c) {
-            const double w = want.data[size_t(r) * cols + c];
-            max_diff = std::max(max_diff, std::abs(double(got[size_t(r) * ldc + c]) - w));
-            max_ref = std::max(max_ref, std::abs(w));
-        }
-    return max_diff / max_ref;
+// fp32 accumulation over K terms against a double reference stays below ~K * 2^-24 of the largest magnitude in
+// the worst case; we allow 4e-6 * sqrt(K) + 1e-6 of the largest reference magnitude (declared tolerance).
+double tolerance(uint32_t K, const ref::Tensor& want) {
+    return (4e-6 * std::sqrt(double(K)) + 1e-6) * sio_test::max_abs(want.data);
 }
 
-// Records one GEMM of shape c over the uploaded operands, runs it and returns C (pitch pad4(N)).
-std::vector<float> run_gemm(const ops::Gemm& gemm, const Case& c, const vk::BufferSlice& da, const vk::BufferSlice& db,
-                            const vk::BufferSlice& dbias, const vk::BufferSlice& dc) {
-    vk::Context& ctx = sio_test::context();
-    vk::Recorder rec(ctx);
-    rec.begin();
-    ops::GemmArgs args;
-    args.M = c.M, args.N = c.N, args.K = c.K;
-    gemm.record(rec, da, db, dbias, dc, args);
-    rec.run();
-    std::vector<float> got(size_t(c.M) * ops::pad4(c.N));
-    vk::download(ctx, dc, got.data(), got.size() * 4);
-    return got;
+// One GEMM of shape c over a, b (pitches pad4 of their widths) and bias: C = want, pitch pad4(N). C's padding
+// columns are not compared: the epilogue writes act(0) there (0.5 after a sigmoid).
+sio_test::OpCase gemm_case(const ops::Gemm& gemm, const Case& c, sio_test::Bytes a, sio_test::Bytes b,
+                           const ref::Tensor& bias, const ref::Tensor& want, double tol, std::string name) {
+    std::vector<float> hbias(ops::pad4(c.N), 0.0f);
+    std::copy(bias.data.begin(), bias.data.end(), hbias.begin());
+    sio_test::OpCase oc{std::move(name),
+                        {std::move(a), std::move(b), sio_test::floats(hbias)},
+                        sio_test::zeros(size_t(c.M) * ops::pad4(c.N)),
+                        padded(want, c.M),
+                        tol};
+    oc.bounds.assign(oc.expected.size(), 1e30);
+    for (uint32_t m = 0; m < c.M; ++m) std::fill_n(oc.bounds.begin() + std::ptrdiff_t(m) * ops::pad4(c.N), c.N, tol);
+    oc.record = [&gemm, c](vk::Recorder& rec, const sio_test::Slices& in, const vk::BufferSlice& out) {
+        ops::GemmArgs args;
+        args.M = c.M, args.N = c.N, args.K = c.K;
+        gemm.record(rec, in[0], in[1], in[2], out, args);
+    };
+    return oc;
+}
+
+std::string shape_name(ops::Variant variant, const Case& c) {
+    return std::string(ops::variant_name(variant)) + " M=" + std::to_string(c.M) + " N=" + std::to_string(c.N) +
+           " K=" + std::to_string(c.K);
 }
 
 void run_case(const Case& c, ops::Variant variant, ops::Activation act, ref::Activation ref_act, uint32_t seed) {
-    vk::Context& ctx = sio_test::context();
     std::mt19937 rng(seed);
     const ref::Tensor a = random_tensor({c.M, c.K}, rng), b = random_tensor({c.K, c.N}, rng),
                       bias = random_tensor({c.N}, rng);
     const ref::Tensor want = ref::gemm(a, b, &bias, {ref_act});
-
-    vk::Arena arena(ctx);
-    const std::vector<float> ha = padded(a, c.M), hb = padded(b, ops::pad4(c.K));
-    std::vector<float> hbias(ops::pad4(c.N), 0.0f);
-    std::copy(bias.data.begin(), bias.data.end(), hbias.begin());
-    const vk::BufferSlice da = arena.allocate(ha.size() * 4), db = arena.allocate(hb.size() * 4),
-                          dbias = arena.allocate(hbias.size() * 4),
-                          dc = arena.allocate(size_t(c.M) * ops::pad4(c.N) * 4);
-    vk::upload(ctx, da, ha.data(), ha.size() * 4);
-    vk::upload(ctx, db, hb.data(), hb.size() * 4);
-    vk::upload(ctx, dbias, hbias.data(), hbias.size() * 4);
-
-    const ops::Gemm gemm(ctx, act, true, variant);
-    const std::vector<float> got = run_gemm(gemm, c, da, db, dbias, dc);
-    const double tol = 4e-6 * std::sqrt(double(c.K)) + 1e-6;
-    EXPECT_LE(rel_error(got, ops::pad4(c.N), want), tol)
-        << ops::variant_name(variant) << " M=" << c.M << " N=" << c.N << " K=" << c.K;
+    const ops::Gemm gemm(sio_test::context(), act, true, variant);
+    EXPECT_TRUE(sio_test::run_case(gemm_case(gemm, c, sio_test::floats(padded(a, c.M)),
+                                             sio_test::floats(padded(b, ops::pad4(c.K))), bias, want,
+                                             tolerance(c.K, want), shape_name(variant, c))));
 }
 
 const Case kOddCases[] = {
@@ -130,37 +121,29 @@ INSTANTIATE_TEST_SUITE_P(AllVariants, GemmVariants, ::testing::Values(ops::Varia
                          [](const auto& info) { return std::string(ops::variant_name(info.param)); });
 
 TEST(Gemm, BatchedWithSharedWeights) {
-    vk::Context& ctx = sio_test::context();
     std::mt19937 rng(5);
     const uint32_t M = 19, N = 24, K = 12, batch = 3;
     const ref::Tensor b = random_tensor({K, N}, rng);
-    std::vector<ref::Tensor> as;
-    std::vector<float> ha;
+    std::vector<float> ha, want;
     for (uint32_t i = 0; i < batch; ++i) {
-        as.push_back(random_tensor({M, K}, rng));
-        const auto p = padded(as.back(), M);
+        const ref::Tensor a = random_tensor({M, K}, rng);
+        const auto p = padded(a, M);
         ha.insert(ha.end(), p.begin(), p.end());
+        const ref::Tensor w = ref::gemm(a, b);
+        want.insert(want.end(), w.data.begin(), w.data.end());
     }
-    vk::Arena arena(ctx);
-    const auto hb = padded(b, K);
-    const vk::BufferSlice da = arena.allocate(ha.size() * 4), db = arena.allocate(hb.size() * 4),
-                          dc = arena.allocate(size_t(batch) * M * N * 4);
-    vk::upload(ctx, da, ha.data(), ha.size() * 4);
-    vk::upload(ctx, db, hb.data(), hb.size() * 4);
-    const ops::Gemm gemm(ctx, ops::Activation::None, false);
-    ops::GemmArgs g;
-    g.M = M, g.N = N, g.K = K, g.batch = batch, g.stride_a = M * K, g.stride_b = 0, g.stride_c = M * N;
-    vk::Recorder rec(ctx);
-    rec.begin();
-    gemm.record(rec, da, db, {}, dc, g);
-    rec.run();
-    std::vector<float> got(size_t(batch) * M * N);
-    vk::download(ctx, dc, got.data(), got.size() * 4);
-    for (uint32_t i = 0; i < batch; ++i) {
-        const ref::Tensor want = ref::gemm(as[i], b);
-        const std::vector<float> part(got.begin() + i * M * N, got.begin() + (i + 1) * M * N);
-        EXPECT_LE(rel_error(part, N, want), 1e-5) << "batch entry " << i;
-    }
+    const ops::Gemm gemm(sio_test::context(), ops::Activation::None, false);
+    sio_test::OpCase c{"batched",
+                       {sio_test::floats(ha), sio_test::floats(padded(b, K))},
+                       sio_test::zeros(want.size()),
+                       want,
+                       1e-5 * sio_test::max_abs(want)};
+    c.record = [&](vk::Recorder& rec, const sio_test::Slices& in, const vk::BufferSlice& out) {
+        ops::GemmArgs g;
+        g.M = M, g.N = N, g.K = K, g.batch = batch, g.stride_a = M * K, g.stride_b = 0, g.stride_c = M * N;
+        gemm.record(rec, in[0], in[1], {}, out, g);
+    };
+    EXPECT_TRUE(sio_test::run_case(c));
 }
 
 // The fp16 storage path (GPU variant, run here on lavapipe): the weight operand, A or B, stored as fp16. Against
@@ -180,30 +163,19 @@ TEST(Gemm, HalfWeightsOnTheGpuVariant) {
         w.data = ops::round_to_half(w.data);
         const ref::Tensor want = ref::gemm(a, b, &bias, {ref::Activation::relu});
 
-        vk::Arena arena(ctx);
         const std::vector<float> ha = padded(a, c.M), hb = padded(b, ops::pad4(c.K));
-        std::vector<float> hbias(ops::pad4(c.N), 0.0f);
-        std::copy(bias.data.begin(), bias.data.end(), hbias.begin());
         const std::vector<uint16_t> hw = ops::to_half(half == ops::HalfOperand::A ? ha : hb);
-        const vk::BufferSlice da = arena.allocate(half == ops::HalfOperand::A ? hw.size() * 2 : ha.size() * 4),
-                              db = arena.allocate(half == ops::HalfOperand::B ? hw.size() * 2 : hb.size() * 4),
-                              dbias = arena.allocate(hbias.size() * 4),
-                              dc = arena.allocate(size_t(c.M) * ops::pad4(c.N) * 4);
-        if (half == ops::HalfOperand::A) {
-            vk::upload(ctx, da, hw.data(), hw.size() * 2);
-            vk::upload(ctx, db, hb.data(), hb.size() * 4);
-        } else {
-            vk::upload(ctx, da, ha.data(), ha.size() * 4);
-            vk::upload(ctx, db, hw.data(), hw.size() * 2);
-        }
-        vk::upload(ctx, dbias, hbias.data(), hbias.size() * 4);
+        const sio_test::Bytes da = half == ops::HalfOperand::A ? sio_test::halves(hw) : sio_test::floats(ha),
+                              db = half == ops::HalfOperand::B ? sio_test::halves(hw) : sio_test::floats(hb);
         ops::GemmOptions o{ops::Activation::Relu, true, false, false, ops::GemmOut::RowMajor};
         o.half = half;
         const ops::Gemm gemm(ctx, o, ops::Variant::Gpu);
-        const std::vector<float> got = run_gemm(gemm, c, da, db, dbias, dc);
-        const char* which = half == ops::HalfOperand::A ? "A" : "B";
-        EXPECT_LE(rel_error(got, ops::pad4(c.N), want), 4e-6 * std::sqrt(double(c.K)) + 1e-6) << which;
-        EXPECT_GT(rel_error(got, ops::pad4(c.N), want_full), 1e-5) << which << ": the fp32 operand was read";
+        const std::string which = half == ops::HalfOperand::A ? "A" : "B";
+        EXPECT_TRUE(sio_test::run_case(gemm_case(gemm, c, da, db, bias, want, tolerance(c.K, want), which)));
+        EXPECT_FALSE(
+            sio_test::run_case(gemm_case(gemm, c, da, db, bias, want_full, 1e-5 * sio_test::max_abs(want_full.data),
+                                         which + " against the fp32 operand")))
+            << which << ": the fp32 operand was read";
 
         EXPECT_THROW(ops::Gemm(ctx, o, ops::Variant::Cpu), vk::Error);
     }

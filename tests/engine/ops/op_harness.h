@@ -36,7 +36,18 @@ inline Bytes floats(const std::vector<float>& v) {
     if (!v.empty()) std::memcpy(b.data(), v.data(), b.size());
     return b;
 }
+inline Bytes halves(const std::vector<uint16_t>& v) {  // fp16 data (engine/ops/half.h to_half)
+    Bytes b(v.size() * sizeof(uint16_t));
+    if (!v.empty()) std::memcpy(b.data(), v.data(), b.size());
+    return b;
+}
 inline std::vector<float> zeros(size_t n) { return std::vector<float>(n, 0.0f); }
+// The largest magnitude: tolerances relative to a result's scale (sums of K products).
+inline double max_abs(const std::vector<float>& v) {
+    double m = 1e-30;
+    for (const float x : v) m = std::max(m, double(std::abs(x)));
+    return m;
+}
 
 struct OpCase {
     std::string name;             // printed with a failure

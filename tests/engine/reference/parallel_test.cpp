@@ -6,7 +6,7 @@
 #include <atomic>
 
 #include "engine/reference/attention.h"
-#include "engine/reference/conv.h"
+#include "engine/reference/conv2d.h"
 #include "engine/reference/gemm.h"
 #include "test_util.h"
 

@@ -1,4 +1,4 @@
-#include "engine/reference/conv.h"
+#include "engine/reference/conv2d.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,6 @@
 #include "engine/ops/conv2d.h"
-#include "engine/reference/conv.h"
+#include "engine/reference/conv2d.h"
+#include "op_harness.h"
 #include "vk_env.h"
 
 #include <gtest/gtest.h>
@@ -33,19 +34,6 @@ std::vector<float> place(const ref::Tensor& x, const FeatureView& v, size_t floa
                 buf[i] = x.data[((t * c) + ch) * hw + p];
             }
     return buf;
-}
-
-ref::Tensor extract(const std::vector<float>& buf, const FeatureView& v, ref::Shape shape) {
-    ref::Tensor y(shape);
-    const int64_t n = shape[0], c = shape[1], hw = shape[2] * shape[3];
-    for (int64_t t = 0; t < n; ++t)
-        for (int64_t ch = 0; ch < c; ++ch)
-            for (int64_t p = 0; p < hw; ++p) {
-                const size_t i = v.layout == FeatureLayout::Nchw ? v.base + t * v.tile_stride + ch * v.cpitch + p
-                                                                 : v.base + t * v.tile_stride + p * v.cpitch + ch;
-                y.data[((t * c) + ch) * hw + p] = buf[i];
-            }
-    return y;
 }
 
 struct ConvCase {
@@ -102,33 +90,28 @@ void run(const ConvCase& c, ops::Variant variant) {
 
     const size_t in_floats = size_t(c.tiles) * s.in.tile_stride + 16,
                  out_floats = size_t(c.tiles) * s.out.tile_stride + 16;
-    const std::vector<float> hx = place(x, s.in, in_floats, 7.0f);  // garbage outside the view must not leak in
-    const std::vector<float> hw = conv.pack_weights(w.data), hb = conv.pack_bias(b.data);
-    vk::Arena arena(ctx);
-    const auto dx = arena.allocate(hx.size() * 4), dw = arena.allocate(hw.size() * 4),
-               db = arena.allocate(hb.size() * 4), ds = arena.allocate(conv.scratch_bytes(c.tiles)),
-               dy = arena.allocate(out_floats * 4);
-    vk::upload(ctx, dx, hx.data(), hx.size() * 4);
-    vk::upload(ctx, dw, hw.data(), hw.size() * 4);
-    vk::upload(ctx, db, hb.data(), hb.size() * 4);
-    std::vector<float> sentinel(out_floats, -99.0f);
-    vk::upload(ctx, dy, sentinel.data(), sentinel.size() * 4);
-    vk::Recorder rec(ctx);
-    rec.begin();
-    conv.record(rec, dx, dw, db, ds, dy, c.tiles);
-    rec.run();
-    std::vector<float> hy(out_floats);
-    vk::download(ctx, dy, hy.data(), hy.size() * 4);
-    const ref::Tensor got = extract(hy, s.out, want.shape);
-    double max_diff = 0.0;
-    for (int64_t i = 0; i < want.numel(); ++i)
-        max_diff = std::max(max_diff, double(std::abs(got.data[i] - want.data[i])));
-    EXPECT_LE(max_diff, 1e-4) << c.name << " (" << ops::variant_name(variant) << ")";
-    // The other channels of the shared output buffer are untouched.
-    if (c.out_extra_channels > 0) {
-        const size_t probe = c.out_layout == FeatureLayout::Nchw ? 0 : 0;
-        EXPECT_EQ(hy[probe], -99.0f) << c.name << ": wrote outside its channel range";
-    }
+    // The output buffer starts as -99 everywhere: inside the view it must become the reference's result, in the
+    // buffer's other channels (a concatenation's other parts) stay -99; the layout's padding is not compared.
+    sio_test::OpCase oc{
+        std::string(c.name) + " (" + ops::variant_name(variant) + ")",
+        {sio_test::floats(place(x, s.in, in_floats, 7.0f)),  // garbage outside the view must not leak in
+         sio_test::floats(conv.pack_weights(w.data)), sio_test::floats(conv.pack_bias(b.data)),
+         sio_test::Bytes(conv.scratch_bytes(c.tiles))},
+        std::vector<float>(out_floats, -99.0f),
+        place(want, s.out, out_floats, -99.0f)};
+    const std::vector<float> in_view = place(ref::Tensor(want.shape, 1.0f), s.out, out_floats, 0.0f);
+    FeatureView others = s.out;
+    others.base = 0;
+    std::vector<float> in_others(out_floats, 0.0f);
+    if (c.out_extra_channels > 0)
+        in_others = place(ref::Tensor({want.dim(0), int64_t(c.out_extra_channels), int64_t(oh), int64_t(ow)}, 1.0f),
+                          others, out_floats, 0.0f);
+    oc.bounds.resize(out_floats);
+    for (size_t i = 0; i < out_floats; ++i) oc.bounds[i] = in_view[i] != 0 ? 1e-4 : in_others[i] != 0 ? 0.0 : 1e30;
+    oc.record = [&](vk::Recorder& rec, const sio_test::Slices& in, const vk::BufferSlice& out) {
+        conv.record(rec, in[0], in[1], in[2], in[3], out, c.tiles);
+    };
+    EXPECT_TRUE(sio_test::run_case(oc));
 }
 
 using P = ops::ConvPath;
@@ -233,32 +216,29 @@ TEST(PatchGemm, EqualsAStridedConvolutionPlusPositions) {
         o.patch_a = true;
         const ops::Gemm gemm(ctx, o);
         const uint32_t ldc = N, stride_c = (M + 2) * ldc;  // token blocks longer than the patches (road tokens)
-        vk::Arena arena(ctx);
-        const auto dx = arena.allocate(hx.size() * 4), dw = arena.allocate(hw.size() * 4), db = arena.allocate(N * 4),
-                   dp = arena.allocate(hpos.size() * 4), dy = arena.allocate(size_t(tiles) * stride_c * 4);
-        vk::upload(ctx, dx, hx.data(), hx.size() * 4);
-        vk::upload(ctx, dw, hw.data(), hw.size() * 4);
-        vk::upload(ctx, db, b.data.data(), N * 4);
-        vk::upload(ctx, dp, hpos.data(), hpos.size() * 4);
-        ops::GemmArgs g;
-        g.M = M, g.N = N, g.K = K, g.lda = ops::pad4(K), g.ldb = N, g.ldc = ldc;
-        g.batch = tiles, g.stride_a = xv.tile_stride, g.stride_b = 0, g.stride_c = stride_c;
-        g.conv_h = P, g.conv_w = W, g.conv_cpitch = xv.cpitch;
-        g.ldr = N, g.stride_r = 0;
-        vk::Recorder rec(ctx);
-        rec.begin();
-        gemm.record(rec, dx, dw, db, dy, g, "patch", dp);
-        rec.run();
-        std::vector<float> hy(size_t(tiles) * stride_c);
-        vk::download(ctx, dy, hy.data(), hy.size() * 4);
-        double max_diff = 0.0;
+        // The patches' rows become conv + positions; the block's two further rows (the road tokens') stay -99.
+        sio_test::OpCase c{
+            "P = " + std::to_string(P),
+            {sio_test::floats(hx), sio_test::floats(hw), sio_test::floats(b.data), sio_test::floats(hpos)},
+            std::vector<float>(size_t(tiles) * stride_c, -99.0f),
+            std::vector<float>(size_t(tiles) * stride_c, -99.0f)};
+        c.bounds.assign(c.expected.size(), 0.0);
         for (uint32_t t = 0; t < tiles; ++t)
             for (uint32_t m = 0; m < M; ++m)
                 for (uint32_t n = 0; n < N; ++n) {
-                    const double want =
+                    const size_t i = size_t(t) * stride_c + m * ldc + n;
+                    c.expected[i] =
                         conv.data[((size_t(t) * N + n) * gh + m / gw) * gw + m % gw] + pos.data[size_t(m) * N + n];
-                    max_diff = std::max(max_diff, std::abs(double(hy[size_t(t) * stride_c + m * ldc + n]) - want));
+                    c.bounds[i] = 1e-4;
                 }
-        EXPECT_LE(max_diff, 1e-4) << "P = " << P;
+        c.record = [&](vk::Recorder& rec, const sio_test::Slices& in, const vk::BufferSlice& out) {
+            ops::GemmArgs g;
+            g.M = M, g.N = N, g.K = K, g.lda = ops::pad4(K), g.ldb = N, g.ldc = ldc;
+            g.batch = tiles, g.stride_a = xv.tile_stride, g.stride_b = 0, g.stride_c = stride_c;
+            g.conv_h = P, g.conv_w = W, g.conv_cpitch = xv.cpitch;
+            g.ldr = N, g.stride_r = 0;
+            gemm.record(rec, in[0], in[1], in[2], out, g, "patch", in[3]);
+        };
+        EXPECT_TRUE(sio_test::run_case(c));
     }
 }

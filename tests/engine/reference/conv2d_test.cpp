@@ -1,5 +1,5 @@
 // Convolution-family references against direct sums written independently, on odd shapes.
-#include "engine/reference/conv.h"
+#include "engine/reference/conv2d.h"
 
 #include <gtest/gtest.h>
 
