@@ -39,13 +39,18 @@ LaneletRoad two_way_road(int lanes = 4) {
 
 void paint(Map& m, double y, BoundaryType t) { add_line(m, straight({-100, y}, {100, y}), t, "7"); }
 
+// The five lines of a 2 + 2 street of 3.3 m lanes centred at y = centre: kerb-side solid, broken, yellow centre.
+void paint_two_way(Map& m, double centre) {
+    paint(m, centre + 6.6, BoundaryType::kWhiteSolid);
+    paint(m, centre + 3.3, BoundaryType::kWhiteBroken);
+    paint(m, centre, BoundaryType::kDoubleYellow);
+    paint(m, centre - 3.3, BoundaryType::kWhiteBroken);
+    paint(m, centre - 6.6, BoundaryType::kWhiteSolid);
+}
+
 TEST(Lanelet, TwoWayRoadWithFivePaintedLinesHasTwoLanesEachWay) {
     Map m = empty_map();
-    paint(m, 6.6, BoundaryType::kWhiteSolid);
-    paint(m, 3.3, BoundaryType::kWhiteBroken);
-    paint(m, 0.0, BoundaryType::kDoubleYellow);
-    paint(m, -3.3, BoundaryType::kWhiteBroken);
-    paint(m, -6.6, BoundaryType::kWhiteSolid);
+    paint_two_way(m, 0.0);
     const std::vector<LaneletRoad> roads{two_way_road()};
     const auto st = build_lanelets(m, roads);
     const auto lanes = road_lanes(m);
@@ -230,11 +235,7 @@ TEST(Lanelet, LinesNoRoadTakesStayAsLinesWithoutLanes) {
 TEST(Lanelet, AWayOffItsPaintIsMovedOntoIt) {
     auto build = [](double recentre_max_m, host::lanelet::LaneletStats* st) {
         Map m = empty_map();
-        paint(m, 13.6, BoundaryType::kWhiteSolid);
-        paint(m, 10.3, BoundaryType::kWhiteBroken);
-        paint(m, 7.0, BoundaryType::kDoubleYellow);
-        paint(m, 3.7, BoundaryType::kWhiteBroken);
-        paint(m, 0.4, BoundaryType::kWhiteSolid);
+        paint_two_way(m, 7.0);
         host::lanelet::LaneletConfig cfg;
         cfg.recentre_max_m = recentre_max_m;
         *st = build_lanelets(m, std::vector<LaneletRoad>{two_way_road()}, cfg);
@@ -271,11 +272,7 @@ TEST(Lanelet, AWayOffItsPaintIsMovedOntoIt) {
 // park's, a service road's) would fit only by leaving the road's own lines out.
 TEST(Lanelet, ARoadOnItsPaintStaysPutBesideAStrayLine) {
     Map m = empty_map();
-    paint(m, 6.6, BoundaryType::kWhiteSolid);
-    paint(m, 3.3, BoundaryType::kWhiteBroken);
-    paint(m, 0.0, BoundaryType::kDoubleYellow);
-    paint(m, -3.3, BoundaryType::kWhiteBroken);
-    paint(m, -6.6, BoundaryType::kWhiteSolid);
+    paint_two_way(m, 0.0);
     paint(m, 12.0, BoundaryType::kWhiteSolid);
     const auto st = build_lanelets(m, std::vector<LaneletRoad>{two_way_road()});
     EXPECT_EQ(st.recentred_chains, 0);
