@@ -5,6 +5,7 @@
 
 #include "engine/reference/attention.h"
 #include "engine/reference/conv2d.h"
+#include "engine/reference/patch_embed.h"
 #include "engine/reference/embed.h"
 #include "engine/reference/road_tokens.h"
 #include "engine/reference/gemm.h"

@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "engine/reference/layout.h"
 #include "engine/reference/parallel.h"
 
 namespace engine::reference {
@@ -175,16 +174,6 @@ ConvWeights fold_batch_norm(const Tensor& w, const Tensor* b, const Tensor& gamm
         out.bias.data[o] = static_cast<float>((bias - mean.data[o]) * scale + beta.data[o]);
     }
     return out;
-}
-
-Tensor patch_embed(const Tensor& x, const Tensor& w, const Tensor* b) {
-    expect_rank(w, 4, "patch_embed weight");
-    const int64_t p = w.dim(2);
-    if (w.dim(3) != p || x.rank() != 4 || x.dim(2) % p != 0 || x.dim(3) % p != 0) {
-        throw Error("patch_embed: input " + to_string(x.shape) + " with weight " + to_string(w.shape) +
-                    " (needs square patches that tile the image)");
-    }
-    return image_to_tokens(conv2d(x, w, b, p, 0));
 }
 
 }  // namespace engine::reference

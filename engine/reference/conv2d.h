@@ -34,8 +34,4 @@ ConvWeights conv_transpose2x2_as_subpixel(const Tensor& w_t, const Tensor* b_t, 
 ConvWeights fold_batch_norm(const Tensor& w, const Tensor* b, const Tensor& gamma, const Tensor& beta,
                             const Tensor& mean, const Tensor& var, double eps);
 
-// Non-overlapping patch embedding (ViT): conv2d with kernel = stride = patch, no padding, then one token per
-// patch in row-major patch order. x [N, C, H, W], w [D, C, P, P], b [D] -> [N, (H/P)(W/P), D].
-Tensor patch_embed(const Tensor& x, const Tensor& w, const Tensor* b);
-
 }  // namespace engine::reference

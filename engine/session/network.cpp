@@ -76,7 +76,6 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
     d_ = u32(c.width), heads_ = u32(c.heads), dh_ = d_ / heads_, dhp_ = pad4(dh_), dq_ = heads_ * dhp_;
     hidden_ = u32(c.mlp_hidden), tokens_ = u32(c.tokens()), patch_tokens_ = u32(c.patch_tokens()),
     grid_ = u32(c.grid_size());
-    patch_k_ = 3 * u32(c.patch_size * c.patch_size);
     if (d_ % 4) throw Error("session: the token width must be a multiple of 4");
     max_binding_ = ctx.info().max_storage_buffer_range;
     const uint32_t S = u32(c.image_size), B = u32(c.encoder_channels.size()), bs = u32(c.bottleneck_size());
@@ -88,13 +87,10 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
         mean[i] = float(c.input_mean[i]), sd[i] = float(c.input_std[i]), scale[i] = float(c.road_coeff_scale[i]);
     input_prep_ = std::make_unique<ops::InputPrep>(ctx, mean, sd);
     const bool pos = c.pos_encoding == model::PosEncoding::learned;
-    if (ops::resolve(variant_, ctx.info()) == ops::Variant::Cpu && c.patch_size % 4 == 0) {
-        ops::GemmOptions o{ops::Activation::None, true, false, pos, ops::GemmOut::RowMajor};
-        o.patch_a = true;
-        gemm_patch_ = std::make_unique<ops::Gemm>(ctx, o, variant_);
-    } else {
-        patchify_ = std::make_unique<ops::Im2col>(ctx, FeatureLayout::Nchw, true, u32(c.patch_size), grid_, grid_);
-    }
+    ops::PatchEmbedSpec pe;
+    pe.image = view(FeatureLayout::Nchw, 3, S), pe.patch = u32(c.patch_size), pe.width = d_, pe.positions = pos;
+    pe.half_weights = half_;
+    embed_ = std::make_unique<ops::PatchEmbed>(ctx, pe, variant_);
     // The linear layers' weights are B [in, out]. Gemm refuses fp16 weights on the CPU family and on devices
     // without 16-bit storage (Session turns that into its error).
     auto linear_gemm = [&](ops::Activation act, bool residual) {
@@ -197,7 +193,7 @@ Network::Network(vk::Context& ctx, const model::Weights& W, uint32_t max_batch, 
 
     // Token activations.
     x_ = activations_.allocate(uint64_t(max_batch) * x_view.tile_stride * 4);
-    if (patchify_) patches_ = activations_.allocate(uint64_t(max_batch) * patch_tokens_ * pad4(patch_k_) * 4);
+    if (embed_->scratch_bytes(max_batch)) patches_ = activations_.allocate(embed_->scratch_bytes(max_batch));
     h_ = activations_.allocate(uint64_t(rows) * d_ * 4);
     a_ = activations_.allocate(uint64_t(rows) * d_ * 4);
     qkv_ = activations_.allocate(uint64_t(rows) * 3 * dq_ * 4);

@@ -14,6 +14,7 @@
 #include "engine/ops/attention.h"
 #include "engine/ops/input_prep.h"
 #include "engine/ops/layernorm.h"
+#include "engine/ops/patch_embed.h"
 #include "engine/ops/road_tokens.h"
 
 #include <memory>
@@ -79,14 +80,12 @@ private:
 
     // Dimensions.
     uint32_t d_ = 0, heads_ = 0, dh_ = 0, dhp_ = 0, dq_ = 0, hidden_ = 0, tokens_ = 0, patch_tokens_ = 0, grid_ = 0;
-    uint32_t patch_k_ = 0;
     uint64_t max_binding_ = 0;
     std::vector<uint32_t> concat_stride_;  // floats between tiles of each decoder input
 
     // Ops (pipelines live in the context's kernel cache).
     std::unique_ptr<ops::InputPrep> input_prep_;
-    std::unique_ptr<ops::Im2col> patchify_;
-    std::unique_ptr<ops::Gemm> gemm_patch_;  // CPU devices: the patch embedding reads the image (no patchify)
+    std::unique_ptr<ops::PatchEmbed> embed_;  // the patch embedding (its weights: patch_embed_)
     std::unique_ptr<ops::Gemm> gemm_bias_res_, gemm_bias_, gemm_bias_gelu_, gemm_fc_;
     std::unique_ptr<ops::RoadTokens> road_;
     std::unique_ptr<ops::LayerNorm> ln_;

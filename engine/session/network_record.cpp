@@ -58,29 +58,7 @@ void Network::record(vk::Recorder& rec, const vk::BufferSlice& bytes, const vk::
         record_conv(rec, encoder_[i], i == 0 ? x_ : concat_[B - i], concat_[B - 1 - i], tiles);
 
     // Transformer encoder E_t.
-    ops::FeatureView xv;
-    xv.layout = ops::FeatureLayout::Nchw, xv.channels = 3, xv.height = S, xv.width = S;
-    xv.cpitch = S * S, xv.tile_stride = 3 * S * S;
-    const uint32_t p = static_cast<uint32_t>(c.patch_size);
-    {
-        ops::GemmArgs g;
-        g.M = patch_tokens_, g.N = d_, g.K = patch_k_;
-        g.lda = pad4(patch_k_), g.ldb = d_, g.ldc = d_;
-        g.batch = tiles, g.stride_b = 0, g.stride_c = tokens_ * d_;
-        g.ldr = d_, g.stride_r = 0;
-        if (gemm_patch_) {  // A is the image itself
-            g.stride_a = xv.tile_stride;
-            g.conv_h = p, g.conv_w = S, g.conv_cpitch = xv.cpitch;
-            gemm_patch_->record(rec, x_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed", pos_);
-        } else {
-            patchify_->record(rec, x_, xv, {p, p, 0}, tiles, patches_, pad4(patch_k_), "patchify");
-            g.stride_a = patch_tokens_ * pad4(patch_k_);
-            if (pos_)
-                gemm_bias_res_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed", pos_);
-            else
-                gemm_bias_->record(rec, patches_, patch_embed_.w, patch_embed_.b, h_, g, "patch_embed");
-        }
-    }
+    embed_->record(rec, x_, patch_embed_.w, patch_embed_.b, pos_, patches_, h_, tiles, tokens_ * d_);
     road_->record(rec, coeffs, road_w_, road_b_, h_, d_, patch_tokens_, tokens_, tiles);
     for (const Block& b : blocks_) {
         ln_->record(rec, h_, b.ln1_g, b.ln1_b, a_, rows, d_);
