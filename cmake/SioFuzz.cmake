@@ -11,7 +11,7 @@ add_compile_options(-O0 -gline-tables-only -UNDEBUG -fno-omit-frame-pointer -fsa
 add_link_options(-fsanitize=address,undefined)
 
 # Order: a layer after the layers it links (as engine/CMakeLists.txt and host/ do).
-foreach(layer host/geo host/osm host/hdmap host/imagery host/mapper host/tiling engine/reference engine/model)
+foreach(layer host/geo host/osm host/hdmap host/lanelet host/imagery host/mapper host/tiling engine/reference engine/model)
   add_subdirectory(${layer})
 endforeach()
 add_subdirectory(tests/fuzz)

@@ -16,7 +16,8 @@ endif()
 target_include_directories(sio_fuzz_pipeline PUBLIC "${pipeline_root}")
 # Only host/mapper's headers (MapperConfig, MappedLane): its library is not built for these readers.
 target_include_directories(sio_fuzz_pipeline PUBLIC $<TARGET_PROPERTY:sio_mapper,INTERFACE_INCLUDE_DIRECTORIES>)
-target_link_libraries(sio_fuzz_pipeline PUBLIC sio_tiling nlohmann_json::nlohmann_json)
+# host/lanelet: the --lanelet settings are checked against build_lanelets (config.cpp).
+target_link_libraries(sio_fuzz_pipeline PUBLIC sio_tiling sio_lanelet nlohmann_json::nlohmann_json)
 
 # sio_fuzz(NAME LINKS ... [SOURCE file]): fuzz_NAME from fuzz_NAME.cpp, or from SOURCE.
 function(sio_fuzz name)

@@ -23,6 +23,10 @@ points=$(tr -d ' \n' <"$tmp/demo/run/timings.json" | grep -o '{[^}]*"stage":"map
 lanelets=$(grep -c "<tag k='type' v='lanelet' />" "$tmp/demo/run/map.osm")
 [[ ${lanelets:-0} -gt 10 ]] || { echo "FAIL map.osm holds ${lanelets:-0} lanelets"; fail=1; }
 grep -q '"successors":\[[0-9]' "$tmp/demo/run/lanes.geojson" || { echo "FAIL lanes.geojson lists no successor"; fail=1; }
+# The report and run.json say what the lanelet builder made (road and junction lanelets, U-turns, data edges).
+grep -Eq '^\| lanelets \| [0-9]+ .*: [1-9][0-9]* on roads, [1-9][0-9]* in junctions' "$tmp/demo/run/report.md" ||
+  { echo "FAIL report.md does not count road and junction lanelets"; fail=1; }
+grep -q '"junction_lanelets"' "$tmp/demo/run/run.json" || { echo "FAIL run.json lacks lanelet_stats"; fail=1; }
 echo "ok   demo prints the metrics and writes the report"
 
 # Resume, at a point the test chooses (not a race with the run): a full run; a run stopped as if interrupted after

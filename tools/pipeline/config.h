@@ -55,6 +55,7 @@ struct StageTime {
 
 struct RunResult {
     size_t roads = 0, tiles = 0, tiles_without_imagery = 0, lanes = 0, lanelets = 0;
+    host::lanelet::LaneletStats lanelet_stats;  // what build_lanelets did (report, run.json)
     double lane_length_m = 0.0;
     std::vector<StageTime> stages;
     bool interrupted = false;

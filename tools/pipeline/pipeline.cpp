@@ -58,7 +58,8 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
     result.stages.push_back({"mapper", t_map.seconds(), lane_points.value_or(result.lanes)});
 
     Timer t_lanelets;
-    const host::hdmap::Map lanelets = build_lanelet_map(map, region, lanelet_config(c), c.shard.active());
+    const host::hdmap::Map lanelets =
+        build_lanelet_map(map, region, lanelet_config(c), c.shard.active(), &result.lanelet_stats);
     result.lanelets = lanelets.lanes.size();
     result.stages.push_back({"lanelets", t_lanelets.seconds(), result.lanelets});
 

@@ -209,7 +209,13 @@ void write_report(const std::string& out_dir, const ReportInputs& in, const Scor
     md << "| roads | " << r.roads << " |\n| tiles | " << r.tiles << " (" << r.tiles_without_imagery
        << " without imagery) |\n";
     md << "| lane lines | " << r.lanes << " (" << std::round(r.lane_length_m) << " m) |\n";
-    md << "| lanelets | " << r.lanelets << " (map.osm, lane graph in lanes.geojson) |\n";
+    const host::lanelet::LaneletStats& ls = r.lanelet_stats;
+    md << "| lanelets | " << r.lanelets << " (map.osm, lane graph in lanes.geojson): " << ls.road_lanelets
+       << " on roads, " << ls.junction_lanelets << " in junctions (" << ls.u_turns
+       << " U-turns at dead ends); road ends where the data stops (no U-turn): " << ls.data_edge_ends
+       << "; lines that bound no lanelet: " << ls.lines_unused;
+    if (ls.recentred_chains > 0) md << "; roads moved onto their paint: " << ls.recentred_chains;
+    md << " |\n";
     md << "| lane images | " << in.lane_source << " |\n\n";
     if (in.roads) roads_section(md, *in.roads);
     if (in.ground_truth) {

@@ -223,6 +223,14 @@ void finish_run_folder(RunFolder& f, const RunConfig& c, const RunResult& r, con
                             {"lanes", r.lanes},
                             {"lane_length_m", r.lane_length_m},
                             {"lanelets", r.lanelets},
+                            {"lanelet_stats",
+                             {{"road_lanelets", r.lanelet_stats.road_lanelets},
+                              {"junction_lanelets", r.lanelet_stats.junction_lanelets},
+                              {"u_turns", r.lanelet_stats.u_turns},
+                              {"data_edge_ends", r.lanelet_stats.data_edge_ends},
+                              {"recentred_chains", r.lanelet_stats.recentred_chains},
+                              {"virtual_boundaries", r.lanelet_stats.virtual_boundaries},
+                              {"lines_unused", r.lanelet_stats.lines_unused}}},
                             {"lane_source", lane_source}};
     f.manifest["mapping"] = {{"threshold", c.threshold}, {"mapper_settings", c.mapper_settings}};
     if (c.left_hand_traffic)

@@ -403,7 +403,7 @@ host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes
 }
 
 host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& region,
-                                   host::lanelet::LaneletConfig cfg, bool shard) {
+                                   host::lanelet::LaneletConfig cfg, bool shard, host::lanelet::LaneletStats* stats) {
     // A shard's lanelets are its own roads' (the merge builds the region's from the merged lines): the region's
     // every road gave each of 16 shards of a 10 km town 641 of the region's 657 lanelets, most without lines.
     std::set<int64_t> own;
@@ -416,7 +416,8 @@ host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& 
             roads.push_back(host::lanelet::lanelet_road(r, region.frame, host::tiling::road_width_m(r, {})));
     host::hdmap::Map map = lines;
     cfg.data_box = region.data_box;
-    host::lanelet::build_lanelets(map, roads, cfg);
+    const host::lanelet::LaneletStats st = host::lanelet::build_lanelets(map, roads, cfg);
+    if (stats) *stats = st;
     return map;
 }
 

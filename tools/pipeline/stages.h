@@ -105,7 +105,8 @@ host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes
 // shard: only the roads of the region's tiles (a shard run's own roads).
 // cfg: the run's lanelet_config; its data_box is set here (the region's imagery footprint and --bbox).
 host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& region,
-                                   host::lanelet::LaneletConfig cfg, bool shard = false);
+                                   host::lanelet::LaneletConfig cfg, bool shard = false,
+                                   host::lanelet::LaneletStats* stats = nullptr);
 
 // map.geojson (the lines, WGS84), map.osm (Lanelet2: the lanelets, their boundaries and the lines no lanelet
 // uses) and lanes.geojson (the lane graph: centre lines with successor ids) in dir, each written atomically.

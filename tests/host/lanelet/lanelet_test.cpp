@@ -290,6 +290,15 @@ TEST(Lanelet, InvalidConfigurationThrows) {
     cfg = {};
     cfg.station_step_m = 0;
     EXPECT_THROW(build_lanelets(m, std::vector<LaneletRoad>{}, cfg), host::hdmap::Error);
+    cfg = {};
+    cfg.recentre_max_m = 1e12;  // a station loop of 4e12 shifts
+    EXPECT_THROW(build_lanelets(m, std::vector<LaneletRoad>{}, cfg), host::hdmap::Error);
+    cfg = {};
+    cfg.station_step_m = 1e-6;  // a million stations per metre
+    EXPECT_THROW(build_lanelets(m, std::vector<LaneletRoad>{}, cfg), host::hdmap::Error);
+    cfg = {};
+    cfg.u_turn_min_deg = 400;
+    EXPECT_THROW(build_lanelets(m, std::vector<LaneletRoad>{}, cfg), host::hdmap::Error);
 }
 
 }  // namespace
