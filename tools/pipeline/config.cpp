@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <filesystem>
 #include <map>
 
@@ -39,7 +40,8 @@ void apply_settings(const char* flag, const std::vector<std::string>& settings, 
             throw InputError(std::string(flag) + " " + kv + ": expected key=value with a number >= 0");
         if (auto r = f.reals.find(key); r != f.reals.end())
             *r->second = v;
-        else if (auto i = f.ints.find(key); i != f.ints.end() && v == std::floor(v))
+        else if (auto i = f.ints.find(key); i != f.ints.end() && v == std::floor(v) &&
+                                            v <= std::numeric_limits<int>::max())  // the cast is defined
             *i->second = static_cast<int>(v);
         else if (auto b = f.flags.find(key); b != f.flags.end() && (v == 0 || v == 1))
             *b->second = v == 1;
@@ -48,7 +50,8 @@ void apply_settings(const char* flag, const std::vector<std::string>& settings, 
             for (const auto& [k, _] : f.reals) known += " " + k;
             for (const auto& [k, _] : f.ints) known += " " + k;
             for (const auto& [k, _] : f.flags) known += " " + k;
-            throw InputError(std::string(flag) + " " + kv + ": unknown key or not an integer (keys:" + known + ")");
+            throw InputError(std::string(flag) + " " + kv + ": unknown key, or not an integer in range (keys:" + known +
+                             ")");
         }
     }
 }
