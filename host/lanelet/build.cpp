@@ -6,11 +6,10 @@
 #include "host/lanelet/detail.h"
 
 namespace host::lanelet {
-namespace {
 
 using namespace detail;
 
-void validate(const LaneletConfig& c) {
+void check_config(const LaneletConfig& c) {
     auto positive = [](double v, const char* name) {
         if (!(v > 0)) throw hdmap::Error(std::string("build_lanelets: ") + name + " must be positive");
     };
@@ -45,6 +44,8 @@ void validate(const LaneletConfig& c) {
     for (const double v : {c.chain_max_deg, c.straight_max_deg, c.u_turn_min_deg})
         if (!(v >= 0 && v <= 180)) throw hdmap::Error("build_lanelets: angles must be in [0, 180] degrees");
 }
+
+namespace {
 
 class Emitter {
 public:
@@ -92,7 +93,6 @@ private:
     int virtual_ = 0;
 };
 
-// The lanes of a chain's end piece that arrive at (in) or leave (out) the vertex there, leftmost first.
 // A road end where the data stops (LaneletConfig::data_box): outside the box or within its margin of the edge.
 bool at_data_edge(const Eigen::Vector2d& p, const LaneletConfig& cfg) {
     if (!cfg.data_box) return false;
@@ -101,6 +101,7 @@ bool at_data_edge(const Eigen::Vector2d& p, const LaneletConfig& cfg) {
     return inside < cfg.data_edge_margin_m;
 }
 
+// The lanes of a chain's end piece that arrive at (in) or leave (out) the vertex there, leftmost first.
 Arm arm_of(const Chain& ch, const Piece& p, bool at_end) {
     Arm arm;
     arm.at_end = at_end;
@@ -137,7 +138,7 @@ Arm arm_of(const Chain& ch, const Piece& p, bool at_end) {
 }  // namespace
 
 LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads, const LaneletConfig& cfg) {
-    validate(cfg);
+    check_config(cfg);
     LaneletStats st;
     st.roads = static_cast<int>(roads.size());
     Network net = build_network(roads, cfg);

@@ -96,6 +96,9 @@ struct LaneletStats {
 // Deterministic. Throws hdmap::Error for an invalid configuration.
 LaneletStats build_lanelets(hdmap::Map& map, std::span<const LaneletRoad> roads, const LaneletConfig& config = {});
 
+// hdmap::Error naming the first field of config that build_lanelets refuses (it checks this first).
+void check_config(const LaneletConfig& config);
+
 // The centre line of a lane in its driving direction: Lane::centerline_local if set, else the middle of its
 // two sides, oriented as Lanelet2 orients them (geometry::align: the right side lies right of the left one).
 std::vector<Eigen::Vector2d> lane_centerline(const hdmap::Map& map, const hdmap::Lane& lane);

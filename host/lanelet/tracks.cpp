@@ -185,6 +185,15 @@ void link_pieces(std::vector<Track>& tracks, const LaneletConfig& cfg) {
     }
 }
 
+// The hits of each chain at each of its stations ([chain][station]).
+std::vector<std::vector<std::vector<const Hit*>>> hits_by_station(const Network& net, const std::vector<Hit>& hits) {
+    std::vector<std::vector<std::vector<const Hit*>>> at(net.chains.size());
+    for (std::size_t c = 0; c < net.chains.size(); ++c)
+        at[c].resize(static_cast<std::size_t>(net.chains[c].stations()));
+    for (const Hit& h : hits) at[static_cast<std::size_t>(h.chain)][static_cast<std::size_t>(h.k)].push_back(&h);
+    return at;
+}
+
 // The shift s (left positive, |s| <= max_m) that puts the most of a cross-section's lines within `inside` of the
 // shifted centre; of the shifts that do, the smallest: a road whose paint lies within its carriageway stays put.
 double best_shift(const std::vector<Cluster>& lines, double inside, double max_m) {
@@ -219,10 +228,7 @@ int recentre_chains(Network& net, const hdmap::Map& lines, const LaneletConfig& 
     if (cfg.recentre_max_m <= 0) return 0;
     const std::vector<Segment> segs = segments_of(lines);
     const std::vector<Hit> hits = owned(cast_rays(net, segs, cfg, cfg.recentre_max_m), segs.size());
-    std::vector<std::vector<std::vector<const Hit*>>> at(net.chains.size());
-    for (std::size_t c = 0; c < net.chains.size(); ++c)
-        at[c].resize(static_cast<std::size_t>(net.chains[c].stations()));
-    for (const Hit& h : hits) at[static_cast<std::size_t>(h.chain)][static_cast<std::size_t>(h.k)].push_back(&h);
+    auto at = hits_by_station(net, hits);
     const int half_window = static_cast<int>(std::lround(0.5 * cfg.recentre_window_m / cfg.station_step_m));
     const int half_smooth = static_cast<int>(std::lround(0.5 * cfg.reference_smoothing_m / cfg.station_step_m));
     int moved = 0;
@@ -262,13 +268,9 @@ std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map
     const std::vector<Segment> segs = segments_of(lines);
     const std::vector<Hit> hits = owned(cast_rays(net, segs, cfg), segs.size());
     std::vector<bool> line_used(lines.boundaries.size(), false);
-    std::vector<std::vector<std::vector<const Hit*>>> at(net.chains.size());
-    for (std::size_t c = 0; c < net.chains.size(); ++c)
-        at[c].resize(static_cast<std::size_t>(net.chains[c].stations()));
-    for (const Hit& h : hits) {
-        at[static_cast<std::size_t>(h.chain)][static_cast<std::size_t>(h.k)].push_back(&h);
+    auto at = hits_by_station(net, hits);
+    for (const Hit& h : hits)
         line_used[static_cast<std::size_t>(segs[static_cast<std::size_t>(h.segment)].boundary)] = true;
-    }
     std::vector<std::vector<Track>> out(net.chains.size());
     for (std::size_t c = 0; c < net.chains.size(); ++c) {
         std::vector<std::vector<Cluster>> by_station;

@@ -127,9 +127,8 @@ host::lanelet::LaneletConfig lanelet_config(const RunConfig& c) {
     host::lanelet::LaneletConfig lc;
     lc.left_hand_traffic = c.left_hand_traffic;
     apply_lanelet_settings(c.lanelet_settings, lc);
-    try {  // build_lanelets checks its configuration first: nothing else runs on an empty input
-        host::hdmap::Map empty;
-        host::lanelet::build_lanelets(empty, {}, lc);
+    try {
+        host::lanelet::check_config(lc);
     } catch (const host::hdmap::Error& e) { throw InputError(std::string("--lanelet: ") + e.what()); }
     return lc;
 }
