@@ -5,6 +5,7 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <span>
 #include <tuple>
 
 #include "host/mapper/mapper.h"
@@ -87,19 +88,25 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     // (the joined one the next id), so live ids sort as list positions do; every valid join sits in a queue
     // ordered by (gap, a, b, reverse_a, reverse_b), and joins of dead lanes are dropped when they surface. A
     // join needs each lane's end within join_m of the other, so partners come from a segment grid at the ends.
-    struct Oriented {
-        std::vector<Eigen::Vector2d> fwd, rev;
-    };
-    std::vector<Oriented> shape;
-    std::vector<uint8_t> alive;
+    //
+    // A joined lane is not added to the grid again: its segments are its two parts' (the part of b it keeps
+    // is a sub-line of b) plus the one segment that links them, so the parts' entries forward to it (through
+    // `joined_into`) and only that link is added. Re-adding every joined lane, and keeping the dead ones,
+    // grew memory and time with the square of a chain's length: a 300 km region's merge held 0.8 GB for it.
+    // The candidates stay a superset of the lanes within join_m; try_join decides exactly, as before.
+    std::vector<std::vector<Eigen::Vector2d>> rev;  // each lane reversed (forward is lanes[i].points_local)
+    std::vector<uint32_t> joined_into;              // a dead lane's successor; a live lane points at itself
     SegmentGrid grid(cfg.join_m);
-    auto add = [&](const MappedLane& l) {
-        const uint32_t id = static_cast<uint32_t>(shape.size());
-        shape.push_back({l.points_local, reversed(l.points_local)});
-        alive.push_back(1);
-        grid.add(id, l.points_local);
+    for (const MappedLane& l : lanes) {
+        const uint32_t id = static_cast<uint32_t>(rev.size());
+        rev.push_back(reversed(l.points_local));
+        joined_into.push_back(id);
+        grid.add_segments(id, l.points_local);
+    }
+    auto live = [&](uint32_t x) {  // the live lane that x is part of, with path halving
+        while (joined_into[x] != x) x = joined_into[x] = joined_into[joined_into[x]];
+        return x;
     };
-    for (const MappedLane& l : lanes) add(l);
     auto order = [](const Join& x, const Join& y) {
         return std::tie(x.gap_m, x.a, x.b, x.reverse_a, x.reverse_b) <
                std::tie(y.gap_m, y.a, y.b, y.reverse_a, y.reverse_b);
@@ -108,36 +115,45 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     auto offer = [&](size_t a, size_t b) {  // every orientation of b continuing a
         for (const bool ra : {false, true})
             for (const bool rb : {false, true}) {
-                const std::vector<Eigen::Vector2d>& la = ra ? shape[a].rev : shape[a].fwd;
-                const std::vector<Eigen::Vector2d>& lb = rb ? shape[b].rev : shape[b].fwd;
+                const std::vector<Eigen::Vector2d>& la = ra ? rev[a] : lanes[a].points_local;
+                const std::vector<Eigen::Vector2d>& lb = rb ? rev[b] : lanes[b].points_local;
                 if (std::optional<Join> j = try_join(la, lb, cfg)) queue.insert({a, b, ra, rb, j->arc_b, j->gap_m});
             }
     };
     std::vector<uint32_t> partners;
     auto partners_of = [&](size_t x) -> const std::vector<uint32_t>& {
         partners.clear();
-        if (shape[x].fwd.empty()) return partners;
-        for (const Eigen::Vector2d& end : {shape[x].fwd.front(), shape[x].fwd.back()})
+        const std::vector<Eigen::Vector2d>& l = lanes[x].points_local;
+        if (l.empty()) return partners;
+        for (const Eigen::Vector2d& end : {l.front(), l.back()})
             for (const SegmentGrid::Entry& e : grid.near(end))
-                if (e.line != x && alive[e.line]) partners.push_back(e.line);
+                if (const uint32_t y = live(e.line); y != x) partners.push_back(y);
         std::sort(partners.begin(), partners.end());
         partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
         return partners;
     };
-    for (size_t x = 0; x < lanes.size(); ++x)
+    const size_t first = lanes.size();
+    for (size_t x = 0; x < first; ++x)
         for (const uint32_t y : partners_of(x)) offer(x, y);  // (y, x) is offered from y's ends
     while (!queue.empty()) {
         const Join best = *queue.begin();
         queue.erase(queue.begin());
-        if (!alive[best.a] || !alive[best.b]) continue;
-        const MappedLane& a = lanes[best.a];
-        const MappedLane& b = lanes[best.b];
-        MappedLane joined = concatenate_lanes(a, b, best.reverse_a ? shape[best.a].rev : shape[best.a].fwd,
-                                              best.reverse_b ? shape[best.b].rev : shape[best.b].fwd, best.arc_b);
-        alive[best.a] = alive[best.b] = 0;
+        if (joined_into[best.a] != best.a || joined_into[best.b] != best.b) continue;
+        const std::vector<Eigen::Vector2d>& la = best.reverse_a ? rev[best.a] : lanes[best.a].points_local;
+        const std::vector<Eigen::Vector2d>& lb = best.reverse_b ? rev[best.b] : lanes[best.b].points_local;
+        MappedLane joined = concatenate_lanes(lanes[best.a], lanes[best.b], la, lb, best.arc_b);
+        const uint32_t c = static_cast<uint32_t>(lanes.size());
+        const size_t link = la.size() - 1;  // joined's segment from a's last vertex to b's first kept one
+        for (const size_t x : {best.a, best.b}) {
+            joined_into[x] = c;
+            lanes[x].points_local = {};  // dead: free its points (the forwarded grid entries stay)
+            rev[x] = {};
+        }
+        joined_into.push_back(c);
+        rev.push_back(reversed(joined.points_local));
+        if (link + 1 < joined.points_local.size())
+            grid.add_segments(c, std::span(joined.points_local).subspan(link, 2));
         lanes.push_back(std::move(joined));
-        add(lanes.back());
-        const size_t c = lanes.size() - 1;
         for (const uint32_t y : partners_of(c)) {
             offer(c, y);
             offer(y, c);
@@ -145,7 +161,7 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     }
     std::vector<MappedLane> out;
     for (size_t i = 0; i < lanes.size(); ++i)
-        if (alive[i]) out.push_back(std::move(lanes[i]));
+        if (joined_into[i] == i) out.push_back(std::move(lanes[i]));
     return out;
 }
 

@@ -52,6 +52,10 @@ void SegmentGrid::add(uint32_t line, std::span<const Eigen::Vector2d> points) {
     if (points.empty()) return;
     std::vector<Eigen::Vector2d>& stored = lines_[line];
     stored.assign(points.begin(), points.end());
+    add_segments(line, points);
+}
+
+void SegmentGrid::add_segments(uint32_t line, std::span<const Eigen::Vector2d> points) {
     if (points.size() == 1) insert(line, 0, points[0], points[0]);
     for (size_t k = 0; k + 1 < points.size(); ++k) insert(line, static_cast<uint32_t>(k), points[k], points[k + 1]);
 }

@@ -23,6 +23,9 @@ public:
     // Adds a polyline under the caller's id, each id once (ids need not be dense or ordered; an empty line is
     // ignored).
     void add(uint32_t line, std::span<const Eigen::Vector2d> points);
+    // Buckets the polyline's segments without keeping its points: near() lists them (segment indices count
+    // from the span's start), any_within() does not see them. An id may be given several times (more pieces).
+    void add_segments(uint32_t line, std::span<const Eigen::Vector2d> points);
     // The entries that may lie within radius_m of p (a superset).
     std::span<const Entry> near(const Eigen::Vector2d& p) const;
     // Exactly: distance_to_polyline(line, p) <= radius_m for some added line, with the same arithmetic.
