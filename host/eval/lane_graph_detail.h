@@ -49,11 +49,12 @@ struct LaneCorrespondence {
     int32_t lane = -1;
     double position = 0.0;
 };
+// swapped: geo's pairs read with a and b exchanged (geo was made with the two graphs the other way round).
 std::vector<LaneCorrespondence> corresponding_lanes(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_truth,
-                                                    const GeoTopo& geo, double min_coverage);
+                                                    const GeoTopo& geo, double min_coverage, bool swapped = false);
 
-// The routing check on the GEO matching.
+// The routing check on the GEO matching (swapped as above).
 RoutingMetrics routing(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_truth, const GeoTopo& geo,
-                       const LaneGraphOptions& options);
+                       const LaneGraphOptions& options, bool swapped = false);
 
 }  // namespace host::eval::detail

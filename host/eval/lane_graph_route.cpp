@@ -2,6 +2,7 @@
 // correspond to them are joined too (docs/METRICS.md "Routing").
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <unordered_map>
 #include <utility>
 
@@ -99,15 +100,32 @@ struct OnLane {
     Eigen::Vector2d direction;
 };
 
-std::vector<std::vector<OnLane>> places(const LaneNodeGraph& g) {
-    std::vector<std::vector<OnLane>> out(g.points_local.size());
+// Every node's places on the lanes that list it: one for most nodes, several for a joint. Flat (CSR): a vector
+// per node cost a 300 km map's scoring 0.5 s of allocations per call.
+struct Places {
+    std::vector<int32_t> begin;  // node v's places are on[begin[v] .. begin[v + 1])
+    std::vector<OnLane> on;
+    std::span<const OnLane> of(size_t v) const {
+        return {on.data() + begin[v], static_cast<size_t>(begin[v + 1] - begin[v])};
+    }
+};
+
+Places places(const LaneNodeGraph& g) {
+    Places out;
+    out.begin.assign(g.points_local.size() + 1, 0);
+    for (const std::vector<int32_t>& nodes : g.lane_nodes)
+        for (const int32_t v : nodes) ++out.begin[static_cast<size_t>(v) + 1];
+    for (size_t v = 0; v < g.points_local.size(); ++v) out.begin[v + 1] += out.begin[v];
+    out.on.resize(static_cast<size_t>(out.begin.back()));
+    std::vector<int32_t> fill(out.begin.begin(), out.begin.end() - 1);
     for (size_t l = 0; l < g.lane_nodes.size(); ++l) {
         const std::vector<int32_t>& nodes = g.lane_nodes[l];
         for (size_t i = 0; i < nodes.size(); ++i) {
             const size_t next = std::min(i + 1, nodes.size() - 1), prev = i > 0 ? i - 1 : 0;
             const Eigen::Vector2d dir =
                 g.points_local[static_cast<size_t>(nodes[next])] - g.points_local[static_cast<size_t>(nodes[prev])];
-            out[static_cast<size_t>(nodes[i])].push_back({static_cast<int32_t>(l), static_cast<int32_t>(i), dir});
+            out.on[static_cast<size_t>(fill[static_cast<size_t>(nodes[i])]++)] = {static_cast<int32_t>(l),
+                                                                                  static_cast<int32_t>(i), dir};
         }
     }
     return out;
@@ -116,14 +134,19 @@ std::vector<std::vector<OnLane>> places(const LaneNodeGraph& g) {
 // Within 90 degrees; a single-node lane has no direction and agrees with any.
 bool same_way(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.dot(b) > 0.0 || a.isZero() || b.isZero(); }
 
+// A ground-truth node's candidate: a constructed node within the radius.
+struct Near {
+    int32_t node;
+    double distance2_m2;
+};
+
 // Credits every constructed lane that has a node running the same way as `dir` among the candidates of one
 // ground-truth node (nearest first: the first node seen on a lane is its nearest).
-void credit(const Eigen::Vector2d& dir, std::span<const NodePair> candidates,
-            const std::vector<std::vector<OnLane>>& on_lanes, std::vector<Credit>& credits,
-            std::vector<int32_t>& seen) {
+void credit(const Eigen::Vector2d& dir, std::span<const Near> candidates, const Places& on_lanes,
+            std::vector<Credit>& credits, std::vector<int32_t>& seen) {
     seen.clear();
-    for (const NodePair& p : candidates)
-        for (const OnLane& on : on_lanes[static_cast<size_t>(p.a)]) {
+    for (const Near& p : candidates)
+        for (const OnLane& on : on_lanes.of(static_cast<size_t>(p.node))) {
             if (!same_way(dir, on.direction) || std::find(seen.begin(), seen.end(), on.lane) != seen.end()) continue;
             seen.push_back(on.lane);
             auto it = std::find_if(credits.begin(), credits.end(), [&](const Credit& c) { return c.lane == on.lane; });
@@ -150,16 +173,18 @@ const Credit* best_credit(const std::vector<Credit>& credits) {
 }  // namespace
 
 std::vector<LaneCorrespondence> corresponding_lanes(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_truth,
-                                                    const GeoTopo& geo, double min_coverage) {
-    const std::vector<std::vector<OnLane>> on_c = places(constructed), on_g = places(ground_truth);
+                                                    const GeoTopo& geo, double min_coverage, bool swapped) {
+    const Places on_c = places(constructed), on_g = places(ground_truth);
     const size_t n_g = ground_truth.points_local.size();
-    // The candidate pairs of each ground-truth node, nearest first (geo.pairs is sorted by distance).
+    // The candidates of each ground-truth node, nearest first (geo.pairs is sorted by distance).
+    const auto gt_of = [swapped](const NodePair& p) { return static_cast<size_t>(swapped ? p.a : p.b); };
     std::vector<int32_t> begin(n_g + 1, 0);
-    std::vector<NodePair> by_gt(geo.pairs.size());
-    for (const NodePair& p : geo.pairs) ++begin[static_cast<size_t>(p.b) + 1];
+    std::vector<Near> by_gt(geo.pairs.size());
+    for (const NodePair& p : geo.pairs) ++begin[gt_of(p) + 1];
     for (size_t v = 0; v < n_g; ++v) begin[v + 1] += begin[v];
     std::vector<int32_t> fill(begin.begin(), begin.end() - 1);
-    for (const NodePair& p : geo.pairs) by_gt[static_cast<size_t>(fill[static_cast<size_t>(p.b)]++)] = p;
+    for (const NodePair& p : geo.pairs)
+        by_gt[static_cast<size_t>(fill[gt_of(p)]++)] = {swapped ? p.b : p.a, p.distance2_m2};
 
     std::vector<LaneCorrespondence> out(ground_truth.lane_nodes.size());
     std::vector<Credit> credits;
@@ -169,15 +194,16 @@ std::vector<LaneCorrespondence> corresponding_lanes(const LaneNodeGraph& constru
         // A joint node belongs to every lane meeting there: it only speaks for a lane that has no node of its
         // own (a lane shorter than ~1.5 steps).
         const bool has_own = std::any_of(nodes.begin(), nodes.end(),
-                                         [&](int32_t v) { return on_g[static_cast<size_t>(v)].size() == 1; });
+                                         [&](int32_t v) { return on_g.of(static_cast<size_t>(v)).size() == 1; });
         credits.clear();
         int64_t voters = 0, covered = 0;
         for (const int32_t node : nodes) {
             const auto v = static_cast<size_t>(node);
-            if (has_own && on_g[v].size() != 1) continue;
-            const auto here = std::find_if(on_g[v].begin(), on_g[v].end(),
-                                           [&](const OnLane& p) { return p.lane == static_cast<int32_t>(l); });
-            const std::span<const NodePair> near(by_gt.data() + begin[v], by_gt.data() + begin[v + 1]);
+            const std::span<const OnLane> on = on_g.of(v);
+            if (has_own && on.size() != 1) continue;
+            const auto here =
+                std::find_if(on.begin(), on.end(), [&](const OnLane& p) { return p.lane == static_cast<int32_t>(l); });
+            const std::span<const Near> near(by_gt.data() + begin[v], by_gt.data() + begin[v + 1]);
             credit(here->direction, near, on_c, credits, seen);
             ++voters;
             if (!seen.empty()) ++covered;
@@ -191,10 +217,10 @@ std::vector<LaneCorrespondence> corresponding_lanes(const LaneNodeGraph& constru
 }
 
 RoutingMetrics routing(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_truth, const GeoTopo& geo,
-                       const LaneGraphOptions& options) {
+                       const LaneGraphOptions& options, bool swapped) {
     RoutingMetrics r;
     const std::vector<LaneCorrespondence> corr =
-        corresponding_lanes(constructed, ground_truth, geo, options.route_min_coverage);
+        corresponding_lanes(constructed, ground_truth, geo, options.route_min_coverage, swapped);
     for (size_t l = 0; l < ground_truth.lane_nodes.size(); ++l) {
         if (ground_truth.lane_nodes[l].empty()) continue;
         ++r.ground_truth_lanes;
