@@ -101,7 +101,7 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
         const uint32_t id = static_cast<uint32_t>(rev.size());
         rev.push_back(reversed(l.points_local));
         joined_into.push_back(id);
-        grid.add_segments(id, l.points_local);
+        grid.add_line_cells(id, l.points_local);
     }
     auto live = [&](uint32_t x) {  // the live lane that x is part of, with path halving
         while (joined_into[x] != x) x = joined_into[x] = joined_into[joined_into[x]];
@@ -152,7 +152,7 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
         joined_into.push_back(c);
         rev.push_back(reversed(joined.points_local));
         if (link + 1 < joined.points_local.size())
-            grid.add_segments(c, std::span(joined.points_local).subspan(link, 2));
+            grid.add_line_cells(c, std::span(joined.points_local).subspan(link, 2));
         lanes.push_back(std::move(joined));
         for (const uint32_t y : partners_of(c)) {
             offer(c, y);

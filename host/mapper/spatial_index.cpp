@@ -26,7 +26,8 @@ uint64_t SegmentGrid::key(int64_t cx, int64_t cy) {
     return (static_cast<uint64_t>(static_cast<uint32_t>(cx)) << 32) | static_cast<uint32_t>(cy);
 }
 
-void SegmentGrid::insert(uint32_t line, uint32_t segment, const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+void SegmentGrid::insert(uint32_t line, uint32_t segment, const Eigen::Vector2d& p, const Eigen::Vector2d& q,
+                         bool once_per_cell) {
     const double r = reach_m_;
     const double min_x = std::min(p.x(), q.x()), max_x = std::max(p.x(), q.x());
     const double min_y = std::min(p.y(), q.y()), max_y = std::max(p.y(), q.y());
@@ -43,8 +44,12 @@ void SegmentGrid::insert(uint32_t line, uint32_t segment, const Eigen::Vector2d&
             lo = std::min(p.y() + t0 * dy, p.y() + t1 * dy);
             hi = std::max(p.y() + t0 * dy, p.y() + t1 * dy);
         }
-        for (int64_t cy = cell(lo - r), cy1 = cell(hi + r); cy <= cy1; ++cy)
-            cells_[key(cx, cy)].push_back({line, segment});
+        for (int64_t cy = cell(lo - r), cy1 = cell(hi + r); cy <= cy1; ++cy) {
+            std::vector<Entry>& in = cells_[key(cx, cy)];
+            // One line is inserted at a time, so its earlier entry in this cell, if any, is the last one.
+            if (once_per_cell && !in.empty() && in.back().line == line) continue;
+            in.push_back({line, segment});
+        }
     }
 }
 
@@ -52,12 +57,13 @@ void SegmentGrid::add(uint32_t line, std::span<const Eigen::Vector2d> points) {
     if (points.empty()) return;
     std::vector<Eigen::Vector2d>& stored = lines_[line];
     stored.assign(points.begin(), points.end());
-    add_segments(line, points);
-}
-
-void SegmentGrid::add_segments(uint32_t line, std::span<const Eigen::Vector2d> points) {
     if (points.size() == 1) insert(line, 0, points[0], points[0]);
     for (size_t k = 0; k + 1 < points.size(); ++k) insert(line, static_cast<uint32_t>(k), points[k], points[k + 1]);
+}
+
+void SegmentGrid::add_line_cells(uint32_t line, std::span<const Eigen::Vector2d> points) {
+    if (points.size() == 1) insert(line, 0, points[0], points[0], true);
+    for (size_t k = 0; k + 1 < points.size(); ++k) insert(line, 0, points[k], points[k + 1], true);
 }
 
 std::span<const SegmentGrid::Entry> SegmentGrid::near(const Eigen::Vector2d& p) const {

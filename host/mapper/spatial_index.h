@@ -23,9 +23,11 @@ public:
     // Adds a polyline under the caller's id, each id once (ids need not be dense or ordered; an empty line is
     // ignored).
     void add(uint32_t line, std::span<const Eigen::Vector2d> points);
-    // Buckets the polyline's segments without keeping its points: near() lists them (segment indices count
-    // from the span's start), any_within() does not see them. An id may be given several times (more pieces).
-    void add_segments(uint32_t line, std::span<const Eigen::Vector2d> points);
+    // Buckets the polyline without keeping its points: near() lists the line once in each cell that one of its
+    // segments reaches (Entry::segment 0), any_within() does not see it. For callers that want the lines near a
+    // point, not their segments (a lane's consecutive segments list it ~5 times per cell otherwise). An id may be
+    // given several times (more pieces of one line; a cell may then list it once per piece).
+    void add_line_cells(uint32_t line, std::span<const Eigen::Vector2d> points);
     // The entries that may lie within radius_m of p (a superset).
     std::span<const Entry> near(const Eigen::Vector2d& p) const;
     // Exactly: distance_to_polyline(line, p) <= radius_m for some added line, with the same arithmetic.
@@ -35,7 +37,8 @@ public:
 private:
     int64_t cell(double v) const;
     static uint64_t key(int64_t cx, int64_t cy);
-    void insert(uint32_t line, uint32_t segment, const Eigen::Vector2d& p, const Eigen::Vector2d& q);
+    void insert(uint32_t line, uint32_t segment, const Eigen::Vector2d& p, const Eigen::Vector2d& q,
+                bool once_per_cell = false);
     double radius_m_, reach_m_, side_m_;
     std::unordered_map<uint64_t, std::vector<Entry>> cells_;
     std::unordered_map<uint32_t, std::vector<Eigen::Vector2d>> lines_;
