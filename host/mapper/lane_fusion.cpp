@@ -242,6 +242,7 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
 }
 
 std::vector<MappedLane> finish_lanes(std::vector<MappedLane> road_lanes, const MapperConfig& cfg) {
+    check_config(cfg);
     std::vector<MappedLane> lanes = join_lanes(std::move(road_lanes), cfg);
     if (cfg.fuse_m <= 0.0) return lanes;
     lanes = bridge_gaps(join_lanes(fuse_lanes(std::move(lanes), cfg), cfg), cfg);

@@ -4,10 +4,15 @@
 #include <array>
 #include <limits>
 #include <cmath>
+#include <cstdio>
+#include <initializer_list>
 #include <map>
+#include <string>
+#include <utility>
 
 #include "host/mapper/assignment.h"
 #include "host/mapper/dbscan.h"
+#include "host/mapper/error.h"
 #include "host/mapper/spatial_index.h"
 
 namespace host::mapper {
@@ -101,7 +106,59 @@ bool make_lanes(const std::vector<LanePoint>& pts, const std::vector<uint32_t>& 
 
 }  // namespace
 
+void check_config(const MapperConfig& c) {
+    const auto in = [](double v, double lo, double hi, const char* name) {
+        if (v >= lo && v <= hi) return;  // NaN fails
+        char msg[160];
+        std::snprintf(msg, sizeof msg, "MapperConfig: %s = %g is outside [%g, %g]", name, v, lo, hi);
+        throw Error(msg);
+    };
+    constexpr double kMaxM = 1e4, kPi = 3.14159265358979323846;
+    in(c.threshold, 0.0, 1.0, "threshold");
+    for (const auto& [v, name] :
+         std::initializer_list<std::pair<double, const char*>>{{c.cluster_eps_m, "cluster_eps_m"},
+                                                               {c.graph_eps_m, "graph_eps_m"},
+                                                               {c.branch_eps_m, "branch_eps_m"},
+                                                               {c.polyline.voxel_m, "polyline.voxel_m"},
+                                                               {c.polyline.bin_m, "polyline.bin_m"}})
+        in(v, 1e-3, kMaxM, name);
+    for (const auto& [v, name] :
+         std::initializer_list<std::pair<double, const char*>>{{c.vertex_merge_m, "vertex_merge_m"},
+                                                               {c.cover_m, "cover_m"},
+                                                               {c.min_lane_length_m, "min_lane_length_m"},
+                                                               {c.join_m, "join_m"},
+                                                               {c.kink_window_m, "kink_window_m"},
+                                                               {c.fuse_m, "fuse_m"},
+                                                               {c.fuse_min_piece_m, "fuse_min_piece_m"},
+                                                               {c.fuse_short_m, "fuse_short_m"},
+                                                               {c.fuse_short_radius_m, "fuse_short_radius_m"},
+                                                               {c.fuse_depart_m, "fuse_depart_m"},
+                                                               {c.fuse_root_m, "fuse_root_m"},
+                                                               {c.min_line_length_m, "min_line_length_m"},
+                                                               {c.bridge_m, "bridge_m"},
+                                                               {c.bridge_lateral_m, "bridge_lateral_m"},
+                                                               {c.polyline.link_m, "polyline.link_m"},
+                                                               {c.polyline.corridor_m, "polyline.corridor_m"},
+                                                               {c.polyline.simplify_tol_m, "polyline.simplify_tol_m"}})
+        in(v, 0.0, kMaxM, name);
+    in(c.fuse_step_m, 0.01, 100.0, "fuse_step_m");
+    in(c.polyline.end_bin_min_share, 0.0, 1.0, "polyline.end_bin_min_share");
+    for (const auto& [v, name] :
+         std::initializer_list<std::pair<double, const char*>>{{c.join_angle_rad, "join_angle_rad"},
+                                                               {c.kink_turn_rad, "kink_turn_rad"},
+                                                               {c.fuse_angle_rad, "fuse_angle_rad"},
+                                                               {c.bridge_angle_rad, "bridge_angle_rad"}})
+        in(v, 0.0, kPi, name);
+    in(c.cluster_min_pts, 1, 1e6, "cluster_min_pts");
+    in(c.graph_min_pts, 1, 1e6, "graph_min_pts");
+    in(c.max_branch_rounds, 0, 100, "max_branch_rounds");
+    in(c.min_lane_points, 0, 1e9, "min_lane_points");
+    in(c.fuse_cut_crossings, 0, 1, "fuse_cut_crossings");
+    in(c.threads, 1, 256, "threads");
+}
+
 std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road_id, const MapperConfig& cfg) {
+    check_config(cfg);
     std::vector<MappedLane> lanes;
     if (pts.empty()) return lanes;
     // Clustering mapper: all points of the road at once.

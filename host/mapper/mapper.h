@@ -71,6 +71,12 @@ struct MappedLane {
     size_t n_points = 0;                        // lane points that support it
 };
 
+// Throws host::mapper::Error naming the first setting out of range: lengths finite in [0, 10 km] (DBSCAN's eps
+// and the polyline's voxel and bin at least 1 mm, the fusion step in [1 cm, 100 m]: a smaller step made the
+// fusion's sample counts unbounded), angles in [0, pi], min_pts in [1, 10^6], threads in [1, 256], the threshold
+// in [0, 1]. map_road and finish_lanes check it; settings come from the command line (`run --mapper`).
+void check_config(const MapperConfig& config);
+
 // The whole mapper over lane images of any number of roads (grouped by LaneImage::road_id):
 // finish_lanes(map_roads(images)).
 std::vector<MappedLane> build_map(std::span<const LaneImage> images, const MapperConfig& config = {});

@@ -2,6 +2,8 @@
 
 #include "files.h"
 
+#include "host/mapper/error.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -137,6 +139,9 @@ host::mapper::MapperConfig mapper_config(const RunConfig& c) {
     host::mapper::MapperConfig mc;
     mc.threshold = c.threshold;
     apply_mapper_settings(c.mapper_settings, mc);
+    try {
+        host::mapper::check_config(mc);
+    } catch (const host::mapper::Error& e) { throw InputError(std::string("--mapper: ") + e.what()); }
     return mc;
 }
 

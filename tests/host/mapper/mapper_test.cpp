@@ -9,6 +9,7 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <string>
 
 #include "host/mapper/error.h"
 
@@ -274,4 +275,35 @@ TEST(Polyline, SplitAtKinksCutsTurnsNotCurves) {
         for (double t = 0.5; t <= 10.0 + 1e-9; t += 0.5) v.push_back({10.0 + t * std::cos(a), t * std::sin(a)});
         EXPECT_EQ(host::mapper::split_at_kinks(v, 1.5, 0.6).size(), cuts) << deg;
     }
+}
+
+TEST(Mapper, SettingsOutOfRangeAreRefusedByName) {
+    EXPECT_NO_THROW(host::mapper::check_config(MapperConfig{}));
+    MapperConfig off;  // the documented "off" values pass
+    off.fuse_m = off.bridge_m = off.kink_turn_rad = off.min_line_length_m = 0.0;
+    EXPECT_NO_THROW(host::mapper::check_config(off));
+    const auto refused = [](const std::function<void(MapperConfig&)>& set, const std::string& name) {
+        MapperConfig c;
+        set(c);
+        try {
+            host::mapper::check_config(c);
+        } catch (const host::mapper::Error& e) { return std::string(e.what()).find(name + " = ") != std::string::npos; }
+        return false;
+    };
+    // A tiny fusion step made the sample counts unbounded (a run hung); a zero one divided by zero.
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.fuse_step_m = 1e-9; }, "fuse_step_m"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.fuse_step_m = 0.0; }, "fuse_step_m"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.graph_eps_m = 1e-300; }, "graph_eps_m"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.join_m = 1e300; }, "join_m"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.cover_m = std::nan(""); }, "cover_m"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.fuse_angle_rad = 4.0; }, "fuse_angle_rad"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.cluster_min_pts = 0; }, "cluster_min_pts"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.fuse_cut_crossings = 2; }, "fuse_cut_crossings"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.threshold = 1.5f; }, "threshold"));
+    EXPECT_TRUE(refused([](MapperConfig& c) { c.polyline.voxel_m = 0.0; }, "polyline.voxel_m"));
+    // The library's entry points check it too, before any work.
+    MapperConfig bad;
+    bad.fuse_step_m = 1e-9;
+    EXPECT_THROW(host::mapper::finish_lanes({}, bad), host::mapper::Error);
+    EXPECT_THROW(host::mapper::map_road({}, 1, bad), host::mapper::Error);
 }
