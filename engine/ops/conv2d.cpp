@@ -1,5 +1,6 @@
 #include "engine/ops/conv2d.h"
 
+#include "engine/ops/implicit_conv3x3.h"
 #include "engine/ops/op_util.h"
 
 #include <algorithm>
@@ -14,23 +15,6 @@ bool nchw_aligned(const ConvSpec& s) {
            s.in.cpitch % 4 == 0 && s.in.base % 4 == 0 && s.in.tile_stride % 4 == 0;
 }
 
-bool pixel_rows(const ConvSpec& s);
-
-// The implicit GEMM over NHWC features: A's rows are output pixels read straight from the map (gemm_lvp.comp
-// NHWC3_A), for the pixel-row form of small maps with many channels (no im2col: it wrote 9 x the input).
-bool nhwc_implicit_applies(const ConvSpec& s, Variant v) {
-    const FeatureView& i = s.in;
-    return v == Variant::Cpu && i.layout == FeatureLayout::Nhwc && pixel_rows(s) && s.geometry.kernel == 3 &&
-           s.geometry.pad == 1 && (s.geometry.stride == 1 || s.geometry.stride == 2) && i.channels % 4 == 0 &&
-           i.cpitch % 4 == 0 && i.base % 4 == 0 && i.tile_stride % 4 == 0;
-}
-
-bool implicit_applies(const ConvSpec& s, Variant v) {
-    return (v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.stride == 1 &&
-            s.geometry.pad == 1) ||
-           nhwc_implicit_applies(s, v);
-}
-
 bool direct_applies(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
     const uint32_t ow = s.geometry.out_w(s.in.width);
     return v == Variant::Cpu && nchw_aligned(s) && s.geometry.kernel == 3 && s.geometry.pad == 1 &&
@@ -41,7 +25,7 @@ bool direct_applies(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
 }
 
 ConvPath choose(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
-    const bool direct = direct_applies(s, v, info), implicit = implicit_applies(s, v);
+    const bool direct = direct_applies(s, v, info), implicit = ImplicitConv3x3::applies(s, v);
     switch (s.path) {
         case ConvPath::Im2col: return ConvPath::Im2col;
         case ConvPath::Implicit:
@@ -54,16 +38,14 @@ ConvPath choose(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
     return implicit ? ConvPath::Implicit : ConvPath::Im2col;
 }
 
-// The GEMM's rows are pixels (of all tiles) and its columns channels: NHWC outputs, and NHWC inputs also into an
-// NCHW map - shuffled up (decoder.1: 64 pixels per tile but 256 channels; as rows of channels its GEMM had only 64
-// columns per tile) or down to the 4 x 4 bottleneck (reducer.convs.1, cnn_enc.5: 16 columns per tile, an eighth
-// of a workgroup's 128).
+}  // namespace
+
+namespace detail {
+
 bool pixel_rows(const ConvSpec& s) { return s.out.layout == FeatureLayout::Nhwc || s.in.layout == FeatureLayout::Nhwc; }
 
-GemmOptions gemm_options(const ConvSpec& s, bool implicit) {
+GemmOptions conv_gemm_options(const ConvSpec& s) {
     GemmOptions o;
-    o.conv3 = implicit && s.in.layout == FeatureLayout::Nchw;
-    o.nhwc3 = implicit && s.in.layout == FeatureLayout::Nhwc;
     o.act = s.act;
     o.bias = true;
     o.bias_per_row = !pixel_rows(s);
@@ -79,7 +61,26 @@ GemmOptions gemm_options(const ConvSpec& s, bool implicit) {
     if (s.half_weights) o.half = pixel_rows(s) ? HalfOperand::B : HalfOperand::A;
     return o;
 }
-}  // namespace
+
+GemmArgs pixel_row_args(const ConvSpec& s, uint32_t oh, uint32_t ow, uint32_t tiles) {
+    const FeatureView& o = s.out;
+    const uint32_t pixels = oh * ow, out_pixels = s.pixel_shuffle ? 4 * pixels : pixels;
+    if (o.layout == FeatureLayout::Nhwc && o.tile_stride != out_pixels * o.cpitch)
+        throw vk::Error("Conv2d: an NHWC output's tiles must be contiguous (tile_stride = pixels x pitch)");
+    GemmArgs g;
+    g.M = tiles * pixels, g.N = s.out_channels;
+    g.ldb = pad4(s.out_channels), g.ldc = o.cpitch;
+    g.c_base = o.base;
+    g.ps_p = pixels;  // output pixels per tile
+    if (o.layout == FeatureLayout::Nchw)
+        g.stride_c = o.tile_stride;  // (PixelShuffle)RowsNchw: the tile stride, batch 1
+    if (s.pixel_shuffle) g.ps_w = ow;
+    return g;
+}
+
+}  // namespace detail
+
+using detail::pixel_rows;
 
 Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
     : spec_(s),
@@ -90,8 +91,9 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
       k_(path_ == ConvPath::Implicit && s.in.layout == FeatureLayout::Nchw
              ? s.in.channels * 12
              : s.in.channels * s.geometry.kernel * s.geometry.kernel),
-      im2col_(ctx, s.in.layout, pixel_rows(s), s.geometry.kernel, oh_, ow_),
-      gemm_(ctx, gemm_options(s, path_ == ConvPath::Implicit), variant) {
+      im2col_(ctx, s.in.layout, pixel_rows(s), s.geometry.kernel, oh_, ow_) {
+    if (path_ == ConvPath::Im2col) gemm_.emplace(ctx, detail::conv_gemm_options(s), variant);
+    if (path_ == ConvPath::Implicit) implicit_ = std::make_shared<const ImplicitConv3x3>(ctx, s, variant);
     if (s.pixel_shuffle && s.out_channels % 4) throw vk::Error("Conv2d: PixelShuffle(2) needs out_channels % 4 == 0");
     if (s.out.layout == FeatureLayout::Nchw &&
         (s.out.cpitch % 4 || s.out.cpitch < (s.pixel_shuffle ? 4 : 1) * pixels_ || s.out.tile_stride % 4 ||
@@ -154,27 +156,7 @@ std::vector<float> Conv2d::pack_weights(const std::vector<float>& w) const {
         }
         return a;
     }
-    if (path_ == ConvPath::Implicit && spec_.in.layout == FeatureLayout::Nhwc) {  // B [(ky, kx, ic), pad4(OC)]
-        const uint32_t ic = spec_.in.channels;
-        if (w.size() != size_t(oc) * ic * 9) throw vk::Error("Conv2d: weight count does not match [OC, IC, 3, 3]");
-        std::vector<float> b(size_t(k_) * pad4(oc), 0.0f);
-        for (uint32_t o = 0; o < oc; ++o)
-            for (uint32_t c = 0; c < ic; ++c)
-                for (uint32_t t = 0; t < 9; ++t)
-                    b[(size_t(t) * ic + c) * pad4(oc) + o] = w[(size_t(o) * ic + c) * 9 + t];
-        return b;
-    }
-    if (path_ == ConvPath::Implicit) {  // A [OC, IC x 3 x 4]: (ic, ky, kx) with kx padded to 4
-        const uint32_t ic = spec_.in.channels;
-        if (w.size() != size_t(oc) * ic * 9) throw vk::Error("Conv2d: weight count does not match [OC, IC, 3, 3]");
-        std::vector<float> a(size_t(oc) * k_, 0.0f);
-        for (uint32_t o = 0; o < oc; ++o)
-            for (uint32_t c = 0; c < ic; ++c)
-                for (uint32_t ky = 0; ky < 3; ++ky)
-                    for (uint32_t kx = 0; kx < 3; ++kx)
-                        a[size_t(o) * k_ + (c * 3 + ky) * 4 + kx] = w[((size_t(o) * ic + c) * 3 + ky) * 3 + kx];
-        return a;
-    }
+    if (path_ == ConvPath::Implicit) return implicit_->pack_weights(w);
     if (w.size() != size_t(oc) * k_) throw vk::Error("Conv2d: weight count does not match [OC, IC, k, k]");
     if (!pixel_rows(spec_)) {  // A [OC, pad4(K)]
         std::vector<float> a(size_t(oc) * pad4(k_), 0.0f);
@@ -200,24 +182,8 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
     if (path_ == ConvPath::Direct) return record_direct(rec, x, weights, bias, y, tiles, label);
     const FeatureView& o = spec_.out;
     GemmArgs g;
-    if (path_ == ConvPath::Implicit && spec_.in.layout == FeatureLayout::Nhwc) {
-        g = pixel_row_args(tiles);
-        g.stride_a = spec_.in.tile_stride;
-        g.a_h = spec_.in.height, g.a_w = spec_.in.width, g.a_pitch = spec_.in.cpitch,
-        g.a_stride = spec_.geometry.stride, g.a_ow = ow_;
-        const vk::BufferSlice xs = x.sub(uint64_t(spec_.in.base) * 4, x.size - uint64_t(spec_.in.base) * 4);
-        gemm_.record(rec, xs, weights, bias, y, g, label);
-    } else if (path_ == ConvPath::Implicit) {
-        g.M = spec_.out_channels, g.N = pixels_, g.K = k_;
-        g.lda = k_, g.ldb = pad4(pixels_), g.ldc = o.cpitch;
-        g.batch = tiles, g.stride_a = 0, g.stride_b = spec_.in.tile_stride, g.stride_c = o.tile_stride;
-        g.c_base = o.base;
-        g.conv_h = spec_.in.height, g.conv_w = spec_.in.width, g.conv_cpitch = spec_.in.cpitch;
-        if (spec_.pixel_shuffle) g.ps_w = ow_;
-        // The input view's base moves the B operand: bind x from that offset.
-        const vk::BufferSlice xs = x.sub(uint64_t(spec_.in.base) * 4, x.size - uint64_t(spec_.in.base) * 4);
-        gemm_.record(rec, weights, xs, bias, y, g, label);
-    } else if (!pixel_rows(spec_)) {
+    if (path_ == ConvPath::Implicit) return implicit_->record(rec, x, weights, bias, y, tiles, label);
+    if (!pixel_rows(spec_)) {
         im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(pixels_),
                        (std::string(label) + ".im2col").c_str());
         g.M = spec_.out_channels, g.N = pixels_, g.K = k_;
@@ -225,32 +191,14 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
         g.batch = tiles, g.stride_a = 0, g.stride_b = pad4(k_) * pad4(pixels_), g.stride_c = o.tile_stride;
         g.c_base = o.base;
         if (spec_.pixel_shuffle) g.ps_w = ow_;
-        gemm_.record(rec, weights, scratch, bias, y, g, label);
+        gemm_->record(rec, weights, scratch, bias, y, g, label);
     } else {
         im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(k_),
                        (std::string(label) + ".im2col").c_str());
-        g = pixel_row_args(tiles);
-        g.lda = pad4(k_);
-        gemm_.record(rec, scratch, weights, bias, y, g, label);
+        g = detail::pixel_row_args(spec_, oh_, ow_, tiles);
+        g.K = k_, g.lda = pad4(k_);
+        gemm_->record(rec, scratch, weights, bias, y, g, label);
     }
-}
-
-// The pixel-row GEMM's arguments that do not depend on where its A rows come from (the im2col scratch or the NHWC
-// map itself): rows = tiles x output pixels, the output mapping, and the contiguity an NHWC output needs.
-GemmArgs Conv2d::pixel_row_args(uint32_t tiles) const {
-    const FeatureView& o = spec_.out;
-    const uint32_t out_pixels = spec_.pixel_shuffle ? 4 * pixels_ : pixels_;
-    if (o.layout == FeatureLayout::Nhwc && o.tile_stride != out_pixels * o.cpitch)
-        throw vk::Error("Conv2d: an NHWC output's tiles must be contiguous (tile_stride = pixels x pitch)");
-    GemmArgs g;
-    g.M = tiles * pixels_, g.N = spec_.out_channels, g.K = k_;
-    g.ldb = pad4(spec_.out_channels), g.ldc = o.cpitch;
-    g.c_base = o.base;
-    g.ps_p = pixels_;  // output pixels per tile
-    if (o.layout == FeatureLayout::Nchw)
-        g.stride_c = o.tile_stride;  // (PixelShuffle)RowsNchw: the tile stride, batch 1
-    if (spec_.pixel_shuffle) g.ps_w = ow_;
-    return g;
 }
 
 void Conv2d::record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,

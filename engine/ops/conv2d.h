@@ -14,6 +14,8 @@
 #include "engine/ops/gemm.h"
 #include "engine/ops/im2col.h"
 
+#include <memory>
+#include <optional>
 #include <vector>
 
 namespace engine::ops {
@@ -33,6 +35,8 @@ struct ConvSpec {
     // to_half (engine/ops/half.h).
     bool half_weights = false;
 };
+
+class ImplicitConv3x3;  // engine/ops/implicit_conv3x3.h
 
 class Conv2d {
 public:
@@ -63,7 +67,6 @@ private:
         uint32_t chunk_floats = 0;  // distance between chunks in the packed weights (alignment-rounded)
         const vk::Kernel* kernel = nullptr;
     };
-    GemmArgs pixel_row_args(uint32_t tiles) const;
     void record_direct(vk::Recorder& rec, const vk::BufferSlice& x, const vk::BufferSlice& weights,
                        const vk::BufferSlice& bias, const vk::BufferSlice& y, uint32_t tiles, const char* label) const;
 
@@ -71,8 +74,21 @@ private:
     ConvPath path_;
     uint32_t oh_, ow_, pixels_, k_;
     Im2col im2col_;
-    Gemm gemm_;
+    std::optional<Gemm> gemm_;                         // the im2col path
+    std::shared_ptr<const ImplicitConv3x3> implicit_;  // the implicit path
     Direct direct_;
 };
+
+namespace detail {
+// The GEMM's rows are pixels (of all tiles) and its columns channels: NHWC outputs, and NHWC inputs also into an
+// NCHW map (shuffled up, or down to the 4 x 4 bottleneck).
+bool pixel_rows(const ConvSpec& s);
+// How the GEMM of a convolution stores its result: bias per row or column, activation, PixelShuffle or NCHW from
+// pixel rows, fp16 weights.
+GemmOptions conv_gemm_options(const ConvSpec& s);
+// The pixel-row GEMM's arguments that do not depend on where its A rows come from (the im2col scratch or the NHWC
+// map itself): rows = tiles x output pixels, the output mapping, and the contiguity an NHWC output needs. K unset.
+GemmArgs pixel_row_args(const ConvSpec& s, uint32_t oh, uint32_t ow, uint32_t tiles);
+}  // namespace detail
 
 }  // namespace engine::ops

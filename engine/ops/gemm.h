@@ -5,6 +5,8 @@
 #include "engine/ops/variant.h"
 #include "engine/vk/recorder.h"
 
+#include <memory>
+
 namespace engine::ops {
 
 enum class GemmOut {
@@ -23,17 +25,6 @@ struct GemmOptions {
     bool bias_per_row = false;  // bias[m] instead of bias[n]
     bool residual = false;      // C += R after the activation (RowMajor only)
     GemmOut out = GemmOut::RowMajor;
-    // B is not a matrix but an NCHW map, and the GEMM is an implicit 3x3 convolution (stride 1, padding 1):
-    // K = channels x 3 x 4 (kx padded to 4, A's fourth tap zero). CPU variant only (see gemm_lvp.comp).
-    bool conv3 = false;
-    // A is not a matrix but an NCHW image, and row m of A is its m-th P x P patch (row-major over the patch
-    // grid), K = (channel, ky, kx): the patch embedding without an unfold. conv_h = P (% 4 == 0), conv_w = the
-    // image width, conv_cpitch = its channel pitch, stride_a = its tile stride. CPU variant only.
-    bool patch_a = false;
-    // A is not a matrix but an NHWC map, and row m of A is output pixel m (tile * ps_p + oy * a_ow + ox) of an
-    // implicit 3x3 convolution (padding 1, stride a_stride): K = 9 x channels in (ky, kx, channel) order, channels
-    // % 4 == 0; stride_a = the input's tile stride, a_pitch its pixel pitch (% 4 == 0); batch 1. CPU variant only.
-    bool nhwc3 = false;
     // The operand stored as fp16 (the weights: B for linear layers and pixel-row convs, A for weights x columns),
     // widened to fp32 on load; pitches and offsets stay in elements. The GPU variant only, on devices with 16-bit
     // storage buffers: the fp16 storage path for GPUs (docs/design/engine-network.md).
@@ -51,11 +42,14 @@ struct GemmArgs {
     uint32_t c_base = 0;                                // floats added to every output index
     uint32_t ldr = 0, stride_r = 0, r_base = 0;         // residual layout (ldr 0 = ldc)
     uint32_t ps_w = 0, ps_p = 0;                        // PixelShuffle: input width; pixel rows: output pixels per tile
-    uint32_t conv_h = 0, conv_w = 0, conv_cpitch = 0;   // conv3: input map height, width (% 4 == 0), channel pitch
-    uint32_t a_h = 0, a_w = 0, a_pitch = 0, a_stride = 1,
-             a_ow = 0;  // nhwc3: input map, its pixel pitch, the output width
 };
 
+namespace detail {
+class GemmKernel;
+}
+
+// Both operands are matrices here; the convolutions that read a map in place instead (the implicit GEMMs) are
+// ops of their own (ImplicitConv3x3, PatchEmbed) on the same kernels (detail::GemmKernel, gemm_kernel.h).
 class Gemm {
 public:
     Gemm(vk::Context& ctx, const GemmOptions& options, Variant variant = Variant::Auto);
@@ -64,20 +58,11 @@ public:
     void record(vk::Recorder& rec, const vk::BufferSlice& a, const vk::BufferSlice& b, const vk::BufferSlice& bias,
                 const vk::BufferSlice& c, const GemmArgs& args, const char* label = "gemm",
                 const vk::BufferSlice& residual = {}) const;
-    Variant variant() const { return variant_; }
+    Variant variant() const;
     static double flops(const GemmArgs& g) { return 2.0 * g.M * g.N * g.K * g.batch; }
 
 private:
-    // The gemm_lvp kernel with `subgroups` subgroups (16 rows each) per workgroup, 128 columns (TNV = 4) or 32
-    // (the column tail, TNV = 1); built on first use and kept by the context's cache.
-    const vk::Kernel& lvp_kernel(uint32_t subgroups, bool tail) const;
-
-    Variant variant_;
-    GemmOptions options_;
-    vk::KernelDesc desc_;
-    vk::Context* ctx_ = nullptr;
-    mutable const vk::Kernel* lvp_[4][2] = {};  // [log2 subgroups][tail]
-    const vk::Kernel* kernel_;                  // owned by the context's kernel cache
+    std::shared_ptr<const detail::GemmKernel> kernel_;  // copies share the kernel (its pipelines are cached)
 };
 
 }  // namespace engine::ops

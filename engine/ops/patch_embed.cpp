@@ -11,9 +11,8 @@ bool reads_the_image(const PatchEmbedSpec& s, Variant v) {
     return v == Variant::Cpu && s.patch % 4 == 0 && s.image.base == 0 && !s.half_weights;
 }
 
-GemmOptions options(const PatchEmbedSpec& s, bool implicit) {
+GemmOptions options(const PatchEmbedSpec& s) {
     GemmOptions o{Activation::None, true, false, s.positions, GemmOut::RowMajor};
-    o.patch_a = implicit;
     if (s.half_weights) o.half = HalfOperand::B;
     return o;
 }
@@ -34,7 +33,7 @@ PatchEmbed::PatchEmbed(vk::Context& ctx, const PatchEmbedSpec& spec, Variant var
       grid_h_(spec.image.height / spec.patch),
       grid_w_(spec.image.width / spec.patch),
       implicit_(reads_the_image(spec, resolve(variant, ctx.info()))),
-      gemm_(ctx, options(spec, implicit_), variant) {
+      gemm_(ctx, options(spec), implicit_ ? detail::MapOperand::PatchA : detail::MapOperand::None, variant) {
     if (!implicit_) unfold_ = std::make_unique<Im2col>(ctx, FeatureLayout::Nchw, true, spec.patch, grid_h_, grid_w_);
 }
 
@@ -53,13 +52,14 @@ void PatchEmbed::record(vk::Recorder& rec, const vk::BufferSlice& image, const v
     const vk::BufferSlice residual = spec_.positions ? positions : vk::BufferSlice{};
     if (implicit_) {
         g.stride_a = spec_.image.tile_stride, g.c_base = 0;
-        g.conv_h = spec_.patch, g.conv_w = spec_.image.width, g.conv_cpitch = spec_.image.cpitch;
-        gemm_.record(rec, image, weights, bias, out, g, label, residual);
+        detail::MapArgs m;
+        m.conv_h = spec_.patch, m.conv_w = spec_.image.width, m.conv_cpitch = spec_.image.cpitch;
+        gemm_.record(rec, image, weights, bias, out, g, m, label, residual);
         return;
     }
     unfold_->record(rec, image, spec_.image, {spec_.patch, spec_.patch, 0}, tiles, scratch, pad4(k()), "patchify");
     g.stride_a = tokens() * pad4(k());
-    gemm_.record(rec, scratch, weights, bias, out, g, label, residual);
+    gemm_.record(rec, scratch, weights, bias, out, g, {}, label, residual);
 }
 
 }  // namespace engine::ops

@@ -3,7 +3,7 @@
 // table shared by the tiles), a P x P stride-P convolution written as token rows. CPU devices read the patches
 // straight from the image (an implicit GEMM: gemm_lvp's PATCH_A variant, no unfold); other devices unfold them
 // (im2col.comp) and run one GEMM (gemm_tiled). Reference: reference::patch_embed (engine/reference/conv2d.h).
-#include "engine/ops/gemm.h"
+#include "engine/ops/gemm_kernel.h"
 #include "engine/ops/im2col.h"
 
 #include <memory>
@@ -39,7 +39,7 @@ private:
     PatchEmbedSpec spec_;
     uint32_t grid_h_, grid_w_;
     bool implicit_;
-    Gemm gemm_;
+    detail::GemmKernel gemm_;
     std::unique_ptr<Im2col> unfold_;  // the unfolding path only
 };
 

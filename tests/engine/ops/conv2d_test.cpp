@@ -1,5 +1,6 @@
 #include "engine/ops/conv2d.h"
 #include "engine/reference/conv2d.h"
+#include "feature_views.h"
 #include "op_harness.h"
 #include "vk_env.h"
 
@@ -12,29 +13,10 @@ using namespace engine;
 namespace ref = engine::reference;
 using ops::FeatureLayout;
 using ops::FeatureView;
+using sio_test::place;
+using sio_test::random_tensor;
 
 namespace {
-
-ref::Tensor random_tensor(ref::Shape shape, std::mt19937& rng) {
-    std::uniform_real_distribution<float> d(-1.0f, 1.0f);
-    ref::Tensor t(std::move(shape));
-    for (float& v : t.data) v = d(rng);
-    return t;
-}
-
-// Places an NCHW tensor in a buffer through a view (other floats stay as `fill`).
-std::vector<float> place(const ref::Tensor& x, const FeatureView& v, size_t floats, float fill = 0.0f) {
-    std::vector<float> buf(floats, fill);
-    const int64_t n = x.dim(0), c = x.dim(1), hw = x.dim(2) * x.dim(3);
-    for (int64_t t = 0; t < n; ++t)
-        for (int64_t ch = 0; ch < c; ++ch)
-            for (int64_t p = 0; p < hw; ++p) {
-                const size_t i = v.layout == FeatureLayout::Nchw ? v.base + t * v.tile_stride + ch * v.cpitch + p
-                                                                 : v.base + t * v.tile_stride + p * v.cpitch + ch;
-                buf[i] = x.data[((t * c) + ch) * hw + p];
-            }
-    return buf;
-}
 
 struct ConvCase {
     const char* name;
