@@ -14,10 +14,9 @@ if(NOT EXISTS "${pipeline_root}/tools/pipeline")
   file(CREATE_LINK "${pipeline_dir}" "${pipeline_root}/tools/pipeline" SYMBOLIC)
 endif()
 target_include_directories(sio_fuzz_pipeline PUBLIC "${pipeline_root}")
-# Only host/mapper's headers (MapperConfig, MappedLane): its library is not built for these readers.
-target_include_directories(sio_fuzz_pipeline PUBLIC $<TARGET_PROPERTY:sio_mapper,INTERFACE_INCLUDE_DIRECTORIES>)
-# host/lanelet: the --lanelet settings are checked against build_lanelets (config.cpp).
-target_link_libraries(sio_fuzz_pipeline PUBLIC sio_tiling sio_lanelet nlohmann_json::nlohmann_json)
+# host/mapper and host/lanelet: the --mapper and --lanelet settings are checked by their libraries (config.cpp:
+# host::mapper::check_config, host::lanelet::check_config).
+target_link_libraries(sio_fuzz_pipeline PUBLIC sio_tiling sio_mapper sio_lanelet nlohmann_json::nlohmann_json)
 
 # sio_fuzz(NAME LINKS ... [SOURCE file]): fuzz_NAME from fuzz_NAME.cpp, or from SOURCE.
 function(sio_fuzz name)
