@@ -115,9 +115,9 @@ Hit nearest_beside(const std::vector<Track>& tracks, const SegmentGrid& grid, co
 // metre comes back). The root, the stretch's last fuse_root_m before the lane leaves, stays with the lane.
 // A lane that comes in from the side, runs beside the line and leaves it again (joined lanes through a junction
 // whose true lines share a segment: Lanelet2 Karlsruhe's guidance lines) has two roots: there the stretch is one
-// painted line, so both roots are kept out of the line's mean but drawn by nobody (kIgnored): the lane is cut
-// into its approach and its departure. Kept, they were copies of the shared segment (10-20 m each on Karlsruhe's
-// oracle map).
+// painted line, so the whole stretch is kept out of the line's mean and drawn by nobody (kIgnored): the lane is
+// cut into its approach and its departure. Kept, its roots were copies of the shared segment (10-20 m each on
+// Karlsruhe's oracle map).
 constexpr int64_t kIgnored = -2;
 void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Eigen::Vector2d>& p,
                           std::vector<Hit>& hits, double radius_m, const MapperConfig& cfg) {
@@ -141,6 +141,8 @@ void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Ei
         if (track >= 0) {
             const bool in = a > 0 && leaves(track, a - 1, -1), out = b < n && leaves(track, b, +1);
             const uint8_t mark = in && out && cfg.fuse_cut_crossings ? 2 : 1;
+            if (mark == 2)  // a crossing: the whole shared stretch, however long the roots
+                for (std::ptrdiff_t k = a; k < b; ++k) release[static_cast<size_t>(k)] = mark;
             if (in)
                 for (std::ptrdiff_t k = a; k < std::min(b, a + steps(cfg.fuse_root_m)); ++k)
                     release[static_cast<size_t>(k)] = mark;

@@ -133,6 +133,7 @@ TEST(LaneFusion, ALaneThatRunsBesideALineAndLeavesAgainIsCutThere) {
     }
     MapperConfig keep;
     keep.fuse_cut_crossings = 0;  // roots kept with the lane, as one-sided ones are: the stretch drawn twice
+    keep.fuse_root_m = 10.0;      // (where the two roots cover it)
     EXPECT_NEAR(total(host::mapper::finish_lanes({line(0, 60, 0.0, 300), b}, keep)), 60.0 + 2 * side + 20.0, 2.0);
 }
 
