@@ -10,10 +10,7 @@ namespace {
 constexpr uint32_t kWeightWindow =
     65536;  // the direct kernel's weight block per dispatch (a texel buffer of 4096 vec4)
 
-bool nchw_aligned(const ConvSpec& s) {
-    return s.in.layout == FeatureLayout::Nchw && s.out.layout == FeatureLayout::Nchw && s.in.width % 4 == 0 &&
-           s.in.cpitch % 4 == 0 && s.in.base % 4 == 0 && s.in.tile_stride % 4 == 0;
-}
+using detail::nchw_aligned;
 
 bool direct_applies(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
     const uint32_t ow = s.geometry.out_w(s.in.width);
@@ -41,6 +38,11 @@ ConvPath choose(const ConvSpec& s, Variant v, const vk::DeviceInfo& info) {
 }  // namespace
 
 namespace detail {
+
+bool nchw_aligned(const ConvSpec& s) {
+    return s.in.layout == FeatureLayout::Nchw && s.out.layout == FeatureLayout::Nchw && s.in.width % 4 == 0 &&
+           s.in.cpitch % 4 == 0 && s.in.base % 4 == 0 && s.in.tile_stride % 4 == 0;
+}
 
 bool pixel_rows(const ConvSpec& s) { return s.out.layout == FeatureLayout::Nhwc || s.in.layout == FeatureLayout::Nhwc; }
 
@@ -88,9 +90,7 @@ Conv2d::Conv2d(vk::Context& ctx, const ConvSpec& s, Variant variant)
       oh_(s.geometry.out_h(s.in.height)),
       ow_(s.geometry.out_w(s.in.width)),
       pixels_(oh_ * ow_),
-      k_(path_ == ConvPath::Implicit && s.in.layout == FeatureLayout::Nchw
-             ? s.in.channels * 12
-             : s.in.channels * s.geometry.kernel * s.geometry.kernel),
+      k_(s.in.channels * s.geometry.kernel * s.geometry.kernel),
       im2col_(ctx, s.in.layout, pixel_rows(s), s.geometry.kernel, oh_, ow_) {
     if (path_ == ConvPath::Im2col) gemm_.emplace(ctx, detail::conv_gemm_options(s), variant);
     if (path_ == ConvPath::Implicit) implicit_ = std::make_shared<const ImplicitConv3x3>(ctx, s, variant);
@@ -180,9 +180,9 @@ void Conv2d::record(vk::Recorder& rec, const vk::BufferSlice& x, const vk::Buffe
                     const vk::BufferSlice& bias, const vk::BufferSlice& scratch, const vk::BufferSlice& y,
                     uint32_t tiles, const char* label) const {
     if (path_ == ConvPath::Direct) return record_direct(rec, x, weights, bias, y, tiles, label);
+    if (path_ == ConvPath::Implicit) return implicit_->record(rec, x, weights, bias, y, tiles, label);
     const FeatureView& o = spec_.out;
     GemmArgs g;
-    if (path_ == ConvPath::Implicit) return implicit_->record(rec, x, weights, bias, y, tiles, label);
     if (!pixel_rows(spec_)) {
         im2col_.record(rec, x, spec_.in, spec_.geometry, tiles, scratch, pad4(pixels_),
                        (std::string(label) + ".im2col").c_str());

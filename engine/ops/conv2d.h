@@ -80,6 +80,9 @@ private:
 };
 
 namespace detail {
+// Both maps NCHW, the input's rows, channels and tiles on vec4 boundaries (the direct and implicit kernels read
+// input rows 4 pixels at a time).
+bool nchw_aligned(const ConvSpec& s);
 // The GEMM's rows are pixels (of all tiles) and its columns channels: NHWC outputs, and NHWC inputs also into an
 // NCHW map (shuffled up, or down to the 4 x 4 bottleneck).
 bool pixel_rows(const ConvSpec& s);

@@ -19,9 +19,7 @@ bool ImplicitConv3x3::applies(const ConvSpec& s, Variant v) {
     const FeatureView& i = s.in;
     const ConvGeometry& g = s.geometry;
     if (v != Variant::Cpu || g.kernel != 3 || g.pad != 1) return false;
-    if (i.layout == FeatureLayout::Nchw)  // weights x map: the output is NCHW too
-        return s.out.layout == FeatureLayout::Nchw && g.stride == 1 && i.width % 4 == 0 && i.cpitch % 4 == 0 &&
-               i.base % 4 == 0 && i.tile_stride % 4 == 0;
+    if (i.layout == FeatureLayout::Nchw) return g.stride == 1 && detail::nchw_aligned(s);  // weights x map
     // Map rows x weights: output pixels are the GEMM's rows.
     return (g.stride == 1 || g.stride == 2) && i.channels % 4 == 0 && i.cpitch % 4 == 0 && i.base % 4 == 0 &&
            i.tile_stride % 4 == 0;

@@ -5,10 +5,7 @@
 #include <limits>
 #include <cmath>
 #include <cstdio>
-#include <initializer_list>
 #include <map>
-#include <string>
-#include <utility>
 
 #include "host/mapper/assignment.h"
 #include "host/mapper/dbscan.h"
@@ -107,54 +104,54 @@ bool make_lanes(const std::vector<LanePoint>& pts, const std::vector<uint32_t>& 
 }  // namespace
 
 void check_config(const MapperConfig& c) {
-    const auto in = [](double v, double lo, double hi, const char* name) {
-        if (v >= lo && v <= hi) return;  // NaN fails
-        char msg[160];
-        std::snprintf(msg, sizeof msg, "MapperConfig: %s = %g is outside [%g, %g]", name, v, lo, hi);
-        throw Error(msg);
+    struct Range {
+        double value, lo, hi;
+        const char* name;
     };
-    constexpr double kMaxM = 1e4, kPi = 3.14159265358979323846;
-    in(c.threshold, 0.0, 1.0, "threshold");
-    for (const auto& [v, name] :
-         std::initializer_list<std::pair<double, const char*>>{{c.cluster_eps_m, "cluster_eps_m"},
-                                                               {c.graph_eps_m, "graph_eps_m"},
-                                                               {c.branch_eps_m, "branch_eps_m"},
-                                                               {c.polyline.voxel_m, "polyline.voxel_m"},
-                                                               {c.polyline.bin_m, "polyline.bin_m"}})
-        in(v, 1e-3, kMaxM, name);
-    for (const auto& [v, name] :
-         std::initializer_list<std::pair<double, const char*>>{{c.vertex_merge_m, "vertex_merge_m"},
-                                                               {c.cover_m, "cover_m"},
-                                                               {c.min_lane_length_m, "min_lane_length_m"},
-                                                               {c.join_m, "join_m"},
-                                                               {c.kink_window_m, "kink_window_m"},
-                                                               {c.fuse_m, "fuse_m"},
-                                                               {c.fuse_min_piece_m, "fuse_min_piece_m"},
-                                                               {c.fuse_short_m, "fuse_short_m"},
-                                                               {c.fuse_short_radius_m, "fuse_short_radius_m"},
-                                                               {c.fuse_depart_m, "fuse_depart_m"},
-                                                               {c.fuse_root_m, "fuse_root_m"},
-                                                               {c.min_line_length_m, "min_line_length_m"},
-                                                               {c.bridge_m, "bridge_m"},
-                                                               {c.bridge_lateral_m, "bridge_lateral_m"},
-                                                               {c.polyline.link_m, "polyline.link_m"},
-                                                               {c.polyline.corridor_m, "polyline.corridor_m"},
-                                                               {c.polyline.simplify_tol_m, "polyline.simplify_tol_m"}})
-        in(v, 0.0, kMaxM, name);
-    in(c.fuse_step_m, 0.01, 100.0, "fuse_step_m");
-    in(c.polyline.end_bin_min_share, 0.0, 1.0, "polyline.end_bin_min_share");
-    for (const auto& [v, name] :
-         std::initializer_list<std::pair<double, const char*>>{{c.join_angle_rad, "join_angle_rad"},
-                                                               {c.kink_turn_rad, "kink_turn_rad"},
-                                                               {c.fuse_angle_rad, "fuse_angle_rad"},
-                                                               {c.bridge_angle_rad, "bridge_angle_rad"}})
-        in(v, 0.0, kPi, name);
-    in(c.cluster_min_pts, 1, 1e6, "cluster_min_pts");
-    in(c.graph_min_pts, 1, 1e6, "graph_min_pts");
-    in(c.max_branch_rounds, 0, 100, "max_branch_rounds");
-    in(c.min_lane_points, 0, 1e9, "min_lane_points");
-    in(c.fuse_cut_crossings, 0, 1, "fuse_cut_crossings");
-    in(c.threads, 1, 256, "threads");
+    constexpr double kMaxM = 1e4, kMinEps = 1e-3, kPi = 3.14159265358979323846;
+    const Range ranges[] = {
+        {c.threshold, 0, 1, "threshold"},
+        {c.cluster_eps_m, kMinEps, kMaxM, "cluster_eps_m"},
+        {c.graph_eps_m, kMinEps, kMaxM, "graph_eps_m"},
+        {c.branch_eps_m, kMinEps, kMaxM, "branch_eps_m"},
+        {c.polyline.voxel_m, kMinEps, kMaxM, "polyline.voxel_m"},
+        {c.polyline.bin_m, kMinEps, kMaxM, "polyline.bin_m"},
+        {c.vertex_merge_m, 0, kMaxM, "vertex_merge_m"},
+        {c.cover_m, 0, kMaxM, "cover_m"},
+        {c.min_lane_length_m, 0, kMaxM, "min_lane_length_m"},
+        {c.join_m, 0, kMaxM, "join_m"},
+        {c.kink_window_m, 0, kMaxM, "kink_window_m"},
+        {c.fuse_m, 0, kMaxM, "fuse_m"},
+        {c.fuse_min_piece_m, 0, kMaxM, "fuse_min_piece_m"},
+        {c.fuse_short_m, 0, kMaxM, "fuse_short_m"},
+        {c.fuse_short_radius_m, 0, kMaxM, "fuse_short_radius_m"},
+        {c.fuse_depart_m, 0, kMaxM, "fuse_depart_m"},
+        {c.fuse_root_m, 0, kMaxM, "fuse_root_m"},
+        {c.min_line_length_m, 0, kMaxM, "min_line_length_m"},
+        {c.bridge_m, 0, kMaxM, "bridge_m"},
+        {c.bridge_lateral_m, 0, kMaxM, "bridge_lateral_m"},
+        {c.polyline.link_m, 0, kMaxM, "polyline.link_m"},
+        {c.polyline.corridor_m, 0, kMaxM, "polyline.corridor_m"},
+        {c.polyline.simplify_tol_m, 0, kMaxM, "polyline.simplify_tol_m"},
+        {c.fuse_step_m, 0.01, 100, "fuse_step_m"},
+        {c.polyline.end_bin_min_share, 0, 1, "polyline.end_bin_min_share"},
+        {c.join_angle_rad, 0, kPi, "join_angle_rad"},
+        {c.kink_turn_rad, 0, kPi, "kink_turn_rad"},
+        {c.fuse_angle_rad, 0, kPi, "fuse_angle_rad"},
+        {c.bridge_angle_rad, 0, kPi, "bridge_angle_rad"},
+        {double(c.cluster_min_pts), 1, 1e6, "cluster_min_pts"},
+        {double(c.graph_min_pts), 1, 1e6, "graph_min_pts"},
+        {double(c.max_branch_rounds), 0, 100, "max_branch_rounds"},
+        {double(c.min_lane_points), 0, 1e9, "min_lane_points"},
+        {double(c.fuse_cut_crossings), 0, 1, "fuse_cut_crossings"},
+        {double(c.threads), 1, 256, "threads"},
+    };
+    for (const Range& r : ranges) {
+        if (r.value >= r.lo && r.value <= r.hi) continue;  // NaN fails
+        char msg[160];
+        std::snprintf(msg, sizeof msg, "MapperConfig: %s = %g is outside [%g, %g]", r.name, r.value, r.lo, r.hi);
+        throw Error(msg);
+    }
 }
 
 std::vector<MappedLane> map_road(const std::vector<LanePoint>& pts, int64_t road_id, const MapperConfig& cfg) {
