@@ -209,6 +209,7 @@ LaneletRoad lanelet_road(const osm::Road& road, const geo::LocalFrame& frame, do
     r.turn_lanes = road.turn_lanes;
     r.turn_lanes_forward = road.turn_lanes_forward;
     r.turn_lanes_backward = road.turn_lanes_backward;
+    r.roundabout = road.roundabout;
     return r;
 }
 

@@ -29,10 +29,11 @@ struct Attrs {
     Travel travel = Travel::kBoth;
     std::optional<int> lanes, lanes_along, lanes_against;
     double width_m = 0.0;
+    bool roundabout = false;  // a ring way (LaneletRoad::roundabout)
     // Same tags for the lanes (the way may differ): no cut is needed between the two stretches.
     bool same_layout(const Attrs& o) const {
         return travel == o.travel && lanes == o.lanes && lanes_along == o.lanes_along &&
-               lanes_against == o.lanes_against && width_m == o.width_m;
+               lanes_against == o.lanes_against && width_m == o.width_m && roundabout == o.roundabout;
     }
 };
 

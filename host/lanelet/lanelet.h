@@ -29,6 +29,9 @@ struct LaneletRoad {
     // turn:lanes values ("left|through;right|right"), the lanes from left to right in the driving direction;
     // turn_lanes is the one-way key. They apply where the way ends in that direction (OSM's convention).
     std::string turn_lanes, turn_lanes_forward, turn_lanes_backward;
+    // A roundabout's ring (junction=roundabout): its island lies on the inner side, left of the traffic in
+    // right-hand traffic, which decides the side of a lone line (docs/design/lanelet.md "Layout of a piece").
+    bool roundabout = false;
 };
 
 // A LaneletRoad of an OSM road, projected into frame; width_m as the caller computes it (host/tiling's

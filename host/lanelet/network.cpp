@@ -74,6 +74,7 @@ Attrs attrs_of(const LaneletRoad& r, int road, bool reversed, const LaneletConfi
                : bwd ? (reversed ? Travel::kAlong : Travel::kAgainst)
                      : Travel::kBoth;
     a.lanes = r.lanes;
+    a.roundabout = r.roundabout;
     a.lanes_along = reversed ? r.lanes_backward : r.lanes_forward;
     a.lanes_against = reversed ? r.lanes_forward : r.lanes_backward;
     const int n = r.lanes.value_or(r.lanes_forward.value_or(0) + r.lanes_backward.value_or(0));

@@ -50,6 +50,7 @@ int lanes_in(double width_m, double lane_w) { return std::max(1, static_cast<int
 struct Expect {
     bool oneway = false, tagged = false;
     int total = 1, left = 0, right = 0;  // two-way: left + right == total
+    int island = 0;                      // a ring's island: +1 left of the chain, -1 right, 0 not a ring
 };
 Expect expect(const Attrs& a, double lane_w, const LaneletConfig& cfg) {
     Expect e;
@@ -57,6 +58,8 @@ Expect expect(const Attrs& a, double lane_w, const LaneletConfig& cfg) {
     std::optional<int> total = a.lanes;
     if (!total && (a.lanes_along || a.lanes_against)) total = a.lanes_along.value_or(0) + a.lanes_against.value_or(0);
     e.tagged = total.has_value() && *total > 0;
+    if (a.roundabout && e.oneway)  // traffic circles the island anticlockwise in right-hand traffic
+        e.island = (a.travel == Travel::kAlong ? 1 : -1) * (cfg.left_hand_traffic ? -1 : 1);
     if (e.oneway) {
         e.total = e.tagged ? *total : lanes_in(a.width_m, lane_w);
         return e;
@@ -105,9 +108,10 @@ public:
     LayoutMaker(const std::vector<Track>& tracks, const LaneletConfig& cfg, double lane_w)
         : t_(tracks), cfg_(cfg), lw_(lane_w) {}
 
-    Layout make(const std::vector<int>& active, int k_mid, const Attrs& a) const {
+    Layout make(const std::vector<int>& active_all, int k_mid, const Attrs& a) const {
         const Expect e = expect(a, lw_, cfg_);
-        if (active.empty()) return osm_layout(e, a, cfg_);
+        if (active_all.empty()) return osm_layout(e, a, cfg_);
+        const std::vector<int> active = e.island != 0 ? ring_lines(active_all, k_mid, e) : active_all;
         std::vector<double> dm;
         for (int t : active) dm.push_back(t_[static_cast<std::size_t>(t)].d_at(k_mid));
         std::vector<int> gap_lanes;
@@ -144,6 +148,25 @@ public:
 private:
     BoundaryType type(int t) const { return t_[static_cast<std::size_t>(t)].type; }
 
+    // A ring's lanes are counted from its island: where the paint shows more lanes than tagged, the lines beyond
+    // them on the outer side are the flares of entries and exits, which the junction lanelets model.
+    std::vector<int> ring_lines(std::vector<int> active, int k, const Expect& e) const {
+        if (!e.tagged) return active;
+        const auto d = [&](int t) { return t_[static_cast<std::size_t>(t)].d_at(k); };
+        auto painted = [&] {
+            int n = 0;
+            for (std::size_t i = 0; i + 1 < active.size(); ++i) n += lanes_in(d(active[i]) - d(active[i + 1]), lw_);
+            return n;
+        };
+        while (active.size() >= 2 && painted() > e.total) {  // active runs left to right
+            if (e.island > 0)
+                active.pop_back();
+            else
+                active.erase(active.begin());
+        }
+        return active;
+    }
+
     // The tagged lane count wins over the paint: missing lanes are added beyond the outer lines, and virtual
     // dividers dropped where the paint shows more lanes than tagged.
     void fit_total(const Expect& e, const std::vector<int>& active, std::vector<int>& gap_lanes,
@@ -179,7 +202,13 @@ private:
         } else if (divider) {
             n_left = std::max(1, e.total / 2), n_right = std::max(1, e.total - n_left);
         } else {
-            (d0 > 0 ? n_right : n_left) = std::max(e.oneway ? 1 : 2, e.total);  // an edge line: lanes on its inner side
+            // An edge line: the lanes lie on its inner side (towards the OSM line). On a ring, the island's edge
+            // unless it lies over a lane beyond the OSM line away from the island: the island's edge runs all
+            // round, while the outer edge breaks at every entry and exit (and the ring's OSM line is often
+            // drawn near the island).
+            const bool island_edge = e.island != 0 && e.island * d0 > -lw_;
+            const bool lanes_right = island_edge ? e.island > 0 : d0 > 0;
+            (lanes_right ? n_right : n_left) = std::max(e.oneway ? 1 : 2, e.total);
         }
         l = slots_of({track}, {}, n_left, n_right);
         if (!e.oneway) l.centre = divider ? n_left : e.left;  // an edge line: the first e.left lanes run against

@@ -41,6 +41,7 @@ struct Road {
     bool bridge = false;                                  // `bridge` other than "no": still a road (imaged from above)
     bool tunnel = false;                 // `tunnel` other than "no" (incl. building_passage): not imaged
     int layer = 0;                       // `layer`, -5..5
+    bool roundabout = false;             // `junction=roundabout` or `circular`: a ring, one-way unless tagged
     std::vector<std::int64_t> node_ids;  // in way order, consecutive duplicates removed
     std::vector<geo::LatLon> geometry;   // one per node id
 };

@@ -54,7 +54,6 @@ void parse_road_tags(const std::vector<Tag>& tags, Road& road, std::vector<Probl
         if (!out) report(t, "not a lane count (an integer 1..20)");
     };
     std::optional<Oneway> oneway;
-    bool roundabout = false;
     for (const Tag& t : tags) {
         if (t.key == "highway") {
             road.highway = t.value;
@@ -91,11 +90,11 @@ void parse_road_tags(const std::vector<Tag>& tags, Road& road, std::vector<Probl
             else
                 road.layer = layer;
         } else if (t.key == "junction") {
-            roundabout = t.value == "roundabout" || t.value == "circular";
+            road.roundabout = t.value == "roundabout" || t.value == "circular";
         }
     }
     // OSM's implied oneway (as routers such as OSRM apply it) when the tag is absent or unreadable.
-    const bool implied = road.highway == "motorway" || road.highway == "motorway_link" || roundabout;
+    const bool implied = road.highway == "motorway" || road.highway == "motorway_link" || road.roundabout;
     road.oneway = oneway ? *oneway : (implied ? Oneway::kForward : Oneway::kNo);
 }
 

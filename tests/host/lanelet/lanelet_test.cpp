@@ -172,6 +172,50 @@ TEST(Lanelet, OsmLaneCountFillsALaneWhereTheOuterLineIsMissing) {
     EXPECT_NEAR(lanes[2].y, -3.3, 0.05);
 }
 
+// A stretch of a one-way ring (junction=roundabout; straight here, the rule does not need the curve), one lane
+// of 4 m tagged, along x; lines at the given y.
+std::vector<LaneAlongX> ring_lanes(const std::vector<double>& lines, bool roundabout, bool left_hand = false) {
+    Map m = empty_map();
+    for (double y : lines) paint(m, y, BoundaryType::kWhiteSolid);
+    LaneletRoad r = road(7, straight({-100, 0}, {100, 0}, 50), {1, 2, 3, 4, 5}, Oneway::kForward, 1, 4.0);
+    r.roundabout = roundabout;
+    host::lanelet::LaneletConfig cfg;
+    cfg.left_hand_traffic = left_hand;
+    build_lanelets(m, std::vector<LaneletRoad>{r}, cfg);
+    return road_lanes(m);
+}
+
+TEST(Lanelet, ARingsLoneLineNearItsWayIsTheIslandEdge) {
+    // The ring's OSM line drawn 0.4 m inside the island's edge, the outer edge unseen (it breaks at every entry
+    // and exit). An ordinary one-way road puts its lane on the OSM side of a lone edge line; on a ring the line
+    // is the island's edge and the lane lies beyond it, away from the island (left of the traffic in right-hand
+    // traffic, right of it in left-hand traffic).
+    const auto plain = ring_lanes({-0.4}, false);
+    ASSERT_EQ(plain.size(), 1u);
+    EXPECT_NEAR(plain[0].y, 1.6, 0.05);
+    const auto ring = ring_lanes({-0.4}, true);
+    ASSERT_EQ(ring.size(), 1u);
+    EXPECT_NEAR(ring[0].y, -2.4, 0.05);
+    EXPECT_EQ(ring[0].dir, 1);
+    const auto left_hand = ring_lanes({0.4}, true, true);  // the island on the right of the traffic
+    ASSERT_EQ(left_hand.size(), 1u);
+    EXPECT_NEAR(left_hand[0].y, 2.4, 0.05);
+    // A line over a lane's width beyond the OSM line on the outer side is the outer edge: the lane lies inside it.
+    const auto outer = ring_lanes({-4.5}, true);
+    ASSERT_EQ(outer.size(), 1u);
+    EXPECT_NEAR(outer[0].y, -2.5, 0.05);
+}
+
+TEST(Lanelet, ARingsFlareBeyondItsTaggedLanesIsNoLane) {
+    // The island's edge, the ring's outer edge and, 3.3 m further out, the kerb of an exit's flare: two lanes of
+    // paint on a ring tagged with one. The ring's lanes count from the island; the flare is the junction's.
+    const auto plain = ring_lanes({2.0, -2.0, -5.3}, false);
+    EXPECT_EQ(plain.size(), 2u);
+    const auto ring = ring_lanes({2.0, -2.0, -5.3}, true);
+    ASSERT_EQ(ring.size(), 1u);
+    EXPECT_NEAR(ring[0].y, 0.0, 0.05);
+}
+
 // Copies of every line 0.25 m off, each line broken into pieces with gaps, a 20 m stretch of one line missing,
 // and short stray fragments: the same four lanes.
 TEST(Lanelet, DuplicatedAndFragmentedLinesGiveTheSameLanelets) {

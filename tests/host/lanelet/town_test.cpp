@@ -39,7 +39,8 @@ std::vector<LaneletRoad> true_roads(const host::world::Town& town) {
         lr.centre_local = r.centre_local;
         lr.node_ids = {r.from_junction >= 0 ? r.from_junction + 1 : ++fresh,
                        r.to_junction >= 0 ? r.to_junction + 1 : ++fresh};
-        lr.oneway = r.oneway ? host::osm::Oneway::kForward : host::osm::Oneway::kNo;
+        lr.oneway = r.oneway || r.roundabout ? host::osm::Oneway::kForward : host::osm::Oneway::kNo;
+        lr.roundabout = r.roundabout;
         lr.lanes = r.lanes();
         if (!r.oneway && r.lanes() > 2) lr.lanes_forward = r.lanes_forward, lr.lanes_backward = r.lanes_backward;
         lr.width_m = r.lanes() * 3.5;  // host/tiling's rule for a way with a lanes tag and no width

@@ -259,6 +259,8 @@ TEST(OsmRead, SmallNetworkTagsAndJunctionSplitting) {
         EXPECT_EQ(set.roads[1].oneway, Oneway::kBackward);
         EXPECT_EQ(set.roads[2].oneway, Oneway::kForward);
         EXPECT_EQ(set.roads[3].oneway, Oneway::kForward);  // implied by junction=roundabout
+        EXPECT_TRUE(set.roads[3].roundabout);
+        EXPECT_FALSE(main.roundabout);
         EXPECT_FALSE(set.roads[1].lanes.has_value());
 
         const auto g = host::osm::build_road_graph(set.roads);
