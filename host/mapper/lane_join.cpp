@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <set>
 #include <span>
 #include <tuple>
 
@@ -107,17 +106,22 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
         while (joined_into[x] != x) x = joined_into[x] = joined_into[joined_into[x]];
         return x;
     };
-    auto order = [](const Join& x, const Join& y) {
-        return std::tie(x.gap_m, x.a, x.b, x.reverse_a, x.reverse_b) <
-               std::tie(y.gap_m, y.a, y.b, y.reverse_a, y.reverse_b);
+    // A binary min-heap in one array: the joins come out in the same total order as from an ordered set, without
+    // a tree node per join scattered over memory.
+    auto later = [](const Join& x, const Join& y) {
+        return std::tie(y.gap_m, y.a, y.b, y.reverse_a, y.reverse_b) <
+               std::tie(x.gap_m, x.a, x.b, x.reverse_a, x.reverse_b);
     };
-    std::set<Join, decltype(order)> queue(order);
+    std::vector<Join> queue;
     auto offer = [&](size_t a, size_t b) {  // every orientation of b continuing a
         for (const bool ra : {false, true})
             for (const bool rb : {false, true}) {
                 const std::vector<Eigen::Vector2d>& la = ra ? rev[a] : lanes[a].points_local;
                 const std::vector<Eigen::Vector2d>& lb = rb ? rev[b] : lanes[b].points_local;
-                if (std::optional<Join> j = try_join(la, lb, cfg)) queue.insert({a, b, ra, rb, j->arc_b, j->gap_m});
+                if (std::optional<Join> j = try_join(la, lb, cfg)) {
+                    queue.push_back({a, b, ra, rb, j->arc_b, j->gap_m});
+                    std::push_heap(queue.begin(), queue.end(), later);
+                }
             }
     };
     std::vector<uint32_t> partners;
@@ -136,8 +140,9 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     for (size_t x = 0; x < first; ++x)
         for (const uint32_t y : partners_of(x)) offer(x, y);  // (y, x) is offered from y's ends
     while (!queue.empty()) {
-        const Join best = *queue.begin();
-        queue.erase(queue.begin());
+        std::pop_heap(queue.begin(), queue.end(), later);
+        const Join best = queue.back();
+        queue.pop_back();
         if (joined_into[best.a] != best.a || joined_into[best.b] != best.b) continue;
         const std::vector<Eigen::Vector2d>& la = best.reverse_a ? rev[best.a] : lanes[best.a].points_local;
         const std::vector<Eigen::Vector2d>& lb = best.reverse_b ? rev[best.b] : lanes[best.b].points_local;
