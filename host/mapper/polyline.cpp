@@ -6,6 +6,10 @@
 #include <limits>
 #include <utility>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace host::mapper {
 namespace {
 
@@ -33,34 +37,85 @@ Voxels voxelize(std::span<const Eigen::Vector2d> points, double side_m) {
     return v;
 }
 
+}  // namespace
+
+namespace detail {
+
 // Dense Dijkstra over all voxel pairs. Hops longer than link_m cost quadratically more, so the path follows
 // the lane and crosses a gap only where it must.
-void dijkstra(const std::vector<Eigen::Vector2d>& c, size_t src, double link_m, std::vector<double>& dist,
-              std::vector<int32_t>& pred) {
+void dense_dijkstra(const std::vector<Eigen::Vector2d>& c, size_t src, double link_m, std::vector<double>& dist,
+                    std::vector<int32_t>& pred) {
+    // Dense: every voxel pair is an edge (long hops cost d^2 / link_m), O(n^2). The unsettled voxels are kept in
+    // plain arrays in index order, a settled one marked by open = +inf until the arrays are compacted (when half
+    // their entries are settled), so the relaxation is branch-free and runs two voxels a step with SSE2. The
+    // arithmetic and the order (the lowest index among equal distances settles first) are those of the plain
+    // loops: the same distances and predecessors, bit for bit.
     const size_t n = c.size();
-    dist.assign(n, std::numeric_limits<double>::infinity());
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    dist.assign(n, kInf);
     pred.assign(n, -1);
-    std::vector<uint8_t> done(n, 0);
-    dist[src] = 0.0;
+    if (n == 0) return;
+    std::vector<double> x(n), y(n), d(n, kInf), open(n, 0.0), p(n, -1.0);  // p: the predecessor, exact in a double
+    std::vector<int32_t> id(n);
+    for (size_t k = 0; k < n; ++k) x[k] = c[k].x(), y[k] = c[k].y(), id[k] = static_cast<int32_t>(k);
+    size_t m = n, settled = 0, j = src;
+    d[j] = 0.0;
     for (size_t it = 0; it < n; ++it) {
-        size_t u = n;
-        for (size_t k = 0; k < n; ++k)
-            if (!done[k] && (u == n || dist[k] < dist[u])) u = k;
-        if (u == n) break;
-        done[u] = 1;
-        for (size_t k = 0; k < n; ++k) {
-            if (done[k]) continue;
-            const double d = (c[k] - c[u]).norm();
-            const double w = d <= link_m ? d : d * d / link_m;
-            if (dist[u] + w < dist[k]) {
-                dist[k] = dist[u] + w;
-                pred[k] = static_cast<int32_t>(u);
-            }
+        const int32_t u = id[j];
+        dist[static_cast<size_t>(u)] = d[j], pred[static_cast<size_t>(u)] = static_cast<int32_t>(p[j]);
+        open[j] = kInf;
+        ++settled;
+        const double du = d[j], ux = x[j], uy = y[j];
+        double* __restrict dd = d.data();
+        double* __restrict pp = p.data();
+        const double* __restrict xx = x.data();
+        const double* __restrict yy = y.data();
+        const double* __restrict oo = open.data();
+        size_t t = 0;
+#if defined(__SSE2__)
+        // Two voxels a step, the same IEEE operations in the same order as the loop below.
+        const __m128d vux = _mm_set1_pd(ux), vuy = _mm_set1_pd(uy), vdu = _mm_set1_pd(du), vl = _mm_set1_pd(link_m);
+        const __m128d vu = _mm_set1_pd(static_cast<double>(u));
+        for (; t + 2 <= m; t += 2) {
+            const __m128d dx = _mm_sub_pd(_mm_loadu_pd(xx + t), vux), dy = _mm_sub_pd(_mm_loadu_pd(yy + t), vuy);
+            const __m128d h = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)));
+            const __m128d long_hop = _mm_div_pd(_mm_mul_pd(h, h), vl), short_hop = _mm_cmple_pd(h, vl);
+            const __m128d w = _mm_or_pd(_mm_and_pd(short_hop, h), _mm_andnot_pd(short_hop, long_hop));
+            const __m128d cand = _mm_add_pd(_mm_add_pd(vdu, w), _mm_loadu_pd(oo + t));
+            const __m128d old = _mm_loadu_pd(dd + t), better = _mm_cmplt_pd(cand, old);
+            _mm_storeu_pd(dd + t, _mm_or_pd(_mm_and_pd(better, cand), _mm_andnot_pd(better, old)));
+            _mm_storeu_pd(pp + t, _mm_or_pd(_mm_and_pd(better, vu), _mm_andnot_pd(better, _mm_loadu_pd(pp + t))));
         }
+#endif
+        for (; t < m; ++t) {
+            const double dx = xx[t] - ux, dy = yy[t] - uy;
+            const double h = std::sqrt(dx * dx + dy * dy), long_hop = h * h / link_m;
+            const double w = h <= link_m ? h : long_hop;
+            const double cand = du + w + oo[t];  // +inf for a settled voxel: never below its distance
+            const bool better = cand < dd[t];
+            dd[t] = better ? cand : dd[t];
+            pp[t] = better ? static_cast<double>(u) : pp[t];
+        }
+        double best = kInf;
+        size_t next = m;
+        for (size_t t = 0; t < m; ++t)
+            if (const double v = dd[t] + oo[t]; v < best) best = v, next = t;
+        if (next == m) break;  // the rest is unreachable: the plain loop would settle it and change nothing
+        if (2 * settled > m) {
+            size_t w = 0;
+            for (size_t t = 0; t < m; ++t) {
+                if (open[t] != 0.0) continue;
+                if (t == next) next = w;
+                x[w] = x[t], y[w] = y[t], d[w] = d[t], p[w] = p[t], id[w] = id[t], open[w] = 0.0;
+                ++w;
+            }
+            m = w, settled = 0;
+        }
+        j = next;
     }
 }
 
-}  // namespace
+}  // namespace detail
 
 double segment_distance2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p, double& t) {
     const Eigen::Vector2d ab = b - a;
@@ -131,9 +186,9 @@ std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> point
     if (n < 2) return {};
     std::vector<double> dist;
     std::vector<int32_t> pred;
-    dijkstra(v.centre, 0, o.link_m, dist, pred);
+    detail::dense_dijkstra(v.centre, 0, o.link_m, dist, pred);
     const size_t s = static_cast<size_t>(std::max_element(dist.begin(), dist.end()) - dist.begin());
-    dijkstra(v.centre, s, o.link_m, dist, pred);
+    detail::dense_dijkstra(v.centre, s, o.link_m, dist, pred);
     const size_t t = static_cast<size_t>(std::max_element(dist.begin(), dist.end()) - dist.begin());
     std::vector<Eigen::Vector2d> spine;
     for (int32_t k = static_cast<int32_t>(t); k >= 0; k = pred[static_cast<size_t>(k)])

@@ -1,6 +1,8 @@
 #pragma once
 // Point set of one lane -> ordered, smoothed, simplified polyline; and small polyline geometry helpers.
 #include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -38,5 +40,15 @@ double segment_distance2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, con
 // Distance from p to the polyline, and the arc length of the closest point.
 double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p,
                             double* arc_m = nullptr);
+
+namespace detail {
+
+// fit_polyline's spine search: shortest path lengths from src over the complete graph of the voxel centres c, a
+// hop of length h costing h up to link_m and h^2 / link_m beyond; pred[k] is k's predecessor (-1: src). Among
+// equally near unsettled voxels the lowest index settles first. Exposed for its test against the plain loops.
+void dense_dijkstra(const std::vector<Eigen::Vector2d>& c, size_t src, double link_m, std::vector<double>& dist,
+                    std::vector<int32_t>& pred);
+
+}  // namespace detail
 
 }  // namespace host::mapper
