@@ -3,6 +3,7 @@
 #include "files.h"
 #include "host/eval/map_metrics.h"
 #include "host/eval/report.h"
+#include "host/lanelet/lanelet.h"
 #include "host/lanelet/score.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -117,6 +118,30 @@ json lanelet_score(const host::hdmap::Map& truth, const host::hdmap::Map& lanele
        << ") |\n";
     os << "| lanelets on a true lane | " << sc.built_matched << " / " << sc.built_lanes << " ("
        << share(sc.built_share()) << " %) |\n";
+    // Which true lanes no lanelet matches, by the truth's own ids and where they are: what a user looks at next.
+    json unmatched = json::array();
+    if (!sc.unmatched.empty()) {
+        constexpr std::size_t kListed = 12;
+        os << "\nTrue lanes without a lanelet (" << sc.unmatched.size()
+           << (sc.unmatched.size() > kListed ? ", the first " + std::to_string(kListed) : std::string())
+           << "; the truth's id at the middle of its centre line):";
+        const host::geo::LocalFrame frame = truth.frame();
+        for (std::size_t i = 0; i < sc.unmatched.size(); ++i) {
+            const host::hdmap::Lane& lane = truth.lanes[static_cast<std::size_t>(sc.unmatched[i])];
+            const std::vector<Eigen::Vector2d> c = host::lanelet::lane_centerline(truth, lane);
+            json entry = {{"source_id", lane.source_id}};
+            std::ostringstream where;
+            if (!c.empty()) {
+                const host::geo::LatLon p = frame.to_wgs84(c[c.size() / 2]);
+                entry["lat_deg"] = p.lat_deg, entry["lon_deg"] = p.lon_deg;
+                where.precision(7);
+                where << std::fixed << " (" << p.lat_deg << ", " << p.lon_deg << ")";
+            }
+            if (i < kListed) os << (i ? ", " : " ") << "`" << lane.source_id << "`" << where.str();
+            unmatched.push_back(std::move(entry));
+        }
+        os << ".\n";
+    }
     md += os.str();
     return {{"true_lanes", sc.true_lanes},
             {"matched_lanes", sc.matched_lanes},
@@ -126,7 +151,8 @@ json lanelet_score(const host::hdmap::Map& truth, const host::hdmap::Map& lanele
             {"routes_found", sc.routes_found},
             {"route_sources", sc.route_sources},
             {"built_lanes", sc.built_lanes},
-            {"built_matched", sc.built_matched}};
+            {"built_matched", sc.built_matched},
+            {"unmatched_true_lanes", std::move(unmatched)}};
 }
 
 // Which roads were mapped and which not (and why), and where the lane count behind the road mask was guessed.
