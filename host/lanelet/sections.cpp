@@ -108,14 +108,14 @@ public:
     LayoutMaker(const std::vector<Track>& tracks, const LaneletConfig& cfg, double lane_w)
         : t_(tracks), cfg_(cfg), lw_(lane_w) {}
 
-    Layout make(const std::vector<int>& active_all, int k_mid, const Attrs& a) const {
+    Layout make(std::vector<int> active, int k_mid, const Attrs& a) const {
         const Expect e = expect(a, lw_, cfg_);
-        if (active_all.empty()) return osm_layout(e, a, cfg_);
-        const std::vector<int> active = e.island != 0 ? ring_lines(active_all, k_mid, e) : active_all;
+        if (active.empty()) return osm_layout(e, a, cfg_);
         std::vector<double> dm;
         for (int t : active) dm.push_back(t_[static_cast<std::size_t>(t)].d_at(k_mid));
         std::vector<int> gap_lanes;
         for (std::size_t i = 0; i + 1 < active.size(); ++i) gap_lanes.push_back(lanes_in(dm[i] - dm[i + 1], lw_));
+        if (e.island != 0 && e.tagged) drop_ring_flares(e, active, dm, gap_lanes);
         int centre_track = -1;  // index into active
         if (!e.oneway) {
             double best = 1e300;
@@ -149,22 +149,17 @@ private:
     BoundaryType type(int t) const { return t_[static_cast<std::size_t>(t)].type; }
 
     // A ring's lanes are counted from its island: where the paint shows more lanes than tagged, the lines beyond
-    // them on the outer side are the flares of entries and exits, which the junction lanelets model.
-    std::vector<int> ring_lines(std::vector<int> active, int k, const Expect& e) const {
-        if (!e.tagged) return active;
-        const auto d = [&](int t) { return t_[static_cast<std::size_t>(t)].d_at(k); };
-        auto painted = [&] {
-            int n = 0;
-            for (std::size_t i = 0; i + 1 < active.size(); ++i) n += lanes_in(d(active[i]) - d(active[i + 1]), lw_);
-            return n;
-        };
-        while (active.size() >= 2 && painted() > e.total) {  // active runs left to right
-            if (e.island > 0)
-                active.pop_back();
-            else
-                active.erase(active.begin());
+    // them on the outer side are the flares of entries and exits, which the junction lanelets model. The lines
+    // run left to right; the outer side is the right where the island lies left (island > 0).
+    static void drop_ring_flares(const Expect& e, std::vector<int>& active, std::vector<double>& dm,
+                                 std::vector<int>& gap_lanes) {
+        while (!gap_lanes.empty() && std::accumulate(gap_lanes.begin(), gap_lanes.end(), 0) > e.total) {
+            if (e.island > 0) {
+                active.pop_back(), dm.pop_back(), gap_lanes.pop_back();
+            } else {
+                active.erase(active.begin()), dm.erase(dm.begin()), gap_lanes.erase(gap_lanes.begin());
+            }
         }
-        return active;
     }
 
     // The tagged lane count wins over the paint: missing lanes are added beyond the outer lines, and virtual

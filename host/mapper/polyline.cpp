@@ -41,15 +41,14 @@ Voxels voxelize(std::span<const Eigen::Vector2d> points, double side_m) {
 
 namespace detail {
 
-// Dense Dijkstra over all voxel pairs. Hops longer than link_m cost quadratically more, so the path follows
-// the lane and crosses a gap only where it must.
+// Hops longer than link_m cost quadratically more, so the path follows the lane and crosses a gap only where it
+// must. Every voxel pair is an edge: O(n^2).
 void dense_dijkstra(const std::vector<Eigen::Vector2d>& c, size_t src, double link_m, std::vector<double>& dist,
                     std::vector<int32_t>& pred) {
-    // Dense: every voxel pair is an edge (long hops cost d^2 / link_m), O(n^2). The unsettled voxels are kept in
-    // plain arrays in index order, a settled one marked by open = +inf until the arrays are compacted (when half
-    // their entries are settled), so the relaxation is branch-free and runs two voxels a step with SSE2. The
-    // arithmetic and the order (the lowest index among equal distances settles first) are those of the plain
-    // loops: the same distances and predecessors, bit for bit.
+    // The unsettled voxels are kept in plain arrays in index order, a settled one marked by open = +inf until the
+    // arrays are compacted (when half their entries are settled), so the relaxation is branch-free and runs two
+    // voxels a step with SSE2. The arithmetic and the order (the lowest index among equal distances settles first)
+    // are those of the plain loops: the same distances and predecessors, bit for bit.
     const size_t n = c.size();
     constexpr double kInf = std::numeric_limits<double>::infinity();
     dist.assign(n, kInf);
