@@ -16,6 +16,15 @@ done
 ((${#kms[@]})) || kms=(10 100 300)
 bin=$build/tools/sio-mapper/sio-mapper world=$build/tools/sio-world/sio-world
 mkdir -p "$out"
+# Lane images take ~55 MB per km of road (one run + 16 shards; the 300 km oracle curve wrote ~16 GB): a full disk
+# fails the shards midway ("write failed (disk full?)"), so check first for the sizes not yet measured.
+need_mb=0
+for km in "${kms[@]}"; do [[ -f $out/$km/merged-ns/timings.json ]] || need_mb=$(awk -v a="$need_mb" -v k="$km" 'BEGIN { printf "%d", a + 60 * k }'); done
+free_mb=$(( $(df --output=avail -k "$out" | tail -1) / 1024 ))
+if (( need_mb > free_mb )); then
+  echo "cost_curve.sh: $out: ${free_mb} MB free, the sizes ${kms[*]} need about ${need_mb} MB" >&2
+  exit 1
+fi
 timed() {  # timed <log> command...: GNU time's wall, user, sys seconds and peak KB appended to <log>.time
   local log=$1; shift
   /usr/bin/time -f "%e %U %S %M" -o "$log.time" "$@" >"$log" 2>&1

@@ -28,16 +28,35 @@ void check_config(const LaneletConfig& c) {
         throw hdmap::Error("build_lanelets: max_angle_deg must be in (0, 90)");
     if (!(c.reach_margin_m >= 0 && c.reference_smoothing_m >= 0 && c.max_gap_m >= 0 && c.max_link_gap_m >= 0 &&
           c.min_track_m >= 0 && c.min_piece_m >= 0 && c.junction_margin_m >= 0 && c.simplify_m >= 0 &&
-          c.max_unpainted_end_m >= 0 && c.recentre_max_m >= 0 && c.recentre_inside_m >= 0 && c.recentre_window_m >= 0))
+          c.max_unpainted_end_m >= 0 && c.junction_tail_dev_m >= 0 && c.junction_tail_window_m >= 0 &&
+          c.junction_tail_max_m >= 0 && c.recentre_max_m >= 0 && c.recentre_inside_m >= 0 && c.recentre_window_m >= 0))
         throw hdmap::Error("build_lanelets: margins, gaps and lengths must be >= 0");
     // Bounds that keep station counts and loops finite (the settings come from the command line, --lanelet): no
     // length beyond 10 km, no step below 5 cm, no angle beyond 180 degrees.
-    for (const double v :
-         {c.min_lane_width_m, c.max_lane_width_m,  c.default_lane_width_m, c.reference_smoothing_m, c.reach_margin_m,
-          c.recentre_max_m,   c.recentre_inside_m, c.recentre_window_m,    c.duplicate_merge_m,     c.track_gate_m,
-          c.max_gap_m,        c.max_link_gap_m,    c.link_gate_m,          c.min_track_m,           c.min_piece_m,
-          c.snap_m,           c.junction_margin_m, c.max_unpainted_end_m,  c.data_edge_margin_m,    c.u_turn_radius_m,
-          c.simplify_m})
+    for (const double v : {c.min_lane_width_m,
+                           c.max_lane_width_m,
+                           c.default_lane_width_m,
+                           c.reference_smoothing_m,
+                           c.reach_margin_m,
+                           c.recentre_max_m,
+                           c.recentre_inside_m,
+                           c.recentre_window_m,
+                           c.duplicate_merge_m,
+                           c.track_gate_m,
+                           c.max_gap_m,
+                           c.max_link_gap_m,
+                           c.link_gate_m,
+                           c.min_track_m,
+                           c.min_piece_m,
+                           c.snap_m,
+                           c.junction_margin_m,
+                           c.max_unpainted_end_m,
+                           c.data_edge_margin_m,
+                           c.u_turn_radius_m,
+                           c.simplify_m,
+                           c.junction_tail_dev_m,
+                           c.junction_tail_window_m,
+                           c.junction_tail_max_m})
         if (!(v <= 1e4)) throw hdmap::Error("build_lanelets: lengths must be <= 10000 m");
     if (!(c.station_step_m >= 0.05 && c.station_step_m <= 100 && c.junction_step_m >= 0.05 && c.junction_step_m <= 100))
         throw hdmap::Error("build_lanelets: station_step_m and junction_step_m must be in [0.05, 100]");

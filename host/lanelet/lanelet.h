@@ -65,10 +65,16 @@ struct LaneletConfig {
     double snap_m = 0.9;                // lines of two pieces that meet closer than this are one line at the cut
     double junction_margin_m = 3.0;     // unpainted road ends stop this far beyond the widest half road
     double max_unpainted_end_m = 10.0;  // painted lanes stopping farther from that point run on to this distance
-    double chain_max_deg = 35.0;        // a degree-2 node turning less is a continuation, not a junction
-    double straight_max_deg = 35.0;     // turns up to this are "through"
-    double u_turn_min_deg = 150.0;      // turns beyond this are U-turns (only made at dead ends)
-    bool dead_end_u_turns = true;       // a two-way road that ends gets a U-turn lanelet, except where the data ends:
+    // A line that bends near a junction (round a kerb's corner) is cut where it leaves its course of the previous
+    // junction_tail_window_m by more than junction_tail_dev_m (0: never), within junction_margin_m +
+    // max_unpainted_end_m of the junction's widest half road; not at rings (docs/design/lanelet.md "Line tails").
+    double junction_tail_dev_m = 0.6;
+    double junction_tail_window_m = 10.0;
+    double junction_tail_max_m = 6.0;  // ... where that happens no farther than this from the line's end
+    double chain_max_deg = 35.0;       // a degree-2 node turning less is a continuation, not a junction
+    double straight_max_deg = 35.0;    // turns up to this are "through"
+    double u_turn_min_deg = 150.0;     // turns beyond this are U-turns (only made at dead ends)
+    bool dead_end_u_turns = true;      // a two-way road that ends gets a U-turn lanelet, except where the data ends:
     // a road end outside data_box (lo, hi corners in the local frame: the imagery's footprint, a --bbox) or less
     // than data_edge_margin_m inside it is where the ways were cut, not a dead end. No box: every end is one.
     std::optional<std::array<Eigen::Vector2d, 2>> data_box;

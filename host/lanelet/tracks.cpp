@@ -222,6 +222,72 @@ std::vector<double> moving_median(const std::vector<double>& v, int half) {
     return out;
 }
 
+// Where a road meets a junction the kerb turns round the corner, and a line the network draws there bends with it;
+// followed as a track, such a tail pulls the lane's side sideways by up to a metre, runs the lane on into the
+// junction, and tilts the end direction that the junction lanelets leave along (on the demo the lanes ran 0.6-0.8 m
+// too far into the junctions, 2-3 m at its big crossing). Within the junction zone (junction_trim_m plus
+// max_unpainted_end_m of the chain's end at a junction), a track is cut where its offset leaves the median of its
+// previous junction_tail_window_m by more than junction_tail_dev_m, if that is within junction_tail_max_m of its
+// end (farther back it is the road bending under a smoothed reference line); beyond its new end it keeps its last
+// offset (Track::d_at), and the lanes end where the paint does (extent in sections.cpp).
+void trim_junction_tails(std::vector<Track>& tracks, const Chain& ch, const Network& net, const LaneletConfig& cfg) {
+    if (cfg.junction_tail_dev_m <= 0) return;
+    const double step = cfg.station_step_m;
+    const int last = ch.stations() - 1;
+    const int window = std::max(2, static_cast<int>(std::lround(cfg.junction_tail_window_m / step)));
+    for (const bool at_end : {false, true}) {
+        const int v = at_end ? ch.v_end : ch.v_start;
+        if (v < 0 || net.vertices[static_cast<std::size_t>(v)].arms.size() < 2) continue;  // dead ends keep theirs
+        // Not at a ring: a ring's own lines curve all along, and an arm's lines flare into the ring by design.
+        bool ring = false;
+        for (const auto& [c2, e2] : net.vertices[static_cast<std::size_t>(v)].arms) {
+            const Chain& o = net.chains[static_cast<std::size_t>(c2)];
+            ring = ring || o.attrs_at(e2 ? o.stations() - 1 : 0).roundabout;
+        }
+        if (ring) continue;
+        const int zone = static_cast<int>(std::ceil((junction_trim_m(net, v, cfg) + cfg.max_unpainted_end_m) / step));
+        for (Track& t : tracks) {
+            const int n = static_cast<int>(t.k.size());
+            // i runs from the chain's inside toward this end; idx(i) is the i-th station from the inside.
+            auto idx = [&](int i) { return static_cast<std::size_t>(at_end ? i : n - 1 - i); };
+            auto in_zone = [&](int i) {
+                const int k = t.k[idx(i)];
+                return at_end ? k > last - zone : k < zone;
+            };
+            int first_in = n;
+            for (int i = 0; i < n; ++i)
+                if (in_zone(i)) {
+                    first_in = i;
+                    break;
+                }
+            if (first_in < window || first_in >= n) continue;  // too short a stretch to judge, or not near
+            std::vector<double> w;
+            for (int i = first_in - window; i < first_in; ++i) w.push_back(t.d[idx(i)]);
+            std::nth_element(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(w.size() / 2), w.end());
+            const double ref = w[w.size() / 2];
+            int cut = n;
+            for (int i = first_in; i < n; ++i)
+                if (std::abs(t.d[idx(i)] - ref) > cfg.junction_tail_dev_m) {
+                    cut = i;
+                    break;
+                }
+            if (cut == n) continue;
+            // Only a tail: a line that leaves its course farther from its end follows the road (a bend the reference
+            // line smooths over), not a corner.
+            if (std::abs(t.k[idx(n - 1)] - t.k[idx(cut)]) * step > cfg.junction_tail_max_m) continue;
+            // Keep stations [0, cut) from the inside.
+            const std::size_t keep = static_cast<std::size_t>(cut);
+            if (at_end) {
+                t.k.resize(keep), t.d.resize(keep), t.types.resize(keep);
+            } else {
+                t.k.erase(t.k.begin(), t.k.end() - static_cast<std::ptrdiff_t>(keep));
+                t.d.erase(t.d.begin(), t.d.end() - static_cast<std::ptrdiff_t>(keep));
+                t.types.erase(t.types.begin(), t.types.end() - static_cast<std::ptrdiff_t>(keep));
+            }
+        }
+    }
+}
+
 }  // namespace
 
 int recentre_chains(Network& net, const hdmap::Map& lines, const LaneletConfig& cfg) {
@@ -277,6 +343,7 @@ std::vector<std::vector<Track>> find_tracks(const Network& net, const hdmap::Map
         for (auto& hs : at[c]) by_station.push_back(clusters_at(hs, segs, lines, cfg));
         std::vector<Track> tracks = follow(by_station, cfg);
         link_pieces(tracks, cfg);
+        trim_junction_tails(tracks, net.chains[c], net, cfg);
         for (Track& t : tracks) {
             t.support_m = static_cast<double>(t.k.size()) * cfg.station_step_m;
             t.type = argmax(t.votes);

@@ -113,6 +113,45 @@ TEST(Junction, TJunctionConnectsEveryArmToTheOthers) {
     EXPECT_NEAR(c.back().x(), -10, 1.01);
 }
 
+// The T junction of the first test, with the west arm's paint as the network draws it near a junction: both edge
+// lines bend outward round the kerbs' corners over their last 4 m, 1 m off at their ends, 1 m past the centre line's.
+Map t_junction_with_bent_edges(const host::lanelet::LaneletConfig& cfg, int* west_in) {
+    Map m = empty_map();
+    add_line(m, straight({-150, 0}, {-10, 0}, 2.0), BoundaryType::kDoubleYellow);
+    for (const double side : {-1.0, 1.0}) {
+        Line edge = straight({-150, 3.3 * side}, {-13, 3.3 * side}, 2.0);
+        for (double x = -12.5; x <= -9.0; x += 0.5) edge.push_back({x, side * (3.3 + (x + 13) * (x + 13) / 16)});
+        add_line(m, edge, BoundaryType::kWhiteSolid);
+    }
+    paint_road(m, {0, 0}, {150, 0}, 1, 10, 0);
+    paint_road(m, {0, 0}, {0, -150}, 1, 10, 0);
+    const std::vector<LaneletRoad> roads{two_way(10, {{-150, 0}, {0, 0}, {150, 0}}, {1, 2, 3}, 1),
+                                         two_way(11, {{0, 0}, {0, -150}}, {2, 4}, 1)};
+    build_lanelets(m, roads, cfg);
+    *west_in = lane_at(m, {-20, -1.65}, E);
+    return m;
+}
+
+TEST(Junction, AnEdgeLineBendingRoundTheCornerDoesNotPullTheLaneAlong) {
+    host::lanelet::LaneletConfig cfg = no_u_turns();
+    int lane = -1;
+    const Map m = t_junction_with_bent_edges(cfg, &lane);
+    ASSERT_GE(lane, 0);
+    // The bend is cut where it leaves the line's course by more than junction_tail_dev_m (0.6 m): the lane ends
+    // with the centre line's paint, its right side at most that far off its course.
+    const auto c = host::lanelet::lane_centerline(m, m.lanes[static_cast<std::size_t>(lane)]);
+    EXPECT_NEAR(c.back().x(), -10, 0.51);
+    const Eigen::Vector2d right = side_end(m, m.lanes[static_cast<std::size_t>(lane)], false, true);
+    EXPECT_GT(right.y(), -3.3 - cfg.junction_tail_dev_m - 0.01);
+    // Without the rule the lane runs on with the bent edges, its side the whole metre off.
+    cfg.junction_tail_dev_m = 0.0;
+    const Map bent = t_junction_with_bent_edges(cfg, &lane);
+    ASSERT_GE(lane, 0);
+    const auto cb = host::lanelet::lane_centerline(bent, bent.lanes[static_cast<std::size_t>(lane)]);
+    EXPECT_GT(cb.back().x(), -9.5);
+    EXPECT_LT(side_end(bent, bent.lanes[static_cast<std::size_t>(lane)], false, true).y(), -4.0);
+}
+
 TEST(Junction, XJunctionConnectsLaneByLaneStraightAndTurnsFromTheOuterLanes) {
     // A 2 + 2 main road west-east crossing a 1 + 1 road south-north at node 2.
     Map m = empty_map();
