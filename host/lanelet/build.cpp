@@ -29,7 +29,8 @@ void check_config(const LaneletConfig& c) {
     if (!(c.reach_margin_m >= 0 && c.reference_smoothing_m >= 0 && c.max_gap_m >= 0 && c.max_link_gap_m >= 0 &&
           c.min_track_m >= 0 && c.min_piece_m >= 0 && c.junction_margin_m >= 0 && c.simplify_m >= 0 &&
           c.max_unpainted_end_m >= 0 && c.junction_tail_dev_m >= 0 && c.junction_tail_window_m >= 0 &&
-          c.junction_tail_max_m >= 0 && c.recentre_max_m >= 0 && c.recentre_inside_m >= 0 && c.recentre_window_m >= 0))
+          c.junction_tail_max_m >= 0 && c.clip_margin_m >= 0 && c.recentre_max_m >= 0 && c.recentre_inside_m >= 0 &&
+          c.recentre_window_m >= 0))
         throw hdmap::Error("build_lanelets: margins, gaps and lengths must be >= 0");
     // Bounds that keep station counts and loops finite (the settings come from the command line, --lanelet): no
     // length beyond 10 km, no step below 5 cm, no angle beyond 180 degrees.

@@ -244,7 +244,79 @@ const Attrs& Chain::attrs_at(int k) const {
     return parts.back().attrs;
 }
 
+namespace {
+
+// The parameters t0 <= t1 in [0, 1] of segment a -> b inside the box (Liang-Barsky); false if it misses it.
+bool clip_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
+                  const Eigen::Vector2d& hi, double& t0, double& t1) {
+    t0 = 0.0, t1 = 1.0;
+    const Eigen::Vector2d d = b - a;
+    for (int k = 0; k < 2; ++k) {
+        for (const auto& [p, q] : {std::pair{-d[k], a[k] - lo[k]}, std::pair{d[k], hi[k] - a[k]}}) {
+            if (p == 0.0) {
+                if (q < 0) return false;
+                continue;
+            }
+            const double t = q / p;
+            if (p < 0)
+                t0 = std::max(t0, t);
+            else
+                t1 = std::min(t1, t);
+        }
+    }
+    return t0 <= t1;
+}
+
+// The parts of the roads inside the box: a way that leaves the imagery is cut where it leaves (a new end node of
+// its own), so no lanelet is guessed where no line could be seen. Roads wholly inside are kept as given.
+std::vector<LaneletRoad> clip_roads(std::span<const LaneletRoad> roads, const Eigen::Vector2d& lo,
+                                    const Eigen::Vector2d& hi) {
+    std::vector<LaneletRoad> out;
+    std::int64_t fresh = -(std::int64_t{1} << 40);  // below the ids node_ids_of hands out (counting down from 0)
+    auto inside = [&](const Eigen::Vector2d& p) {
+        return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all();
+    };
+    for (const LaneletRoad& r : roads) {
+        const Polyline& c = r.centre_local;
+        if (std::all_of(c.begin(), c.end(), inside)) {
+            out.push_back(r);
+            continue;
+        }
+        const std::vector<std::int64_t> ids = node_ids_of(r, fresh);  // every point's, fresh ones unique
+        LaneletRoad piece = r;
+        auto close = [&] {
+            if (piece.centre_local.size() >= 2 && length_m(piece.centre_local) >= 1.0) out.push_back(piece);
+            piece.centre_local.clear(), piece.node_ids.clear();
+        };
+        piece.centre_local.clear(), piece.node_ids.clear();
+        for (std::size_t i = 0; i + 1 < c.size(); ++i) {
+            double t0 = 0, t1 = 1;
+            if (!clip_segment(c[i], c[i + 1], lo, hi, t0, t1)) {
+                close();
+                continue;
+            }
+            if (t0 > 0) close();
+            if (piece.centre_local.empty()) {
+                piece.centre_local.push_back(t0 > 0 ? Eigen::Vector2d(c[i] + t0 * (c[i + 1] - c[i])) : c[i]);
+                piece.node_ids.push_back(t0 > 0 ? --fresh : ids[i]);
+            }
+            piece.centre_local.push_back(t1 < 1 ? Eigen::Vector2d(c[i] + t1 * (c[i + 1] - c[i])) : c[i + 1]);
+            piece.node_ids.push_back(t1 < 1 ? --fresh : ids[i + 1]);
+            if (t1 < 1) close();
+        }
+        close();
+    }
+    return out;
+}
+
+}  // namespace
+
 Network build_network(std::span<const LaneletRoad> roads, const LaneletConfig& cfg) {
+    if (cfg.clip_to_data_box && cfg.data_box) {
+        const Eigen::Vector2d m = Eigen::Vector2d::Constant(cfg.clip_margin_m);
+        const std::vector<LaneletRoad> clipped = clip_roads(roads, (*cfg.data_box)[0] - m, (*cfg.data_box)[1] + m);
+        return ChainBuilder(clipped, cfg).build();
+    }
     return ChainBuilder(roads, cfg).build();
 }
 

@@ -117,6 +117,7 @@ void apply_lanelet_settings(const std::vector<std::string>& settings, host::lane
                {"junction_tail_dev_m", &l.junction_tail_dev_m},
                {"junction_tail_window_m", &l.junction_tail_window_m},
                {"junction_tail_max_m", &l.junction_tail_max_m},
+               {"clip_margin_m", &l.clip_margin_m},
                {"chain_max_deg", &l.chain_max_deg},
                {"straight_max_deg", &l.straight_max_deg},
                {"u_turn_min_deg", &l.u_turn_min_deg},
@@ -124,7 +125,7 @@ void apply_lanelet_settings(const std::vector<std::string>& settings, host::lane
                {"u_turn_radius_m", &l.u_turn_radius_m},
                {"junction_step_m", &l.junction_step_m},
                {"simplify_m", &l.simplify_m}};
-    f.flags = {{"dead_end_u_turns", &l.dead_end_u_turns}};
+    f.flags = {{"dead_end_u_turns", &l.dead_end_u_turns}, {"clip_to_data_box", &l.clip_to_data_box}};
     apply_settings("--lanelet", settings, f);
 }
 

@@ -252,6 +252,37 @@ TEST(Junction, NoUTurnWhereTheDataEnds) {
     EXPECT_EQ(build_lanelets(m2, roads, cfg).u_turns, 2);
 }
 
+TEST(Junction, WaysLeavingTheImageryAreCutAtItsEdge) {
+    // A road from x = -150 to 150 painted all along, the imagery (data_box) from x = -60 to 60, and a side road
+    // wholly outside it: lanelets reach clip_margin_m (10 m) beyond the box and no farther, none is made on the
+    // outside road, the cut ends get no U-turn; without the clip the lanelets run the whole way.
+    const std::vector<LaneletRoad> roads{two_way(10, {{-150, 0}, {0, 0}, {150, 0}}, {1, 2, 3}, 1),
+                                         two_way(11, {{120, 0}, {120, -100}}, {3, 4}, 1)};
+    auto build = [&](bool clip, host::lanelet::LaneletStats* st) {
+        Map m = empty_map();
+        paint_road(m, {-150, 0}, {150, 0}, 1, 0, 0);
+        host::lanelet::LaneletConfig cfg;
+        cfg.data_box = std::array<Eigen::Vector2d, 2>{Eigen::Vector2d(-60, -50), Eigen::Vector2d(60, 50)};
+        cfg.clip_to_data_box = clip;
+        *st = build_lanelets(m, roads, cfg);
+        double reach = 0;
+        for (const auto& lane : m.lanes)
+            for (const auto& p : host::lanelet::lane_centerline(m, lane)) reach = std::max(reach, std::abs(p.x()));
+        return std::pair{m, reach};
+    };
+    host::lanelet::LaneletStats st;
+    const auto [m, reach] = build(true, &st);
+    EXPECT_NEAR(reach, 70, 0.01);
+    EXPECT_EQ(st.u_turns, 0);
+    EXPECT_EQ(st.data_edge_ends, 2);
+    const int east = lane_at(m, {0, -1.65}, E), west = lane_at(m, {0, 1.65}, W);
+    EXPECT_GE(east, 0);
+    EXPECT_GE(west, 0);
+    const auto [whole, whole_reach] = build(false, &st);
+    EXPECT_GT(whole_reach, 149);
+    EXPECT_GE(lane_at(whole, {118.35, -50}, S), 0) << "the side road's lanelets, when not clipped";
+}
+
 TEST(Junction, RoadsChainThroughADegreeTwoNodeWithoutAJunction) {
     // Two ways meeting end to end in line (a tag change): one road, its lanes continue without junction lanelets.
     Map m = empty_map();
