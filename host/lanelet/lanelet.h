@@ -80,7 +80,7 @@ struct LaneletConfig {
     std::optional<std::array<Eigen::Vector2d, 2>> data_box;
     double data_edge_margin_m = 20.0;
     // Ways that leave data_box are cut at its edge: no lanelets beyond the imagery, where no line could be seen (a
-    // real OSM extract reaches past it: 84 of the 677 lanelets over Miami's sat_19 lay outside).
+    // real OSM extract reaches past it: 81 of the 677 lanelets over Miami's sat_19 lay wholly outside).
     bool clip_to_data_box = true;
     double clip_margin_m = 10.0;   // ... this far beyond its edge (the last tiles' lines reach the edge)
     double u_turn_radius_m = 7.5;  // its loop: a turning circle of 10 m kerb radius driven 2.5 m inside
