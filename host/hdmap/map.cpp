@@ -65,6 +65,27 @@ double polyline_length_m(const std::vector<Eigen::Vector2d>& points) {
     return length_m;
 }
 
+bool clip_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
+                  const Eigen::Vector2d& hi, double& t0, double& t1) {
+    t0 = 0.0, t1 = 1.0;
+    const Eigen::Vector2d d = b - a;
+    const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+    const double q[4] = {a.x() - lo.x(), hi.x() - a.x(), a.y() - lo.y(), hi.y() - a.y()};
+    for (int i = 0; i < 4; ++i) {
+        if (p[i] == 0.0) {
+            if (q[i] < 0.0) return false;
+            continue;
+        }
+        const double t = q[i] / p[i];
+        if (p[i] < 0.0)
+            t0 = std::max(t0, t);
+        else
+            t1 = std::min(t1, t);
+        if (t0 > t1) return false;
+    }
+    return true;
+}
+
 double Boundary::length_m() const { return polyline_length_m(points_local); }
 
 double Map::total_boundary_length_m() const {

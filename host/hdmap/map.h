@@ -92,6 +92,11 @@ struct Map {
 
 double polyline_length_m(const std::vector<Eigen::Vector2d>& points);
 
+// Liang-Barsky: the part t0 <= t1 of [0, 1] over which a + t (b - a) lies in the box [lo, hi]; false when none
+// does.
+bool clip_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
+                  const Eigen::Vector2d& hi, double& t0, double& t1);
+
 // Merges boundaries that are the same polyline (point by point within tol_m, in the same or the reverse
 // order) and have the same type: sources that store a boundary once per adjacent lane (Argoverse, Apollo)
 // become one boundary referenced by both lanes. Lane references are remapped.

@@ -8,25 +8,11 @@
 namespace host::hdmap {
 namespace {
 
-// Liang-Barsky clip of a..b to [x0, x1] x [y0, y1]; false when nothing is left.
+// a..b clipped to [x0, x1] x [y0, y1]; false when nothing is left.
 bool clip(Eigen::Vector2d& a, Eigen::Vector2d& b, double x0, double y0, double x1, double y1) {
     double t0 = 0.0, t1 = 1.0;
-    const Eigen::Vector2d d = b - a;
-    const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
-    const double q[4] = {a.x() - x0, x1 - a.x(), a.y() - y0, y1 - a.y()};
-    for (int i = 0; i < 4; ++i) {
-        if (p[i] == 0.0) {
-            if (q[i] < 0.0) return false;
-            continue;
-        }
-        const double t = q[i] / p[i];
-        if (p[i] < 0.0)
-            t0 = std::max(t0, t);
-        else
-            t1 = std::min(t1, t);
-        if (t0 > t1) return false;
-    }
-    const Eigen::Vector2d a0 = a;
+    if (!clip_segment(a, b, {x0, y0}, {x1, y1}, t0, t1)) return false;
+    const Eigen::Vector2d a0 = a, d = b - a;
     a = a0 + t0 * d;
     b = a0 + t1 * d;
     return true;

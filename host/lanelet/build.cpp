@@ -57,7 +57,8 @@ void check_config(const LaneletConfig& c) {
                            c.simplify_m,
                            c.junction_tail_dev_m,
                            c.junction_tail_window_m,
-                           c.junction_tail_max_m})
+                           c.junction_tail_max_m,
+                           c.clip_margin_m})
         if (!(v <= 1e4)) throw hdmap::Error("build_lanelets: lengths must be <= 10000 m");
     if (!(c.station_step_m >= 0.05 && c.station_step_m <= 100 && c.junction_step_m >= 0.05 && c.junction_step_m <= 100))
         throw hdmap::Error("build_lanelets: station_step_m and junction_step_m must be in [0.05, 100]");

@@ -246,27 +246,6 @@ const Attrs& Chain::attrs_at(int k) const {
 
 namespace {
 
-// The parameters t0 <= t1 in [0, 1] of segment a -> b inside the box (Liang-Barsky); false if it misses it.
-bool clip_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
-                  const Eigen::Vector2d& hi, double& t0, double& t1) {
-    t0 = 0.0, t1 = 1.0;
-    const Eigen::Vector2d d = b - a;
-    for (int k = 0; k < 2; ++k) {
-        for (const auto& [p, q] : {std::pair{-d[k], a[k] - lo[k]}, std::pair{d[k], hi[k] - a[k]}}) {
-            if (p == 0.0) {
-                if (q < 0) return false;
-                continue;
-            }
-            const double t = q / p;
-            if (p < 0)
-                t0 = std::max(t0, t);
-            else
-                t1 = std::min(t1, t);
-        }
-    }
-    return t0 <= t1;
-}
-
 // The parts of the roads inside the box: a way that leaves the imagery is cut where it leaves (a new end node of
 // its own), so no lanelet is guessed where no line could be seen. Roads wholly inside are kept as given.
 std::vector<LaneletRoad> clip_roads(std::span<const LaneletRoad> roads, const Eigen::Vector2d& lo,
@@ -291,7 +270,7 @@ std::vector<LaneletRoad> clip_roads(std::span<const LaneletRoad> roads, const Ei
         piece.centre_local.clear(), piece.node_ids.clear();
         for (std::size_t i = 0; i + 1 < c.size(); ++i) {
             double t0 = 0, t1 = 1;
-            if (!clip_segment(c[i], c[i + 1], lo, hi, t0, t1)) {
+            if (!hdmap::clip_segment(c[i], c[i + 1], lo, hi, t0, t1)) {
                 close();
                 continue;
             }
