@@ -27,13 +27,17 @@ grep -q '"successors":\[[0-9]' "$tmp/demo/run/lanes.geojson" || { echo "FAIL lan
 grep -Eq '^\| lanelets \| [0-9]+ .*: [1-9][0-9]* on roads, [1-9][0-9]* in junctions' "$tmp/demo/run/report.md" ||
   { echo "FAIL report.md does not count road and junction lanelets"; fail=1; }
 grep -q '"junction_lanelets"' "$tmp/demo/run/run.json" || { echo "FAIL run.json lacks lanelet_stats"; fail=1; }
-# metrics.json names every true lane no lanelet matches (true_lanes - matched_lanes of them), the report lists them.
+# metrics.json names every true lane no lanelet matches (true_lanes - matched_lanes of them) and every true successor
+# pair no lanelet route reproduces (true_pairs - pairs_found), the report lists them.
 /usr/bin/python3 - "$tmp/demo/run/metrics.json" <<'PY' || fail=1
 import json, sys
 l = json.load(open(sys.argv[1]))["lanelets"]
 n = len(l["unmatched_true_lanes"])
 if n != l["true_lanes"] - l["matched_lanes"] or any("source_id" not in e for e in l["unmatched_true_lanes"]):
     sys.exit(f"FAIL metrics.json lists {n} unmatched true lanes for {l['true_lanes']} - {l['matched_lanes']}")
+k = len(l["missing_successor_pairs"])
+if k != l["true_pairs"] - l["pairs_found"] or any("to_source_id" not in e for e in l["missing_successor_pairs"]):
+    sys.exit(f"FAIL metrics.json lists {k} missing successor pairs for {l['true_pairs']} - {l['pairs_found']}")
 PY
 if grep -q '"unmatched_true_lanes": \[$' "$tmp/demo/run/metrics.json"; then
   grep -q '^True lanes without a lanelet ([1-9]' "$tmp/demo/run/report.md" || { echo "FAIL report.md lists no unmatched true lane"; fail=1; }

@@ -118,27 +118,47 @@ json lanelet_score(const host::hdmap::Map& truth, const host::hdmap::Map& lanele
        << ") |\n";
     os << "| lanelets on a true lane | " << sc.built_matched << " / " << sc.built_lanes << " ("
        << share(sc.built_share()) << " %) |\n";
-    // Which true lanes no lanelet matches, by the truth's own ids and where they are: what a user looks at next.
+    // Which true lanes no lanelet matches, and which true successor pairs no lanelet route reproduces, by the
+    // truth's own ids and where they are: what a user looks at next.
+    const host::geo::LocalFrame frame = truth.frame();
+    const auto where = [&](const host::hdmap::Lane& lane, bool at_end, json& entry) {
+        const std::vector<Eigen::Vector2d> c = host::lanelet::lane_centerline(truth, lane);
+        if (c.empty()) return std::string();
+        const host::geo::LatLon p = frame.to_wgs84(at_end ? c.back() : c[c.size() / 2]);
+        entry["lat_deg"] = p.lat_deg, entry["lon_deg"] = p.lon_deg;
+        std::ostringstream w;
+        w.precision(7);
+        w << std::fixed << " (" << p.lat_deg << ", " << p.lon_deg << ")";
+        return w.str();
+    };
+    constexpr std::size_t kListed = 12;
+    const auto heading = [&](std::size_t n, const char* what, const char* note) {
+        os << "\n"
+           << what << " (" << n << (n > kListed ? ", the first " + std::to_string(kListed) : std::string()) << "; "
+           << note << "):";
+    };
     json unmatched = json::array();
     if (!sc.unmatched.empty()) {
-        constexpr std::size_t kListed = 12;
-        os << "\nTrue lanes without a lanelet (" << sc.unmatched.size()
-           << (sc.unmatched.size() > kListed ? ", the first " + std::to_string(kListed) : std::string())
-           << "; the truth's id at the middle of its centre line):";
-        const host::geo::LocalFrame frame = truth.frame();
+        heading(sc.unmatched.size(), "True lanes without a lanelet", "the truth's id at the middle of its centre line");
         for (std::size_t i = 0; i < sc.unmatched.size(); ++i) {
             const host::hdmap::Lane& lane = truth.lanes[static_cast<std::size_t>(sc.unmatched[i])];
-            const std::vector<Eigen::Vector2d> c = host::lanelet::lane_centerline(truth, lane);
             json entry = {{"source_id", lane.source_id}};
-            std::ostringstream where;
-            if (!c.empty()) {
-                const host::geo::LatLon p = frame.to_wgs84(c[c.size() / 2]);
-                entry["lat_deg"] = p.lat_deg, entry["lon_deg"] = p.lon_deg;
-                where.precision(7);
-                where << std::fixed << " (" << p.lat_deg << ", " << p.lon_deg << ")";
-            }
-            if (i < kListed) os << (i ? ", " : " ") << "`" << lane.source_id << "`" << where.str();
+            const std::string at = where(lane, false, entry);
+            if (i < kListed) os << (i ? ", " : " ") << "`" << lane.source_id << "`" << at;
             unmatched.push_back(std::move(entry));
+        }
+        os << ".\n";
+    }
+    json missing = json::array();
+    if (!sc.missing_pairs.empty()) {
+        heading(sc.missing_pairs.size(), "True successor pairs no lanelet route reproduces", "where the first ends");
+        for (std::size_t i = 0; i < sc.missing_pairs.size(); ++i) {
+            const host::hdmap::Lane& a = truth.lanes[static_cast<std::size_t>(sc.missing_pairs[i].first)];
+            const host::hdmap::Lane& b = truth.lanes[static_cast<std::size_t>(sc.missing_pairs[i].second)];
+            json entry = {{"from_source_id", a.source_id}, {"to_source_id", b.source_id}};
+            const std::string at = where(a, true, entry);
+            if (i < kListed) os << (i ? ", " : " ") << "`" << a.source_id << "` -> `" << b.source_id << "`" << at;
+            missing.push_back(std::move(entry));
         }
         os << ".\n";
     }
@@ -152,7 +172,8 @@ json lanelet_score(const host::hdmap::Map& truth, const host::hdmap::Map& lanele
             {"route_sources", sc.route_sources},
             {"built_lanes", sc.built_lanes},
             {"built_matched", sc.built_matched},
-            {"unmatched_true_lanes", std::move(unmatched)}};
+            {"unmatched_true_lanes", std::move(unmatched)},
+            {"missing_successor_pairs", std::move(missing)}};
 }
 
 // Which roads were mapped and which not (and why), and where the lane count behind the road mask was guessed.
