@@ -112,7 +112,8 @@ Hit nearest_beside(const std::vector<Track>& tracks, const SegmentGrid& grid, co
 // accepted line towards the branch. The lane leaves sideways when, next to a stretch beside the line, it goes
 // on beside nothing for fuse_depart_m and ends up clearly farther than fuse_m from the line while still
 // projecting inside it (a copy that outlasts the line projects past its end; a noisy copy that strays for a
-// metre comes back). The root, the stretch's last fuse_root_m before the lane leaves, stays with the lane.
+// metre comes back). The root, the stretch's last fuse_root_m before the lane leaves and the rest of it farther
+// than fuse_root_lateral_m from the line, stays with the lane.
 // A lane that comes in from the side, runs beside the line and leaves it again (joined lanes through a junction
 // whose true lines share a segment: Lanelet2 Karlsruhe's guidance lines) has two roots: there the stretch is one
 // painted line, so the whole stretch is kept out of the line's mean and drawn by nobody (kIgnored): the lane is
@@ -143,11 +144,17 @@ void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Ei
             const uint8_t mark = in && out && cfg.fuse_cut_crossings ? 2 : 1;
             if (mark == 2)  // a crossing: the whole shared stretch, however long the roots
                 for (std::ptrdiff_t k = a; k < b; ++k) release[static_cast<size_t>(k)] = mark;
+            // The root: its last fuse_root_m, and on inwards while it is still farther than fuse_root_lateral_m
+            // from the line (a branch leaving at a slant stays near the line for metres: averaged in, those
+            // metres would pull the line towards it).
+            const auto root = [&](std::ptrdiff_t k) {
+                return std::abs(hits[static_cast<size_t>(k)].offset) > cfg.fuse_root_lateral_m;
+            };
             if (in)
-                for (std::ptrdiff_t k = a; k < std::min(b, a + steps(cfg.fuse_root_m)); ++k)
+                for (std::ptrdiff_t k = a; k < b && (k < a + steps(cfg.fuse_root_m) || root(k)); ++k)
                     release[static_cast<size_t>(k)] = mark;
             if (out)
-                for (std::ptrdiff_t k = std::max(a, b - steps(cfg.fuse_root_m)); k < b; ++k)
+                for (std::ptrdiff_t k = b - 1; k >= a && (k >= b - steps(cfg.fuse_root_m) || root(k)); --k)
                     release[static_cast<size_t>(k)] = mark;
         }
         a = b;

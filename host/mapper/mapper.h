@@ -39,15 +39,17 @@ struct MapperConfig {
     double kink_turn_rad = 0.6;      // differs by more than this (crossings); 0 keeps lanes whole
     // Fusion of the copies of one line (lane_fusion.cpp; docs/design/mapper.md "Fusion"): stretches of lines that
     // run beside a better-supported line within fuse_m, parallel within fuse_angle_rad, are views of it and are
-    // averaged into it; 0 turns fusion off (the paper's map, copies and all).
-    double fuse_m = 0.9;
+    // averaged into it; 0 turns fusion off (the paper's map, copies and all). 1.2 m: below the narrowest real lane
+    // (a bike lane), wide enough for the copies real imagery gives (docs/design/mapper.md "Why 1.2 m").
+    double fuse_m = 1.2;
     double fuse_angle_rad = 0.35;
     double fuse_step_m = 0.5;          // lines are compared sample by sample this far apart
     double fuse_min_piece_m = 1.0;     // a stretch beside nothing shorter than this is dropped with its copy
     double fuse_short_m = 15.0;        // a line shorter than this is fused
     double fuse_short_radius_m = 1.5;  // within this of a longer line
     double fuse_depart_m = 3.0;        // a lane that leaves a line sideways for this long is a branch, and
-    double fuse_root_m = 2.0;          // this much of it beside the line is its root, not a view of the line
+    double fuse_root_m = 2.0;          // this much of it beside the line is its root, not a view of the line,
+    double fuse_root_lateral_m = 0.6;  // and so is the rest of it farther than this from the line
     // A lane with a root at both ends of its stretch beside a line (it comes in from the side and leaves again) is
     // cut there: the roots are drawn by nobody (1), or kept with the lane as one-sided roots are (0).
     int fuse_cut_crossings = 1;

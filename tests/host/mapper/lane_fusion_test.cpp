@@ -49,10 +49,10 @@ TEST(LaneFusion, CopiesOfOneLineBecomeOneAtTheirSupportWeightedMean) {
 }
 
 TEST(LaneFusion, DistinctLinesStaySeparate) {
-    // Two lines 3.5 m apart with two views each, and a pair of real lines 1.2 m apart (Pittsburgh paints white
-    // lines 1 m apart): four lines.
+    // Two lines 3.5 m apart with two views each, and a pair of real lines 1.4 m apart (a narrow bike lane's two
+    // lines; fuse_m is 1.2 m): four lines.
     const std::vector<MappedLane> lanes = {line(0, 40, 0.0, 200), line(0, 40, 0.4, 100),  line(0, 40, 3.5, 200),
-                                           line(0, 40, 3.1, 100), line(0, 40, 10.0, 100), line(0, 40, 11.2, 100)};
+                                           line(0, 40, 3.1, 100), line(0, 40, 10.0, 100), line(0, 40, 11.4, 100)};
     const auto fused = host::mapper::finish_lanes(lanes, MapperConfig{});
     ASSERT_EQ(fused.size(), 4u);
     std::vector<double> ys;
@@ -61,7 +61,7 @@ TEST(LaneFusion, DistinctLinesStaySeparate) {
     EXPECT_NEAR(ys[0], 0.4 / 3, 0.03);
     EXPECT_NEAR(ys[1], 3.5 - 0.4 / 3, 0.03);
     EXPECT_NEAR(ys[2], 10.0, 0.03);
-    EXPECT_NEAR(ys[3], 11.2, 0.03);
+    EXPECT_NEAR(ys[3], 11.4, 0.03);
 }
 
 TEST(LaneFusion, AViewThatOutlastsTheLineExtendsIt) {
@@ -107,9 +107,10 @@ TEST(LaneFusion, CrossingLinesAreNotFused) {
 }
 
 TEST(LaneFusion, AShortPieceBesideALineIsAStrayViewALongOneIsALine) {
-    // 10 m at 1.2 m beside a 50 m line: fused; 50 m at 1.2 m: a line of its own (fuse_m 0.9 m).
-    EXPECT_EQ(host::mapper::finish_lanes({line(0, 50, 0.0, 300), line(20, 30, 1.2, 30)}, MapperConfig{}).size(), 1u);
-    EXPECT_EQ(host::mapper::finish_lanes({line(0, 50, 0.0, 300), line(0, 50, 1.2, 100)}, MapperConfig{}).size(), 2u);
+    // 10 m at 1.4 m beside a 50 m line: fused (fuse_short_radius_m 1.5 m); 50 m at 1.4 m: a line of its own
+    // (fuse_m 1.2 m).
+    EXPECT_EQ(host::mapper::finish_lanes({line(0, 50, 0.0, 300), line(20, 30, 1.4, 30)}, MapperConfig{}).size(), 1u);
+    EXPECT_EQ(host::mapper::finish_lanes({line(0, 50, 0.0, 300), line(0, 50, 1.4, 100)}, MapperConfig{}).size(), 2u);
 }
 
 TEST(LaneFusion, ALaneThatRunsBesideALineAndLeavesAgainIsCutThere) {
