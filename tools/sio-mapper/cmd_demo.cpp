@@ -57,9 +57,14 @@ int run_demo(const DemoArgs& a, const Global& g) {
     if (r.interrupted) return kInterrupted;
     const nlohmann::json manifest = nlohmann::json::parse(read_file(out / "run" / "run.json"));
     const auto& m = manifest.at("metrics").at("map");
-    auto pct = [&](const nlohmann::json& v) {
-        return v.is_null() ? std::string("n/a") : std::to_string(v.get<double>()).substr(0, 6) + " %";
+    // Rounded, not cut: the docs round the same figures (a cut printed 1.046 for a length ratio of 1.0467).
+    auto fixed = [](const nlohmann::json& v, int decimals) {
+        if (v.is_null()) return std::string("n/a");
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.*f", decimals, v.get<double>());
+        return std::string(buf);
     };
+    auto pct = [&](const nlohmann::json& v) { return v.is_null() ? std::string("n/a") : fixed(v, 3) + " %"; };
     std::printf("sio-mapper demo: %zu lane lines (%.2f km) from %zu tiles (%s)\n", r.lanes, r.lane_length_m / 1000.0,
                 r.tiles, c.oracle ? "ground-truth lane images" : "SIO-Net");
     std::printf("  C_m        %s\n", pct(m.at("coverage_pct")).c_str());
@@ -68,16 +73,10 @@ int run_demo(const DemoArgs& a, const Global& g) {
     // Precision beside recall: a map that draws every line twice scores C_m as well as a clean one.
     if (m.contains("precision") && m["precision"].contains("total")) {
         const auto& p = m["precision"]["total"];
-        auto num = [](const nlohmann::json& v) {
-            return v.is_null() ? std::string("n/a") : std::to_string(v.get<double>()).substr(0, 5);
-        };
         std::printf("  edge precision %s, length ratio %s, fragmentation %s\n", pct(p.at("edge_precision_pct")).c_str(),
-                    num(p.at("length_ratio")).c_str(), num(p.at("fragmentation")).c_str());
+                    fixed(p.at("length_ratio"), 3).c_str(), fixed(p.at("fragmentation"), 3).c_str());
     }
-    std::printf("  D_v        %s m\n",
-                m.at("mean_vertex_distance_m").is_null()
-                    ? "n/a"
-                    : std::to_string(m.at("mean_vertex_distance_m").get<double>()).substr(0, 6).c_str());
+    std::printf("  D_v        %s m\n", fixed(m.at("mean_vertex_distance_m"), 4).c_str());
     if (manifest.contains("result"))
         std::printf("  lanelets   %zu (map.osm), lane graph lanes.geojson\n",
                     manifest["result"].value("lanelets", size_t(0)));
