@@ -146,15 +146,22 @@ void release_branch_roots(const std::vector<Track>& tracks, const std::vector<Ei
                 for (std::ptrdiff_t k = a; k < b; ++k) release[static_cast<size_t>(k)] = mark;
             // The root: its last fuse_root_m, and on inwards while it is still farther than fuse_root_lateral_m
             // from the line (a branch leaving at a slant stays near the line for metres: averaged in, those
-            // metres would pull the line towards it).
-            const auto root = [&](std::ptrdiff_t k) {
+            // metres would pull the line towards it), if that ends within fuse_root_slant_m (farther out for
+            // longer, it is a copy running beside the line before it turns away, not a slant).
+            const std::ptrdiff_t fixed = steps(cfg.fuse_root_m), slant = steps(cfg.fuse_root_slant_m);
+            const auto far = [&](std::ptrdiff_t k) {
                 return std::abs(hits[static_cast<size_t>(k)].offset) > cfg.fuse_root_lateral_m;
             };
+            const auto root_length = [&](std::ptrdiff_t from, std::ptrdiff_t dir, std::ptrdiff_t count) {
+                std::ptrdiff_t len = std::min(fixed, count);
+                while (len < count && far(from + dir * len)) ++len;
+                return len > fixed + slant ? std::min(fixed, count) : len;
+            };
             if (in)
-                for (std::ptrdiff_t k = a; k < b && (k < a + steps(cfg.fuse_root_m) || root(k)); ++k)
+                for (std::ptrdiff_t k = a, len = root_length(a, +1, b - a); k < a + len; ++k)
                     release[static_cast<size_t>(k)] = mark;
             if (out)
-                for (std::ptrdiff_t k = b - 1; k >= a && (k >= b - steps(cfg.fuse_root_m) || root(k)); --k)
+                for (std::ptrdiff_t k = b - 1, len = root_length(b - 1, -1, b - a); k > b - 1 - len; --k)
                     release[static_cast<size_t>(k)] = mark;
         }
         a = b;

@@ -128,6 +128,7 @@ void check_config(const MapperConfig& c) {
         {c.fuse_depart_m, 0, kMaxM, "fuse_depart_m"},
         {c.fuse_root_m, 0, kMaxM, "fuse_root_m"},
         {c.fuse_root_lateral_m, 0, kMaxM, "fuse_root_lateral_m"},
+        {c.fuse_root_slant_m, 0, kMaxM, "fuse_root_slant_m"},
         {c.min_line_length_m, 0, kMaxM, "min_line_length_m"},
         {c.bridge_m, 0, kMaxM, "bridge_m"},
         {c.bridge_lateral_m, 0, kMaxM, "bridge_lateral_m"},

@@ -49,7 +49,8 @@ struct MapperConfig {
     double fuse_short_radius_m = 1.5;  // within this of a longer line
     double fuse_depart_m = 3.0;        // a lane that leaves a line sideways for this long is a branch, and
     double fuse_root_m = 2.0;          // this much of it beside the line is its root, not a view of the line,
-    double fuse_root_lateral_m = 0.6;  // and so is the rest of it farther than this from the line
+    double fuse_root_lateral_m = 0.6;  // and so is the rest of it farther than this from the line, if that ends
+    double fuse_root_slant_m = 8.0;    // within this (a slant; longer: a copy beside the line that turns away)
     // A lane with a root at both ends of its stretch beside a line (it comes in from the side and leaves again) is
     // cut there: the roots are drawn by nobody (1), or kept with the lane as one-sided roots are (0).
     int fuse_cut_crossings = 1;

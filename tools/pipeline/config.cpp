@@ -81,6 +81,7 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
                {"fuse_short_radius_m", &m.fuse_short_radius_m},
                {"fuse_root_m", &m.fuse_root_m},
                {"fuse_root_lateral_m", &m.fuse_root_lateral_m},
+               {"fuse_root_slant_m", &m.fuse_root_slant_m},
                {"min_line_length_m", &m.min_line_length_m},
                {"bridge_m", &m.bridge_m},
                {"bridge_angle_rad", &m.bridge_angle_rad},

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "host/mapper/mapper.h"
 #include "host/mapper/polyline.h"
@@ -28,6 +29,22 @@ double max_offset(const MappedLane& a, double y0) {
     double worst = 0.0;
     for (const auto& p : a.points_local) worst = std::max(worst, std::abs(p.y() - y0));
     return worst;
+}
+
+// A lane of another road through the given vertices (class 1, 100 points).
+MappedLane side_lane(std::vector<Eigen::Vector2d> points) {
+    MappedLane l;
+    l.points_local = std::move(points);
+    l.lane_class = 1;
+    l.n_points = 100;
+    l.road_ids = {8};
+    return l;
+}
+
+double total_length(const std::vector<MappedLane>& lanes) {
+    double m = 0.0;
+    for (const auto& l : lanes) m += host::mapper::polyline_length(l.points_local);
+    return m;
 }
 
 }  // namespace
@@ -116,16 +133,8 @@ TEST(LaneFusion, AShortPieceBesideALineIsAStrayViewALongOneIsALine) {
 TEST(LaneFusion, ALaneThatRunsBesideALineAndLeavesAgainIsCutThere) {
     // A lane comes in from the side, runs 20 m along a line 0.2 m off it and leaves again (joined lanes through a
     // junction whose true lines share a segment): the shared stretch is drawn once, and the line is not pulled.
-    MappedLane b;
-    b.points_local = {{10.0, 8.0}, {20.0, 0.2}, {40.0, 0.2}, {50.0, 8.0}};
-    b.lane_class = 1;
-    b.n_points = 100;
-    b.road_ids = {8};
-    const auto total = [](const std::vector<MappedLane>& ls) {
-        double m = 0.0;
-        for (const auto& l : ls) m += host::mapper::polyline_length(l.points_local);
-        return m;
-    };
+    const MappedLane b = side_lane({{10.0, 8.0}, {20.0, 0.2}, {40.0, 0.2}, {50.0, 8.0}});
+    const auto total = total_length;
     const double side = std::hypot(10.0, 7.8);
     const auto cut = host::mapper::finish_lanes({line(0, 60, 0.0, 300), b}, MapperConfig{});
     EXPECT_NEAR(total(cut), 60.0 + 2 * side, 2.0);
@@ -136,6 +145,20 @@ TEST(LaneFusion, ALaneThatRunsBesideALineAndLeavesAgainIsCutThere) {
     keep.fuse_cut_crossings = 0;  // roots kept with the lane, as one-sided ones are: the stretch drawn twice
     keep.fuse_root_m = 10.0;      // (where the two roots cover it)
     EXPECT_NEAR(total(host::mapper::finish_lanes({line(0, 60, 0.0, 300), b}, keep)), 60.0 + 2 * side + 20.0, 2.0);
+}
+
+TEST(LaneFusion, ACopyBesideALineThatTurnsAwayIsAViewNotABranch) {
+    // A view 0.8 m beside a line for 30 m that then turns away (on real tiles: a copy of a kerb line that follows the
+    // kerb round a corner): its 30 m beside the line are a view, fused; only its last fuse_root_m and its turn are
+    // its own. A branch leaving at a slant would reach past fuse_root_lateral_m within fuse_root_slant_m.
+    const MappedLane b = side_lane({{0.0, 0.8}, {30.0, 0.8}, {40.0, 6.0}});
+    const auto total = total_length;
+    const double turn = std::hypot(10.0, 5.2);
+    const auto fused = host::mapper::finish_lanes({line(0, 50, 0.0, 300), b}, MapperConfig{});
+    EXPECT_LT(total(fused), 50.0 + turn + 4.0);
+    MapperConfig no_cap;
+    no_cap.fuse_root_slant_m = 1000.0;  // every sample farther than fuse_root_lateral_m is the root: drawn twice
+    EXPECT_GT(total(host::mapper::finish_lanes({line(0, 50, 0.0, 300), b}, no_cap)), 50.0 + 30.0 + turn - 3.0);
 }
 
 TEST(LaneBridge, PiecesFacingEachOtherAcrossAGapBecomeOneLine) {
