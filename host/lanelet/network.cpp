@@ -262,6 +262,7 @@ std::vector<LaneletRoad> clip_roads(std::span<const LaneletRoad> roads, const Ei
             continue;
         }
         const std::vector<std::int64_t> ids = node_ids_of(r, fresh);  // every point's, fresh ones unique
+        const auto at = [&](std::size_t i, double t) { return Eigen::Vector2d(c[i] + t * (c[i + 1] - c[i])); };
         LaneletRoad piece = r;
         auto close = [&] {
             if (piece.centre_local.size() >= 2 && length_m(piece.centre_local) >= 1.0) out.push_back(piece);
@@ -276,10 +277,10 @@ std::vector<LaneletRoad> clip_roads(std::span<const LaneletRoad> roads, const Ei
             }
             if (t0 > 0) close();
             if (piece.centre_local.empty()) {
-                piece.centre_local.push_back(t0 > 0 ? Eigen::Vector2d(c[i] + t0 * (c[i + 1] - c[i])) : c[i]);
+                piece.centre_local.push_back(t0 > 0 ? at(i, t0) : c[i]);
                 piece.node_ids.push_back(t0 > 0 ? --fresh : ids[i]);
             }
-            piece.centre_local.push_back(t1 < 1 ? Eigen::Vector2d(c[i] + t1 * (c[i + 1] - c[i])) : c[i + 1]);
+            piece.centre_local.push_back(t1 < 1 ? at(i, t1) : c[i + 1]);
             piece.node_ids.push_back(t1 < 1 ? --fresh : ids[i + 1]);
             if (t1 < 1) close();
         }
