@@ -70,7 +70,10 @@ bool make_lanes(const std::vector<LanePoint>& pts, const std::vector<uint32_t>& 
     for (size_t k = 0; k < ids.size(); ++k) p[k] = pts[ids[k]].p_local;
     const std::vector<Eigen::Vector2d> line = fit_polyline(p, cfg.polyline);
     if (line.size() < 2 || polyline_length(line) < cfg.min_lane_length_m) return false;
-    std::vector<std::vector<Eigen::Vector2d>> pieces = split_at_kinks(line, cfg.kink_window_m, cfg.kink_turn_rad);
+    std::vector<std::vector<Eigen::Vector2d>> pieces;
+    for (const std::vector<Eigen::Vector2d>& k : split_at_kinks(line, cfg.kink_window_m, cfg.kink_turn_rad))
+        for (std::vector<Eigen::Vector2d>& q : split_across(k, p, cfg.across)) pieces.push_back(std::move(q));
+    if (pieces.empty()) return false;  // all of it ran across its points
     // Each point votes for the piece nearest to it (the whole line when uncut).
     std::vector<std::array<double, kLaneClasses>> votes(pieces.size(), {0.0, 0.0, 0.0});
     std::vector<double> prob_sum(pieces.size(), 0.0), count(pieces.size(), 0.0);
@@ -121,6 +124,11 @@ void check_config(const MapperConfig& c) {
         {c.min_lane_length_m, 0, kMaxM, "min_lane_length_m"},
         {c.join_m, 0, kMaxM, "join_m"},
         {c.kink_window_m, 0, kMaxM, "kink_window_m"},
+        {c.across.radius_m, 0, kMaxM, "across_radius_m"},
+        {c.across.min_across_m, 0, kMaxM, "across_min_m"},
+        {c.across.step_m, 0.01, 100, "across_step_m"},
+        {c.across.max_angle_rad, 0, kPi, "across_angle_rad"},
+        {c.across.min_share, 0, 1, "across_share"},
         {c.fuse_m, 0, kMaxM, "fuse_m"},
         {c.fuse_min_piece_m, 0, kMaxM, "fuse_min_piece_m"},
         {c.fuse_short_m, 0, kMaxM, "fuse_short_m"},

@@ -37,6 +37,7 @@ struct MapperConfig {
     double join_angle_rad = 0.5;     // and their directions there agree within this
     double kink_window_m = 1.5;      // a fitted lane is cut where its direction this far before and after a vertex
     double kink_turn_rad = 0.6;      // differs by more than this (crossings); 0 keeps lanes whole
+    AcrossOptions across;            // and where it runs across the lines of its own points (polyline.h)
     // Fusion of the copies of one line (lane_fusion.cpp; docs/design/mapper.md "Fusion"): stretches of lines that
     // run beside a better-supported line within fuse_m, parallel within fuse_angle_rad, are views of it and are
     // averaged into it; 0 turns fusion off (the paper's map, copies and all). 1.2 m: below the narrowest real lane

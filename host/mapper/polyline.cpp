@@ -270,4 +270,96 @@ std::vector<std::vector<Eigen::Vector2d>> split_at_kinks(const std::vector<Eigen
     return out;
 }
 
+std::vector<std::vector<Eigen::Vector2d>> split_across(const std::vector<Eigen::Vector2d>& line,
+                                                       std::span<const Eigen::Vector2d> points,
+                                                       const AcrossOptions& o) {
+    if (o.max_angle_rad <= 0.0 || line.size() < 2 || points.empty() || o.radius_m <= 0.0 || o.step_m <= 0.0)
+        return {line};
+    std::vector<double> s(line.size(), 0.0);
+    for (size_t i = 1; i < line.size(); ++i) s[i] = s[i - 1] + (line[i] - line[i - 1]).norm();
+    if (s.back() <= 0.0) return {line};
+    // The points by grid cell of side radius_m, sorted: a sample's neighbours lie in the 3 x 3 cells around it.
+    const double r = o.radius_m, r2 = r * r;
+    using Key = std::pair<int64_t, int64_t>;
+    auto key = [&](const Eigen::Vector2d& q) -> Key {
+        return {static_cast<int64_t>(std::floor(q.x() / r)), static_cast<int64_t>(std::floor(q.y() / r))};
+    };
+    std::vector<std::pair<Key, uint32_t>> cells(points.size());
+    for (size_t i = 0; i < points.size(); ++i) cells[i] = {key(points[i]), static_cast<uint32_t>(i)};
+    std::sort(cells.begin(), cells.end());
+    enum : uint8_t { kOpen, kAgree, kAcross };
+    const double cos_max = std::cos(std::min(o.max_angle_rad, 1.5707963267948966));
+    const size_t n = static_cast<size_t>(std::floor(s.back() / o.step_m)) + 1;
+    std::vector<uint8_t> kind(n, kOpen);
+    std::vector<double> arc(n);
+    size_t seg = 1;
+    for (size_t k = 0; k < n; ++k) {
+        arc[k] = std::min(static_cast<double>(k) * o.step_m, s.back());
+        while (seg + 1 < line.size() && s[seg] < arc[k]) ++seg;
+        const double len = s[seg] - s[seg - 1];
+        if (len <= 0.0) continue;
+        const Eigen::Vector2d t = (line[seg] - line[seg - 1]) / len;
+        const Eigen::Vector2d c = line[seg - 1] + (arc[k] - s[seg - 1]) * t;
+        // Spread of the points within radius_m: its major axis and how elongated it is.
+        double m = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0;
+        const Key kc = key(c);
+        for (int64_t dx = -1; dx <= 1; ++dx) {
+            const Key lo{kc.first + dx, kc.second - 1}, hi{kc.first + dx, kc.second + 1};
+            auto it = std::lower_bound(cells.begin(), cells.end(), std::make_pair(lo, uint32_t{0}));
+            for (; it != cells.end() && it->first <= hi; ++it) {
+                const Eigen::Vector2d d = points[it->second] - c;
+                if (d.squaredNorm() > r2) continue;
+                m += 1.0, sx += d.x(), sy += d.y(), sxx += d.x() * d.x(), sxy += d.x() * d.y(), syy += d.y() * d.y();
+            }
+        }
+        if (m < 4.0) continue;
+        const double mx = sx / m, my = sy / m;
+        const double cxx = sxx / m - mx * mx, cxy = sxy / m - mx * my, cyy = syy / m - my * my;
+        const double half = 0.5 * (cxx + cyy), root = std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
+        const double major = half + root, minor = half - root;
+        if (major <= 0.0 || minor > 0.25 * major) continue;
+        const double theta = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
+        const double along = std::abs(std::cos(theta) * t.x() + std::sin(theta) * t.y());
+        kind[k] = along >= cos_max ? kAgree : kAcross;
+    }
+    // Stretches between agreeing samples (or the line's ends) with enough across samples are removed.
+    std::vector<std::pair<double, double>> keep;
+    double from = 0.0;
+    for (size_t k = 0; k < n;) {
+        if (kind[k] == kAgree) {
+            ++k;
+            continue;
+        }
+        const size_t a = k;
+        size_t across = 0;
+        for (; k < n && kind[k] != kAgree; ++k) across += kind[k] == kAcross;
+        if (static_cast<double>(across) * o.step_m < o.min_across_m ||
+            static_cast<double>(across) < o.min_share * static_cast<double>(k - a))
+            continue;
+        const double cut_lo = a == 0 ? 0.0 : arc[a - 1], cut_hi = k == n ? s.back() : arc[k];
+        if (cut_lo > from) keep.emplace_back(from, cut_lo);
+        from = cut_hi;
+    }
+    if (keep.empty() && from == 0.0) return {line};
+    if (from < s.back()) keep.emplace_back(from, s.back());
+    // The line between arc lengths u and v, its cut ends interpolated.
+    auto at = [&](double a) -> Eigen::Vector2d {
+        const size_t j = static_cast<size_t>(std::upper_bound(s.begin(), s.end(), a) - s.begin());
+        if (j == 0) return line.front();
+        if (j >= s.size()) return line.back();
+        const double len = s[j] - s[j - 1];
+        return len > 0.0 ? line[j - 1] + (a - s[j - 1]) / len * (line[j] - line[j - 1]) : line[j];
+    };
+    std::vector<std::vector<Eigen::Vector2d>> out;
+    for (const auto& [u, v] : keep) {
+        if (v <= u) continue;
+        std::vector<Eigen::Vector2d>& piece = out.emplace_back();
+        piece.push_back(at(u));
+        for (size_t i = 0; i < line.size(); ++i)
+            if (s[i] > u && s[i] < v) piece.push_back(line[i]);
+        piece.push_back(at(v));
+    }
+    return out;
+}
+
 }  // namespace host::mapper

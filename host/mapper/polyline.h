@@ -28,6 +28,25 @@ std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> point
 std::vector<std::vector<Eigen::Vector2d>> split_at_kinks(const std::vector<Eigen::Vector2d>& line, double window_m,
                                                          double max_turn_rad);
 
+// What a fitted line may not do: run across the lines of its own points. Where the spine hops from one painted
+// line to a neighbour (junction guidance lines a metre apart fall into one cluster), the points around it run in
+// another direction than it does. Samples every step_m: a sample "agrees" when the points within radius_m of it
+// are elongated (minor / major spread below 0.25) along it within max_angle_rad, it is "across" when they are
+// elongated in a direction farther than that, "open" otherwise (no points, or a blob or a crossing). A stretch
+// without an agreeing sample is removed when at least min_across_m and min_share of its samples are across (gaps
+// along a line are open, never across, so they stay; a long stretch of the blurred blobs a network gives is open
+// with a few across samples where other lines touch it, and stays too). Returns the pieces left, in order; {line}
+// when nothing is removed. max_angle_rad <= 0 keeps the line whole. docs/design/mapper.md "Lines across lines".
+struct AcrossOptions {
+    double radius_m = 0.75;
+    double max_angle_rad = 0.5;
+    double min_across_m = 0.75;
+    double min_share = 0.3;
+    double step_m = 0.25;
+};
+std::vector<std::vector<Eigen::Vector2d>> split_across(const std::vector<Eigen::Vector2d>& line,
+                                                       std::span<const Eigen::Vector2d> points, const AcrossOptions& o);
+
 // Douglas-Peucker simplification keeping both ends.
 std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& line, double tol_m);
 

@@ -1,3 +1,4 @@
+// split_across: a fitted line is cut where it runs across the lines of its own points, and only there.
 // The spine search of fit_polyline (detail::dense_dijkstra) against the plain O(n^2) loops it replaced: the same
 // distances and predecessors bit for bit, ties included (voxel centres on a grid give many equal distances).
 #include "host/mapper/polyline.h"
@@ -5,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
@@ -68,6 +70,78 @@ TEST(Polyline, SpineSearchEqualsThePlainLoops) {
             expect_same(grid, src, 0.2);  // every hop long: d^2 / link_m everywhere
         }
     }
+}
+
+// Points of a painted line from a to b, every 0.1 m, two pixels wide (as a lane image gives them).
+void paint(std::vector<Eigen::Vector2d>& pts, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const Eigen::Vector2d d = b - a, n = Eigen::Vector2d(-d.y(), d.x()).normalized() * 0.06;
+    const int steps = static_cast<int>(d.norm() / 0.1);
+    for (int k = 0; k <= steps; ++k) {
+        const Eigen::Vector2d c = a + d * (static_cast<double>(k) / steps);
+        pts.push_back(c + n);
+        pts.push_back(c - n);
+    }
+}
+
+double total_length(const std::vector<std::vector<Eigen::Vector2d>>& pieces) {
+    double l = 0.0;
+    for (const auto& p : pieces) l += host::mapper::polyline_length(p);
+    return l;
+}
+
+TEST(Polyline, SplitAcrossRemovesAHopBetweenLines) {
+    // Two parallel lines 1.2 m apart; the fitted line follows the lower one to x = 10, hops over to the upper
+    // one by x = 11 and follows it: the hop goes, both runs stay (each within a sample of where it leaves).
+    std::vector<Eigen::Vector2d> pts;
+    paint(pts, {0.0, 0.0}, {20.0, 0.0});
+    paint(pts, {0.0, 1.2}, {20.0, 1.2});
+    const std::vector<Eigen::Vector2d> line = {{0.0, 0.0}, {10.0, 0.0}, {11.0, 1.2}, {20.0, 1.2}};
+    const host::mapper::AcrossOptions o;
+    const auto pieces = host::mapper::split_across(line, pts, o);
+    ASSERT_EQ(pieces.size(), 2u);
+    EXPECT_LT((pieces[0].front() - line[0]).norm(), 1e-12);
+    EXPECT_NEAR(pieces[0].back().y(), 0.0, 1e-12);
+    EXPECT_GT(pieces[0].back().x(), 9.0);
+    EXPECT_LT((pieces[1].back() - line[3]).norm(), 1e-12);
+    EXPECT_NEAR(pieces[1].front().y(), 1.2, 1e-12);
+    EXPECT_LT(pieces[1].front().x(), 12.0);
+    // Off: whole.
+    host::mapper::AcrossOptions off = o;
+    off.max_angle_rad = 0.0;
+    EXPECT_EQ(host::mapper::split_across(line, pts, off).size(), 1u);
+}
+
+TEST(Polyline, SplitAcrossRemovesALineDrawnAcrossALadder) {
+    // A line drawn straight north through the ends of four east-west lines 1.5 m apart (a junction's guidance
+    // lines): it follows none of them, nothing is left of it.
+    std::vector<Eigen::Vector2d> pts;
+    for (int k = 0; k < 4; ++k) paint(pts, {-3.0, 1.5 * k}, {0.3, 1.5 * k});
+    const std::vector<Eigen::Vector2d> line = {{0.0, -0.2}, {0.0, 4.7}};
+    EXPECT_TRUE(host::mapper::split_across(line, pts, {}).empty());
+}
+
+TEST(Polyline, SplitAcrossKeepsGapsCrossingsAndCurves) {
+    const host::mapper::AcrossOptions o;
+    // Dashes 3 m long, 3 m apart: the line through them is one line (its gaps are open, never across).
+    std::vector<Eigen::Vector2d> dashes;
+    for (int k = 0; k < 5; ++k) paint(dashes, {6.0 * k, 0.0}, {6.0 * k + 3.0, 0.0});
+    const std::vector<Eigen::Vector2d> straight = {{0.0, 0.0}, {27.0, 0.0}};
+    ASSERT_EQ(host::mapper::split_across(straight, dashes, o).size(), 1u);
+    EXPECT_EQ(host::mapper::split_across(straight, dashes, o)[0], straight);
+    // Through a crossing at 50 degrees, straight along one of the two lines.
+    std::vector<Eigen::Vector2d> x;
+    paint(x, {0.0, 0.0}, {20.0, 0.0});
+    const double a = 50.0 * M_PI / 180.0;
+    paint(x, {10.0 - 6.0 * std::cos(a), -6.0 * std::sin(a)}, {10.0 + 6.0 * std::cos(a), 6.0 * std::sin(a)});
+    const std::vector<Eigen::Vector2d> along = {{0.0, 0.0}, {20.0, 0.0}};
+    EXPECT_EQ(host::mapper::split_across(along, x, o).size(), 1u);
+    // A 10 m radius curve fitted through its own points.
+    std::vector<Eigen::Vector2d> arc_pts, arc;
+    for (double t = 0.0; t <= 1.5; t += 0.05) arc.push_back({10.0 * std::sin(t), 10.0 - 10.0 * std::cos(t)});
+    for (size_t i = 1; i < arc.size(); ++i) paint(arc_pts, arc[i - 1], arc[i]);
+    const auto kept = host::mapper::split_across(arc, arc_pts, o);
+    ASSERT_EQ(kept.size(), 1u);
+    EXPECT_NEAR(total_length(kept), host::mapper::polyline_length(arc), 1e-9);
 }
 
 }  // namespace
