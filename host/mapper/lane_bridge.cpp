@@ -52,7 +52,8 @@ double bridge_cost(const End& x, const End& y, const MapperConfig& cfg) {
 
 }  // namespace
 
-std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperConfig& cfg) {
+std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperConfig& cfg,
+                                    const BridgeFilter& allow_bridge) {
     if (cfg.bridge_m <= 0.0) return lanes;
     std::vector<End> ends;
     for (uint32_t i = 0; i < lanes.size(); ++i) {
@@ -85,7 +86,11 @@ std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperC
                     if (f <= e || ends[f].lane == ends[e].lane) continue;
                     if (lanes[ends[f].lane].lane_class != lanes[ends[e].lane].lane_class)
                         continue;  // a class change is two lines
-                    if (const double c = bridge_cost(ends[e], ends[f], cfg); c >= 0.0) bridges.push_back({c, e, f});
+                    const double c = bridge_cost(ends[e], ends[f], cfg);
+                    if (c < 0.0) continue;
+                    if (allow_bridge && !allow_bridge(ends[e].p, ends[f].p, lanes[ends[e].lane], lanes[ends[f].lane]))
+                        continue;
+                    bridges.push_back({c, e, f});
                 }
             }
     }

@@ -257,11 +257,12 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
     return out;
 }
 
-std::vector<MappedLane> finish_lanes(std::vector<MappedLane> road_lanes, const MapperConfig& cfg) {
+std::vector<MappedLane> finish_lanes(std::vector<MappedLane> road_lanes, const MapperConfig& cfg,
+                                     const BridgeFilter& allow_bridge) {
     check_config(cfg);
     std::vector<MappedLane> lanes = join_lanes(std::move(road_lanes), cfg);
     if (cfg.fuse_m <= 0.0) return lanes;
-    lanes = bridge_gaps(join_lanes(fuse_lanes(std::move(lanes), cfg), cfg), cfg);
+    lanes = bridge_gaps(join_lanes(fuse_lanes(std::move(lanes), cfg), cfg), cfg, allow_bridge);
     std::erase_if(lanes, [&](const MappedLane& l) { return polyline_length(l.points_local) < cfg.min_line_length_m; });
     return lanes;
 }

@@ -154,6 +154,7 @@ void check_config(const MapperConfig& c) {
         {double(c.max_branch_rounds), 0, 100, "max_branch_rounds"},
         {double(c.min_lane_points), 0, 1e9, "min_lane_points"},
         {double(c.fuse_cut_crossings), 0, 1, "fuse_cut_crossings"},
+        {double(c.bridge_road_mouths), 0, 1, "bridge_road_mouths"},
         {double(c.threads), 1, 256, "threads"},
     };
     for (const Range& r : ranges) {

@@ -13,6 +13,7 @@
 // Every choice the paper leaves open is in docs/design/mapper.md.
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -62,6 +63,9 @@ struct MapperConfig {
     double bridge_m = 8.0;
     double bridge_angle_rad = 0.3;
     double bridge_lateral_m = 0.5;
+    // 0: a caller that knows the roads (the pipeline) refuses bridges across another road's mouth, where the paint
+    // stops (tools/pipeline build_lane_map); 1: bridged there too.
+    int bridge_road_mouths = 0;
     PolylineOptions polyline;
     int threads = 2;
 };
@@ -97,11 +101,18 @@ std::vector<MappedLane> map_road(const std::vector<LanePoint>& points, int64_t r
 // The per-road lanes made into the map's lines: joined, copies of one line fused (fuse_lanes), joined again
 // (fusion leaves pieces that continue one another), gaps bridged (bridge_gaps), spurs shorter than
 // min_line_length_m dropped. With fuse_m = 0 only the join: the paper's map.
-std::vector<MappedLane> finish_lanes(std::vector<MappedLane> road_lanes, const MapperConfig& config);
+// A bridge the caller may refuse: from end `from` of lane a to end `to` of lane b (the pipeline refuses gaps that
+// cross another road's carriageway: the mouth of a side road, where the paint stops). Empty: every bridge.
+using BridgeFilter = std::function<bool(const Eigen::Vector2d& from, const Eigen::Vector2d& to, const MappedLane& a,
+                                        const MappedLane& b)>;
+
+std::vector<MappedLane> finish_lanes(std::vector<MappedLane> road_lanes, const MapperConfig& config,
+                                     const BridgeFilter& allow_bridge = {});
 
 // Joins pieces of one class whose ends face each other across a gap (see MapperConfig::bridge_m); exposed for
 // tests.
-std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperConfig& config);
+std::vector<MappedLane> bridge_gaps(std::vector<MappedLane> lanes, const MapperConfig& config,
+                                    const BridgeFilter& allow_bridge = {});
 
 // Fuses the copies of each line into one line at their support-weighted mean position; exposed for tests.
 std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperConfig& config);

@@ -90,11 +90,9 @@ void apply_mapper_settings(const std::vector<std::string>& settings, host::mappe
                {"bridge_m", &m.bridge_m},
                {"bridge_angle_rad", &m.bridge_angle_rad},
                {"bridge_lateral_m", &m.bridge_lateral_m}};
-    f.ints = {{"cluster_min_pts", &m.cluster_min_pts},
-              {"graph_min_pts", &m.graph_min_pts},
-              {"max_branch_rounds", &m.max_branch_rounds},
-              {"min_lane_points", &m.min_lane_points},
-              {"fuse_cut_crossings", &m.fuse_cut_crossings}};
+    f.ints = {{"cluster_min_pts", &m.cluster_min_pts},       {"graph_min_pts", &m.graph_min_pts},
+              {"max_branch_rounds", &m.max_branch_rounds},   {"min_lane_points", &m.min_lane_points},
+              {"fuse_cut_crossings", &m.fuse_cut_crossings}, {"bridge_road_mouths", &m.bridge_road_mouths}};
     apply_settings("--mapper", settings, f);
 }
 

@@ -51,7 +51,7 @@ void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder&
             RunInputs& inputs, std::vector<host::mapper::MappedLane> road_lanes, const std::string& lane_source,
             std::optional<size_t> lane_points, Timer t_map, RunResult& result) {
     write_file_atomic(folder.dir / "road_lanes.json", lanes_to_json(road_lanes).dump());
-    const host::hdmap::Map map = build_lane_map(std::move(road_lanes), mc, region.frame);
+    const host::hdmap::Map map = build_lane_map(std::move(road_lanes), mc, region);
     for (const auto& b : map.boundaries) result.lane_length_m += b.length_m();
     result.lanes = map.boundaries.size();
     // Items: lane points (points/s; lanes/s is the lane count over the same seconds). A merge counts its lanes.

@@ -384,9 +384,49 @@ std::vector<host::mapper::MappedLane> read_shard_lanes(const ShardSet& shards) {
     return lanes;
 }
 
+host::mapper::BridgeFilter road_mouth_filter(const host::tiling::RoadNetwork& net) {
+    // A gap crossed by the centre line of a road that carries neither piece, at more than 30 degrees, is that
+    // road's mouth: the paint stops there (Karlsruhe's edge lines at side roads, with ground-truth lane images:
+    // the bridges there were unmatched edges). A side road's centre line ends at the junction node, so the line
+    // on the far side of a T-junction, which the side road does not reach, is still bridged; roads parallel to
+    // the gap (a service road beside the carriageway) do not count.
+    return [&net](const Eigen::Vector2d& from, const Eigen::Vector2d& to, const host::mapper::MappedLane& a,
+                  const host::mapper::MappedLane& b) {
+        const Eigen::Vector2d gap = to - from;
+        if (gap.norm() < 1e-6) return true;
+        const Eigen::Vector2d dir = gap.normalized();
+        const auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+            return u.x() * v.y() - u.y() * v.x();
+        };
+        for (const auto& ref : net.index.query(from.cwiseMin(to), from.cwiseMax(to))) {
+            const host::tiling::LocalRoad& r = net.roads[ref.road];
+            if (r.way_id == a.road_id || r.way_id == b.road_id) continue;
+            const Eigen::Vector2d& p = r.points_local[ref.segment];
+            const Eigen::Vector2d& q = r.points_local[ref.segment + 1];
+            const Eigen::Vector2d e = q - p;
+            if (e.norm() < 1e-9 || std::abs(e.normalized().dot(dir)) > std::cos(30.0 * M_PI / 180.0)) continue;
+            // The two segments intersect: each one's ends lie on both sides of the other's line.
+            const double d1 = cross(gap, p - from), d2 = cross(gap, q - from);
+            const double d3 = cross(e, from - p), d4 = cross(e, to - p);
+            if (d1 * d2 <= 0.0 && d3 * d4 <= 0.0) return false;
+            // Or the gap's middle lies on that road's carriageway, beside it and not beyond where it ends (a side
+            // road ends at the junction node; its width does not reach across the road it meets).
+            double t = 0.0;
+            const double dm = host::mapper::segment_distance2(p, q, 0.5 * (from + to), t);
+            const bool beyond_end =
+                (ref.segment == 0 && t <= 0.0) || (ref.segment + 2 == r.points_local.size() && t >= 1.0);
+            if (!beyond_end && dm <= 0.25 * r.width_m * r.width_m) return false;
+        }
+        return true;
+    };
+}
+
 host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes,
-                                const host::mapper::MapperConfig& config, const host::geo::LocalFrame& frame) {
-    const auto lanes = host::mapper::finish_lanes(std::move(road_lanes), config);
+                                const host::mapper::MapperConfig& config, const Region& region) {
+    const host::geo::LocalFrame& frame = region.frame;
+    const auto lanes = host::mapper::finish_lanes(
+        std::move(road_lanes), config,
+        config.bridge_road_mouths ? host::mapper::BridgeFilter{} : road_mouth_filter(region.net));
     host::hdmap::Map map;
     map.crs = frame.crs();
     map.source_crs = "sio-mapper local frame";

@@ -96,9 +96,10 @@ bool infer_lane_images(const Region& region, host::imagery::ImagerySource* image
 // restores a single run's order.
 std::vector<host::mapper::MappedLane> read_shard_lanes(const ShardSet& shards);
 
-// Joins the per-road lanes and makes them an HD map in the region's frame.
+// Joins the per-road lanes and makes them an HD map in the region's frame; gaps are bridged only where they do
+// not cross the mouth of another of the region's roads (unless MapperConfig::bridge_road_mouths).
 host::hdmap::Map build_lane_map(std::vector<host::mapper::MappedLane> road_lanes,
-                                const host::mapper::MapperConfig& config, const host::geo::LocalFrame& frame);
+                                const host::mapper::MapperConfig& config, const Region& region);
 
 // Lanelets from the map's lines and the region's roads (host::lanelet::build_lanelets): lanes between the
 // lines, driving directions, junction lanelets, successors. The lines map itself is left as it is.
