@@ -56,7 +56,7 @@ struct MapperConfig {
     // A lane with a root at both ends of its stretch beside a line (it comes in from the side and leaves again) is
     // cut there: the roots are drawn by nobody (1), or kept with the lane as one-sided roots are (0).
     int fuse_cut_crossings = 1;
-    double min_line_length_m = 4.0;  // final lines shorter than this (spurs, specks) are dropped; 0 keeps all
+    double min_line_length_m = 6.0;  // final lines shorter than this (spurs, specks) are dropped; 0 keeps all
     // Gaps in one line (lane_bridge.cpp): pieces of one class whose ends face each other across at most bridge_m,
     // pointing at each other within bridge_angle_rad, each one's extension within bridge_lateral_m (+5 % of the
     // gap) of the other's end, are one line. 0 turns bridging off.
