@@ -13,6 +13,22 @@
 namespace host::mapper {
 namespace {
 
+// Arc length at each vertex of a polyline (0 at the first).
+std::vector<double> arc_lengths(const std::vector<Eigen::Vector2d>& line) {
+    std::vector<double> s(line.size(), 0.0);
+    for (size_t i = 1; i < line.size(); ++i) s[i] = s[i - 1] + (line[i] - line[i - 1]).norm();
+    return s;
+}
+
+// The point at arc length a on the line (s: its arc_lengths), clamped to the line's ends.
+Eigen::Vector2d point_at_arc(const std::vector<Eigen::Vector2d>& line, const std::vector<double>& s, double a) {
+    if (a <= 0.0) return line.front();
+    if (a >= s.back()) return line.back();
+    const size_t k = static_cast<size_t>(std::upper_bound(s.begin(), s.end(), a) - s.begin());
+    const double len = s[k] - s[k - 1];
+    return len > 0.0 ? line[k - 1] + (a - s[k - 1]) / len * (line[k] - line[k - 1]) : line[k];
+}
+
 struct Voxels {
     std::vector<Eigen::Vector2d> centre;
     std::vector<double> weight;
@@ -230,16 +246,8 @@ std::vector<Eigen::Vector2d> fit_polyline(std::span<const Eigen::Vector2d> point
 std::vector<std::vector<Eigen::Vector2d>> split_at_kinks(const std::vector<Eigen::Vector2d>& line, double window_m,
                                                          double max_turn_rad) {
     if (max_turn_rad <= 0.0 || line.size() < 3 || window_m <= 0.0) return {line};
-    std::vector<double> s(line.size(), 0.0);
-    for (size_t i = 1; i < line.size(); ++i) s[i] = s[i - 1] + (line[i] - line[i - 1]).norm();
-    // The point at arc length a (clamped to the line).
-    auto at = [&](double a) -> Eigen::Vector2d {
-        if (a <= 0.0) return line.front();
-        if (a >= s.back()) return line.back();
-        const size_t k = static_cast<size_t>(std::upper_bound(s.begin(), s.end(), a) - s.begin());
-        const double len = s[k] - s[k - 1];
-        return len > 0.0 ? line[k - 1] + (a - s[k - 1]) / len * (line[k] - line[k - 1]) : line[k];
-    };
+    const std::vector<double> s = arc_lengths(line);
+    const auto at = [&](double a) { return point_at_arc(line, s, a); };
     std::vector<double> turn(line.size(), 0.0);
     for (size_t i = 1; i + 1 < line.size(); ++i) {
         // Half a window on each side at least: a turn measured over a few centimetres near an end is noise.
@@ -275,8 +283,7 @@ std::vector<std::vector<Eigen::Vector2d>> split_across(const std::vector<Eigen::
                                                        const AcrossOptions& o) {
     if (o.max_angle_rad <= 0.0 || line.size() < 2 || points.empty() || o.radius_m <= 0.0 || o.step_m <= 0.0)
         return {line};
-    std::vector<double> s(line.size(), 0.0);
-    for (size_t i = 1; i < line.size(); ++i) s[i] = s[i - 1] + (line[i] - line[i - 1]).norm();
+    const std::vector<double> s = arc_lengths(line);
     if (s.back() <= 0.0) return {line};
     // The points by grid cell of side radius_m, sorted: a sample's neighbours lie in the 3 x 3 cells around it.
     const double r = o.radius_m, r2 = r * r;
@@ -343,21 +350,14 @@ std::vector<std::vector<Eigen::Vector2d>> split_across(const std::vector<Eigen::
     if (keep.empty() && from == 0.0) return {line};
     if (from < s.back()) keep.emplace_back(from, s.back());
     // The line between arc lengths u and v, its cut ends interpolated.
-    auto at = [&](double a) -> Eigen::Vector2d {
-        const size_t j = static_cast<size_t>(std::upper_bound(s.begin(), s.end(), a) - s.begin());
-        if (j == 0) return line.front();
-        if (j >= s.size()) return line.back();
-        const double len = s[j] - s[j - 1];
-        return len > 0.0 ? line[j - 1] + (a - s[j - 1]) / len * (line[j] - line[j - 1]) : line[j];
-    };
     std::vector<std::vector<Eigen::Vector2d>> out;
     for (const auto& [u, v] : keep) {
         if (v <= u) continue;
         std::vector<Eigen::Vector2d>& piece = out.emplace_back();
-        piece.push_back(at(u));
+        piece.push_back(point_at_arc(line, s, u));
         for (size_t i = 0; i < line.size(); ++i)
             if (s[i] > u && s[i] < v) piece.push_back(line[i]);
-        piece.push_back(at(v));
+        piece.push_back(point_at_arc(line, s, v));
     }
     return out;
 }
