@@ -245,7 +245,7 @@ std::vector<MappedLane> fuse_lanes(std::vector<MappedLane> lanes, const MapperCo
                 add_votes(tr, lane, (hi - lo - 1) * step, w);
                 tr.n_points = lane.n_points * (end - k) / p.size();
                 const uint32_t id = static_cast<uint32_t>(tracks.size());
-                grid.add(id, tr.p);
+                grid.add_segments(id, tr.p);
                 tracks.push_back(std::move(tr));
             }
             k = end;

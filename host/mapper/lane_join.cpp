@@ -14,7 +14,7 @@ namespace host::mapper {
 namespace {
 
 // Unit direction of the polyline's last ~2 m.
-Eigen::Vector2d end_direction(const std::vector<Eigen::Vector2d>& l) {
+Eigen::Vector2d end_direction(const PolylineView& l) {
     const Eigen::Vector2d& e = l.back();
     for (size_t i = l.size() - 1; i-- > 0;)
         if ((e - l[i]).norm() >= 2.0 || i == 0) return (e - l[i]).normalized();
@@ -22,7 +22,7 @@ Eigen::Vector2d end_direction(const std::vector<Eigen::Vector2d>& l) {
 }
 
 // Unit direction of the polyline at arc length s.
-Eigen::Vector2d direction_at(const std::vector<Eigen::Vector2d>& l, double s) {
+Eigen::Vector2d direction_at(const PolylineView& l, double s) {
     double arc = 0.0;
     for (size_t i = 1; i < l.size(); ++i) {
         const double seg = (l[i] - l[i - 1]).norm();
@@ -33,15 +33,12 @@ Eigen::Vector2d direction_at(const std::vector<Eigen::Vector2d>& l, double s) {
 }
 
 struct Join {
-    size_t a = 0, b = 0;
-    bool reverse_a = false, reverse_b = false;
     double arc_b = 0.0;  // where a's end projects onto b
     double gap_m = std::numeric_limits<double>::infinity();
 };
 
 // Can b continue a past a's end? Both as oriented.
-std::optional<Join> try_join(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
-                             const MapperConfig& cfg) {
+std::optional<Join> try_join(const PolylineView& a, const PolylineView& b, const MapperConfig& cfg) {
     double arc = 0.0;
     const double gap = distance_to_polyline(b, a.back(), &arc);
     if (gap > cfg.join_m || arc > polyline_length(b) - 0.5) return std::nullopt;  // b must go on past a's end
@@ -53,17 +50,10 @@ std::optional<Join> try_join(const std::vector<Eigen::Vector2d>& a, const std::v
     return j;
 }
 
-std::vector<Eigen::Vector2d> reversed(std::vector<Eigen::Vector2d> l) {
-    std::reverse(l.begin(), l.end());
-    return l;
-}
-
-}  // namespace
-
-MappedLane concatenate_lanes(const MappedLane& a, const MappedLane& b, const std::vector<Eigen::Vector2d>& la,
-                             const std::vector<Eigen::Vector2d>& lb, double arc_b) {
+MappedLane concatenate(const MappedLane& a, const MappedLane& b, const PolylineView& la, const PolylineView& lb,
+                       double arc_b) {
     MappedLane out;
-    out.points_local = la;
+    out.points_local = la.copy();
     double arc = 0.0;
     for (size_t i = 0; i < lb.size(); ++i) {
         if (i > 0) arc += (lb[i] - lb[i - 1]).norm();
@@ -81,6 +71,13 @@ MappedLane concatenate_lanes(const MappedLane& a, const MappedLane& b, const std
     return out;
 }
 
+}  // namespace
+
+MappedLane concatenate_lanes(const MappedLane& a, const MappedLane& b, const std::vector<Eigen::Vector2d>& la,
+                             const std::vector<Eigen::Vector2d>& lb, double arc_b) {
+    return concatenate(a, b, PolylineView{la}, PolylineView{lb}, arc_b);
+}
+
 std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperConfig& cfg) {
     // The all-pairs rule: repeatedly join the pair with the smallest gap, ties to the first (a, b, reverse_a,
     // reverse_b) in list order, the two erased and the joined lane appended. Here lanes get ids in list order
@@ -93,12 +90,10 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     // `joined_into`) and only that link is added. Re-adding every joined lane, and keeping the dead ones,
     // grew memory and time with the square of a chain's length: a 300 km region's merge held 0.8 GB for it.
     // The candidates stay a superset of the lanes within join_m; try_join decides exactly, as before.
-    std::vector<std::vector<Eigen::Vector2d>> rev;  // each lane reversed (forward is lanes[i].points_local)
-    std::vector<uint32_t> joined_into;              // a dead lane's successor; a live lane points at itself
+    std::vector<uint32_t> joined_into;  // a dead lane's successor; a live lane points at itself
     SegmentGrid grid(cfg.join_m);
     for (const MappedLane& l : lanes) {
-        const uint32_t id = static_cast<uint32_t>(rev.size());
-        rev.push_back(reversed(l.points_local));
+        const uint32_t id = static_cast<uint32_t>(joined_into.size());
         joined_into.push_back(id);
         grid.add_line_cells(id, l.points_local);
     }
@@ -106,21 +101,36 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
         while (joined_into[x] != x) x = joined_into[x] = joined_into[joined_into[x]];
         return x;
     };
-    // A binary min-heap in one array: the joins come out in the same total order as from an ordered set, without
-    // a tree node per join scattered over memory.
-    auto later = [](const Join& x, const Join& y) {
-        return std::tie(y.gap_m, y.a, y.b, y.reverse_a, y.reverse_b) <
-               std::tie(x.gap_m, x.a, x.b, x.reverse_a, x.reverse_b);
+    // The queue holds every valid join offered so far, in (gap, a, b, reverse_a, reverse_b) order. Most of it is
+    // offered before the first join (the pieces' own partners: 550 k offers for a 300 km region's merge) and most
+    // of it goes stale (a lane joined elsewhere): a binary heap over all of it missed the caches on every level
+    // of every pop (56 MB at 300 km). So the first offers are sorted once and read in order, the later ones
+    // (joined lanes') go to a heap, and each pop takes the smaller head of the two: the same total order. An
+    // offer keeps its key only; a join's arc on b is found again when it is made (the lanes are unchanged while
+    // both live).
+    struct Offer {
+        double gap_m;
+        uint32_t a, b;
+        bool reverse_a, reverse_b;
     };
-    std::vector<Join> queue;
-    auto offer = [&](size_t a, size_t b) {  // every orientation of b continuing a
+    auto before = [](const Offer& x, const Offer& y) {
+        return std::tie(x.gap_m, x.a, x.b, x.reverse_a, x.reverse_b) <
+               std::tie(y.gap_m, y.a, y.b, y.reverse_a, y.reverse_b);
+    };
+    auto later = [&](const Offer& x, const Offer& y) { return before(y, x); };
+    std::vector<Offer> first_offers, queue;
+    bool started = false;
+    auto line = [&](uint32_t x, bool reverse) { return PolylineView{lanes[x].points_local, reverse}; };
+    auto offer = [&](uint32_t a, uint32_t b) {  // every orientation of b continuing a
         for (const bool ra : {false, true})
             for (const bool rb : {false, true}) {
-                const std::vector<Eigen::Vector2d>& la = ra ? rev[a] : lanes[a].points_local;
-                const std::vector<Eigen::Vector2d>& lb = rb ? rev[b] : lanes[b].points_local;
-                if (std::optional<Join> j = try_join(la, lb, cfg)) {
-                    queue.push_back({a, b, ra, rb, j->arc_b, j->gap_m});
-                    std::push_heap(queue.begin(), queue.end(), later);
+                if (const std::optional<Join> j = try_join(line(a, ra), line(b, rb), cfg)) {
+                    if (!started) {
+                        first_offers.push_back({j->gap_m, a, b, ra, rb});
+                    } else {
+                        queue.push_back({j->gap_m, a, b, ra, rb});
+                        std::push_heap(queue.begin(), queue.end(), later);
+                    }
                 }
             }
     };
@@ -138,24 +148,30 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     };
     const size_t first = lanes.size();
     for (size_t x = 0; x < first; ++x)
-        for (const uint32_t y : partners_of(x)) offer(x, y);  // (y, x) is offered from y's ends
-    while (!queue.empty()) {
-        std::pop_heap(queue.begin(), queue.end(), later);
-        const Join best = queue.back();
-        queue.pop_back();
+        for (const uint32_t y : partners_of(x)) offer(static_cast<uint32_t>(x), y);  // (y, x): from y's ends
+    std::sort(first_offers.begin(), first_offers.end(), before);
+    started = true;
+    size_t next_first = 0;
+    while (next_first < first_offers.size() || !queue.empty()) {
+        Offer best;
+        if (!queue.empty() && (next_first == first_offers.size() || before(queue.front(), first_offers[next_first]))) {
+            std::pop_heap(queue.begin(), queue.end(), later);
+            best = queue.back();
+            queue.pop_back();
+        } else {
+            best = first_offers[next_first++];
+        }
         if (joined_into[best.a] != best.a || joined_into[best.b] != best.b) continue;
-        const std::vector<Eigen::Vector2d>& la = best.reverse_a ? rev[best.a] : lanes[best.a].points_local;
-        const std::vector<Eigen::Vector2d>& lb = best.reverse_b ? rev[best.b] : lanes[best.b].points_local;
-        MappedLane joined = concatenate_lanes(lanes[best.a], lanes[best.b], la, lb, best.arc_b);
+        const PolylineView la = line(best.a, best.reverse_a), lb = line(best.b, best.reverse_b);
+        const double arc_b = try_join(la, lb, cfg)->arc_b;
+        MappedLane joined = concatenate(lanes[best.a], lanes[best.b], la, lb, arc_b);
         const uint32_t c = static_cast<uint32_t>(lanes.size());
         const size_t link = la.size() - 1;  // joined's segment from a's last vertex to b's first kept one
-        for (const size_t x : {best.a, best.b}) {
+        for (const uint32_t x : {best.a, best.b}) {
             joined_into[x] = c;
             lanes[x].points_local = {};  // dead: free its points (the forwarded grid entries stay)
-            rev[x] = {};
         }
         joined_into.push_back(c);
-        rev.push_back(reversed(joined.points_local));
         if (link + 1 < joined.points_local.size())
             grid.add_line_cells(c, std::span(joined.points_local).subspan(link, 2));
         lanes.push_back(std::move(joined));

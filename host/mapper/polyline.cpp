@@ -139,19 +139,24 @@ double segment_distance2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, con
     return (a + t * ab - p).squaredNorm();
 }
 
-double polyline_length(const std::vector<Eigen::Vector2d>& line) {
+namespace {
+
+// The one body of each, over points at(0..n-1): a stored polyline, or one read backwards.
+template <class At>
+double length_of(size_t n, const At& at) {
     double s = 0.0;
-    for (size_t i = 1; i < line.size(); ++i) s += (line[i] - line[i - 1]).norm();
+    for (size_t i = 1; i < n; ++i) s += (at(i) - at(i - 1)).norm();
     return s;
 }
 
-double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p, double* arc_m) {
-    if (line.empty()) return std::numeric_limits<double>::infinity();
-    double best = (line[0] - p).squaredNorm(), best_arc = 0.0, arc = 0.0;
-    for (size_t i = 1; i < line.size(); ++i) {
+template <class At>
+double distance_to(size_t n, const At& at, const Eigen::Vector2d& p, double* arc_m) {
+    if (n == 0) return std::numeric_limits<double>::infinity();
+    double best = (at(0) - p).squaredNorm(), best_arc = 0.0, arc = 0.0;
+    for (size_t i = 1; i < n; ++i) {
         double t;
-        const double d2 = segment_distance2(line[i - 1], line[i], p, t);
-        const double seg = (line[i] - line[i - 1]).norm();
+        const double d2 = segment_distance2(at(i - 1), at(i), p, t);
+        const double seg = (at(i) - at(i - 1)).norm();
         if (d2 < best) {
             best = d2;
             best_arc = arc + t * seg;
@@ -160,6 +165,40 @@ double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eige
     }
     if (arc_m) *arc_m = best_arc;
     return std::sqrt(best);
+}
+
+}  // namespace
+
+double polyline_length(const std::vector<Eigen::Vector2d>& line) {
+    return length_of(line.size(), [&](size_t i) -> const Eigen::Vector2d& { return line[i]; });
+}
+
+double polyline_length(const PolylineView& line) {
+    const auto& q = line.points;
+    const size_t n = q.size();
+    if (line.reversed) return length_of(n, [&](size_t i) -> const Eigen::Vector2d& { return q[n - 1 - i]; });
+    return length_of(n, [&](size_t i) -> const Eigen::Vector2d& { return q[i]; });
+}
+
+double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p, double* arc_m) {
+    return distance_to(
+        line.size(), [&](size_t i) -> const Eigen::Vector2d& { return line[i]; }, p, arc_m);
+}
+
+double distance_to_polyline(const PolylineView& line, const Eigen::Vector2d& p, double* arc_m) {
+    const auto& q = line.points;
+    const size_t n = q.size();
+    if (line.reversed)
+        return distance_to(
+            n, [&](size_t i) -> const Eigen::Vector2d& { return q[n - 1 - i]; }, p, arc_m);
+    return distance_to(
+        n, [&](size_t i) -> const Eigen::Vector2d& { return q[i]; }, p, arc_m);
+}
+
+std::vector<Eigen::Vector2d> PolylineView::copy() const {
+    std::vector<Eigen::Vector2d> out(points.begin(), points.end());
+    if (reversed) std::reverse(out.begin(), out.end());
+    return out;
 }
 
 std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& line, double tol_m) {

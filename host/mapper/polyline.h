@@ -52,6 +52,21 @@ std::vector<Eigen::Vector2d> simplify(const std::vector<Eigen::Vector2d>& line, 
 
 double polyline_length(const std::vector<Eigen::Vector2d>& line);
 
+// A polyline's points forwards or backwards, without a copy (join_lanes tries both orientations of every lane:
+// reversed copies of all of them were half its memory). Its distance and length are computed over the points in
+// view order with the same arithmetic as over a reversed copy, bit for bit.
+struct PolylineView {
+    std::span<const Eigen::Vector2d> points;
+    bool reversed = false;
+    size_t size() const { return points.size(); }
+    bool empty() const { return points.empty(); }
+    const Eigen::Vector2d& operator[](size_t i) const { return reversed ? points[points.size() - 1 - i] : points[i]; }
+    const Eigen::Vector2d& front() const { return (*this)[0]; }
+    const Eigen::Vector2d& back() const { return (*this)[points.size() - 1]; }
+    std::vector<Eigen::Vector2d> copy() const;
+};
+double polyline_length(const PolylineView& line);
+
 // Closest point of segment a-b to p: its parameter t in [0, 1]; returns the squared distance. The one formula
 // behind every point-to-line distance of the mapper (the spatial indexes must agree with it bit for bit).
 double segment_distance2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p, double& t);
@@ -59,6 +74,7 @@ double segment_distance2(const Eigen::Vector2d& a, const Eigen::Vector2d& b, con
 // Distance from p to the polyline, and the arc length of the closest point.
 double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p,
                             double* arc_m = nullptr);
+double distance_to_polyline(const PolylineView& line, const Eigen::Vector2d& p, double* arc_m = nullptr);
 
 namespace detail {
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include "host/mapper/polyline.h"
 #include "host/mapper/union_find.h"
@@ -17,13 +18,66 @@ constexpr double kMinSide_m = 0.05;
 }  // namespace
 
 SegmentGrid::SegmentGrid(double radius_m)
-    : radius_m_(radius_m), reach_m_(std::max(0.0, radius_m) + kSlack_m), side_m_(std::max(reach_m_, kMinSide_m)) {}
+    : radius_m_(radius_m),
+      reach_m_(std::max(0.0, radius_m) + kSlack_m),
+      side_m_(std::max(reach_m_, kMinSide_m)),
+      slots_(64) {}
 
 int64_t SegmentGrid::cell(double v) const { return static_cast<int64_t>(std::floor(v / side_m_)); }
 
 uint64_t SegmentGrid::key(int64_t cx, int64_t cy) {
     // Two cells sharing a key (beyond +-2^31 cells) only add candidates: callers test exactly.
     return (static_cast<uint64_t>(static_cast<uint32_t>(cx)) << 32) | static_cast<uint32_t>(cy);
+}
+
+namespace {
+// The block of a cell key (8 x 8 cells) and the cell's place in it.
+uint64_t block_of(uint64_t key) { return ((key >> 35) << 32) | ((key & 0xffffffffu) >> 3); }
+size_t place_in_block(uint64_t key) { return static_cast<size_t>(((key >> 32) & 7) << 3 | (key & 7)); }
+}  // namespace
+
+size_t SegmentGrid::home(uint64_t block_key) const {
+    uint64_t h = block_key * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 29;
+    return static_cast<size_t>(h) & (slots_.size() - 1);
+}
+
+uint32_t SegmentGrid::find_block(uint64_t block_key) const {
+    for (size_t i = home(block_key);; i = (i + 1) & (slots_.size() - 1)) {
+        if (slots_[i].block == kNone) return kNone;
+        if (slots_[i].block_key == block_key) return slots_[i].block;
+    }
+}
+
+void SegmentGrid::grow() {
+    std::vector<Slot> old(slots_.size() * 2);
+    old.swap(slots_);
+    for (const Slot& s : old) {
+        if (s.block == kNone) continue;
+        size_t i = home(s.block_key);
+        while (slots_[i].block != kNone) i = (i + 1) & (slots_.size() - 1);
+        slots_[i] = s;
+    }
+}
+
+SegmentGrid::CellList& SegmentGrid::cell_list(uint64_t key) {
+    const uint64_t bk = block_of(key);
+    if (last_block_ == kNone || last_block_key_ != bk) {
+        uint32_t b = find_block(bk);
+        if (b == kNone) {
+            if (2 * (used_ + 1) > slots_.size()) grow();
+            size_t i = home(bk);
+            while (slots_[i].block != kNone) i = (i + 1) & (slots_.size() - 1);
+            if (blocks_.size() >= kNone) throw std::length_error("SegmentGrid: more than 2^32 - 1 blocks");
+            b = static_cast<uint32_t>(blocks_.size());
+            blocks_.emplace_back();
+            slots_[i] = {bk, b};
+            ++used_;
+        }
+        last_block_key_ = bk;
+        last_block_ = b;
+    }
+    return blocks_[last_block_][place_in_block(key)];
 }
 
 void SegmentGrid::insert(uint32_t line, uint32_t segment, const Eigen::Vector2d& p, const Eigen::Vector2d& q,
@@ -45,10 +99,18 @@ void SegmentGrid::insert(uint32_t line, uint32_t segment, const Eigen::Vector2d&
             hi = std::max(p.y() + t0 * dy, p.y() + t1 * dy);
         }
         for (int64_t cy = cell(lo - r), cy1 = cell(hi + r); cy <= cy1; ++cy) {
-            std::vector<Entry>& in = cells_[key(cx, cy)];
+            CellList& s = cell_list(key(cx, cy));
             // One line is inserted at a time, so its earlier entry in this cell, if any, is the last one.
-            if (once_per_cell && !in.empty() && in.back().line == line) continue;
-            in.push_back({line, segment});
+            if (once_per_cell && s.head != kNone && nodes_[s.tail].entry.line == line) continue;
+            if (nodes_.size() >= kNone) throw std::length_error("SegmentGrid: more than 2^32 - 1 entries");
+            const uint32_t at = static_cast<uint32_t>(nodes_.size());
+            nodes_.push_back({{line, segment}, kNone});
+            if (s.head == kNone) {
+                s.head = at;
+            } else {
+                nodes_[s.tail].next = at;
+            }
+            s.tail = at;
         }
     }
 }
@@ -57,6 +119,10 @@ void SegmentGrid::add(uint32_t line, std::span<const Eigen::Vector2d> points) {
     if (points.empty()) return;
     std::vector<Eigen::Vector2d>& stored = lines_[line];
     stored.assign(points.begin(), points.end());
+    add_segments(line, points);
+}
+
+void SegmentGrid::add_segments(uint32_t line, std::span<const Eigen::Vector2d> points) {
     if (points.size() == 1) insert(line, 0, points[0], points[0]);
     for (size_t k = 0; k + 1 < points.size(); ++k) insert(line, static_cast<uint32_t>(k), points[k], points[k + 1]);
 }
@@ -66,10 +132,11 @@ void SegmentGrid::add_line_cells(uint32_t line, std::span<const Eigen::Vector2d>
     for (size_t k = 0; k + 1 < points.size(); ++k) insert(line, 0, points[k], points[k + 1], true);
 }
 
-std::span<const SegmentGrid::Entry> SegmentGrid::near(const Eigen::Vector2d& p) const {
-    const auto it = cells_.find(key(cell(p.x()), cell(p.y())));
-    if (it == cells_.end()) return {};
-    return it->second;
+SegmentGrid::Cell SegmentGrid::near(const Eigen::Vector2d& p) const {
+    const uint64_t k = key(cell(p.x()), cell(p.y()));
+    const uint32_t b = find_block(block_of(k));
+    if (b == kNone) return {};
+    return {nodes_.data(), blocks_[b][place_in_block(k)].head};
 }
 
 bool SegmentGrid::any_within(const Eigen::Vector2d& p) const {

@@ -104,6 +104,47 @@ TEST(SegmentGrid, NearListsEverySegmentWithinTheRadius) {
             }
 }
 
+// Over a region of kilometres the table of blocks grows many times, and lines cross blocks and negative
+// coordinates: every segment within the radius is still listed, and each cell lists its entries in the order
+// they were added (ties in the mapper's searches go to the first, so the order is part of the result).
+TEST(SegmentGrid, ALargeRegionListsEverySegmentInTheOrderAdded) {
+    std::mt19937_64 rng(29);
+    const double radius = 1.5, extent = 6000.0;
+    std::vector<Polyline> lines = random_lines(3000, rng, extent);
+    SegmentGrid grid(radius), cells(radius);
+    for (size_t i = 0; i < lines.size(); ++i) {
+        grid.add(static_cast<uint32_t>(i), lines[i]);
+        cells.add_line_cells(static_cast<uint32_t>(i), lines[i]);
+    }
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    size_t found = 0;
+    for (int q = 0; q < 6000; ++q) {
+        const Polyline& l = lines[static_cast<size_t>(u(rng) * lines.size())];
+        const Eigen::Vector2d p =
+            l[static_cast<size_t>(u(rng) * l.size())] + Eigen::Vector2d(u(rng) - 0.5, u(rng) - 0.5) * 2.0 * radius;
+        std::vector<std::pair<uint32_t, uint32_t>> listed;
+        for (const SegmentGrid::Entry& e : grid.near(p)) listed.emplace_back(e.line, e.segment);
+        ASSERT_TRUE(std::is_sorted(listed.begin(), listed.end()));
+        ASSERT_EQ(std::adjacent_find(listed.begin(), listed.end()), listed.end());
+        std::vector<uint32_t> by_line;
+        for (const SegmentGrid::Entry& e : cells.near(p)) by_line.push_back(e.line);
+        ASSERT_TRUE(std::is_sorted(by_line.begin(), by_line.end()));
+        ASSERT_EQ(std::adjacent_find(by_line.begin(), by_line.end()), by_line.end());  // once per cell
+        for (size_t i = 0; i < lines.size(); ++i)
+            for (size_t k = 0; k + 1 < std::max<size_t>(2, lines[i].size()); ++k) {
+                const Eigen::Vector2d& a = lines[i][k];
+                const Eigen::Vector2d& b = lines[i].size() > 1 ? lines[i][k + 1] : a;
+                double t;
+                if (std::sqrt(host::mapper::segment_distance2(a, b, p, t)) > radius) continue;
+                ++found;
+                ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(),
+                                               std::pair<uint32_t, uint32_t>(uint32_t(i), uint32_t(k))));
+                ASSERT_TRUE(std::binary_search(by_line.begin(), by_line.end(), uint32_t(i)));
+            }
+    }
+    EXPECT_GT(found, 6000u);  // the queries lie near lines: most find several segments
+}
+
 namespace {
 
 // The brute-force edge merging the mapper used before the grid.
