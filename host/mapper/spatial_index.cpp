@@ -100,11 +100,18 @@ void SegmentGrid::insert(uint32_t line, uint32_t segment, const Eigen::Vector2d&
         }
         for (int64_t cy = cell(lo - r), cy1 = cell(hi + r); cy <= cy1; ++cy) {
             CellList& s = cell_list(key(cx, cy));
-            // One line is inserted at a time, so its earlier entry in this cell, if any, is the last one.
-            if (once_per_cell && s.head != kNone && nodes_[s.tail].entry.line == line) continue;
+            // One line is inserted at a time, segment after segment, so its earlier entry in this cell, if any, is
+            // the last one: listed once (once_per_cell), or the run it ends goes on.
+            if (s.head != kNone) {
+                Node& tail = nodes_[s.tail];
+                if (tail.line == line && (once_per_cell || tail.last + 1 == segment)) {
+                    tail.last = once_per_cell ? tail.last : segment;
+                    continue;
+                }
+            }
             if (nodes_.size() >= kNone) throw std::length_error("SegmentGrid: more than 2^32 - 1 entries");
             const uint32_t at = static_cast<uint32_t>(nodes_.size());
-            nodes_.push_back({{line, segment}, kNone});
+            nodes_.push_back({line, segment, segment, kNone});
             if (s.head == kNone) {
                 s.head = at;
             } else {

@@ -18,7 +18,7 @@ namespace host::mapper {
 // within radius_m of a segment finds it in the one cell the point lies in: one look-up per query.
 //
 // Storage: cells in blocks of 8 x 8, the occupied blocks in an open-addressed table, and one pool of entries,
-// each cell's entries a list through the pool in the order they were added. A line's consecutive cells lie in
+// each cell's entries a list through the pool in the order they were added (runs of consecutive segments). A line's consecutive cells lie in
 // one block (512 bytes), and the table of blocks stays small enough for the caches. It replaced a hash map of
 // vectors (a node and a vector a cell: at a 300 km region's merge the join's grid alone took ~15 % of the
 // merge's time, mostly cache misses and malloc) and then a table of cells (hashed cells scatter a line over a
@@ -32,28 +32,35 @@ public:
 
 private:
     static constexpr uint32_t kNone = 0xffffffffu;
+    // A run of consecutive segments of one line in one cell (a line's 0.5 m segments reach a 1.5 m cell ~9 at a
+    // time: one node for them instead of nine).
     struct Node {
-        Entry entry;
+        uint32_t line = 0, first = 0, last = 0;
         uint32_t next = kNone;
     };
 
 public:
-    // The entries of one cell, in the order they were added (a forward range over the pool).
+    // The entries of one cell, in the order they were added (an input range over the pool's runs).
     class Cell {
     public:
         class iterator {
         public:
-            using iterator_category = std::forward_iterator_tag;
+            using iterator_category = std::input_iterator_tag;
             using value_type = Entry;
             using difference_type = std::ptrdiff_t;
-            using pointer = const Entry*;
-            using reference = const Entry&;
+            using pointer = void;
+            using reference = Entry;
             iterator() = default;
-            iterator(const Node* nodes, uint32_t at) : nodes_(nodes), at_(at) {}
-            reference operator*() const { return nodes_[at_].entry; }
-            pointer operator->() const { return &nodes_[at_].entry; }
+            iterator(const Node* nodes, uint32_t at)
+                : nodes_(nodes), at_(at), segment_(at == kNone ? 0 : nodes[at].first) {}
+            Entry operator*() const { return {nodes_[at_].line, segment_}; }
             iterator& operator++() {
-                at_ = nodes_[at_].next;
+                if (segment_ < nodes_[at_].last) {
+                    ++segment_;
+                } else {
+                    at_ = nodes_[at_].next;
+                    segment_ = at_ == kNone ? 0 : nodes_[at_].first;
+                }
                 return *this;
             }
             iterator operator++(int) {
@@ -61,12 +68,12 @@ public:
                 ++*this;
                 return old;
             }
-            bool operator==(const iterator& o) const { return at_ == o.at_; }
-            bool operator!=(const iterator& o) const { return at_ != o.at_; }
+            bool operator==(const iterator& o) const { return at_ == o.at_ && segment_ == o.segment_; }
+            bool operator!=(const iterator& o) const { return !(*this == o); }
 
         private:
             const Node* nodes_ = nullptr;
-            uint32_t at_ = kNone;
+            uint32_t at_ = kNone, segment_ = 0;
         };
         Cell() = default;
         Cell(const Node* nodes, uint32_t head) : nodes_(nodes), head_(head) {}
