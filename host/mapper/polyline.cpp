@@ -169,9 +169,7 @@ double distance_to(size_t n, const At& at, const Eigen::Vector2d& p, double* arc
 
 }  // namespace
 
-double polyline_length(const std::vector<Eigen::Vector2d>& line) {
-    return length_of(line.size(), [&](size_t i) -> const Eigen::Vector2d& { return line[i]; });
-}
+double polyline_length(const std::vector<Eigen::Vector2d>& line) { return polyline_length(PolylineView{line}); }
 
 double polyline_length(const PolylineView& line) {
     const auto& q = line.points;
@@ -181,8 +179,7 @@ double polyline_length(const PolylineView& line) {
 }
 
 double distance_to_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p, double* arc_m) {
-    return distance_to(
-        line.size(), [&](size_t i) -> const Eigen::Vector2d& { return line[i]; }, p, arc_m);
+    return distance_to_polyline(PolylineView{line}, p, arc_m);
 }
 
 double distance_to_polyline(const PolylineView& line, const Eigen::Vector2d& p, double* arc_m) {

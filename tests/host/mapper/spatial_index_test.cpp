@@ -63,6 +63,18 @@ std::vector<Eigen::Vector2d> query_points(const std::vector<Polyline>& lines, do
     return q;
 }
 
+// Calls f(i, k) for every segment k of lines[i] (a one-vertex line: its vertex, k = 0) within radius_m of p.
+template <class F>
+void for_each_segment_within(const std::vector<Polyline>& lines, const Eigen::Vector2d& p, double radius_m, F f) {
+    for (size_t i = 0; i < lines.size(); ++i)
+        for (size_t k = 0; k + 1 < std::max<size_t>(2, lines[i].size()); ++k) {
+            const Eigen::Vector2d& a = lines[i][k];
+            const Eigen::Vector2d& b = lines[i].size() > 1 ? lines[i][k + 1] : a;
+            double t;
+            if (std::sqrt(host::mapper::segment_distance2(a, b, p, t)) <= radius_m) f(i, k);
+        }
+}
+
 }  // namespace
 
 TEST(SegmentGrid, AnyWithinIsTheBruteForceDecision) {
@@ -90,18 +102,13 @@ TEST(SegmentGrid, NearListsEverySegmentWithinTheRadius) {
     SegmentGrid grid(radius);
     for (size_t i = 0; i < lines.size(); ++i) grid.add(static_cast<uint32_t>(100 + 3 * i), lines[i]);  // sparse ids
     for (const Eigen::Vector2d& p : query_points(lines, radius, extent, rng))
-        for (size_t i = 0; i < lines.size(); ++i)
-            for (size_t k = 0; k + 1 < std::max<size_t>(2, lines[i].size()); ++k) {
-                const Eigen::Vector2d& a = lines[i][k];
-                const Eigen::Vector2d& b = lines[i].size() > 1 ? lines[i][k + 1] : a;
-                double t;
-                if (std::sqrt(host::mapper::segment_distance2(a, b, p, t)) > radius) continue;
-                const auto near = grid.near(p);
-                const bool listed = std::any_of(near.begin(), near.end(), [&](const SegmentGrid::Entry& e) {
-                    return e.line == 100 + 3 * i && e.segment == k;
-                });
-                ASSERT_TRUE(listed) << "line " << i << " segment " << k << " at (" << p.x() << ", " << p.y() << ")";
-            }
+        for_each_segment_within(lines, p, radius, [&](size_t i, size_t k) {
+            const auto near = grid.near(p);
+            const bool listed = std::any_of(near.begin(), near.end(), [&](const SegmentGrid::Entry& e) {
+                return e.line == 100 + 3 * i && e.segment == k;
+            });
+            ASSERT_TRUE(listed) << "line " << i << " segment " << k << " at (" << p.x() << ", " << p.y() << ")";
+        });
 }
 
 // Over a region of kilometres the table of blocks grows many times, and lines cross blocks and negative
@@ -130,17 +137,12 @@ TEST(SegmentGrid, ALargeRegionListsEverySegmentInTheOrderAdded) {
         for (const SegmentGrid::Entry& e : cells.near(p)) by_line.push_back(e.line);
         ASSERT_TRUE(std::is_sorted(by_line.begin(), by_line.end()));
         ASSERT_EQ(std::adjacent_find(by_line.begin(), by_line.end()), by_line.end());  // once per cell
-        for (size_t i = 0; i < lines.size(); ++i)
-            for (size_t k = 0; k + 1 < std::max<size_t>(2, lines[i].size()); ++k) {
-                const Eigen::Vector2d& a = lines[i][k];
-                const Eigen::Vector2d& b = lines[i].size() > 1 ? lines[i][k + 1] : a;
-                double t;
-                if (std::sqrt(host::mapper::segment_distance2(a, b, p, t)) > radius) continue;
-                ++found;
-                ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(),
-                                               std::pair<uint32_t, uint32_t>(uint32_t(i), uint32_t(k))));
-                ASSERT_TRUE(std::binary_search(by_line.begin(), by_line.end(), uint32_t(i)));
-            }
+        for_each_segment_within(lines, p, radius, [&](size_t i, size_t k) {
+            ++found;
+            ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(),
+                                           std::pair<uint32_t, uint32_t>(uint32_t(i), uint32_t(k))));
+            ASSERT_TRUE(std::binary_search(by_line.begin(), by_line.end(), uint32_t(i)));
+        });
     }
     EXPECT_GT(found, 6000u);  // the queries lie near lines: most find several segments
 }
