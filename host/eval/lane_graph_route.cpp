@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <span>
-#include <unordered_map>
 #include <utility>
 
 #include "host/eval/lane_graph.h"
 #include "host/eval/lane_graph_detail.h"
 #include "host/hdmap/map.h"
+#include "host/hdmap/reach.h"
 
 namespace host::eval::detail {
 
@@ -32,19 +32,18 @@ private:
     uint64_t state_;
 };
 
-// Lanes reachable from `from` in one or more successor steps (lanes without geometry included: they still
-// carry the route), marked in `reached`.
-void reachable(const LaneNodeGraph& g, int32_t from, std::vector<char>& reached, std::vector<int32_t>& stack) {
-    std::fill(reached.begin(), reached.end(), 0);
-    stack.clear();
-    for (const int32_t s : g.successors[static_cast<size_t>(from)]) stack.push_back(s);
-    while (!stack.empty()) {
-        const int32_t l = stack.back();
-        stack.pop_back();
-        if (reached[static_cast<size_t>(l)]) continue;
-        reached[static_cast<size_t>(l)] = 1;
-        for (const int32_t s : g.successors[static_cast<size_t>(l)])
-            if (!reached[static_cast<size_t>(s)]) stack.push_back(s);
+// The sources taken 64 at a time: the lanes each reaches in one or more successor steps (lanes without geometry
+// included: they still carry the route), as a bit per source (hdmap::reach_masks).
+template <typename Visit>
+void for_each_source_block(const hdmap::LaneDigraph& g, std::span<const int32_t> sources, const Visit& visit) {
+    std::vector<uint64_t> masks;
+    std::vector<std::vector<int32_t>> seeds;
+    for (size_t first = 0; first < sources.size(); first += 64) {
+        const size_t count = std::min<size_t>(64, sources.size() - first);
+        seeds.assign(count, {});
+        for (size_t k = 0; k < count; ++k) seeds[k] = {sources[first + k]};
+        hdmap::reach_masks(g, seeds, hdmap::SeedMode::kAfterOneStep, masks);
+        visit(first, count, masks);
     }
 }
 
@@ -56,30 +55,33 @@ std::vector<std::pair<int32_t, int32_t>> route_pairs(const LaneNodeGraph& g, con
     const size_t lanes = g.lane_nodes.size();
     const auto max_pairs = static_cast<uint64_t>(options.max_route_pairs);
     std::vector<std::pair<int32_t, int32_t>> kept;
-    std::vector<char> reached(lanes, 0);
-    std::vector<int32_t> stack;
     SplitMix64 rng(options.route_seed);
     uint64_t seen = 0;
     std::vector<size_t> sources;
     for (size_t a = 0; a < lanes; ++a)
         if (!g.lane_nodes[a].empty()) sources.push_back(a);
-    // Pairs from every lane are quadratic in the map (a BFS over the whole graph per lane): a large map's pairs
+    // Pairs from every lane are quadratic in the map (a search over the whole graph per lane): a large map's pairs
     // start at max_route_sources lanes, evenly spaced in lane order.
     sources = hdmap::evenly_spaced_lanes(std::move(sources), options.max_route_sources);
-    for (const size_t a : sources) {
-        reachable(g, static_cast<int32_t>(a), reached, stack);
-        for (size_t b = 0; b < lanes; ++b) {
-            if (!reached[b] || b == a || g.lane_nodes[b].empty()) continue;
-            const std::pair<int32_t, int32_t> p{static_cast<int32_t>(a), static_cast<int32_t>(b)};
-            if (seen < max_pairs) {
-                kept.push_back(p);
-            } else {
-                const uint64_t j = rng.next() % (seen + 1);
-                if (j < max_pairs) kept[static_cast<size_t>(j)] = p;
+    const std::vector<int32_t> from(sources.begin(), sources.end());
+    for_each_source_block(
+        hdmap::lane_digraph(g.successors), from, [&](size_t first, size_t count, const std::vector<uint64_t>& reached) {
+            for (size_t k = 0; k < count; ++k) {
+                const size_t a = sources[first + k];
+                const uint64_t bit = uint64_t{1} << k;
+                for (size_t b = 0; b < lanes; ++b) {
+                    if (!(reached[b] & bit) || b == a || g.lane_nodes[b].empty()) continue;
+                    const std::pair<int32_t, int32_t> p{static_cast<int32_t>(a), static_cast<int32_t>(b)};
+                    if (seen < max_pairs) {
+                        kept.push_back(p);
+                    } else {
+                        const uint64_t j = rng.next() % (seen + 1);
+                        if (j < max_pairs) kept[static_cast<size_t>(j)] = p;
+                    }
+                    ++seen;
+                }
             }
-            ++seen;
-        }
-    }
+        });
     total = static_cast<int64_t>(seen);
     std::sort(kept.begin(), kept.end());
     return kept;
@@ -228,9 +230,20 @@ RoutingMetrics routing(const LaneNodeGraph& constructed, const LaneNodeGraph& gr
     }
     const std::vector<std::pair<int32_t, int32_t>> pairs = route_pairs(ground_truth, options, r.ground_truth_pairs);
     r.checked_pairs = static_cast<int64_t>(pairs.size());
-    // Constructed reachability, one search per distinct source lane (pairs are sorted by a).
-    std::unordered_map<int32_t, std::vector<char>> reach_from;
-    std::vector<int32_t> stack;
+    // Constructed reachability from each distinct source lane of the mapped pairs, 64 sources a pass.
+    std::vector<int32_t> from;
+    for (const auto& [a, b] : pairs) {
+        const LaneCorrespondence ca = corr[static_cast<size_t>(a)], cb = corr[static_cast<size_t>(b)];
+        if (ca.lane >= 0 && cb.lane >= 0) from.push_back(ca.lane);
+    }
+    std::sort(from.begin(), from.end());
+    from.erase(std::unique(from.begin(), from.end()), from.end());
+    const size_t n_c = constructed.lane_nodes.size();
+    std::vector<uint64_t> reach_from((from.size() + 63) / 64 * n_c);  // block-major: [block][lane]
+    for_each_source_block(hdmap::lane_digraph(constructed.successors), from,
+                          [&](size_t first, size_t, const std::vector<uint64_t>& reached) {
+                              std::copy(reached.begin(), reached.end(), reach_from.begin() + (first / 64) * n_c);
+                          });
     for (const auto& [a, b] : pairs) {
         const LaneCorrespondence ca = corr[static_cast<size_t>(a)], cb = corr[static_cast<size_t>(b)];
         if (ca.lane < 0 || cb.lane < 0) continue;
@@ -238,12 +251,8 @@ RoutingMetrics routing(const LaneNodeGraph& constructed, const LaneNodeGraph& gr
         // One constructed lane holding both: the route runs along it when a's part comes first.
         bool connected = ca.lane == cb.lane && ca.position <= cb.position;
         if (!connected) {
-            auto it = reach_from.find(ca.lane);
-            if (it == reach_from.end()) {
-                it = reach_from.emplace(ca.lane, std::vector<char>(constructed.lane_nodes.size(), 0)).first;
-                reachable(constructed, ca.lane, it->second, stack);
-            }
-            connected = it->second[static_cast<size_t>(cb.lane)] != 0;
+            const auto k = static_cast<size_t>(std::lower_bound(from.begin(), from.end(), ca.lane) - from.begin());
+            connected = (reach_from[(k / 64) * n_c + static_cast<size_t>(cb.lane)] >> (k % 64)) & 1;
         }
         if (connected) ++r.connected_pairs;
     }

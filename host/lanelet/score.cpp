@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "host/hdmap/map.h"
+#include "host/hdmap/reach.h"
 #include "host/lanelet/geometry.h"
 #include "host/lanelet/lanelet.h"
 
@@ -144,21 +145,34 @@ void score_routes(const hdmap::Map& truth, const hdmap::Map& built, const Covera
         if (!ts[l].empty()) sources.push_back(l);
     sources = hdmap::evenly_spaced_lanes(std::move(sources), cfg.max_route_sources);
     sc.route_sources = static_cast<int>(sources.size());
-    for (const std::size_t a : sources) {
-        const std::vector<bool> t_reach = reachable(truth, static_cast<int>(a));
-        std::vector<bool> b_reach(built.lanes.size(), false);
-        for (int f : mid[a]) {
-            const std::vector<bool> r = reachable(built, f);
-            for (std::size_t i = 0; i < r.size(); ++i) b_reach[i] = b_reach[i] || r[i];
+    // 64 sources a pass (hdmap::reach_masks): bit k of t_reach[l] is source k's truth reaching l, of b_reach[l]
+    // a built lane at its middle reaching l.
+    const hdmap::LaneDigraph truth_graph = hdmap::lane_digraph(truth), built_graph = hdmap::lane_digraph(built);
+    std::vector<uint64_t> t_reach, b_reach;
+    std::vector<std::vector<int32_t>> t_seeds, b_seeds;
+    for (std::size_t first = 0; first < sources.size(); first += 64) {
+        const std::size_t count = std::min<std::size_t>(64, sources.size() - first);
+        t_seeds.assign(count, {});
+        b_seeds.assign(count, {});
+        for (std::size_t k = 0; k < count; ++k) {
+            t_seeds[k] = {static_cast<int32_t>(sources[first + k])};
+            b_seeds[k].assign(mid[sources[first + k]].begin(), mid[sources[first + k]].end());
         }
-        for (std::size_t b = 0; b < truth.lanes.size(); ++b) {
-            if (b == a || !t_reach[b] || ts[b].empty()) continue;
-            ++sc.routes;
-            const bool found =
-                std::any_of(mid[b].begin(), mid[b].end(), [&](int x) { return b_reach[static_cast<std::size_t>(x)]; });
-            sc.routes_found += found;
-            if (mt.share[a] >= cfg.min_share && mt.share[b] >= cfg.min_share)
-                ++sc.routes_matched, sc.routes_matched_found += found;
+        hdmap::reach_masks(truth_graph, t_seeds, hdmap::SeedMode::kSeedsReached, t_reach);
+        hdmap::reach_masks(built_graph, b_seeds, hdmap::SeedMode::kSeedsReached, b_reach);
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::size_t a = sources[first + k];
+            const uint64_t bit = uint64_t{1} << k;
+            for (std::size_t b = 0; b < truth.lanes.size(); ++b) {
+                if (b == a || !(t_reach[b] & bit) || ts[b].empty()) continue;
+                ++sc.routes;
+                const bool found = std::any_of(mid[b].begin(), mid[b].end(), [&](int x) {
+                    return (b_reach[static_cast<std::size_t>(x)] & bit) != 0;
+                });
+                sc.routes_found += found;
+                if (mt.share[a] >= cfg.min_share && mt.share[b] >= cfg.min_share)
+                    ++sc.routes_matched, sc.routes_matched_found += found;
+            }
         }
     }
 }
