@@ -7,6 +7,7 @@
 #include <string>
 #include <tuple>
 
+#include "host/eval/cell_columns.h"
 #include "host/eval/error.h"
 
 namespace host::eval {
@@ -42,6 +43,7 @@ public:
         std::sort(items_.begin(), items_.end(), [](const Item& x, const Item& y) {
             return std::tie(x.cx, x.cy, x.seg) < std::tie(y.cx, y.cy, y.seg);
         });
+        columns_ = detail::CellColumns(items_, [](const Item& it) { return it.cx; });
     }
 
     // The distance to the nearest segment, or infinity when none lies within cell_m.
@@ -50,12 +52,14 @@ public:
         const int64_t x0 = cell(p.x() - cell_m_), x1 = cell(p.x() + cell_m_);
         const int64_t y0 = cell(p.y() - cell_m_), y1 = cell(p.y() + cell_m_);
         for (int64_t x = x0; x <= x1; ++x) {
+            const auto [first, last] = columns_.column(x, items_.size());
+            const auto begin = items_.begin() + static_cast<std::ptrdiff_t>(first);
+            const auto end = items_.begin() + static_cast<std::ptrdiff_t>(last);
             for (int64_t y = y0; y <= y1; ++y) {
-                auto it =
-                    std::lower_bound(items_.begin(), items_.end(), Item{x, y, 0}, [](const Item& u, const Item& v) {
-                        return std::tie(u.cx, u.cy, u.seg) < std::tie(v.cx, v.cy, v.seg);
-                    });
-                for (; it != items_.end() && it->cx == x && it->cy == y; ++it) {
+                auto it = std::lower_bound(begin, end, Item{x, y, 0}, [](const Item& u, const Item& v) {
+                    return std::tie(u.cx, u.cy, u.seg) < std::tie(v.cx, v.cy, v.seg);
+                });
+                for (; it != end && it->cx == x && it->cy == y; ++it) {
                     const auto& s = segments_[static_cast<size_t>(it->seg)];
                     best = std::min(best, point_segment_distance(p, s.first, s.second));
                 }
@@ -81,6 +85,7 @@ private:
     double cell_m_;
     std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> segments_;
     std::vector<Item> items_;
+    detail::CellColumns columns_;
 };
 
 double ratio(int64_t num, int64_t den) {

@@ -1,6 +1,7 @@
 // GEO and TOPO: node pairs within the radius, the greedy one-to-one matching, shortest-path balls
 // (docs/METRICS.md "GEO" and "TOPO").
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -11,6 +12,7 @@
 #include <tuple>
 #include <utility>
 
+#include "host/eval/cell_columns.h"
 #include "host/eval/error.h"
 #include "host/eval/lane_graph.h"
 #include "host/eval/lane_graph_detail.h"
@@ -35,6 +37,41 @@ size_t topo_threads(int requested, size_t seeds) {
 
 bool pair_order(const NodePair& x, const NodePair& y) {
     return std::tie(x.distance2_m2, x.a, x.b) < std::tie(y.distance2_m2, y.a, y.b);
+}
+
+// The pairs in pair_order: an in-place bucket pass on the distance's bits (the IEEE bits of a non-negative double
+// order as the double does, and a shift keeps that order) into buckets of ~32 k pairs, then a sort of each bucket
+// inside the caches. One std::sort of a 300 km map's 28 M pairs (450 MB) missed the caches at every level of its
+// recursion. Few buckets (at most 4096), so the pass writes at as many places, each in the caches.
+void sort_pairs(std::vector<NodePair>& pairs) {
+    constexpr size_t kPerBucket = size_t{1} << 15, kMaxBuckets = 4096;
+    if (pairs.size() < 2 * kPerBucket) {
+        std::sort(pairs.begin(), pairs.end(), pair_order);
+        return;
+    }
+    const auto bits = [](const NodePair& p) { return std::bit_cast<uint64_t>(p.distance2_m2 + 0.0); };  // -0 -> +0
+    uint64_t lo = bits(pairs.front()), hi = lo;
+    for (const NodePair& p : pairs) lo = std::min(lo, bits(p)), hi = std::max(hi, bits(p));
+    const int want = std::bit_width(std::min(kMaxBuckets, pairs.size() / kPerBucket)) - 1;  // log2 of the buckets
+    const int shift = std::max(0, static_cast<int>(std::bit_width(hi - lo)) - want);
+    const auto bucket = [&](const NodePair& p) { return static_cast<size_t>((bits(p) - lo) >> shift); };
+    const size_t buckets = static_cast<size_t>((hi - lo) >> shift) + 1;
+    std::vector<size_t> next(buckets + 1, 0);
+    for (const NodePair& p : pairs) ++next[bucket(p) + 1];
+    for (size_t k = 1; k <= buckets; ++k) next[k] += next[k - 1];
+    const std::vector<size_t> end(next.begin() + 1, next.end());
+    // Each element is swapped straight into its bucket (American flag sort): no second copy of the pairs.
+    for (size_t k = 0; k < buckets; ++k)
+        while (next[k] < end[k]) {
+            const size_t t = bucket(pairs[next[k]]);
+            if (t == k)
+                ++next[k];
+            else
+                std::swap(pairs[next[k]], pairs[next[t]++]);
+        }
+    for (size_t k = 0, from = 0; k < buckets; from = end[k], ++k)
+        std::sort(pairs.begin() + static_cast<std::ptrdiff_t>(from),
+                  pairs.begin() + static_cast<std::ptrdiff_t>(end[k]), pair_order);
 }
 
 double ratio(int64_t num, int64_t den) { return den > 0 ? static_cast<double>(num) / static_cast<double>(den) : kNaN; }
@@ -134,6 +171,7 @@ std::vector<NodePair> node_pairs_within(std::span<const Eigen::Vector2d> a, std:
         grid.push_back({cell_of(b[j].x(), radius_m), cell_of(b[j].y(), radius_m), static_cast<int32_t>(j)});
     }
     std::sort(grid.begin(), grid.end(), [&](const Keyed& x, const Keyed& y) { return key(x) < key(y); });
+    const detail::CellColumns columns(grid, [](const Keyed& k) { return k.cx; });
     const double r2 = radius_m * radius_m;
     std::vector<NodePair> out;
     for (size_t i = 0; i < a.size(); ++i) {
@@ -141,18 +179,22 @@ std::vector<NodePair> node_pairs_within(std::span<const Eigen::Vector2d> a, std:
             throw Error("host::eval::node_pairs_within: point " + std::to_string(i) + " of a is not finite");
         // Cells are radius_m wide, so every point closer than the radius is in the 3 x 3 neighbourhood.
         const int64_t cx = cell_of(a[i].x(), radius_m), cy = cell_of(a[i].y(), radius_m);
-        for (int64_t x = cx - 1; x <= cx + 1; ++x)
+        for (int64_t x = cx - 1; x <= cx + 1; ++x) {
+            const auto [first, last] = columns.column(x, grid.size());
+            const auto begin = grid.begin() + static_cast<std::ptrdiff_t>(first);
+            const auto end = grid.begin() + static_cast<std::ptrdiff_t>(last);
             for (int64_t y = cy - 1; y <= cy + 1; ++y) {
                 const Keyed lo{x, y, std::numeric_limits<int32_t>::min()};
-                auto it = std::lower_bound(grid.begin(), grid.end(), lo,
-                                           [&](const Keyed& u, const Keyed& v) { return key(u) < key(v); });
-                for (; it != grid.end() && it->cx == x && it->cy == y; ++it) {
+                auto it =
+                    std::lower_bound(begin, end, lo, [&](const Keyed& u, const Keyed& v) { return key(u) < key(v); });
+                for (; it != end && it->cx == x && it->cy == y; ++it) {
                     const double d2 = (a[i] - b[static_cast<size_t>(it->index)]).squaredNorm();
                     if (d2 < r2) out.push_back({static_cast<int32_t>(i), it->index, d2});
                 }
             }
+        }
     }
-    std::sort(out.begin(), out.end(), pair_order);
+    sort_pairs(out);
     return out;
 }
 

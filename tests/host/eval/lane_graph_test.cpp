@@ -132,33 +132,64 @@ TEST(LaneGraph, MidLineOfBoundariesRunsWithTheLeftOnItsLeft) {
 TEST(LaneGraph, PairGridFindsExactlyThePairsOfBruteForce) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> coord(-20.0, 20.0);
-    for (const double radius : {0.3, 1.0, 2.5}) {
-        std::vector<Eigen::Vector2d> a, b;
-        for (int i = 0; i < 400; ++i) a.emplace_back(coord(rng), coord(rng));
-        for (int i = 0; i < 350; ++i) b.emplace_back(coord(rng), coord(rng));
-        // Points on cell borders and at exactly the radius (excluded: the match is strict).
-        a.emplace_back(radius, 0.0);
-        b.emplace_back(0.0, 0.0);
-        b.emplace_back(2.0 * radius, 0.0);
-        a.emplace_back(-radius, -radius);
-        b.emplace_back(-radius, -radius + 0.999 * radius);
-        std::vector<NodePair> brute;
-        for (size_t i = 0; i < a.size(); ++i)
-            for (size_t j = 0; j < b.size(); ++j) {
-                const double d2 = (a[i] - b[j]).squaredNorm();
-                if (d2 < radius * radius) brute.push_back({static_cast<int32_t>(i), static_cast<int32_t>(j), d2});
+    // far: one point of each set 10,000 km away, so the grid's columns are too many for a table (the search
+    // falls back to all items); the coincident points tie on distance 0 (the order then goes by a, b).
+    for (const bool far : {false, true})
+        for (const double radius : {0.3, 1.0, 2.5}) {
+            std::vector<Eigen::Vector2d> a, b;
+            for (int i = 0; i < 400; ++i) a.emplace_back(coord(rng), coord(rng));
+            for (int i = 0; i < 350; ++i) b.emplace_back(coord(rng), coord(rng));
+            for (int i = 0; i < 12; ++i) a.emplace_back(5.0, 5.0), b.emplace_back(5.0, 5.0);
+            if (far) a.emplace_back(1e7, -1e7), b.emplace_back(1e7, -1e7 + 0.1);
+            // Points on cell borders and at exactly the radius (excluded: the match is strict).
+            a.emplace_back(radius, 0.0);
+            b.emplace_back(0.0, 0.0);
+            b.emplace_back(2.0 * radius, 0.0);
+            a.emplace_back(-radius, -radius);
+            b.emplace_back(-radius, -radius + 0.999 * radius);
+            std::vector<NodePair> brute;
+            for (size_t i = 0; i < a.size(); ++i)
+                for (size_t j = 0; j < b.size(); ++j) {
+                    const double d2 = (a[i] - b[j]).squaredNorm();
+                    if (d2 < radius * radius) brute.push_back({static_cast<int32_t>(i), static_cast<int32_t>(j), d2});
+                }
+            std::sort(brute.begin(), brute.end(), [](const NodePair& x, const NodePair& y) {
+                return std::tie(x.distance2_m2, x.a, x.b) < std::tie(y.distance2_m2, y.a, y.b);
+            });
+            const std::vector<NodePair> grid = node_pairs_within(a, b, radius);
+            ASSERT_EQ(grid.size(), brute.size()) << "radius " << radius;
+            for (size_t k = 0; k < grid.size(); ++k) {
+                EXPECT_EQ(grid[k].a, brute[k].a);
+                EXPECT_EQ(grid[k].b, brute[k].b);
+                EXPECT_EQ(grid[k].distance2_m2, brute[k].distance2_m2);
             }
-        std::sort(brute.begin(), brute.end(), [](const NodePair& x, const NodePair& y) {
-            return std::tie(x.distance2_m2, x.a, x.b) < std::tie(y.distance2_m2, y.a, y.b);
-        });
-        const std::vector<NodePair> grid = node_pairs_within(a, b, radius);
-        ASSERT_EQ(grid.size(), brute.size()) << "radius " << radius;
-        for (size_t k = 0; k < grid.size(); ++k) {
-            EXPECT_EQ(grid[k].a, brute[k].a);
-            EXPECT_EQ(grid[k].b, brute[k].b);
-            EXPECT_EQ(grid[k].distance2_m2, brute[k].distance2_m2);
         }
-    }
+}
+
+// Above 65,536 pairs the sort goes by buckets of the distance's bits, then each bucket: the order must still be
+// (distance, a, b) exactly, ties at distance 0 and between repeated points included.
+TEST(LaneGraph, PairOrderOfAManyPairSetEqualsOneFullSort) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> coord(0.0, 30.0);
+    std::vector<Eigen::Vector2d> a, b;
+    for (int i = 0; i < 6000; ++i) a.emplace_back(coord(rng), coord(rng));
+    for (int i = 0; i < 6000; ++i) b.emplace_back(coord(rng), coord(rng));
+    for (int i = 0; i < 40; ++i) a.emplace_back(7.0, 7.0), b.emplace_back(7.0, 7.0), b.emplace_back(7.5, 7.0);
+    std::vector<NodePair> brute;
+    for (size_t i = 0; i < a.size(); ++i)
+        for (size_t j = 0; j < b.size(); ++j) {
+            const double d2 = (a[i] - b[j]).squaredNorm();
+            if (d2 < 1.0) brute.push_back({static_cast<int32_t>(i), static_cast<int32_t>(j), d2});
+        }
+    ASSERT_GT(brute.size(), 100000u);
+    std::sort(brute.begin(), brute.end(), [](const NodePair& x, const NodePair& y) {
+        return std::tie(x.distance2_m2, x.a, x.b) < std::tie(y.distance2_m2, y.a, y.b);
+    });
+    const std::vector<NodePair> got = node_pairs_within(a, b, 1.0);
+    ASSERT_EQ(got.size(), brute.size());
+    for (size_t k = 0; k < got.size(); ++k)
+        ASSERT_TRUE(got[k].a == brute[k].a && got[k].b == brute[k].b && got[k].distance2_m2 == brute[k].distance2_m2)
+            << "pair " << k;
 }
 
 TEST(LaneGraph, GreedyMatchTakesTheNearestPairsFirst) {
