@@ -1,7 +1,9 @@
 // Lanelet2 OSM XML: reader (ways as line strings, type=lanelet relations as lanes) and writer.
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <regex>
@@ -256,6 +258,52 @@ Map read_lanelet2(const std::string& path, const ReadOptions& opt_in) {
     return detail::finish(std::move(wgs), opt, problems);
 }
 
+namespace {
+
+// Ids 1, 2, ... of distinct points in the order first inserted; points are the same when their coordinates
+// compare equal (as std::map's order had it: -0 and +0 are one point). Open addressing over indices into the
+// points, at most half full.
+class ExactPointIds {
+public:
+    explicit ExactPointIds(std::size_t max_points) {
+        std::size_t cap = 16;
+        while (cap < 2 * max_points) cap *= 2;
+        slots_.assign(cap, kEmpty);
+        points_.reserve(max_points);
+    }
+    // The point's id, and whether it is new.
+    std::pair<long long, bool> insert(const Eigen::Vector2d& p) {
+        const std::size_t mask = slots_.size() - 1;
+        for (std::size_t k = hash(p) & mask;; k = (k + 1) & mask) {
+            if (slots_[k] == kEmpty) {
+                slots_[k] = static_cast<uint32_t>(points_.size());
+                points_.push_back(p);
+                return {static_cast<long long>(points_.size()), true};
+            }
+            const Eigen::Vector2d& q = points_[slots_[k]];
+            if (q.x() == p.x() && q.y() == p.y()) return {static_cast<long long>(slots_[k]) + 1, false};
+        }
+    }
+    std::size_t size() const { return points_.size(); }
+
+private:
+    static constexpr uint32_t kEmpty = 0xffffffffu;
+    static std::size_t hash(const Eigen::Vector2d& p) {
+        // + 0.0 makes -0 into +0, so that equal coordinates hash alike.
+        const uint64_t x = std::bit_cast<uint64_t>(p.x() + 0.0), y = std::bit_cast<uint64_t>(p.y() + 0.0);
+        return static_cast<std::size_t>(mix(x ^ mix(y)));
+    }
+    static uint64_t mix(uint64_t z) {  // splitmix64's finaliser: every input bit reaches the low bits
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+        return z ^ (z >> 31);
+    }
+    std::vector<uint32_t> slots_;
+    std::vector<Eigen::Vector2d> points_;
+};
+
+}  // namespace
+
 std::string to_lanelet2(const Map& map) {
     const geo::LocalFrame frame = map.frame();
     std::ostringstream out;
@@ -265,23 +313,29 @@ std::string to_lanelet2(const Map& map) {
     out << "<!-- sio-mapper lane map; projection origin lat=" << buf
         << " (local transverse Mercator, x east, y north; host::geo::LocalFrame) -->\n";
     out << "<osm version='0.6' generator='sio-mapper'>\n";
-    // Nodes are shared where boundaries share an exact point, so the lanelet topology survives.
-    std::map<std::pair<double, double>, long long> node_ids;
+    // Nodes are shared where boundaries share an exact point, so the lanelet topology survives. Ids in the order
+    // the points are first seen; found through a hash table (an ordered map of 3 M points was the export's one
+    // n log n step, 4x of linear from 10 to 300 km of road).
     std::vector<std::vector<long long>> way_nodes(map.boundaries.size());
-    long long next_id = 1;
+    std::size_t points = 0;
+    for (const Boundary& b : map.boundaries) {
+        if (b.points_local.size() < 2)
+            throw Error("Lanelet2 export: boundary '" + b.source_id + "' has fewer than 2 points");
+        points += b.points_local.size();
+    }
+    ExactPointIds node_ids(points);
     for (std::size_t i = 0; i < map.boundaries.size(); ++i) {
-        if (map.boundaries[i].points_local.size() < 2)
-            throw Error("Lanelet2 export: boundary '" + map.boundaries[i].source_id + "' has fewer than 2 points");
         for (const Eigen::Vector2d& p : map.boundaries[i].points_local) {
-            auto [it, inserted] = node_ids.try_emplace({p.x(), p.y()}, next_id);
+            const auto [id, inserted] = node_ids.insert(p);
             if (inserted) {
                 const geo::LatLon ll = frame.to_wgs84(p);
                 std::snprintf(buf, sizeof buf, "lat='%.12f' lon='%.12f'", ll.lat_deg, ll.lon_deg);
-                out << "  <node id='" << next_id++ << "' visible='true' version='1' " << buf << " />\n";
+                out << "  <node id='" << id << "' visible='true' version='1' " << buf << " />\n";
             }
-            way_nodes[i].push_back(it->second);
+            way_nodes[i].push_back(id);
         }
     }
+    const long long next_id = static_cast<long long>(node_ids.size()) + 1;
     auto tag_line = [&](const char* k, std::string_view v) {
         out << "    <tag k='" << k << "' v='" << xml::escape(v) << "' />\n";
     };

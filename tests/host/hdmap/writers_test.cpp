@@ -162,6 +162,39 @@ TEST(Lanelet2Writer, HandMapReadsBackWithTheSameBoundariesAndLanes) {
     std::filesystem::remove(path);
 }
 
+// A point shared by boundaries is one node however many boundaries list it, ids in the order points are first seen,
+// -0 and +0 the same coordinate; points a hair apart are two nodes.
+TEST(Lanelet2Writer, EqualPointsAreOneNodeInFirstSeenOrder) {
+    hm::Map map;
+    map.crs.origin = {37.4154, -122.0163};
+    const auto add = [&](std::vector<Eigen::Vector2d> pts) {
+        hm::Boundary b;
+        b.points_local = std::move(pts);
+        b.type = BT::kWhiteSolid;
+        map.boundaries.push_back(b);
+    };
+    add({{5.0, 1.0}, {0.0, 0.0}, {10.0, 0.0}});
+    add({{-0.0, 0.0}, {0.0, 7.0}});
+    add({{10.0, 0.0}, {10.0, 1e-9}});
+    for (int i = 0; i < 3000; ++i) add({{i * 0.5, 100.0}, {(i + 1) * 0.5, 100.0}});  // a chain: 3001 nodes
+    const std::string text = hm::to_lanelet2(map);
+    std::size_t nodes = 0;
+    for (std::size_t at = 0; (at = text.find("<node id=", at)) != std::string::npos; ++at) ++nodes;
+    EXPECT_EQ(nodes, 3u + 1u + 1u + 3001u);
+    // Way 1 (first id after the nodes) is 1 2 3; way 2 starts at node 2 (the same origin) and adds node 4.
+    const auto refs = [&](std::size_t way) {
+        const std::size_t at = text.find("<way id='" + std::to_string(nodes + way) + "'");
+        std::vector<int> out;
+        for (std::size_t k = text.find("<nd ref='", at); k < text.find("</way>", at); k = text.find("<nd ref='", k + 1))
+            out.push_back(std::stoi(text.substr(k + 9)));
+        return out;
+    };
+    EXPECT_EQ(refs(1), (std::vector<int>{1, 2, 3}));
+    EXPECT_EQ(refs(2), (std::vector<int>{2, 4}));
+    EXPECT_EQ(refs(3), (std::vector<int>{3, 5}));
+    EXPECT_EQ(refs(5), (std::vector<int>{7, 8}));
+}
+
 TEST(Lanelet2Writer, WithoutOurTagsTypesComeFromLanelet2Tags) {
     // Strip the sio:type tags: Lanelet2's own type/subtype/color must give the same types for painted lines.
     const hm::Map map = hand_map();
