@@ -15,7 +15,7 @@ namespace host::eval::detail {
 class PathBall {
 public:
     PathBall(const LaneNodeGraph& graph, bool directed);
-    // The nodes within budget_m of seed (seed first, then in the order they were settled).
+    // The nodes within budget_m of seed (seed first, the rest in no set order).
     const std::vector<int32_t>& within(int32_t seed, double budget_m);
 
 private:
@@ -25,9 +25,9 @@ private:
         std::vector<double> length_m;
     };
     std::shared_ptr<const Adjacency> adj_;
-    std::vector<double> dist_m_;  // +inf where untouched
-    std::vector<int32_t> settled_;
-    std::vector<int32_t> touched_;
+    std::vector<double> dist_m_;                    // +inf where untouched
+    std::vector<int32_t> touched_;                  // the nodes with a distance: the ball
+    std::vector<std::pair<double, int32_t>> heap_;  // branch nodes to go on from (a min-heap)
 };
 
 struct GeoTopo {

@@ -239,30 +239,58 @@ PathBall::PathBall(const LaneNodeGraph& graph, bool directed) : dist_m_(graph.po
 const std::vector<int32_t>& PathBall::within(int32_t seed, double budget_m) {
     for (const int32_t v : touched_) dist_m_[static_cast<size_t>(v)] = kInf;
     touched_.clear();
-    settled_.clear();
     // Path lengths are sums of node steps: a node exactly at the budget (on paper) must not fall out by rounding.
     const double limit_m = budget_m * (1.0 + 1e-12) + 1e-9;
+    const Adjacency& adj = *adj_;
+    // Dijkstra with the chains walked, not queued: a lane's nodes have one way on (a node with two neighbours,
+    // one of them where the path came from), so a path entering a chain runs along it node by node, adding each
+    // step to the distance as the queue would, until it ends, turns worse than a distance already found, or
+    // reaches a node where the lanes branch; only such nodes go into the queue. Every distance is the same sum
+    // in the same order (d + step, one node at a time), so the ball is the one a queue of every node gives
+    // (tests/host/eval/lane_graph_test.cpp `PathBallEqualsPlainDijkstra`); the queue holds a few junction nodes
+    // instead of the ~700 nodes of a 50 m ball.
     using Item = std::pair<double, int32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    heap_.clear();
+    const auto improve = [&](int32_t u, double du) {
+        const double old = dist_m_[static_cast<size_t>(u)];
+        if (du > limit_m || du >= old) return false;
+        if (old == kInf) touched_.push_back(u);
+        dist_m_[static_cast<size_t>(u)] = du;
+        return true;
+    };
+    const auto walk = [&](int32_t from, int32_t k, double d) {
+        int32_t prev = from, x = adj.to[static_cast<size_t>(k)];
+        double dx = d + adj.length_m[static_cast<size_t>(k)];
+        while (improve(x, dx)) {
+            // x's ways on, other than back to prev: one -> go on along the chain; none -> a dead end; more -> queue.
+            int32_t next_k = -1, ways = 0;
+            for (int32_t e = adj.begin[static_cast<size_t>(x)]; e < adj.begin[static_cast<size_t>(x) + 1]; ++e)
+                if (adj.to[static_cast<size_t>(e)] != prev) ++ways, next_k = e;
+            if (ways != 1) {
+                if (ways > 1) {
+                    heap_.push_back({dx, x});
+                    std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
+                }
+                return;
+            }
+            prev = x;
+            x = adj.to[static_cast<size_t>(next_k)];
+            dx = dx + adj.length_m[static_cast<size_t>(next_k)];
+        }
+    };
     dist_m_[static_cast<size_t>(seed)] = 0.0;
     touched_.push_back(seed);
-    heap.push({0.0, seed});
-    while (!heap.empty()) {
-        const auto [d, v] = heap.top();
-        heap.pop();
-        if (d > dist_m_[static_cast<size_t>(v)]) continue;  // a stale entry
-        settled_.push_back(v);
-        const Adjacency& adj = *adj_;
-        for (int32_t k = adj.begin[static_cast<size_t>(v)]; k < adj.begin[static_cast<size_t>(v) + 1]; ++k) {
-            const int32_t u = adj.to[static_cast<size_t>(k)];
-            const double du = d + adj.length_m[static_cast<size_t>(k)];
-            if (du > limit_m || du >= dist_m_[static_cast<size_t>(u)]) continue;
-            if (dist_m_[static_cast<size_t>(u)] == kInf) touched_.push_back(u);
-            dist_m_[static_cast<size_t>(u)] = du;
-            heap.push({du, u});
-        }
+    heap_.push_back({0.0, seed});
+    while (!heap_.empty()) {
+        std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
+        const Item top = heap_.back();
+        heap_.pop_back();
+        if (top.first > dist_m_[static_cast<size_t>(top.second)]) continue;  // a stale entry
+        for (int32_t k = adj.begin[static_cast<size_t>(top.second)]; k < adj.begin[static_cast<size_t>(top.second) + 1];
+             ++k)
+            walk(top.second, k, top.first);
     }
-    return settled_;
+    return touched_;
 }
 
 GeoTopo geo_topo(const LaneNodeGraph& constructed, const LaneNodeGraph& ground_truth, const LaneGraphOptions& options) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <queue>
 #include <random>
 
 #include "host/eval/error.h"
@@ -219,6 +220,72 @@ TEST(LaneGraph, PathBallsFollowTheLanesOneWayOrBoth) {
         if (d <= 4.5) ++expected;
     }
     EXPECT_EQ(ball.size(), expected);
+}
+
+// The ball walks the chains and queues only branch nodes: it must give the set a plain Dijkstra over every node
+// gives (the same sums in the same order), on graphs that branch, merge, loop and carry parallel edges.
+TEST(LaneGraph, PathBallEqualsPlainDijkstra) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> step(0.3, 1.2);
+    for (int trial = 0; trial < 30; ++trial) {
+        LaneNodeGraph g;
+        const int chains = 3 + static_cast<int>(rng() % 10);
+        std::vector<int32_t> ends;
+        for (int c = 0; c < chains; ++c) {
+            const int n = 1 + static_cast<int>(rng() % 30);
+            for (int i = 0; i < n; ++i) {
+                g.points_local.emplace_back(static_cast<double>(i), static_cast<double>(c));
+                const auto v = static_cast<int32_t>(g.points_local.size() - 1);
+                if (i > 0) g.edges.push_back({v - 1, v, step(rng)});
+            }
+            ends.push_back(static_cast<int32_t>(g.points_local.size()) - n);
+            ends.push_back(static_cast<int32_t>(g.points_local.size()) - 1);
+        }
+        // Joints between chain ends and interior nodes, loops, parallel edges.
+        const auto node = [&]() { return static_cast<int32_t>(rng() % g.points_local.size()); };
+        for (int j = 0; j < chains; ++j) {
+            g.edges.push_back({ends[rng() % ends.size()], node(), step(rng)});
+            if (j % 3 == 0) g.edges.push_back({g.edges.back().from, g.edges.back().to, step(rng)});
+        }
+        for (const bool directed : {true, false}) {
+            // The reference: a binary heap over every node (the ball before the chains were walked).
+            std::vector<std::vector<std::pair<int32_t, double>>> adj(g.points_local.size());
+            for (const auto& e : g.edges) {
+                adj[static_cast<size_t>(e.from)].push_back({e.to, e.length_m});
+                if (!directed) adj[static_cast<size_t>(e.to)].push_back({e.from, e.length_m});
+            }
+            detail::PathBall ball(g, directed);
+            for (int s = 0; s < 15; ++s) {
+                const int32_t seed = node();
+                const double budget = 0.5 + static_cast<double>(rng() % 40);
+                const double limit = budget * (1.0 + 1e-12) + 1e-9;
+                std::vector<double> d(g.points_local.size(), std::numeric_limits<double>::infinity());
+                std::priority_queue<std::pair<double, int32_t>, std::vector<std::pair<double, int32_t>>, std::greater<>>
+                    q;
+                d[static_cast<size_t>(seed)] = 0.0;
+                q.push({0.0, seed});
+                std::vector<int32_t> want;
+                while (!q.empty()) {
+                    const auto [dv, v] = q.top();
+                    q.pop();
+                    if (dv > d[static_cast<size_t>(v)]) continue;
+                    want.push_back(v);
+                    for (const auto& [u, len] : adj[static_cast<size_t>(v)]) {
+                        const double du = dv + len;
+                        if (du > limit || du >= d[static_cast<size_t>(u)]) continue;
+                        d[static_cast<size_t>(u)] = du;
+                        q.push({du, u});
+                    }
+                }
+                std::vector<int32_t> got = ball.within(seed, budget);
+                ASSERT_EQ(got.front(), seed);
+                std::sort(got.begin(), got.end());
+                std::sort(want.begin(), want.end());
+                ASSERT_EQ(got, want) << "trial " << trial << " seed " << seed << " budget " << budget
+                                     << (directed ? " directed" : " both ways");
+            }
+        }
+    }
 }
 
 // TOPO's per-seed matching against brute force: for every seed, the global pairs filtered to the two balls and
