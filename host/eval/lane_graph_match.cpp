@@ -1,6 +1,7 @@
 // GEO and TOPO: node pairs within the radius, the greedy one-to-one matching, shortest-path balls
 // (docs/METRICS.md "GEO" and "TOPO").
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -102,16 +103,25 @@ public:
     int64_t matched(const std::vector<int32_t>& constructed, const std::vector<int32_t>& ground_truth, int32_t stamp) {
         for (const int32_t g : ground_truth) in_gt_[static_cast<size_t>(g)] = stamp;
         offers_.clear();
+        later_.clear();
         for (const int32_t c : constructed) {
             const int32_t k = next_free(csr_->begin[static_cast<size_t>(c)], c, stamp);
             if (k >= 0) offers_.push_back({csr_->candidates[static_cast<size_t>(k)].rank, k, c});
         }
-        std::make_heap(offers_.begin(), offers_.end(), later);
+        // The first offers sorted once and read in order; only the offers made again (a node whose pair went to
+        // another) go into a heap, and each step takes the lower of the two heads: the same order as one heap of
+        // every offer, without sifting ~700 offers at every step (half the matching's time before).
+        sort_by_rank();
         int64_t m = 0;
-        while (!offers_.empty()) {
-            std::pop_heap(offers_.begin(), offers_.end(), later);
-            const Offer o = offers_.back();
-            offers_.pop_back();
+        for (size_t next = 0; next < offers_.size() || !later_.empty();) {
+            Offer o;
+            if (later_.empty() || (next < offers_.size() && offers_[next].rank < later_.front().rank)) {
+                o = offers_[next++];
+            } else {
+                std::pop_heap(later_.begin(), later_.end(), later);
+                o = later_.back();
+                later_.pop_back();
+            }
             int32_t& g_used = used_g_[static_cast<size_t>(csr_->candidates[static_cast<size_t>(o.k)].b)];
             if (g_used != stamp) {
                 g_used = stamp;
@@ -120,8 +130,8 @@ public:
             }
             const int32_t k = next_free(o.k + 1, o.c, stamp);
             if (k < 0) continue;
-            offers_.push_back({csr_->candidates[static_cast<size_t>(k)].rank, k, o.c});
-            std::push_heap(offers_.begin(), offers_.end(), later);
+            later_.push_back({csr_->candidates[static_cast<size_t>(k)].rank, k, o.c});
+            std::push_heap(later_.begin(), later_.end(), later);
         }
         return m;
     }
@@ -134,6 +144,25 @@ private:
         int32_t rank, k, c;
     };
     static bool later(const Offer& x, const Offer& y) { return x.rank > y.rank; }
+
+    // offers_ by rank (ranks are distinct): a byte of the rank a pass (least significant first), as many passes as
+    // the largest rank has bytes; a comparison sort of the ~700 first offers was a third of the matching.
+    void sort_by_rank() {
+        if (offers_.size() < 64) {
+            std::sort(offers_.begin(), offers_.end(), [](const Offer& x, const Offer& y) { return x.rank < y.rank; });
+            return;
+        }
+        int32_t max_rank = 0;
+        for (const Offer& o : offers_) max_rank = std::max(max_rank, o.rank);
+        spare_.resize(offers_.size());
+        for (int shift = 0; shift < 32 && (max_rank >> shift) > 0; shift += 8) {
+            std::array<uint32_t, 257> at{};
+            for (const Offer& o : offers_) ++at[((static_cast<uint32_t>(o.rank) >> shift) & 0xffu) + 1];
+            for (size_t d = 1; d < at.size(); ++d) at[d] += at[d - 1];
+            for (const Offer& o : offers_) spare_[at[(static_cast<uint32_t>(o.rank) >> shift) & 0xffu]++] = o;
+            offers_.swap(spare_);
+        }
+    }
 
     // The first candidate of c from index k on whose ground-truth node is in the set and not yet taken; -1: none.
     int32_t next_free(int32_t k, int32_t c, int32_t stamp) const {
@@ -150,7 +179,9 @@ private:
     };
     std::shared_ptr<const Csr> csr_;
     std::vector<int32_t> in_gt_, used_g_;  // stamps of the current seed
-    std::vector<Offer> offers_;            // a min-heap on rank
+    std::vector<Offer> offers_;            // the first offer of each node, sorted by rank
+    std::vector<Offer> later_;             // offers made again: a min-heap on rank
+    std::vector<Offer> spare_;             // sort_by_rank's other buffer
 };
 
 }  // namespace

@@ -293,12 +293,12 @@ TEST(LaneGraph, PathBallEqualsPlainDijkstra) {
 TEST(LaneGraph, TopoSubgraphMatchingEqualsBruteForce) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> coord(-15.0, 15.0), turn(-0.4, 0.4), jitter(-0.4, 0.4);
-    const auto random_graph = [&](int chains, bool noisy) {
+    const auto random_graph = [&](int chains, bool noisy, int nodes) {
         LaneNodeGraph g;
         for (int c = 0; c < chains; ++c) {
             Eigen::Vector2d p(coord(rng), coord(rng));
             double heading = coord(rng);
-            for (int i = 0; i < 40; ++i) {
+            for (int i = 0; i < nodes; ++i) {
                 const Eigen::Vector2d q = noisy ? Eigen::Vector2d(p + Eigen::Vector2d(jitter(rng), jitter(rng))) : p;
                 g.points_local.push_back(q);
                 if (i > 0) {
@@ -311,45 +311,61 @@ TEST(LaneGraph, TopoSubgraphMatchingEqualsBruteForce) {
         }
         return g;
     };
-    for (const bool directed : {true, false}) {
-        const LaneNodeGraph c = random_graph(12, true), g = random_graph(10, false);
-        LaneGraphOptions o;
-        o.match_radius_m = 1.5;
-        o.topo_budget_m = 6.0;
-        o.topo_seed_stride = 3;
-        o.topo_directed = directed;
-        const detail::GeoTopo got = detail::geo_topo(c, g, o);
-        ASSERT_GT(got.matches.size(), 100u);
-        detail::PathBall ball_c(c, directed), ball_g(g, directed);
-        double sum_p = 0.0, sum_r = 0.0;
-        int64_t seeds = 0;
-        for (size_t k = 0; k < got.matches.size(); k += 3) {
-            const std::vector<int32_t> cs = ball_c.within(got.matches[k].a, o.topo_budget_m);
-            const std::vector<int32_t> gs = ball_g.within(got.matches[k].b, o.topo_budget_m);
-            std::vector<bool> in_c(c.points_local.size(), false), in_g(g.points_local.size(), false);
-            for (const int32_t v : cs) in_c[static_cast<size_t>(v)] = true;
-            for (const int32_t v : gs) in_g[static_cast<size_t>(v)] = true;
-            std::vector<NodePair> sub;
-            for (const NodePair& p : got.pairs)
-                if (in_c[static_cast<size_t>(p.a)] && in_g[static_cast<size_t>(p.b)]) sub.push_back(p);
-            const auto matched =
-                static_cast<double>(greedy_match(sub, c.points_local.size(), g.points_local.size()).size());
-            sum_p += matched / static_cast<double>(cs.size());
-            sum_r += matched / static_cast<double>(gs.size());
-            ++seeds;
+    // A jittered copy of the truth's chains (160 nodes, 80 m) and a 30 m budget: balls of over 64 nodes with
+    // partners, so over 64 first offers (the matcher's radix sort).
+    const auto jittered = [&](LaneNodeGraph g) {
+        for (Eigen::Vector2d& p : g.points_local) p += Eigen::Vector2d(jitter(rng), jitter(rng));
+        for (auto& e : g.edges) e.length_m = (g.points_local[e.to] - g.points_local[e.from]).norm();
+        return g;
+    };
+    for (const double budget : {6.0, 30.0})
+        for (const bool directed : {true, false}) {
+            const bool long_chains = budget > 10.0;
+            LaneNodeGraph c, g;
+            if (long_chains) {
+                g = random_graph(10, false, 160);
+                c = jittered(g);
+            } else {
+                c = random_graph(12, true, 40);
+                g = random_graph(10, false, 40);
+            }
+            LaneGraphOptions o;
+            o.match_radius_m = 1.5;
+            o.topo_budget_m = budget;
+            o.topo_seed_stride = 3;
+            o.topo_directed = directed;
+            const detail::GeoTopo got = detail::geo_topo(c, g, o);
+            ASSERT_GT(got.matches.size(), 100u);
+            detail::PathBall ball_c(c, directed), ball_g(g, directed);
+            double sum_p = 0.0, sum_r = 0.0;
+            int64_t seeds = 0;
+            for (size_t k = 0; k < got.matches.size(); k += 3) {
+                const std::vector<int32_t> cs = ball_c.within(got.matches[k].a, o.topo_budget_m);
+                const std::vector<int32_t> gs = ball_g.within(got.matches[k].b, o.topo_budget_m);
+                std::vector<bool> in_c(c.points_local.size(), false), in_g(g.points_local.size(), false);
+                for (const int32_t v : cs) in_c[static_cast<size_t>(v)] = true;
+                for (const int32_t v : gs) in_g[static_cast<size_t>(v)] = true;
+                std::vector<NodePair> sub;
+                for (const NodePair& p : got.pairs)
+                    if (in_c[static_cast<size_t>(p.a)] && in_g[static_cast<size_t>(p.b)]) sub.push_back(p);
+                const auto matched =
+                    static_cast<double>(greedy_match(sub, c.points_local.size(), g.points_local.size()).size());
+                sum_p += matched / static_cast<double>(cs.size());
+                sum_r += matched / static_cast<double>(gs.size());
+                ++seeds;
+            }
+            ASSERT_EQ(got.metrics.topo_seeds, seeds);
+            EXPECT_DOUBLE_EQ(got.metrics.topo_mean.precision, sum_p / static_cast<double>(seeds));
+            EXPECT_DOUBLE_EQ(got.metrics.topo_mean.recall, sum_r / static_cast<double>(seeds));
+            EXPECT_LT(got.metrics.topo_mean.precision, 0.99);  // the noise and the crossings leave nodes unmatched
+            // On several threads: the same figures to the bit.
+            LaneGraphOptions threaded = o;
+            threaded.threads = 3;
+            const detail::GeoTopo t = detail::geo_topo(c, g, threaded);
+            EXPECT_EQ(t.metrics.topo_seeds, got.metrics.topo_seeds);
+            EXPECT_EQ(t.metrics.topo_mean.precision, got.metrics.topo_mean.precision);
+            EXPECT_EQ(t.metrics.topo_mean.recall, got.metrics.topo_mean.recall);
         }
-        ASSERT_EQ(got.metrics.topo_seeds, seeds);
-        EXPECT_DOUBLE_EQ(got.metrics.topo_mean.precision, sum_p / static_cast<double>(seeds));
-        EXPECT_DOUBLE_EQ(got.metrics.topo_mean.recall, sum_r / static_cast<double>(seeds));
-        EXPECT_LT(got.metrics.topo_mean.precision, 0.99);  // the noise and the crossings leave nodes unmatched
-        // On several threads: the same figures to the bit.
-        LaneGraphOptions threaded = o;
-        threaded.threads = 3;
-        const detail::GeoTopo t = detail::geo_topo(c, g, threaded);
-        EXPECT_EQ(t.metrics.topo_seeds, got.metrics.topo_seeds);
-        EXPECT_EQ(t.metrics.topo_mean.precision, got.metrics.topo_mean.precision);
-        EXPECT_EQ(t.metrics.topo_mean.recall, got.metrics.topo_mean.recall);
-    }
 }
 
 TEST(LaneGraph, IdenticalGraphsScoreOne) {
