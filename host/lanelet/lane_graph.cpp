@@ -1,8 +1,10 @@
 // The lane graph: centre lines, reachability and its GeoJSON.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 
+#include "host/hdmap/reach.h"
 #include "host/lanelet/detail.h"
 
 namespace host::lanelet {
@@ -51,19 +53,12 @@ std::vector<Eigen::Vector2d> lane_centerline(const hdmap::Map& map, const hdmap:
 }
 
 std::vector<bool> reachable(const hdmap::Map& map, int from) {
-    std::vector<bool> seen(map.lanes.size(), false);
-    if (from < 0 || static_cast<std::size_t>(from) >= map.lanes.size()) return seen;
-    std::vector<int> stack{from};
-    seen[static_cast<std::size_t>(from)] = true;
-    while (!stack.empty()) {
-        const int l = stack.back();
-        stack.pop_back();
-        for (int s : map.lanes[static_cast<std::size_t>(l)].successors) {
-            if (s < 0 || static_cast<std::size_t>(s) >= map.lanes.size() || seen[static_cast<std::size_t>(s)]) continue;
-            seen[static_cast<std::size_t>(s)] = true;
-            stack.push_back(s);
-        }
-    }
+    // One seed set of hdmap::reach_masks (the routing checks' 64-source pass), bit 0.
+    std::vector<uint64_t> masks;
+    hdmap::reach_masks(hdmap::lane_digraph(map), std::vector<std::vector<int32_t>>{{from}},
+                       hdmap::SeedMode::kSeedsReached, masks);
+    std::vector<bool> seen(masks.size());
+    for (std::size_t l = 0; l < masks.size(); ++l) seen[l] = (masks[l] & 1) != 0;
     return seen;
 }
 
