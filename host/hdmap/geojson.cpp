@@ -2,9 +2,11 @@
 // local frame, the source CRS and the lanes as foreign members (RFC 7946 section 6.1).
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "host/hdmap/detail.h"
 #include "host/hdmap/io.h"
+#include "host/hdmap/json_writer.h"
 
 namespace host::hdmap {
 namespace {
@@ -41,12 +43,17 @@ std::string string_or_empty(const nlohmann::json& props, const char* key) {
 
 }  // namespace
 
-std::string to_geojson(const Map& map) {
-    const geo::LocalFrame frame = map.frame();
-    nlohmann::json features = nlohmann::json::array();
-    for (const Boundary& b : map.boundaries) {
+void write_geojson(const Map& map, std::ostream& out) {
+    for (const Boundary& b : map.boundaries)  // before writing anything: no half-written file
         if (b.points_local.size() < 2)
             throw Error("GeoJSON export: boundary '" + b.source_id + "' has fewer than 2 points (RFC 7946 3.1.4)");
+    const geo::LocalFrame frame = map.frame();
+    // The document as {"features", "sio:lanes", "sio:origin", "sio:source_crs", "type"} dumped with indent 1 (the
+    // keys in nlohmann's order), one feature and one lane at a time (json_writer.h).
+    JsonWriter doc(out, 1, 0, true);
+    doc.key("features");
+    JsonWriter features = doc.open_child(false);
+    for (const Boundary& b : map.boundaries) {
         nlohmann::json coords = nlohmann::json::array();
         for (const Eigen::Vector2d& p : b.points_local) {
             const geo::LatLon ll = frame.to_wgs84(p);
@@ -61,32 +68,44 @@ std::string to_geojson(const Map& map) {
         props["length_m"] = std::round(b.length_m() * 1e3) / 1e3;
         props["confidence"] = b.confidence;
         props["source_id"] = b.source_id;
-        features.push_back({{"type", "Feature"},
-                            {"geometry", {{"type", "LineString"}, {"coordinates", std::move(coords)}}},
-                            {"properties", std::move(props)}});
+        features.item();
+        features.value({{"type", "Feature"},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", std::move(coords)}}},
+                        {"properties", std::move(props)}});
     }
-    nlohmann::json lanes = nlohmann::json::array();
+    features.close();
+    doc.key("sio:lanes");
+    JsonWriter lanes = doc.open_child(false);
     for (const Lane& lane : map.lanes) {
         nlohmann::json centre = nlohmann::json::array();
         for (const Eigen::Vector2d& p : lane.centerline_local) {
             const geo::LatLon ll = frame.to_wgs84(p);
             centre.push_back({round_deg(ll.lon_deg), round_deg(ll.lat_deg)});
         }
-        lanes.push_back({{"id", lane.source_id},
-                         {"centerline", std::move(centre)},
-                         {"road_id", lane.road_id},
-                         {"kind", lane.kind},
-                         {"left", index_list(lane.left)},
-                         {"right", index_list(lane.right)},
-                         {"successors", index_list(lane.successors)},
-                         {"is_intersection", lane.is_intersection}});
+        lanes.item();
+        lanes.value({{"id", lane.source_id},
+                     {"centerline", std::move(centre)},
+                     {"road_id", lane.road_id},
+                     {"kind", lane.kind},
+                     {"left", index_list(lane.left)},
+                     {"right", index_list(lane.right)},
+                     {"successors", index_list(lane.successors)},
+                     {"is_intersection", lane.is_intersection}});
     }
-    nlohmann::json doc = {{"type", "FeatureCollection"},
-                          {"sio:origin", {{"lat_deg", map.crs.origin.lat_deg}, {"lon_deg", map.crs.origin.lon_deg}}},
-                          {"sio:source_crs", map.source_crs},
-                          {"sio:lanes", std::move(lanes)},
-                          {"features", std::move(features)}};
-    return doc.dump(1);
+    lanes.close();
+    doc.key("sio:origin");
+    doc.value({{"lat_deg", map.crs.origin.lat_deg}, {"lon_deg", map.crs.origin.lon_deg}});
+    doc.key("sio:source_crs");
+    doc.value(map.source_crs);
+    doc.key("type");
+    doc.value("FeatureCollection");
+    doc.close();
+}
+
+std::string to_geojson(const Map& map) {
+    std::ostringstream out;
+    write_geojson(map, out);
+    return out.str();
 }
 
 void write_geojson(const Map& map, const std::string& path) { detail::write_text_file(path, to_geojson(map)); }

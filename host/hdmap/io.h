@@ -5,6 +5,7 @@
 // share one model whatever their source CRS. Failures throw hdmap::Error with a one-line message that names
 // the file; with ReadOptions::lenient, recoverable problems (an unknown lane reference, a degenerate
 // polyline) are collected in Map::problems instead and the rest of the map is kept.
+#include <iosfwd>
 #include <optional>
 #include <string>
 
@@ -53,12 +54,18 @@ Map read_opendrive(const std::string& path, const OpenDriveOptions& opt = {});
 Map read_geojson(const std::string& path, const ReadOptions& opt = {});
 void write_geojson(const Map& map, const std::string& path);
 std::string to_geojson(const Map& map);
+// The same text written to `out` as it is made; throws Error before writing anything when a boundary has fewer
+// than 2 points.
+void write_geojson(const Map& map, std::ostream& out);
 Map from_geojson(const std::string& text, const std::string& name_for_messages, const ReadOptions& opt = {});
 
 // Lanelet2 OSM XML export: tags in docs/design/hdmap.md "Lanelet2 writer" (plus `sio:intersection=yes` on the
 // relations of intersection lanes, docs/design/lanelet.md); reads back with read_lanelet2.
 void write_lanelet2(const Map& map, const std::string& path);
 std::string to_lanelet2(const Map& map);
+// The same text written to `out` as it is made (a region's map.osm need not be held whole); throws Error before
+// writing anything when a boundary has fewer than 2 points.
+void write_lanelet2(const Map& map, std::ostream& out);
 
 // Reads a whole file; an Error naming it if it cannot be read.
 std::string read_text_file(const std::string& path);

@@ -304,15 +304,9 @@ private:
 
 }  // namespace
 
-std::string to_lanelet2(const Map& map) {
+void write_lanelet2(const Map& map, std::ostream& out) {
     const geo::LocalFrame frame = map.frame();
-    std::ostringstream out;
     char buf[160];
-    out << "<?xml version='1.0' encoding='UTF-8'?>\n";
-    std::snprintf(buf, sizeof buf, "%.12f lon=%.12f", map.crs.origin.lat_deg, map.crs.origin.lon_deg);
-    out << "<!-- sio-mapper lane map; projection origin lat=" << buf
-        << " (local transverse Mercator, x east, y north; host::geo::LocalFrame) -->\n";
-    out << "<osm version='0.6' generator='sio-mapper'>\n";
     // Nodes are shared where boundaries share an exact point, so the lanelet topology survives. Ids in the order
     // the points are first seen; found through a hash table (an ordered map of 3 M points was the export's one
     // n log n step, 4x of linear from 10 to 300 km of road).
@@ -323,6 +317,11 @@ std::string to_lanelet2(const Map& map) {
             throw Error("Lanelet2 export: boundary '" + b.source_id + "' has fewer than 2 points");
         points += b.points_local.size();
     }
+    out << "<?xml version='1.0' encoding='UTF-8'?>\n";
+    std::snprintf(buf, sizeof buf, "%.12f lon=%.12f", map.crs.origin.lat_deg, map.crs.origin.lon_deg);
+    out << "<!-- sio-mapper lane map; projection origin lat=" << buf
+        << " (local transverse Mercator, x east, y north; host::geo::LocalFrame) -->\n";
+    out << "<osm version='0.6' generator='sio-mapper'>\n";
     ExactPointIds node_ids(points);
     for (std::size_t i = 0; i < map.boundaries.size(); ++i) {
         for (const Eigen::Vector2d& p : map.boundaries[i].points_local) {
@@ -394,6 +393,11 @@ std::string to_lanelet2(const Map& map) {
         out << "  </relation>\n";
     }
     out << "</osm>\n";
+}
+
+std::string to_lanelet2(const Map& map) {
+    std::ostringstream out;
+    write_lanelet2(map, out);
     return out.str();
 }
 

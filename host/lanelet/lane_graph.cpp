@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
+#include "host/hdmap/json_writer.h"
 #include "host/hdmap/reach.h"
 #include "host/lanelet/detail.h"
 
@@ -62,7 +64,7 @@ std::vector<bool> reachable(const hdmap::Map& map, int from) {
     return seen;
 }
 
-std::string lane_graph_geojson(const hdmap::Map& map) {
+void write_lane_graph_geojson(const hdmap::Map& map, std::ostream& out) {
     const geo::LocalFrame frame = map.frame();
     std::vector<std::vector<int>> preds(map.lanes.size());
     for (std::size_t l = 0; l < map.lanes.size(); ++l)
@@ -78,7 +80,10 @@ std::string lane_graph_geojson(const hdmap::Map& map) {
         const auto t = map.boundaries[static_cast<std::size_t>(side[0])].type;
         return t == hdmap::BoundaryType::kWhiteBroken || t == hdmap::BoundaryType::kYellowBroken;
     };
-    nlohmann::json features = nlohmann::json::array();
+    // {"features", "sio:origin", "type"} compact, in nlohmann's key order, one feature at a time.
+    hdmap::JsonWriter doc(out, -1, 0, true);
+    doc.key("features");
+    hdmap::JsonWriter features = doc.open_child(false);
     for (std::size_t l = 0; l < map.lanes.size(); ++l) {
         const hdmap::Lane& lane = map.lanes[l];
         nlohmann::json coords = nlohmann::json::array();
@@ -87,24 +92,33 @@ std::string lane_graph_geojson(const hdmap::Map& map) {
             coords.push_back({round9(ll.lon_deg), round9(ll.lat_deg)});
         }
         if (coords.size() < 2) continue;
-        features.push_back({{"type", "Feature"},
-                            {"geometry", {{"type", "LineString"}, {"coordinates", coords}}},
-                            {"properties",
-                             {{"id", l},
-                              {"source_id", lane.source_id},
-                              {"road_id", lane.road_id},
-                              {"successors", lane.successors},
-                              {"predecessors", preds[l]},
-                              {"is_intersection", lane.is_intersection},
-                              {"left_type", side_type(lane.left)},
-                              {"right_type", side_type(lane.right)},
-                              {"lane_change_left", broken(lane.left)},
-                              {"lane_change_right", broken(lane.right)}}}});
+        features.item();
+        features.value({{"type", "Feature"},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", std::move(coords)}}},
+                        {"properties",
+                         {{"id", l},
+                          {"source_id", lane.source_id},
+                          {"road_id", lane.road_id},
+                          {"successors", lane.successors},
+                          {"predecessors", preds[l]},
+                          {"is_intersection", lane.is_intersection},
+                          {"left_type", side_type(lane.left)},
+                          {"right_type", side_type(lane.right)},
+                          {"lane_change_left", broken(lane.left)},
+                          {"lane_change_right", broken(lane.right)}}}});
     }
-    nlohmann::json doc = {{"type", "FeatureCollection"},
-                          {"sio:origin", {{"lat_deg", map.crs.origin.lat_deg}, {"lon_deg", map.crs.origin.lon_deg}}},
-                          {"features", features}};
-    return doc.dump();
+    features.close();
+    doc.key("sio:origin");
+    doc.value({{"lat_deg", map.crs.origin.lat_deg}, {"lon_deg", map.crs.origin.lon_deg}});
+    doc.key("type");
+    doc.value("FeatureCollection");
+    doc.close();
+}
+
+std::string lane_graph_geojson(const hdmap::Map& map) {
+    std::ostringstream out;
+    write_lane_graph_geojson(map, out);
+    return out.str();
 }
 
 }  // namespace host::lanelet

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <iosfwd>
 #include <optional>
 #include <span>
 #include <string>
@@ -124,5 +125,7 @@ std::vector<bool> reachable(const hdmap::Map& map, int from);
 // indices), is_intersection, left_type / right_type (BoundaryType names) and lane_change_left / _right (the
 // side is a broken line). Additive to host/hdmap's map GeoJSON; docs/design/lanelet.md "Lane graph GeoJSON".
 std::string lane_graph_geojson(const hdmap::Map& map);
+// The same text written to `out` as it is made.
+void write_lane_graph_geojson(const hdmap::Map& map, std::ostream& out);
 
 }  // namespace host::lanelet

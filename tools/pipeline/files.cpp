@@ -1,18 +1,26 @@
 #include "files.h"
 
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <unistd.h>
 
 namespace pipeline {
 namespace fs = std::filesystem;
 
-void write_file_atomic(const fs::path& path, const void* data, size_t size) {
+void write_file_atomic(const fs::path& path, const std::function<void(std::ostream&)>& write) {
     const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
     {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         if (!out) throw InputError(path.parent_path().string() + ": cannot write (permission denied or no space)");
-        out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+        try {
+            write(out);
+        } catch (...) {
+            out.close();
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            throw;
+        }
         out.flush();
         if (!out) {
             std::error_code ec;
@@ -27,6 +35,12 @@ void write_file_atomic(const fs::path& path, const void* data, size_t size) {
         fs::remove(tmp, ignored);
         throw InputError(path.string() + ": cannot rename the finished file into place: " + ec.message());
     }
+}
+
+void write_file_atomic(const fs::path& path, const void* data, size_t size) {
+    write_file_atomic(path, [&](std::ostream& out) {
+        out.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+    });
 }
 
 void write_file_atomic(const fs::path& path, const std::string& bytes) {

@@ -50,7 +50,7 @@ void check_inputs(const RunConfig& c) {
 void finish(const RunConfig& c, const host::mapper::MapperConfig& mc, RunFolder& folder, const Region& region,
             RunInputs& inputs, std::vector<host::mapper::MappedLane> road_lanes, const std::string& lane_source,
             std::optional<size_t> lane_points, Timer t_map, RunResult& result) {
-    write_file_atomic(folder.dir / "road_lanes.json", lanes_to_json(road_lanes).dump());
+    write_file_atomic(folder.dir / "road_lanes.json", [&](std::ostream& out) { write_lanes_json(road_lanes, out); });
     const host::hdmap::Map map = build_lane_map(std::move(road_lanes), mc, region);
     for (const auto& b : map.boundaries) result.lane_length_m += b.length_m();
     result.lanes = map.boundaries.size();

@@ -1,6 +1,7 @@
 #include "shards.h"
 
 #include "files.h"
+#include "host/hdmap/json_writer.h"
 
 #include <algorithm>
 #include <charconv>
@@ -165,19 +166,30 @@ std::vector<int> shard_of_roads(const host::tiling::RoadNetwork& net, int count,
     return out;
 }
 
+namespace {
+
+json lane_to_json(const host::mapper::MappedLane& l) {
+    json pts = json::array();
+    for (const auto& p : l.points_local) pts.push_back({p.x(), p.y()});
+    return {{"points_local", std::move(pts)}, {"lane_class", l.lane_class}, {"confidence", l.confidence},
+            {"road_id", l.road_id},           {"road_ids", l.road_ids},     {"n_points", l.n_points}};
+}
+
+}  // namespace
+
 json lanes_to_json(const std::vector<host::mapper::MappedLane>& lanes) {
     json a = json::array();
-    for (const auto& l : lanes) {
-        json pts = json::array();
-        for (const auto& p : l.points_local) pts.push_back({p.x(), p.y()});
-        a.push_back({{"points_local", pts},
-                     {"lane_class", l.lane_class},
-                     {"confidence", l.confidence},
-                     {"road_id", l.road_id},
-                     {"road_ids", l.road_ids},
-                     {"n_points", l.n_points}});
-    }
+    for (const auto& l : lanes) a.push_back(lane_to_json(l));
     return a;
+}
+
+void write_lanes_json(const std::vector<host::mapper::MappedLane>& lanes, std::ostream& out) {
+    host::hdmap::JsonWriter a(out, -1, 0, false);
+    for (const auto& l : lanes) {
+        a.item();
+        a.value(lane_to_json(l));
+    }
+    a.close();
 }
 
 namespace {

@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,9 @@ uint64_t hilbert_index(uint32_t x, uint32_t y, int order);
 
 // The per-road lanes of a shard, exactly (doubles round-trip through JSON).
 nlohmann::json lanes_to_json(const std::vector<host::mapper::MappedLane>& lanes);
+// lanes_to_json(lanes).dump() written a lane at a time (a 300 km region's road_lanes.json is 40 MB of text, and
+// its document ~4x that).
+void write_lanes_json(const std::vector<host::mapper::MappedLane>& lanes, std::ostream& out);
 std::vector<host::mapper::MappedLane> lanes_from_json(const nlohmann::json& j, const std::string& where);
 
 // What a merge needs of its shard folders, checked: every folder a finished shard run (run.json with a shard,

@@ -462,9 +462,11 @@ host::hdmap::Map build_lanelet_map(const host::hdmap::Map& lines, const Region& 
 }
 
 void export_map(const fs::path& dir, const host::hdmap::Map& lines, const host::hdmap::Map& lanelets) {
-    write_file_atomic(dir / "map.geojson", host::hdmap::to_geojson(lines));
-    write_file_atomic(dir / "map.osm", host::hdmap::to_lanelet2(lanelets));
-    write_file_atomic(dir / "lanes.geojson", host::lanelet::lane_graph_geojson(lanelets));
+    // Streamed to the files: a 300 km region's three texts and the documents they were dumped from held ~330 MB.
+    write_file_atomic(dir / "map.geojson", [&](std::ostream& out) { host::hdmap::write_geojson(lines, out); });
+    write_file_atomic(dir / "map.osm", [&](std::ostream& out) { host::hdmap::write_lanelet2(lanelets, out); });
+    write_file_atomic(dir / "lanes.geojson",
+                      [&](std::ostream& out) { host::lanelet::write_lane_graph_geojson(lanelets, out); });
 }
 
 }  // namespace pipeline

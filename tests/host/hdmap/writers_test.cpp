@@ -6,9 +6,11 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "host/hdmap/aerial_lanes.h"
 #include "host/hdmap/io.h"
+#include "host/hdmap/json_writer.h"
 #include "test_util.h"
 
 namespace hm = host::hdmap;
@@ -459,4 +461,58 @@ TEST(Exports, RefuseBoundariesWithFewerThanTwoPoints) {
     map.boundaries[3].points_local.resize(1);
     EXPECT_THROW(hm::to_geojson(map), hm::Error);
     EXPECT_THROW(hm::to_lanelet2(map), hm::Error);
+    std::ostringstream geojson, osm;  // the streamed writers refuse before writing a byte: no half file
+    EXPECT_THROW(hm::write_geojson(map, geojson), hm::Error);
+    EXPECT_THROW(hm::write_lanelet2(map, osm), hm::Error);
+    EXPECT_TRUE(geojson.str().empty());
+    EXPECT_TRUE(osm.str().empty());
+}
+
+// The streamed writers put out exactly the canonical text of their own document: what nlohmann::json writes for
+// the parsed file (sorted keys, its number formatting, indent 1) is the file, byte for byte.
+TEST(GeoJson, StreamedTextIsTheDumpOfItsOwnDocument) {
+    hm::Map map = hand_map();
+    const std::string text = hm::to_geojson(map);
+    EXPECT_EQ(nlohmann::json::parse(text).dump(1), text);
+    std::ostringstream streamed;
+    hm::write_geojson(map, streamed);
+    EXPECT_EQ(streamed.str(), text);
+    map.lanes.clear();  // empty arrays are "[]", as nlohmann writes them
+    const std::string no_lanes = hm::to_geojson(map);
+    EXPECT_NE(no_lanes.find("\"sio:lanes\": []"), std::string::npos);
+    EXPECT_EQ(nlohmann::json::parse(no_lanes).dump(1), no_lanes);
+    map.boundaries.clear();
+    const std::string empty = hm::to_geojson(map);
+    EXPECT_EQ(nlohmann::json::parse(empty).dump(1), empty);
+}
+
+// JsonWriter against nlohmann's own dump of the same document, compact and indented, with nesting and empty
+// containers.
+TEST(JsonWriter, WritesWhatDumpWritesForTheWholeDocument) {
+    const nlohmann::json inner = {{"a", {1, 2.5, "x\ny"}}, {"b", nlohmann::json::object()}, {"c", nullptr}};
+    const nlohmann::json doc = {{"empty", nlohmann::json::array()},
+                                {"items", {inner, 3, nlohmann::json::array({nlohmann::json::array()})}},
+                                {"z", "end"}};
+    for (const int indent : {-1, 0, 1, 2, 4}) {
+        std::ostringstream out;
+        hm::JsonWriter w(out, indent, 0, true);
+        w.key("empty");
+        w.open_child(false).close();
+        w.key("items");
+        hm::JsonWriter items = w.open_child(false);
+        items.item();
+        items.value(inner);
+        items.item();
+        items.value(3);
+        items.item();
+        hm::JsonWriter nested = items.open_child(false);
+        nested.item();
+        nested.value(nlohmann::json::array());
+        nested.close();
+        items.close();
+        w.key("z");
+        w.value("end");
+        w.close();
+        EXPECT_EQ(out.str(), doc.dump(indent)) << "indent " << indent;
+    }
 }

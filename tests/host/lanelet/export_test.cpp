@@ -140,6 +140,14 @@ TEST(LaneletExport, LaneChangesFollowTheLineTags) {
     EXPECT_TRUE(fi["lane_change_right"].get<bool>());
 }
 
+TEST(LaneletExport, LaneGraphGeoJsonIsTheCompactDumpOfItsOwnDocument) {
+    const Map m = built_t_junction();
+    const std::string text = host::lanelet::lane_graph_geojson(m);
+    EXPECT_EQ(nlohmann::json::parse(text).dump(), text);  // the streamed writer: nlohmann's bytes
+    EXPECT_EQ(host::lanelet::lane_graph_geojson(Map{}),
+              nlohmann::json::parse(host::lanelet::lane_graph_geojson(Map{})).dump());
+}
+
 TEST(LaneletExport, LaneGraphGeoJsonListsCentreLinesWithSuccessors) {
     const Map m = built_t_junction();
     const auto g = nlohmann::json::parse(host::lanelet::lane_graph_geojson(m));

@@ -124,3 +124,21 @@ TEST(RunManifest, ShardManifestOfTheWrongShapeIsAnInputError) {
 }
 
 }  // namespace
+
+// A streamed output (map.osm, the GeoJSON files) whose writer fails midway leaves the previous file as it was
+// and no temporary file beside it; a writer that finishes replaces it whole.
+TEST(WriteFileAtomic, AWriterThatThrowsLeavesTheOldFileAndNoTemporary) {
+    TempDir dir;
+    const std::filesystem::path p = dir.path() / "map.osm";
+    write_file_atomic(p, std::string("old"));
+    EXPECT_THROW(write_file_atomic(p,
+                                   [](std::ostream& out) {
+                                       out << "half a file";
+                                       throw std::runtime_error("the writer failed");
+                                   }),
+                 std::runtime_error);
+    EXPECT_EQ(pipeline_test::slurp(p), "old");
+    for (const auto& e : std::filesystem::directory_iterator(dir.path())) EXPECT_EQ(e.path().filename(), "map.osm");
+    write_file_atomic(p, [](std::ostream& out) { out << "new" << ' ' << 42; });
+    EXPECT_EQ(pipeline_test::slurp(p), "new 42");
+}

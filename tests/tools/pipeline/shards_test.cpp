@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <sstream>
 #include <utility>
 
 namespace {
@@ -153,6 +154,13 @@ TEST(ShardLanes, RoundTripAndBadIntegersAreInputErrors) {
     l.n_points = 4000000000ull;
     const auto back = pipeline::lanes_from_json(pipeline::lanes_to_json({l}), "x.json");
     ASSERT_EQ(back.size(), 1u);
+    // The streamed file is the document's compact dump, for none, one and several lanes.
+    for (const std::vector<host::mapper::MappedLane>& lanes :
+         {std::vector<host::mapper::MappedLane>{}, {l}, {l, host::mapper::MappedLane{}, l}}) {
+        std::ostringstream streamed;
+        pipeline::write_lanes_json(lanes, streamed);
+        EXPECT_EQ(streamed.str(), pipeline::lanes_to_json(lanes).dump());
+    }
     EXPECT_EQ(back[0].n_points, l.n_points);
     EXPECT_EQ(back[0].road_ids, l.road_ids);
     EXPECT_EQ(back[0].points_local, l.points_local);
