@@ -4,11 +4,13 @@
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <span>
+#include <array>
 #include <tuple>
+#include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "host/mapper/mapper.h"
-#include "host/mapper/spatial_index.h"
 
 namespace host::mapper {
 namespace {
@@ -71,6 +73,70 @@ MappedLane concatenate(const MappedLane& a, const MappedLane& b, const PolylineV
     return out;
 }
 
+// Lane ends in square cells of `reach_m`, and per end the lanes with a segment within reach_m of it. A join needs
+// one lane's end within join_m of the other lane, so these lists hold every partner a join can have.
+class EndNeighbours {
+public:
+    EndNeighbours(const std::vector<MappedLane>& lanes, double reach_m) : reach_m_(reach_m) {
+        points_.reserve(2 * lanes.size());
+        for (const MappedLane& l : lanes) {
+            const auto& p = l.points_local;
+            points_.push_back(p.empty() ? Eigen::Vector2d::Zero() : p.front());
+            points_.push_back(p.empty() ? Eigen::Vector2d::Zero() : p.back());
+        }
+        // The ends sorted by cell, the occupied cells in a hash map of (first, count) into the order.
+        order_.resize(points_.size());
+        for (uint32_t e = 0; e < order_.size(); ++e) order_[e] = e;
+        std::vector<uint64_t> keys(points_.size());
+        for (size_t e = 0; e < points_.size(); ++e) keys[e] = key(cell(points_[e].x()), cell(points_[e].y()));
+        std::sort(order_.begin(), order_.end(),
+                  [&](uint32_t a, uint32_t b) { return std::tie(keys[a], a) < std::tie(keys[b], b); });
+        for (size_t i = 0; i < order_.size();) {
+            size_t j = i;
+            while (j < order_.size() && keys[order_[j]] == keys[order_[i]]) ++j;
+            cells_.emplace(keys[order_[i]], std::make_pair(static_cast<uint32_t>(i), static_cast<uint32_t>(j - i)));
+            i = j;
+        }
+        lanes_near_.resize(points_.size());
+        for (uint32_t x = 0; x < lanes.size(); ++x) {
+            const auto& p = lanes[x].points_local;
+            if (p.size() == 1) add_segment(x, p[0], p[0]);
+            for (size_t i = 0; i + 1 < p.size(); ++i) add_segment(x, p[i], p[i + 1]);
+        }
+    }
+    // Lists `lane` at every end within reach_m of the segment (once per end for consecutive calls).
+    void add_segment(uint32_t lane, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+        const Eigen::Vector2d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
+        const int64_t x0 = cell(lo.x() - reach_m_), x1 = cell(hi.x() + reach_m_);
+        const int64_t y0 = cell(lo.y() - reach_m_), y1 = cell(hi.y() + reach_m_);
+        for (int64_t cx = x0; cx <= x1; ++cx)
+            for (int64_t cy = y0; cy <= y1; ++cy) {
+                const auto it = cells_.find(key(cx, cy));
+                if (it == cells_.end()) continue;
+                for (uint32_t k = it->second.first; k < it->second.first + it->second.second; ++k) {
+                    const uint32_t e = order_[k];
+                    double t = 0.0;
+                    if (segment_distance2(a, b, points_[e], t) > reach_m_ * reach_m_) continue;
+                    std::vector<uint32_t>& list = lanes_near_[e];
+                    if (list.empty() || list.back() != lane) list.push_back(lane);
+                }
+            }
+    }
+    // End 2 x is lane x's first point, 2 x + 1 its last.
+    const std::vector<uint32_t>& lanes_near(uint32_t end) const { return lanes_near_[end]; }
+
+private:
+    int64_t cell(double v) const { return static_cast<int64_t>(std::floor(v / reach_m_)); }
+    static uint64_t key(int64_t cx, int64_t cy) {
+        return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint64_t>(cy & 0xffffffff);
+    }
+    double reach_m_;
+    std::vector<Eigen::Vector2d> points_;
+    std::vector<uint32_t> order_;
+    std::unordered_map<uint64_t, std::pair<uint32_t, uint32_t>> cells_;
+    std::vector<std::vector<uint32_t>> lanes_near_;
+};
+
 }  // namespace
 
 MappedLane concatenate_lanes(const MappedLane& a, const MappedLane& b, const std::vector<Eigen::Vector2d>& la,
@@ -83,20 +149,21 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     // reverse_b) in list order, the two erased and the joined lane appended. Here lanes get ids in list order
     // (the joined one the next id), so live ids sort as list positions do; every valid join sits in a queue
     // ordered by (gap, a, b, reverse_a, reverse_b), and joins of dead lanes are dropped when they surface. A
-    // join needs each lane's end within join_m of the other, so partners come from a segment grid at the ends.
+    // join needs one lane's end within join_m of the other, so a lane's partners are the lanes listed at its
+    // two ends (EndNeighbours, with 1 mm of slack; try_join decides exactly, as before).
     //
-    // A joined lane is not added to the grid again: its segments are its two parts' (the part of b it keeps
-    // is a sub-line of b) plus the one segment that links them, so the parts' entries forward to it (through
-    // `joined_into`) and only that link is added. Re-adding every joined lane, and keeping the dead ones,
-    // grew memory and time with the square of a chain's length: a 300 km region's merge held 0.8 GB for it.
-    // The candidates stay a superset of the lanes within join_m; try_join decides exactly, as before.
-    std::vector<uint32_t> joined_into;  // a dead lane's successor; a live lane points at itself
-    SegmentGrid grid(cfg.join_m);
-    for (const MappedLane& l : lanes) {
-        const uint32_t id = static_cast<uint32_t>(joined_into.size());
-        joined_into.push_back(id);
-        grid.add_line_cells(id, l.points_local);
+    // A joined lane's ends are its two parts' outer ends, which are ends of input lanes, so the lists of the
+    // input lanes' ends serve every lane ever made: a dead lane listed there forwards to the lane it is part of
+    // (through `joined_into`), and the one segment that links a joined lane's parts is added at the ends near
+    // it. A segment grid of every lane (what this replaced) held 134 MB of cell entries for a 300 km region's
+    // merge (201 MB while it grew): the ends and their lists take a few MB.
+    std::vector<uint32_t> joined_into(lanes.size());
+    std::vector<std::array<uint32_t, 2>> end_ids(lanes.size());  // a live lane's first and last point's end
+    for (uint32_t id = 0; id < lanes.size(); ++id) {
+        joined_into[id] = id;
+        end_ids[id] = {2 * id, 2 * id + 1};
     }
+    EndNeighbours ends(lanes, cfg.join_m + 1e-3);
     auto live = [&](uint32_t x) {  // the live lane that x is part of, with path halving
         while (joined_into[x] != x) x = joined_into[x] = joined_into[joined_into[x]];
         return x;
@@ -137,11 +204,10 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
     std::vector<uint32_t> partners;
     auto partners_of = [&](size_t x) -> const std::vector<uint32_t>& {
         partners.clear();
-        const std::vector<Eigen::Vector2d>& l = lanes[x].points_local;
-        if (l.empty()) return partners;
-        for (const Eigen::Vector2d& end : {l.front(), l.back()})
-            for (const SegmentGrid::Entry& e : grid.near(end))
-                if (const uint32_t y = live(e.line); y != x) partners.push_back(y);
+        if (lanes[x].points_local.empty()) return partners;
+        for (const uint32_t end : end_ids[x])
+            for (const uint32_t near : ends.lanes_near(end))
+                if (const uint32_t y = live(near); y != x) partners.push_back(y);
         std::sort(partners.begin(), partners.end());
         partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
         return partners;
@@ -169,11 +235,12 @@ std::vector<MappedLane> join_lanes(std::vector<MappedLane> lanes, const MapperCo
         const size_t link = la.size() - 1;  // joined's segment from a's last vertex to b's first kept one
         for (const uint32_t x : {best.a, best.b}) {
             joined_into[x] = c;
-            lanes[x].points_local = {};  // dead: free its points (the forwarded grid entries stay)
+            lanes[x].points_local = {};  // dead: free its points (the ends' lists forward it)
         }
         joined_into.push_back(c);
+        end_ids.push_back({end_ids[best.a][best.reverse_a ? 1 : 0], end_ids[best.b][best.reverse_b ? 0 : 1]});
         if (link + 1 < joined.points_local.size())
-            grid.add_line_cells(c, std::span(joined.points_local).subspan(link, 2));
+            ends.add_segment(c, joined.points_local[link], joined.points_local[link + 1]);
         lanes.push_back(std::move(joined));
         for (const uint32_t y : partners_of(c)) {
             offer(c, y);
