@@ -3,6 +3,7 @@
 #include "host/imagery/georef.h"
 #include "host/imagery/sampling.h"
 
+#include <cpl_conv.h>
 #include <gdal_priv.h>
 #include <opencv2/imgproc.hpp>
 
@@ -62,6 +63,12 @@ std::pair<double, double> auto_stretch(GDALDataset& ds, std::vector<int> bands, 
 const char* type_name(GDALDataType t) { return GDALGetDataTypeName(t); }
 
 }  // namespace
+
+void limit_gdal_block_cache(std::size_t mb) {
+    detail::gdal_init();
+    if (CPLGetConfigOption("GDAL_CACHEMAX", nullptr) != nullptr) return;  // the user's setting
+    GDALSetCacheMax64(static_cast<GIntBig>(mb) * 1024 * 1024);
+}
 
 int choose_overview_level(const std::vector<double>& overview_factors, double source_px_per_output_px) {
     int best = 0;

@@ -1,4 +1,5 @@
 #pragma once
+#include <cstddef>
 // GeoTIFF (or any georeferenced raster GDAL reads) in any CRS GDAL/PROJ knows.
 #include "host/imagery/imagery.h"
 
@@ -16,6 +17,12 @@ struct GeoTiffOptions {
     // bands, so the colour balance is kept; computed once at open on a <= 512 px decimated read).
     std::optional<std::pair<double, double>> stretch_range;
 };
+
+// GDAL keeps decoded blocks in one cache per process, by default up to 5 % of the machine's memory: a run reads
+// every tile of a region once or twice, so the cache ends up holding the region's imagery decoded (387 MB for the
+// 107 km town, 1.07 GB for the 308 km one; on a 128 GB cluster node up to 6.4 GB per task). Sets its limit to
+// `mb` unless the user set GDAL_CACHEMAX (environment or --config), which then wins. Call before reading.
+void limit_gdal_block_cache(std::size_t mb);
 
 // Reads only the window a request needs, at the overview level whose resolution is closest to and not coarser
 // than the request (choose_overview_level). Bands: R, G, B by colour interpretation, else bands 1-3; one band

@@ -78,6 +78,8 @@ host::hdmap::Map read_any_map(const std::string& path, const std::optional<host:
         path + ": unknown HD map format (expected .geojson, Argoverse .json, Lanelet2 .osm, Apollo .txt or .xodr)");
 }
 
+constexpr std::size_t kGdalBlockCacheMb = 256;  // GDAL_CACHEMAX, when set, wins
+
 std::unique_ptr<host::imagery::ImagerySource> open_imagery(const std::string& path, const std::string& world_crs,
                                                            bool aerial_lanes) {
     namespace im = host::imagery;
@@ -85,7 +87,14 @@ std::unique_ptr<host::imagery::ImagerySource> open_imagery(const std::string& pa
     try {
         if (fs::is_directory(path)) return std::make_unique<im::SlippyTileSource>(path);
         const std::string ext = lower_ext(path);
-        if (ext == ".tif" || ext == ".tiff") return std::make_unique<im::GeoTiffSource>(path);
+        if (ext == ".tif" || ext == ".tiff") {
+            // GDAL's block cache held the region's imagery decoded (its default limit is 5 % of the machine's
+            // memory): 256 MB holds several km^2 of 256 px blocks at 0.25 m, far more than the tiles in flight.
+            // 100 km town, oracle run: lane images 28.7-29.3 s at GDAL's default (645 MB at the stage's end),
+            // 29.4-30.4 s at 128 MB (365 MB), 31.0-33.8 s at 32 MB (docs/DESIGN.md "Imagery block cache").
+            im::limit_gdal_block_cache(kGdalBlockCacheMb);
+            return std::make_unique<im::GeoTiffSource>(path);
+        }
         if (aerial_lanes) {
             fs::path json = path;
             json.replace_filename(fs::path(path).stem().string() + "_lanes.json");

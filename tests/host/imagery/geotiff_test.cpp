@@ -5,7 +5,11 @@
 
 #include "test_util.h"
 
+#include <cpl_conv.h>
+#include <gdal.h>
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 
 namespace {
 
@@ -316,3 +320,15 @@ TEST(GeoTiff, Uint16GreyIsStretchedTo8BitAndReplicated) {
 }
 
 }  // namespace
+
+// The run's cap on GDAL's block cache, unless the user set GDAL_CACHEMAX (which GDAL reads from the environment).
+TEST(GeoTiff, BlockCacheLimitUnlessTheUserSetGdalCachemax) {
+    ASSERT_EQ(std::getenv("GDAL_CACHEMAX"), nullptr) << "the test needs GDAL_CACHEMAX unset";
+    host::imagery::limit_gdal_block_cache(64);
+    EXPECT_EQ(GDALGetCacheMax64(), GIntBig{64} * 1024 * 1024);
+    GDALSetCacheMax64(GIntBig{512} * 1024 * 1024);
+    CPLSetConfigOption("GDAL_CACHEMAX", "512");  // as `GDAL_CACHEMAX=512 sio-mapper run ...` does
+    host::imagery::limit_gdal_block_cache(64);
+    EXPECT_EQ(GDALGetCacheMax64(), GIntBig{512} * 1024 * 1024);
+    CPLSetConfigOption("GDAL_CACHEMAX", nullptr);
+}
