@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
         "by\n"
         "another run); 4 no usable Vulkan device (no driver, no such device, or one without Vulkan 1.2 compute);\n"
         "130 interrupted (finished batches are kept: the same command resumes).\n"
-        "Environment: SIO_VK_DEVICE (device index or name), SIO_VK_VALIDATION=1, SIO_VK_PIPELINE_CACHE (path).");
+        "Environment: SIO_VK_DEVICE (device index or name), SIO_VK_VALIDATION=1, SIO_VK_PIPELINE_CACHE (path), "
+        "GDAL_CACHEMAX (MB of GeoTIFF blocks kept decoded; default 256).");
     Global global;
     app.add_option("--device", global.device, "Vulkan device: an index from `sio-mapper devices` or a name substring");
     app.add_flag("--validation", global.validation, "Enable the Vulkan validation layer");
