@@ -1,10 +1,10 @@
 // Joining lanes that continue one another: pieces of one lane boundary from consecutive roads (whose tiles
 // overlap past the road ends, so the pieces overlap by up to half a tile) or from fragments within a road.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
-#include <array>
 #include <tuple>
 #include <unordered_map>
 #include <utility>
@@ -84,9 +84,10 @@ public:
             points_.push_back(p.empty() ? Eigen::Vector2d::Zero() : p.front());
             points_.push_back(p.empty() ? Eigen::Vector2d::Zero() : p.back());
         }
-        // The ends sorted by cell, the occupied cells in a hash map of (first, count) into the order.
-        order_.resize(points_.size());
-        for (uint32_t e = 0; e < order_.size(); ++e) order_[e] = e;
+        // The ends sorted by cell, the occupied cells in a hash map of (first, count) into the order. An empty
+        // lane has no ends (its place holds two unused slots).
+        for (uint32_t e = 0; e < points_.size(); ++e)
+            if (!lanes[e / 2].points_local.empty()) order_.push_back(e);
         std::vector<uint64_t> keys(points_.size());
         for (size_t e = 0; e < points_.size(); ++e) keys[e] = key(cell(points_[e].x()), cell(points_[e].y()));
         std::sort(order_.begin(), order_.end(),
