@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <string>
 
 namespace {
 
@@ -323,7 +324,11 @@ TEST(GeoTiff, Uint16GreyIsStretchedTo8BitAndReplicated) {
 
 // The run's cap on GDAL's block cache, unless the user set GDAL_CACHEMAX (which GDAL reads from the environment).
 TEST(GeoTiff, BlockCacheLimitUnlessTheUserSetGdalCachemax) {
-    ASSERT_EQ(std::getenv("GDAL_CACHEMAX"), nullptr) << "the test needs GDAL_CACHEMAX unset";
+    // The test's own process: a GDAL_CACHEMAX in the caller's environment is set aside and put back.
+    const char* users = std::getenv("GDAL_CACHEMAX");
+    const bool had = users != nullptr;
+    const std::string saved = had ? users : "";
+    if (had) ::unsetenv("GDAL_CACHEMAX");
     host::imagery::limit_gdal_block_cache(64);
     EXPECT_EQ(GDALGetCacheMax64(), GIntBig{64} * 1024 * 1024);
     GDALSetCacheMax64(GIntBig{512} * 1024 * 1024);
@@ -331,4 +336,5 @@ TEST(GeoTiff, BlockCacheLimitUnlessTheUserSetGdalCachemax) {
     host::imagery::limit_gdal_block_cache(64);
     EXPECT_EQ(GDALGetCacheMax64(), GIntBig{512} * 1024 * 1024);
     CPLSetConfigOption("GDAL_CACHEMAX", nullptr);
+    if (had) ::setenv("GDAL_CACHEMAX", saved.c_str(), 1);
 }
