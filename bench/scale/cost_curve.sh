@@ -2,16 +2,26 @@
 # The cost curve (issue "A region larger than one machine", item 4): procedural towns of growing road length,
 # each mapped as one run and as 16 shards + merge; wall and CPU time end to end and per stage, peak memory per
 # stage (timings.json's peak_rss_mb: the process's peak so far at each stage's end) and per process.
-#   bash bench/scale/cost_curve.sh BUILD OUT [--network] [KM ...]      (default KM: 10 100 300; oracle lane images)
+#   bash bench/scale/cost_curve.sh BUILD OUT [--network] [--county TOWN_KM] [KM ...]
+#                                                       (default KM: 10 100 300; oracle lane images; one town)
 # --network: lane images from the shipped model on the Vulkan device instead of the ground truth (--oracle).
+# --county TOWN_KM: each region a county of TOWN_KM towns side by side (`sio-world town --town-km`), so that every
+#   size has the same make-up per km; without it each region is one grid, whose share of edge streets falls as it
+#   grows (denser neighbourhoods per km: the score's TOPO sub-graphs grow with the region).
 # Writes OUT/cost_curve.md (a table) and OUT/<km>/{single,s1..s16,merged,merged-ns}/timings.json (merged-ns: the
 # merge without scoring, `merge --no-score`).
 set -euo pipefail
 build=$1 out=$2; shift 2
 source_mode=(--oracle)
+county=()
 kms=()
-for a in "$@"; do
-  if [[ $a == --network ]]; then source_mode=(); else kms+=("$a"); fi
+while (($#)); do
+  case $1 in
+    --network) source_mode=() ;;
+    --county) county=(--town-km "$2"); shift ;;
+    *) kms+=("$1") ;;
+  esac
+  shift
 done
 ((${#kms[@]})) || kms=(10 100 300)
 bin=$build/tools/sio-mapper/sio-mapper world=$build/tools/sio-world/sio-world
@@ -32,7 +42,7 @@ timed() {  # timed <log> command...: GNU time's wall, user, sys seconds and peak
 for km in "${kms[@]}"; do
   d=$out/$km
   mkdir -p "$d"
-  [[ -f $d/world/roads.osm ]] || timed "$d/world.log" "$world" town --seed 3 --length-km "$km" --out "$d/world"
+  [[ -f $d/world/roads.osm ]] || timed "$d/world.log" "$world" town --seed 3 --length-km "$km" "${county[@]}" --out "$d/world"
   args=(run "${source_mode[@]}" --osm "$d/world/roads.osm" --imagery "$d/world/imagery.tif" --ground-truth "$d/world/map.geojson")
   [[ -f $d/single/timings.json ]] || timed "$d/single.log" "$bin" "${args[@]}" --out "$d/single"
   for k in $(seq 1 16); do

@@ -43,9 +43,14 @@ std::vector<int> degrees(const Layout& l, const std::vector<bool>& removed) {
     return deg;
 }
 
-}  // namespace
+// The grid cells of a town's layout that a county joins to its neighbours.
+struct Grid {
+    int nx = 0, ny = 0, main_row = 0, main_col = 0;
+    int id(int i, int j) const { return j * nx + i; }
+};
 
-Layout make_layout(const TownConfig& cfg, Rng& rng) {
+// One town: a jittered grid centred on the origin.
+Layout make_town_layout(const TownConfig& cfg, Rng& rng, Grid& grid) {
     const double block = 0.5 * (cfg.block_min_m + cfg.block_max_m);
     // The smallest grid whose streets (less the removed ones) reach the target length.
     int nx = 2, ny = 2;
@@ -62,6 +67,7 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
                                  ys[static_cast<std::size_t>(j)] - cy + rng.uniform(-8, 8));
     auto id = [&](int i, int j) { return j * nx + i; };
     const int main_row = ny / 2, main_col = nx / 2;
+    grid = Grid{nx, ny, main_row, main_col};
     const bool big = nx * ny >= 9;
     auto make = [&](int a, int b, bool row, int line) {
         GraphEdge e;
@@ -167,7 +173,7 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
                 if (deg[static_cast<std::size_t>(v)] < 3) continue;
                 if (best < 0 || (j != main_row && i != main_col)) best = v;
             }
-        l.roundabout_node = best;
+        if (best >= 0) l.roundabout_nodes.push_back(best);
     }
     // A lane added and dropped again on the longest main-road street.
     if (cfg.lane_taper) {
@@ -176,7 +182,7 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
         for (std::size_t e = 0; e < l.edges.size(); ++e) {
             const GraphEdge& g = l.edges[e];
             const double len = (l.nodes[static_cast<std::size_t>(g.a)] - l.nodes[static_cast<std::size_t>(g.b)]).norm();
-            if (g.oneway || g.a == l.roundabout_node || g.b == l.roundabout_node || len <= best_len) continue;
+            if (g.oneway || l.is_roundabout(g.a) || l.is_roundabout(g.b) || len <= best_len) continue;
             if (g.highway == "primary" || g.highway == "secondary" || best < 0)
                 best = static_cast<int>(e), best_len = len;
         }
@@ -189,11 +195,95 @@ Layout make_layout(const TownConfig& cfg, Rng& rng) {
     return l;
 }
 
+// A county: towns of county_town_m each on a grid of rows and columns, their main roads joined across the gaps
+// between them by 2+2 secondary roads. Every town keeps its own boundary, roundabout and taper, so the road
+// network's make-up per km (and what a lane graph's neighbourhood holds) is the same at every size: the cost
+// curve's regions differ in size only (docs/design/world.md "Counties").
+Layout make_county_layout(const TownConfig& cfg, Rng& rng) {
+    const int towns = std::max(1, static_cast<int>(std::lround(cfg.target_road_length_m / cfg.county_town_m)));
+    const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(towns))));
+    const int rows = (towns + cols - 1) / cols;
+    std::vector<Layout> parts;
+    std::vector<Grid> grids(static_cast<std::size_t>(towns));
+    for (int t = 0; t < towns; ++t) {
+        TownConfig tc = cfg;
+        tc.target_road_length_m = cfg.county_town_m;
+        tc.county_town_m = 0;
+        // Town 0 is the seed's own town (a county of one town is that town); the others have seeds of their own.
+        if (t > 0) tc.seed = hash_seed(cfg.seed, {103, static_cast<std::uint64_t>(t)});
+        Rng own(hash_seed(tc.seed, {101}));
+        parts.push_back(make_town_layout(tc, t == 0 ? rng : own, grids[static_cast<std::size_t>(t)]));
+    }
+    // One pitch for all: the widest town plus the gap, so that no two towns overlap.
+    double span_x = 0, span_y = 0;
+    for (const Layout& p : parts) {
+        double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+        for (const Eigen::Vector2d& n : p.nodes)
+            x0 = std::min(x0, n.x()), x1 = std::max(x1, n.x()), y0 = std::min(y0, n.y()), y1 = std::max(y1, n.y());
+        span_x = std::max(span_x, x1 - x0), span_y = std::max(span_y, y1 - y0);
+    }
+    const double pitch_x = span_x + cfg.county_gap_m, pitch_y = span_y + cfg.county_gap_m;
+    Layout l;
+    std::vector<int> base(static_cast<std::size_t>(towns));
+    for (int t = 0; t < towns; ++t) {
+        const Layout& p = parts[static_cast<std::size_t>(t)];
+        const int c = t % cols, r = t / cols;
+        const Eigen::Vector2d at((c - 0.5 * (cols - 1)) * pitch_x, (r - 0.5 * (rows - 1)) * pitch_y);
+        const int b = static_cast<int>(l.nodes.size());
+        base[static_cast<std::size_t>(t)] = b;
+        for (const Eigen::Vector2d& n : p.nodes) l.nodes.push_back(n + at);
+        for (GraphEdge e : p.edges) {
+            e.a += b, e.b += b;
+            l.edges.push_back(e);
+        }
+        for (int v : p.roundabout_nodes) l.roundabout_nodes.push_back(v + b);
+    }
+    // The roads between towns: the main row's east end to the next town's west end, the main column's north end
+    // to the town above's south end.
+    std::uint64_t k = 0;
+    auto join = [&](int a, int b) {
+        Rng jr(hash_seed(cfg.seed, {104, k++}));
+        GraphEdge e;
+        e.a = a, e.b = b;
+        e.lanes_forward = e.lanes_backward = 2;
+        e.highway = "secondary";
+        e.lane_width_m = jr.uniform(cfg.lane_width_min_m, cfg.lane_width_max_m);
+        e.bend = jr.uniform(0, 0.04);
+        l.edges.push_back(e);
+    };
+    for (int t = 0; t < towns; ++t) {
+        const Grid& g = grids[static_cast<std::size_t>(t)];
+        const int b = base[static_cast<std::size_t>(t)];
+        const int c = t % cols;
+        if (c + 1 < cols && t + 1 < towns) {
+            const Grid& h = grids[static_cast<std::size_t>(t + 1)];
+            join(b + g.id(g.nx - 1, g.main_row), base[static_cast<std::size_t>(t + 1)] + h.id(0, h.main_row));
+        }
+        if (t + cols < towns) {
+            const Grid& h = grids[static_cast<std::size_t>(t + cols)];
+            join(b + g.id(g.main_col, g.ny - 1), base[static_cast<std::size_t>(t + cols)] + h.id(h.main_col, 0));
+        }
+    }
+    return l;
+}
+
+}  // namespace
+
+Layout make_layout(const TownConfig& cfg, Rng& rng) {
+    if (cfg.county_town_m > 0 && cfg.target_road_length_m > 1.5 * cfg.county_town_m)
+        return make_county_layout(cfg, rng);
+    Grid grid;
+    return make_town_layout(cfg, rng, grid);
+}
+
 }  // namespace detail
 
 Town generate_town(const TownConfig& cfg) {
     if (!(cfg.target_road_length_m > 0)) throw Error("town: target_road_length_m must be positive");
     if (cfg.target_road_length_m > 500000) throw Error("town: target_road_length_m above 500 km is not supported");
+    if (!(cfg.county_town_m == 0 || (cfg.county_town_m >= 1000 && cfg.county_town_m <= cfg.target_road_length_m)))
+        throw Error("town: county_town_m must be 0 (one town) or between 1 km and the target road length");
+    if (!(cfg.county_gap_m >= 50 && cfg.county_gap_m <= 5000)) throw Error("town: county_gap_m must be in [50, 5000]");
     if (!(cfg.broken_yellow_share >= 0 && cfg.solid_yellow_share >= 0 &&
           cfg.broken_yellow_share + cfg.solid_yellow_share <= 1))
         throw Error("town: centre-line shares must be >= 0 and sum to at most 1");

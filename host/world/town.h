@@ -19,6 +19,12 @@ struct TownConfig {
     std::uint64_t seed = 1;
     double target_road_length_m = 3000.0;  // about this much road centreline (one block: ~400 m)
     geo::LatLon origin{49.0069, 8.4037};   // the local frame's origin (the town's centre)
+    // A county instead of one town: when > 0 and the target is more than 1.5 times it, towns of about this much
+    // road each (seeds of their own; the first is the seed's own town) on a grid, county_gap_m apart, their main
+    // roads joined by 2+2 roads. One large grid has a smaller share of edge streets and so denser neighbourhoods
+    // per km than a small one; a county keeps the make-up per km the same at every size (the cost curve).
+    double county_town_m = 0.0;
+    double county_gap_m = 200.0;
     double block_min_m = 90.0, block_max_m = 150.0;
     double lane_width_min_m = 3.0, lane_width_max_m = 3.6;
     double removed_edge_share = 0.15;  // grid streets left out: T-junctions and dead ends

@@ -32,7 +32,10 @@ struct GraphEdge {
 struct Layout {
     std::vector<Eigen::Vector2d> nodes;
     std::vector<GraphEdge> edges;
-    int roundabout_node = -1;
+    std::vector<int> roundabout_nodes;  // one per town (none on grids smaller than 3 x 3)
+    bool is_roundabout(int v) const {
+        return std::find(roundabout_nodes.begin(), roundabout_nodes.end(), v) != roundabout_nodes.end();
+    }
 };
 
 Layout make_layout(const TownConfig& cfg, Rng& rng);

@@ -366,7 +366,7 @@ Town build_town(const Layout& lay, const TownConfig& cfg, Rng& rng) {
     const int ring_lanes = rng.chance(0.4) ? 2 : 1;
     std::vector<double> trim(nn, 0.0);
     for (std::size_t v = 0; v < nn; ++v) {
-        if (static_cast<int>(v) == lay.roundabout_node)
+        if (lay.is_roundabout(static_cast<int>(v)))
             trim[v] = ring_r + 0.5 * ring_lanes * 4.0 + 9.0;
         else if (deg[v] >= 2)
             trim[v] = half[v] + rng.uniform(4, 7);
@@ -395,20 +395,20 @@ Town build_town(const Layout& lay, const TownConfig& cfg, Rng& rng) {
         tr.highway = e.highway;
         town.roads.push_back(std::move(tr));
     }
-    // Arms of the roundabout end on its ring in OSM: new junctions at the ring, the arm ways cut there.
-    if (lay.roundabout_node >= 0) {
-        const auto rn = static_cast<std::size_t>(lay.roundabout_node);
+    // Arms of a roundabout end on its ring in OSM: new junctions at the ring, the arm ways cut there. (A
+    // county's towns share the ring's radius and lane count.)
+    for (const int ring : lay.roundabout_nodes) {
+        const auto rn = static_cast<std::size_t>(ring);
         const Eigen::Vector2d c = lay.nodes[rn];
         std::vector<std::size_t> arm_roads;
         for (std::size_t r = 0; r < town.roads.size(); ++r)
-            if (town.roads[r].from_junction == lay.roundabout_node || town.roads[r].to_junction == lay.roundabout_node)
-                arm_roads.push_back(r);
+            if (town.roads[r].from_junction == ring || town.roads[r].to_junction == ring) arm_roads.push_back(r);
         const int first = static_cast<int>(town.junctions.size());
         // arms[rn] were collected in street order, as arm_roads (roads 0 .. edges - 1 are the streets).
         for (std::size_t k = 0; k < arm_roads.size(); ++k) arms[rn][k].junction = first + static_cast<int>(k);
         for (std::size_t k = 0; k < arm_roads.size(); ++k) {
             CentrelineRoad& t = town.roads[arm_roads[k]];
-            const bool at_start = t.from_junction == lay.roundabout_node;
+            const bool at_start = t.from_junction == ring;
             Polyline p = at_start ? t.centre_local : reversed(t.centre_local);
             std::size_t cut = 0;
             while (cut + 1 < p.size() && (p[cut] - c).norm() < ring_r) ++cut;
@@ -422,7 +422,7 @@ Town build_town(const Layout& lay, const TownConfig& cfg, Rng& rng) {
         build_roundabout(B, c, ring_r, ring_lanes, arms[rn], "junction-" + std::to_string(rn));
     }
     for (std::size_t v = 0; v < nn; ++v) {
-        if (static_cast<int>(v) == lay.roundabout_node || arms[v].empty()) continue;
+        if (lay.is_roundabout(static_cast<int>(v)) || arms[v].empty()) continue;
         const std::string road = "junction-" + std::to_string(v);
         if (arms[v].size() == 1) {
             build_turning_circle(B, arms[v][0], road);

@@ -56,6 +56,8 @@ TownFiles write_town(const TownWriteConfig& cfg_in, const std::string& dir) {
     j["origin"] = {{"lat_deg", cfg.town.origin.lat_deg}, {"lon_deg", cfg.town.origin.lon_deg}};
     j["crs"] = town.map.crs.proj_string();
     j["target_road_length_m"] = cfg.town.target_road_length_m;
+    if (cfg.town.county_town_m > 0)
+        j["county"] = {{"town_road_length_m", cfg.town.county_town_m}, {"gap_m", cfg.town.county_gap_m}};
     j["road_length_m"] = f.road_length_m;
     j["counts"] = {{"roads", town.roads.size()},          {"junctions", town.junctions.size()},
                    {"lanes", town.map.lanes.size()},      {"boundaries", town.map.boundaries.size()},

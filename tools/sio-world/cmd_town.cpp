@@ -17,6 +17,7 @@ namespace {
 struct TownArgs {
     std::uint64_t seed = 1;
     double length_km = 3.0;
+    double town_km = 0.0;  // > 0: a county of towns of this size
     double lat = 49.0069, lon = 8.4037;
     std::string out;
 };
@@ -26,6 +27,7 @@ void run_town(const TownArgs& a) {
     host::world::TownWriteConfig cfg;
     cfg.town.seed = a.seed;
     cfg.town.target_road_length_m = a.length_km * 1000.0;
+    cfg.town.county_town_m = a.town_km * 1000.0;
     cfg.town.origin = {a.lat, a.lon};
     const host::world::TownFiles f = host::world::write_town(cfg, a.out);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -108,8 +110,13 @@ void add_town(CLI::App& app) {
         app.add_subcommand("town", "Generate a procedural town: map.geojson, roads.osm, imagery.tif, world.json");
     c->add_option("--seed", a->seed, "seed (the whole town follows from it)");
     c->add_option("--length-km", a->length_km,
-                  "target road length (km); 0.4 is one block; up to 500 (a county: ~6 GB of memory to render)")
+                  "target road length (km); 0.4 is one block; up to 500 (~6 GB of memory to render)")
         ->check(CLI::Range(0.05, 500.0));
+    c->add_option("--town-km", a->town_km,
+                  "a county instead of one large grid: towns of about this much road (km) side by side, their main "
+                  "roads joined, so that every size has the same make-up per km (the cost curve's regions); 0: one "
+                  "town")
+        ->check(CLI::Range(0.0, 500.0));
     c->add_option("--lat", a->lat, "origin latitude (deg)");
     c->add_option("--lon", a->lon, "origin longitude (deg)");
     c->add_option("--out", a->out, "output folder")->required();

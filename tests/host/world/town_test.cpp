@@ -270,6 +270,52 @@ TEST(Town, IsDeterministicForASeed) {
     EXPECT_NE(host::hdmap::to_geojson(a.map), host::hdmap::to_geojson(generate_town(cfg).map));
 }
 
+// The lanes reachable from lane 0 along successors and predecessors (the lane graph's weak component).
+std::size_t lanes_joined_to_the_first(const host::hdmap::Map& map) {
+    std::vector<std::vector<int>> adj(map.lanes.size());
+    for (std::size_t l = 0; l < map.lanes.size(); ++l)
+        for (int s : map.lanes[l].successors)
+            adj[l].push_back(s), adj[static_cast<std::size_t>(s)].push_back(static_cast<int>(l));
+    std::vector<bool> seen(map.lanes.size(), false);
+    std::vector<int> stack{0};
+    seen[0] = true;
+    std::size_t n = 1;
+    while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int w : adj[static_cast<std::size_t>(v)])
+            if (!seen[static_cast<std::size_t>(w)]) seen[static_cast<std::size_t>(w)] = true, ++n, stack.push_back(w);
+    }
+    return n;
+}
+
+TEST(Town, ACountyIsItsTownsJoinedIntoOneNetwork) {
+    TownConfig one;
+    one.seed = 5;
+    one.target_road_length_m = 2500;
+    const Town town = generate_town(one);
+    // A county no larger than one town is that town.
+    TownConfig cfg = one;
+    cfg.county_town_m = 2500;
+    EXPECT_EQ(host::hdmap::to_geojson(generate_town(cfg).map), host::hdmap::to_geojson(town.map));
+    // Four towns: about four times the road and the lanes, one network (the lanes reached from the first along
+    // successors and predecessors are nearly all of them, so the roads between the towns are joined at both ends).
+    cfg.target_road_length_m = 10000;
+    const Town county = generate_town(cfg);
+    EXPECT_GT(county.road_length_m(), 3.5 * town.road_length_m());
+    EXPECT_LT(county.road_length_m(), 5.0 * town.road_length_m());
+    // Unjoined, the first lane would reach at most its own town's lanes (a quarter of them). Not all: in a town
+    // the middle lanes of the 3-4-lane main road only go straight, so where it ends at a T on the town's edge
+    // (or a county's outer edge) their chains have no way on (18 of this town's 213 lanes, 2 of the county's).
+    EXPECT_GT(static_cast<double>(lanes_joined_to_the_first(county.map)), 0.9 * county.map.lanes.size());
+    EXPECT_GT(county.map.lanes.size(), 3 * town.map.lanes.size());
+    EXPECT_NE(host::hdmap::to_geojson(county.map), host::hdmap::to_geojson(town.map));
+    cfg.county_town_m = 500;  // below 1 km
+    EXPECT_THROW(generate_town(cfg), Error);
+    cfg.county_town_m = 20000;  // above the target
+    EXPECT_THROW(generate_town(cfg), Error);
+}
+
 TEST(Town, OneBlockWorks) {
     TownConfig cfg;
     cfg.target_road_length_m = 350;
