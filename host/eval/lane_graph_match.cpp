@@ -15,6 +15,7 @@
 
 #include "host/eval/cell_columns.h"
 #include "host/eval/error.h"
+#include "host/eval/huge_pages.h"
 #include "host/eval/lane_graph.h"
 #include "host/eval/lane_graph_detail.h"
 
@@ -87,9 +88,10 @@ public:
     SubgraphMatcher(std::span<const NodePair> pairs, size_t constructed_nodes, size_t ground_truth_nodes)
         : in_gt_(ground_truth_nodes, -1), used_g_(ground_truth_nodes, -1) {
         auto csr = std::make_shared<Csr>();
-        csr->begin.assign(constructed_nodes + 1, 0);
+        detail::assign_on_huge_pages(csr->begin, constructed_nodes + 1, 0);
         for (const NodePair& p : pairs) ++csr->begin[static_cast<size_t>(p.a) + 1];
         for (size_t v = 0; v < constructed_nodes; ++v) csr->begin[v + 1] += csr->begin[v];
+        detail::reserve_on_huge_pages(csr->candidates, pairs.size());
         csr->candidates.resize(pairs.size());
         std::vector<int32_t> fill(csr->begin.begin(), csr->begin.end() - 1);
         // Filled in rank order, so each node's candidates are sorted by rank.
@@ -220,7 +222,7 @@ std::vector<NodePair> node_pairs_within(std::span<const Eigen::Vector2d> a, std:
                     std::lower_bound(begin, end, lo, [&](const Keyed& u, const Keyed& v) { return key(u) < key(v); });
                 for (; it != end && it->cx == x && it->cy == y; ++it) {
                     const double d2 = (a[i] - b[static_cast<size_t>(it->index)]).squaredNorm();
-                    if (d2 < r2) out.push_back({static_cast<int32_t>(i), it->index, d2});
+                    if (d2 < r2) detail::push_back_on_huge_pages(out, NodePair{static_cast<int32_t>(i), it->index, d2});
                 }
             }
         }

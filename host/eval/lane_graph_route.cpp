@@ -5,6 +5,7 @@
 #include <span>
 #include <utility>
 
+#include "host/eval/huge_pages.h"
 #include "host/eval/lane_graph.h"
 #include "host/eval/lane_graph_detail.h"
 #include "host/hdmap/map.h"
@@ -180,8 +181,11 @@ std::vector<LaneCorrespondence> corresponding_lanes(const LaneNodeGraph& constru
     const size_t n_g = ground_truth.points_local.size();
     // The candidates of each ground-truth node, nearest first (geo.pairs is sorted by distance).
     const auto gt_of = [swapped](const NodePair& p) { return static_cast<size_t>(swapped ? p.a : p.b); };
-    std::vector<int32_t> begin(n_g + 1, 0);
-    std::vector<Near> by_gt(geo.pairs.size());
+    std::vector<int32_t> begin;
+    assign_on_huge_pages(begin, n_g + 1, 0);
+    std::vector<Near> by_gt;
+    reserve_on_huge_pages(by_gt, geo.pairs.size());
+    by_gt.resize(geo.pairs.size());
     for (const NodePair& p : geo.pairs) ++begin[gt_of(p) + 1];
     for (size_t v = 0; v < n_g; ++v) begin[v + 1] += begin[v];
     std::vector<int32_t> fill(begin.begin(), begin.end() - 1);
