@@ -93,10 +93,6 @@ std::vector<std::pair<double, int64_t>> way_order(const std::map<int64_t, Way>& 
     return order;
 }
 
-}  // namespace
-
-namespace {
-
 struct WayPoint {
     int64_t id = 0;
     double x = 0, y = 0, length_m = 0;
