@@ -21,6 +21,8 @@ OGRSpatialReference wgs84_traditional() {
 
 }  // namespace
 
+const char* const kImageDrivers[] = {"PNG", "JPEG", "GTiff", "GIF", "BMP", "WEBP", "JP2OpenJPEG", "PNM", nullptr};
+
 void gdal_init() {
     static std::once_flag once;
     std::call_once(once, [] { GDALAllRegister(); });

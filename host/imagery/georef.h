@@ -13,6 +13,12 @@ namespace host::imagery::detail {
 // GDALAllRegister, once per process.
 void gdal_init();
 
+// The drivers our sources let GDAL open a file with (GDALDataset::Open's allowed list, null-terminated): image
+// formats only. GDAL's other raster drivers probe hostile bytes too, and some allocate what a header claims while
+// opening, before any check of ours: CTable2 (a PROJ grid format) allocated 1.7-1.8 GB for 151-300 bytes (found
+// by tests/fuzz, fuzz_image and fuzz_geotiff).
+extern const char* const kImageDrivers[];
+
 // Silences GDAL's stderr reporting for a scope; last() is the latest message, for Error texts.
 class QuietGdalErrors {
 public:

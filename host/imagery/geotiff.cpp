@@ -149,7 +149,9 @@ GeoTiffSource::GeoTiffSource(const std::string& path, const GeoTiffOptions& opti
     if (!std::filesystem::is_regular_file(path)) throw Error(path + ": file not found");
     detail::gdal_init();
     detail::QuietGdalErrors quiet;
-    impl_->ds.reset(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY));
+    // The image drivers only (detail::kImageDrivers): a file named .tif that GDAL's CTable2 driver takes for a
+    // PROJ grid made it allocate 1.7 GB while opening (found by tests/fuzz, fuzz_geotiff).
+    impl_->ds.reset(GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, detail::kImageDrivers));
     if (!impl_->ds) throw Error(path + ": not a raster GDAL can read (" + detail::QuietGdalErrors::last() + ")");
     GDALDataset& ds = *impl_->ds;
     if (double(ds.GetRasterXSize()) * ds.GetRasterYSize() > kMaxRaster_px)

@@ -33,12 +33,9 @@ void check_claimed_size(const std::string& path) {
     struct Close {
         void operator()(GDALDataset* d) const { GDALClose(d); }
     };
-    // The image drivers only: GDAL's other raster drivers probe hostile bytes too (its CTable2 driver allocated
-    // 1.8 GB for 151 bytes it took for a PROJ grid; found by fuzz_image).
-    static const char* const kImageDrivers[] = {"PNG",  "JPEG",        "GTiff", "GIF",  "BMP",
-                                                "WEBP", "JP2OpenJPEG", "PNM",   nullptr};
+    // The image drivers only (detail::kImageDrivers: some of GDAL's others allocate what a hostile header claims).
     const std::unique_ptr<GDALDataset, Close> ds(
-        GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, kImageDrivers));
+        GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, detail::kImageDrivers));
     if (!ds)
         throw Error(path +
                     ": not an image: its header does not read as PNG, JPEG, TIFF, GIF, BMP, WebP, JPEG 2000 or "

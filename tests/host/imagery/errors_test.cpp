@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <vector>
 
@@ -52,6 +54,28 @@ std::string write_geotiff(const std::string& path, const char* crs) {
         ds->SetSpatialRef(&srs);
     }
     return path;
+}
+
+// A file named .tif that is another GDAL format is refused at the door: only image drivers may open it. GDAL's
+// CTable2 driver (PROJ grid-shift files) allocated what a hostile header claimed while opening (1.7 GB for 441
+// bytes: tests/fuzz, fuzz_geotiff); this header claims 1000 x 1000 cells, harmless if it were opened, which it
+// was before (then failing further on, or not at all).
+TEST(ImageryErrors, AGridShiftFileNamedTifIsNotOpenedByItsDriver) {
+    TempDir tmp;
+    std::string header(160, '\0');
+    header.replace(0, 9, "CTABLE V2");
+    const double deg = 3.14159265358979 / 180;
+    const double ll_lon = 16 * deg, ll_lat = 48 * deg, step = 0.01 * deg;
+    const int32_t cells = 1000;
+    std::memcpy(&header[96], &ll_lon, 8);
+    std::memcpy(&header[104], &ll_lat, 8);
+    std::memcpy(&header[112], &step, 8);
+    std::memcpy(&header[120], &step, 8);
+    std::memcpy(&header[128], &cells, 4);
+    std::memcpy(&header[132], &cells, 4);
+    const std::string path = tmp.str("grid.tif");
+    std::ofstream(path, std::ios::binary) << header;
+    expect_error([&] { host::imagery::GeoTiffSource s(path); }, {path, "not a raster"});
 }
 
 TEST(ImageryErrors, GeoTiffBadInputs) {
