@@ -1,6 +1,9 @@
 #include "host/hdmap/detail.h"
 
+#include <unistd.h>
+
 #include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -18,11 +21,33 @@ std::string read_text_file(const std::string& path) {
 namespace detail {
 
 void write_text_file(const std::string& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    if (!out) throw Error(path + ": cannot open for writing");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (!out) throw Error(path + ": write failed");
+    // Into `file`; false when the write failed. Open errors name `path`, which is what the caller asked for.
+    const auto write_to = [&](const std::string& file) {
+        std::ofstream out(file, std::ios::binary);
+        if (!out) throw Error(path + ": cannot open for writing");
+        out.write(text.data(), static_cast<std::streamsize>(text.size()));
+        out.close();
+        return static_cast<bool>(out);
+    };
+    // A temporary file beside it, renamed over it when complete: a reader (or a run that stops midway) sees the
+    // old file or the new one, never a part of it. The process id keeps two writers' temporaries apart. What is
+    // there and not a regular file (/dev/stdout, a pipe) is written in place: a rename would replace it.
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+        if (!write_to(path)) throw Error(path + ": write failed");
+        return;
+    }
+    const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+    if (!write_to(tmp)) {
+        std::filesystem::remove(tmp, ec);
+        throw Error(path + ": write failed (disk full?)");
+    }
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+        std::filesystem::remove(tmp, ec);
+        throw Error(path + ": cannot replace the file: " + ec.message());
+    }
 }
 
 void Problems::report(const std::string& what) {

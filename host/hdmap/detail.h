@@ -40,7 +40,7 @@ struct WgsMap {
 // than 2 points (reported) and returns the model. An empty map is an error unless allow_empty.
 Map finish(WgsMap&& wgs, const ReadOptions& opt, Problems& problems, bool allow_empty = false);
 
-// Writes a whole file; an Error naming it on failure.
+// Writes a whole file atomically (a temporary beside it, renamed over it); an Error naming it on failure.
 void write_text_file(const std::string& path, const std::string& text);
 
 // Parses a double from the whole of text; false if text is not a number.

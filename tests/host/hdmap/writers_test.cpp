@@ -468,6 +468,31 @@ TEST(Exports, RefuseBoundariesWithFewerThanTwoPoints) {
     EXPECT_TRUE(osm.str().empty());
 }
 
+// The path writers replace a file whole: one opened before the write still reads the old map to its end (the new
+// text went to a temporary renamed over it, not into the old file), a new open reads the new map, and nothing
+// else is left in the folder.
+TEST(Exports, PathWritersReplaceTheFileWholeAndLeaveNoTemporary) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sio_hdmap_replace_test";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::string path = (dir / "map.geojson").string();
+    hm::Map map = hand_map();
+    hm::write_geojson(map, path);
+    const std::string old_text = hm::to_geojson(map);
+    std::ifstream held(path, std::ios::binary);
+    map.lanes.clear();
+    hm::write_geojson(map, path);
+    std::ostringstream still;
+    still << held.rdbuf();
+    EXPECT_EQ(still.str(), old_text);
+    EXPECT_EQ(hm::read_text_file(path), hm::to_geojson(map));
+    const std::string osm = (dir / "map.osm").string();
+    hm::write_lanelet2(map, osm);
+    EXPECT_EQ(hm::read_text_file(osm), hm::to_lanelet2(map));
+    EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 2);
+    std::filesystem::remove_all(dir);
+}
+
 // The streamed writers put out exactly the canonical text of their own document: what nlohmann::json writes for
 // the parsed file (sorted keys, its number formatting, indent 1) is the file, byte for byte.
 TEST(GeoJson, StreamedTextIsTheDumpOfItsOwnDocument) {
