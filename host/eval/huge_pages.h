@@ -4,8 +4,8 @@
 // such access also misses the TLB (its ~1.5 k entries reach 6 MiB), and each page's first touch is a fault of its
 // own, so these steps cost more per pair the larger the region. The kernel here backs memory with 2 MiB pages
 // only where asked (transparent_hugepage "madvise", Debian's default), so the tables ask. Advice only: where it
-// is refused (another kernel policy, another OS) nothing changes but the speed. docs/BENCHMARKS.md "The score on
-// huge pages".
+// is refused (another kernel policy, another OS) nothing changes but the speed. docs/BENCHMARKS.md "The cost
+// curve on a county of towns".
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -35,11 +35,6 @@ inline void advise_huge_pages(const void* data, std::size_t bytes) {
 template <class T>
 void reserve_on_huge_pages(std::vector<T>& v, std::size_t n) {
     if (n <= v.capacity()) return;
-    if (v.empty()) {
-        v.reserve(n);
-        advise_huge_pages(v.data(), v.capacity() * sizeof(T));
-        return;
-    }
     std::vector<T> bigger;
     bigger.reserve(n);
     advise_huge_pages(bigger.data(), bigger.capacity() * sizeof(T));

@@ -91,8 +91,7 @@ public:
         detail::assign_on_huge_pages(csr->begin, constructed_nodes + 1, 0);
         for (const NodePair& p : pairs) ++csr->begin[static_cast<size_t>(p.a) + 1];
         for (size_t v = 0; v < constructed_nodes; ++v) csr->begin[v + 1] += csr->begin[v];
-        detail::reserve_on_huge_pages(csr->candidates, pairs.size());
-        csr->candidates.resize(pairs.size());
+        detail::assign_on_huge_pages(csr->candidates, pairs.size(), Candidate{});
         std::vector<int32_t> fill(csr->begin.begin(), csr->begin.end() - 1);
         // Filled in rank order, so each node's candidates are sorted by rank.
         for (size_t r = 0; r < pairs.size(); ++r)

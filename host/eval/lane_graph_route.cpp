@@ -184,8 +184,7 @@ std::vector<LaneCorrespondence> corresponding_lanes(const LaneNodeGraph& constru
     std::vector<int32_t> begin;
     assign_on_huge_pages(begin, n_g + 1, 0);
     std::vector<Near> by_gt;
-    reserve_on_huge_pages(by_gt, geo.pairs.size());
-    by_gt.resize(geo.pairs.size());
+    assign_on_huge_pages(by_gt, geo.pairs.size(), Near{});
     for (const NodePair& p : geo.pairs) ++begin[gt_of(p) + 1];
     for (size_t v = 0; v < n_g; ++v) begin[v + 1] += begin[v];
     std::vector<int32_t> fill(begin.begin(), begin.end() - 1);

@@ -127,6 +127,13 @@ def geotiff(bo="<", w=8, h=8):
 put("geotiff", "wgs84_8x8_le.tif", geotiff("<"))
 put("geotiff", "wgs84_8x8_be.tif", geotiff(">"))
 put("image", "wgs84_8x8.tif", geotiff("<"))
+# A PROJ grid-shift (CTable2) header named .tif that claims 200,000,000 x 2 cells: GDAL's CTable2 driver allocated
+# a 1.6 GB line for such a header while opening (fuzz_geotiff, session 29); GeoTIFFs open with image drivers only.
+ctable = bytearray(160)
+ctable[0:9] = b"CTABLE V2"
+ctable[96:128] = struct.pack("<4d", 0.28, 0.84, 1.7e-4, 1.7e-4)
+ctable[128:136] = struct.pack("<2i", 200000000, 2)
+put("geotiff", "ctable2_named_tif.tif", bytes(ctable))
 PY
 
 # 4. ../shared/data: the first max_bytes of each file (whole when smaller).
